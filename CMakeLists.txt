@@ -1,0 +1,72 @@
+cmake_minimum_required(VERSION 3.22)
+project(stplace VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(STPLACE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(STPLACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# Every dependency is a Debian package (scripts/deps installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(NLopt REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(OpenMP REQUIRED)
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
+
+# The version as `git describe` says it, for the provenance of every result.
+execute_process(COMMAND git describe --always --dirty --tags
+                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+                OUTPUT_VARIABLE STPLACE_GIT_DESCRIBE
+                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT STPLACE_GIT_DESCRIBE)
+  set(STPLACE_GIT_DESCRIBE "unknown")
+endif()
+configure_file(src/version.cpp.in ${CMAKE_BINARY_DIR}/generated/version.cpp @ONLY)
+
+add_library(stplace_warnings INTERFACE)
+target_compile_options(stplace_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       -Wconversion -Wno-sign-conversion)
+
+# The physics: time, Sun, orbit, attitude, trackers, metrics, Monte Carlo.
+add_library(stplace_model STATIC
+  src/time.cpp src/sun.cpp src/orbit.cpp src/attitude.cpp src/flight.cpp
+  src/tracker.cpp src/metrics.cpp src/simulation.cpp src/rng.cpp
+  ${CMAKE_BINARY_DIR}/generated/version.cpp)
+target_include_directories(stplace_model PUBLIC include)
+target_include_directories(stplace_model PRIVATE src ${RANDOM123_INCLUDE_DIR})
+target_link_libraries(stplace_model PUBLIC OpenMP::OpenMP_CXX
+                      PRIVATE Eigen3::Eigen stplace_warnings)
+
+# Allowed mounting regions: the only target that sees CGAL.
+add_library(stplace_region STATIC src/region.cpp)
+target_include_directories(stplace_region PUBLIC include)
+target_link_libraries(stplace_region PRIVATE CGAL::CGAL stplace_warnings)
+
+# The problem file: loading, validation, defaults, the resolved form.
+add_library(stplace_problem STATIC src/problem.cpp src/json_reader.cpp src/overrides.cpp
+                                   src/report.cpp)
+target_include_directories(stplace_problem PUBLIC include PRIVATE src)
+target_link_libraries(stplace_problem PUBLIC stplace_model stplace_region nlohmann_json::nlohmann_json
+                      PRIVATE NLopt::nlopt OpenSSL::Crypto stplace_warnings)
+
+# The command line: a thin layer over the library.
+add_executable(stplace src/cli/main.cpp)
+target_link_libraries(stplace PRIVATE stplace_problem CLI11::CLI11 stplace_warnings)
+set_target_properties(stplace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(STPLACE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(STPLACE_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()

@@ -1,0 +1,94 @@
+#pragma once
+// Joint and redundancy measures (MODEL.md section 8), their Monte Carlo
+// aggregation (section 9) and the objective's terms (section 10).
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "stplace/tracker.hpp"
+
+namespace stplace {
+
+/// Outage statistics for one m over one or more replication windows, in steps.
+struct OutageCounts {
+  std::uint64_t count = 0;          ///< maximal runs of c_k < m
+  std::uint64_t longest_steps = 0;  ///< the longest run
+  std::uint64_t total_steps = 0;    ///< summed run lengths
+};
+
+/// Joint counts of n trackers over one replication.
+struct JointCounts {
+  std::vector<std::uint64_t> at_least;  ///< [m-1]: steps with c_k >= m, m = 1..n
+  std::vector<OutageCounts> outages;    ///< [m-1]
+};
+
+/// c_k from per-tracker sky flags (each `steps` long), then A_m counts and
+/// outage runs for every m. Runs cut by the window's ends count, truncated.
+JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t steps);
+
+/// Why a tracker is blind, per attitude mode, over one or more replications.
+struct ModeCounts {
+  std::uint64_t steps[4] = {};  ///< steps in each AttitudeMode (index = the enum's value)
+  std::uint64_t sky[4] = {};
+  std::uint64_t sun[4] = {};
+  std::uint64_t earth[4] = {};
+};
+
+/// Mode breakdown of one tracker from its per-step causes (1 Sun | 2 Earth).
+ModeCounts mode_counts(const AttitudeHistory& history, const std::uint8_t* causes);
+
+/// Mean and standard error (sd / sqrt(R), sample sd) of per-replication values.
+/// The standard error is NaN with one replication (it cannot be estimated).
+struct Estimate {
+  double mean = 0;
+  double se = 0;
+};
+Estimate estimate(std::span<const double> values);
+
+/// One objective term: weight * measure.
+struct ObjectiveTerm {
+  enum class Kind { mean_t_rel, min_t_rel, at_least, longest_outage };
+  Kind kind = Kind::mean_t_rel;
+  int m = 0;  ///< for at_least and longest_outage, 1..n
+  double weight = 1;
+
+  /// The key of the problem file: "mean_t_rel", "at_least_2", ...
+  std::string key() const;
+};
+
+/// The Monte Carlo result of one placement.
+struct Evaluation {
+  std::size_t steps = 0;         ///< K, per replication
+  std::size_t replications = 0;  ///< R
+  double step_s = 0;
+
+  struct PerTracker {
+    Estimate t_rel, sun_blinded, earth_blocked;
+    ModeCounts by_mode;  ///< pooled over replications (filled by evaluate_placement only)
+  };
+  std::vector<PerTracker> trackers;
+  std::vector<Estimate> at_least;  ///< [m-1]: A_m
+
+  struct Outage {
+    int m = 0;
+    std::uint64_t count = 0;  ///< summed over replications
+    double longest_s = 0;     ///< max over replications
+    double mean_s = 0;        ///< total outage time / count; 0 when none
+  };
+  std::vector<Outage> outages;  ///< [m-1]
+
+  double objective = 0;
+};
+
+/// Aggregates per-replication counts into an Evaluation (fixed order: the
+/// result does not depend on which thread produced which replication).
+Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_counts,
+                     const std::vector<JointCounts>& joint, std::size_t steps, double step_s);
+
+/// Sum of weight * term over `terms` (MODEL.md section 10); the longest-outage
+/// term is the longest outage divided by the window K step_s.
+double objective_value(const Evaluation& evaluation, const std::vector<ObjectiveTerm>& terms);
+
+}  // namespace stplace

@@ -1,0 +1,71 @@
+#pragma once
+// The problem file (INTERFACE.md): loading, validation against every rule,
+// defaults, presets, and the fully resolved form. Everything in a Problem is
+// SI (m, s, rad); the file's km and degrees are converted on load.
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "stplace/flight.hpp"
+#include "stplace/metrics.hpp"
+#include "stplace/region.hpp"
+#include "stplace/tracker.hpp"
+
+namespace stplace {
+
+struct TrackerEntry {
+  Tracker tracker;
+  bool fixed = false;
+  bool given_as_vector = false;  ///< `boresight_body` in the file rather than az/el
+  double fov_rad = 20 * kDeg;
+  std::optional<Region> region;  ///< absent: may point anywhere
+};
+
+struct SeparationConstraints {
+  double min_separation_rad = 0;
+  std::optional<double> max_separation_rad;
+};
+
+struct OptimizerSettings {
+  std::string algorithm = "LN_COBYLA";
+  int max_evals = 2000;
+  int starts = 8;
+  double xtol_deg = 0.01;
+  std::uint64_t seed = 1;
+};
+
+enum class EclipseModel { cylindrical };
+
+struct Problem {
+  std::string name;
+  std::string description;  ///< the optional `description` / `comment` text
+  std::string preset = "default";
+  std::string epoch_text;
+  FlightSetup flight;
+  EclipseModel eclipse = EclipseModel::cylindrical;
+  bool inclination_was_sso = false;
+  std::optional<double> ltan_h;
+  std::vector<TrackerEntry> trackers;
+  SeparationConstraints constraints;
+  std::vector<ObjectiveTerm> objective;
+  OptimizerSettings optimizer;
+
+  std::vector<Tracker> tracker_list() const;
+};
+
+/// Loads and validates a problem from parsed JSON. Throws InputError naming
+/// the key path, the value and what was expected.
+Problem load_problem(const nlohmann::json& document);
+
+/// The problem with every default filled in and "sso" and `ltan_h` resolved
+/// (the node and the inclination as numbers), in the file's units.
+nlohmann::json resolved_json(const Problem& problem);
+
+/// Parses JSON text with a size and nesting limit; throws InputError("", ...)
+/// with the line and column of a syntax error.
+nlohmann::json parse_json_text(const std::string& text, const std::string& what);
+
+}  // namespace stplace

@@ -1,0 +1,59 @@
+#pragma once
+// Allowed mounting regions: polygons with holes in the az/el plane, degrees
+// (azimuth on the x axis, elevation on the y axis). CGAL does the geometry;
+// it is confined to src/region.cpp, so nothing else compiles its headers.
+//
+// Azimuth wraps: a polygon may use azimuths beyond +-180 deg (down to -360,
+// up to 360) to cross the seam; a direction is tested at az, az - 360 and az + 360.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace stplace {
+
+using AzElPoint = std::array<double, 2>;  ///< {az_deg, el_deg}
+using Ring = std::vector<AzElPoint>;
+
+struct PolygonWithHoles {
+  Ring outer;
+  std::vector<Ring> holes;
+};
+
+/// Thrown by Region::Region for an invalid polygon; `where` is the path inside
+/// the region ("outer", "holes.1", "2.outer", ...), for the loader to prefix.
+struct RegionError {
+  std::string where;
+  std::string message;
+};
+
+class Region {
+ public:
+  /// Validates every polygon (>= 3 distinct vertices, finite, az in [-360, 360],
+  /// el in [-90, 90], simple, non-zero area; holes simple, strictly inside the
+  /// outer ring and not overlapping each other) and normalises orientation.
+  /// Throws RegionError.
+  explicit Region(std::vector<PolygonWithHoles> polygons);
+  ~Region();
+  Region(const Region&);
+  Region& operator=(const Region&);
+
+  /// Signed distance in degrees of the az/el plane from (az, el) to the region's
+  /// boundary: negative inside, positive outside, continuous; the minimum over
+  /// the azimuth shifts -360, 0, +360 and over the polygons.
+  double signed_distance_deg(double az_deg, double el_deg) const;
+  bool contains(double az_deg, double el_deg) const {
+    return signed_distance_deg(az_deg, el_deg) <= 0.0;
+  }
+  /// Total area, deg^2.
+  double area_deg2() const;
+
+  const std::vector<PolygonWithHoles>& polygons() const { return polygons_; }
+
+ private:
+  struct Impl;
+  std::vector<PolygonWithHoles> polygons_;  ///< as validated, outer counter-clockwise
+  std::shared_ptr<const Impl> impl_;
+};
+
+}  // namespace stplace

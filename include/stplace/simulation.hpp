@@ -1,0 +1,39 @@
+#pragma once
+// Monte Carlo with common random numbers (MODEL.md section 9): R
+// replications, each with its own stream and start, in parallel over
+// threads; the result is identical for every number of threads.
+#include <cstddef>
+#include <vector>
+
+#include "stplace/flight.hpp"
+#include "stplace/metrics.hpp"
+#include "stplace/tracker.hpp"
+
+namespace stplace {
+
+/// Flies every replication once (each history built once) and evaluates
+/// `trackers` on it, without keeping the histories. threads <= 0: every core.
+Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                              const std::vector<ObjectiveTerm>& objective, int threads);
+
+/// The histories of every replication, kept for evaluating many placements
+/// (the optimiser, sky maps) without flying again.
+class HistoryCache {
+ public:
+  HistoryCache(const FlightSetup& setup, int threads);
+
+  Evaluation evaluate(const std::vector<Tracker>& trackers,
+                      const std::vector<ObjectiveTerm>& objective) const;
+
+  const std::vector<AttitudeHistory>& histories() const { return histories_; }
+
+ private:
+  FlightSetup setup_;  ///< a copy: the cache outlives the caller's setup
+  int threads_;
+  std::vector<AttitudeHistory> histories_;
+};
+
+/// The number of threads `threads` means: itself when positive, else every core.
+int resolve_threads(int threads);
+
+}  // namespace stplace

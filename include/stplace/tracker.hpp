@@ -1,0 +1,46 @@
+#pragma once
+// A star tracker and its blinding tests (MODEL.md section 7).
+//
+// Boresight e in body axes B; azimuth from +X_B towards +Y_B, elevation
+// positive towards the zenith side -Z_B: e = (cos el cos az, cos el sin az, -sin el).
+#include <cstddef>
+#include <cstdint>
+#include <string>
+
+#include "stplace/flight.hpp"
+#include "stplace/vec3.hpp"
+
+namespace stplace {
+
+/// e(az, el) in B, unit; angles rad.
+Vec3 boresight_from_az_el(double az_rad, double el_rad);
+/// Azimuth in (-pi, pi] and elevation in [-pi/2, pi/2] of a unit body vector, rad.
+void az_el_from_boresight(Vec3 boresight_B, double& az_rad, double& el_rad);
+
+struct Tracker {
+  std::string name;
+  Vec3 boresight_B{1, 0, 0};              ///< unit
+  double sun_half_angle_rad = 35 * kDeg;  ///< s: blinded when angle(e, S_B) <= s
+  double earth_extra_rad = 20 * kDeg;     ///< blocked when angle(e, N_B) < rho_E + extra
+  double atmosphere_m = 0;                ///< h_a added to R_E in the Earth test only
+};
+
+/// Counts of one tracker over one replication.
+struct TrackerCounts {
+  std::uint64_t sky = 0;    ///< steps it sees sky (neither blinded nor blocked)
+  std::uint64_t sun = 0;    ///< steps Sun-blinded
+  std::uint64_t earth = 0;  ///< steps Earth-blocked (a step can be both)
+};
+
+/// The test of one tracker on every step of `history`; writes 1/0 "sees sky"
+/// per step into sky_out[0 .. steps) when sky_out is not null, and the causes
+/// (1 Sun-blinded | 2 Earth-blocked) into cause_out when that is not null.
+///
+/// Sun-blinded: e . S_B >= cos s, where the Sun can blind (not hidden by eclipse).
+/// Earth-blocked: e . N_B > cos(rho_E + extra), rho_E = asin(min(1, (R_E + h_a)/|r|)),
+/// computed as cos rho_E cos extra - sin rho_E sin extra (rho_E + extra < pi).
+TrackerCounts evaluate_tracker(const AttitudeHistory& history, const Tracker& tracker,
+                               double earth_radius_m, std::uint8_t* sky_out,
+                               std::uint8_t* cause_out = nullptr);
+
+}  // namespace stplace

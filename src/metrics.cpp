@@ -1,0 +1,145 @@
+#include "stplace/metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace stplace {
+
+JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t steps) {
+  const std::size_t n = sky.size();
+  JointCounts out;
+  out.at_least.assign(n, 0);
+  out.outages.assign(n, {});
+  std::vector<std::uint64_t> run(n, 0);  // current run of c_k < m, steps
+  auto close_run = [&](std::size_t i) {
+    if (run[i] == 0) return;
+    OutageCounts& o = out.outages[i];
+    ++o.count;
+    o.total_steps += run[i];
+    o.longest_steps = std::max(o.longest_steps, run[i]);
+    run[i] = 0;
+  };
+  for (std::size_t k = 0; k < steps; ++k) {
+    std::size_t c = 0;
+    for (std::size_t t = 0; t < n; ++t) c += sky[t][k];
+    for (std::size_t i = 0; i < n; ++i) {  // m = i + 1
+      if (c > i) {
+        ++out.at_least[i];
+        close_run(i);
+      } else {
+        ++run[i];
+      }
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) close_run(i);  // runs cut by the window's end count
+  return out;
+}
+
+ModeCounts mode_counts(const AttitudeHistory& history, const std::uint8_t* causes) {
+  ModeCounts out;
+  for (std::size_t k = 0; k < history.steps; ++k) {
+    const auto m = static_cast<std::size_t>(history.mode[k]);
+    ++out.steps[m];
+    out.sun[m] += causes[k] & 1u;
+    out.earth[m] += (causes[k] >> 1) & 1u;
+    out.sky[m] += causes[k] == 0;
+  }
+  return out;
+}
+
+Estimate estimate(std::span<const double> values) {
+  const auto R = static_cast<double>(values.size());
+  Estimate e;
+  if (values.empty()) return e;
+  double sum = 0;
+  for (double v : values) sum += v;
+  e.mean = sum / R;
+  if (values.size() < 2) {
+    e.se = std::numeric_limits<double>::quiet_NaN();
+    return e;
+  }
+  double squares = 0;
+  for (double v : values) squares += (v - e.mean) * (v - e.mean);
+  e.se = std::sqrt(squares / (R - 1.0) / R);
+  return e;
+}
+
+std::string ObjectiveTerm::key() const {
+  switch (kind) {
+    case Kind::mean_t_rel:
+      return "mean_t_rel";
+    case Kind::min_t_rel:
+      return "min_t_rel";
+    case Kind::at_least:
+      return "at_least_" + std::to_string(m);
+    case Kind::longest_outage:
+      return "longest_outage_" + std::to_string(m);
+  }
+  return "";
+}
+
+Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_counts,
+                     const std::vector<JointCounts>& joint, std::size_t steps, double step_s) {
+  Evaluation ev;
+  const std::size_t R = tracker_counts.size();
+  const std::size_t n = R ? tracker_counts[0].size() : 0;
+  ev.steps = steps;
+  ev.replications = R;
+  ev.step_s = step_s;
+  const auto K = static_cast<double>(steps);
+  std::vector<double> sky(R), sun(R), earth(R);
+  for (std::size_t t = 0; t < n; ++t) {
+    for (std::size_t r = 0; r < R; ++r) {
+      sky[r] = static_cast<double>(tracker_counts[r][t].sky) / K;
+      sun[r] = static_cast<double>(tracker_counts[r][t].sun) / K;
+      earth[r] = static_cast<double>(tracker_counts[r][t].earth) / K;
+    }
+    ev.trackers.push_back({estimate(sky), estimate(sun), estimate(earth), ModeCounts{}});
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<double> a(R);
+    Evaluation::Outage o;
+    o.m = static_cast<int>(i + 1);
+    std::uint64_t longest = 0, total = 0;
+    for (std::size_t r = 0; r < R; ++r) {
+      a[r] = static_cast<double>(joint[r].at_least[i]) / K;
+      o.count += joint[r].outages[i].count;
+      total += joint[r].outages[i].total_steps;
+      longest = std::max(longest, joint[r].outages[i].longest_steps);
+    }
+    ev.at_least.push_back(estimate(a));
+    o.longest_s = static_cast<double>(longest) * step_s;
+    o.mean_s = o.count ? static_cast<double>(total) * step_s / static_cast<double>(o.count) : 0.0;
+    ev.outages.push_back(o);
+  }
+  return ev;
+}
+
+double objective_value(const Evaluation& ev, const std::vector<ObjectiveTerm>& terms) {
+  double sum = 0;
+  const double window_s = static_cast<double>(ev.steps) * ev.step_s;
+  for (const ObjectiveTerm& term : terms) {
+    double value = 0;
+    switch (term.kind) {
+      case ObjectiveTerm::Kind::mean_t_rel:
+        for (const auto& t : ev.trackers) value += t.t_rel.mean;
+        value /= static_cast<double>(ev.trackers.size());
+        break;
+      case ObjectiveTerm::Kind::min_t_rel:
+        value = std::numeric_limits<double>::infinity();
+        for (const auto& t : ev.trackers) value = std::min(value, t.t_rel.mean);
+        break;
+      case ObjectiveTerm::Kind::at_least:
+        value = ev.at_least.at(static_cast<std::size_t>(term.m - 1)).mean;
+        break;
+      case ObjectiveTerm::Kind::longest_outage:
+        value = ev.outages.at(static_cast<std::size_t>(term.m - 1)).longest_s / window_s;
+        break;
+    }
+    sum += term.weight * value;
+  }
+  return sum;
+}
+
+}  // namespace stplace

@@ -1,0 +1,55 @@
+#include "stplace/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace stplace {
+
+Vec3 boresight_from_az_el(double az, double el) {
+  return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)};
+}
+
+void az_el_from_boresight(Vec3 e, double& az, double& el) {
+  az = std::atan2(e.y, e.x);
+  el = std::atan2(-e.z, std::hypot(e.x, e.y));
+}
+
+TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
+                               double earth_radius_m, std::uint8_t* sky_out,
+                               std::uint8_t* cause_out) {
+  const auto ex = static_cast<float>(tracker.boresight_B.x);
+  const auto ey = static_cast<float>(tracker.boresight_B.y);
+  const auto ez = static_cast<float>(tracker.boresight_B.z);
+  const auto cos_sun = static_cast<float>(std::cos(tracker.sun_half_angle_rad));
+  const auto cos_extra = static_cast<float>(std::cos(tracker.earth_extra_rad));
+  const auto sin_extra = static_cast<float>(std::sin(tracker.earth_extra_rad));
+  const auto limb_radius = static_cast<float>(earth_radius_m + tracker.atmosphere_m);
+  const float* sx = h.sun_x.data();
+  const float* sy = h.sun_y.data();
+  const float* sz = h.sun_z.data();
+  const float* nx = h.nadir_x.data();
+  const float* ny = h.nadir_y.data();
+  const float* nz = h.nadir_z.data();
+  const float* inv_r = h.inv_radius_per_m.data();
+  const std::uint8_t* can_blind = h.sun_can_blind.data();
+
+  std::uint64_t sky = 0, sun = 0, earth = 0;
+  for (std::size_t k = 0; k < h.steps; ++k) {
+    const float to_sun = ex * sx[k] + ey * sy[k] + ez * sz[k];
+    const float to_nadir = ex * nx[k] + ey * ny[k] + ez * nz[k];
+    const float sin_rho = std::min(1.0f, limb_radius * inv_r[k]);
+    const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
+    const float cos_limit = cos_rho * cos_extra - sin_rho * sin_extra;  // cos(rho_E + extra)
+    const std::uint8_t blinded = static_cast<std::uint8_t>(to_sun >= cos_sun) & can_blind[k];
+    const std::uint8_t blocked = to_nadir > cos_limit;
+    const std::uint8_t clear = static_cast<std::uint8_t>(1u ^ (blinded | blocked));
+    sun += blinded;
+    earth += blocked;
+    sky += clear;
+    if (sky_out) sky_out[k] = clear;
+    if (cause_out) cause_out[k] = static_cast<std::uint8_t>(blinded | (blocked << 1));
+  }
+  return {sky, sun, earth};
+}
+
+}  // namespace stplace

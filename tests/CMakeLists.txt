@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One test program per module, linking only what it tests.
+function(stplace_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main stplace_warnings)
+  target_compile_definitions(${name} PRIVATE
+    STPLACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}" STPLACE_BINARY="$<TARGET_FILE:stplace>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+stplace_test(test_time stplace_model)
+stplace_test(test_sun stplace_model)
+stplace_test(test_orbit stplace_model)
+stplace_test(test_attitude stplace_model)
+stplace_test(test_tracker stplace_model)
+stplace_test(test_metrics stplace_model)
+stplace_test(test_simulation stplace_model)
+stplace_test(test_region stplace_region)
+stplace_test(test_problem stplace_problem)
+stplace_test(test_cli stplace_problem)
+add_dependencies(test_cli stplace)

@@ -1,0 +1,272 @@
+// End to end: the stplace binary on the shipped problems and on bad files.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "stplace/orbit.hpp"
+#include "stplace/report.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path scratch() {
+  static const fs::path dir = [] {
+    fs::path d = fs::temp_directory_path() / ("stplace_cli_" + std::to_string(::getpid()));
+    fs::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+// Runs the binary with `args` (already shell-quoted where needed).
+Outcome run(const std::string& args) {
+  const fs::path out = scratch() / "out.txt", err = scratch() / "err.txt";
+  const std::string command = std::string(STPLACE_BINARY) + " " + args + " >" + out.string() +
+                              " 2>" + err.string() + " </dev/null";
+  const int status = std::system(command.c_str());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+std::string problem(const std::string& name) {
+  return std::string(STPLACE_SOURCE_DIR) + "/problems/" + name;
+}
+
+std::vector<fs::path> shipped_problems() {
+  std::vector<fs::path> files;
+  for (const auto& entry : fs::directory_iterator(std::string(STPLACE_SOURCE_DIR) + "/problems"))
+    if (entry.path().extension() == ".json") files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
+
+TEST(Cli, EvaluateEveryShippedProblem) {
+  const auto files = shipped_problems();
+  ASSERT_GE(files.size(), 5u);
+  for (const fs::path& file : files) {
+    const Outcome r = run("evaluate --json " + file.string());
+    ASSERT_EQ(r.code, 0) << file << "\n" << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_GT(j["steps"].get<int>(), 0);
+    for (const json& t : j["trackers"]) {
+      const double sky = t["t_rel"], sun = t["sun_blinded"], earth = t["earth_blocked"];
+      EXPECT_GE(sky, 0.0);
+      EXPECT_LE(sky, 1.0);
+      // Sky, Sun and Earth partition the steps up to the overlap "both".
+      EXPECT_NEAR(sky + sun + earth - t["sun_and_earth"].get<double>(), 1.0, 1e-12) << file;
+    }
+    const auto& at_least = j["joint"]["at_least"];
+    for (std::size_t m = 1; m < at_least.size(); ++m)
+      EXPECT_LE(at_least[m].get<double>(), at_least[m - 1].get<double>());
+    EXPECT_EQ(j["provenance"]["input_sha256"], stplace::sha256_hex(slurp(file)));
+  }
+}
+
+TEST(Cli, CheckReproducesTheInterfaceExample) {
+  // INTERFACE.md: the values `check --json` prints for the example problem.
+  const Outcome r = run("check --json " + problem("sso500_imager.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_NEAR(j["a_km"].get<double>(), 6878.137, 1e-6);
+  EXPECT_EQ(j["e"].get<double>(), 0.0);
+  EXPECT_NEAR(j["inclination_deg"].get<double>(), 97.4018, 1e-4);
+  EXPECT_NEAR(j["raan_deg"].get<double>(), 337.856, 1e-3);
+  EXPECT_NEAR(j["period_s"].get<double>(), 5676.978, 1e-3);
+  EXPECT_NEAR(j["raan_rate_deg_per_day"].get<double>(), 0.985647, 1e-6);
+  EXPECT_NEAR(j["argp_rate_deg_per_day"].get<double>(), -3.508, 1e-3);
+  EXPECT_TRUE(j["sun_synchronous"].get<bool>());
+  EXPECT_NEAR(j["beta_angle_deg"].get<double>(), -22.32, 0.01);
+  EXPECT_NEAR(j["eclipse_fraction"].get<double>(), 0.368, 0.0005);
+  // And the closed form at that beta, within 0.002 (how the acceptance checks judge it).
+  const double closed = stplace::circular_eclipse_fraction(
+      500e3, j["beta_angle_deg"].get<double>() * stplace::kDeg, 6378137.0);
+  EXPECT_NEAR(j["eclipse_fraction"].get<double>(), closed, 0.002);
+}
+
+TEST(Cli, EclipseFractionAgainstTheClosedFormOverBeta) {
+  // Circular 500 km, J2 off, the node swept so that beta takes many values.
+  for (double raan : {0.0, 30.0, 60.0, 80.0, 90.0}) {
+    json doc = json::parse(slurp(problem("sso500_imager.json")));
+    doc["orbit"].erase("ltan_h");
+    doc["orbit"]["raan_deg"] = raan;
+    doc["orbit"]["inclination_deg"] = 90;
+    doc["models"]["j2"] = false;
+    doc["models"]["j2_mean_motion"] = false;
+    const fs::path file = scratch() / "beta.json";
+    std::ofstream(file) << doc.dump();
+    const Outcome r = run("check --json " + file.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    const json j = json::parse(r.out);
+    const double closed = stplace::circular_eclipse_fraction(
+        500e3, j["beta_angle_deg"].get<double>() * stplace::kDeg, 6378137.0);
+    EXPECT_NEAR(j["eclipse_fraction"].get<double>(), closed, 0.002) << "raan " << raan;
+  }
+}
+
+TEST(Cli, ThreadsDoNotChangeTheResult) {
+  const std::string file = problem("sso500_imager.json");
+  const Outcome one = run("evaluate --json --threads 1 " + file);
+  const Outcome two = run("evaluate --json --threads 2 " + file);
+  ASSERT_EQ(one.code, 0);
+  EXPECT_EQ(one.out, two.out);  // byte for byte
+}
+
+TEST(Cli, SetOverridesAKeyLikeEditingTheFile) {
+  json doc = json::parse(slurp(problem("sso500_imager.json")));
+  doc["trackers"][0]["az_deg"] = -60;
+  doc["simulation"]["replications"] = 4;
+  const fs::path edited = scratch() / "edited.json";
+  std::ofstream(edited) << doc.dump(2);
+  const Outcome a = run("evaluate --json " + edited.string());
+  const Outcome b =
+      run("evaluate --json --set trackers.0.az_deg=-60 --set simulation.replications=4 " +
+          problem("sso500_imager.json"));
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  json ja = json::parse(a.out), jb = json::parse(b.out);
+  EXPECT_EQ(jb["provenance"]["overrides"].size(), 2u);
+  ja.erase("provenance");
+  jb.erase("provenance");
+  EXPECT_EQ(ja, jb);
+}
+
+TEST(Cli, ResolvedProblemEvaluatesTheSame) {
+  const Outcome c = run("check --json --resolved " + problem("sso500_imager.json"));
+  ASSERT_EQ(c.code, 0) << c.err;
+  const fs::path resolved = scratch() / "resolved.json";
+  std::ofstream(resolved) << json::parse(c.out)["resolved"].dump(2);
+  const Outcome a = run("evaluate --json " + problem("sso500_imager.json"));
+  const Outcome b = run("evaluate --json " + resolved.string());
+  ASSERT_EQ(b.code, 0) << b.err;
+  json ja = json::parse(a.out), jb = json::parse(b.out);
+  for (std::size_t t = 0; t < ja["trackers"].size(); ++t)
+    EXPECT_NEAR(ja["trackers"][t]["t_rel"].get<double>(), jb["trackers"][t]["t_rel"].get<double>(),
+                1e-3);
+}
+
+TEST(Cli, OutWritesTheFileAndNothingElse) {
+  const fs::path out = scratch() / "result.json";
+  fs::remove(out);
+  const Outcome r =
+      run("evaluate --json --out " + out.string() + " " + problem("nadir_only_polar.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(json::parse(slurp(out))["replications"], 2);
+  EXPECT_FALSE(fs::exists(out.string() + ".partial"));
+}
+
+TEST(Cli, TimelineHasOneRowPerStep) {
+  const Outcome r =
+      run("timeline --set simulation.duration_s=3600 " + problem("sso500_imager.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string header, line;
+  std::getline(lines, header);
+  EXPECT_EQ(
+      header.rfind("t_s,mode,eclipse,sun_x,sun_y,sun_z,r_x_km,r_y_km,r_z_km,off_nadir_deg", 0), 0u);
+  EXPECT_NE(header.find("ST1_sky"), std::string::npos);
+  EXPECT_NE(header.find("ST3_sky"), std::string::npos);
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    std::stringstream cells(line);
+    std::string t, mode, eclipse, sx, sy, sz, rx, ry, rz;
+    std::getline(cells, t, ',');
+    std::getline(cells, mode, ',');
+    std::getline(cells, eclipse, ',');
+    std::getline(cells, sx, ',');
+    std::getline(cells, sy, ',');
+    std::getline(cells, sz, ',');
+    std::getline(cells, rx, ',');
+    std::getline(cells, ry, ',');
+    std::getline(cells, rz, ',');
+    EXPECT_TRUE(mode == "imaging" || mode == "eclipse" || mode == "sun_pointing" ||
+                mode == "nadir");
+    EXPECT_NEAR(std::hypot(std::stod(sx), std::stod(sy), std::stod(sz)), 1.0, 1e-8);
+    EXPECT_NEAR(std::hypot(std::stod(rx), std::stod(ry), std::stod(rz)), 6878.137, 1e-3);
+  }
+  EXPECT_EQ(rows, 360);
+}
+
+TEST(Cli, TimelineAgreesWithEvaluate) {
+  // Summing the timeline's sky column gives evaluate's replication-0 T_rel.
+  const std::string file = problem("nadir_only_polar.json");
+  const Outcome t = run("timeline " + file);
+  const Outcome e = run("evaluate --json --set simulation.replications=1 " + file);
+  ASSERT_EQ(t.code, 0);
+  std::istringstream lines(t.out);
+  std::string line;
+  std::getline(lines, line);
+  long rows = 0, sky = 0;
+  while (std::getline(lines, line)) {
+    ++rows;
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    std::string c;
+    while (std::getline(s, c, ',')) cells.push_back(c);
+    sky += std::stoi(cells[12]);  // ZEN_sky
+  }
+  EXPECT_DOUBLE_EQ(double(sky) / double(rows),
+                   json::parse(e.out)["trackers"][0]["t_rel"].get<double>());
+}
+
+TEST(Cli, BadFilesExitTwoAndNameTheKey) {
+  const fs::path dir = fs::path(STPLACE_SOURCE_DIR) / "tests/data/bad";
+  std::ifstream manifest(dir / "MANIFEST.txt");
+  std::string line;
+  int cases = 0;
+  while (std::getline(manifest, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    const auto bar = line.find(" | ");
+    const std::string file = line.substr(0, bar), expected = line.substr(bar + 3);
+    for (const char* command : {"check", "evaluate", "timeline"}) {
+      const Outcome r = run(std::string(command) + " " + (dir / file).string());
+      EXPECT_EQ(r.code, 2) << file << ": " << r.err;
+      EXPECT_NE(r.err.find(expected), std::string::npos)
+          << file << "\n  stderr:   " << r.err << "  expected: " << expected;
+      EXPECT_EQ(r.err.find("terminate"), std::string::npos);
+      EXPECT_TRUE(r.out.empty());
+    }
+    ++cases;
+  }
+  EXPECT_GE(cases, 15);
+}
+
+TEST(Cli, UsageErrorsExitTwo) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("frobnicate x.json").code, 2);
+  EXPECT_EQ(run("evaluate").code, 2);
+  EXPECT_EQ(run("evaluate /nonexistent/problem.json").code, 2);
+  EXPECT_NE(
+      run("evaluate /nonexistent/problem.json").err.find("/nonexistent/problem.json: cannot read"),
+      std::string::npos);
+  const Outcome bad_set =
+      run("evaluate --set trackers.9.az_deg=1 " + problem("sso500_imager.json"));
+  EXPECT_EQ(bad_set.code, 2);
+  EXPECT_NE(bad_set.err.find("--set trackers.9.az_deg=1: trackers.9: index out of range"),
+            std::string::npos)
+      << bad_set.err;
+  EXPECT_EQ(run("--help").code, 0);
+  EXPECT_EQ(run("--version").code, 0);
+}

@@ -1,0 +1,76 @@
+#include "stplace/metrics.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace stplace;
+
+namespace {
+
+JointCounts joint_of(const std::vector<std::vector<std::uint8_t>>& rows) {
+  std::vector<const std::uint8_t*> pointers;
+  for (const auto& r : rows) pointers.push_back(r.data());
+  return joint_counts(pointers, rows.at(0).size());
+}
+
+}  // namespace
+
+TEST(Joint, HandCountedAtLeastAndOutages) {
+  // Steps:       0 1 2 3 4 5 6 7 8 9
+  // tracker A:   0 1 1 1 0 0 1 1 1 0
+  // tracker B:   0 0 1 1 1 0 0 1 1 1
+  // c_k:         0 1 2 2 1 0 1 2 2 1
+  const auto j = joint_of({{0, 1, 1, 1, 0, 0, 1, 1, 1, 0}, {0, 0, 1, 1, 1, 0, 0, 1, 1, 1}});
+  EXPECT_EQ(j.at_least[0], 8u);  // c >= 1
+  EXPECT_EQ(j.at_least[1], 4u);  // c >= 2
+  // m = 1: runs of c < 1 at step 0 (cut by the start) and step 5.
+  EXPECT_EQ(j.outages[0].count, 2u);
+  EXPECT_EQ(j.outages[0].longest_steps, 1u);
+  EXPECT_EQ(j.outages[0].total_steps, 2u);
+  // m = 2: runs {0,1}, {4,5,6}, {9} (cut by the end, counted truncated).
+  EXPECT_EQ(j.outages[1].count, 3u);
+  EXPECT_EQ(j.outages[1].longest_steps, 3u);
+  EXPECT_EQ(j.outages[1].total_steps, 6u);
+}
+
+TEST(Joint, AlwaysBlindIsOneOutageOfTheWholeWindow) {
+  const auto j = joint_of({{0, 0, 0, 0}});
+  EXPECT_EQ(j.at_least[0], 0u);
+  EXPECT_EQ(j.outages[0].count, 1u);
+  EXPECT_EQ(j.outages[0].longest_steps, 4u);
+}
+
+TEST(Estimate, MeanAndStandardError) {
+  // 1, 2, 3, 4: mean 2.5, sample sd sqrt(5/3), se = sd / 2.
+  const std::vector<double> v{1, 2, 3, 4};
+  const Estimate e = estimate(v);
+  EXPECT_DOUBLE_EQ(e.mean, 2.5);
+  EXPECT_DOUBLE_EQ(e.se, std::sqrt(5.0 / 3.0) / 2.0);
+  const std::vector<double> one{0.7};
+  EXPECT_TRUE(std::isnan(estimate(one).se));  // cannot be estimated from one replication
+}
+
+TEST(Aggregate, OutagesAcrossReplicationsAndObjective) {
+  // Two replications of 10 steps, 2 trackers, step 5 s.
+  std::vector<std::vector<TrackerCounts>> t = {{{8, 1, 1}, {6, 4, 0}}, {{6, 2, 2}, {10, 0, 0}}};
+  JointCounts r0{{9, 5}, {{1, 1, 1}, {2, 3, 5}}};
+  JointCounts r1{{10, 6}, {{0, 0, 0}, {1, 4, 4}}};
+  const Evaluation ev = aggregate(t, {r0, r1}, 10, 5.0);
+  EXPECT_DOUBLE_EQ(ev.trackers[0].t_rel.mean, 0.7);
+  EXPECT_DOUBLE_EQ(ev.trackers[1].t_rel.mean, 0.8);
+  EXPECT_DOUBLE_EQ(ev.at_least[1].mean, 0.55);
+  EXPECT_EQ(ev.outages[1].count, 3u);
+  EXPECT_DOUBLE_EQ(ev.outages[1].longest_s, 20.0);      // 4 steps, replication 1
+  EXPECT_DOUBLE_EQ(ev.outages[1].mean_s, 9 * 5.0 / 3);  // (5 + 4) steps over 3 outages
+  EXPECT_DOUBLE_EQ(ev.outages[0].mean_s, 5.0);
+  using K = ObjectiveTerm::Kind;
+  const std::vector<ObjectiveTerm> terms = {{K::mean_t_rel, 0, 1.0},
+                                            {K::min_t_rel, 0, 2.0},
+                                            {K::at_least, 2, 3.0},
+                                            {K::longest_outage, 2, -1.0}};
+  // 0.75 + 2 * 0.7 + 3 * 0.55 - 20 / 50
+  EXPECT_NEAR(objective_value(ev, terms), 0.75 + 1.4 + 1.65 - 0.4, 1e-15);
+  EXPECT_EQ(terms[2].key(), "at_least_2");
+  EXPECT_EQ(terms[3].key(), "longest_outage_2");
+}
