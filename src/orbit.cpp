@@ -69,25 +69,36 @@ Orbit::Orbit(const OrbitElements& elements, const Constants& constants, J2Switch
       mean_motion_(std::sqrt(constants.mu_m3_s2 / std::pow(elements.semi_major_axis_m, 3))),
       mu_(constants.mu_m3_s2),
       cos_i_(std::cos(elements.inclination_rad)),
-      sin_i_(std::sin(elements.inclination_rad)) {}
+      sin_i_(std::sin(elements.inclination_rad)),
+      b_over_a_(std::sqrt(1.0 - elements.eccentricity * elements.eccentricity)),
+      sqrt_mu_a_(std::sqrt(constants.mu_m3_s2 * elements.semi_major_axis_m)),
+      circular_speed_m_s_(std::sqrt(constants.mu_m3_s2 / elements.semi_major_axis_m)) {}
 
 StateVector Orbit::state_I(double t) const {
   const double a = elements_.semi_major_axis_m, e = elements_.eccentricity;
   const double raan = elements_.raan_rad + rates_.raan_rad_s * t;
   const double argp = elements_.arg_perigee_rad + rates_.arg_perigee_rad_s * t;
   const double M = elements_.mean_anomaly_rad + rates_.mean_anomaly_rad_s * t;
-  const double E = e == 0.0 ? M : solve_kepler(M, e);
-  const double cE = std::cos(E), sE = std::sin(E);
-  const double b_factor = std::sqrt(1.0 - e * e);
-  // Perifocal position and velocity from the eccentric anomaly.
-  const double xp = a * (cE - e), yp = a * b_factor * sE;
-  const double speed_factor = std::sqrt(mu_ * a) / (a * (1.0 - e * cE));
-  const double vxp = -speed_factor * sE, vyp = speed_factor * b_factor * cE;
-  // P, Q: the perifocal x and y axes in I, the columns of R3(-raan) R1(-i) R3(-argp).
+  // N: the ascending node direction; W: 90 deg ahead of it in the orbit plane.
   const double cO = std::cos(raan), sO = std::sin(raan);
+  const Vec3 N{cO, sO, 0.0};
+  const Vec3 W{-sO * cos_i_, cO * cos_i_, sin_i_};
+  if (e == 0.0) {
+    // Circular: only the argument of latitude u = argp + M matters (one sincos less).
+    const double u = argp + M;
+    const double cu = std::cos(u), su = std::sin(u);
+    const Vec3 radial = cu * N + su * W, along = -su * N + cu * W;
+    return {a * radial, (circular_speed_m_s_)*along};
+  }
+  const double E = solve_kepler(M, e);
+  const double cE = std::cos(E), sE = std::sin(E);
+  // Perifocal position and velocity from the eccentric anomaly.
+  const double xp = a * (cE - e), yp = a * b_over_a_ * sE;
+  const double speed_factor = sqrt_mu_a_ / (a * (1.0 - e * cE));
+  const double vxp = -speed_factor * sE, vyp = speed_factor * b_over_a_ * cE;
+  // P, Q: the perifocal axes in I (the columns of R3(-raan) R1(-i) R3(-argp)).
   const double cw = std::cos(argp), sw = std::sin(argp);
-  const Vec3 P{cO * cw - sO * sw * cos_i_, sO * cw + cO * sw * cos_i_, sw * sin_i_};
-  const Vec3 Q{-cO * sw - sO * cw * cos_i_, -sO * sw + cO * cw * cos_i_, cw * sin_i_};
+  const Vec3 P = cw * N + sw * W, Q = -sw * N + cw * W;
   return {xp * P + yp * Q, vxp * P + vyp * Q};
 }
 

@@ -22,10 +22,18 @@ Vec3 SunEphemeris::direction_I(double days) const {
   const double n = days;
   const double L = 280.460 + 0.9856474 * n;
   const double g = (357.528 + 0.9856003 * n) * kDeg;
-  const double lambda = (L + 1.915 * std::sin(g) + 0.020 * std::sin(2.0 * g)) * kDeg;
-  const double eps = (23.439 - 4e-7 * n) * kDeg;
+  const double sg = std::sin(g), cg = std::cos(g);
+  const double lambda =
+      (L + 1.915 * sg + 0.020 * (2.0 * sg * cg)) * kDeg;  // sin 2g = 2 sin g cos g
+  // eps = eps0 + d with d = -4e-7 n deg, at most 2.6e-4 rad over 1950..2050: its sine and
+  // cosine to second order in d (error below d^3/6 < 3e-12 rad) save two trigonometric calls.
+  constexpr double kEps0 = 23.439 * kDeg;
+  static const double kSinEps0 = std::sin(kEps0), kCosEps0 = std::cos(kEps0);
+  const double d = -4e-7 * n * kDeg;
+  const double sin_eps = kSinEps0 * (1.0 - 0.5 * d * d) + kCosEps0 * d;
+  const double cos_eps = kCosEps0 * (1.0 - 0.5 * d * d) - kSinEps0 * d;
   const double sl = std::sin(lambda), cl = std::cos(lambda);
-  return {cl, std::cos(eps) * sl, std::sin(eps) * sl};
+  return {cl, cos_eps * sl, sin_eps * sl};
 }
 
 double right_ascension(Vec3 d) {

@@ -21,3 +21,11 @@ stplace_test(test_region stplace_region)
 stplace_test(test_problem stplace_problem)
 stplace_test(test_cli stplace_problem)
 add_dependencies(test_cli stplace)
+
+# An independent pure-Python implementation of MODEL.md checks the binary end to end.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME reference.model_reference
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reference/model_reference.py
+                   $<TARGET_FILE:stplace>)
+endif()

@@ -158,3 +158,18 @@ TEST(Eclipse, SampledShadowMatchesTheClosedForm) {
         << beta_deg;
   }
 }
+
+TEST(Orbit, CircularShortcutAgreesWithTheGeneralPath) {
+  // The e = 0 path (argument of latitude) against the Kepler path at e = 1e-12.
+  OrbitElements e0 = circular(500, 97.4);
+  e0.raan_rad = 1.0;
+  e0.arg_perigee_rad = 0.7;
+  e0.mean_anomaly_rad = 2.0;
+  OrbitElements e1 = e0;
+  e1.eccentricity = 1e-12;
+  const Orbit a(e0, kC, {}), b(e1, kC, {});
+  for (double t : {0.0, 1234.5, 86400.0, 3e7}) {
+    EXPECT_LT(norm(a.state_I(t).r_m - b.state_I(t).r_m), 1e-3) << t;
+    EXPECT_LT(norm(a.state_I(t).v_m_s - b.state_I(t).v_m_s), 1e-6) << t;
+  }
+}

@@ -98,3 +98,18 @@ TEST(Sun, PaperModelDiffersFromAlmanacByAFewDegrees) {
   EXPECT_GT(worst / kDeg, 1.0);
   EXPECT_LT(worst / kDeg, 4.0);
 }
+
+TEST(Sun, AlmanacObliquityExpansionMatchesTheFormula) {
+  // The second-order expansion of sin/cos(eps) about J2000 against std::sin/std::cos of the
+  // formula's eps = 23.439 - 4e-7 n deg, at the ends of the formula's 1950..2050 range.
+  for (double n : {-18262.0, -1.0, 0.0, 9576.5, 18262.0}) {
+    const SunEphemeris sun(SunModel::almanac, parse_epoch("2026-03-21"));
+    const double L = 280.460 + 0.9856474 * n;
+    const double g = (357.528 + 0.9856003 * n) * kDeg;
+    const double lambda = (L + 1.915 * std::sin(g) + 0.020 * std::sin(2 * g)) * kDeg;
+    const double eps = (23.439 - 4e-7 * n) * kDeg;
+    const Vec3 expected{std::cos(lambda), std::cos(eps) * std::sin(lambda),
+                        std::sin(eps) * std::sin(lambda)};
+    EXPECT_LT(norm(sun.direction_I(n) - expected), 1e-11) << n;
+  }
+}

@@ -78,6 +78,9 @@ class Orbit {
   double mean_motion_;
   double mu_;
   double cos_i_, sin_i_;
+  double b_over_a_;            ///< sqrt(1 - e^2)
+  double sqrt_mu_a_;           ///< sqrt(mu a), m^2/s
+  double circular_speed_m_s_;  ///< sqrt(mu / a)
 };
 
 /// Angular radius of a sphere of radius `radius_m` seen from distance `distance_m`:
