@@ -35,8 +35,10 @@ std::vector<Tracker> three_trackers() {
 
 void BM_BuildHistory(benchmark::State& state) {
   const FlightSetup f = default_flight(static_cast<std::size_t>(state.range(0)));
+  AttitudeHistory h;
+  std::size_t replication = 0;
   for (auto _ : state) {
-    AttitudeHistory h = build_history(f, 0);
+    build_history_into(f, replication++ % 16, h);  // as evaluate does: one buffer a thread
     benchmark::DoNotOptimize(h.sun_x.data());
   }
   state.SetItemsProcessed(state.iterations() * state.range(0));

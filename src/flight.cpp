@@ -102,10 +102,16 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
   h.mode[k] = s.mode;
 }
 
-AttitudeHistory build_history(const FlightSetup& setup, std::size_t replication) {
-  AttitudeHistory h = allocate_history(setup.steps());
+void build_history_into(const FlightSetup& setup, std::size_t replication, AttitudeHistory& h) {
+  if (h.steps != setup.steps() || h.mode.size() != setup.steps())
+    h = allocate_history(setup.steps());
   Flight flight(setup, replication);
   for (std::size_t k = 0; k < h.steps; ++k) record_step(h, k, flight.next(), setup);
+}
+
+AttitudeHistory build_history(const FlightSetup& setup, std::size_t replication) {
+  AttitudeHistory h;
+  build_history_into(setup, replication, h);
   return h;
 }
 

@@ -97,6 +97,9 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
 
 /// Flies replication r of `setup` and keeps its history.
 AttitudeHistory build_history(const FlightSetup& setup, std::size_t replication);
+/// The same into an existing history, reusing its memory (no allocation, no
+/// page faults when it already has the size: the way to fly many replications).
+void build_history_into(const FlightSetup& setup, std::size_t replication, AttitudeHistory& h);
 
 }  // namespace stplace
 
