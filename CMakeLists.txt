@@ -51,16 +51,26 @@ add_library(stplace_region STATIC src/region.cpp)
 target_include_directories(stplace_region PUBLIC include)
 target_link_libraries(stplace_region PRIVATE CGAL::CGAL stplace_warnings)
 
+# Derivative-free search with NLopt: knows nothing of orbits.
+add_library(stplace_optimiser STATIC src/optimiser.cpp)
+target_include_directories(stplace_optimiser PUBLIC include)
+target_link_libraries(stplace_optimiser PRIVATE NLopt::nlopt stplace_warnings)
+
 # The problem file: loading, validation, defaults, the resolved form.
 add_library(stplace_problem STATIC src/problem.cpp src/json_reader.cpp src/overrides.cpp
                                    src/report.cpp)
 target_include_directories(stplace_problem PUBLIC include PRIVATE src)
 target_link_libraries(stplace_problem PUBLIC stplace_model stplace_region nlohmann_json::nlohmann_json
-                      PRIVATE NLopt::nlopt OpenSSL::Crypto stplace_warnings)
+                      PRIVATE stplace_optimiser OpenSSL::Crypto stplace_warnings)
+
+# A placement study: the placement problem searched by the optimiser.
+add_library(stplace_study STATIC src/placement.cpp src/study.cpp)
+target_include_directories(stplace_study PUBLIC include)
+target_link_libraries(stplace_study PUBLIC stplace_problem stplace_optimiser PRIVATE stplace_warnings)
 
 # The command line: a thin layer over the library.
 add_executable(stplace src/cli/main.cpp)
-target_link_libraries(stplace PRIVATE stplace_problem CLI11::CLI11 stplace_warnings)
+target_link_libraries(stplace PRIVATE stplace_study CLI11::CLI11 stplace_warnings)
 set_target_properties(stplace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(STPLACE_BUILD_TESTS)

@@ -116,6 +116,17 @@ Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_coun
   return ev;
 }
 
+std::vector<double> objective_per_replication(
+    const std::vector<std::vector<TrackerCounts>>& tracker_counts,
+    const std::vector<JointCounts>& joint, std::size_t steps, double step_s,
+    const std::vector<ObjectiveTerm>& terms) {
+  std::vector<double> values;
+  for (std::size_t r = 0; r < tracker_counts.size(); ++r)
+    values.push_back(
+        objective_value(aggregate({tracker_counts[r]}, {joint[r]}, steps, step_s), terms));
+  return values;
+}
+
 double objective_value(const Evaluation& ev, const std::vector<ObjectiveTerm>& terms) {
   double sum = 0;
   const double window_s = static_cast<double>(ev.steps) * ev.step_s;

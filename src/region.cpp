@@ -8,6 +8,8 @@
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_triangulation_decomposition_2.h>
+#include <CGAL/Polygon_with_holes_2.h>
 
 namespace stplace {
 namespace {
@@ -68,6 +70,11 @@ struct Region::Impl {
     std::vector<Polygon> holes;
   };
   std::vector<Piece> pieces;
+  struct Triangle {
+    Point a, b, c;
+  };
+  std::vector<Triangle> triangles;  ///< the region's area, triangulated once at load
+  std::vector<double> cumulative;   ///< cumulative triangle areas, deg^2
 };
 
 Region::Region(std::vector<PolygonWithHoles> polygons) : polygons_(std::move(polygons)) {
@@ -105,8 +112,21 @@ Region::Region(std::vector<PolygonWithHoles> polygons) : polygons_(std::move(pol
     polygons_[i].outer = to_ring(piece.outer);
     for (std::size_t h = 0; h < piece.holes.size(); ++h)
       polygons_[i].holes[h] = to_ring(piece.holes[h]);
+    // Triangulate for area-weighted sampling (once, here: never in a hot loop).
+    CGAL::Polygon_with_holes_2<Kernel> with_holes(piece.outer, piece.holes.begin(),
+                                                  piece.holes.end());
+    std::vector<Polygon> triangles;
+    CGAL::Polygon_triangulation_decomposition_2<Kernel>()(with_holes,
+                                                          std::back_inserter(triangles));
+    for (const Polygon& t : triangles) {
+      const double area = std::abs(CGAL::to_double(t.area()));
+      if (t.size() != 3 || area <= 0) continue;
+      impl->triangles.push_back({t[0], t[1], t[2]});
+      impl->cumulative.push_back((impl->cumulative.empty() ? 0.0 : impl->cumulative.back()) + area);
+    }
     impl->pieces.push_back(std::move(piece));
   }
+  if (impl->triangles.empty()) throw RegionError{"", "region has no area to sample"};
   impl_ = std::move(impl);
 }
 
@@ -130,6 +150,40 @@ double Region::signed_distance_deg(double az_deg, double el_deg) const {
     }
   }
   return best;
+}
+
+AzElPoint Region::sample(double u1, double u2, double u3) const {
+  const std::vector<double>& cumulative = impl_->cumulative;
+  const double target = u1 * cumulative.back();
+  const auto index = static_cast<std::size_t>(
+      std::upper_bound(cumulative.begin(), cumulative.end(), target) - cumulative.begin());
+  const Impl::Triangle& t = impl_->triangles[std::min(index, cumulative.size() - 1)];
+  // Uniform in a triangle: fold the unit square onto it.
+  double s = u2, r = u3;
+  if (s + r > 1.0) {
+    s = 1.0 - s;
+    r = 1.0 - r;
+  }
+  auto at = [&](int axis) {
+    const double a = CGAL::to_double(t.a[axis]), b = CGAL::to_double(t.b[axis]),
+                 c = CGAL::to_double(t.c[axis]);
+    return a + s * (b - a) + r * (c - a);
+  };
+  return {at(0), at(1)};
+}
+
+std::array<double, 4> Region::bounds_deg() const {
+  std::array<double, 4> box{
+      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+      std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const PolygonWithHoles& p : polygons_)
+    for (const AzElPoint& v : p.outer) {
+      box[0] = std::min(box[0], v[0]);
+      box[1] = std::max(box[1], v[0]);
+      box[2] = std::min(box[2], v[1]);
+      box[3] = std::max(box[3], v[1]);
+    }
+  return box;
 }
 
 double Region::area_deg2() const {

@@ -155,6 +155,7 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
         {{"m", o.m}, {"count", o.count}, {"longest_s", o.longest_s}, {"mean_s", o.mean_s}});
   j["joint"] = {{"at_least", at_least}, {"at_least_se", at_least_se}, {"outages", outages}};
   j["objective"] = ev.objective;
+  j["objective_se"] = number_or_null(ev.objective_se);
   json terms = json::object();
   for (const ObjectiveTerm& term : p.objective) terms[term.key()] = term.weight;
   j["objective_terms"] = terms;

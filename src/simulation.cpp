@@ -59,6 +59,8 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, std::size_t s
     joint.push_back(std::move(rc.joint));
   }
   Evaluation ev = aggregate(trackers, joint, steps, step_s);
+  ev.objective_se =
+      estimate(objective_per_replication(trackers, joint, steps, step_s, objective)).se;
   for (const auto& rc : per_replication)
     for (std::size_t t = 0; t < rc.by_mode.size(); ++t)
       for (std::size_t m = 0; m < 4; ++m) {
@@ -98,11 +100,12 @@ HistoryCache::HistoryCache(const FlightSetup& setup, int threads)
 }
 
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
-                                  const std::vector<ObjectiveTerm>& objective) const {
+                                  const std::vector<ObjectiveTerm>& objective,
+                                  bool breakdown) const {
   std::vector<ReplicationCounts> per_replication(histories_.size());
   for_each_replication(histories_.size(), threads_, [&](std::size_t r) {
     per_replication[r] =
-        count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, false);
+        count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, breakdown);
   });
   return finish(per_replication, setup_.steps(), setup_.step_s, objective);
 }

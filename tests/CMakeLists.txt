@@ -29,3 +29,6 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reference/model_reference.py
                    $<TARGET_FILE:stplace>)
 endif()
+
+stplace_test(test_optimiser stplace_optimiser)
+stplace_test(test_placement stplace_study)

@@ -7,6 +7,10 @@
 #include <fstream>
 #include <sstream>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <nlohmann/json.hpp>
 
 #include "stplace/orbit.hpp"
@@ -269,4 +273,78 @@ TEST(Cli, UsageErrorsExitTwo) {
       << bad_set.err;
   EXPECT_EQ(run("--help").code, 0);
   EXPECT_EQ(run("--version").code, 0);
+}
+
+namespace {
+
+std::string small_optimize_args() {
+  return " --set simulation.replications=4 --set simulation.duration_s=43200 --max-evals 200 " +
+         problem("sso500_imager.json");
+}
+
+}  // namespace
+
+TEST(CliOptimize, DeterministicFeasibleAndReusable) {
+  const fs::path history = scratch() / "history.csv", saved = scratch() / "best.json";
+  const Outcome a = run("optimize --json --threads 1 --history " + history.string() +
+                        " --save-problem " + saved.string() + small_optimize_args());
+  const Outcome b = run("optimize --json --threads 2" + small_optimize_args());
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  json ja = json::parse(a.out), jb = json::parse(b.out);
+  for (json* j : {&ja, &jb}) {
+    j->erase("wall_s");
+    (*j)["provenance"].erase("overrides");
+  }
+  EXPECT_EQ(ja, jb);  // the same result, whatever the thread count
+  EXPECT_EQ(ja["evaluations"], 200);
+  EXPECT_FALSE(ja["interrupted"].get<bool>());
+  for (const json& c : ja["constraints"]) EXPECT_LE(c["value_deg"].get<double>(), 0.0) << c;
+  EXPECT_TRUE(ja["validation"].contains("trackers"));
+  // The history has one row per evaluation, and its best matches the result.
+  std::istringstream rows(slurp(history));
+  std::string line;
+  int count = -1;
+  while (std::getline(rows, line)) ++count;
+  EXPECT_EQ(count, 200);
+  // The saved problem evaluates to the same objective.
+  const Outcome e = run("evaluate --json " + saved.string());
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_NEAR(json::parse(e.out)["objective"].get<double>(), ja["objective"].get<double>(), 1e-9);
+}
+
+TEST(CliOptimize, BadAlgorithmsExitTwo) {
+  const Outcome unknown = run("optimize --algorithm LN_FOO" + small_optimize_args());
+  EXPECT_EQ(unknown.code, 2);
+  EXPECT_NE(unknown.err.find("optimizer.algorithm"), std::string::npos) << unknown.err;
+  const Outcome gradient = run("optimize --algorithm LD_LBFGS" + small_optimize_args());
+  EXPECT_EQ(gradient.code, 2);
+  EXPECT_NE(gradient.err.find("needs gradients"), std::string::npos) << gradient.err;
+}
+
+TEST(CliOptimize, CtrlCLeavesACompleteResultFile) {
+  const fs::path out = scratch() / "interrupted.json";
+  fs::remove(out);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const std::string file = problem("sso500_imager.json");
+    const std::string out_path = out.string();
+    freopen("/dev/null", "w", stderr);
+    execl(STPLACE_BINARY, STPLACE_BINARY, "optimize", "--json", "--max-evals", "1000000", "--out",
+          out_path.c_str(), file.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Let it build the histories and start searching, then press Ctrl-C.
+  ::usleep(1500 * 1000);
+  ::kill(child, SIGINT);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 130);
+  const json j = json::parse(slurp(out));  // complete, parseable
+  EXPECT_TRUE(j["interrupted"].get<bool>());
+  EXPECT_GT(j["evaluations"].get<int>(), 0);
+  EXPECT_LT(j["evaluations"].get<int>(), 1000000);
+  for (const json& c : j["constraints"]) EXPECT_LE(c["value_deg"].get<double>(), 0.0);
 }

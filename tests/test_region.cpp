@@ -78,3 +78,48 @@ TEST(Region, InvalidPolygonsAreNamed) {
             std::string::npos);
   EXPECT_EQ(error_of({{square(0, 0, 10, 10), {square(1, 1, 5, 5), square(6, 6, 8, 8)}}}), "");
 }
+
+TEST(Region, SamplesAreUniformOverTheAreaAndAvoidHoles) {
+  // [0, 100] x [0, 50] with the hole [10, 40] x [10, 40] in the left half: the share of
+  // samples in each half must follow the halves' areas.
+  const Region r({{square(0, 0, 100, 50), {square(10, 10, 40, 40)}}});
+  const double area = r.area_deg2();
+  EXPECT_NEAR(area, 5000 - 900, 1e-9);
+  std::uint64_t state = 12345;
+  auto uniform = [&] {  // a small LCG: the test needs no library generator
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return double(state >> 11) * 0x1.0p-53;
+  };
+  const int n = 200000;
+  int right = 0;
+  double sum_el = 0;
+  for (int i = 0; i < n; ++i) {
+    const AzElPoint p = r.sample(uniform(), uniform(), uniform());
+    ASSERT_TRUE(r.contains(p[0], p[1])) << p[0] << " " << p[1];
+    EXPECT_FALSE(p[0] > 10.001 && p[0] < 39.999 && p[1] > 10.001 && p[1] < 39.999);
+    right += p[0] >= 50;
+    sum_el += p[1];
+  }
+  // Right half: 2500 of 4100 deg^2; 4 sigma of a binomial proportion is about 0.0044.
+  EXPECT_NEAR(double(right) / n, 2500.0 / 4100.0, 0.0045);
+  // Mean elevation: the hole is centred at 25, so the mean stays 25.
+  EXPECT_NEAR(sum_el / n, 25.0, 0.15);
+  const auto box = r.bounds_deg();
+  EXPECT_EQ(box[0], 0);
+  EXPECT_EQ(box[1], 100);
+  EXPECT_EQ(box[2], 0);
+  EXPECT_EQ(box[3], 50);
+}
+
+TEST(Region, SamplesOfSeveralPolygonsFollowTheirAreas) {
+  const Region r({{square(0, 0, 10, 10), {}}, {square(100, 0, 130, 10), {}}});
+  std::uint64_t state = 7;
+  auto uniform = [&] {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    return double(state >> 11) * 0x1.0p-53;
+  };
+  int second = 0;
+  const int n = 100000;
+  for (int i = 0; i < n; ++i) second += r.sample(uniform(), uniform(), uniform())[0] >= 100;
+  EXPECT_NEAR(double(second) / n, 0.75, 0.006);
+}

@@ -80,12 +80,21 @@ struct Evaluation {
   std::vector<Outage> outages;  ///< [m-1]
 
   double objective = 0;
+  /// Standard error of the objective: of the mean of the per-replication objectives
+  /// (each term computed within one replication; NaN with one replication).
+  double objective_se = 0;
 };
 
 /// Aggregates per-replication counts into an Evaluation (fixed order: the
 /// result does not depend on which thread produced which replication).
 Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_counts,
                      const std::vector<JointCounts>& joint, std::size_t steps, double step_s);
+
+/// The objective of each replication alone (the spread that gives objective_se).
+std::vector<double> objective_per_replication(
+    const std::vector<std::vector<TrackerCounts>>& tracker_counts,
+    const std::vector<JointCounts>& joint, std::size_t steps, double step_s,
+    const std::vector<ObjectiveTerm>& terms);
 
 /// Sum of weight * term over `terms` (MODEL.md section 10); the longest-outage
 /// term is the longest outage divided by the window K step_s.

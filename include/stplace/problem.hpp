@@ -31,9 +31,15 @@ struct SeparationConstraints {
 
 struct OptimizerSettings {
   std::string algorithm = "LN_COBYLA";
+  std::string local_algorithm =
+      "LN_COBYLA";  ///< MLSL's local search and the polish after a global run
   int max_evals = 2000;
   int starts = 8;
+  int samples = 0;  ///< random feasible points evaluated first; 0 = 4 x starts
   double xtol_deg = 0.01;
+  double initial_step_deg = 10;
+  int population = 0;  ///< 0 = NLopt's default
+  double polish_fraction = 0.2;
   std::uint64_t seed = 1;
 };
 

@@ -48,6 +48,14 @@ class Region {
   /// Total area, deg^2.
   double area_deg2() const;
 
+  /// A point uniformly distributed over the region's area in the az/el plane
+  /// (area-weighted over a constrained triangulation), from three uniforms in
+  /// [0, 1). Azimuth as in the polygon (may lie beyond +-180 deg).
+  AzElPoint sample(double u1, double u2, double u3) const;
+
+  /// Bounding box {az_min, az_max, el_min, el_max}, deg.
+  std::array<double, 4> bounds_deg() const;
+
   const std::vector<PolygonWithHoles>& polygons() const { return polygons_; }
 
  private:

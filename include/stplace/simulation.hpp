@@ -22,8 +22,10 @@ class HistoryCache {
  public:
   HistoryCache(const FlightSetup& setup, int threads);
 
+  /// `breakdown`: also count why each tracker is blind per attitude mode (slower;
+  /// for reports, not for the optimiser's inner loop).
   Evaluation evaluate(const std::vector<Tracker>& trackers,
-                      const std::vector<ObjectiveTerm>& objective) const;
+                      const std::vector<ObjectiveTerm>& objective, bool breakdown = false) const;
 
   const std::vector<AttitudeHistory>& histories() const { return histories_; }
 

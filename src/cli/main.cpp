@@ -1,5 +1,8 @@
 // stplace: the command line, a thin layer over the library.
+#include <atomic>
 #include <cerrno>
+#include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -17,7 +20,10 @@
 #include "stplace/problem.hpp"
 #include "stplace/report.hpp"
 #include "stplace/simulation.hpp"
+#include "stplace/study.hpp"
 #include "stplace/version.hpp"
+
+#include <unistd.h>
 
 namespace {
 
@@ -157,6 +163,75 @@ int run_timeline(const CommonOptions& o) {
   return 0;
 }
 
+// Ctrl-C asks the search to stop and still write its best placement; a second
+// Ctrl-C ends the process at once.
+std::atomic<bool> g_interrupted{false};
+
+extern "C" void on_interrupt(int) {
+  if (g_interrupted.exchange(true)) _exit(130);
+}
+
+struct OptimizeOptions {
+  std::string algorithm, history_path, save_problem_path;
+  long long max_evals = 0, seed = -1, starts = 0;
+};
+
+int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
+  // The command-line settings are overrides of the file's optimizer block, validated and recorded.
+  if (!opt.algorithm.empty())
+    o.overrides.push_back("optimizer.algorithm=\"" + opt.algorithm + "\"");
+  if (opt.max_evals > 0)
+    o.overrides.push_back("optimizer.max_evals=" + std::to_string(opt.max_evals));
+  if (opt.starts > 0) o.overrides.push_back("optimizer.starts=" + std::to_string(opt.starts));
+  if (opt.seed >= 0) o.overrides.push_back("optimizer.seed=" + std::to_string(opt.seed));
+  const Loaded l = load(o);
+
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
+
+  const bool show_progress = isatty(STDERR_FILENO);
+  const auto start = std::chrono::steady_clock::now();
+  auto last = start;
+  ProgressFunction progress;
+  if (show_progress) {
+    progress = [&](const SearchResult& r, int max_evals) {
+      const auto now = std::chrono::steady_clock::now();
+      if (now - last < std::chrono::milliseconds(250) && r.evaluations < max_evals) return;
+      last = now;
+      const double elapsed = std::chrono::duration<double>(now - start).count();
+      const double remaining = elapsed / r.evaluations * (max_evals - r.evaluations);
+      std::fprintf(stderr, "\r  %d / %d evaluations, best %.6f, %.1f s elapsed, ~%.0f s left   ",
+                   r.evaluations, max_evals, r.found_feasible ? r.best_objective : NAN, elapsed,
+                   remaining);
+    };
+  }
+  const StudyResult study = optimise_placement(l.problem, o.threads, &g_interrupted, progress);
+  if (show_progress) std::fprintf(stderr, "\n");
+
+  if (!opt.history_path.empty()) {
+    std::ostringstream csv;
+    write_history_csv(csv, study);
+    CommonOptions to_file = o;
+    to_file.out_path = opt.history_path;
+    emit(to_file, csv.str());
+  }
+  if (!opt.save_problem_path.empty()) {
+    CommonOptions to_file = o;
+    to_file.out_path = opt.save_problem_path;
+    emit(to_file, resolved_json(study.best_problem).dump(2) + "\n");
+  }
+  if (o.json_output) {
+    json j = study_json(study);
+    j["provenance"] = provenance_json(l.provenance, l.problem);
+    emit(o, j.dump(2) + "\n");
+  } else {
+    emit(o, study_text(study));
+  }
+  return study.search.interrupted ? 130 : 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -176,6 +251,25 @@ int main(int argc, char** argv) {
   CLI::App* timeline =
       app.add_subcommand("timeline", "one CSV row per step of the first replication");
   add_common(timeline, timeline_options);
+  CommonOptions optimize_options;
+  OptimizeOptions optimize_extra;
+  CLI::App* optimize = app.add_subcommand(
+      "optimize", "search the free trackers' az/el and print the best placement");
+  add_common(optimize, optimize_options);
+  optimize->add_option("--algorithm", optimize_extra.algorithm,
+                       "NLopt algorithm (overrides the file)");
+  optimize
+      ->add_option("--max-evals", optimize_extra.max_evals,
+                   "evaluation budget (overrides the file)")
+      ->check(CLI::PositiveNumber);
+  optimize->add_option("--starts", optimize_extra.starts, "local runs (overrides the file)")
+      ->check(CLI::PositiveNumber);
+  optimize->add_option("--seed", optimize_extra.seed, "optimiser seed (overrides the file)")
+      ->check(CLI::NonNegativeNumber);
+  optimize->add_option("--history", optimize_extra.history_path,
+                       "write every evaluation (x, objective, feasible) as CSV");
+  optimize->add_option("--save-problem", optimize_extra.save_problem_path,
+                       "write the problem with the best placement, ready for evaluate");
 
   try {
     app.parse(argc, argv);
@@ -190,6 +284,7 @@ int main(int argc, char** argv) {
     if (*check) return run_check(check_options, resolved);
     if (*evaluate) return run_evaluate(evaluate_options);
     if (*timeline) return run_timeline(timeline_options);
+    if (*optimize) return run_optimize(optimize_options, optimize_extra);
   } catch (const stplace::InputError& e) {
     std::cerr << "stplace: error: " << e.what() << "\n";
     return kExitInput;

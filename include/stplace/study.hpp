@@ -1,0 +1,48 @@
+#pragma once
+// A placement study: the placement problem (placement.hpp) searched by the
+// optimiser (optimiser.hpp), then the best placement re-estimated on fresh
+// random streams the search never saw (the in-sample optimum is biased upwards).
+#include <atomic>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "stplace/metrics.hpp"
+#include "stplace/optimiser.hpp"
+#include "stplace/placement.hpp"
+#include "stplace/problem.hpp"
+
+namespace stplace {
+
+struct StudyResult {
+  Problem best_problem;   ///< the problem with every free tracker at the best placement
+  Evaluation best;        ///< on the search's common random numbers
+  Evaluation validation;  ///< the same placement on fresh streams
+  std::uint64_t validation_seed = 0;
+  SearchResult search;
+  std::vector<std::string> constraint_names;
+  std::vector<double> constraint_values_deg;  ///< at the best placement, all <= 0
+  std::vector<std::string> variable_names;
+  std::vector<std::string> warnings;
+  double wall_s = 0;
+};
+
+/// The search settings the problem's `optimizer` block asks for.
+SearchSettings search_settings(const OptimizerSettings& settings);
+
+/// Runs the whole study. Throws InputError for settings or constraints that
+/// cannot work (an unknown or refused algorithm, no feasible placement).
+StudyResult optimise_placement(const Problem& problem, int threads,
+                               const std::atomic<bool>* stop = nullptr,
+                               const ProgressFunction& progress = {});
+
+/// What `optimize --json` prints: evaluate's object for the best placement plus
+/// evaluations, algorithm, result code, interrupted, validation, constraints, warnings.
+nlohmann::json study_json(const StudyResult& study);
+std::string study_text(const StudyResult& study);
+/// Every evaluation: index, run, the decision variables, objective, feasible, max violation.
+void write_history_csv(std::ostream& out, const StudyResult& study);
+
+}  // namespace stplace

@@ -1,0 +1,202 @@
+#include "stplace/study.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "stplace/error.hpp"
+#include "stplace/report.hpp"
+
+namespace stplace {
+namespace {
+
+// The placement problem as the optimiser sees it.
+class PlacementBlackBox final : public BlackBox {
+ public:
+  explicit PlacementBlackBox(const PlacementProblem& p) : p_(p) {}
+  std::size_t dimension() const override { return p_.dimension(); }
+  std::vector<double> lower_bounds() const override { return p_.lower_bounds(); }
+  std::vector<double> upper_bounds() const override { return p_.upper_bounds(); }
+  std::size_t constraint_count() const override { return p_.constraint_count(); }
+  std::vector<double> constraints(std::span<const double> x) const override {
+    return p_.constraints(x);
+  }
+  double objective(std::span<const double> x) override { return p_.evaluate(x).objective; }
+  std::vector<double> random_point(std::uint64_t seed, std::uint64_t k) const override {
+    return p_.sample(seed, k);
+  }
+
+ private:
+  const PlacementProblem& p_;
+};
+
+// SplitMix64: a seed for the validation streams, far from the search's.
+std::uint64_t mix(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+SearchSettings search_settings(const OptimizerSettings& o) {
+  SearchSettings s;
+  s.algorithm = o.algorithm;
+  s.local_algorithm = o.local_algorithm;
+  s.max_evals = o.max_evals;
+  s.starts = o.starts;
+  s.samples = o.samples;
+  s.xtol = o.xtol_deg;
+  s.initial_step = o.initial_step_deg;
+  s.population = o.population;
+  s.polish_fraction = o.polish_fraction;
+  s.seed = o.seed;
+  return s;
+}
+
+StudyResult optimise_placement(const Problem& problem, int threads, const std::atomic<bool>* stop,
+                               const ProgressFunction& progress) {
+  const auto start = std::chrono::steady_clock::now();
+  const PlacementProblem placement(problem, threads);
+  PlacementBlackBox box(placement);
+  StudyResult out;
+  try {
+    out.search = maximise(box, search_settings(problem.optimizer), stop, progress);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("optimizer.algorithm", e.what());
+  } catch (const std::runtime_error& e) {
+    if (!box.constraint_count()) throw;
+    throw InputError("constraints", e.what());
+  }
+  if (!out.search.found_feasible)
+    throw std::runtime_error("the search ended before it evaluated any feasible placement");
+
+  const std::vector<double>& x = out.search.best_x;
+  out.best_problem = problem;
+  const std::vector<Tracker> trackers = placement.trackers_at(x);
+  for (std::size_t t = 0; t < trackers.size(); ++t)
+    out.best_problem.trackers[t].tracker = trackers[t];
+  out.best = placement.evaluate(x, true);
+  out.constraint_names = placement.constraint_names();
+  out.constraint_values_deg = placement.constraints(x);
+  out.variable_names = placement.variable_names();
+  if (max_violation(out.constraint_values_deg) > 0)
+    throw std::logic_error("internal error: the best placement violates a constraint");
+
+  FlightSetup fresh = problem.flight;
+  out.validation_seed = mix(problem.flight.seed ^ mix(problem.optimizer.seed));
+  fresh.seed = out.validation_seed;
+  out.validation = evaluate_placement(fresh, trackers, problem.objective, threads);
+  const double se =
+      std::hypot(std::isfinite(out.best.objective_se) ? out.best.objective_se : 0.0,
+                 std::isfinite(out.validation.objective_se) ? out.validation.objective_se : 0.0);
+  const double gap = out.best.objective - out.validation.objective;
+  if (se > 0 && std::abs(gap) > 3 * se) {
+    out.warnings.push_back(
+        "the validation objective differs from the in-sample one by " + std::to_string(gap) + " (" +
+        std::to_string(gap / se) +
+        " standard errors): the search has fitted the noise of its random streams; raise "
+        "simulation.replications");
+  } else if (se == 0 && gap != 0) {
+    out.warnings.push_back("the validation objective differs from the in-sample one by " +
+                           std::to_string(gap) + " with a zero standard error");
+  }
+  if (out.search.interrupted)
+    out.warnings.push_back("interrupted: the best placement found so far");
+  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+nlohmann::json study_json(const StudyResult& st) {
+  using nlohmann::json;
+  json j = evaluation_json(st.best_problem, st.best);
+  j["evaluations"] = st.search.evaluations;
+  j["algorithm"] = st.best_problem.optimizer.algorithm;
+  j["method"] = st.search.method;
+  j["result_code"] = st.search.result_code;
+  j["interrupted"] = st.search.interrupted;
+  j["wall_s"] = st.wall_s;
+  json v = evaluation_json(st.best_problem, st.validation);
+  v["seed"] = st.validation_seed;
+  v.erase("name");
+  j["validation"] = v;
+  json constraints = json::array();
+  for (std::size_t i = 0; i < st.constraint_names.size(); ++i)
+    constraints.push_back(
+        {{"name", st.constraint_names[i]}, {"value_deg", st.constraint_values_deg[i]}});
+  j["constraints"] = constraints;
+  j["warnings"] = st.warnings;
+  json x = json::object();
+  for (std::size_t i = 0; i < st.variable_names.size(); ++i)
+    x[st.variable_names[i]] = st.search.best_x[i];
+  j["best_x"] = x;
+  for (std::size_t t = 0; t < st.best_problem.trackers.size(); ++t)
+    j["trackers"][t]["fixed"] = st.best_problem.trackers[t].fixed;
+  return j;
+}
+
+std::string study_text(const StudyResult& st) {
+  std::ostringstream o;
+  o << evaluation_text(st.best_problem, st.best);
+  char line[256];
+  std::snprintf(
+      line, sizeof line,
+      "\nvalidation on fresh random streams: objective %.6f +- %.6f (in-sample %.6f +- %.6f)\n",
+      st.validation.objective, st.validation.objective_se, st.best.objective, st.best.objective_se);
+  o << line;
+  for (std::size_t t = 0; t < st.validation.trackers.size(); ++t) {
+    std::snprintf(line, sizeof line, "  %-10s T_rel %.4f +- %.4f\n",
+                  st.best_problem.trackers[t].tracker.name.c_str(),
+                  st.validation.trackers[t].t_rel.mean, st.validation.trackers[t].t_rel.se);
+    o << line;
+  }
+  o << "\nsearch: " << st.search.method << "\n  " << st.search.evaluations << " evaluations in "
+    << std::fixed;
+  o.precision(1);
+  o << st.wall_s << " s, last NLopt result " << st.search.result_code
+    << (st.search.interrupted ? ", INTERRUPTED" : "") << "\n";
+  if (!st.constraint_names.empty()) {
+    o << "constraints at the best placement (<= 0 holds; deg):\n";
+    for (std::size_t i = 0; i < st.constraint_names.size(); ++i) {
+      std::snprintf(line, sizeof line, "  %-34s %9.3f\n", st.constraint_names[i].c_str(),
+                    st.constraint_values_deg[i]);
+      o << line;
+    }
+  }
+  for (const std::string& w : st.warnings) o << "warning: " << w << "\n";
+  return o.str();
+}
+
+void write_history_csv(std::ostream& out, const StudyResult& st) {
+  out << "evaluation,run";
+  for (const std::string& name : st.variable_names) out << "," << name;
+  out << ",objective,feasible,max_violation_deg,best_feasible_objective\n";
+  char buffer[64];
+  for (std::size_t i = 0; i < st.search.history.size(); ++i) {
+    const EvaluationRecord& e = st.search.history[i];
+    out << i + 1 << "," << e.run;
+    for (double v : e.x) {
+      std::snprintf(buffer, sizeof buffer, ",%.10g", v);
+      out << buffer;
+    }
+    std::snprintf(buffer, sizeof buffer, ",%.10g,%d,%.6g", e.objective,
+                  e.max_violation <= 0 ? 1 : 0, e.max_violation);
+    out << buffer;
+    const double best = st.search.best_so_far[i];
+    if (std::isnan(best))
+      out << ",";
+    else {
+      std::snprintf(buffer, sizeof buffer, ",%.10g", best);
+      out << buffer;
+    }
+    out << "\n";
+  }
+}
+
+}  // namespace stplace
