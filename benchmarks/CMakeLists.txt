@@ -8,3 +8,11 @@ if(STPLACE_BUILD_TESTS)
   add_test(NAME benchmarks.smoke
            COMMAND bench_simulation --benchmark_min_time=0.01 --benchmark_filter=/8640)
 endif()
+
+add_executable(bench_study bench_study.cpp)
+target_link_libraries(bench_study PRIVATE stplace_study benchmark::benchmark stplace_warnings)
+target_compile_definitions(bench_study PRIVATE STPLACE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+if(STPLACE_BUILD_TESTS)
+  add_test(NAME benchmarks.study_smoke
+           COMMAND bench_study --benchmark_min_time=0.01 --benchmark_filter=Evaluation/1)
+endif()
