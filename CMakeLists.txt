@@ -64,9 +64,13 @@ target_link_libraries(stplace_problem PUBLIC stplace_model stplace_region nlohma
                       PRIVATE stplace_optimiser OpenSSL::Crypto stplace_warnings)
 
 # A placement study: the placement problem searched by the optimiser.
-add_library(stplace_study STATIC src/placement.cpp src/study.cpp)
+add_library(stplace_plot STATIC src/plot.cpp)
+target_include_directories(stplace_plot PUBLIC include)
+target_link_libraries(stplace_plot PRIVATE stplace_warnings)
+
+add_library(stplace_study STATIC src/placement.cpp src/study.cpp src/skymap.cpp src/figures.cpp)
 target_include_directories(stplace_study PUBLIC include)
-target_link_libraries(stplace_study PUBLIC stplace_problem stplace_optimiser PRIVATE stplace_warnings)
+target_link_libraries(stplace_study PUBLIC stplace_problem stplace_optimiser stplace_plot PRIVATE stplace_warnings)
 
 # The command line: a thin layer over the library.
 add_executable(stplace src/cli/main.cpp)

@@ -52,4 +52,44 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
   return {sky, sun, earth};
 }
 
+void evaluate_directions(const AttitudeHistory& h, const Tracker& tracker, double earth_radius_m,
+                         std::span<const float> dir_x, std::span<const float> dir_y,
+                         std::span<const float> dir_z, const std::uint8_t* mask,
+                         std::uint32_t* sky, std::uint32_t* sun, std::uint32_t* earth,
+                         std::uint32_t* masked) {
+  const auto cos_sun = static_cast<float>(std::cos(tracker.sun_half_angle_rad));
+  const auto cos_extra = static_cast<float>(std::cos(tracker.earth_extra_rad));
+  const auto sin_extra = static_cast<float>(std::sin(tracker.earth_extra_rad));
+  const auto limb_radius = static_cast<float>(earth_radius_m + tracker.atmosphere_m);
+  const std::size_t n = dir_x.size();
+  const float* ex = dir_x.data();
+  const float* ey = dir_y.data();
+  const float* ez = dir_z.data();
+  // Tiles of directions small enough for L1: each tile streams the history once.
+  constexpr std::size_t kTile = 256;
+  for (std::size_t start = 0; start < n; start += kTile) {
+    const std::size_t end = std::min(n, start + kTile);
+    for (std::size_t k = 0; k < h.steps; ++k) {
+      const float sx = h.sun_x[k], sy = h.sun_y[k], sz = h.sun_z[k];
+      const float nx = h.nadir_x[k], ny = h.nadir_y[k], nz = h.nadir_z[k];
+      const float sin_rho = std::min(1.0f, limb_radius * h.inv_radius_per_m[k]);
+      const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
+      const float cos_limit = cos_rho * cos_extra - sin_rho * sin_extra;
+      const std::uint32_t can_blind = h.sun_can_blind[k];
+      const std::uint32_t in_mask = mask ? mask[k] : 0u;
+      for (std::size_t d = start; d < end; ++d) {
+        const float to_sun = ex[d] * sx + ey[d] * sy + ez[d] * sz;
+        const float to_nadir = ex[d] * nx + ey[d] * ny + ez[d] * nz;
+        const std::uint32_t blinded = static_cast<std::uint32_t>(to_sun >= cos_sun) & can_blind;
+        const std::uint32_t blocked = to_nadir > cos_limit;
+        const std::uint32_t clear = 1u ^ (blinded | blocked);
+        sun[d] += blinded;
+        earth[d] += blocked;
+        sky[d] += clear;
+        masked[d] += clear & in_mask;
+      }
+    }
+  }
+}
+
 }  // namespace stplace

@@ -5,6 +5,7 @@
 // positive towards the zenith side -Z_B: e = (cos el cos az, cos el sin az, -sin el).
 #include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 
 #include "stplace/flight.hpp"
@@ -42,5 +43,17 @@ struct TrackerCounts {
 TrackerCounts evaluate_tracker(const AttitudeHistory& history, const Tracker& tracker,
                                double earth_radius_m, std::uint8_t* sky_out,
                                std::uint8_t* cause_out = nullptr);
+
+/// The same tests for many boresights at once (the sky-map kernel): directions
+/// (dir_x, dir_y, dir_z, unit, body axes, single precision) share the
+/// tracker's exclusion angles. Adds each direction's counts over `history` to
+/// sky, sun and earth; with `mask` not null, also adds to masked the steps where the
+/// direction sees sky and mask[k] is 1. Every decision is the one
+/// evaluate_tracker makes for the same boresight, bit for bit.
+void evaluate_directions(const AttitudeHistory& history, const Tracker& exclusion,
+                         double earth_radius_m, std::span<const float> dir_x,
+                         std::span<const float> dir_y, std::span<const float> dir_z,
+                         const std::uint8_t* mask, std::uint32_t* sky, std::uint32_t* sun,
+                         std::uint32_t* earth, std::uint32_t* masked);
 
 }  // namespace stplace

@@ -1,6 +1,9 @@
 // stplace: the command line, a thin layer over the library.
 #include <atomic>
 #include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <tuple>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -16,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/error.hpp"
+#include "stplace/figures.hpp"
+#include "stplace/skymap.hpp"
 #include "stplace/overrides.hpp"
 #include "stplace/problem.hpp"
 #include "stplace/report.hpp"
@@ -143,8 +148,15 @@ json csv_row(const std::string& line) {
   return row;
 }
 
-int run_timeline(const CommonOptions& o) {
+int run_timeline(const CommonOptions& o, const std::string& svg_path, double orbits) {
   const Loaded l = load(o);
+  if (!svg_path.empty()) {
+    CommonOptions to_file = o;
+    to_file.out_path = svg_path;
+    const double period = summarize_orbit(l.problem.flight).keplerian_period_s;
+    emit(to_file, timeline_strip_svg(l.problem, orbits * period));
+    if (o.out_path.empty() && !o.json_output) return 0;  // the picture was what was asked
+  }
   std::ostringstream csv;
   write_timeline_csv(csv, l.problem);
   if (!o.json_output) {
@@ -163,6 +175,135 @@ int run_timeline(const CommonOptions& o) {
   return 0;
 }
 
+struct MapOptions {
+  std::string tracker, what = "t_rel", gain_term, csv_path, svg_path, az_range, el_range, levels;
+  double grid_deg = 5;
+};
+
+// "a,b" -> {a, b}; throws InputError naming the option.
+std::pair<double, double> parse_range(const std::string& text, const std::string& option) {
+  const auto comma = text.find(',');
+  try {
+    if (comma == std::string::npos) throw std::invalid_argument("no comma");
+    std::size_t used = 0;
+    const double a = std::stod(text.substr(0, comma), &used);
+    const double b = std::stod(text.substr(comma + 1), &used);
+    return {a, b};
+  } catch (const std::exception&) {
+    throw InputError(option, "expected MIN,MAX in degrees, got \"" + text + "\"");
+  }
+}
+
+std::vector<double> parse_levels(const std::string& text) {
+  std::vector<double> levels;
+  std::stringstream s(text);
+  std::string item;
+  while (std::getline(s, item, ',')) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v))
+      throw InputError("--levels", "expected numbers separated by commas, got \"" + text + "\"");
+    levels.push_back(v);
+  }
+  return levels;
+}
+
+std::string shortest(double v) {
+  char b[32];
+  const auto r = std::to_chars(b, b + sizeof b, v);
+  return std::string(b, r.ptr);
+}
+
+int run_map(const CommonOptions& o, const MapOptions& m) {
+  const Loaded l = load(o);
+  const Problem& p = l.problem;
+  SkyMapRequest q;
+  if (m.tracker.empty()) {
+    q.tracker = 0;
+  } else {
+    q.tracker = p.trackers.size();
+    std::string names;
+    for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+      if (p.trackers[t].tracker.name == m.tracker) q.tracker = t;
+      names += (t ? ", " : "") + p.trackers[t].tracker.name;
+    }
+    if (q.tracker == p.trackers.size())
+      throw InputError("--tracker", "no tracker named \"" + m.tracker + "\"; the problem has " + names);
+  }
+  q.grid_deg = m.grid_deg;
+  if (!m.az_range.empty()) std::tie(q.az_min_deg, q.az_max_deg) = parse_range(m.az_range, "--az");
+  if (!m.el_range.empty()) std::tie(q.el_min_deg, q.el_max_deg) = parse_range(m.el_range, "--el");
+  if (m.what != "t_rel" && m.what != "sun" && m.what != "earth" && m.what != "gain")
+    throw InputError("--what", "expected t_rel, sun, earth or gain, got \"" + m.what + "\"");
+  if (m.what == "gain" || !m.gain_term.empty()) {
+    std::string key = m.gain_term;
+    if (key.empty()) {
+      for (const ObjectiveTerm& t : p.objective)
+        if (t.kind == ObjectiveTerm::Kind::at_least && key.empty()) key = t.key();
+      if (key.empty()) key = "at_least_2";
+    }
+    int mm = 0;
+    if (key.rfind("at_least_", 0) != 0 || std::sscanf(key.c_str() + 9, "%d", &mm) != 1)
+      throw InputError("--gain-term", "expected at_least_<m>, got \"" + key + "\"");
+    q.gain_term = ObjectiveTerm{ObjectiveTerm::Kind::at_least, mm, 1.0};
+  }
+  const std::vector<double> levels =
+      m.levels.empty() ? (m.what == "gain" ? std::vector<double>{} : std::vector<double>{0.5, 0.8, 0.9})
+                       : parse_levels(m.levels);
+  const SkyMap map = compute_sky_map(p, q, o.threads);
+
+  std::ostringstream csv;
+  csv << "az_deg,el_deg,t_rel,sun_blinded,earth_blocked" << (map.gain.empty() ? "" : ",gain") << "\n";
+  for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+    for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
+      csv << shortest(map.az_deg[i]) << ',' << shortest(map.el_deg[j]) << ','
+          << shortest(map.at(map.t_rel, i, j)) << ',' << shortest(map.at(map.sun_blinded, i, j)) << ','
+          << shortest(map.at(map.earth_blocked, i, j));
+      if (!map.gain.empty()) csv << ',' << shortest(map.at(map.gain, i, j));
+      csv << '\n';
+    }
+  if (!m.svg_path.empty()) {
+    CommonOptions to_file = o;
+    to_file.out_path = m.svg_path;
+    emit(to_file, sky_map_svg(p, map, q.tracker, m.what, levels));
+  }
+  if (!m.csv_path.empty()) {
+    CommonOptions to_file = o;
+    to_file.out_path = m.csv_path;
+    emit(to_file, csv.str());
+  }
+  if (o.json_output) {
+    json j = {{"tracker", p.trackers[q.tracker].tracker.name}, {"az_deg", map.az_deg}, {"el_deg", map.el_deg},
+              {"t_rel", map.t_rel}, {"sun_blinded", map.sun_blinded}, {"earth_blocked", map.earth_blocked},
+              {"steps", map.steps}, {"replications", map.replications}, {"layout", "index = i_az * len(el_deg) + i_el"}};
+    if (!map.gain.empty()) {
+      j["gain"] = map.gain;
+      j["gain_term"] = map.gain_term;
+      j["gain_baseline"] = map.gain_baseline;
+    }
+    j["provenance"] = provenance_json(l.provenance, p);
+    emit(o, j.dump() + "\n");
+  } else if (m.svg_path.empty() && m.csv_path.empty()) {
+    emit(o, csv.str());
+  } else if (!o.out_path.empty()) {
+    emit(o, csv.str());
+  }
+  return 0;
+}
+
+int run_report(const std::string& result_path, const std::string& out_path, int threads) {
+  const std::string text = read_file(result_path);
+  const json result = parse_json_text(text, result_path);
+  CommonOptions o;
+  o.out_path = out_path;
+  try {
+    emit(o, study_report_html(result, threads));
+  } catch (const json::exception& e) {
+    throw InputError(result_path, std::string("not an `optimize --json` result: ") + e.what());
+  }
+  return 0;
+}
+
 // Ctrl-C asks the search to stop and still write its best placement; a second
 // Ctrl-C ends the process at once.
 std::atomic<bool> g_interrupted{false};
@@ -172,7 +313,7 @@ extern "C" void on_interrupt(int) {
 }
 
 struct OptimizeOptions {
-  std::string algorithm, history_path, save_problem_path;
+  std::string algorithm, history_path, save_problem_path, report_path;
   long long max_evals = 0, seed = -1, starts = 0;
 };
 
@@ -222,13 +363,14 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     to_file.out_path = opt.save_problem_path;
     emit(to_file, resolved_json(study.best_problem).dump(2) + "\n");
   }
-  if (o.json_output) {
-    json j = study_json(study);
-    j["provenance"] = provenance_json(l.provenance, l.problem);
-    emit(o, j.dump(2) + "\n");
-  } else {
-    emit(o, study_text(study));
+  json j = study_json(study);
+  j["provenance"] = provenance_json(l.provenance, l.problem);
+  if (!opt.report_path.empty()) {
+    CommonOptions to_file = o;
+    to_file.out_path = opt.report_path;
+    emit(to_file, study_report_html(j, o.threads));
   }
+  emit(o, o.json_output ? j.dump(2) + "\n" : study_text(study));
   return study.search.interrupted ? 130 : 0;
 }
 
@@ -251,6 +393,11 @@ int main(int argc, char** argv) {
   CLI::App* timeline =
       app.add_subcommand("timeline", "one CSV row per step of the first replication");
   add_common(timeline, timeline_options);
+  std::string timeline_svg_path;
+  double timeline_orbits = 3;
+  timeline->add_option("--svg", timeline_svg_path, "write the timeline strip as an SVG image");
+  timeline->add_option("--orbits", timeline_orbits, "orbits shown in the SVG strip (default 3)")
+      ->check(CLI::Range(0.01, 1000.0));
   CommonOptions optimize_options;
   OptimizeOptions optimize_extra;
   CLI::App* optimize = app.add_subcommand(
@@ -270,6 +417,29 @@ int main(int argc, char** argv) {
                        "write every evaluation (x, objective, feasible) as CSV");
   optimize->add_option("--save-problem", optimize_extra.save_problem_path,
                        "write the problem with the best placement, ready for evaluate");
+  optimize->add_option("--report", optimize_extra.report_path,
+                       "write a self-contained HTML study report (maps, timeline, convergence)");
+
+  CommonOptions map_options;
+  MapOptions map_extra;
+  CLI::App* map = app.add_subcommand("map", "T_rel of one tracker over an az/el grid (CSV, SVG)");
+  add_common(map, map_options);
+  map->add_option("--tracker", map_extra.tracker, "the tracker whose exclusion angles are mapped (default: the first)");
+  map->add_option("--grid-deg", map_extra.grid_deg, "grid step, deg (default 5)");
+  map->add_option("--az", map_extra.az_range, "azimuth range MIN,MAX, deg (default -180,180)");
+  map->add_option("--el", map_extra.el_range, "elevation range MIN,MAX, deg (default -90,90)");
+  map->add_option("--what", map_extra.what, "t_rel (default), sun, earth, or gain");
+  map->add_option("--gain-term", map_extra.gain_term, "the redundancy term of a gain map (default: the objective's, else at_least_2)");
+  map->add_option("--levels", map_extra.levels, "contour levels, e.g. 0.5,0.8,0.9");
+  map->add_option("--csv", map_extra.csv_path, "write the grid as CSV");
+  map->add_option("--svg", map_extra.svg_path, "write the map as an SVG image");
+
+  std::string report_input, report_out;
+  int report_threads = 0;
+  CLI::App* report = app.add_subcommand("report", "an HTML study report from a saved `optimize --json` result");
+  report->add_option("result", report_input, "the result file (JSON)")->required();
+  report->add_option("--out", report_out, "the HTML file (default: standard output)");
+  report->add_option("--threads", report_threads, "threads (default: every core)");
 
   try {
     app.parse(argc, argv);
@@ -283,7 +453,9 @@ int main(int argc, char** argv) {
   try {
     if (*check) return run_check(check_options, resolved);
     if (*evaluate) return run_evaluate(evaluate_options);
-    if (*timeline) return run_timeline(timeline_options);
+    if (*timeline) return run_timeline(timeline_options, timeline_svg_path, timeline_orbits);
+    if (*map) return run_map(map_options, map_extra);
+    if (*report) return run_report(report_input, report_out, report_threads);
     if (*optimize) return run_optimize(optimize_options, optimize_extra);
   } catch (const stplace::InputError& e) {
     std::cerr << "stplace: error: " << e.what() << "\n";

@@ -1,0 +1,132 @@
+#include "stplace/skymap.hpp"
+
+#include <cmath>
+#include <exception>
+
+#include <omp.h>
+
+#include "stplace/error.hpp"
+#include "stplace/simulation.hpp"
+
+namespace stplace {
+namespace {
+
+std::vector<double> axis(double lo, double hi, double step, bool include_hi) {
+  std::vector<double> v;
+  for (std::size_t i = 0;; ++i) {
+    const double x = lo + static_cast<double>(i) * step;  // no accumulated rounding
+    if (include_hi ? x > hi + 1e-9 : x >= hi - 1e-9) break;
+    v.push_back(x);
+  }
+  return v;
+}
+
+}  // namespace
+
+SkyMap compute_sky_map(const Problem& problem, const SkyMapRequest& q, int threads) {
+  if (!(q.grid_deg > 0 && q.grid_deg <= 90))
+    throw InputError("--grid-deg", "must be in (0, 90] deg, got " + std::to_string(q.grid_deg));
+  if (!(q.az_min_deg >= -360 && q.az_max_deg <= 360 && q.az_min_deg < q.az_max_deg))
+    throw InputError("--az", "expected MIN,MAX with -360 <= MIN < MAX <= 360 deg");
+  if (!(q.el_min_deg >= -90 && q.el_max_deg <= 90 && q.el_min_deg <= q.el_max_deg))
+    throw InputError("--el", "expected MIN,MAX with -90 <= MIN <= MAX <= 90 deg");
+  if (q.tracker >= problem.trackers.size()) throw InputError("--tracker", "no such tracker");
+  const std::size_t n_trackers = problem.trackers.size();
+  if (q.gain_term) {
+    if (n_trackers < 2)
+      throw InputError("--what", "a gain map needs at least one other tracker");
+    if (q.gain_term->kind != ObjectiveTerm::Kind::at_least || q.gain_term->m < 1 ||
+        q.gain_term->m > static_cast<int>(n_trackers))
+      throw InputError("--gain-term", "expected at_least_<m> with m in 1.." + std::to_string(n_trackers));
+  }
+
+  SkyMap map;
+  map.az_deg = axis(q.az_min_deg, q.az_max_deg, q.grid_deg, false);
+  map.el_deg = axis(q.el_min_deg, q.el_max_deg, q.grid_deg, true);
+  const std::size_t D = map.az_deg.size() * map.el_deg.size();
+  if (D > 2'000'000)
+    throw InputError("--grid-deg", "asks for " + std::to_string(D) + " directions; the limit is 2000000");
+  std::vector<float> dx(D), dy(D), dz(D);
+  for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+    for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
+      // The same conversion as a tracker's az_deg/el_deg in a problem file.
+      const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
+      const std::size_t d = i * map.el_deg.size() + j;
+      dx[d] = static_cast<float>(e.x);
+      dy[d] = static_cast<float>(e.y);
+      dz[d] = static_cast<float>(e.z);
+    }
+
+  const FlightSetup& f = problem.flight;
+  const std::size_t R = f.replications, K = f.steps();
+  map.steps = K;
+  map.replications = R;
+  const Tracker& exclusion = problem.trackers[q.tracker].tracker;
+  // Per-replication counts, so that every mean is taken exactly as evaluate takes it.
+  std::vector<std::uint32_t> sky(R * D), sun(R * D), earth(R * D), masked(R * D);
+  std::vector<std::uint64_t> baseline(R, 0);
+  const int n_threads = resolve_threads(threads);
+  std::vector<AttitudeHistory> buffers(static_cast<std::size_t>(n_threads));
+  std::exception_ptr error;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(n_threads)
+  for (std::size_t r = 0; r < R; ++r) {
+    try {
+      AttitudeHistory& h = buffers[static_cast<std::size_t>(omp_get_thread_num())];
+      build_history_into(f, r, h);
+      std::vector<std::uint8_t> mask;
+      if (q.gain_term) {
+        // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
+        std::vector<std::uint8_t> others(K, 0), flags(K);
+        for (std::size_t t = 0; t < n_trackers; ++t) {
+          if (t == q.tracker) continue;
+          evaluate_tracker(h, problem.trackers[t].tracker, f.constants.earth_radius_m, flags.data());
+          for (std::size_t k = 0; k < K; ++k) others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
+        }
+        mask.resize(K);
+        const auto m = static_cast<unsigned>(q.gain_term->m);
+        for (std::size_t k = 0; k < K; ++k) {
+          mask[k] = others[k] == m - 1;
+          baseline[r] += others[k] >= m;
+        }
+      }
+      evaluate_directions(h, exclusion, f.constants.earth_radius_m, dx, dy, dz,
+                          mask.empty() ? nullptr : mask.data(), &sky[r * D], &sun[r * D],
+                          &earth[r * D], &masked[r * D]);
+    } catch (...) {
+#pragma omp critical(stplace_skymap_error)
+      if (!error) error = std::current_exception();
+    }
+  }
+  if (error) std::rethrow_exception(error);
+
+  const auto Kd = static_cast<double>(K);
+  auto mean_of = [&](const std::vector<std::uint32_t>& counts, std::size_t d) {
+    std::vector<double> per(R);
+    for (std::size_t r = 0; r < R; ++r) per[r] = static_cast<double>(counts[r * D + d]) / Kd;
+    return estimate(per).mean;
+  };
+  map.t_rel.resize(D);
+  map.sun_blinded.resize(D);
+  map.earth_blocked.resize(D);
+  for (std::size_t d = 0; d < D; ++d) {
+    map.t_rel[d] = mean_of(sky, d);
+    map.sun_blinded[d] = mean_of(sun, d);
+    map.earth_blocked[d] = mean_of(earth, d);
+  }
+  if (q.gain_term) {
+    map.gain_term = q.gain_term->key();
+    std::vector<double> base(R);
+    for (std::size_t r = 0; r < R; ++r) base[r] = static_cast<double>(baseline[r]) / Kd;
+    map.gain_baseline = estimate(base).mean;
+    map.gain.resize(D);
+    for (std::size_t d = 0; d < D; ++d) {
+      std::vector<double> with(R);
+      for (std::size_t r = 0; r < R; ++r)
+        with[r] = static_cast<double>(baseline[r] + masked[r * D + d]) / Kd;
+      map.gain[d] = estimate(with).mean - map.gain_baseline;
+    }
+  }
+  return map;
+}
+
+}  // namespace stplace
