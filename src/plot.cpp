@@ -9,10 +9,9 @@ namespace stplace::plot {
 namespace {
 
 // Viridis at t = 0, 1/9, ..., 1 (matplotlib's colormap), interpolated linearly in sRGB.
-constexpr unsigned char kViridis[10][3] = {{68, 1, 84},    {72, 40, 120},  {62, 73, 137},
-                                           {49, 104, 142}, {38, 130, 142}, {31, 158, 137},
-                                           {53, 183, 121}, {110, 206, 88}, {181, 222, 43},
-                                           {253, 231, 37}};
+constexpr unsigned char kViridis[10][3] = {
+    {68, 1, 84},    {72, 40, 120},  {62, 73, 137},  {49, 104, 142}, {38, 130, 142},
+    {31, 158, 137}, {53, 183, 121}, {110, 206, 88}, {181, 222, 43}, {253, 231, 37}};
 
 std::string num(double v) {
   char b[32];
@@ -66,8 +65,8 @@ void axes(std::ostringstream& o, const Frame& f, const std::string& x_label,
     o << "<line x1=\"" << num(f.px(x)) << "\" y1=\"" << num(f.top + f.height) << "\" x2=\""
       << num(f.px(x)) << "\" y2=\"" << num(f.top + f.height + 5) << "\"/>\n";
   for (double y = std::ceil(f.y0 / ys - 1e-9) * ys; y <= f.y1 + 1e-9; y += ys)
-    o << "<line x1=\"" << num(f.left - 5) << "\" y1=\"" << num(f.py(y)) << "\" x2=\""
-      << num(f.left) << "\" y2=\"" << num(f.py(y)) << "\"/>\n";
+    o << "<line x1=\"" << num(f.left - 5) << "\" y1=\"" << num(f.py(y)) << "\" x2=\"" << num(f.left)
+      << "\" y2=\"" << num(f.py(y)) << "\"/>\n";
   o << "</g>\n<g class=\"tick-labels\" fill=\"#222\">\n";
   for (double x = std::ceil(f.x0 / xs - 1e-9) * xs; x_ticks && x <= f.x1 + 1e-9; x += xs)
     o << "<text x=\"" << num(f.px(x)) << "\" y=\"" << num(f.top + f.height + 18)
@@ -139,10 +138,11 @@ std::string viridis(double t) {
   const int i = std::min(8, static_cast<int>(t));
   const double u = t - i;
   char b[8];
-  std::snprintf(b, sizeof b, "#%02x%02x%02x",
-                static_cast<int>(std::lround(kViridis[i][0] + u * (kViridis[i + 1][0] - kViridis[i][0]))),
-                static_cast<int>(std::lround(kViridis[i][1] + u * (kViridis[i + 1][1] - kViridis[i][1]))),
-                static_cast<int>(std::lround(kViridis[i][2] + u * (kViridis[i + 1][2] - kViridis[i][2]))));
+  std::snprintf(
+      b, sizeof b, "#%02x%02x%02x",
+      static_cast<int>(std::lround(kViridis[i][0] + u * (kViridis[i + 1][0] - kViridis[i][0]))),
+      static_cast<int>(std::lround(kViridis[i][1] + u * (kViridis[i + 1][1] - kViridis[i][1]))),
+      static_cast<int>(std::lround(kViridis[i][2] + u * (kViridis[i + 1][2] - kViridis[i][2]))));
   return b;
 }
 
@@ -150,12 +150,23 @@ std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&apos;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;
@@ -187,7 +198,9 @@ std::string heat_map_svg(const HeatMap& m) {
   // Cells, merged along azimuth where the quantised colour repeats (compact and crisp).
   const double span = m.vmax > m.vmin ? m.vmax - m.vmin : 1.0;
   auto level_of = [&](double v) {
-    return std::isfinite(v) ? static_cast<int>(std::lround(std::clamp((v - m.vmin) / span, 0.0, 1.0) * 255)) : -1;
+    return std::isfinite(v)
+               ? static_cast<int>(std::lround(std::clamp((v - m.vmin) / span, 0.0, 1.0) * 255))
+               : -1;
   };
   o << "<g class=\"cells\" clip-path=\"url(#plot-area)\" shape-rendering=\"crispEdges\">\n";
   for (std::size_t j = 0; j < ny; ++j) {
@@ -208,7 +221,8 @@ std::string heat_map_svg(const HeatMap& m) {
   o << "</g>\n";
   // Contours.
   if (nx > 1 && ny > 1 && !m.levels.empty()) {
-    o << "<g class=\"contours\" clip-path=\"url(#plot-area)\" fill=\"none\" stroke-width=\"1.2\">\n";
+    o << "<g class=\"contours\" clip-path=\"url(#plot-area)\" fill=\"none\" "
+         "stroke-width=\"1.2\">\n";
     for (double level : m.levels) {
       std::ostringstream path;
       contour(path, m, f, level);
@@ -221,7 +235,8 @@ std::string heat_map_svg(const HeatMap& m) {
   // Polygons (regions and their holes), repeated across the seam.
   o << "<g class=\"regions\" clip-path=\"url(#plot-area)\" stroke-width=\"2\">\n";
   for (const Polygon& p : m.polygons) {
-    for (double shift : m.x_wrap > 0 ? std::vector<double>{-m.x_wrap, 0.0, m.x_wrap} : std::vector<double>{0.0}) {
+    for (double shift :
+         m.x_wrap > 0 ? std::vector<double>{-m.x_wrap, 0.0, m.x_wrap} : std::vector<double>{0.0}) {
       o << "<polygon class=\"region\" points=\"";
       for (const Point& q : p.ring) o << num(f.px(q.x + shift)) << "," << num(f.py(q.y)) << " ";
       o << "\" fill=\"" << p.fill << "\" stroke=\"" << p.stroke << "\""
@@ -255,7 +270,8 @@ std::string heat_map_svg(const HeatMap& m) {
     o << "<stop offset=\"" << num(s / 20.0) << "\" stop-color=\"" << viridis(s / 20.0) << "\"/>";
   o << "</linearGradient></defs>\n";
   o << "<g class=\"colour-bar\"><rect x=\"" << num(bx) << "\" y=\"" << num(f.top) << "\" width=\""
-    << num(bw) << "\" height=\"" << num(f.height) << "\" fill=\"url(#colour-scale)\" stroke=\"#333\"/>\n";
+    << num(bw) << "\" height=\"" << num(f.height)
+    << "\" fill=\"url(#colour-scale)\" stroke=\"#333\"/>\n";
   const double step = tick_step(span);
   for (double v = std::ceil(m.vmin / step - 1e-9) * step; v <= m.vmax + 1e-9; v += step) {
     const double y = f.top + (m.vmax - v) / span * f.height;
@@ -265,8 +281,8 @@ std::string heat_map_svg(const HeatMap& m) {
   }
   for (double level : m.levels) {
     const double y = f.top + (m.vmax - level) / span * f.height;
-    o << "<line x1=\"" << num(bx) << "\" y1=\"" << num(y) << "\" x2=\"" << num(bx + bw) << "\" y2=\""
-      << num(y) << "\" stroke=\"#ffffff\" stroke-width=\"1.5\"/>\n";
+    o << "<line x1=\"" << num(bx) << "\" y1=\"" << num(y) << "\" x2=\"" << num(bx + bw)
+      << "\" y2=\"" << num(y) << "\" stroke=\"#ffffff\" stroke-width=\"1.5\"/>\n";
   }
   o << "<text transform=\"translate(" << num(bx + bw + 62) << "," << num(f.top + f.height / 2)
     << ") rotate(-90)\" text-anchor=\"middle\" font-size=\"13\">" << xml_escape(m.value_label)
@@ -274,8 +290,9 @@ std::string heat_map_svg(const HeatMap& m) {
   if (!m.levels.empty()) {
     std::string list;
     for (double level : m.levels) list += (list.empty() ? "" : ", ") + num(level);
-    o << "<text x=\"" << num(bx - 6) << "\" y=\"" << num(f.top + f.height + 22)
-      << "\" font-size=\"11\" fill=\"#444\">contours " << xml_escape(list) << "</text>\n";
+    o << "<text x=\"" << num(W - 8) << "\" y=\"" << num(f.top + f.height + 36)
+      << "\" text-anchor=\"end\" font-size=\"11\" fill=\"#444\">contours at " << xml_escape(list)
+      << "</text>\n";
   }
   o << "</g>\n";
   o << "</svg>\n";
@@ -330,9 +347,9 @@ std::string timeline_svg(const Timeline& t) {
   double lx = f.left;
   o << "<g class=\"legend\">";
   for (const LegendEntry& e : t.legend) {
-    o << "<rect x=\"" << num(lx) << "\" y=\"" << num(legend_y - 11) << "\" width=\"14\" height=\"14\" fill=\""
-      << e.color << "\" stroke=\"#555\"/><text x=\"" << num(lx + 19) << "\" y=\"" << num(legend_y)
-      << "\">" << xml_escape(e.label) << "</text>";
+    o << "<rect x=\"" << num(lx) << "\" y=\"" << num(legend_y - 11)
+      << "\" width=\"14\" height=\"14\" fill=\"" << e.color << "\" stroke=\"#555\"/><text x=\""
+      << num(lx + 19) << "\" y=\"" << num(legend_y) << "\">" << xml_escape(e.label) << "</text>";
     lx += 30 + 7.0 * static_cast<double>(e.label.size());
   }
   o << "</g>\n</svg>\n";
@@ -369,21 +386,23 @@ std::string line_chart_svg(const LineChart& c) {
     o << "<polyline class=\"series\" fill=\"none\" stroke=\"" << s.color
       << "\" stroke-width=\"2\" points=\"";
     for (const Point& p : s.points)
-      if (std::isfinite(p.y) && !(c.log_x && p.x <= 0)) o << num(f.px(tx(p.x))) << "," << num(f.py(p.y)) << " ";
+      if (std::isfinite(p.y) && !(c.log_x && p.x <= 0))
+        o << num(f.px(tx(p.x))) << "," << num(f.py(p.y)) << " ";
     o << "\"/>\n";
   }
   if (c.log_x) {
     // Decades and their 2x and 5x marks, labelled with the value itself.
     axes(o, f, c.x_label, c.y_label, false, false);
     o << "<g class=\"log-ticks\" fill=\"#222\" stroke=\"#333\">";
-    for (double decade = std::pow(10.0, std::floor(x0)); std::log10(decade) <= x1 + 1e-9; decade *= 10)
+    for (double decade = std::pow(10.0, std::floor(x0)); std::log10(decade) <= x1 + 1e-9;
+         decade *= 10)
       for (double m : {1.0, 2.0, 5.0}) {
         const double v = decade * m, lx = std::log10(v);
         if (lx < x0 - 1e-9 || lx > x1 + 1e-9) continue;
         o << "<line x1=\"" << num(f.px(lx)) << "\" y1=\"" << num(f.top + f.height) << "\" x2=\""
-          << num(f.px(lx)) << "\" y2=\"" << num(f.top + f.height + 5) << "\"/><text stroke=\"none\" x=\""
-          << num(f.px(lx)) << "\" y=\"" << num(f.top + f.height + 18) << "\" text-anchor=\"middle\">"
-          << num(v) << "</text>";
+          << num(f.px(lx)) << "\" y2=\"" << num(f.top + f.height + 5)
+          << "\"/><text stroke=\"none\" x=\"" << num(f.px(lx)) << "\" y=\""
+          << num(f.top + f.height + 18) << "\" text-anchor=\"middle\">" << num(v) << "</text>";
       }
     o << "</g>\n";
   } else {
@@ -393,8 +412,8 @@ std::string line_chart_svg(const LineChart& c) {
   for (const Series& s : c.series) {
     o << "<line x1=\"" << num(f.left + f.width + 15) << "\" y1=\"" << num(ly) << "\" x2=\""
       << num(f.left + f.width + 35) << "\" y2=\"" << num(ly) << "\" stroke=\"" << s.color
-      << "\" stroke-width=\"2\"/><text x=\"" << num(f.left + f.width + 40) << "\" y=\"" << num(ly + 4)
-      << "\">" << xml_escape(s.label) << "</text>\n";
+      << "\" stroke-width=\"2\"/><text x=\"" << num(f.left + f.width + 40) << "\" y=\""
+      << num(ly + 4) << "\">" << xml_escape(s.label) << "</text>\n";
     ly += 18;
   }
   o << "</svg>\n";

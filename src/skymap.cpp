@@ -33,11 +33,11 @@ SkyMap compute_sky_map(const Problem& problem, const SkyMapRequest& q, int threa
   if (q.tracker >= problem.trackers.size()) throw InputError("--tracker", "no such tracker");
   const std::size_t n_trackers = problem.trackers.size();
   if (q.gain_term) {
-    if (n_trackers < 2)
-      throw InputError("--what", "a gain map needs at least one other tracker");
+    if (n_trackers < 2) throw InputError("--what", "a gain map needs at least one other tracker");
     if (q.gain_term->kind != ObjectiveTerm::Kind::at_least || q.gain_term->m < 1 ||
         q.gain_term->m > static_cast<int>(n_trackers))
-      throw InputError("--gain-term", "expected at_least_<m> with m in 1.." + std::to_string(n_trackers));
+      throw InputError("--gain-term",
+                       "expected at_least_<m> with m in 1.." + std::to_string(n_trackers));
   }
 
   SkyMap map;
@@ -45,7 +45,8 @@ SkyMap compute_sky_map(const Problem& problem, const SkyMapRequest& q, int threa
   map.el_deg = axis(q.el_min_deg, q.el_max_deg, q.grid_deg, true);
   const std::size_t D = map.az_deg.size() * map.el_deg.size();
   if (D > 2'000'000)
-    throw InputError("--grid-deg", "asks for " + std::to_string(D) + " directions; the limit is 2000000");
+    throw InputError("--grid-deg",
+                     "asks for " + std::to_string(D) + " directions; the limit is 2000000");
   std::vector<float> dx(D), dy(D), dz(D);
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
@@ -79,8 +80,10 @@ SkyMap compute_sky_map(const Problem& problem, const SkyMapRequest& q, int threa
         std::vector<std::uint8_t> others(K, 0), flags(K);
         for (std::size_t t = 0; t < n_trackers; ++t) {
           if (t == q.tracker) continue;
-          evaluate_tracker(h, problem.trackers[t].tracker, f.constants.earth_radius_m, flags.data());
-          for (std::size_t k = 0; k < K; ++k) others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
+          evaluate_tracker(h, problem.trackers[t].tracker, f.constants.earth_radius_m,
+                           flags.data());
+          for (std::size_t k = 0; k < K; ++k)
+            others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
         }
         mask.resize(K);
         const auto m = static_cast<unsigned>(q.gain_term->m);

@@ -137,7 +137,8 @@ nlohmann::json study_json(const StudyResult& st) {
     x[st.variable_names[i]] = st.search.best_x[i];
   j["best_x"] = x;
   json trace = json::array();
-  for (double b : st.search.best_so_far) trace.push_back(std::isfinite(b) ? json(b) : json(nullptr));
+  for (double b : st.search.best_so_far)
+    trace.push_back(std::isfinite(b) ? json(b) : json(nullptr));
   j["trace"] = trace;
   j["problem"] = resolved_json(st.best_problem);
   for (std::size_t t = 0; t < st.best_problem.trackers.size(); ++t)

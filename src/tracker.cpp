@@ -54,9 +54,8 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
 
 void evaluate_directions(const AttitudeHistory& h, const Tracker& tracker, double earth_radius_m,
                          std::span<const float> dir_x, std::span<const float> dir_y,
-                         std::span<const float> dir_z, const std::uint8_t* mask,
-                         std::uint32_t* sky, std::uint32_t* sun, std::uint32_t* earth,
-                         std::uint32_t* masked) {
+                         std::span<const float> dir_z, const std::uint8_t* mask, std::uint32_t* sky,
+                         std::uint32_t* sun, std::uint32_t* earth, std::uint32_t* masked) {
   const auto cos_sun = static_cast<float>(std::cos(tracker.sun_half_angle_rad));
   const auto cos_extra = static_cast<float>(std::cos(tracker.earth_extra_rad));
   const auto sin_extra = static_cast<float>(std::sin(tracker.earth_extra_rad));

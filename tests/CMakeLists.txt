@@ -32,3 +32,16 @@ endif()
 
 stplace_test(test_optimiser stplace_optimiser)
 stplace_test(test_placement stplace_study)
+
+find_package(LibXml2 REQUIRED)
+stplace_test(test_figures stplace_study LibXml2::LibXml2)
+
+# The report rendered by a real browser (Debian's chromium; scripts/test installs it).
+find_program(CHROMIUM_EXECUTABLE NAMES chromium chromium-browser)
+if(Python3_Interpreter_FOUND AND CHROMIUM_EXECUTABLE)
+  add_test(NAME browser.report_screenshot
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/report_screenshot.py
+                   $<TARGET_FILE:stplace> ${CHROMIUM_EXECUTABLE}
+                   ${CMAKE_SOURCE_DIR}/problems/sso500_imager.json ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  set_tests_properties(browser.report_screenshot PROPERTIES TIMEOUT 300)
+endif()

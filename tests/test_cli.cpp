@@ -348,3 +348,79 @@ TEST(CliOptimize, CtrlCLeavesACompleteResultFile) {
   EXPECT_LT(j["evaluations"].get<int>(), 1000000);
   for (const json& c : j["constraints"]) EXPECT_LE(c["value_deg"].get<double>(), 0.0);
 }
+
+TEST(CliMap, CsvGridOrderAndValuesMatchEvaluate) {
+  const std::string file = problem("sso500_imager.json");
+  const std::string sets = " --set simulation.replications=3 --set simulation.duration_s=21600";
+  const Outcome m = run("map --tracker ST2 --grid-deg 30" + sets + " " + file);
+  ASSERT_EQ(m.code, 0) << m.err;
+  std::istringstream lines(m.out);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "az_deg,el_deg,t_rel,sun_blinded,earth_blocked");
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(lines, line)) {
+    std::vector<std::string> cells;
+    std::stringstream s(line);
+    std::string c;
+    while (std::getline(s, c, ',')) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  ASSERT_EQ(rows.size(), 12u * 7u);  // az -180..150, el -90..90
+  EXPECT_EQ(rows[0][0], "-180");
+  EXPECT_EQ(rows[0][1], "-90");
+  EXPECT_EQ(rows[1][1], "-60");  // ordered by az, then el
+  EXPECT_EQ(rows[7][0], "-150");
+  EXPECT_EQ(rows.back()[0], "150");
+  EXPECT_EQ(rows.back()[1], "90");
+  // A sampled direction against evaluate with ST2 moved there: the same number, to the last digit.
+  const auto& r = rows[4 * 7 + 4];  // az -60, el 30
+  const Outcome e = run("evaluate --json" + sets + " --set trackers.1.az_deg=" + r[0] +
+                        " --set trackers.1.el_deg=" + r[1] + " " + file);
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json t = json::parse(e.out)["trackers"][1];
+  EXPECT_EQ(std::stod(r[2]), t["t_rel"].get<double>());
+  EXPECT_EQ(std::stod(r[3]), t["sun_blinded"].get<double>());
+  EXPECT_EQ(std::stod(r[4]), t["earth_blocked"].get<double>());
+}
+
+TEST(CliMap, PicturesAndErrors) {
+  const std::string file = problem("sso500_imager.json");
+  const std::string sets = " --set simulation.replications=2 --set simulation.duration_s=10800";
+  const fs::path svg = scratch() / "map.svg", gain = scratch() / "gain.csv",
+                 strip = scratch() / "tl.svg";
+  const Outcome m = run("map --grid-deg 10 --svg " + svg.string() + " --what gain --csv " +
+                        gain.string() + sets + " " + file);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_TRUE(m.out.empty());
+  EXPECT_EQ(slurp(svg).rfind("<svg", 0), 0u);
+  EXPECT_EQ(slurp(gain).substr(0, slurp(gain).find('\n')),
+            "az_deg,el_deg,t_rel,sun_blinded,earth_blocked,gain");
+  const Outcome t = run("timeline --svg " + strip.string() + sets + " " + file);
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(slurp(strip).find("attitude mode"), std::string::npos);
+  const Outcome bad_name = run("map --tracker ST9 " + file);
+  EXPECT_EQ(bad_name.code, 2);
+  EXPECT_NE(bad_name.err.find("--tracker: no tracker named \"ST9\"; the problem has ST1, ST2, ST3"),
+            std::string::npos)
+      << bad_name.err;
+  EXPECT_EQ(run("map --grid-deg 0 " + file).code, 2);
+  EXPECT_EQ(run("map --az 10 " + file).code, 2);
+  EXPECT_EQ(run("map --what moon " + file).code, 2);
+}
+
+TEST(CliReport, FromASavedResult) {
+  const fs::path result = scratch() / "result.json", html = scratch() / "report.html";
+  const Outcome o = run("optimize --json --max-evals 40 --out " + result.string() +
+                        " --set simulation.replications=2 --set simulation.duration_s=10800 " +
+                        problem("sso500_imager.json"));
+  ASSERT_EQ(o.code, 0) << o.err;
+  const Outcome r = run("report " + result.string() + " --out " + html.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string page = slurp(html);
+  EXPECT_EQ(page.rfind("<!DOCTYPE html>", 0), 0u);
+  EXPECT_NE(page.find("<h2>Sky maps</h2>"), std::string::npos);
+  const Outcome bad = run("report " + problem("sso500_imager.json"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("not an `optimize --json` result"), std::string::npos) << bad.err;
+}

@@ -24,7 +24,8 @@ std::string convergence_svg(const std::vector<double>& best_so_far);
 
 /// Outage durations (s, whole numbers of step_s) for m = 1, 2, ... over every replication,
 /// as histograms.
-std::string outage_histogram_svg(const std::vector<std::vector<double>>& durations_by_m, double step_s);
+std::string outage_histogram_svg(const std::vector<std::vector<double>>& durations_by_m,
+                                 double step_s);
 
 /// Every outage of the placement of `problem`, in s, for m = 1 .. max_m.
 std::vector<std::vector<double>> outage_durations(const Problem& problem, int max_m, int threads);

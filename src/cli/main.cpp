@@ -2,9 +2,8 @@
 #include <atomic>
 #include <cerrno>
 #include <charconv>
-#include <cmath>
-#include <tuple>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
@@ -13,6 +12,7 @@
 #include <iostream>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -20,11 +20,11 @@
 
 #include "stplace/error.hpp"
 #include "stplace/figures.hpp"
-#include "stplace/skymap.hpp"
 #include "stplace/overrides.hpp"
 #include "stplace/problem.hpp"
 #include "stplace/report.hpp"
 #include "stplace/simulation.hpp"
+#include "stplace/skymap.hpp"
 #include "stplace/study.hpp"
 #include "stplace/version.hpp"
 
@@ -228,7 +228,8 @@ int run_map(const CommonOptions& o, const MapOptions& m) {
       names += (t ? ", " : "") + p.trackers[t].tracker.name;
     }
     if (q.tracker == p.trackers.size())
-      throw InputError("--tracker", "no tracker named \"" + m.tracker + "\"; the problem has " + names);
+      throw InputError("--tracker",
+                       "no tracker named \"" + m.tracker + "\"; the problem has " + names);
   }
   q.grid_deg = m.grid_deg;
   if (!m.az_range.empty()) std::tie(q.az_min_deg, q.az_max_deg) = parse_range(m.az_range, "--az");
@@ -248,17 +249,19 @@ int run_map(const CommonOptions& o, const MapOptions& m) {
     q.gain_term = ObjectiveTerm{ObjectiveTerm::Kind::at_least, mm, 1.0};
   }
   const std::vector<double> levels =
-      m.levels.empty() ? (m.what == "gain" ? std::vector<double>{} : std::vector<double>{0.5, 0.8, 0.9})
-                       : parse_levels(m.levels);
+      m.levels.empty()
+          ? (m.what == "gain" ? std::vector<double>{} : std::vector<double>{0.5, 0.8, 0.9})
+          : parse_levels(m.levels);
   const SkyMap map = compute_sky_map(p, q, o.threads);
 
   std::ostringstream csv;
-  csv << "az_deg,el_deg,t_rel,sun_blinded,earth_blocked" << (map.gain.empty() ? "" : ",gain") << "\n";
+  csv << "az_deg,el_deg,t_rel,sun_blinded,earth_blocked" << (map.gain.empty() ? "" : ",gain")
+      << "\n";
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
       csv << shortest(map.az_deg[i]) << ',' << shortest(map.el_deg[j]) << ','
-          << shortest(map.at(map.t_rel, i, j)) << ',' << shortest(map.at(map.sun_blinded, i, j)) << ','
-          << shortest(map.at(map.earth_blocked, i, j));
+          << shortest(map.at(map.t_rel, i, j)) << ',' << shortest(map.at(map.sun_blinded, i, j))
+          << ',' << shortest(map.at(map.earth_blocked, i, j));
       if (!map.gain.empty()) csv << ',' << shortest(map.at(map.gain, i, j));
       csv << '\n';
     }
@@ -273,9 +276,15 @@ int run_map(const CommonOptions& o, const MapOptions& m) {
     emit(to_file, csv.str());
   }
   if (o.json_output) {
-    json j = {{"tracker", p.trackers[q.tracker].tracker.name}, {"az_deg", map.az_deg}, {"el_deg", map.el_deg},
-              {"t_rel", map.t_rel}, {"sun_blinded", map.sun_blinded}, {"earth_blocked", map.earth_blocked},
-              {"steps", map.steps}, {"replications", map.replications}, {"layout", "index = i_az * len(el_deg) + i_el"}};
+    json j = {{"tracker", p.trackers[q.tracker].tracker.name},
+              {"az_deg", map.az_deg},
+              {"el_deg", map.el_deg},
+              {"t_rel", map.t_rel},
+              {"sun_blinded", map.sun_blinded},
+              {"earth_blocked", map.earth_blocked},
+              {"steps", map.steps},
+              {"replications", map.replications},
+              {"layout", "index = i_az * len(el_deg) + i_el"}};
     if (!map.gain.empty()) {
       j["gain"] = map.gain;
       j["gain_term"] = map.gain_term;
@@ -300,6 +309,8 @@ int run_report(const std::string& result_path, const std::string& out_path, int 
     emit(o, study_report_html(result, threads));
   } catch (const json::exception& e) {
     throw InputError(result_path, std::string("not an `optimize --json` result: ") + e.what());
+  } catch (const InputError& e) {
+    throw InputError(result_path, e.what());  // "RESULT.json: problem...: what is wrong"
   }
   return 0;
 }
@@ -424,19 +435,22 @@ int main(int argc, char** argv) {
   MapOptions map_extra;
   CLI::App* map = app.add_subcommand("map", "T_rel of one tracker over an az/el grid (CSV, SVG)");
   add_common(map, map_options);
-  map->add_option("--tracker", map_extra.tracker, "the tracker whose exclusion angles are mapped (default: the first)");
+  map->add_option("--tracker", map_extra.tracker,
+                  "the tracker whose exclusion angles are mapped (default: the first)");
   map->add_option("--grid-deg", map_extra.grid_deg, "grid step, deg (default 5)");
   map->add_option("--az", map_extra.az_range, "azimuth range MIN,MAX, deg (default -180,180)");
   map->add_option("--el", map_extra.el_range, "elevation range MIN,MAX, deg (default -90,90)");
   map->add_option("--what", map_extra.what, "t_rel (default), sun, earth, or gain");
-  map->add_option("--gain-term", map_extra.gain_term, "the redundancy term of a gain map (default: the objective's, else at_least_2)");
+  map->add_option("--gain-term", map_extra.gain_term,
+                  "the redundancy term of a gain map (default: the objective's, else at_least_2)");
   map->add_option("--levels", map_extra.levels, "contour levels, e.g. 0.5,0.8,0.9");
   map->add_option("--csv", map_extra.csv_path, "write the grid as CSV");
   map->add_option("--svg", map_extra.svg_path, "write the map as an SVG image");
 
   std::string report_input, report_out;
   int report_threads = 0;
-  CLI::App* report = app.add_subcommand("report", "an HTML study report from a saved `optimize --json` result");
+  CLI::App* report =
+      app.add_subcommand("report", "an HTML study report from a saved `optimize --json` result");
   report->add_option("result", report_input, "the result file (JSON)")->required();
   report->add_option("--out", report_out, "the HTML file (default: standard output)");
   report->add_option("--threads", report_threads, "threads (default: every core)");
