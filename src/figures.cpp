@@ -83,7 +83,7 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
   }
   h.subtitle = (problem.name.empty() ? std::string("") : problem.name + "; ") +
                std::to_string(map.steps) + " steps x " + std::to_string(map.replications) +
-               " replications, " +
+               (map.replications == 1 ? " replication, " : " replications, ") +
                fmt("%g", map.az_deg.size() > 1 ? map.az_deg[1] - map.az_deg[0] : 0) + " deg grid";
   h.x_label = "azimuth (deg, from +X_B towards +Y_B)";
   h.y_label = "elevation (deg, towards the zenith -Z_B)";
@@ -313,7 +313,8 @@ std::string study_report_html(const json& result, int threads) {
   row("eclipse", fmt("%.1f", 100 * orbit.eclipse_fraction) + " % of the first orbit");
   row("simulation",
       std::to_string(p.flight.steps()) + " steps of " + fmt("%g", p.flight.step_s) + " s x " +
-          std::to_string(p.flight.replications) + " replications" +
+          std::to_string(p.flight.replications) +
+          (p.flight.replications == 1 ? " replication" : " replications") +
           (p.flight.epoch_spread_days > 0
                ? ", starts spread over " + fmt("%g", p.flight.epoch_spread_days) + " days"
                : ""));

@@ -180,7 +180,8 @@ std::string heat_map_svg(const HeatMap& m) {
   f.x1 = m.x.back() + dx / 2;
   f.y0 = std::max(-90.0, m.y.front() - dy / 2);
   f.y1 = std::min(90.0, m.y.back() + dy / 2);
-  if (m.x_wrap > 0 && std::abs((f.x1 - f.x0) - m.x_wrap) < dx) {  // the full circle
+  const bool full_circle = m.x_wrap > 0 && std::abs((f.x1 - f.x0) - m.x_wrap) < dx;
+  if (full_circle) {
     f.x0 = -m.x_wrap / 2;
     f.x1 = m.x_wrap / 2;
   }
@@ -216,6 +217,14 @@ std::string heat_map_svg(const HeatMap& m) {
         << num(x_right - x_left + 0.3) << "\" height=\"" << num(y_bottom - y_top + 0.3)
         << "\" fill=\"" << (level < 0 ? "#bbbbbb" : viridis(level / 255.0)) << "\"/>\n";
       i = end;
+    }
+    if (full_circle) {  // the first column again past the seam, so that no strip stays empty
+      const int level = level_of(m.values[j]);
+      const double x_left = f.px(m.x[0] + m.x_wrap - dx / 2);
+      o << "<rect x=\"" << num(x_left) << "\" y=\"" << num(y_top) << "\" width=\""
+        << num(f.px(m.x[0] + m.x_wrap + dx / 2) - x_left) << "\" height=\""
+        << num(y_bottom - y_top + 0.3) << "\" fill=\""
+        << (level < 0 ? "#bbbbbb" : viridis(level / 255.0)) << "\"/>\n";
     }
   }
   o << "</g>\n";

@@ -99,7 +99,8 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
     << "eclipse       " << fixed(100 * s.eclipse_fraction, 2) << " % of the first orbit ("
     << fixed(s.eclipse_fraction * s.keplerian_period_s / 60, 2) << " min)\n"
     << "simulation    " << p.flight.steps() << " steps of " << p.flight.step_s << " s x "
-    << p.flight.replications << " replications, " << p.trackers.size() << " tracker(s)\n";
+    << p.flight.replications << (p.flight.replications == 1 ? " replication, " : " replications, ")
+    << p.trackers.size() << (p.trackers.size() == 1 ? " tracker\n" : " trackers\n");
   return o.str();
 }
 
@@ -166,7 +167,8 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
   std::ostringstream o;
   o << (p.name.empty() ? "(unnamed problem)" : p.name) << "\n"
     << ev.steps << " steps of " << ev.step_s << " s x " << ev.replications
-    << " replications (means over replications +- standard error)\n\n";
+    << (ev.replications == 1 ? " replication" : " replications")
+    << " (means over replications +- standard error)\n\n";
   char line[256];
   std::snprintf(line, sizeof line, "%-10s %8s %8s  %-17s %-17s %-17s\n", "tracker", "az_deg",
                 "el_deg", "T_rel", "Sun-blinded", "Earth-blocked");
