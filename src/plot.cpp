@@ -48,8 +48,16 @@ std::string header(double width, double height) {
 }
 
 struct Frame {
-  double left, top, width, height;
-  double x0, x1, y0, y1;  ///< data range
+  double left = 0, top = 0, width = 0, height = 0;  ///< pixels
+  double x0 = 0, x1 = 1, y0 = 0, y1 = 1;            ///< data range
+  static Frame at(double left, double top, double width, double height) {
+    Frame f;
+    f.left = left;
+    f.top = top;
+    f.width = width;
+    f.height = height;
+    return f;
+  }
   double px(double x) const { return left + (x - x0) / (x1 - x0) * width; }
   double py(double y) const { return top + (y1 - y) / (y1 - y0) * height; }
 };
@@ -366,11 +374,7 @@ std::string timeline_svg(const Timeline& t) {
 }
 
 std::string line_chart_svg(const LineChart& c) {
-  Frame f;
-  f.left = 80;
-  f.top = 50;
-  f.width = 640;
-  f.height = 300;
+  Frame f = Frame::at(80, 50, 640, 300);
   auto tx = [&](double x) { return c.log_x ? std::log10(x) : x; };
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const Series& s : c.series)
@@ -430,11 +434,7 @@ std::string line_chart_svg(const LineChart& c) {
 }
 
 std::string histogram_svg(const Histogram& h) {
-  Frame f;
-  f.left = 70;
-  f.top = 50;
-  f.width = 640;
-  f.height = 260;
+  Frame f = Frame::at(70, 50, 640, 260);
   double top = 1;
   for (const Series& s : h.bars)
     for (const Point& p : s.points) top = std::max(top, p.y);
