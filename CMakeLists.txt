@@ -68,9 +68,11 @@ add_library(stplace_plot STATIC src/plot.cpp)
 target_include_directories(stplace_plot PUBLIC include)
 target_link_libraries(stplace_plot PRIVATE stplace_warnings)
 
-add_library(stplace_study STATIC src/placement.cpp src/study.cpp src/skymap.cpp src/figures.cpp)
+add_library(stplace_study STATIC src/placement.cpp src/study.cpp src/skymap.cpp src/figures.cpp
+                          src/bench.cpp)
 target_include_directories(stplace_study PUBLIC include)
 target_link_libraries(stplace_study PUBLIC stplace_problem stplace_optimiser stplace_plot PRIVATE stplace_warnings)
+target_include_directories(stplace_study PRIVATE src)
 
 # The command line: a thin layer over the library.
 add_executable(stplace src/cli/main.cpp)

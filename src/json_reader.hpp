@@ -86,4 +86,11 @@ class ObjectReader {
   std::string path_;
 };
 
+struct OptimizerSettings;
+
+/// The optimizer keys every file shares (problem `optimizer` blocks, bench suite settings),
+/// without `seed` and `max_evals`; and their reader.
+std::vector<std::string> optimizer_keys();
+void read_optimizer_fields(const ObjectReader& reader, OptimizerSettings& settings);
+
 }  // namespace stplace

@@ -396,6 +396,18 @@ std::string line_chart_svg(const LineChart& c) {
   o << header(f.left + f.width + 180, f.top + f.height + 60);
   title(o, f.left, c.title, "");
   for (const Series& s : c.series) {
+    if (s.band_low.empty() || s.band_low.size() != s.band_high.size()) continue;
+    o << "<polygon class=\"band\" fill=\"" << s.color
+      << "\" fill-opacity=\"0.18\" stroke=\"none\" points=\"";
+    for (const Point& p : s.band_high)
+      if (std::isfinite(p.y) && !(c.log_x && p.x <= 0))
+        o << num(f.px(tx(p.x))) << "," << num(f.py(p.y)) << " ";
+    for (auto p = s.band_low.rbegin(); p != s.band_low.rend(); ++p)
+      if (std::isfinite(p->y) && !(c.log_x && p->x <= 0))
+        o << num(f.px(tx(p->x))) << "," << num(f.py(p->y)) << " ";
+    o << "\"/>\n";
+  }
+  for (const Series& s : c.series) {
     o << "<polyline class=\"series\" fill=\"none\" stroke=\"" << s.color
       << "\" stroke-width=\"2\" points=\"";
     for (const Point& p : s.points)
@@ -466,6 +478,29 @@ std::string histogram_svg(const Histogram& h) {
       << num(f.left + f.width + 35) << "\" y=\"" << num(ly + 3) << "\">" << xml_escape(s.label)
       << "</text>\n";
     ly += 20;
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+std::string stack_vertically(const std::vector<std::string>& figures) {
+  auto attribute = [](const std::string& svg, const std::string& name) {
+    const std::size_t at = svg.find(" " + name + "=\"");
+    if (at == std::string::npos) return 0.0;
+    return std::stod(svg.substr(at + name.size() + 3));
+  };
+  double width = 0, height = 0;
+  for (const std::string& f : figures) {
+    width = std::max(width, attribute(f, "width"));
+    height += attribute(f, "height");
+  }
+  std::ostringstream o;
+  o << header(width, height);
+  double y = 0;
+  for (const std::string& f : figures) {
+    // Nested <svg> elements keep each figure's own coordinates; only the offset changes.
+    o << "<svg x=\"0\" y=\"" << num(y) << "\"" << f.substr(f.find("<svg") + 4);
+    y += attribute(f, "height");
   }
   o << "</svg>\n";
   return o.str();

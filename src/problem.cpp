@@ -365,39 +365,51 @@ void read_objective(const json* value, Problem& p) {
   }
 }
 
+void read_optimizer(const json* value, Problem& p) {
+  if (!value) return;
+  std::vector<std::string> keys = optimizer_keys();
+  keys.push_back("seed");
+  keys.push_back("max_evals");
+  const ObjectReader r(*value, "optimizer", keys);
+  read_optimizer_fields(r, p.optimizer);
+  p.optimizer.max_evals =
+      static_cast<int>(r.integer("max_evals", p.optimizer.max_evals, 1, 100'000'000));
+  p.optimizer.seed = static_cast<std::uint64_t>(
+      r.integer("seed", static_cast<long long>(p.optimizer.seed), 0, 9'007'199'254'740'992LL));
+}
+
+}  // namespace
+
+namespace {
 void read_algorithm(const ObjectReader& r, const std::string& key, std::string& out) {
   out = r.string(key, out);
   std::string why;
   if (!is_supported_algorithm(out, &why))
-    throw InputError(r.path_of(key), show(json(out)) + " " + why +
-                                         " (e.g. \"LN_COBYLA\", "
-                                         "\"LN_SBPLX\", \"GN_ISRES\", \"GN_DIRECT_L\")");
+    throw InputError(r.path_of(key),
+                     show(json(out)) + " " + why +
+                         " (e.g. \"LN_COBYLA\", \"LN_SBPLX\", \"GN_ISRES\", \"GN_DIRECT_L\")");
+}
+}  // namespace
+
+std::vector<std::string> optimizer_keys() {
+  return {"algorithm", "local_algorithm",  "starts",     "samples",
+          "xtol_deg",  "initial_step_deg", "population", "polish_fraction"};
 }
 
-void read_optimizer(const json* value, Problem& p) {
-  if (!value) return;
-  const ObjectReader r(*value, "optimizer",
-                       {"algorithm", "local_algorithm", "max_evals", "starts", "samples",
-                        "xtol_deg", "initial_step_deg", "population", "polish_fraction", "seed"});
-  OptimizerSettings& o = p.optimizer;
+void read_optimizer_fields(const ObjectReader& r, OptimizerSettings& o) {
   read_algorithm(r, "algorithm", o.algorithm);
   read_algorithm(r, "local_algorithm", o.local_algorithm);
   if (o.local_algorithm.rfind("LN_", 0) != 0)
     throw InputError(
         r.path_of("local_algorithm"),
         "must be a local derivative-free algorithm (LN_*), got " + show(json(o.local_algorithm)));
-  o.max_evals = static_cast<int>(r.integer("max_evals", o.max_evals, 1, 100'000'000));
   o.starts = static_cast<int>(r.integer("starts", o.starts, 1, 100'000));
   o.samples = static_cast<int>(r.integer("samples", o.samples, 0, 100'000'000));
   o.xtol_deg = r.number("xtol_deg", o.xtol_deg, Range::above(0, "deg"));
   o.initial_step_deg = r.number("initial_step_deg", o.initial_step_deg, Range::open(0, 360, "deg"));
   o.population = static_cast<int>(r.integer("population", o.population, 0, 1'000'000));
   o.polish_fraction = r.number("polish_fraction", o.polish_fraction, Range::half_open(0, 1, ""));
-  o.seed = static_cast<std::uint64_t>(
-      r.integer("seed", static_cast<long long>(o.seed), 0, 9'007'199'254'740'992LL));
 }
-
-}  // namespace
 
 std::vector<Tracker> Problem::tracker_list() const {
   std::vector<Tracker> out;

@@ -66,6 +66,7 @@ std::string timeline_svg(const Timeline& timeline);
 struct Series {
   std::string label, color = "#4e79a7";
   std::vector<Point> points;
+  std::vector<Point> band_low, band_high;  ///< optional shaded band (e.g. quartiles), same x
 };
 struct LineChart {
   std::string title, x_label, y_label;
@@ -80,5 +81,8 @@ struct Histogram {
   std::vector<Series> bars;   ///< one series of counts per group: points[i].y = count of bin i
 };
 std::string histogram_svg(const Histogram& histogram);
+
+/// Several complete SVG figures stacked into one, top to bottom.
+std::string stack_vertically(const std::vector<std::string>& figures);
 
 }  // namespace stplace::plot

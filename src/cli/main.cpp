@@ -18,6 +18,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "stplace/bench.hpp"
 #include "stplace/error.hpp"
 #include "stplace/figures.hpp"
 #include "stplace/overrides.hpp"
@@ -37,6 +38,10 @@ using namespace stplace;
 
 constexpr int kExitInput = 2;
 constexpr int kExitFailure = 1;
+
+// Ctrl-C asks a search to stop and still write its best result; a second Ctrl-C
+// ends the process at once.
+std::atomic<bool> g_interrupted{false};  // lock-free, so safe to set from a signal handler
 
 struct CommonOptions {
   std::string problem_path;
@@ -300,6 +305,26 @@ int run_map(const CommonOptions& o, const MapOptions& m) {
   return 0;
 }
 
+void install_interrupt_handler();
+
+int run_bench_command(const std::string& suite_path, const std::string& dir, int threads,
+                      bool json_output) {
+  const std::string text = read_file(suite_path);
+  const BenchSuite suite = load_bench_suite(
+      parse_json_text(text, suite_path), std::filesystem::path(suite_path).parent_path().string());
+  install_interrupt_handler();
+  const json summary = run_bench(suite, dir, threads, &g_interrupted, isatty(STDERR_FILENO));
+  if (json_output) {
+    std::cout << summary.dump(2) << "\n";
+  } else {
+    std::cout << "wrote " << dir
+              << "/runs.csv, summary.json, summary.md, profiles.svg, convergence.svg ("
+              << summary["runs_done"].get<std::size_t>() << " of "
+              << summary["runs_planned"].get<std::size_t>() << " runs)\n";
+  }
+  return summary["interrupted"].get<bool>() ? 130 : 0;
+}
+
 int run_report(const std::string& result_path, const std::string& out_path, int threads) {
   const std::string text = read_file(result_path);
   const json result = parse_json_text(text, result_path);
@@ -315,12 +340,15 @@ int run_report(const std::string& result_path, const std::string& out_path, int 
   return 0;
 }
 
-// Ctrl-C asks the search to stop and still write its best placement; a second
-// Ctrl-C ends the process at once.
-std::atomic<bool> g_interrupted{false};
-
 extern "C" void on_interrupt(int) {
   if (g_interrupted.exchange(true)) _exit(130);
+}
+
+void install_interrupt_handler() {
+  struct sigaction action {};
+  action.sa_handler = on_interrupt;
+  sigemptyset(&action.sa_mask);
+  sigaction(SIGINT, &action, nullptr);
 }
 
 struct OptimizeOptions {
@@ -338,11 +366,7 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
   if (opt.seed >= 0) o.overrides.push_back("optimizer.seed=" + std::to_string(opt.seed));
   const Loaded l = load(o);
 
-  struct sigaction action {};
-  action.sa_handler = on_interrupt;
-  sigemptyset(&action.sa_mask);
-  sigaction(SIGINT, &action, nullptr);
-
+  install_interrupt_handler();
   const bool show_progress = isatty(STDERR_FILENO);
   const auto start = std::chrono::steady_clock::now();
   auto last = start;
@@ -447,6 +471,17 @@ int main(int argc, char** argv) {
   map->add_option("--csv", map_extra.csv_path, "write the grid as CSV");
   map->add_option("--svg", map_extra.svg_path, "write the map as an SVG image");
 
+  std::string bench_suite, bench_dir = "bench-results";
+  int bench_threads = 0;
+  bool bench_json = false;
+  CLI::App* bench =
+      app.add_subcommand("bench", "benchmark optimiser settings on a suite (data profiles, ERT)");
+  bench->add_option("suite", bench_suite, "the suite file (JSON)")->required();
+  bench->add_option("--out", bench_dir,
+                    "the results folder (default bench-results); rerun to resume");
+  bench->add_option("--threads", bench_threads, "parallel runs (default: every core)");
+  bench->add_flag("--json", bench_json, "print summary.json on standard output");
+
   std::string report_input, report_out;
   int report_threads = 0;
   CLI::App* report =
@@ -470,6 +505,7 @@ int main(int argc, char** argv) {
     if (*timeline) return run_timeline(timeline_options, timeline_svg_path, timeline_orbits);
     if (*map) return run_map(map_options, map_extra);
     if (*report) return run_report(report_input, report_out, report_threads);
+    if (*bench) return run_bench_command(bench_suite, bench_dir, bench_threads, bench_json);
     if (*optimize) return run_optimize(optimize_options, optimize_extra);
   } catch (const stplace::InputError& e) {
     std::cerr << "stplace: error: " << e.what() << "\n";
