@@ -69,7 +69,7 @@ target_include_directories(stplace_plot PUBLIC include)
 target_link_libraries(stplace_plot PRIVATE stplace_warnings)
 
 add_library(stplace_study STATIC src/placement.cpp src/study.cpp src/skymap.cpp src/figures.cpp
-                          src/bench.cpp)
+                          src/bench.cpp src/journal.cpp)
 target_include_directories(stplace_study PUBLIC include)
 target_link_libraries(stplace_study PUBLIC stplace_problem stplace_optimiser stplace_plot PRIVATE stplace_warnings)
 target_include_directories(stplace_study PRIVATE src)

@@ -234,7 +234,9 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
     if (cache.contains(path) && cache[path].value("sha256", "") == hashes[i] &&
         cache[path].value("evaluations", 0) >= f_star_evals) {
       f_star[i] = cache[path]["f_star"];
-      objective_se[i] = cache[path]["objective_se"];
+      const json& se = cache[path]["objective_se"];  // null: one replication, no spread to measure
+      objective_se[i] =
+          se.is_number() ? se.get<double>() : std::numeric_limits<double>::quiet_NaN();
       continue;
     }
     if (show_progress)
@@ -372,13 +374,33 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
     f_star_json[suite.problems[i]] = f_star[i];
     f_star_source[suite.problems[i]] = {{"source", source}, {"objective_se", objective_se[i]}};
   }
-  // Targets: tau no smaller than about two standard errors of the objective.
+  // Targets: tau no smaller than about two standard errors of the objective. Given in the
+  // suite they are absolute and shared; by default each problem gets 5 and 2 of its own
+  // standard errors (a problem whose estimate has no spread gets 1e-3 and 1e-4 of |f*|).
+  struct Target {
+    std::string name;         ///< column suffix: "0.01", or "5se"
+    std::vector<double> tau;  ///< per problem
+  };
+  std::vector<Target> targets;
   double se_max = 0;
   for (double se : objective_se) se_max = std::max(se_max, std::isfinite(se) ? se : 0.0);
-  std::vector<double> taus = suite.targets;
-  if (taus.empty())
-    taus = {round_up(std::max(2 * se_max, 1e-4)), round_up(std::max(5 * se_max, 3e-4))};
-  std::sort(taus.begin(), taus.end(), std::greater<>());
+  if (!suite.targets.empty()) {
+    std::vector<double> given = suite.targets;
+    std::sort(given.begin(), given.end(), std::greater<>());
+    for (double tau : given)
+      targets.push_back({tau_name(tau), std::vector<double>(problems.size(), tau)});
+  } else {
+    for (double k : {5.0, 2.0}) {
+      Target t{tau_name(k) + "se", {}};
+      for (std::size_t i = 0; i < problems.size(); ++i) {
+        const double se = objective_se[i];
+        t.tau.push_back(std::isfinite(se) && se > 0
+                            ? round_up(k * se)
+                            : (k > 3 ? 1e-3 : 1e-4) * std::max(1.0, std::abs(f_star[i])));
+      }
+      targets.push_back(t);
+    }
+  }
 
   std::sort(finished.begin(), finished.end(), [](const BenchRun& a, const BenchRun& b) {
     return std::tie(a.problem, a.setting, a.seed) < std::tie(b.problem, b.setting, b.seed);
@@ -391,7 +413,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
   // runs.csv
   std::ostringstream csv;
   csv << "problem,setting,seed,evaluations,final_objective,wall_s,result_code";
-  for (double tau : taus) csv << ",evals_to_" << tau_name(tau);
+  for (const Target& t : targets) csv << ",evals_to_" << t.name;
   csv << "\n";
   for (const BenchRun& r : finished) {
     const std::size_t i = index_of(r.problem);
@@ -400,8 +422,8 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
     std::snprintf(buffer, sizeof buffer, ",%d,%d,%.10g,%.3f,", r.seed, r.evaluations,
                   r.final_objective, r.wall_s);
     csv << r.problem << "," << r.setting << buffer << r.result_code;
-    for (double tau : taus) {
-      const int e = evaluations_to(r, f_star[i] - tau);
+    for (const Target& t : targets) {
+      const int e = evaluations_to(r, f_star[i] - t.tau[i]);
       csv << ",";
       if (e > 0) csv << e;
     }
@@ -414,19 +436,28 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
   std::ostringstream md;
   md << "# Optimiser benchmark\n\n"
      << finished.size() << " runs; " << suite.seeds << " seeds per setting, " << suite.max_evals
-     << " evaluations per run. Targets f* - tau with tau = ";
-  for (std::size_t t = 0; t < taus.size(); ++t) md << (t ? ", " : "") << tau_name(taus[t]);
-  md << " (the largest objective standard error is " << tau_name(se_max)
-     << "; a tau below twice it is noise).\n\n| problem | f* | objective se |\n| --- | --- | --- "
-        "|\n";
-  for (std::size_t i = 0; i < problems.size(); ++i)
-    md << "| " << suite.problems[i] << " | " << f_star[i] << " | " << objective_se[i] << " |\n";
+     << " evaluations per run. A run reaches a target when its best feasible objective is "
+     << "at least f* - tau; "
+     << (suite.targets.empty()
+             ? "tau is 5 and 2 standard errors of each problem's objective (differences below "
+               "about two standard errors are Monte Carlo noise).\n\n"
+             : "the suite gives tau; rows marked below_noise in summary.json have tau under two "
+               "standard errors of the objective.\n\n")
+     << "| problem | f* | objective se | tau |\n| --- | --- | --- | --- |\n";
+  for (std::size_t i = 0; i < problems.size(); ++i) {
+    md << "| " << fs::path(suite.problems[i]).filename().string() << " | " << f_star[i] << " | "
+       << objective_se[i] << " | ";
+    for (std::size_t t = 0; t < targets.size(); ++t)
+      md << (t ? ", " : "") << tau_name(targets[t].tau[i]);
+    md << " |\n";
+  }
   md << "\n| setting | problem | tau | runs | successes | success rate | median evals | p90 evals "
         "| ERT |\n"
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const BenchSetting& setting : suite.settings)
     for (std::size_t i = 0; i < problems.size(); ++i)
-      for (double tau : taus) {
+      for (const Target& target : targets) {
+        const double tau = target.tau[i];
         std::vector<BenchRun> runs;
         for (const BenchRun& r : finished)
           if (r.setting == setting.name && r.problem == suite.problems[i]) runs.push_back(r);
@@ -444,6 +475,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
         rows.push_back({{"setting", setting.name},
                         {"problem", suite.problems[i]},
                         {"target", tau},
+                        {"target_name", target.name},
                         {"runs", runs.size()},
                         {"successes", successes},
                         {"success_rate", rate},
@@ -458,9 +490,9 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
         char rate_text[16];
         std::snprintf(rate_text, sizeof rate_text, "%.0f %%", 100 * rate);
         md << "| " << setting.name << " | " << fs::path(suite.problems[i]).filename().string()
-           << " | " << tau_name(tau) << " | " << runs.size() << " | " << successes << " | "
-           << rate_text << " | " << cell(median) << " | " << cell(p90) << " | " << cell(ert)
-           << " |\n";
+           << " | " << target.name << " = " << tau_name(tau) << " | " << runs.size() << " | "
+           << successes << " | " << rate_text << " | " << cell(median) << " | " << cell(p90)
+           << " | " << cell(ert) << " |\n";
       }
   md << "\nMedian and 90th percentile of the evaluations to the target count runs that never "
         "reached it "
@@ -469,19 +501,28 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
         "evaluations every run spent until it reached the target, or all its evaluations when it "
         "never did, "
         "summed and divided by the number of successful runs.\n";
-  json summary = {{"f_star", f_star_json}, {"f_star_source", f_star_source},
-                  {"targets", taus},       {"max_objective_se", se_max},
-                  {"seeds", suite.seeds},  {"max_evals", suite.max_evals},
+  json target_json = json::array();
+  for (const Target& t : targets) {
+    json per = json::object();
+    for (std::size_t i = 0; i < problems.size(); ++i) per[suite.problems[i]] = t.tau[i];
+    target_json.push_back({{"name", t.name}, {"tau", per}});
+  }
+  json summary = {{"f_star", f_star_json},
+                  {"f_star_source", f_star_source},
+                  {"targets", target_json},
+                  {"max_objective_se", se_max},
+                  {"seeds", suite.seeds},
+                  {"max_evals", suite.max_evals},
                   {"rows", rows}};
   write_atomically(fs::path(dir) / "summary.json", summary.dump(2) + "\n");
   write_atomically(fs::path(dir) / "summary.md", md.str());
 
   // Data profiles: fraction of (problem, seed) pairs solved within k evaluations, per setting.
   std::vector<std::string> panels;
-  for (double tau : taus) {
+  for (const Target& target : targets) {
     plot::LineChart c;
     c.title =
-        "Data profile, tau = " + tau_name(tau) + ": share of (problem, seed) pairs within f* - tau";
+        "Data profile, tau = " + target.name + ": share of (problem, seed) pairs within f* - tau";
     c.x_label = "objective evaluations (log scale)";
     c.y_label = "share of pairs solved";
     c.log_x = true;
@@ -494,7 +535,8 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
       for (const BenchRun& r : finished) {
         if (r.setting != suite.settings[s].name) continue;
         ++pairs;
-        const int e = evaluations_to(r, f_star[index_of(r.problem)] - tau);
+        const std::size_t i = index_of(r.problem);
+        const int e = evaluations_to(r, f_star[i] - target.tau[i]);
         if (e > 0) needed.push_back(e);
       }
       std::sort(needed.begin(), needed.end());

@@ -18,7 +18,8 @@ namespace {
 // The placement problem as the optimiser sees it.
 class PlacementBlackBox final : public BlackBox {
  public:
-  explicit PlacementBlackBox(const PlacementProblem& p) : p_(p) {}
+  PlacementBlackBox(const PlacementProblem& p, EvaluationJournal* journal)
+      : p_(p), journal_(journal) {}
   std::size_t dimension() const override { return p_.dimension(); }
   std::vector<double> lower_bounds() const override { return p_.lower_bounds(); }
   std::vector<double> upper_bounds() const override { return p_.upper_bounds(); }
@@ -26,13 +27,20 @@ class PlacementBlackBox final : public BlackBox {
   std::vector<double> constraints(std::span<const double> x) const override {
     return p_.constraints(x);
   }
-  double objective(std::span<const double> x) override { return p_.evaluate(x).objective; }
+  double objective(std::span<const double> x) override {
+    if (journal_)
+      if (const auto replayed = journal_->replay(x)) return *replayed;
+    const double f = p_.evaluate(x).objective;
+    if (journal_) journal_->append(x, f);
+    return f;
+  }
   std::vector<double> random_point(std::uint64_t seed, std::uint64_t k) const override {
     return p_.sample(seed, k);
   }
 
  private:
   const PlacementProblem& p_;
+  EvaluationJournal* journal_;
 };
 
 // SplitMix64: a seed for the validation streams, far from the search's.
@@ -60,11 +68,15 @@ SearchSettings search_settings(const OptimizerSettings& o) {
   return s;
 }
 
+std::string search_fingerprint(const Problem& problem) {
+  return sha256_hex(resolved_json(problem).dump());
+}
+
 StudyResult optimise_placement(const Problem& problem, int threads, const std::atomic<bool>* stop,
-                               const ProgressFunction& progress) {
+                               const ProgressFunction& progress, EvaluationJournal* journal) {
   const auto start = std::chrono::steady_clock::now();
   const PlacementProblem placement(problem, threads);
-  PlacementBlackBox box(placement);
+  PlacementBlackBox box(placement, journal);
   StudyResult out;
   try {
     out.search = maximise(box, search_settings(problem.optimizer), stop, progress);

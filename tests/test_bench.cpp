@@ -140,7 +140,7 @@ TEST(Bench, TinySuiteEndToEndAndItsArithmetic) {
   ASSERT_EQ(by_setting["cobyla"].size(), 3u);
   for (const json& row : summary["rows"]) {
     const auto& rows = by_setting[row["setting"].get<std::string>()];
-    const std::size_t column = row["target"].get<double>() == 0.02 ? 7 : 8;
+    const std::size_t column = row["target_name"].get<std::string>() == "0.02" ? 7 : 8;
     int successes = 0;
     double spent = 0;
     for (const auto& r : rows) {

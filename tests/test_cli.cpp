@@ -424,3 +424,55 @@ TEST(CliReport, FromASavedResult) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.err.find("not an `optimize --json` result"), std::string::npos) << bad.err;
 }
+
+namespace {
+
+json without_timing(json j) {
+  j.erase("wall_s");
+  j.erase("provenance");
+  return j;
+}
+
+}  // namespace
+
+TEST(CliOptimize, KilledAndResumedEndsWithTheUninterruptedResult) {
+  const std::string file = problem("sso500_imager.json");
+  const std::string sets = " --set simulation.replications=6 --max-evals 1500 --threads 1 ";
+  const fs::path full = scratch() / "full.json", journal = scratch() / "journal.txt",
+                 resumed = scratch() / "resumed.json";
+  ASSERT_EQ(run("optimize --json" + sets + "--out " + full.string() + " " + file).code, 0);
+  // SIGKILL part-way through a checkpointed run.
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    const std::string j = journal.string();
+    execl(STPLACE_BINARY, STPLACE_BINARY, "optimize", "--json", "--set",
+          "simulation.replications=6", "--max-evals", "1500", "--threads", "1", "--checkpoint",
+          j.c_str(), file.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  ::usleep(400 * 1000);
+  ::kill(child, SIGKILL);
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  // Also cut the journal's last line in half, as a kill during a write would.
+  std::string text = slurp(journal);
+  ASSERT_GT(text.size(), 100u);
+  text.resize(text.size() - 20);
+  std::ofstream(journal, std::ios::trunc) << text;
+  const Outcome r =
+      run("optimize --json --set simulation.replications=6 --max-evals 1500 --threads 2 --resume " +
+          journal.string() + " --out " + resumed.string() + " " + file);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(without_timing(json::parse(slurp(resumed))), without_timing(json::parse(slurp(full))));
+  // A journal of another problem or other settings is refused.
+  const Outcome other =
+      run("optimize --set simulation.replications=6 --max-evals 1500 --seed 9 --resume " +
+          journal.string() + " " + file);
+  EXPECT_EQ(other.code, 2);
+  EXPECT_NE(other.err.find("made from a different problem or optimizer settings"),
+            std::string::npos)
+      << other.err;
+}

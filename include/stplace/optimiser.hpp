@@ -42,7 +42,7 @@ struct SearchSettings {
   std::string algorithm = "LN_COBYLA";
   std::string local_algorithm = "LN_COBYLA";  ///< inside MLSL, and the polish after a global run
   int max_evals = 2000;          ///< every objective evaluation counts, samples included
-  int starts = 8;                ///< local runs (local algorithms)
+  int starts = 16;               ///< local runs (local algorithms); see docs/optimizers.md
   int samples = 0;               ///< random feasible points evaluated first; 0 = 4 x starts
   double xtol = 0.01;            ///< absolute x tolerance of each run
   double initial_step = 10;      ///< initial step of local algorithms

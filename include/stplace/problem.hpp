@@ -34,7 +34,8 @@ struct OptimizerSettings {
   std::string local_algorithm =
       "LN_COBYLA";  ///< MLSL's local search and the polish after a global run
   int max_evals = 2000;
-  int starts = 8;
+  int starts =
+      16;  ///< benchmarks/optimizers: 16 COBYLA starts reach f* - 2 se on every shipped problem
   int samples = 0;  ///< random feasible points evaluated first; 0 = 4 x starts
   double xtol_deg = 0.01;
   double initial_step_deg = 10;

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "stplace/journal.hpp"
 #include "stplace/metrics.hpp"
 #include "stplace/optimiser.hpp"
 #include "stplace/placement.hpp"
@@ -34,9 +35,16 @@ SearchSettings search_settings(const OptimizerSettings& settings);
 
 /// Runs the whole study. Throws InputError for settings or constraints that
 /// cannot work (an unknown or refused algorithm, no feasible placement).
+/// With `journal`, every evaluation is journalled, and evaluations it already holds are
+/// replayed instead of simulated (optimize --checkpoint / --resume).
 StudyResult optimise_placement(const Problem& problem, int threads,
                                const std::atomic<bool>* stop = nullptr,
-                               const ProgressFunction& progress = {});
+                               const ProgressFunction& progress = {},
+                               EvaluationJournal* journal = nullptr);
+
+/// What identifies a search for its journal: the SHA-256 of the resolved problem
+/// (orbit, models, trackers, objective, optimizer settings and seed).
+std::string search_fingerprint(const Problem& problem);
 
 /// What `optimize --json` prints: evaluate's object for the best placement plus
 /// evaluations, algorithm, result code, interrupted, validation, constraints, warnings.

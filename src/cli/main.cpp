@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -352,7 +353,7 @@ void install_interrupt_handler() {
 }
 
 struct OptimizeOptions {
-  std::string algorithm, history_path, save_problem_path, report_path;
+  std::string algorithm, history_path, save_problem_path, report_path, checkpoint_path, resume_path;
   long long max_evals = 0, seed = -1, starts = 0;
 };
 
@@ -383,7 +384,16 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
                    remaining);
     };
   }
-  const StudyResult study = optimise_placement(l.problem, o.threads, &g_interrupted, progress);
+  std::optional<EvaluationJournal> journal;
+  if (!opt.checkpoint_path.empty() && !opt.resume_path.empty())
+    throw InputError("--resume",
+                     "give either --checkpoint FILE (a new journal) or --resume FILE, not both");
+  if (!opt.checkpoint_path.empty())
+    journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(l.problem));
+  if (!opt.resume_path.empty())
+    journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(l.problem));
+  const StudyResult study = optimise_placement(l.problem, o.threads, &g_interrupted, progress,
+                                               journal ? &*journal : nullptr);
   if (show_progress) std::fprintf(stderr, "\n");
 
   if (!opt.history_path.empty()) {
@@ -452,6 +462,11 @@ int main(int argc, char** argv) {
                        "write every evaluation (x, objective, feasible) as CSV");
   optimize->add_option("--save-problem", optimize_extra.save_problem_path,
                        "write the problem with the best placement, ready for evaluate");
+  optimize->add_option("--checkpoint", optimize_extra.checkpoint_path,
+                       "journal every evaluation to FILE (flushed as it goes) for --resume");
+  optimize->add_option(
+      "--resume", optimize_extra.resume_path,
+      "replay the journal FILE of a killed run and continue it to the same result");
   optimize->add_option("--report", optimize_extra.report_path,
                        "write a self-contained HTML study report (maps, timeline, convergence)");
 
