@@ -11,6 +11,11 @@ endif()
 
 option(STPLACE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(STPLACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(STPLACE_FUZZ "Build the fuzz targets with libFuzzer (clang; scripts/fuzz)" OFF)
+if(STPLACE_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Every dependency is a Debian package (scripts/deps installs them).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -86,3 +91,4 @@ endif()
 if(STPLACE_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+add_subdirectory(fuzz)

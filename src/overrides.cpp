@@ -23,9 +23,11 @@ void apply_override(nlohmann::json& document, std::string_view assignment) {
     value = text;  // not JSON: a bare string such as sso or LN_COBYLA
   }
   nlohmann::json* node = &document;
-  std::string walked;
+  nlohmann::json* parent = nullptr;
+  std::string walked, last_key;
   std::size_t start = 0;
   while (true) {
+    parent = node;
     const std::size_t dot = path.find('.', start);
     const std::string part(
         path.substr(start, dot == std::string_view::npos ? path.npos : dot - start));
@@ -43,12 +45,18 @@ void apply_override(nlohmann::json& document, std::string_view assignment) {
       node = &(*node)[index];
     } else if (node->is_object() || node->is_null()) {
       if (node->is_null()) *node = nlohmann::json::object();
+      last_key = part;
       node = &(*node)[part];
     } else {
       throw InputError(where, walked + ": cannot descend into a " + std::string(node->type_name()));
     }
     if (last) break;
     start = dot + 1;
+  }
+  // null removes a key (back to its default), e.g. --set orbit.ltan_h=null.
+  if (value.is_null() && parent && parent->is_object()) {
+    parent->erase(last_key);
+    return;
   }
   *node = std::move(value);
 }

@@ -172,9 +172,22 @@ void read_orbit(const json* value, Problem& p) {
       r.number("mean_anomaly_deg", 0, Range::closed(-360, 360, "deg")) * kDeg;
 }
 
-void read_simulation(const json* value, Problem& p) {
+void read_simulation(const json* value, Problem& p, const InputLimits& limits) {
   FlightSetup& f = p.flight;
-  if (!value) return;
+  auto check_work = [&](const std::string& path) {
+    const double total = static_cast<double>(f.steps()) * static_cast<double>(f.replications);
+    if (total > limits.max_steps)
+      throw InputError(
+          path,
+          "asks for " + std::to_string(f.steps()) + " steps x " + std::to_string(f.replications) +
+              " replications = " + std::to_string(static_cast<long long>(total)) +
+              " steps; the limit is " + std::to_string(static_cast<long long>(limits.max_steps)) +
+              " (raise it with --max-steps N)");
+  };
+  if (!value) {
+    check_work("simulation");
+    return;
+  }
   const ObjectReader r(*value, "simulation",
                        {"duration_s", "step_s", "replications", "seed", "epoch_spread_days"});
   f.step_s = r.number("step_s", f.step_s, Range::closed(1e-3, 86400, "s"));
@@ -417,7 +430,7 @@ std::vector<Tracker> Problem::tracker_list() const {
   return out;
 }
 
-Problem load_problem(const json& document) {
+Problem load_problem(const json& document, const InputLimits& limits) {
   const ObjectReader root(
       document, "",
       {"name", "description", "comment", "epoch", "preset", "orbit", "models", "simulation",
@@ -438,7 +451,7 @@ Problem load_problem(const json& document) {
   }
   read_models(root.find("models"), preset, p);
   read_orbit(root.find("orbit"), p);
-  read_simulation(root.find("simulation"), p);
+  read_simulation(root.find("simulation"), p, limits);
   read_attitude(root.find("attitude"), p);
   read_trackers(root.find("trackers"), p);
   read_constraints(root.find("constraints"), p);
@@ -447,12 +460,13 @@ Problem load_problem(const json& document) {
   return p;
 }
 
-json parse_json_text(const std::string& text, const std::string& what) {
-  constexpr std::size_t kMaxBytes = 16u << 20;
-  constexpr int kMaxDepth = 64;
+json parse_json_text(const std::string& text, const std::string& what, const InputLimits& limits) {
+  const std::size_t kMaxBytes = limits.max_file_bytes;
+  const int kMaxDepth = limits.max_nesting;
   if (text.size() > kMaxBytes)
-    throw InputError("", what + ": file is larger than the 16 MiB limit (" +
-                             std::to_string(text.size()) + " bytes)");
+    throw InputError("", what + ": file is larger than the " + std::to_string(kMaxBytes >> 20) +
+                             " MiB limit (" + std::to_string(text.size()) +
+                             " bytes; raise it with --max-input-mib N)");
   // nlohmann's copy and dump recurse: refuse deep nesting before building the tree.
   int depth = 0;
   for (char c : text) {  // a bracket inside a string only over-counts, which is safe

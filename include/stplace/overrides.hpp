@@ -1,7 +1,8 @@
 #pragma once
 // `--set key.path=VALUE`: one key of the problem document overridden before
 // it is loaded. VALUE is JSON; text that is not JSON is taken as a string
-// (so `--set orbit.inclination_deg=sso` works). List items by index.
+// (so `--set orbit.inclination_deg=sso` works); `null` removes the key, back to its
+// default (`--set orbit.ltan_h=null`). List items by index.
 #include <string_view>
 
 #include <nlohmann/json_fwd.hpp>

@@ -63,9 +63,17 @@ struct Problem {
   std::vector<Tracker> tracker_list() const;
 };
 
+/// What an input may cost before any work starts (docs/reliability.md); the
+/// command line raises them with --max-input-mib and --max-steps.
+struct InputLimits {
+  std::size_t max_file_bytes = 16u << 20;  ///< a problem, suite or result file
+  int max_nesting = 64;    ///< JSON depth (the JSON library's copy and dump recurse)
+  double max_steps = 4e8;  ///< steps x replications (about 13 GB of cached history)
+};
+
 /// Loads and validates a problem from parsed JSON. Throws InputError naming
 /// the key path, the value and what was expected.
-Problem load_problem(const nlohmann::json& document);
+Problem load_problem(const nlohmann::json& document, const InputLimits& limits = {});
 
 /// The problem with every default filled in and "sso" and `ltan_h` resolved
 /// (the node and the inclination as numbers), in the file's units.
@@ -73,6 +81,7 @@ nlohmann::json resolved_json(const Problem& problem);
 
 /// Parses JSON text with a size and nesting limit; throws InputError("", ...)
 /// with the line and column of a syntax error.
-nlohmann::json parse_json_text(const std::string& text, const std::string& what);
+nlohmann::json parse_json_text(const std::string& text, const std::string& what,
+                               const InputLimits& limits = {});
 
 }  // namespace stplace

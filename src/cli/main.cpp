@@ -44,6 +44,8 @@ constexpr int kExitFailure = 1;
 // ends the process at once.
 std::atomic<bool> g_interrupted{false};  // lock-free, so safe to set from a signal handler
 
+InputLimits g_limits;  // set once from the command line, before any file is read
+
 struct CommonOptions {
   std::string problem_path;
   bool json_output = false;
@@ -66,12 +68,22 @@ void add_common(CLI::App* command, CommonOptions& o) {
       ->check(CLI::Range(0, 1024));
 }
 
+// Reads at most the input limit (plus one byte, to tell that it was exceeded): a huge
+// file or an endless device is refused without being read.
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path, std::string("cannot read the file: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
+  std::string text;
+  char buffer[1 << 16];
+  while (in && text.size() <= g_limits.max_file_bytes) {
+    in.read(buffer, sizeof buffer);
+    text.append(buffer, static_cast<std::size_t>(in.gcount()));
+  }
+  if (text.size() > g_limits.max_file_bytes)
+    throw InputError(path, "file is larger than the " +
+                               std::to_string(g_limits.max_file_bytes >> 20) +
+                               " MiB limit (raise it with --max-input-mib N)");
+  return text;
 }
 
 struct Loaded {
@@ -82,9 +94,9 @@ struct Loaded {
 Loaded load(const CommonOptions& o) {
   Loaded l;
   const std::string text = read_file(o.problem_path);
-  json document = parse_json_text(text, o.problem_path);
+  json document = parse_json_text(text, o.problem_path, g_limits);
   for (const std::string& assignment : o.overrides) apply_override(document, assignment);
-  l.problem = load_problem(document);
+  l.problem = load_problem(document, g_limits);
   l.provenance = {o.problem_path, sha256_hex(text), o.overrides};
   return l;
 }
@@ -328,7 +340,7 @@ int run_bench_command(const std::string& suite_path, const std::string& dir, int
 
 int run_report(const std::string& result_path, const std::string& out_path, int threads) {
   const std::string text = read_file(result_path);
-  const json result = parse_json_text(text, result_path);
+  const json result = parse_json_text(text, result_path, g_limits);
   CommonOptions o;
   o.out_path = out_path;
   try {
