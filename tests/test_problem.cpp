@@ -133,6 +133,9 @@ TEST(Problem, OverridesFollowPathsAndIndices) {
   EXPECT_THROW(apply_override(doc, "trackers.x=1"), InputError);
   EXPECT_THROW(apply_override(doc, "name.sub=1"), InputError);
   EXPECT_THROW(apply_override(doc, "novalue"), InputError);
+  // null removes a key: back to its default.
+  apply_override(doc, "orbit.ltan_h=null");
+  EXPECT_FALSE(doc["orbit"].contains("ltan_h"));
 }
 
 // Every bad input: the message starts with the key path and says what was expected.
@@ -225,7 +228,8 @@ TEST(Problem, BadInputsNameTheirKeyPath) {
        "optimizer.local_algorithm: must be a local derivative-free algorithm"},
       {{"optimizer.max_evals=0"}, "optimizer.max_evals: must be in [1, 100000000]"},
       {{"constants.earth_radius_km=-1"}, "constants.earth_radius_km: must be in (1000, 100000) km"},
-      {{"orbit=null"}, "orbit: expected an object"},
+      {{"orbit=null"}, "orbit: required key is missing"},  // null removes the key
+      {{"orbit=[]"}, "orbit: expected an object"},
   };
   for (const BadCase& c : cases) {
     json doc = example();
