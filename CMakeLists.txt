@@ -23,7 +23,7 @@ find_package(CGAL REQUIRED)
 find_package(NLopt REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(OpenMP REQUIRED)
+find_package(Threads REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
@@ -44,11 +44,11 @@ target_compile_options(stplace_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 # The physics: time, Sun, orbit, attitude, trackers, metrics, Monte Carlo.
 add_library(stplace_model STATIC
   src/time.cpp src/sun.cpp src/orbit.cpp src/attitude.cpp src/flight.cpp
-  src/tracker.cpp src/metrics.cpp src/simulation.cpp src/rng.cpp
+  src/tracker.cpp src/metrics.cpp src/simulation.cpp src/rng.cpp src/parallel.cpp
   ${CMAKE_BINARY_DIR}/generated/version.cpp)
 target_include_directories(stplace_model PUBLIC include)
 target_include_directories(stplace_model PRIVATE src ${RANDOM123_INCLUDE_DIR})
-target_link_libraries(stplace_model PUBLIC OpenMP::OpenMP_CXX
+target_link_libraries(stplace_model PUBLIC Threads::Threads
                       PRIVATE Eigen3::Eigen stplace_warnings)
 
 # Allowed mounting regions: the only target that sees CGAL.

@@ -11,8 +11,10 @@
 #include <set>
 #include <sstream>
 
-#include <omp.h>
+#include <mutex>
+
 #include <nlohmann/json.hpp>
+#include "stplace/parallel.hpp"
 
 #include "json_reader.hpp"
 #include "stplace/error.hpp"
@@ -315,9 +317,9 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
   if (!ends_in_newline) out << "\n";
   std::size_t completed = 0;
   const auto start = std::chrono::steady_clock::now();
-#pragma omp parallel for schedule(dynamic, 1) num_threads(n_threads)
-  for (std::size_t k = 0; k < pending.size(); ++k) {
-    if (stop && stop->load()) continue;
+  std::mutex journal_mutex;
+  parallel_for(pending.size(), n_threads, [&](std::size_t k, std::size_t) {
+    if (stop && stop->load()) return;
     const Pending& job = pending[k];
     RunBox box(*placements[job.problem]);
     SearchSettings settings = search_settings(suite.settings[job.setting].optimizer);
@@ -329,7 +331,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
     } catch (const std::exception& e) {
       result.result_code = std::string("ERROR: ") + e.what();
     }
-    if (result.interrupted) continue;  // an unfinished run is not journalled: resume repeats it
+    if (result.interrupted) return;  // an unfinished run is not journalled: resume repeats it
     BenchRun r;
     r.problem = suite.problems[job.problem];
     r.setting = suite.settings[job.setting].name;
@@ -344,8 +346,8 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
         best = result.best_so_far[e];
         r.improvements.push_back({static_cast<int>(e + 1), best});
       }
-#pragma omp critical(stplace_bench_journal)
     {
+      const std::lock_guard<std::mutex> lock(journal_mutex);
       out << run_to_json(r).dump() << "\n";
       out.flush();  // finished runs survive a kill
       finished.push_back(r);
@@ -359,7 +361,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
                          static_cast<double>(pending.size() - completed));
       }
     }
-  }
+  });
   if (show_progress && !pending.empty()) std::fprintf(stderr, "\n");
 
   // f* is the best known value: a benchmark run that beat the long search raises it.

@@ -6,7 +6,6 @@
 #include <exception>
 #include <sstream>
 
-#include <omp.h>
 #include <nlohmann/json.hpp>
 
 #include "stplace/error.hpp"
@@ -213,35 +212,25 @@ std::vector<std::vector<double>> outage_durations(const Problem& problem, int ma
   const std::size_t R = f.replications, K = f.steps(), n = trackers.size();
   const std::size_t M = std::min<std::size_t>(static_cast<std::size_t>(max_m), n);
   std::vector<std::vector<std::vector<double>>> per(R, std::vector<std::vector<double>>(M));
-  std::exception_ptr error;
-  const int n_threads = resolve_threads(threads);
-#pragma omp parallel for schedule(dynamic, 1) num_threads(n_threads)
-  for (std::size_t r = 0; r < R; ++r) {
-    try {
-      const AttitudeHistory h = build_history(f, r);
-      std::vector<std::uint8_t> count(K, 0), flags(K);
-      for (const Tracker& t : trackers) {
-        evaluate_tracker(h, t, f.constants.earth_radius_m, flags.data());
-        for (std::size_t k = 0; k < K; ++k)
-          count[k] = static_cast<std::uint8_t>(count[k] + flags[k]);
-      }
-      for (std::size_t m = 1; m <= M; ++m) {
-        std::size_t run = 0;
-        for (std::size_t k = 0; k <= K; ++k) {
-          if (k < K && count[k] < m) {
-            ++run;
-          } else if (run) {
-            per[r][m - 1].push_back(static_cast<double>(run) * f.step_s);
-            run = 0;
-          }
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+    const AttitudeHistory h = build_history(f, r);
+    std::vector<std::uint8_t> count(K, 0), flags(K);
+    for (const Tracker& t : trackers) {
+      evaluate_tracker(h, t, f.constants.earth_radius_m, flags.data());
+      for (std::size_t k = 0; k < K; ++k) count[k] = static_cast<std::uint8_t>(count[k] + flags[k]);
+    }
+    for (std::size_t m = 1; m <= M; ++m) {
+      std::size_t run = 0;
+      for (std::size_t k = 0; k <= K; ++k) {
+        if (k < K && count[k] < m) {
+          ++run;
+        } else if (run) {
+          per[r][m - 1].push_back(static_cast<double>(run) * f.step_s);
+          run = 0;
         }
       }
-    } catch (...) {
-#pragma omp critical(stplace_outage_error)
-      if (!error) error = std::current_exception();
     }
-  }
-  if (error) std::rethrow_exception(error);
+  });
   std::vector<std::vector<double>> out(M);
   for (std::size_t r = 0; r < R; ++r)
     for (std::size_t m = 0; m < M; ++m)

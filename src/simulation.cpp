@@ -1,9 +1,6 @@
 #include "stplace/simulation.hpp"
 
-#include <exception>
-#include <thread>
-
-#include <omp.h>
+#include "stplace/parallel.hpp"
 
 namespace stplace {
 namespace {
@@ -32,24 +29,6 @@ ReplicationCounts count_replication(const AttitudeHistory& history,
   return out;
 }
 
-// Runs body(r) for r = 0 .. R-1 on `threads` threads; each r writes only its
-// own slot, so the result does not depend on the schedule. The first
-// exception thrown is rethrown here, after the parallel loop.
-template <class Body>
-void for_each_replication(std::size_t R, int threads, Body body) {
-  std::exception_ptr error;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(threads)
-  for (std::size_t r = 0; r < R; ++r) {
-    try {
-      body(r);
-    } catch (...) {
-#pragma omp critical(stplace_replication_error)
-      if (!error) error = std::current_exception();
-    }
-  }
-  if (error) std::rethrow_exception(error);
-}
-
 Evaluation finish(std::vector<ReplicationCounts>& per_replication, std::size_t steps, double step_s,
                   const std::vector<ObjectiveTerm>& objective) {
   std::vector<std::vector<TrackerCounts>> trackers;
@@ -76,17 +55,11 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, std::size_t s
 
 }  // namespace
 
-int resolve_threads(int threads) {
-  if (threads > 0) return threads;
-  const unsigned cores = std::thread::hardware_concurrency();
-  return cores ? static_cast<int>(cores) : 1;
-}
-
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
                               const std::vector<ObjectiveTerm>& objective, int threads) {
   const std::size_t R = setup.replications;
   std::vector<ReplicationCounts> per_replication(R);
-  for_each_replication(R, resolve_threads(threads), [&](std::size_t r) {
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
     const AttitudeHistory history = build_history(setup, r);
     per_replication[r] = count_replication(history, trackers, setup.constants.earth_radius_m, true);
   });
@@ -95,15 +68,15 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
 
 HistoryCache::HistoryCache(const FlightSetup& setup, int threads)
     : setup_(setup), threads_(resolve_threads(threads)), histories_(setup.replications) {
-  for_each_replication(setup.replications, threads_,
-                       [&](std::size_t r) { histories_[r] = build_history(setup_, r); });
+  parallel_for(setup.replications, threads_,
+               [&](std::size_t r, std::size_t) { histories_[r] = build_history(setup_, r); });
 }
 
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
                                   const std::vector<ObjectiveTerm>& objective,
                                   bool breakdown) const {
   std::vector<ReplicationCounts> per_replication(histories_.size());
-  for_each_replication(histories_.size(), threads_, [&](std::size_t r) {
+  parallel_for(histories_.size(), threads_, [&](std::size_t r, std::size_t) {
     per_replication[r] =
         count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, breakdown);
   });

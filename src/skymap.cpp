@@ -1,9 +1,7 @@
 #include "stplace/skymap.hpp"
 
 #include <cmath>
-#include <exception>
-
-#include <omp.h>
+#include "stplace/parallel.hpp"
 
 #include "stplace/error.hpp"
 #include "stplace/simulation.hpp"
@@ -68,39 +66,30 @@ SkyMap compute_sky_map(const Problem& problem, const SkyMapRequest& q, int threa
   std::vector<std::uint64_t> baseline(R, 0);
   const int n_threads = resolve_threads(threads);
   std::vector<AttitudeHistory> buffers(static_cast<std::size_t>(n_threads));
-  std::exception_ptr error;
-#pragma omp parallel for schedule(dynamic, 1) num_threads(n_threads)
-  for (std::size_t r = 0; r < R; ++r) {
-    try {
-      AttitudeHistory& h = buffers[static_cast<std::size_t>(omp_get_thread_num())];
-      build_history_into(f, r, h);
-      std::vector<std::uint8_t> mask;
-      if (q.gain_term) {
-        // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
-        std::vector<std::uint8_t> others(K, 0), flags(K);
-        for (std::size_t t = 0; t < n_trackers; ++t) {
-          if (t == q.tracker) continue;
-          evaluate_tracker(h, problem.trackers[t].tracker, f.constants.earth_radius_m,
-                           flags.data());
-          for (std::size_t k = 0; k < K; ++k)
-            others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
-        }
-        mask.resize(K);
-        const auto m = static_cast<unsigned>(q.gain_term->m);
-        for (std::size_t k = 0; k < K; ++k) {
-          mask[k] = others[k] == m - 1;
-          baseline[r] += others[k] >= m;
-        }
+  parallel_for(R, n_threads, [&](std::size_t r, std::size_t worker) {
+    AttitudeHistory& h = buffers[worker];
+    build_history_into(f, r, h);
+    std::vector<std::uint8_t> mask;
+    if (q.gain_term) {
+      // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
+      std::vector<std::uint8_t> others(K, 0), flags(K);
+      for (std::size_t t = 0; t < n_trackers; ++t) {
+        if (t == q.tracker) continue;
+        evaluate_tracker(h, problem.trackers[t].tracker, f.constants.earth_radius_m, flags.data());
+        for (std::size_t k = 0; k < K; ++k)
+          others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
       }
-      evaluate_directions(h, exclusion, f.constants.earth_radius_m, dx, dy, dz,
-                          mask.empty() ? nullptr : mask.data(), &sky[r * D], &sun[r * D],
-                          &earth[r * D], &masked[r * D]);
-    } catch (...) {
-#pragma omp critical(stplace_skymap_error)
-      if (!error) error = std::current_exception();
+      mask.resize(K);
+      const auto m = static_cast<unsigned>(q.gain_term->m);
+      for (std::size_t k = 0; k < K; ++k) {
+        mask[k] = others[k] == m - 1;
+        baseline[r] += others[k] >= m;
+      }
     }
-  }
-  if (error) std::rethrow_exception(error);
+    evaluate_directions(h, exclusion, f.constants.earth_radius_m, dx, dy, dz,
+                        mask.empty() ? nullptr : mask.data(), &sky[r * D], &sun[r * D],
+                        &earth[r * D], &masked[r * D]);
+  });
 
   const auto Kd = static_cast<double>(K);
   auto mean_of = [&](const std::vector<std::uint32_t>& counts, std::size_t d) {

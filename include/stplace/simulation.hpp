@@ -7,6 +7,7 @@
 
 #include "stplace/flight.hpp"
 #include "stplace/metrics.hpp"
+#include "stplace/parallel.hpp"
 #include "stplace/tracker.hpp"
 
 namespace stplace {
@@ -34,8 +35,5 @@ class HistoryCache {
   int threads_;
   std::vector<AttitudeHistory> histories_;
 };
-
-/// The number of threads `threads` means: itself when positive, else every core.
-int resolve_threads(int threads);
 
 }  // namespace stplace
