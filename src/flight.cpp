@@ -136,9 +136,10 @@ OrbitSummary summarize_orbit(const FlightSetup& setup) {
       std::abs(out.rates.raan_rad_s - setup.constants.sun_synchronous_rate_rad_s()) <= tolerance;
   const double d0 = setup.epoch.days_since_j2000;
   out.beta_rad = beta_angle(orbit.state_I(0.0), sun.direction_I(d0));
-  // Fraction of the first Keplerian period in shadow, sampled at 0.5 s or finer.
+  // Fraction of the first Keplerian period in shadow, sampled at 1 s or finer (INTERFACE.md):
+  // the error is at most two samples per orbit, 0.0004 for a 95-minute orbit.
   const double period = out.keplerian_period_s;
-  const auto samples = static_cast<std::size_t>(std::ceil(period / 0.5));
+  const auto samples = static_cast<std::size_t>(std::ceil(period / 1.0));
   std::size_t shadow = 0;
   for (std::size_t j = 0; j < samples; ++j) {
     const double t = period * static_cast<double>(j) / static_cast<double>(samples);

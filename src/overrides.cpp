@@ -19,8 +19,8 @@ void apply_override(nlohmann::json& document, std::string_view assignment) {
   nlohmann::json value;
   try {
     value = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error&) {
-    value = text;  // not JSON: a bare string such as sso or LN_COBYLA
+  } catch (const nlohmann::json::exception&) {  // not JSON, or a number out of range (1e999)
+    value = text;                               // not JSON: a bare string such as sso or LN_COBYLA
   }
   nlohmann::json* node = &document;
   nlohmann::json* parent = nullptr;

@@ -113,7 +113,7 @@ struct OrbitSummary {
   SecularRates rates;
   bool sun_synchronous = false;  ///< |dOmega/dt - 360 deg/yr| <= 0.005 deg/day
   double beta_rad = 0;           ///< at the epoch
-  double eclipse_fraction = 0;   ///< first Keplerian period from the epoch, sampled at <= 0.5 s
+  double eclipse_fraction = 0;   ///< first Keplerian period from the epoch, sampled at <= 1 s
 };
 
 OrbitSummary summarize_orbit(const FlightSetup& setup);
