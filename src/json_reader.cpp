@@ -15,7 +15,8 @@ std::string join_path(const std::string& path, std::size_t index) {
 }
 
 std::string show(const json& value) {
-  std::string text = value.dump();
+  // replace: a string with invalid UTF-8 (possible through --set) must not throw here.
+  std::string text = value.dump(-1, ' ', false, json::error_handler_t::replace);
   if (text.size() > 60) text = text.substr(0, 57) + "...";
   return text;
 }

@@ -21,6 +21,11 @@ void apply_override(nlohmann::json& document, std::string_view assignment) {
     value = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception&) {  // not JSON, or a number out of range (1e999)
     value = text;                               // not JSON: a bare string such as sso or LN_COBYLA
+    try {
+      (void)value.dump();  // every string of a problem must be valid UTF-8, as in a file
+    } catch (const nlohmann::json::exception&) {
+      throw InputError(where, "the value is not valid UTF-8 text");
+    }
   }
   nlohmann::json* node = &document;
   nlohmann::json* parent = nullptr;

@@ -274,3 +274,11 @@ TEST(Problem, JsonTextLimits) {
     EXPECT_NE(std::string(e.what()).find("f.json: not valid JSON"), std::string::npos);
   }
 }
+
+TEST(Problem, InvalidUtf8ThroughSetIsAnInputError) {
+  // Found by fuzz_set (fuzz/corpus/set/regression-invalid-utf8): a --set value with
+  // invalid UTF-8 once escaped the loader as a JSON library exception.
+  json doc = example();
+  EXPECT_THROW(apply_override(doc, "name=ab\xb7"), InputError);
+  EXPECT_THROW(apply_override(doc, "orbit.inclination_deg=sso\xb7"), InputError);
+}
