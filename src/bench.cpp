@@ -49,26 +49,6 @@ void write_atomically(const fs::path& path, const std::string& text) {
   fs::rename(temporary, path);
 }
 
-// The black box of one run: the shared, read-only placement problem.
-class RunBox final : public BlackBox {
- public:
-  explicit RunBox(const PlacementProblem& p) : p_(p) {}
-  std::size_t dimension() const override { return p_.dimension(); }
-  std::vector<double> lower_bounds() const override { return p_.lower_bounds(); }
-  std::vector<double> upper_bounds() const override { return p_.upper_bounds(); }
-  std::size_t constraint_count() const override { return p_.constraint_count(); }
-  std::vector<double> constraints(std::span<const double> x) const override {
-    return p_.constraints(x);
-  }
-  double objective(std::span<const double> x) override { return p_.evaluate(x).objective; }
-  std::vector<double> random_point(std::uint64_t seed, std::uint64_t k) const override {
-    return p_.sample(seed, k);
-  }
-
- private:
-  const PlacementProblem& p_;
-};
-
 std::string key_of(const std::string& problem, const std::string& setting, int seed) {
   return problem + "\x1f" + setting + "\x1f" + std::to_string(seed);
 }
@@ -321,7 +301,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
   parallel_for(pending.size(), n_threads, [&](std::size_t k, std::size_t) {
     if (stop && stop->load()) return;
     const Pending& job = pending[k];
-    RunBox box(*placements[job.problem]);
+    PlacementBlackBox box(*placements[job.problem]);
     SearchSettings settings = search_settings(suite.settings[job.setting].optimizer);
     settings.seed = static_cast<std::uint64_t>(job.seed);
     const auto t0 = std::chrono::steady_clock::now();

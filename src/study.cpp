@@ -15,34 +15,6 @@
 namespace stplace {
 namespace {
 
-// The placement problem as the optimiser sees it.
-class PlacementBlackBox final : public BlackBox {
- public:
-  PlacementBlackBox(const PlacementProblem& p, EvaluationJournal* journal)
-      : p_(p), journal_(journal) {}
-  std::size_t dimension() const override { return p_.dimension(); }
-  std::vector<double> lower_bounds() const override { return p_.lower_bounds(); }
-  std::vector<double> upper_bounds() const override { return p_.upper_bounds(); }
-  std::size_t constraint_count() const override { return p_.constraint_count(); }
-  std::vector<double> constraints(std::span<const double> x) const override {
-    return p_.constraints(x);
-  }
-  double objective(std::span<const double> x) override {
-    if (journal_)
-      if (const auto replayed = journal_->replay(x)) return *replayed;
-    const double f = p_.evaluate(x).objective;
-    if (journal_) journal_->append(x, f);
-    return f;
-  }
-  std::vector<double> random_point(std::uint64_t seed, std::uint64_t k) const override {
-    return p_.sample(seed, k);
-  }
-
- private:
-  const PlacementProblem& p_;
-  EvaluationJournal* journal_;
-};
-
 // SplitMix64: a seed for the validation streams, far from the search's.
 std::uint64_t mix(std::uint64_t z) {
   z += 0x9e3779b97f4a7c15ULL;
@@ -70,6 +42,34 @@ SearchSettings search_settings(const OptimizerSettings& o) {
 
 std::string search_fingerprint(const Problem& problem) {
   return sha256_hex(resolved_json(problem).dump());
+}
+
+PlacementBlackBox::PlacementBlackBox(const PlacementProblem& p, EvaluationJournal* journal)
+    : p_(p), journal_(journal) {}
+std::size_t PlacementBlackBox::dimension() const {
+  return p_.dimension();
+}
+std::vector<double> PlacementBlackBox::lower_bounds() const {
+  return p_.lower_bounds();
+}
+std::vector<double> PlacementBlackBox::upper_bounds() const {
+  return p_.upper_bounds();
+}
+std::size_t PlacementBlackBox::constraint_count() const {
+  return p_.constraint_count();
+}
+std::vector<double> PlacementBlackBox::constraints(std::span<const double> x) const {
+  return p_.constraints(x);
+}
+double PlacementBlackBox::objective(std::span<const double> x) {
+  if (journal_)
+    if (const auto replayed = journal_->replay(x)) return *replayed;
+  const double f = p_.evaluate(x).objective;
+  if (journal_) journal_->append(x, f);
+  return f;
+}
+std::vector<double> PlacementBlackBox::random_point(std::uint64_t seed, std::uint64_t k) const {
+  return p_.sample(seed, k);
 }
 
 StudyResult optimise_placement(const Problem& problem, int threads, const std::atomic<bool>* stop,

@@ -30,6 +30,24 @@ struct StudyResult {
   double wall_s = 0;
 };
 
+/// The placement problem as the optimiser sees it (the adapter between the two
+/// modules); with a journal, evaluations are journalled and replayed.
+class PlacementBlackBox final : public BlackBox {
+ public:
+  explicit PlacementBlackBox(const PlacementProblem& problem, EvaluationJournal* journal = nullptr);
+  std::size_t dimension() const override;
+  std::vector<double> lower_bounds() const override;
+  std::vector<double> upper_bounds() const override;
+  std::size_t constraint_count() const override;
+  std::vector<double> constraints(std::span<const double> x) const override;
+  double objective(std::span<const double> x) override;
+  std::vector<double> random_point(std::uint64_t seed, std::uint64_t k) const override;
+
+ private:
+  const PlacementProblem& p_;
+  EvaluationJournal* journal_;
+};
+
 /// The search settings the problem's `optimizer` block asks for.
 SearchSettings search_settings(const OptimizerSettings& settings);
 
