@@ -208,6 +208,7 @@ void read_simulation(const json* value, Problem& p, const InputLimits& limits) {
     f.seed = seed->get<std::uint64_t>();
   }
   f.epoch_spread_days = r.number("epoch_spread_days", 0, Range::closed(0, 100 * 365.25, "days"));
+  check_work(r.has("replications") ? r.path_of("replications") : r.path_of("duration_s"));
 }
 
 void read_attitude(const json* value, Problem& p) {
@@ -472,8 +473,8 @@ json parse_json_text(const std::string& text, const std::string& what, const Inp
   for (char c : text) {  // a bracket inside a string only over-counts, which is safe
     if (c == '[' || c == '{') {
       if (++depth > kMaxDepth)
-        throw InputError(
-            "", what + ": JSON nested deeper than " + std::to_string(kMaxDepth) + " levels");
+        throw InputError("", what + ": JSON nested deeper than " + std::to_string(kMaxDepth) +
+                                 " levels (raise it with --max-json-depth N)");
     } else if (c == ']' || c == '}') {
       --depth;
     }

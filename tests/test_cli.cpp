@@ -476,3 +476,24 @@ TEST(CliOptimize, KilledAndResumedEndsWithTheUninterruptedResult) {
             std::string::npos)
       << other.err;
 }
+
+TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
+  const std::string file = problem("sso500_imager.json");
+  const Outcome steps = run("check --max-steps 1000 " + file);
+  EXPECT_EQ(steps.code, 2);
+  EXPECT_NE(steps.err.find("simulation.replications: asks for 8640 steps x 16 replications"),
+            std::string::npos)
+      << steps.err;
+  EXPECT_NE(steps.err.find("--max-steps"), std::string::npos);
+  EXPECT_EQ(run("check --max-steps 200000 " + file).code, 0);
+  const Outcome size = run("check --max-input-mib 0.001 " + file);
+  EXPECT_EQ(size.code, 2);
+  EXPECT_NE(size.err.find("file is larger than the limit of 1048 bytes"), std::string::npos)
+      << size.err;
+  const std::string deep = std::string(STPLACE_SOURCE_DIR) + "/tests/data/bad/deep_nesting.json";
+  EXPECT_NE(run("check " + deep).err.find("--max-json-depth"), std::string::npos);
+  // Raised, the same file gets past the depth check to the loader's own error.
+  EXPECT_NE(run("check --max-json-depth 300 " + deep).err.find("expected an object"),
+            std::string::npos);
+  EXPECT_EQ(run("check /dev/zero").code, 2);  // an endless input is refused, not read
+}

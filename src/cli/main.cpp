@@ -54,6 +54,26 @@ struct CommonOptions {
   int threads = 0;
 };
 
+// The input limits (docs/reliability.md), on every command that reads a file.
+void add_limit_options(CLI::App* command) {
+  command
+      ->add_option_function<double>(
+          "--max-steps", [](double v) { g_limits.max_steps = v; },
+          "refuse problems of more steps x replications (default 4e8)")
+      ->check(CLI::PositiveNumber);
+  command
+      ->add_option_function<double>(
+          "--max-input-mib",
+          [](double v) { g_limits.max_file_bytes = static_cast<std::size_t>(v * 1048576.0); },
+          "refuse larger input files (default 16)")
+      ->check(CLI::Range(0.001, 4096.0));
+  command
+      ->add_option_function<int>(
+          "--max-json-depth", [](int v) { g_limits.max_nesting = v; },
+          "refuse JSON nested deeper (default 64)")
+      ->check(CLI::Range(2, 100000));
+}
+
 void add_common(CLI::App* command, CommonOptions& o) {
   command->add_option("problem", o.problem_path, "problem file (JSON)")->required();
   command->add_flag("--json", o.json_output, "machine-readable result on standard output");
@@ -66,6 +86,7 @@ void add_common(CLI::App* command, CommonOptions& o) {
   command
       ->add_option("--threads", o.threads, "threads (default: every core; same result for any N)")
       ->check(CLI::Range(0, 1024));
+  add_limit_options(command);
 }
 
 // Reads at most the input limit (plus one byte, to tell that it was exceeded): a huge
@@ -80,9 +101,9 @@ std::string read_file(const std::string& path) {
     text.append(buffer, static_cast<std::size_t>(in.gcount()));
   }
   if (text.size() > g_limits.max_file_bytes)
-    throw InputError(path, "file is larger than the " +
-                               std::to_string(g_limits.max_file_bytes >> 20) +
-                               " MiB limit (raise it with --max-input-mib N)");
+    throw InputError(path, "file is larger than the limit of " +
+                               std::to_string(g_limits.max_file_bytes) +
+                               " bytes (raise it with --max-input-mib N)");
   return text;
 }
 
@@ -508,6 +529,7 @@ int main(int argc, char** argv) {
                     "the results folder (default bench-results); rerun to resume");
   bench->add_option("--threads", bench_threads, "parallel runs (default: every core)");
   bench->add_flag("--json", bench_json, "print summary.json on standard output");
+  add_limit_options(bench);
 
   std::string report_input, report_out;
   int report_threads = 0;
@@ -516,6 +538,7 @@ int main(int argc, char** argv) {
   report->add_option("result", report_input, "the result file (JSON)")->required();
   report->add_option("--out", report_out, "the HTML file (default: standard output)");
   report->add_option("--threads", report_threads, "threads (default: every core)");
+  add_limit_options(report);
 
   try {
     app.parse(argc, argv);
