@@ -16,3 +16,10 @@ if(STPLACE_BUILD_TESTS)
   add_test(NAME benchmarks.study_smoke
            COMMAND bench_study --benchmark_min_time=0.01 --benchmark_filter=Evaluation/1)
 endif()
+
+add_executable(bench_limits bench_limits.cpp)
+target_link_libraries(bench_limits PRIVATE stplace_model benchmark::benchmark stplace_warnings)
+if(STPLACE_BUILD_TESTS)
+  add_test(NAME benchmarks.limits_smoke
+           COMMAND bench_limits --benchmark_min_time=0.01 --benchmark_filter=Peak|Map.*/256)
+endif()
