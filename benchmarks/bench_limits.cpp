@@ -44,8 +44,8 @@ void BM_PeakFlops(benchmark::State& state) {
     benchmark::DoNotOptimize(b);
   }
   // Two multiplies and one add per lane per round.
-  state.counters["flops"] = benchmark::Counter(3.0 * kLanes * rounds * static_cast<double>(state.iterations()),
-                                               benchmark::Counter::kIsRate);
+  state.counters["flops"] = benchmark::Counter(
+      3.0 * kLanes * rounds * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PeakFlops);
 
@@ -105,8 +105,9 @@ void BM_MapKernel(benchmark::State& state) {
                         earth.data(), masked.data());
     benchmark::DoNotOptimize(sky.data());
   }
-  state.counters["direction_steps_per_s"] = benchmark::Counter(
-      static_cast<double>(D) * 8640.0 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["direction_steps_per_s"] =
+      benchmark::Counter(static_cast<double>(D) * 8640.0 * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_MapKernel)->Arg(256)->Arg(4096);
 

@@ -11,28 +11,27 @@ JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t s
   JointCounts out;
   out.at_least.assign(n, 0);
   out.outages.assign(n, {});
-  std::vector<std::uint64_t> run(n, 0);  // current run of c_k < m, steps
-  auto close_run = [&](std::size_t i) {
-    if (run[i] == 0) return;
-    OutageCounts& o = out.outages[i];
-    ++o.count;
-    o.total_steps += run[i];
-    o.longest_steps = std::max(o.longest_steps, run[i]);
-    run[i] = 0;
-  };
-  for (std::size_t k = 0; k < steps; ++k) {
-    std::size_t c = 0;
-    for (std::size_t t = 0; t < n; ++t) c += sky[t][k];
-    for (std::size_t i = 0; i < n; ++i) {  // m = i + 1
-      if (c > i) {
-        ++out.at_least[i];
-        close_run(i);
-      } else {
-        ++run[i];
-      }
-    }
+  // c_k, tracker by tracker (a vectorisable sum), then one branch-free pass per m.
+  std::vector<std::uint8_t> c(steps, 0);
+  for (std::size_t t = 0; t < n; ++t) {
+    const std::uint8_t* row = sky[t];
+    for (std::size_t k = 0; k < steps; ++k) c[k] = static_cast<std::uint8_t>(c[k] + row[k]);
   }
-  for (std::size_t i = 0; i < n; ++i) close_run(i);  // runs cut by the window's end count
+  for (std::size_t i = 0; i < n; ++i) {  // m = i + 1: an outage step has c_k <= i
+    const auto m = static_cast<std::uint8_t>(i + 1);
+    std::uint64_t at_least = 0, count = 0, total = 0, run = 0, longest = 0, previous_out = 0;
+    for (std::size_t k = 0; k < steps; ++k) {
+      const std::uint64_t outage = c[k] < m;
+      at_least += 1 - outage;
+      count += outage & (1 - previous_out);  // a run starts (one cut by the window's start counts)
+      total += outage;
+      run = outage * (run + 1);
+      longest = std::max(longest, run);
+      previous_out = outage;
+    }
+    out.at_least[i] = at_least;
+    out.outages[i] = {count, longest, total};
+  }
   return out;
 }
 
