@@ -10,6 +10,8 @@
 #include "stplace/orbit.hpp"
 #include "stplace/tracker.hpp"
 
+#include "bench_common.hpp"
+
 using namespace stplace;
 
 namespace {
@@ -52,17 +54,10 @@ BENCHMARK(BM_PeakFlops);
 // The naive way: no cached history, double precision, one tracker at a time, the
 // attitude recomputed per evaluation, no threads, acos angles.
 void BM_NaiveEvaluation(benchmark::State& state) {
-  FlightSetup f;
-  f.epoch = parse_epoch("2026-03-21T00:00:00Z");
-  const double r = f.constants.earth_radius_m + 500e3;
-  f.elements = elements_from_radii(r, r);
-  f.elements.inclination_rad = sun_synchronous_inclination(r, 0, f.constants);
-  f.elements.raan_rad = 337.856 * kDeg;
-  f.duration_s = 86400;
-  f.step_s = 10;
-  const std::vector<Vec3> trackers = {boresight_from_az_el(-90 * kDeg, 20 * kDeg),
-                                      boresight_from_az_el(-40 * kDeg, 40 * kDeg),
-                                      boresight_from_az_el(-140 * kDeg, 40 * kDeg)};
+  FlightSetup f = bench::default_flight(8640);
+  f.replications = 1;
+  std::vector<Vec3> trackers;
+  for (const Tracker& t : bench::three_trackers()) trackers.push_back(t.boresight_B);
   for (auto _ : state) {
     std::size_t sky = 0;
     for (const Vec3& e : trackers) {
@@ -84,13 +79,7 @@ BENCHMARK(BM_NaiveEvaluation)->Unit(benchmark::kMillisecond);
 
 // The map kernel: 256 directions per pass over one replication's cached history.
 void BM_MapKernel(benchmark::State& state) {
-  FlightSetup f;
-  f.epoch = parse_epoch("2026-03-21T00:00:00Z");
-  const double r = f.constants.earth_radius_m + 500e3;
-  f.elements = elements_from_radii(r, r);
-  f.elements.inclination_rad = sun_synchronous_inclination(r, 0, f.constants);
-  f.duration_s = 86400;
-  f.step_s = 10;
+  const FlightSetup f = bench::default_flight(8640);
   const AttitudeHistory h = build_history(f, 0);
   const std::size_t D = static_cast<std::size_t>(state.range(0));
   std::vector<float> x(D), y(D), z(D);

@@ -9,29 +9,14 @@
 #include "stplace/simulation.hpp"
 #include "stplace/tracker.hpp"
 
+#include "bench_common.hpp"
+
 using namespace stplace;
 
 namespace {
 
-// The default problem's flight: 500 km SSO, LTAN 10:30 (node 337.86 deg), retargeting.
-FlightSetup default_flight(std::size_t steps) {
-  FlightSetup f;
-  f.epoch = parse_epoch("2026-03-21T00:00:00Z");
-  const double r = f.constants.earth_radius_m + 500e3;
-  f.elements = elements_from_radii(r, r);
-  f.elements.inclination_rad = sun_synchronous_inclination(r, 0, f.constants);
-  f.elements.raan_rad = 337.856 * kDeg;
-  f.step_s = 10;
-  f.duration_s = static_cast<double>(steps) * f.step_s;
-  f.replications = 2;
-  return f;
-}
-
-std::vector<Tracker> three_trackers() {
-  return {{"ST1", boresight_from_az_el(-90 * kDeg, 20 * kDeg), 35 * kDeg, 20 * kDeg, 0},
-          {"ST2", boresight_from_az_el(-40 * kDeg, 40 * kDeg), 35 * kDeg, 20 * kDeg, 0},
-          {"ST3", boresight_from_az_el(-140 * kDeg, 40 * kDeg), 35 * kDeg, 20 * kDeg, 0}};
-}
+using bench::default_flight;
+using bench::three_trackers;
 
 void BM_BuildHistory(benchmark::State& state) {
   const FlightSetup f = default_flight(static_cast<std::size_t>(state.range(0)));
