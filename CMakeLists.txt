@@ -62,7 +62,7 @@ target_include_directories(stplace_optimiser PUBLIC include)
 target_link_libraries(stplace_optimiser PRIVATE NLopt::nlopt stplace_warnings)
 
 # The problem file: loading, validation, defaults, the resolved form.
-add_library(stplace_problem STATIC src/problem.cpp src/json_reader.cpp src/overrides.cpp
+add_library(stplace_problem STATIC src/problem.cpp src/json_reader.cpp src/overrides.cpp src/files.cpp
                                    src/report.cpp)
 target_include_directories(stplace_problem PUBLIC include PRIVATE src)
 target_link_libraries(stplace_problem PUBLIC stplace_model stplace_region nlohmann_json::nlohmann_json

@@ -18,6 +18,7 @@
 
 #include "json_reader.hpp"
 #include "stplace/error.hpp"
+#include "stplace/files.hpp"
 #include "stplace/placement.hpp"
 #include "stplace/plot.hpp"
 #include "stplace/report.hpp"
@@ -29,25 +30,6 @@ namespace stplace {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "cannot read the file");
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Writes a whole file atomically: a temporary, then a rename.
-void write_atomically(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + temporary.string());
-  }
-  fs::rename(temporary, path);
-}
 
 std::string key_of(const std::string& problem, const std::string& setting, int seed) {
   return problem + "\x1f" + setting + "\x1f" + std::to_string(seed);
@@ -200,15 +182,16 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
   std::vector<std::string> hashes;
   std::vector<std::unique_ptr<PlacementProblem>> placements;
   for (const std::string& path : suite.problems) {
-    const std::string text = read_text(path);
+    const std::string text = read_text_file(path, InputLimits{}.max_file_bytes);
     problems.push_back(load_problem(parse_json_text(text, path)));
     hashes.push_back(sha256_hex(text));
     placements.push_back(std::make_unique<PlacementProblem>(problems.back(), 1));
   }
 
   // f*: a long, thorough search per problem (cached by the file's hash and the budget).
-  json cache =
-      fs::exists(cache_path) ? json::parse(read_text(cache_path.string())) : json::object();
+  json cache = fs::exists(cache_path)
+                   ? json::parse(read_text_file(cache_path.string(), InputLimits{}.max_file_bytes))
+                   : json::object();
   const int f_star_evals = suite.f_star_evals > 0 ? suite.f_star_evals : 10 * suite.max_evals;
   std::vector<double> f_star(problems.size()), objective_se(problems.size());
   for (std::size_t i = 0; i < problems.size(); ++i) {
@@ -257,7 +240,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
                                   " evaluations: AUGLAG(GN_CRS2_LM) then LN_COBYLA, and LN_COBYLA "
                                   "from 32 starts; best: " +
                                   how}};
-    write_atomically(cache_path, cache.dump(2) + "\n");
+    write_file_atomically(cache_path.string(), cache.dump(2) + "\n");
   }
 
   // The runs: every (problem, setting, seed) not yet in the journal.
@@ -411,7 +394,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
     }
     csv << "\n";
   }
-  write_atomically(fs::path(dir) / "runs.csv", csv.str());
+  write_file_atomically((fs::path(dir) / "runs.csv").string(), csv.str());
 
   // summary.json and summary.md
   json rows = json::array();
@@ -496,8 +479,8 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
                   {"seeds", suite.seeds},
                   {"max_evals", suite.max_evals},
                   {"rows", rows}};
-  write_atomically(fs::path(dir) / "summary.json", summary.dump(2) + "\n");
-  write_atomically(fs::path(dir) / "summary.md", md.str());
+  write_file_atomically((fs::path(dir) / "summary.json").string(), summary.dump(2) + "\n");
+  write_file_atomically((fs::path(dir) / "summary.md").string(), md.str());
 
   // Data profiles: fraction of (problem, seed) pairs solved within k evaluations, per setting.
   std::vector<std::string> panels;
@@ -533,7 +516,7 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
     }
     panels.push_back(plot::line_chart_svg(c));
   }
-  write_atomically(fs::path(dir) / "profiles.svg", plot::stack_vertically(panels));
+  write_file_atomically((fs::path(dir) / "profiles.svg").string(), plot::stack_vertically(panels));
 
   // Convergence: median and quartiles of f* - best so far, per setting, one panel per problem.
   std::vector<std::string> curves;
@@ -568,7 +551,8 @@ nlohmann::json run_bench(const BenchSuite& suite, const std::string& dir, int th
     }
     curves.push_back(plot::line_chart_svg(c));
   }
-  write_atomically(fs::path(dir) / "convergence.svg", plot::stack_vertically(curves));
+  write_file_atomically((fs::path(dir) / "convergence.svg").string(),
+                        plot::stack_vertically(curves));
   summary["interrupted"] = stop && stop->load();
   summary["runs_done"] = finished.size();
   summary["runs_planned"] =

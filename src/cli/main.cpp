@@ -22,6 +22,7 @@
 #include "stplace/bench.hpp"
 #include "stplace/error.hpp"
 #include "stplace/figures.hpp"
+#include "stplace/files.hpp"
 #include "stplace/overrides.hpp"
 #include "stplace/problem.hpp"
 #include "stplace/report.hpp"
@@ -89,22 +90,8 @@ void add_common(CLI::App* command, CommonOptions& o) {
   add_limit_options(command);
 }
 
-// Reads at most the input limit (plus one byte, to tell that it was exceeded): a huge
-// file or an endless device is refused without being read.
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, std::string("cannot read the file: ") + std::strerror(errno));
-  std::string text;
-  char buffer[1 << 16];
-  while (in && text.size() <= g_limits.max_file_bytes) {
-    in.read(buffer, sizeof buffer);
-    text.append(buffer, static_cast<std::size_t>(in.gcount()));
-  }
-  if (text.size() > g_limits.max_file_bytes)
-    throw InputError(path, "file is larger than the limit of " +
-                               std::to_string(g_limits.max_file_bytes) +
-                               " bytes (raise it with --max-input-mib N)");
-  return text;
+  return read_text_file(path, g_limits.max_file_bytes);
 }
 
 struct Loaded {
@@ -129,14 +116,7 @@ void emit(const CommonOptions& o, const std::string& text) {
     std::cout.flush();
     return;
   }
-  const std::string temporary = o.out_path + ".partial";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + temporary + ": " + std::strerror(errno));
-    out << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + temporary);
-  }
-  std::filesystem::rename(temporary, o.out_path);
+  write_file_atomically(o.out_path, text);
 }
 
 int run_check(const CommonOptions& o, bool resolved) {
