@@ -48,16 +48,6 @@ std::string_view mode_name(AttitudeMode mode) {
   return "nadir";
 }
 
-Mat3 dcm_IL(const StateVector& s) {
-  const Vec3 z = -1.0 * normalized(s.r_m);
-  const Vec3 y = -1.0 * normalized(cross(s.r_m, s.v_m_s));
-  Mat3 m;
-  m.col[0] = cross(y, z);
-  m.col[1] = y;
-  m.col[2] = z;
-  return m;
-}
-
 Mat3 dcm_LB_imaging(double pitch, double roll) {
   const double ct = std::cos(pitch), st = std::sin(pitch);
   const double cg = std::cos(roll), sg = std::sin(roll);
@@ -67,14 +57,12 @@ Mat3 dcm_LB_imaging(double pitch, double roll) {
   return from_eigen(Eigen::Matrix3d(ry * rx));
 }
 
+Mat3 sun_pointing_body_triad(Vec3 panel_normal_B, Vec3 secondary_B) {
+  return from_eigen(triad(to_eigen(panel_normal_B), to_eigen(secondary_B)));
+}
+
 Mat3 dcm_LB_sun_pointing(Vec3 sun_L, Vec3 panel_normal_B, Vec3 secondary_B) {
-  const Eigen::Vector3d s = to_eigen(sun_L);
-  Eigen::Vector3d along = Eigen::Vector3d::UnitX();  // x_L in L
-  // The Sun along x_L leaves the roll about it free: use y_L instead.
-  if (s.cross(along).norm() < 1e-9) along = Eigen::Vector3d::UnitY();
-  const Eigen::Matrix3d triad_L = triad(s, along);
-  const Eigen::Matrix3d triad_B = triad(to_eigen(panel_normal_B), to_eigen(secondary_B));
-  return from_eigen(Eigen::Matrix3d(triad_L * triad_B.transpose()));
+  return dcm_LB_sun_pointing(sun_L, sun_pointing_body_triad(panel_normal_B, secondary_B));
 }
 
 }  // namespace stplace

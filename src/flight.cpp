@@ -8,9 +8,30 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication)
     : setup_(setup),
       orbit_(setup.elements, setup.constants, setup.j2),
       sun_(setup.sun_model, setup.epoch),
+      body_triad_(
+          sun_pointing_body_triad(setup.attitude.panel_normal_B, setup.attitude.secondary_B)),
       random_(setup.seed, replication),
       t0_s_(setup.replication_start_s(replication)),
-      sin_min_elevation_(std::sin(setup.attitude.min_sun_elevation_rad)) {}
+      sin_min_elevation_(std::sin(setup.attitude.min_sun_elevation_rad)) {
+  // Step k is at t_k = t0 + k dt; every angle below is linear in t (MODEL.md 3, 4).
+  const double dt = setup.step_s;
+  const OrbitElements& el = orbit_.elements();
+  const SecularRates& rate = orbit_.rates();
+  raan_ = PhaseStepper(el.raan_rad + rate.raan_rad_s * t0_s_, rate.raan_rad_s * dt);
+  if (orbit_.circular()) {
+    const double u_rate = rate.arg_perigee_rad_s + rate.mean_anomaly_rad_s;
+    latitude_or_perigee_ =
+        PhaseStepper(el.arg_perigee_rad + el.mean_anomaly_rad + u_rate * t0_s_, u_rate * dt);
+  } else {
+    latitude_or_perigee_ = PhaseStepper(el.arg_perigee_rad + rate.arg_perigee_rad_s * t0_s_,
+                                        rate.arg_perigee_rad_s * dt);
+  }
+  const SunEphemeris::LinearAngles sun =
+      sun_.linear_angles(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay);
+  const double dt_days = dt / kSecondsPerDay;
+  sun_longitude_ = PhaseStepper(sun.L_rad, sun.L_rate_rad_per_day * dt_days);
+  sun_anomaly_ = PhaseStepper(sun.g_rad, sun.g_rate_rad_per_day * dt_days);
+}
 
 void Flight::draw_target() {
   // The source's rule: pitch and roll uniform on [-rho, rho], redrawn until
@@ -29,17 +50,33 @@ void Flight::draw_target() {
 }
 
 FlightStep Flight::next() {
-  const AttitudeProfile& profile = setup_.attitude;
   FlightStep s;
+  next(s);
+  return s;
+}
+
+void Flight::next(FlightStep& s) {
+  const AttitudeProfile& profile = setup_.attitude;
   const std::size_t k = k_++;
   s.t_s = t0_s_ + static_cast<double>(k) * setup_.step_s;
-  s.sun_I = sun_.direction_I(setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay);
-  s.state_I = orbit_.state_I(s.t_s);
-  const double radius = norm(s.state_I.r_m);
-  const Vec3 r_hat = (1.0 / radius) * s.state_I.r_m;
+  double cL, sL, cg = 1, sg = 0;
+  sun_longitude_.at(k, cL, sL);
+  if (sun_.model() == SunModel::almanac) sun_anomaly_.at(k, cg, sg);
+  s.sun_I =
+      sun_.direction_I(setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay, cL, sL, cg, sg);
+  OrbitAngles angles;
+  raan_.at(k, angles.cos_raan, angles.sin_raan);
+  if (orbit_.circular()) {
+    latitude_or_perigee_.at(k, angles.cos_u, angles.sin_u);
+  } else {
+    latitude_or_perigee_.at(k, angles.cos_argp, angles.sin_argp);
+    angles.mean_anomaly_rad =
+        orbit_.elements().mean_anomaly_rad + orbit_.rates().mean_anomaly_rad_s * s.t_s;
+  }
+  s.state_I = orbit_.state_I(angles);
+  const Vec3 r_hat = normalized(s.state_I.r_m);
   s.eclipse = in_cylindrical_shadow(s.state_I.r_m, s.sun_I, setup_.constants.earth_radius_m);
-  const Mat3 IL = dcm_IL(s.state_I);
-  const Vec3 sun_L = apply_transpose(IL, s.sun_I);
+  const Vec3 sun_L = apply_transpose(dcm_IL(s.state_I), s.sun_I);
 
   if (profile.imaging && dot(r_hat, s.sun_I) >= sin_min_elevation_) {
     s.mode = AttitudeMode::imaging;
@@ -63,18 +100,19 @@ FlightStep Flight::next() {
     s.roll_rad = roll_;
   } else {
     was_imaging_ = false;
+    s.pitch_rad = s.roll_rad = 0.0;
+    s.dcm_LB = Mat3{};
     if (s.eclipse) {
       s.mode = AttitudeMode::eclipse;
     } else if (profile.sun_pointing) {
       s.mode = AttitudeMode::sun_pointing;
-      s.dcm_LB = dcm_LB_sun_pointing(sun_L, profile.panel_normal_B, profile.secondary_B);
+      s.dcm_LB = dcm_LB_sun_pointing(sun_L, body_triad_);
     } else {
       s.mode = AttitudeMode::nadir;
     }
   }
   s.sun_B = apply_transpose(s.dcm_LB, sun_L);
   s.nadir_B = {s.dcm_LB.col[0].z, s.dcm_LB.col[1].z, s.dcm_LB.col[2].z};  // dcm_LB^T (0, 0, 1)
-  return s;
 }
 
 AttitudeHistory allocate_history(std::size_t steps) {
@@ -102,11 +140,20 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
   h.mode[k] = s.mode;
 }
 
+void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std::size_t begin,
+              std::size_t end) {
+  FlightStep s;
+  for (std::size_t k = begin; k < end; ++k) {
+    flight.next(s);
+    record_step(h, k, s, setup);
+  }
+}
+
 void build_history_into(const FlightSetup& setup, std::size_t replication, AttitudeHistory& h) {
   if (h.steps != setup.steps() || h.mode.size() != setup.steps())
     h = allocate_history(setup.steps());
   Flight flight(setup, replication);
-  for (std::size_t k = 0; k < h.steps; ++k) record_step(h, k, flight.next(), setup);
+  fly_into(flight, setup, h, 0, h.steps);
 }
 
 AttitudeHistory build_history(const FlightSetup& setup, std::size_t replication) {

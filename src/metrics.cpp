@@ -6,22 +6,27 @@
 
 namespace stplace {
 
-JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t steps) {
-  const std::size_t n = sky.size();
-  JointCounts out;
-  out.at_least.assign(n, 0);
-  out.outages.assign(n, {});
+JointCounter::JointCounter(std::size_t trackers)
+    : n_(trackers),
+      at_least_(trackers, 0),
+      outages_(trackers),
+      run_(trackers, 0),
+      previous_out_(trackers, 0) {}
+
+void JointCounter::add(std::span<const std::uint8_t* const> sky, std::size_t steps) {
   // c_k, tracker by tracker (a vectorisable sum), then one branch-free pass per m.
-  std::vector<std::uint8_t> c(steps, 0);
-  for (std::size_t t = 0; t < n; ++t) {
+  c_.assign(steps, 0);
+  for (std::size_t t = 0; t < n_; ++t) {
     const std::uint8_t* row = sky[t];
-    for (std::size_t k = 0; k < steps; ++k) c[k] = static_cast<std::uint8_t>(c[k] + row[k]);
+    for (std::size_t k = 0; k < steps; ++k) c_[k] = static_cast<std::uint8_t>(c_[k] + row[k]);
   }
-  for (std::size_t i = 0; i < n; ++i) {  // m = i + 1: an outage step has c_k <= i
+  for (std::size_t i = 0; i < n_; ++i) {  // m = i + 1: an outage step has c_k <= i
     const auto m = static_cast<std::uint8_t>(i + 1);
-    std::uint64_t at_least = 0, count = 0, total = 0, run = 0, longest = 0, previous_out = 0;
+    std::uint64_t at_least = 0, count = 0, total = 0;
+    std::uint64_t run = run_[i], longest = outages_[i].longest_steps,
+                  previous_out = previous_out_[i];
     for (std::size_t k = 0; k < steps; ++k) {
-      const std::uint64_t outage = c[k] < m;
+      const std::uint64_t outage = c_[k] < m;
       at_least += 1 - outage;
       count += outage & (1 - previous_out);  // a run starts (one cut by the window's start counts)
       total += outage;
@@ -29,21 +34,40 @@ JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t s
       longest = std::max(longest, run);
       previous_out = outage;
     }
-    out.at_least[i] = at_least;
-    out.outages[i] = {count, longest, total};
+    at_least_[i] += at_least;
+    outages_[i].count += count;
+    outages_[i].total_steps += total;
+    outages_[i].longest_steps = longest;
+    run_[i] = run;
+    previous_out_[i] = previous_out;
   }
-  return out;
+}
+
+JointCounts JointCounter::result() const {
+  return {at_least_, outages_};
+}
+
+JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t steps) {
+  JointCounter counter(sky.size());
+  counter.add(sky, steps);
+  return counter.result();
+}
+
+void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::size_t end,
+                     const std::uint8_t* causes, ModeCounts& out) {
+  for (std::size_t k = begin; k < end; ++k) {
+    const auto m = static_cast<std::size_t>(history.mode[k]);
+    const std::uint8_t c = causes[k - begin];
+    ++out.steps[m];
+    out.sun[m] += c & 1u;
+    out.earth[m] += (c >> 1) & 1u;
+    out.sky[m] += c == 0;
+  }
 }
 
 ModeCounts mode_counts(const AttitudeHistory& history, const std::uint8_t* causes) {
   ModeCounts out;
-  for (std::size_t k = 0; k < history.steps; ++k) {
-    const auto m = static_cast<std::size_t>(history.mode[k]);
-    ++out.steps[m];
-    out.sun[m] += causes[k] & 1u;
-    out.earth[m] += (causes[k] >> 1) & 1u;
-    out.sky[m] += causes[k] == 0;
-  }
+  add_mode_counts(history, 0, history.steps, causes, out);
   return out;
 }
 

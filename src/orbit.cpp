@@ -74,30 +74,41 @@ Orbit::Orbit(const OrbitElements& elements, const Constants& constants, J2Switch
       sqrt_mu_a_(std::sqrt(constants.mu_m3_s2 * elements.semi_major_axis_m)),
       circular_speed_m_s_(std::sqrt(constants.mu_m3_s2 / elements.semi_major_axis_m)) {}
 
-StateVector Orbit::state_I(double t) const {
-  const double a = elements_.semi_major_axis_m, e = elements_.eccentricity;
+OrbitAngles Orbit::angles(double t) const {
   const double raan = elements_.raan_rad + rates_.raan_rad_s * t;
   const double argp = elements_.arg_perigee_rad + rates_.arg_perigee_rad_s * t;
   const double M = elements_.mean_anomaly_rad + rates_.mean_anomaly_rad_s * t;
-  // N: the ascending node direction; W: 90 deg ahead of it in the orbit plane.
-  const double cO = std::cos(raan), sO = std::sin(raan);
+  OrbitAngles a;
+  a.cos_raan = std::cos(raan);
+  a.sin_raan = std::sin(raan);
+  a.cos_u = std::cos(argp + M);
+  a.sin_u = std::sin(argp + M);
+  a.cos_argp = std::cos(argp);
+  a.sin_argp = std::sin(argp);
+  a.mean_anomaly_rad = M;
+  return a;
+}
+
+StateVector Orbit::state_I(double t) const {
+  return state_I(angles(t));
+}
+
+StateVector Orbit::state_I(const OrbitAngles& an) const {
+  const double a = elements_.semi_major_axis_m, e = elements_.eccentricity;
+  const double cO = an.cos_raan, sO = an.sin_raan;
   const Vec3 N{cO, sO, 0.0};
   const Vec3 W{-sO * cos_i_, cO * cos_i_, sin_i_};
   if (e == 0.0) {
-    // Circular: only the argument of latitude u = argp + M matters (one sincos less).
-    const double u = argp + M;
-    const double cu = std::cos(u), su = std::sin(u);
+    const double cu = an.cos_u, su = an.sin_u;
     const Vec3 radial = cu * N + su * W, along = -su * N + cu * W;
-    return {a * radial, (circular_speed_m_s_)*along};
+    return {a * radial, circular_speed_m_s_ * along};
   }
-  const double E = solve_kepler(M, e);
+  const double E = solve_kepler(an.mean_anomaly_rad, e);
   const double cE = std::cos(E), sE = std::sin(E);
-  // Perifocal position and velocity from the eccentric anomaly.
   const double xp = a * (cE - e), yp = a * b_over_a_ * sE;
   const double speed_factor = sqrt_mu_a_ / (a * (1.0 - e * cE));
   const double vxp = -speed_factor * sE, vyp = speed_factor * b_over_a_ * cE;
-  // P, Q: the perifocal axes in I (the columns of R3(-raan) R1(-i) R3(-argp)).
-  const double cw = std::cos(argp), sw = std::sin(argp);
+  const double cw = an.cos_argp, sw = an.sin_argp;
   const Vec3 P = cw * N + sw * W, Q = -sw * N + cw * W;
   return {xp * P + yp * Q, vxp * P + vyp * Q};
 }
@@ -109,13 +120,6 @@ double angular_radius(double radius_m, double distance_m) {
 double beta_angle(const StateVector& s, Vec3 sun_I) {
   const Vec3 h = normalized(cross(s.r_m, s.v_m_s));
   return std::asin(std::clamp(dot(h, sun_I), -1.0, 1.0));
-}
-
-bool in_cylindrical_shadow(Vec3 r, Vec3 sun, double earth_radius_m) {
-  const double along = dot(r, sun);
-  if (along >= 0.0) return false;
-  const Vec3 perpendicular = r - along * sun;
-  return dot(perpendicular, perpendicular) < earth_radius_m * earth_radius_m;
 }
 
 double circular_eclipse_fraction(double h, double beta, double R) {

@@ -1,5 +1,7 @@
 #include "stplace/simulation.hpp"
 
+#include <algorithm>
+
 #include "stplace/parallel.hpp"
 
 namespace stplace {
@@ -11,22 +13,61 @@ struct ReplicationCounts {
   std::vector<ModeCounts> by_mode;  ///< only with the diagnostic breakdown
 };
 
+// One replication's counts, fed its history tile by tile (kTileSteps at most
+// at a time): every tracker reads the tile while it is in L1, and the joint
+// measures carry their open runs across tiles, so a replication of any length
+// needs only tile-sized buffers.
+class ReplicationCounter {
+ public:
+  ReplicationCounter(const std::vector<Tracker>& trackers, double earth_radius_m, bool breakdown)
+      : trackers_(trackers),
+        earth_radius_m_(earth_radius_m),
+        breakdown_(breakdown),
+        sky_(trackers.size() * kTileSteps),
+        causes_(breakdown ? kTileSteps : 0),
+        rows_(trackers.size()),
+        joint_(trackers.size()) {
+    counts_.trackers.resize(trackers.size());
+    if (breakdown) counts_.by_mode.resize(trackers.size());
+    for (std::size_t t = 0; t < trackers.size(); ++t) rows_[t] = &sky_[t * kTileSteps];
+  }
+
+  void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
+    for (std::size_t t = 0; t < trackers_.size(); ++t) {
+      const TrackerCounts c =
+          evaluate_tracker(h, begin, end, trackers_[t], earth_radius_m_, &sky_[t * kTileSteps],
+                           breakdown_ ? causes_.data() : nullptr);
+      TrackerCounts& total = counts_.trackers[t];
+      total.sky += c.sky;
+      total.sun += c.sun;
+      total.earth += c.earth;
+      if (breakdown_) add_mode_counts(h, begin, end, causes_.data(), counts_.by_mode[t]);
+    }
+    joint_.add(rows_, end - begin);
+  }
+
+  ReplicationCounts result() {
+    counts_.joint = joint_.result();
+    return std::move(counts_);
+  }
+
+ private:
+  const std::vector<Tracker>& trackers_;
+  double earth_radius_m_;
+  bool breakdown_;
+  std::vector<std::uint8_t> sky_, causes_;
+  std::vector<const std::uint8_t*> rows_;
+  JointCounter joint_;
+  ReplicationCounts counts_;
+};
+
 ReplicationCounts count_replication(const AttitudeHistory& history,
                                     const std::vector<Tracker>& trackers, double earth_radius_m,
                                     bool breakdown) {
-  const std::size_t K = history.steps;
-  std::vector<std::uint8_t> sky(K * trackers.size());
-  std::vector<std::uint8_t> causes(breakdown ? K : 0);
-  std::vector<const std::uint8_t*> rows(trackers.size());
-  ReplicationCounts out;
-  for (std::size_t t = 0; t < trackers.size(); ++t) {
-    out.trackers.push_back(evaluate_tracker(history, trackers[t], earth_radius_m, &sky[t * K],
-                                            breakdown ? causes.data() : nullptr));
-    if (breakdown) out.by_mode.push_back(mode_counts(history, causes.data()));
-    rows[t] = &sky[t * K];
-  }
-  out.joint = joint_counts(rows, K);
-  return out;
+  ReplicationCounter counter(trackers, earth_radius_m, breakdown);
+  for (std::size_t begin = 0; begin < history.steps; begin += kTileSteps)
+    counter.add(history, begin, std::min(history.steps, begin + kTileSteps));
+  return counter.result();
 }
 
 Evaluation finish(std::vector<ReplicationCounts>& per_replication, std::size_t steps, double step_s,
@@ -59,9 +100,19 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
                               const std::vector<ObjectiveTerm>& objective, int threads) {
   const std::size_t R = setup.replications;
   std::vector<ReplicationCounts> per_replication(R);
+  // Streams each replication: one tile of history is flown, evaluated and
+  // overwritten at a time, so memory does not grow with the duration.
   parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    const AttitudeHistory history = build_history(setup, r);
-    per_replication[r] = count_replication(history, trackers, setup.constants.earth_radius_m, true);
+    AttitudeHistory tile = allocate_history(kTileSteps);
+    ReplicationCounter counter(trackers, setup.constants.earth_radius_m, true);
+    Flight flight(setup, r);
+    const std::size_t K = setup.steps();
+    for (std::size_t begin = 0; begin < K; begin += kTileSteps) {
+      const std::size_t n = std::min(K - begin, kTileSteps);
+      fly_into(flight, setup, tile, 0, n);
+      counter.add(tile, 0, n);
+    }
+    per_replication[r] = counter.result();
   });
   return finish(per_replication, setup.steps(), setup.step_s, objective);
 }

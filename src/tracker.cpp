@@ -14,9 +14,14 @@ void az_el_from_boresight(Vec3 e, double& az, double& el) {
   el = std::atan2(-e.z, std::hypot(e.x, e.y));
 }
 
-TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
-                               double earth_radius_m, std::uint8_t* sky_out,
-                               std::uint8_t* cause_out) {
+namespace {
+
+// The tests of one tracker on steps [begin, end): one pass, no branches, so
+// that the compiler vectorises it (float lanes, byte outputs).
+template <bool kCauses>
+TrackerCounts tracker_kernel(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                             const Tracker& tracker, double earth_radius_m,
+                             std::uint8_t* __restrict sky_out, std::uint8_t* __restrict cause_out) {
   const auto ex = static_cast<float>(tracker.boresight_B.x);
   const auto ey = static_cast<float>(tracker.boresight_B.y);
   const auto ez = static_cast<float>(tracker.boresight_B.z);
@@ -24,17 +29,18 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
   const auto cos_extra = static_cast<float>(std::cos(tracker.earth_extra_rad));
   const auto sin_extra = static_cast<float>(std::sin(tracker.earth_extra_rad));
   const auto limb_radius = static_cast<float>(earth_radius_m + tracker.atmosphere_m);
-  const float* sx = h.sun_x.data();
-  const float* sy = h.sun_y.data();
-  const float* sz = h.sun_z.data();
-  const float* nx = h.nadir_x.data();
-  const float* ny = h.nadir_y.data();
-  const float* nz = h.nadir_z.data();
-  const float* inv_r = h.inv_radius_per_m.data();
-  const std::uint8_t* can_blind = h.sun_can_blind.data();
+  const float* __restrict sx = h.sun_x.data() + begin;
+  const float* __restrict sy = h.sun_y.data() + begin;
+  const float* __restrict sz = h.sun_z.data() + begin;
+  const float* __restrict nx = h.nadir_x.data() + begin;
+  const float* __restrict ny = h.nadir_y.data() + begin;
+  const float* __restrict nz = h.nadir_z.data() + begin;
+  const float* __restrict inv_r = h.inv_radius_per_m.data() + begin;
+  const std::uint8_t* __restrict can_blind = h.sun_can_blind.data() + begin;
+  const std::size_t n = end - begin;
 
-  std::uint64_t sky = 0, sun = 0, earth = 0;
-  for (std::size_t k = 0; k < h.steps; ++k) {
+  std::uint32_t sky = 0, sun = 0, earth = 0;  // n <= 2^32 - 1: callers go tile by tile
+  for (std::size_t k = 0; k < n; ++k) {
     const float to_sun = ex * sx[k] + ey * sy[k] + ez * sz[k];
     const float to_nadir = ex * nx[k] + ey * ny[k] + ez * nz[k];
     const float sin_rho = std::min(1.0f, limb_radius * inv_r[k]);
@@ -46,10 +52,37 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
     sun += blinded;
     earth += blocked;
     sky += clear;
-    if (sky_out) sky_out[k] = clear;
-    if (cause_out) cause_out[k] = static_cast<std::uint8_t>(blinded | (blocked << 1));
+    sky_out[k] = clear;
+    if constexpr (kCauses) cause_out[k] = static_cast<std::uint8_t>(blinded | (blocked << 1));
   }
   return {sky, sun, earth};
+}
+
+}  // namespace
+
+TrackerCounts evaluate_tracker(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                               const Tracker& tracker, double earth_radius_m, std::uint8_t* sky_out,
+                               std::uint8_t* cause_out) {
+  if (cause_out)
+    return tracker_kernel<true>(h, begin, end, tracker, earth_radius_m, sky_out, cause_out);
+  return tracker_kernel<false>(h, begin, end, tracker, earth_radius_m, sky_out, nullptr);
+}
+
+TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
+                               double earth_radius_m, std::uint8_t* sky_out,
+                               std::uint8_t* cause_out) {
+  TrackerCounts total;
+  std::uint8_t scratch[kTileSteps];
+  for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
+    const std::size_t end = std::min(h.steps, begin + kTileSteps);
+    const TrackerCounts c = evaluate_tracker(h, begin, end, tracker, earth_radius_m,
+                                             sky_out ? sky_out + begin : scratch,
+                                             cause_out ? cause_out + begin : nullptr);
+    total.sky += c.sky;
+    total.sun += c.sun;
+    total.earth += c.earth;
+  }
+  return total;
 }
 
 void evaluate_directions(const AttitudeHistory& h, const Tracker& tracker, double earth_radius_m,

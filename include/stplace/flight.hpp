@@ -10,6 +10,7 @@
 #include "stplace/attitude.hpp"
 #include "stplace/constants.hpp"
 #include "stplace/orbit.hpp"
+#include "stplace/phase.hpp"
 #include "stplace/rng.hpp"
 #include "stplace/sun.hpp"
 #include "stplace/time.hpp"
@@ -58,12 +59,17 @@ class Flight {
   Flight(const FlightSetup& setup, std::size_t replication);
 
   FlightStep next();
+  /// The same into `s`, overwriting every field (the fast form for long loops).
+  void next(FlightStep& s);
   std::size_t step_index() const { return k_; }
 
  private:
   const FlightSetup& setup_;
   Orbit orbit_;
   SunEphemeris sun_;
+  // The angles linear in time, stepped without per-step trigonometry (phase.hpp).
+  PhaseStepper raan_, latitude_or_perigee_, sun_longitude_, sun_anomaly_;
+  Mat3 body_triad_;  ///< the sun-pointing TRIAD's body half
   RandomStream random_;
   double t0_s_;
   double sin_min_elevation_;
@@ -94,6 +100,11 @@ struct AttitudeHistory {
 AttitudeHistory allocate_history(std::size_t steps);
 /// Stores step s as step k of h (single precision; the eclipse rule of `setup`).
 void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const FlightSetup& setup);
+
+/// Flies the next end - begin steps of `flight` into steps [begin, end) of h
+/// (the streaming form: h can be one tile, refilled as the flight goes on).
+void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std::size_t begin,
+              std::size_t end);
 
 /// Flies replication r of `setup` and keeps its history.
 AttitudeHistory build_history(const FlightSetup& setup, std::size_t replication);

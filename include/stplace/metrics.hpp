@@ -28,6 +28,23 @@ struct JointCounts {
 /// outage runs for every m. Runs cut by the window's ends count, truncated.
 JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t steps);
 
+/// The same, fed a window in consecutive pieces (a run that crosses pieces is
+/// one run): what streaming evaluations use, tile by tile.
+class JointCounter {
+ public:
+  explicit JointCounter(std::size_t trackers);
+  /// The next `steps` steps of the window: one sky-flag row per tracker.
+  void add(std::span<const std::uint8_t* const> sky, std::size_t steps);
+  JointCounts result() const;
+
+ private:
+  std::size_t n_;
+  std::vector<std::uint64_t> at_least_;
+  std::vector<OutageCounts> outages_;
+  std::vector<std::uint64_t> run_, previous_out_;  ///< per m: the run open at the piece's end
+  std::vector<std::uint8_t> c_;                    ///< c_k of the current piece
+};
+
 /// Why a tracker is blind, per attitude mode, over one or more replications.
 struct ModeCounts {
   std::uint64_t steps[4] = {};  ///< steps in each AttitudeMode (index = the enum's value)
@@ -38,6 +55,9 @@ struct ModeCounts {
 
 /// Mode breakdown of one tracker from its per-step causes (1 Sun | 2 Earth).
 ModeCounts mode_counts(const AttitudeHistory& history, const std::uint8_t* causes);
+/// Adds steps [begin, end) to `out`; causes[0 .. end - begin) are those steps' causes.
+void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::size_t end,
+                     const std::uint8_t* causes, ModeCounts& out);
 
 /// Mean and standard error (sd / sqrt(R), sample sd) of per-replication values.
 /// The standard error is NaN with one replication (it cannot be estimated).

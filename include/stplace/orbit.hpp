@@ -54,12 +54,26 @@ struct StateVector {
   Vec3 v_m_s;
 };
 
+/// The orbit's angles at one instant, as cosines and sines (what state_I needs;
+/// a stepper supplies them without per-step trigonometry, see phase.hpp).
+struct OrbitAngles {
+  double cos_raan = 1, sin_raan = 0;  ///< node Omega
+  double cos_u = 1, sin_u = 0;        ///< argument of latitude omega + M (circular orbits)
+  double cos_argp = 1, sin_argp = 0;  ///< argument of perigee omega (elliptical orbits)
+  double mean_anomaly_rad = 0;        ///< M (elliptical orbits)
+};
+
 class Orbit {
  public:
   Orbit(const OrbitElements& elements, const Constants& constants, J2Switches switches);
 
   /// State in I at t_s seconds after the epoch (the elements drift linearly with t).
   StateVector state_I(double t_s) const;
+  /// State in I from the angles of one instant (the formulas of state_I(t)).
+  StateVector state_I(const OrbitAngles& angles) const;
+  /// The angles at t_s, by direct trigonometry.
+  OrbitAngles angles(double t_s) const;
+  bool circular() const { return elements_.eccentricity == 0.0; }
 
   const OrbitElements& elements() const { return elements_; }
   const SecularRates& rates() const { return rates_; }
@@ -92,7 +106,13 @@ double angular_radius(double radius_m, double distance_m);
 double beta_angle(const StateVector& state_I, Vec3 sun_I);
 
 /// Cylindrical shadow: r . S < 0 and |r - (r . S) S| < R (MODEL.md section 6.2).
-bool in_cylindrical_shadow(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m);
+/// Inline: it runs every step of every flight.
+inline bool in_cylindrical_shadow(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m) {
+  const double along = dot(r_I_m, sun_I);
+  if (along >= 0.0) return false;
+  const Vec3 perpendicular = r_I_m - along * sun_I;
+  return dot(perpendicular, perpendicular) < earth_radius_m * earth_radius_m;
+}
 
 /// Closed-form shadow fraction of a circular orbit of altitude h_m, cylindrical
 /// shadow, Sun at beta_rad above the plane: (1/pi) acos(sqrt(h^2 + 2 R h) / ((R + h) cos beta)).

@@ -20,10 +20,26 @@ class SunEphemeris {
   /// Unit vector to the Sun in I at `days_since_j2000` (UTC).
   Vec3 direction_I(double days_since_j2000) const;
 
+  /// The model's angles that are linear in time, at `days_since_j2000`:
+  /// almanac, the mean longitude L and the mean anomaly g; paper, the year
+  /// angle 2 pi (d - d_21March) / 365 as L (g unused). rad and rad/day.
+  struct LinearAngles {
+    double L_rad = 0, L_rate_rad_per_day = 0;
+    double g_rad = 0, g_rate_rad_per_day = 0;
+  };
+  LinearAngles linear_angles(double days_since_j2000) const;
+  /// The same direction from cos/sin of those angles (a stepper supplies them
+  /// without per-step trigonometry, see phase.hpp); `days_since_j2000` for the
+  /// slowly drifting obliquity.
+  Vec3 direction_I(double days_since_j2000, double cos_L, double sin_L, double cos_g,
+                   double sin_g) const;
+
   SunModel model() const { return model_; }
 
  private:
   SunModel model_;
+  double sin_eps0_ = 0, cos_eps0_ = 1;                        ///< of the almanac's 23.439 deg
+  double sin_paper_obliquity_ = 0, cos_paper_obliquity_ = 1;  ///< of the paper's 23.5 deg
   double paper_reference_days_ = 0.0;  ///< 21 March 00:00 UTC of the epoch's year, days since J2000
 };
 

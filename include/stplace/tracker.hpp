@@ -44,6 +44,17 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& history, const Tracker& tr
                                double earth_radius_m, std::uint8_t* sky_out,
                                std::uint8_t* cause_out = nullptr);
 
+/// Steps per tile: what the streaming evaluations process at a time, so that a
+/// tile of the history (29 bytes a step) and its flags stay in the L1 cache
+/// while every tracker of a placement reads it.
+inline constexpr std::size_t kTileSteps = 1024;
+
+/// The same on steps [begin, end) only, end - begin <= kTileSteps; sky_out (not
+/// null) and cause_out get end - begin entries, from index 0.
+TrackerCounts evaluate_tracker(const AttitudeHistory& history, std::size_t begin, std::size_t end,
+                               const Tracker& tracker, double earth_radius_m, std::uint8_t* sky_out,
+                               std::uint8_t* cause_out = nullptr);
+
 /// The same tests for many boresights at once (the sky-map kernel): directions
 /// (dir_x, dir_y, dir_z, unit, body axes, single precision) share the
 /// tracker's exclusion angles. Adds each direction's counts over `history` to
