@@ -50,6 +50,10 @@ target_include_directories(stplace_model PUBLIC include)
 target_include_directories(stplace_model PRIVATE src ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(stplace_model PUBLIC Threads::Threads
                       PRIVATE Eigen3::Eigen stplace_warnings)
+# Without errno, sqrt is one instruction and the tracker loops vectorise; the
+# value is the same correctly rounded IEEE result, and stplace never reads errno.
+# No -ffast-math and no -march: results stay bit-identical on every x86-64.
+target_compile_options(stplace_model PRIVATE -fno-math-errno)
 
 # Allowed mounting regions: the only target that sees CGAL.
 add_library(stplace_region STATIC src/region.cpp)

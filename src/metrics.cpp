@@ -4,6 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace stplace {
 
 JointCounter::JointCounter(std::size_t trackers)
@@ -13,33 +17,82 @@ JointCounter::JointCounter(std::size_t trackers)
       run_(trackers, 0),
       previous_out_(trackers, 0) {}
 
+namespace {
+
+// Bit j of words[j / 64] (least significant first) = 1 when c[j] < m: the
+// outage steps of one m, 64 steps a word, so that runs are walked a word at a
+// time and counted with popcount instead of step by step.
+void outage_bits(const std::uint8_t* c, std::size_t steps, std::uint8_t m, std::uint64_t* words) {
+  const std::size_t n_words = (steps + 63) / 64;
+  std::fill(words, words + n_words, 0);
+  std::size_t k = 0;
+#if defined(__SSE2__)
+  const __m128i below = _mm_set1_epi8(static_cast<char>(m - 1));
+  for (; k + 16 <= steps; k += 16) {
+    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(c + k));
+    const auto bits = static_cast<std::uint64_t>(static_cast<std::uint32_t>(
+        _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_min_epu8(v, below), v))));  // c <= m - 1, unsigned
+    words[k / 64] |= bits << (k % 64);
+  }
+#endif
+  for (; k < steps; ++k) words[k / 64] |= static_cast<std::uint64_t>(c[k] < m) << (k % 64);
+}
+
+int lowest_set_bit(std::uint64_t x) {  // x != 0
+  return __builtin_ctzll(x);
+}
+
+}  // namespace
+
 void JointCounter::add(std::span<const std::uint8_t* const> sky, std::size_t steps) {
-  // c_k, tracker by tracker (a vectorisable sum), then one branch-free pass per m.
+  // c_k, tracker by tracker (a vectorisable sum of bytes).
   c_.assign(steps, 0);
   for (std::size_t t = 0; t < n_; ++t) {
     const std::uint8_t* row = sky[t];
     for (std::size_t k = 0; k < steps; ++k) c_[k] = static_cast<std::uint8_t>(c_[k] + row[k]);
   }
+  add_coverage(c_.data(), steps);
+}
+
+void JointCounter::add_coverage(const std::uint8_t* coverage, std::size_t steps) {
+  const std::size_t n_words = (steps + 63) / 64;
+  words_.resize(n_words);
   for (std::size_t i = 0; i < n_; ++i) {  // m = i + 1: an outage step has c_k <= i
-    const auto m = static_cast<std::uint8_t>(i + 1);
-    std::uint64_t at_least = 0, count = 0, total = 0;
-    std::uint64_t run = run_[i], longest = outages_[i].longest_steps,
-                  previous_out = previous_out_[i];
-    for (std::size_t k = 0; k < steps; ++k) {
-      const std::uint64_t outage = c_[k] < m;
-      at_least += 1 - outage;
-      count += outage & (1 - previous_out);  // a run starts (one cut by the window's start counts)
-      total += outage;
-      run = outage * (run + 1);
+    outage_bits(coverage, steps, static_cast<std::uint8_t>(i + 1), words_.data());
+    std::uint64_t run = run_[i], longest = outages_[i].longest_steps, previous = previous_out_[i];
+    std::uint64_t total = 0, starts = 0;
+    for (std::size_t w = 0; w < n_words; ++w) {
+      const int valid = static_cast<int>(std::min<std::size_t>(64, steps - 64 * w));
+      const std::uint64_t x = words_[w];
+      total += static_cast<std::uint64_t>(__builtin_popcountll(x));
+      // A run starts where a step is out and the one before is not (one cut by the window's start
+      // counts).
+      starts += static_cast<std::uint64_t>(__builtin_popcountll(x & ~((x << 1) | previous)));
+      previous = (x >> (valid - 1)) & 1u;
+      int pos = 0;
+      while (pos < valid) {
+        const std::uint64_t rest = x >> pos;
+        if (rest & 1u) {  // in an outage: its length within this word
+          const std::uint64_t sky_after = ~rest;
+          const int length =
+              std::min(valid - pos, sky_after ? lowest_set_bit(sky_after) : 64 - pos);
+          run += static_cast<std::uint64_t>(length);
+          pos += length;
+        } else {  // a step with sky closes the open run
+          longest = std::max(longest, run);
+          run = 0;
+          if (rest == 0) break;  // sky to the end of the word
+          pos += lowest_set_bit(rest);
+        }
+      }
       longest = std::max(longest, run);
-      previous_out = outage;
     }
-    at_least_[i] += at_least;
-    outages_[i].count += count;
+    at_least_[i] += steps - total;
+    outages_[i].count += starts;
     outages_[i].total_steps += total;
     outages_[i].longest_steps = longest;
     run_[i] = run;
-    previous_out_[i] = previous_out;
+    previous_out_[i] = previous;
   }
 }
 

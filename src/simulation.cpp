@@ -33,6 +33,12 @@ class ReplicationCounter {
   }
 
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
+    if (!breakdown_) {  // the fast path: every tracker in one pass, straight to c_k
+      evaluate_trackers(h, begin, end, trackers_, earth_radius_m_, sky_.data(),
+                        counts_.trackers.data());
+      joint_.add_coverage(sky_.data(), end - begin);
+      return;
+    }
     for (std::size_t t = 0; t < trackers_.size(); ++t) {
       const TrackerCounts c =
           evaluate_tracker(h, begin, end, trackers_[t], earth_radius_m_, &sky_[t * kTileSteps],

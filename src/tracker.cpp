@@ -2,6 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace stplace {
 
@@ -16,46 +22,107 @@ void az_el_from_boresight(Vec3 e, double& az, double& el) {
 
 namespace {
 
-// The tests of one tracker on steps [begin, end): one pass, no branches, so
-// that the compiler vectorises it (float lanes, byte outputs).
-template <bool kCauses>
-TrackerCounts tracker_kernel(const AttitudeHistory& h, std::size_t begin, std::size_t end,
-                             const Tracker& tracker, double earth_radius_m,
-                             std::uint8_t* __restrict sky_out, std::uint8_t* __restrict cause_out) {
-  const auto ex = static_cast<float>(tracker.boresight_B.x);
-  const auto ey = static_cast<float>(tracker.boresight_B.y);
-  const auto ez = static_cast<float>(tracker.boresight_B.z);
-  const auto cos_sun = static_cast<float>(std::cos(tracker.sun_half_angle_rad));
-  const auto cos_extra = static_cast<float>(std::cos(tracker.earth_extra_rad));
-  const auto sin_extra = static_cast<float>(std::sin(tracker.earth_extra_rad));
-  const auto limb_radius = static_cast<float>(earth_radius_m + tracker.atmosphere_m);
-  const float* __restrict sx = h.sun_x.data() + begin;
-  const float* __restrict sy = h.sun_y.data() + begin;
-  const float* __restrict sz = h.sun_z.data() + begin;
-  const float* __restrict nx = h.nadir_x.data() + begin;
-  const float* __restrict ny = h.nadir_y.data() + begin;
-  const float* __restrict nz = h.nadir_z.data() + begin;
-  const float* __restrict inv_r = h.inv_radius_per_m.data() + begin;
-  const std::uint8_t* __restrict can_blind = h.sun_can_blind.data() + begin;
-  const std::size_t n = end - begin;
+// The constants of one tracker's tests, single precision (the history's).
+struct TrackerTest {
+  float ex, ey, ez, cos_sun, cos_extra, sin_extra, limb_radius;
 
-  std::uint32_t sky = 0, sun = 0, earth = 0;  // n <= 2^32 - 1: callers go tile by tile
-  for (std::size_t k = 0; k < n; ++k) {
-    const float to_sun = ex * sx[k] + ey * sy[k] + ez * sz[k];
-    const float to_nadir = ex * nx[k] + ey * ny[k] + ez * nz[k];
-    const float sin_rho = std::min(1.0f, limb_radius * inv_r[k]);
+  TrackerTest(const Tracker& t, double earth_radius_m)
+      : ex(static_cast<float>(t.boresight_B.x)),
+        ey(static_cast<float>(t.boresight_B.y)),
+        ez(static_cast<float>(t.boresight_B.z)),
+        cos_sun(static_cast<float>(std::cos(t.sun_half_angle_rad))),
+        cos_extra(static_cast<float>(std::cos(t.earth_extra_rad))),
+        sin_extra(static_cast<float>(std::sin(t.earth_extra_rad))),
+        limb_radius(static_cast<float>(earth_radius_m + t.atmosphere_m)) {}
+};
+
+// Steps [begin, end) one at a time: the reference form of the tests, and the
+// tail of the SIMD loop. The SIMD loop below does the same IEEE operations in
+// the same order, lane by lane, so both give the same flags bit for bit.
+template <bool kCauses>
+void tracker_scalar(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                    const TrackerTest& c, std::uint8_t* sky_out, std::uint8_t* cause_out,
+                    TrackerCounts& counts) {
+  for (std::size_t k = begin; k < end; ++k) {
+    const float to_sun = c.ex * h.sun_x[k] + c.ey * h.sun_y[k] + c.ez * h.sun_z[k];
+    const float to_nadir = c.ex * h.nadir_x[k] + c.ey * h.nadir_y[k] + c.ez * h.nadir_z[k];
+    const float sin_rho = std::min(1.0f, c.limb_radius * h.inv_radius_per_m[k]);
     const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
-    const float cos_limit = cos_rho * cos_extra - sin_rho * sin_extra;  // cos(rho_E + extra)
-    const std::uint8_t blinded = static_cast<std::uint8_t>(to_sun >= cos_sun) & can_blind[k];
+    const float cos_limit = cos_rho * c.cos_extra - sin_rho * c.sin_extra;  // cos(rho_E + extra)
+    const std::uint8_t blinded =
+        static_cast<std::uint8_t>(to_sun >= c.cos_sun) & h.sun_can_blind[k];
     const std::uint8_t blocked = to_nadir > cos_limit;
     const std::uint8_t clear = static_cast<std::uint8_t>(1u ^ (blinded | blocked));
-    sun += blinded;
-    earth += blocked;
-    sky += clear;
-    sky_out[k] = clear;
-    if constexpr (kCauses) cause_out[k] = static_cast<std::uint8_t>(blinded | (blocked << 1));
+    counts.sun += blinded;
+    counts.earth += blocked;
+    counts.sky += clear;
+    sky_out[k - begin] = clear;
+    if constexpr (kCauses)
+      cause_out[k - begin] = static_cast<std::uint8_t>(blinded | (blocked << 1));
   }
-  return {sky, sun, earth};
+}
+
+template <bool kCauses>
+TrackerCounts tracker_kernel(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                             const Tracker& tracker, double earth_radius_m, std::uint8_t* sky_out,
+                             std::uint8_t* cause_out) {
+  const TrackerTest c(tracker, earth_radius_m);
+  TrackerCounts counts;
+  std::size_t k = begin;
+#if defined(__SSE2__)
+  // Four steps a lane-parallel iteration (SSE2 is part of every x86-64).
+  const __m128 ex = _mm_set1_ps(c.ex), ey = _mm_set1_ps(c.ey), ez = _mm_set1_ps(c.ez);
+  const __m128 cos_sun = _mm_set1_ps(c.cos_sun), cos_extra = _mm_set1_ps(c.cos_extra);
+  const __m128 sin_extra = _mm_set1_ps(c.sin_extra), limb = _mm_set1_ps(c.limb_radius);
+  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
+  const __m128i one_i = _mm_set1_epi32(1), zero_i = _mm_setzero_si128();
+  __m128i sun_n = zero_i, earth_n = zero_i, sky_n = zero_i;  // per-lane counts, < 2^31 steps
+  for (; k + 4 <= end; k += 4) {
+    const __m128 to_sun = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, _mm_loadu_ps(&h.sun_x[k])),
+                                                _mm_mul_ps(ey, _mm_loadu_ps(&h.sun_y[k]))),
+                                     _mm_mul_ps(ez, _mm_loadu_ps(&h.sun_z[k])));
+    const __m128 to_nadir = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, _mm_loadu_ps(&h.nadir_x[k])),
+                                                  _mm_mul_ps(ey, _mm_loadu_ps(&h.nadir_y[k]))),
+                                       _mm_mul_ps(ez, _mm_loadu_ps(&h.nadir_z[k])));
+    // min(x, 1) and max(y, 0) pick the same operand as std::min(1, x) and std::max(0, y).
+    const __m128 sin_rho = _mm_min_ps(_mm_mul_ps(limb, _mm_loadu_ps(&h.inv_radius_per_m[k])), one);
+    const __m128 cos_rho =
+        _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, _mm_mul_ps(sin_rho, sin_rho)), zero));
+    const __m128 cos_limit =
+        _mm_sub_ps(_mm_mul_ps(cos_rho, cos_extra), _mm_mul_ps(sin_rho, sin_extra));
+    std::int32_t can_blind_bytes;
+    std::memcpy(&can_blind_bytes, &h.sun_can_blind[k], 4);
+    const __m128i can_blind = _mm_unpacklo_epi16(
+        _mm_unpacklo_epi8(_mm_cvtsi32_si128(can_blind_bytes), zero_i), zero_i);  // 0/1 a lane
+    const __m128i blinded =
+        _mm_and_si128(_mm_castps_si128(_mm_cmpge_ps(to_sun, cos_sun)), can_blind);
+    const __m128i blocked =
+        _mm_and_si128(_mm_castps_si128(_mm_cmpgt_ps(to_nadir, cos_limit)), one_i);
+    const __m128i clear = _mm_xor_si128(_mm_or_si128(blinded, blocked), one_i);
+    sun_n = _mm_add_epi32(sun_n, blinded);
+    earth_n = _mm_add_epi32(earth_n, blocked);
+    sky_n = _mm_add_epi32(sky_n, clear);
+    const __m128i clear_bytes = _mm_packus_epi16(_mm_packs_epi32(clear, zero_i), zero_i);
+    const std::int32_t clear4 = _mm_cvtsi128_si32(clear_bytes);
+    std::memcpy(&sky_out[k - begin], &clear4, 4);
+    if constexpr (kCauses) {
+      const __m128i cause = _mm_or_si128(blinded, _mm_slli_epi32(blocked, 1));
+      const std::int32_t cause4 =
+          _mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(cause, zero_i), zero_i));
+      std::memcpy(&cause_out[k - begin], &cause4, 4);
+    }
+  }
+  std::int32_t lanes[4];
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes), sun_n);
+  for (std::int32_t v : lanes) counts.sun += static_cast<std::uint64_t>(v);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes), earth_n);
+  for (std::int32_t v : lanes) counts.earth += static_cast<std::uint64_t>(v);
+  _mm_storeu_si128(reinterpret_cast<__m128i*>(lanes), sky_n);
+  for (std::int32_t v : lanes) counts.sky += static_cast<std::uint64_t>(v);
+#endif
+  tracker_scalar<kCauses>(h, k, end, c, sky_out + (k - begin),
+                          cause_out ? cause_out + (k - begin) : nullptr, counts);
+  return counts;
 }
 
 }  // namespace
@@ -83,6 +150,95 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
     total.earth += c.earth;
   }
   return total;
+}
+
+void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                       std::span<const Tracker> trackers, double earth_radius_m,
+                       std::uint8_t* coverage, TrackerCounts* counts) {
+  const std::size_t T = trackers.size();
+  std::vector<TrackerTest> tests;
+  std::vector<bool> limit_as_previous(T, false);  // same Earth limit as tracker t - 1: reuse it
+  tests.reserve(T);
+  for (std::size_t t = 0; t < T; ++t) {
+    tests.emplace_back(trackers[t], earth_radius_m);
+    limit_as_previous[t] = t > 0 && tests[t].limb_radius == tests[t - 1].limb_radius &&
+                           tests[t].cos_extra == tests[t - 1].cos_extra &&
+                           tests[t].sin_extra == tests[t - 1].sin_extra;
+  }
+  std::size_t k = begin;
+#if defined(__SSE2__)
+  struct Lanes {
+    __m128 ex, ey, ez, cos_sun, cos_extra, sin_extra, limb;
+    __m128i sun_n, earth_n, sky_n;
+  };
+  std::vector<Lanes> lanes(T);
+  for (std::size_t t = 0; t < T; ++t) {
+    const TrackerTest& c = tests[t];
+    lanes[t] = {_mm_set1_ps(c.ex),          _mm_set1_ps(c.ey),        _mm_set1_ps(c.ez),
+                _mm_set1_ps(c.cos_sun),     _mm_set1_ps(c.cos_extra), _mm_set1_ps(c.sin_extra),
+                _mm_set1_ps(c.limb_radius), _mm_setzero_si128(),      _mm_setzero_si128(),
+                _mm_setzero_si128()};
+  }
+  const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
+  const __m128i one_i = _mm_set1_epi32(1), zero_i = _mm_setzero_si128();
+  for (; k + 4 <= end; k += 4) {
+    // The step data are loaded once for every tracker: one pass over memory.
+    const __m128 sx = _mm_loadu_ps(&h.sun_x[k]), sy = _mm_loadu_ps(&h.sun_y[k]);
+    const __m128 sz = _mm_loadu_ps(&h.sun_z[k]), nx = _mm_loadu_ps(&h.nadir_x[k]);
+    const __m128 ny = _mm_loadu_ps(&h.nadir_y[k]), nz = _mm_loadu_ps(&h.nadir_z[k]);
+    const __m128 inv_r = _mm_loadu_ps(&h.inv_radius_per_m[k]);
+    std::int32_t can_blind_bytes;
+    std::memcpy(&can_blind_bytes, &h.sun_can_blind[k], 4);
+    const __m128i can_blind =
+        _mm_unpacklo_epi16(_mm_unpacklo_epi8(_mm_cvtsi32_si128(can_blind_bytes), zero_i), zero_i);
+    __m128i c_k = zero_i;
+    __m128 cos_limit = zero;
+    for (std::size_t t = 0; t < T; ++t) {
+      Lanes& L = lanes[t];
+      if (!limit_as_previous[t]) {  // the same operations as tracker_kernel's, lane by lane
+        const __m128 sin_rho = _mm_min_ps(_mm_mul_ps(L.limb, inv_r), one);
+        const __m128 cos_rho =
+            _mm_sqrt_ps(_mm_max_ps(_mm_sub_ps(one, _mm_mul_ps(sin_rho, sin_rho)), zero));
+        cos_limit = _mm_sub_ps(_mm_mul_ps(cos_rho, L.cos_extra), _mm_mul_ps(sin_rho, L.sin_extra));
+      }
+      const __m128 to_sun =
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(L.ex, sx), _mm_mul_ps(L.ey, sy)), _mm_mul_ps(L.ez, sz));
+      const __m128 to_nadir =
+          _mm_add_ps(_mm_add_ps(_mm_mul_ps(L.ex, nx), _mm_mul_ps(L.ey, ny)), _mm_mul_ps(L.ez, nz));
+      const __m128i blinded =
+          _mm_and_si128(_mm_castps_si128(_mm_cmpge_ps(to_sun, L.cos_sun)), can_blind);
+      const __m128i blocked =
+          _mm_and_si128(_mm_castps_si128(_mm_cmpgt_ps(to_nadir, cos_limit)), one_i);
+      const __m128i clear = _mm_xor_si128(_mm_or_si128(blinded, blocked), one_i);
+      L.sun_n = _mm_add_epi32(L.sun_n, blinded);
+      L.earth_n = _mm_add_epi32(L.earth_n, blocked);
+      L.sky_n = _mm_add_epi32(L.sky_n, clear);
+      c_k = _mm_add_epi32(c_k, clear);
+    }
+    const std::int32_t c4 =
+        _mm_cvtsi128_si32(_mm_packus_epi16(_mm_packs_epi32(c_k, zero_i), zero_i));
+    std::memcpy(&coverage[k - begin], &c4, 4);
+  }
+  for (std::size_t t = 0; t < T; ++t) {
+    std::int32_t v[4];
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(v), lanes[t].sun_n);
+    for (std::int32_t x : v) counts[t].sun += static_cast<std::uint64_t>(x);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(v), lanes[t].earth_n);
+    for (std::int32_t x : v) counts[t].earth += static_cast<std::uint64_t>(x);
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(v), lanes[t].sky_n);
+    for (std::int32_t x : v) counts[t].sky += static_cast<std::uint64_t>(x);
+  }
+#endif
+  for (; k < end; k += 4) {  // the tail (everything without SSE2), four steps at a time
+    const std::size_t stop = std::min(end, k + 4);
+    std::uint8_t flags[4];
+    std::fill(coverage + (k - begin), coverage + (stop - begin), std::uint8_t{0});
+    for (std::size_t t = 0; t < T; ++t) {
+      tracker_scalar<false>(h, k, stop, tests[t], flags, nullptr, counts[t]);
+      for (std::size_t j = k; j < stop; ++j)
+        coverage[j - begin] = static_cast<std::uint8_t>(coverage[j - begin] + flags[j - k]);
+    }
+  }
 }
 
 void evaluate_directions(const AttitudeHistory& h, const Tracker& tracker, double earth_radius_m,

@@ -11,6 +11,7 @@ function(stplace_test name)
 endfunction()
 
 stplace_test(test_time stplace_model)
+stplace_test(test_phase stplace_model)
 stplace_test(test_sun stplace_model)
 stplace_test(test_orbit stplace_model)
 stplace_test(test_attitude stplace_model)

@@ -74,3 +74,31 @@ TEST(Aggregate, OutagesAcrossReplicationsAndObjective) {
   EXPECT_EQ(terms[2].key(), "at_least_2");
   EXPECT_EQ(terms[3].key(), "longest_outage_2");
 }
+
+TEST(Joint, CounterFedInPiecesEqualsTheWholeWindow) {
+  // Outage runs that cross piece boundaries must stay one run: pseudo-random
+  // rows with long blind stretches, cut at uneven places.
+  const std::size_t K = 5000;
+  std::vector<std::vector<std::uint8_t>> rows(3, std::vector<std::uint8_t>(K));
+  std::uint64_t x = 12345;
+  for (auto& row : rows)
+    for (std::size_t k = 0; k < K; ++k) {
+      x = x * 6364136223846793005ull + 1442695040888963407ull;
+      row[k] = ((k / 300) % 3 == 0) ? 0 : static_cast<std::uint8_t>((x >> 60) & 1u);
+    }
+  const JointCounts whole = joint_of(rows);
+  JointCounter counter(3);
+  for (std::size_t begin = 0, piece = 1; begin < K; begin += piece, piece = piece * 3 + 7) {
+    const std::size_t n = std::min(piece, K - begin);
+    const std::vector<const std::uint8_t*> p = {&rows[0][begin], &rows[1][begin], &rows[2][begin]};
+    counter.add(p, n);
+  }
+  const JointCounts pieces = counter.result();
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(pieces.at_least[i], whole.at_least[i]);
+    EXPECT_EQ(pieces.outages[i].count, whole.outages[i].count);
+    EXPECT_EQ(pieces.outages[i].longest_steps, whole.outages[i].longest_steps);
+    EXPECT_EQ(pieces.outages[i].total_steps, whole.outages[i].total_steps);
+  }
+  EXPECT_GE(whole.outages[2].longest_steps, 300u);  // the test does cross pieces with a run
+}

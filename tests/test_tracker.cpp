@@ -143,3 +143,45 @@ TEST(Tracker, AtmosphereAboveTheSatelliteBlocksHalfTheSky) {
       evaluate_tracker(one_step({0, 1, 0}, at_angle_from_x(90.1 * kDeg), r), t, R, nullptr).earth,
       0u);
 }
+
+// The SIMD loops (four steps a lane) and the scalar tail make the same
+// decisions: every step evaluated alone (tail only) against whole tiles, for
+// trackers with different and with shared Earth limits, and the fused
+// placement kernel's c_k against the sum of the single-tracker flags.
+TEST(Tracker, SimdLanesScalarTailAndFusedKernelAgreeStepByStep) {
+  FlightSetup f = circular_setup(500, 97.4, 30);
+  f.duration_s = 86400;
+  f.step_s = 7;  // K = 12343: not a multiple of 4, tiles end mid-quad
+  const AttitudeHistory h = build_history(f, 0);
+  const double R = f.constants.earth_radius_m;
+  std::vector<Tracker> trackers = {
+      {"a", boresight_from_az_el(-90 * kDeg, 20 * kDeg), 35 * kDeg, 20 * kDeg, 0},
+      {"b", boresight_from_az_el(30 * kDeg, -10 * kDeg), 35 * kDeg, 20 * kDeg, 0},
+      {"c", boresight_from_az_el(170 * kDeg, 60 * kDeg), 45 * kDeg, 25 * kDeg, 50e3}};
+  std::vector<std::vector<std::uint8_t>> rows(3, std::vector<std::uint8_t>(h.steps));
+  std::size_t changes = 0;
+  for (std::size_t t = 0; t < 3; ++t) {
+    evaluate_tracker(h, trackers[t], R, rows[t].data());
+    for (std::size_t k = 0; k < h.steps; ++k) {
+      std::uint8_t alone = 9;
+      evaluate_tracker(h, k, k + 1, trackers[t], R, &alone);
+      ASSERT_EQ(alone, rows[t][k]) << "tracker " << t << " step " << k;
+      changes += k > 0 && rows[t][k] != rows[t][k - 1];
+    }
+  }
+  EXPECT_GT(changes, 100u);  // the trackers do switch between sky and blind
+  std::vector<std::uint8_t> coverage(kTileSteps);
+  std::vector<TrackerCounts> counts(3);
+  for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
+    const std::size_t end = std::min(h.steps, begin + kTileSteps);
+    evaluate_trackers(h, begin, end, trackers, R, coverage.data(), counts.data());
+    for (std::size_t k = begin; k < end; ++k)
+      ASSERT_EQ(coverage[k - begin], rows[0][k] + rows[1][k] + rows[2][k]) << "step " << k;
+  }
+  for (std::size_t t = 0; t < 3; ++t) {
+    const TrackerCounts alone = evaluate_tracker(h, trackers[t], R, nullptr);
+    EXPECT_EQ(counts[t].sky, alone.sky);
+    EXPECT_EQ(counts[t].sun, alone.sun);
+    EXPECT_EQ(counts[t].earth, alone.earth);
+  }
+}

@@ -35,6 +35,8 @@ class JointCounter {
   explicit JointCounter(std::size_t trackers);
   /// The next `steps` steps of the window: one sky-flag row per tracker.
   void add(std::span<const std::uint8_t* const> sky, std::size_t steps);
+  /// The next `steps` steps given as c_k, the number of trackers seeing sky.
+  void add_coverage(const std::uint8_t* coverage, std::size_t steps);
   JointCounts result() const;
 
  private:
@@ -43,6 +45,7 @@ class JointCounter {
   std::vector<OutageCounts> outages_;
   std::vector<std::uint64_t> run_, previous_out_;  ///< per m: the run open at the piece's end
   std::vector<std::uint8_t> c_;                    ///< c_k of the current piece
+  std::vector<std::uint64_t> words_;               ///< one m's outage steps as bits
 };
 
 /// Why a tracker is blind, per attitude mode, over one or more replications.

@@ -55,6 +55,14 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& history, std::size_t begin
                                const Tracker& tracker, double earth_radius_m, std::uint8_t* sky_out,
                                std::uint8_t* cause_out = nullptr);
 
+/// Every tracker of a placement on steps [begin, end) in one pass over the
+/// history (the optimiser's inner loop): adds each tracker's counts to
+/// counts[t] and writes c_k, the number of trackers that see sky at step k,
+/// to coverage[0 .. end - begin). Decisions are evaluate_tracker's, bit for bit.
+void evaluate_trackers(const AttitudeHistory& history, std::size_t begin, std::size_t end,
+                       std::span<const Tracker> trackers, double earth_radius_m,
+                       std::uint8_t* coverage, TrackerCounts* counts);
+
 /// The same tests for many boresights at once (the sky-map kernel): directions
 /// (dir_x, dir_y, dir_z, unit, body axes, single precision) share the
 /// tracker's exclusion angles. Adds each direction's counts over `history` to
