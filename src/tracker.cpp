@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
+#include <memory>
 #include <vector>
 
 #if defined(__SSE2__)
@@ -241,43 +243,150 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
   }
 }
 
+namespace {
+
+// One tile of steps laid out for the map kernel: the step data copied
+// contiguously, padded to whole quads, with the Earth limit cos(rho_E + extra)
+// and the Sun threshold (cos s where the Sun can blind, +inf where it cannot)
+// worked out once for every direction. Padding steps can neither blind nor
+// block, and are masked out.
+struct MapTile {
+  static constexpr std::size_t kCapacity = kTileSteps;
+  alignas(16) float sx[kCapacity], sy[kCapacity], sz[kCapacity];
+  alignas(16) float nx[kCapacity], ny[kCapacity], nz[kCapacity];
+  alignas(16) float cos_limit[kCapacity], sun_threshold[kCapacity];
+  alignas(16) std::int32_t mask[kCapacity];  // -1 where the gain mask is set
+  std::size_t steps = 0, padded = 0;
+
+  void fill(const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest& c,
+            const std::uint8_t* gain_mask) {
+    steps = end - begin;
+    padded = (steps + 3) / 4 * 4;
+    const float inf = std::numeric_limits<float>::infinity();
+    for (std::size_t j = 0; j < padded; ++j) {
+      if (j >= steps) {
+        sx[j] = sy[j] = sz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
+        cos_limit[j] = sun_threshold[j] = inf;
+        mask[j] = 0;
+        continue;
+      }
+      const std::size_t k = begin + j;
+      sx[j] = h.sun_x[k], sy[j] = h.sun_y[k], sz[j] = h.sun_z[k];
+      nx[j] = h.nadir_x[k], ny[j] = h.nadir_y[k], nz[j] = h.nadir_z[k];
+      // tracker_scalar's expressions, so that every decision is evaluate_tracker's.
+      const float sin_rho = std::min(1.0f, c.limb_radius * h.inv_radius_per_m[k]);
+      const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
+      cos_limit[j] = cos_rho * c.cos_extra - sin_rho * c.sin_extra;
+      sun_threshold[j] = h.sun_can_blind[k] ? c.cos_sun : inf;  // e . S >= inf never holds
+      mask[j] = gain_mask && gain_mask[k] ? -1 : 0;
+    }
+  }
+};
+
+template <bool kMasked>
+void directions_kernel(const AttitudeHistory& h, const TrackerTest& c, std::span<const float> dir_x,
+                       std::span<const float> dir_y, std::span<const float> dir_z,
+                       const std::uint8_t* mask, std::uint32_t* sky, std::uint32_t* sun,
+                       std::uint32_t* earth, std::uint32_t* masked) {
+  const std::size_t D = dir_x.size();
+  // Steps in lanes, directions two at a time in registers: each tile of the
+  // history is read from L1 once per pair of directions, and the counts stay in
+  // registers for the whole tile (compute-bound, not memory-bound).
+  auto tile = std::make_unique<MapTile>();
+  for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
+    const std::size_t end = std::min(h.steps, begin + kTileSteps);
+    tile->fill(h, begin, end, c, mask);
+    const MapTile& t = *tile;
+    const auto n = static_cast<std::uint32_t>(t.steps);
+    std::size_t d = 0;
+#if defined(__SSE2__)
+    auto lane_sum = [](__m128i v) {
+      std::int32_t x[4];
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(x), v);
+      return static_cast<std::uint32_t>(x[0] + x[1] + x[2] + x[3]);
+    };
+    for (; d + 2 <= D; d += 2) {
+      const __m128 ax = _mm_set1_ps(dir_x[d]), ay = _mm_set1_ps(dir_y[d]),
+                   az = _mm_set1_ps(dir_z[d]);
+      const __m128 bx = _mm_set1_ps(dir_x[d + 1]), by = _mm_set1_ps(dir_y[d + 1]);
+      const __m128 bz = _mm_set1_ps(dir_z[d + 1]);
+      // Counts as sums of -1 masks: blinded, blocked, either, and clear within the mask.
+      __m128i a_sun = _mm_setzero_si128(), a_earth = a_sun, a_blind = a_sun, a_masked = a_sun;
+      __m128i b_sun = a_sun, b_earth = a_sun, b_blind = a_sun, b_masked = a_sun;
+      for (std::size_t j = 0; j < t.padded; j += 4) {
+        const __m128 sx = _mm_load_ps(&t.sx[j]), sy = _mm_load_ps(&t.sy[j]),
+                     sz = _mm_load_ps(&t.sz[j]);
+        const __m128 nx = _mm_load_ps(&t.nx[j]), ny = _mm_load_ps(&t.ny[j]),
+                     nz = _mm_load_ps(&t.nz[j]);
+        const __m128 limit = _mm_load_ps(&t.cos_limit[j]);
+        const __m128 threshold = _mm_load_ps(&t.sun_threshold[j]);
+        const __m128i in_mask = kMasked
+                                    ? _mm_load_si128(reinterpret_cast<const __m128i*>(&t.mask[j]))
+                                    : _mm_setzero_si128();
+        {
+          const __m128 to_sun =
+              _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, sx), _mm_mul_ps(ay, sy)), _mm_mul_ps(az, sz));
+          const __m128 to_nadir =
+              _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, nx), _mm_mul_ps(ay, ny)), _mm_mul_ps(az, nz));
+          const __m128i blinded = _mm_castps_si128(_mm_cmpge_ps(to_sun, threshold));
+          const __m128i blocked = _mm_castps_si128(_mm_cmpgt_ps(to_nadir, limit));
+          const __m128i blind = _mm_or_si128(blinded, blocked);
+          a_sun = _mm_sub_epi32(a_sun, blinded);
+          a_earth = _mm_sub_epi32(a_earth, blocked);
+          a_blind = _mm_sub_epi32(a_blind, blind);
+          if constexpr (kMasked)
+            a_masked = _mm_sub_epi32(a_masked, _mm_andnot_si128(blind, in_mask));
+        }
+        {
+          const __m128 to_sun =
+              _mm_add_ps(_mm_add_ps(_mm_mul_ps(bx, sx), _mm_mul_ps(by, sy)), _mm_mul_ps(bz, sz));
+          const __m128 to_nadir =
+              _mm_add_ps(_mm_add_ps(_mm_mul_ps(bx, nx), _mm_mul_ps(by, ny)), _mm_mul_ps(bz, nz));
+          const __m128i blinded = _mm_castps_si128(_mm_cmpge_ps(to_sun, threshold));
+          const __m128i blocked = _mm_castps_si128(_mm_cmpgt_ps(to_nadir, limit));
+          const __m128i blind = _mm_or_si128(blinded, blocked);
+          b_sun = _mm_sub_epi32(b_sun, blinded);
+          b_earth = _mm_sub_epi32(b_earth, blocked);
+          b_blind = _mm_sub_epi32(b_blind, blind);
+          if constexpr (kMasked)
+            b_masked = _mm_sub_epi32(b_masked, _mm_andnot_si128(blind, in_mask));
+        }
+      }
+      sun[d] += lane_sum(a_sun), earth[d] += lane_sum(a_earth);
+      sky[d] += n - lane_sum(a_blind), masked[d] += lane_sum(a_masked);
+      sun[d + 1] += lane_sum(b_sun), earth[d + 1] += lane_sum(b_earth);
+      sky[d + 1] += n - lane_sum(b_blind), masked[d + 1] += lane_sum(b_masked);
+    }
+#endif
+    for (; d < D; ++d) {  // the last odd direction (every direction without SSE2)
+      const float ex = dir_x[d], ey = dir_y[d], ez = dir_z[d];
+      std::uint32_t n_sun = 0, n_earth = 0, n_blind = 0, n_masked = 0;
+      for (std::size_t j = 0; j < t.steps; ++j) {
+        const float to_sun = ex * t.sx[j] + ey * t.sy[j] + ez * t.sz[j];
+        const float to_nadir = ex * t.nx[j] + ey * t.ny[j] + ez * t.nz[j];
+        const std::uint32_t blinded = to_sun >= t.sun_threshold[j];
+        const std::uint32_t blocked = to_nadir > t.cos_limit[j];
+        n_sun += blinded;
+        n_earth += blocked;
+        n_blind += blinded | blocked;
+        n_masked += (1u ^ (blinded | blocked)) & static_cast<std::uint32_t>(t.mask[j] & 1);
+      }
+      sun[d] += n_sun, earth[d] += n_earth, sky[d] += n - n_blind, masked[d] += n_masked;
+    }
+  }
+}
+
+}  // namespace
+
 void evaluate_directions(const AttitudeHistory& h, const Tracker& tracker, double earth_radius_m,
                          std::span<const float> dir_x, std::span<const float> dir_y,
                          std::span<const float> dir_z, const std::uint8_t* mask, std::uint32_t* sky,
                          std::uint32_t* sun, std::uint32_t* earth, std::uint32_t* masked) {
-  const auto cos_sun = static_cast<float>(std::cos(tracker.sun_half_angle_rad));
-  const auto cos_extra = static_cast<float>(std::cos(tracker.earth_extra_rad));
-  const auto sin_extra = static_cast<float>(std::sin(tracker.earth_extra_rad));
-  const auto limb_radius = static_cast<float>(earth_radius_m + tracker.atmosphere_m);
-  const std::size_t n = dir_x.size();
-  const float* ex = dir_x.data();
-  const float* ey = dir_y.data();
-  const float* ez = dir_z.data();
-  // Tiles of directions small enough for L1: each tile streams the history once.
-  constexpr std::size_t kTile = 256;
-  for (std::size_t start = 0; start < n; start += kTile) {
-    const std::size_t end = std::min(n, start + kTile);
-    for (std::size_t k = 0; k < h.steps; ++k) {
-      const float sx = h.sun_x[k], sy = h.sun_y[k], sz = h.sun_z[k];
-      const float nx = h.nadir_x[k], ny = h.nadir_y[k], nz = h.nadir_z[k];
-      const float sin_rho = std::min(1.0f, limb_radius * h.inv_radius_per_m[k]);
-      const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
-      const float cos_limit = cos_rho * cos_extra - sin_rho * sin_extra;
-      const std::uint32_t can_blind = h.sun_can_blind[k];
-      const std::uint32_t in_mask = mask ? mask[k] : 0u;
-      for (std::size_t d = start; d < end; ++d) {
-        const float to_sun = ex[d] * sx + ey[d] * sy + ez[d] * sz;
-        const float to_nadir = ex[d] * nx + ey[d] * ny + ez[d] * nz;
-        const std::uint32_t blinded = static_cast<std::uint32_t>(to_sun >= cos_sun) & can_blind;
-        const std::uint32_t blocked = to_nadir > cos_limit;
-        const std::uint32_t clear = 1u ^ (blinded | blocked);
-        sun[d] += blinded;
-        earth[d] += blocked;
-        sky[d] += clear;
-        masked[d] += clear & in_mask;
-      }
-    }
-  }
+  const TrackerTest c(tracker, earth_radius_m);
+  if (mask)
+    directions_kernel<true>(h, c, dir_x, dir_y, dir_z, mask, sky, sun, earth, masked);
+  else
+    directions_kernel<false>(h, c, dir_x, dir_y, dir_z, mask, sky, sun, earth, masked);
 }
 
 }  // namespace stplace
