@@ -4,12 +4,13 @@
 
 namespace stplace {
 
-Flight::Flight(const FlightSetup& setup, std::size_t replication)
+Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry)
     : setup_(setup),
       orbit_(setup.elements, setup.constants, setup.j2),
       sun_(setup.sun_model, setup.epoch),
       body_triad_(
           sun_pointing_body_triad(setup.attitude.panel_normal_B, setup.attitude.secondary_B)),
+      direct_trigonometry_(direct_trigonometry),
       random_(setup.seed, replication),
       t0_s_(setup.replication_start_s(replication)),
       sin_min_elevation_(std::sin(setup.attitude.min_sun_elevation_rad)) {
@@ -59,21 +60,26 @@ void Flight::next(FlightStep& s) {
   const AttitudeProfile& profile = setup_.attitude;
   const std::size_t k = k_++;
   s.t_s = t0_s_ + static_cast<double>(k) * setup_.step_s;
-  double cL, sL, cg = 1, sg = 0;
-  sun_longitude_.at(k, cL, sL);
-  if (sun_.model() == SunModel::almanac) sun_anomaly_.at(k, cg, sg);
-  s.sun_I =
-      sun_.direction_I(setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay, cL, sL, cg, sg);
-  OrbitAngles angles;
-  raan_.at(k, angles.cos_raan, angles.sin_raan);
-  if (orbit_.circular()) {
-    latitude_or_perigee_.at(k, angles.cos_u, angles.sin_u);
+  const double days = setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay;
+  if (direct_trigonometry_) {
+    s.sun_I = sun_.direction_I(days);
+    s.state_I = orbit_.state_I(s.t_s);
   } else {
-    latitude_or_perigee_.at(k, angles.cos_argp, angles.sin_argp);
-    angles.mean_anomaly_rad =
-        orbit_.elements().mean_anomaly_rad + orbit_.rates().mean_anomaly_rad_s * s.t_s;
+    double cL, sL, cg = 1, sg = 0;
+    sun_longitude_.at(k, cL, sL);
+    if (sun_.model() == SunModel::almanac) sun_anomaly_.at(k, cg, sg);
+    s.sun_I = sun_.direction_I(days, cL, sL, cg, sg);
+    OrbitAngles angles;
+    raan_.at(k, angles.cos_raan, angles.sin_raan);
+    if (orbit_.circular()) {
+      latitude_or_perigee_.at(k, angles.cos_u, angles.sin_u);
+    } else {
+      latitude_or_perigee_.at(k, angles.cos_argp, angles.sin_argp);
+      angles.mean_anomaly_rad =
+          orbit_.elements().mean_anomaly_rad + orbit_.rates().mean_anomaly_rad_s * s.t_s;
+    }
+    s.state_I = orbit_.state_I(angles);
   }
-  s.state_I = orbit_.state_I(angles);
   const Vec3 r_hat = normalized(s.state_I.r_m);
   s.eclipse = in_cylindrical_shadow(s.state_I.r_m, s.sun_I, setup_.constants.earth_radius_m);
   const Vec3 sun_L = apply_transpose(dcm_IL(s.state_I), s.sun_I);

@@ -123,6 +123,50 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
   return finish(per_replication, setup.steps(), setup.step_s, objective);
 }
 
+Evaluation evaluate_placement_reference(const FlightSetup& setup,
+                                        const std::vector<Tracker>& trackers,
+                                        const std::vector<ObjectiveTerm>& objective, int threads) {
+  const std::size_t R = setup.replications, K = setup.steps(), T = trackers.size();
+  const double R_E = setup.constants.earth_radius_m;
+  std::vector<ReplicationCounts> per_replication(R);
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+    ReplicationCounts out;
+    out.trackers.resize(T);
+    out.by_mode.resize(T);
+    std::vector<std::vector<std::uint8_t>> sky(T, std::vector<std::uint8_t>(K));
+    Flight flight(setup, r, /*direct_trigonometry=*/true);
+    FlightStep s;
+    for (std::size_t k = 0; k < K; ++k) {
+      flight.next(s);
+      const auto m = static_cast<std::size_t>(s.mode);
+      const bool sun_can_blind = !s.eclipse || setup.sun_blinding_in_eclipse;
+      const double distance_m = norm(s.state_I.r_m);
+      for (std::size_t t = 0; t < T; ++t) {
+        const Tracker& tr = trackers[t];
+        const bool blinded =
+            sun_can_blind && angle_between(tr.boresight_B, s.sun_B) <= tr.sun_half_angle_rad;
+        const double rho_E = angular_radius(R_E + tr.atmosphere_m, distance_m);
+        const bool blocked = angle_between(tr.boresight_B, s.nadir_B) < rho_E + tr.earth_extra_rad;
+        const bool clear = !blinded && !blocked;
+        sky[t][k] = clear;
+        out.trackers[t].sky += clear;
+        out.trackers[t].sun += blinded;
+        out.trackers[t].earth += blocked;
+        ModeCounts& mc = out.by_mode[t];
+        ++mc.steps[m];
+        mc.sky[m] += clear;
+        mc.sun[m] += blinded;
+        mc.earth[m] += blocked;
+      }
+    }
+    std::vector<const std::uint8_t*> rows;
+    for (const auto& row : sky) rows.push_back(row.data());
+    out.joint = joint_counts(rows, K);
+    per_replication[r] = std::move(out);
+  });
+  return finish(per_replication, K, setup.step_s, objective);
+}
+
 HistoryCache::HistoryCache(const FlightSetup& setup, int threads)
     : setup_(setup), threads_(resolve_threads(threads)), histories_(setup.replications) {
   parallel_for(setup.replications, threads_,

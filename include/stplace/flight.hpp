@@ -56,7 +56,10 @@ struct FlightStep {
 /// Flies one replication; call next() K times, in order.
 class Flight {
  public:
-  Flight(const FlightSetup& setup, std::size_t replication);
+  /// `direct_trigonometry`: evaluate every angle's sine and cosine directly
+  /// at every step (the plain form the reference evaluation uses) instead of
+  /// stepping them (phase.hpp); the two agree to rounding (tests/test_phase.cpp).
+  Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry = false);
 
   FlightStep next();
   /// The same into `s`, overwriting every field (the fast form for long loops).
@@ -70,6 +73,7 @@ class Flight {
   // The angles linear in time, stepped without per-step trigonometry (phase.hpp).
   PhaseStepper raan_, latitude_or_perigee_, sun_longitude_, sun_anomaly_;
   Mat3 body_triad_;  ///< the sun-pointing TRIAD's body half
+  bool direct_trigonometry_;
   RandomStream random_;
   double t0_s_;
   double sin_min_elevation_;

@@ -17,6 +17,16 @@ namespace stplace {
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
                               const std::vector<ObjectiveTerm>& objective, int threads);
 
+/// The plain model, for checking the fast paths: every angle's trigonometry
+/// evaluated directly at every step, the tests in double precision on angles
+/// (angle(e, S_B) <= s, angle(e, N_B) < asin((R_E + h_a)/|r|) + extra, MODEL.md
+/// section 7) instead of single-precision cosines, one tracker at a time, no
+/// cached history. Several times slower than evaluate_placement; agrees with it
+/// to the last reported digit on every shipped problem (tests/test_reference_path.cpp).
+Evaluation evaluate_placement_reference(const FlightSetup& setup,
+                                        const std::vector<Tracker>& trackers,
+                                        const std::vector<ObjectiveTerm>& objective, int threads);
+
 /// The histories of every replication, kept for evaluating many placements
 /// (the optimiser, sky maps) without flying again.
 class HistoryCache {

@@ -137,12 +137,16 @@ int run_check(const CommonOptions& o, bool resolved) {
   return 0;
 }
 
-int run_evaluate(const CommonOptions& o) {
+int run_evaluate(const CommonOptions& o, bool reference) {
   const Loaded l = load(o);
-  const Evaluation ev = evaluate_placement(l.problem.flight, l.problem.tracker_list(),
-                                           l.problem.objective, o.threads);
+  const Evaluation ev =
+      reference ? evaluate_placement_reference(l.problem.flight, l.problem.tracker_list(),
+                                               l.problem.objective, o.threads)
+                : evaluate_placement(l.problem.flight, l.problem.tracker_list(),
+                                     l.problem.objective, o.threads);
   if (o.json_output) {
     json j = evaluation_json(l.problem, ev);
+    j["evaluation_path"] = reference ? "reference" : "fast";
     j["provenance"] = provenance_json(l.provenance, l.problem);
     emit(o, j.dump(2) + "\n");
   } else {
@@ -448,6 +452,10 @@ int main(int argc, char** argv) {
   CLI::App* evaluate = app.add_subcommand(
       "evaluate", "T_rel and joint measures of the placement written in the file");
   add_common(evaluate, evaluate_options);
+  bool evaluate_reference = false;
+  evaluate->add_flag("--reference", evaluate_reference,
+                     "the plain model instead of the fast paths: direct trigonometry every step, "
+                     "double precision, angle tests, one tracker at a time (slower; for checking)");
   CLI::App* timeline =
       app.add_subcommand("timeline", "one CSV row per step of the first replication");
   add_common(timeline, timeline_options);
@@ -531,7 +539,7 @@ int main(int argc, char** argv) {
 
   try {
     if (*check) return run_check(check_options, resolved);
-    if (*evaluate) return run_evaluate(evaluate_options);
+    if (*evaluate) return run_evaluate(evaluate_options, evaluate_reference);
     if (*timeline) return run_timeline(timeline_options, timeline_svg_path, timeline_orbits);
     if (*map) return run_map(map_options, map_extra);
     if (*report) return run_report(report_input, report_out, report_threads);
