@@ -8,7 +8,8 @@
 
 namespace stplace {
 
-PlacementProblem::PlacementProblem(const Problem& problem, int threads) : problem_(problem) {
+PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::size_t cache_bytes)
+    : problem_(problem) {
   for (std::size_t t = 0; t < problem_.trackers.size(); ++t)
     if (!problem_.trackers[t].fixed) free_.push_back(t);
   if (free_.empty())
@@ -36,7 +37,11 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads) : proble
       if (sep.min_separation_rad > 0) constraint_names_.push_back(pair + " min separation");
       if (sep.max_separation_rad) constraint_names_.push_back(pair + " max separation");
     }
-  cache_ = std::make_unique<HistoryCache>(problem_.flight, threads);
+  cache_ = std::make_unique<HistoryCache>(problem_.flight, threads, cache_bytes);
+}
+
+std::size_t PlacementProblem::cached_replications() const {
+  return cache_->cached_replications();
 }
 
 std::vector<Tracker> PlacementProblem::trackers_at(std::span<const double> x) const {

@@ -76,6 +76,22 @@ ReplicationCounts count_replication(const AttitudeHistory& history,
   return counter.result();
 }
 
+// Streams replication r: one tile of history is flown, evaluated and
+// overwritten at a time, so memory does not grow with the duration.
+ReplicationCounts count_flown(const FlightSetup& setup, std::size_t r,
+                              const std::vector<Tracker>& trackers, bool breakdown) {
+  AttitudeHistory tile = allocate_history(kTileSteps);
+  ReplicationCounter counter(trackers, setup.constants.earth_radius_m, breakdown);
+  Flight flight(setup, r);
+  const std::size_t K = setup.steps();
+  for (std::size_t begin = 0; begin < K; begin += kTileSteps) {
+    const std::size_t n = std::min(K - begin, kTileSteps);
+    fly_into(flight, setup, tile, 0, n);
+    counter.add(tile, 0, n);
+  }
+  return counter.result();
+}
+
 Evaluation finish(std::vector<ReplicationCounts>& per_replication, std::size_t steps, double step_s,
                   const std::vector<ObjectiveTerm>& objective) {
   std::vector<std::vector<TrackerCounts>> trackers;
@@ -106,19 +122,8 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
                               const std::vector<ObjectiveTerm>& objective, int threads) {
   const std::size_t R = setup.replications;
   std::vector<ReplicationCounts> per_replication(R);
-  // Streams each replication: one tile of history is flown, evaluated and
-  // overwritten at a time, so memory does not grow with the duration.
   parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    AttitudeHistory tile = allocate_history(kTileSteps);
-    ReplicationCounter counter(trackers, setup.constants.earth_radius_m, true);
-    Flight flight(setup, r);
-    const std::size_t K = setup.steps();
-    for (std::size_t begin = 0; begin < K; begin += kTileSteps) {
-      const std::size_t n = std::min(K - begin, kTileSteps);
-      fly_into(flight, setup, tile, 0, n);
-      counter.add(tile, 0, n);
-    }
-    per_replication[r] = counter.result();
+    per_replication[r] = count_flown(setup, r, trackers, true);
   });
   return finish(per_replication, setup.steps(), setup.step_s, objective);
 }
@@ -167,19 +172,28 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
   return finish(per_replication, K, setup.step_s, objective);
 }
 
-HistoryCache::HistoryCache(const FlightSetup& setup, int threads)
-    : setup_(setup), threads_(resolve_threads(threads)), histories_(setup.replications) {
-  parallel_for(setup.replications, threads_,
+HistoryCache::HistoryCache(const FlightSetup& setup, int threads, std::size_t max_bytes)
+    : setup_(setup), threads_(resolve_threads(threads)) {
+  const std::size_t per_replication = setup.steps() * kHistoryBytesPerStep;
+  const std::size_t fit = per_replication == 0 ? setup.replications : max_bytes / per_replication;
+  histories_.resize(std::min(setup.replications, fit));
+  parallel_for(histories_.size(), threads_,
                [&](std::size_t r, std::size_t) { histories_[r] = build_history(setup_, r); });
+}
+
+std::size_t HistoryCache::cached_bytes() const {
+  return histories_.size() * setup_.steps() * kHistoryBytesPerStep;
 }
 
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
                                   const std::vector<ObjectiveTerm>& objective,
                                   bool breakdown) const {
-  std::vector<ReplicationCounts> per_replication(histories_.size());
-  parallel_for(histories_.size(), threads_, [&](std::size_t r, std::size_t) {
+  std::vector<ReplicationCounts> per_replication(setup_.replications);
+  parallel_for(setup_.replications, threads_, [&](std::size_t r, std::size_t) {
     per_replication[r] =
-        count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, breakdown);
+        r < histories_.size()
+            ? count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, breakdown)
+            : count_flown(setup_, r, trackers, breakdown);
   });
   return finish(per_replication, setup_.steps(), setup_.step_s, objective);
 }

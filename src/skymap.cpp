@@ -1,5 +1,6 @@
 #include "stplace/skymap.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include "stplace/parallel.hpp"
 
@@ -64,31 +65,36 @@ SkyMap compute_sky_map(const Problem& problem, const SkyMapRequest& q, int threa
   // Per-replication counts, so that every mean is taken exactly as evaluate takes it.
   std::vector<std::uint32_t> sky(R * D), sun(R * D), earth(R * D), masked(R * D);
   std::vector<std::uint64_t> baseline(R, 0);
-  const int n_threads = resolve_threads(threads);
-  std::vector<AttitudeHistory> buffers(static_cast<std::size_t>(n_threads));
-  parallel_for(R, n_threads, [&](std::size_t r, std::size_t worker) {
-    AttitudeHistory& h = buffers[worker];
-    build_history_into(f, r, h);
-    std::vector<std::uint8_t> mask;
-    if (q.gain_term) {
-      // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
-      std::vector<std::uint8_t> others(K, 0), flags(K);
-      for (std::size_t t = 0; t < n_trackers; ++t) {
-        if (t == q.tracker) continue;
-        evaluate_tracker(h, problem.trackers[t].tracker, f.constants.earth_radius_m, flags.data());
-        for (std::size_t k = 0; k < K; ++k)
-          others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
+  // Each replication is flown one tile at a time (memory does not grow with the
+  // duration); the counts of every direction add up over tiles.
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+    AttitudeHistory tile = allocate_history(kTileSteps);
+    Flight flight(f, r);
+    std::vector<std::uint8_t> others(kTileSteps), flags(kTileSteps), mask(kTileSteps);
+    for (std::size_t begin = 0; begin < K; begin += kTileSteps) {
+      const std::size_t n = std::min(K - begin, kTileSteps);
+      fly_into(flight, f, tile, 0, n);
+      tile.steps = n;
+      if (q.gain_term) {
+        // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
+        std::fill(others.begin(), others.end(), std::uint8_t{0});
+        for (std::size_t t = 0; t < n_trackers; ++t) {
+          if (t == q.tracker) continue;
+          evaluate_tracker(tile, 0, n, problem.trackers[t].tracker, f.constants.earth_radius_m,
+                           flags.data());
+          for (std::size_t k = 0; k < n; ++k)
+            others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
+        }
+        const auto m = static_cast<unsigned>(q.gain_term->m);
+        for (std::size_t k = 0; k < n; ++k) {
+          mask[k] = others[k] == m - 1;
+          baseline[r] += others[k] >= m;
+        }
       }
-      mask.resize(K);
-      const auto m = static_cast<unsigned>(q.gain_term->m);
-      for (std::size_t k = 0; k < K; ++k) {
-        mask[k] = others[k] == m - 1;
-        baseline[r] += others[k] >= m;
-      }
+      evaluate_directions(tile, exclusion, f.constants.earth_radius_m, dx, dy, dz,
+                          q.gain_term ? mask.data() : nullptr, &sky[r * D], &sun[r * D],
+                          &earth[r * D], &masked[r * D]);
     }
-    evaluate_directions(h, exclusion, f.constants.earth_radius_m, dx, dy, dz,
-                        mask.empty() ? nullptr : mask.data(), &sky[r * D], &sun[r * D],
-                        &earth[r * D], &masked[r * D]);
   });
 
   const auto Kd = static_cast<double>(K);

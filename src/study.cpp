@@ -73,9 +73,10 @@ std::vector<double> PlacementBlackBox::random_point(std::uint64_t seed, std::uin
 }
 
 StudyResult optimise_placement(const Problem& problem, int threads, const std::atomic<bool>* stop,
-                               const ProgressFunction& progress, EvaluationJournal* journal) {
+                               const ProgressFunction& progress, EvaluationJournal* journal,
+                               std::size_t cache_bytes) {
   const auto start = std::chrono::steady_clock::now();
-  const PlacementProblem placement(problem, threads);
+  const PlacementProblem placement(problem, threads, cache_bytes);
   PlacementBlackBox box(placement, journal);
   StudyResult out;
   try {

@@ -64,6 +64,21 @@ TEST(MonteCarlo, BitIdenticalOnOneAndTwoThreads) {
   expect_identical(one, cache.evaluate(three_trackers(), kObjective));
 }
 
+TEST(MonteCarlo, ReplicationsPastTheCacheBudgetStreamWithTheSameResult) {
+  const FlightSetup f = imager();
+  const HistoryCache all(f, 2);
+  const std::size_t one_replication = f.steps() * kHistoryBytesPerStep;
+  const HistoryCache one(f, 2, one_replication + 1);
+  const HistoryCache none(f, 2, 0);
+  EXPECT_EQ(all.cached_replications(), f.replications);
+  EXPECT_EQ(one.cached_replications(), 1u);
+  EXPECT_EQ(none.cached_replications(), 0u);
+  EXPECT_EQ(one.cached_bytes(), one_replication);
+  const Evaluation reference = all.evaluate(three_trackers(), kObjective);
+  expect_identical(reference, one.evaluate(three_trackers(), kObjective));
+  expect_identical(reference, none.evaluate(three_trackers(), kObjective));
+}
+
 TEST(MonteCarlo, SameSeedSameResultOtherSeedOtherResult) {
   FlightSetup f = imager();
   const Evaluation a = evaluate_placement(f, three_trackers(), kObjective, 2);

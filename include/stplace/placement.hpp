@@ -20,7 +20,13 @@ class PlacementProblem {
  public:
   /// Builds every replication's attitude history once (the expensive part).
   /// Throws InputError when no tracker is free.
-  PlacementProblem(const Problem& problem, int threads);
+  /// `cache_bytes`: memory the cached histories may take; replications beyond
+  /// it are flown again at every evaluation (HistoryCache).
+  PlacementProblem(const Problem& problem, int threads,
+                   std::size_t cache_bytes = kDefaultHistoryCacheBytes);
+
+  /// Replications whose history is kept in memory (the rest are flown again).
+  std::size_t cached_replications() const;
 
   /// 2 x (number of free trackers): az_deg, el_deg of each, in file order.
   std::size_t dimension() const { return 2 * free_.size(); }

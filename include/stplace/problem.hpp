@@ -67,8 +67,10 @@ struct Problem {
 /// command line raises them with --max-input-mib and --max-steps.
 struct InputLimits {
   std::size_t max_file_bytes = 16u << 20;  ///< a problem, suite or result file
-  int max_nesting = 64;    ///< JSON depth (the JSON library's copy and dump recurse)
-  double max_steps = 4e8;  ///< steps x replications (about 13 GB of cached history)
+  int max_nesting = 64;  ///< JSON depth (the JSON library's copy and dump recurse)
+  /// steps x replications: a guard on run time (about 3 min of `evaluate` on two
+  /// cores), not on memory: histories past the cache budget stream in tiles.
+  double max_steps = 4e9;
 };
 
 /// Loads and validates a problem from parsed JSON. Throws InputError naming

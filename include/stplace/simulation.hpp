@@ -27,18 +27,29 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
                                         const std::vector<Tracker>& trackers,
                                         const std::vector<ObjectiveTerm>& objective, int threads);
 
+/// Bytes a cached history costs a step: seven floats and three bytes.
+inline constexpr std::size_t kHistoryBytesPerStep = 7 * sizeof(float) + 3;
+/// The default memory budget of a HistoryCache: 4 GiB (a year at 10 s with 16
+/// replications, 50 million steps, needs 1.6 GB).
+inline constexpr std::size_t kDefaultHistoryCacheBytes = std::size_t{4} << 30;
+
 /// The histories of every replication, kept for evaluating many placements
-/// (the optimiser, sky maps) without flying again.
+/// (the optimiser, sky maps) without flying again. Replications that do not
+/// fit in the memory budget are not kept: each evaluation flies them again,
+/// one tile at a time (slower, same numbers), so a problem of any length runs.
 class HistoryCache {
  public:
-  HistoryCache(const FlightSetup& setup, int threads);
+  HistoryCache(const FlightSetup& setup, int threads,
+               std::size_t max_bytes = kDefaultHistoryCacheBytes);
 
   /// `breakdown`: also count why each tracker is blind per attitude mode (slower;
   /// for reports, not for the optimiser's inner loop).
   Evaluation evaluate(const std::vector<Tracker>& trackers,
                       const std::vector<ObjectiveTerm>& objective, bool breakdown = false) const;
 
-  const std::vector<AttitudeHistory>& histories() const { return histories_; }
+  /// Replications 0 .. cached_replications() - 1 are held in memory; the rest stream.
+  std::size_t cached_replications() const { return histories_.size(); }
+  std::size_t cached_bytes() const;
 
  private:
   FlightSetup setup_;  ///< a copy: the cache outlives the caller's setup

@@ -58,7 +58,8 @@ SearchSettings search_settings(const OptimizerSettings& settings);
 StudyResult optimise_placement(const Problem& problem, int threads,
                                const std::atomic<bool>* stop = nullptr,
                                const ProgressFunction& progress = {},
-                               EvaluationJournal* journal = nullptr);
+                               EvaluationJournal* journal = nullptr,
+                               std::size_t cache_bytes = kDefaultHistoryCacheBytes);
 
 /// What identifies a search for its journal: the SHA-256 of the resolved problem
 /// (orbit, models, trackers, objective, optimizer settings and seed).

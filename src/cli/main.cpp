@@ -60,7 +60,7 @@ void add_limit_options(CLI::App* command) {
   command
       ->add_option_function<double>(
           "--max-steps", [](double v) { g_limits.max_steps = v; },
-          "refuse problems of more steps x replications (default 4e8)")
+          "refuse problems of more steps x replications (default 4e9, a guard on run time)")
       ->check(CLI::PositiveNumber);
   command
       ->add_option_function<double>(
@@ -372,6 +372,7 @@ void install_interrupt_handler() {
 struct OptimizeOptions {
   std::string algorithm, history_path, save_problem_path, report_path, checkpoint_path, resume_path;
   long long max_evals = 0, seed = -1, starts = 0;
+  double cache_mib = static_cast<double>(kDefaultHistoryCacheBytes >> 20);
 };
 
 int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
@@ -409,8 +410,9 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(l.problem));
   if (!opt.resume_path.empty())
     journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(l.problem));
-  const StudyResult study = optimise_placement(l.problem, o.threads, &g_interrupted, progress,
-                                               journal ? &*journal : nullptr);
+  const StudyResult study = optimise_placement(
+      l.problem, o.threads, &g_interrupted, progress, journal ? &*journal : nullptr,
+      static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0));
   if (show_progress) std::fprintf(stderr, "\n");
 
   if (!opt.history_path.empty()) {
@@ -477,6 +479,11 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   optimize->add_option("--starts", optimize_extra.starts, "local runs (overrides the file)")
       ->check(CLI::PositiveNumber);
+  optimize
+      ->add_option("--cache-mib", optimize_extra.cache_mib,
+                   "memory for cached attitude histories, MiB (default 4096); replications "
+                   "beyond it are flown again at every evaluation, same result, slower")
+      ->check(CLI::Range(0.0, 1.0e7));
   optimize->add_option("--seed", optimize_extra.seed, "optimiser seed (overrides the file)")
       ->check(CLI::NonNegativeNumber);
   optimize->add_option("--history", optimize_extra.history_path,
