@@ -1,6 +1,9 @@
 #include "stplace/tracker.hpp"
 
+#include "tracker_kernels.hpp"
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -13,6 +16,61 @@
 
 namespace stplace {
 
+using kernels::MapTile;
+using kernels::tracker_scalar;
+using kernels::TrackerTest;
+
+namespace {
+
+SimdPath best_simd_path() {
+#if defined(__x86_64__) || defined(__i386__)
+  if (__builtin_cpu_supports("avx2")) return SimdPath::avx2;
+#endif
+#if defined(__SSE2__)
+  return SimdPath::sse2;
+#else
+  return SimdPath::scalar;
+#endif
+}
+
+std::atomic<SimdPath> g_simd_path{best_simd_path()};
+
+bool use_sse2() {
+#if defined(__SSE2__)
+  return g_simd_path.load(std::memory_order_relaxed) != SimdPath::scalar;
+#else
+  return false;
+#endif
+}
+
+bool use_avx2() {
+  return g_simd_path.load(std::memory_order_relaxed) == SimdPath::avx2;
+}
+
+}  // namespace
+
+SimdPath simd_path() {
+  return g_simd_path.load();
+}
+
+SimdPath set_simd_path(SimdPath wanted) {
+  const SimdPath best = best_simd_path();
+  g_simd_path = static_cast<int>(wanted) <= static_cast<int>(best) ? wanted : best;
+  return g_simd_path.load();
+}
+
+std::string_view simd_path_name(SimdPath path) {
+  switch (path) {
+    case SimdPath::scalar:
+      return "scalar";
+    case SimdPath::sse2:
+      return "sse2";
+    case SimdPath::avx2:
+      return "avx2";
+  }
+  return "scalar";
+}
+
 Vec3 boresight_from_az_el(double az, double el) {
   return {std::cos(el) * std::cos(az), std::cos(el) * std::sin(az), -std::sin(el)};
 }
@@ -23,46 +81,6 @@ void az_el_from_boresight(Vec3 e, double& az, double& el) {
 }
 
 namespace {
-
-// The constants of one tracker's tests, single precision (the history's).
-struct TrackerTest {
-  float ex, ey, ez, cos_sun, cos_extra, sin_extra, limb_radius;
-
-  TrackerTest(const Tracker& t, double earth_radius_m)
-      : ex(static_cast<float>(t.boresight_B.x)),
-        ey(static_cast<float>(t.boresight_B.y)),
-        ez(static_cast<float>(t.boresight_B.z)),
-        cos_sun(static_cast<float>(std::cos(t.sun_half_angle_rad))),
-        cos_extra(static_cast<float>(std::cos(t.earth_extra_rad))),
-        sin_extra(static_cast<float>(std::sin(t.earth_extra_rad))),
-        limb_radius(static_cast<float>(earth_radius_m + t.atmosphere_m)) {}
-};
-
-// Steps [begin, end) one at a time: the reference form of the tests, and the
-// tail of the SIMD loop. The SIMD loop below does the same IEEE operations in
-// the same order, lane by lane, so both give the same flags bit for bit.
-template <bool kCauses>
-void tracker_scalar(const AttitudeHistory& h, std::size_t begin, std::size_t end,
-                    const TrackerTest& c, std::uint8_t* sky_out, std::uint8_t* cause_out,
-                    TrackerCounts& counts) {
-  for (std::size_t k = begin; k < end; ++k) {
-    const float to_sun = c.ex * h.sun_x[k] + c.ey * h.sun_y[k] + c.ez * h.sun_z[k];
-    const float to_nadir = c.ex * h.nadir_x[k] + c.ey * h.nadir_y[k] + c.ez * h.nadir_z[k];
-    const float sin_rho = std::min(1.0f, c.limb_radius * h.inv_radius_per_m[k]);
-    const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
-    const float cos_limit = cos_rho * c.cos_extra - sin_rho * c.sin_extra;  // cos(rho_E + extra)
-    const std::uint8_t blinded =
-        static_cast<std::uint8_t>(to_sun >= c.cos_sun) & h.sun_can_blind[k];
-    const std::uint8_t blocked = to_nadir > cos_limit;
-    const std::uint8_t clear = static_cast<std::uint8_t>(1u ^ (blinded | blocked));
-    counts.sun += blinded;
-    counts.earth += blocked;
-    counts.sky += clear;
-    sky_out[k - begin] = clear;
-    if constexpr (kCauses)
-      cause_out[k - begin] = static_cast<std::uint8_t>(blinded | (blocked << 1));
-  }
-}
 
 template <bool kCauses>
 TrackerCounts tracker_kernel(const AttitudeHistory& h, std::size_t begin, std::size_t end,
@@ -79,7 +97,7 @@ TrackerCounts tracker_kernel(const AttitudeHistory& h, std::size_t begin, std::s
   const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
   const __m128i one_i = _mm_set1_epi32(1), zero_i = _mm_setzero_si128();
   __m128i sun_n = zero_i, earth_n = zero_i, sky_n = zero_i;  // per-lane counts, < 2^31 steps
-  for (; k + 4 <= end; k += 4) {
+  for (const bool sse2 = use_sse2(); sse2 && k + 4 <= end; k += 4) {
     const __m128 to_sun = _mm_add_ps(_mm_add_ps(_mm_mul_ps(ex, _mm_loadu_ps(&h.sun_x[k])),
                                                 _mm_mul_ps(ey, _mm_loadu_ps(&h.sun_y[k]))),
                                      _mm_mul_ps(ez, _mm_loadu_ps(&h.sun_z[k])));
@@ -167,6 +185,11 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
                            tests[t].cos_extra == tests[t - 1].cos_extra &&
                            tests[t].sin_extra == tests[t - 1].sin_extra;
   }
+  if (use_avx2()) {
+    std::vector<std::uint8_t> same(limit_as_previous.begin(), limit_as_previous.end());
+    kernels::trackers_avx2(h, begin, end, tests.data(), same.data(), T, coverage, counts);
+    return;
+  }
   std::size_t k = begin;
 #if defined(__SSE2__)
   struct Lanes {
@@ -183,7 +206,7 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
   }
   const __m128 one = _mm_set1_ps(1.0f), zero = _mm_setzero_ps();
   const __m128i one_i = _mm_set1_epi32(1), zero_i = _mm_setzero_si128();
-  for (; k + 4 <= end; k += 4) {
+  for (const bool sse2 = use_sse2(); sse2 && k + 4 <= end; k += 4) {
     // The step data are loaded once for every tracker: one pass over memory.
     const __m128 sx = _mm_loadu_ps(&h.sun_x[k]), sy = _mm_loadu_ps(&h.sun_y[k]);
     const __m128 sz = _mm_loadu_ps(&h.sun_z[k]), nx = _mm_loadu_ps(&h.nadir_x[k]);
@@ -245,44 +268,6 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
 
 namespace {
 
-// One tile of steps laid out for the map kernel: the step data copied
-// contiguously, padded to whole quads, with the Earth limit cos(rho_E + extra)
-// and the Sun threshold (cos s where the Sun can blind, +inf where it cannot)
-// worked out once for every direction. Padding steps can neither blind nor
-// block, and are masked out.
-struct MapTile {
-  static constexpr std::size_t kCapacity = kTileSteps;
-  alignas(16) float sx[kCapacity], sy[kCapacity], sz[kCapacity];
-  alignas(16) float nx[kCapacity], ny[kCapacity], nz[kCapacity];
-  alignas(16) float cos_limit[kCapacity], sun_threshold[kCapacity];
-  alignas(16) std::int32_t mask[kCapacity];  // -1 where the gain mask is set
-  std::size_t steps = 0, padded = 0;
-
-  void fill(const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest& c,
-            const std::uint8_t* gain_mask) {
-    steps = end - begin;
-    padded = (steps + 3) / 4 * 4;
-    const float inf = std::numeric_limits<float>::infinity();
-    for (std::size_t j = 0; j < padded; ++j) {
-      if (j >= steps) {
-        sx[j] = sy[j] = sz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
-        cos_limit[j] = sun_threshold[j] = inf;
-        mask[j] = 0;
-        continue;
-      }
-      const std::size_t k = begin + j;
-      sx[j] = h.sun_x[k], sy[j] = h.sun_y[k], sz[j] = h.sun_z[k];
-      nx[j] = h.nadir_x[k], ny[j] = h.nadir_y[k], nz[j] = h.nadir_z[k];
-      // tracker_scalar's expressions, so that every decision is evaluate_tracker's.
-      const float sin_rho = std::min(1.0f, c.limb_radius * h.inv_radius_per_m[k]);
-      const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
-      cos_limit[j] = cos_rho * c.cos_extra - sin_rho * c.sin_extra;
-      sun_threshold[j] = h.sun_can_blind[k] ? c.cos_sun : inf;  // e . S >= inf never holds
-      mask[j] = gain_mask && gain_mask[k] ? -1 : 0;
-    }
-  }
-};
-
 template <bool kMasked>
 void directions_kernel(const AttitudeHistory& h, const TrackerTest& c, std::span<const float> dir_x,
                        std::span<const float> dir_y, std::span<const float> dir_z,
@@ -298,6 +283,11 @@ void directions_kernel(const AttitudeHistory& h, const TrackerTest& c, std::span
     tile->fill(h, begin, end, c, mask);
     const MapTile& t = *tile;
     const auto n = static_cast<std::uint32_t>(t.steps);
+    if (use_avx2()) {
+      kernels::directions_avx2(t, kMasked, dir_x.data(), dir_y.data(), dir_z.data(), D, sky, sun,
+                               earth, masked);
+      continue;
+    }
     std::size_t d = 0;
 #if defined(__SSE2__)
     auto lane_sum = [](__m128i v) {
@@ -305,7 +295,7 @@ void directions_kernel(const AttitudeHistory& h, const TrackerTest& c, std::span
       _mm_storeu_si128(reinterpret_cast<__m128i*>(x), v);
       return static_cast<std::uint32_t>(x[0] + x[1] + x[2] + x[3]);
     };
-    for (; d + 2 <= D; d += 2) {
+    for (const bool sse2 = use_sse2(); sse2 && d + 2 <= D; d += 2) {
       const __m128 ax = _mm_set1_ps(dir_x[d]), ay = _mm_set1_ps(dir_y[d]),
                    az = _mm_set1_ps(dir_z[d]);
       const __m128 bx = _mm_set1_ps(dir_x[d + 1]), by = _mm_set1_ps(dir_y[d + 1]);

@@ -144,44 +144,79 @@ TEST(Tracker, AtmosphereAboveTheSatelliteBlocksHalfTheSky) {
       0u);
 }
 
-// The SIMD loops (four steps a lane) and the scalar tail make the same
-// decisions: every step evaluated alone (tail only) against whole tiles, for
-// trackers with different and with shared Earth limits, and the fused
-// placement kernel's c_k against the sum of the single-tracker flags.
-TEST(Tracker, SimdLanesScalarTailAndFusedKernelAgreeStepByStep) {
+// Every SIMD path (scalar, SSE2 four steps a lane, AVX2 eight) and the scalar
+// tails make the same decisions: every step evaluated alone (tail only)
+// against whole tiles, for trackers with different and with shared Earth
+// limits; the fused placement kernel's c_k against the sum of the
+// single-tracker flags; the map kernel's counts against the tracker kernel's.
+TEST(Tracker, EverySimdPathMakesTheSameDecisionAtEveryStep) {
   FlightSetup f = circular_setup(500, 97.4, 30);
   f.duration_s = 86400;
-  f.step_s = 7;  // K = 12343: not a multiple of 4, tiles end mid-quad
+  f.step_s = 7;  // K = 12343: not a multiple of 8, tiles end mid-vector
   const AttitudeHistory h = build_history(f, 0);
   const double R = f.constants.earth_radius_m;
   std::vector<Tracker> trackers = {
       {"a", boresight_from_az_el(-90 * kDeg, 20 * kDeg), 35 * kDeg, 20 * kDeg, 0},
       {"b", boresight_from_az_el(30 * kDeg, -10 * kDeg), 35 * kDeg, 20 * kDeg, 0},
       {"c", boresight_from_az_el(170 * kDeg, 60 * kDeg), 45 * kDeg, 25 * kDeg, 50e3}};
-  std::vector<std::vector<std::uint8_t>> rows(3, std::vector<std::uint8_t>(h.steps));
-  std::size_t changes = 0;
-  for (std::size_t t = 0; t < 3; ++t) {
-    evaluate_tracker(h, trackers[t], R, rows[t].data());
-    for (std::size_t k = 0; k < h.steps; ++k) {
-      std::uint8_t alone = 9;
-      evaluate_tracker(h, k, k + 1, trackers[t], R, &alone);
-      ASSERT_EQ(alone, rows[t][k]) << "tracker " << t << " step " << k;
-      changes += k > 0 && rows[t][k] != rows[t][k - 1];
+  const SimdPath best = simd_path();
+  std::vector<std::vector<std::uint8_t>> reference;  // the scalar path's flags
+  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2}) {
+    if (set_simd_path(path) != path) continue;  // this CPU lacks it
+    SCOPED_TRACE(std::string(simd_path_name(path)));
+    std::vector<std::vector<std::uint8_t>> rows(3, std::vector<std::uint8_t>(h.steps));
+    std::size_t changes = 0;
+    for (std::size_t t = 0; t < 3; ++t) {
+      evaluate_tracker(h, trackers[t], R, rows[t].data());
+      for (std::size_t k = 0; k < h.steps; ++k) {
+        std::uint8_t alone = 9;
+        evaluate_tracker(h, k, k + 1, trackers[t], R, &alone);
+        ASSERT_EQ(alone, rows[t][k]) << "tracker " << t << " step " << k;
+        changes += k > 0 && rows[t][k] != rows[t][k - 1];
+      }
+    }
+    EXPECT_GT(changes, 100u);  // the trackers do switch between sky and blind
+    if (reference.empty()) reference = rows;
+    EXPECT_EQ(rows, reference);
+    std::vector<std::uint8_t> coverage(kTileSteps);
+    std::vector<TrackerCounts> counts(3);
+    for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
+      const std::size_t end = std::min(h.steps, begin + kTileSteps);
+      evaluate_trackers(h, begin, end, trackers, R, coverage.data(), counts.data());
+      for (std::size_t k = begin; k < end; ++k)
+        ASSERT_EQ(coverage[k - begin], rows[0][k] + rows[1][k] + rows[2][k]) << "step " << k;
+    }
+    // The map kernel with the first tracker's exclusion angles, on all three boresights
+    // (odd count: the AVX2 pairing's last direction) and a gain mask.
+    std::vector<float> dx, dy, dz;
+    for (const Tracker& t : trackers) {
+      dx.push_back(static_cast<float>(t.boresight_B.x));
+      dy.push_back(static_cast<float>(t.boresight_B.y));
+      dz.push_back(static_cast<float>(t.boresight_B.z));
+    }
+    std::vector<std::uint8_t> mask(h.steps);
+    for (std::size_t k = 0; k < h.steps; ++k) mask[k] = (k / 100) % 2;
+    std::vector<std::uint32_t> sky(3), sun(3), earth(3), masked(3);
+    Tracker exclusion = trackers[0];
+    evaluate_directions(h, exclusion, R, dx, dy, dz, mask.data(), sky.data(), sun.data(),
+                        earth.data(), masked.data());
+    for (std::size_t d = 0; d < 3; ++d) {
+      exclusion.boresight_B = trackers[d].boresight_B;
+      std::vector<std::uint8_t> flags(h.steps);
+      const TrackerCounts alone = evaluate_tracker(h, exclusion, R, flags.data());
+      std::uint32_t in_mask = 0;
+      for (std::size_t k = 0; k < h.steps; ++k) in_mask += flags[k] & mask[k];
+      EXPECT_EQ(sky[d], alone.sky);
+      EXPECT_EQ(sun[d], alone.sun);
+      EXPECT_EQ(earth[d], alone.earth);
+      EXPECT_EQ(masked[d], in_mask);
+    }
+    for (std::size_t t = 0; t < 3; ++t) {
+      const TrackerCounts alone = evaluate_tracker(h, trackers[t], R, nullptr);
+      EXPECT_EQ(counts[t].sky, alone.sky);
+      EXPECT_EQ(counts[t].sun, alone.sun);
+      EXPECT_EQ(counts[t].earth, alone.earth);
     }
   }
-  EXPECT_GT(changes, 100u);  // the trackers do switch between sky and blind
-  std::vector<std::uint8_t> coverage(kTileSteps);
-  std::vector<TrackerCounts> counts(3);
-  for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
-    const std::size_t end = std::min(h.steps, begin + kTileSteps);
-    evaluate_trackers(h, begin, end, trackers, R, coverage.data(), counts.data());
-    for (std::size_t k = begin; k < end; ++k)
-      ASSERT_EQ(coverage[k - begin], rows[0][k] + rows[1][k] + rows[2][k]) << "step " << k;
-  }
-  for (std::size_t t = 0; t < 3; ++t) {
-    const TrackerCounts alone = evaluate_tracker(h, trackers[t], R, nullptr);
-    EXPECT_EQ(counts[t].sky, alone.sky);
-    EXPECT_EQ(counts[t].sun, alone.sun);
-    EXPECT_EQ(counts[t].earth, alone.earth);
-  }
+  set_simd_path(best);
 }

@@ -1,0 +1,211 @@
+// AVX2 variants of the tracker kernels: eight steps a lane-parallel
+// iteration instead of SSE2's four. Only these functions are compiled for
+// AVX2 (the target attribute, not a flag on the file), so nothing else in the
+// program can pick up AVX2 instructions; they run only where the CPU reports
+// AVX2 (simd_path()). The operations are those of tracker_scalar, in the same
+// order and without FMA, so they decide every step exactly as it does.
+#include "tracker_kernels.hpp"
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+
+namespace stplace::kernels {
+
+__attribute__((target("avx2"))) void tracker_pass_avx2(const AttitudeHistory& h, std::size_t begin,
+                                                       std::size_t end, const TrackerTest& c,
+                                                       std::int32_t* coverage,
+                                                       TrackerCounts& counts) {
+  const __m256 ex = _mm256_set1_ps(c.ex), ey = _mm256_set1_ps(c.ey), ez = _mm256_set1_ps(c.ez);
+  const __m256 cos_sun = _mm256_set1_ps(c.cos_sun), cos_extra = _mm256_set1_ps(c.cos_extra);
+  const __m256 sin_extra = _mm256_set1_ps(c.sin_extra), limb = _mm256_set1_ps(c.limb_radius);
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  const __m256i one_i = _mm256_set1_epi32(1);
+  __m256i sun_n = _mm256_setzero_si256(), earth_n = sun_n, sky_n = sun_n;
+  std::size_t k = begin;
+  for (; k + 8 <= end; k += 8) {
+    const __m256 to_sun =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ex, _mm256_loadu_ps(&h.sun_x[k])),
+                                    _mm256_mul_ps(ey, _mm256_loadu_ps(&h.sun_y[k]))),
+                      _mm256_mul_ps(ez, _mm256_loadu_ps(&h.sun_z[k])));
+    const __m256 to_nadir =
+        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ex, _mm256_loadu_ps(&h.nadir_x[k])),
+                                    _mm256_mul_ps(ey, _mm256_loadu_ps(&h.nadir_y[k]))),
+                      _mm256_mul_ps(ez, _mm256_loadu_ps(&h.nadir_z[k])));
+    // min(x, 1) and max(y, 0) pick the same operand as std::min(1, x) and std::max(0, y).
+    const __m256 sin_rho =
+        _mm256_min_ps(_mm256_mul_ps(limb, _mm256_loadu_ps(&h.inv_radius_per_m[k])), one);
+    const __m256 cos_rho =
+        _mm256_sqrt_ps(_mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(sin_rho, sin_rho)), zero));
+    const __m256 cos_limit =
+        _mm256_sub_ps(_mm256_mul_ps(cos_rho, cos_extra), _mm256_mul_ps(sin_rho, sin_extra));
+    const __m256i can_blind = _mm256_cvtepu8_epi32(
+        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&h.sun_can_blind[k])));  // 0/1 a lane
+    const __m256i blinded = _mm256_and_si256(
+        _mm256_castps_si256(_mm256_cmp_ps(to_sun, cos_sun, _CMP_GE_OQ)), can_blind);
+    const __m256i blocked = _mm256_and_si256(
+        _mm256_castps_si256(_mm256_cmp_ps(to_nadir, cos_limit, _CMP_GT_OQ)), one_i);
+    const __m256i clear = _mm256_xor_si256(_mm256_or_si256(blinded, blocked), one_i);
+    sun_n = _mm256_add_epi32(sun_n, blinded);
+    earth_n = _mm256_add_epi32(earth_n, blocked);
+    sky_n = _mm256_add_epi32(sky_n, clear);
+    __m256i* cov = reinterpret_cast<__m256i*>(&coverage[k - begin]);
+    _mm256_storeu_si256(cov, _mm256_add_epi32(_mm256_loadu_si256(cov), clear));
+  }
+  alignas(32) std::int32_t lanes[3][8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes[0]), sun_n);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes[1]), earth_n);
+  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes[2]), sky_n);
+  for (int j = 0; j < 8; ++j) {
+    counts.sun += static_cast<std::uint64_t>(lanes[0][j]);
+    counts.earth += static_cast<std::uint64_t>(lanes[1][j]);
+    counts.sky += static_cast<std::uint64_t>(lanes[2][j]);
+  }
+  for (; k < end; ++k) {  // the tail, one step at a time
+    std::uint8_t clear = 0;
+    tracker_scalar<false>(h, k, k + 1, c, &clear, nullptr, counts);
+    coverage[k - begin] += clear;
+  }
+}
+
+__attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std::size_t begin,
+                                                   std::size_t end, const TrackerTest* tests,
+                                                   const std::uint8_t* limit_as_previous,
+                                                   std::size_t T, std::uint8_t* coverage,
+                                                   TrackerCounts* counts) {
+  // Per-tracker lane counts (sun, earth, sky) live in L1; the step data are
+  // loaded once for all trackers.
+  constexpr std::size_t kMaxAtOnce = 64;
+  alignas(32) std::int32_t acc[kMaxAtOnce][3][8] = {};
+  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
+  const __m256i one_i = _mm256_set1_epi32(1), zero_i = _mm256_setzero_si256();
+  const std::size_t n_t = T < kMaxAtOnce ? T : kMaxAtOnce;  // the loader allows at most 64
+  std::size_t k = begin;
+  for (; k + 8 <= end; k += 8) {
+    const __m256 sx = _mm256_loadu_ps(&h.sun_x[k]), sy = _mm256_loadu_ps(&h.sun_y[k]);
+    const __m256 sz = _mm256_loadu_ps(&h.sun_z[k]), nx = _mm256_loadu_ps(&h.nadir_x[k]);
+    const __m256 ny = _mm256_loadu_ps(&h.nadir_y[k]), nz = _mm256_loadu_ps(&h.nadir_z[k]);
+    const __m256 inv_r = _mm256_loadu_ps(&h.inv_radius_per_m[k]);
+    const __m256i can_blind = _mm256_cvtepu8_epi32(
+        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&h.sun_can_blind[k])));
+    __m256i c_k = zero_i;
+    __m256 cos_limit = zero;
+    for (std::size_t t = 0; t < n_t; ++t) {
+      const TrackerTest& c = tests[t];
+      if (!limit_as_previous[t]) {
+        const __m256 sin_rho =
+            _mm256_min_ps(_mm256_mul_ps(_mm256_set1_ps(c.limb_radius), inv_r), one);
+        const __m256 cos_rho = _mm256_sqrt_ps(
+            _mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(sin_rho, sin_rho)), zero));
+        cos_limit = _mm256_sub_ps(_mm256_mul_ps(cos_rho, _mm256_set1_ps(c.cos_extra)),
+                                  _mm256_mul_ps(sin_rho, _mm256_set1_ps(c.sin_extra)));
+      }
+      const __m256 ex = _mm256_set1_ps(c.ex), ey = _mm256_set1_ps(c.ey), ez = _mm256_set1_ps(c.ez);
+      const __m256 to_sun = _mm256_add_ps(
+          _mm256_add_ps(_mm256_mul_ps(ex, sx), _mm256_mul_ps(ey, sy)), _mm256_mul_ps(ez, sz));
+      const __m256 to_nadir = _mm256_add_ps(
+          _mm256_add_ps(_mm256_mul_ps(ex, nx), _mm256_mul_ps(ey, ny)), _mm256_mul_ps(ez, nz));
+      const __m256i blinded = _mm256_and_si256(
+          _mm256_castps_si256(_mm256_cmp_ps(to_sun, _mm256_set1_ps(c.cos_sun), _CMP_GE_OQ)),
+          can_blind);
+      const __m256i blocked = _mm256_and_si256(
+          _mm256_castps_si256(_mm256_cmp_ps(to_nadir, cos_limit, _CMP_GT_OQ)), one_i);
+      const __m256i clear = _mm256_xor_si256(_mm256_or_si256(blinded, blocked), one_i);
+      __m256i* a = reinterpret_cast<__m256i*>(acc[t]);
+      _mm256_store_si256(a + 0, _mm256_add_epi32(_mm256_load_si256(a + 0), blinded));
+      _mm256_store_si256(a + 1, _mm256_add_epi32(_mm256_load_si256(a + 1), blocked));
+      _mm256_store_si256(a + 2, _mm256_add_epi32(_mm256_load_si256(a + 2), clear));
+      c_k = _mm256_add_epi32(c_k, clear);
+    }
+    // Eight c_k as bytes.
+    const __m128i c16 =
+        _mm_packs_epi32(_mm256_castsi256_si128(c_k), _mm256_extracti128_si256(c_k, 1));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(&coverage[k - begin]), _mm_packus_epi16(c16, c16));
+  }
+  for (std::size_t t = 0; t < n_t; ++t)
+    for (int j = 0; j < 8; ++j) {
+      counts[t].sun += static_cast<std::uint64_t>(acc[t][0][j]);
+      counts[t].earth += static_cast<std::uint64_t>(acc[t][1][j]);
+      counts[t].sky += static_cast<std::uint64_t>(acc[t][2][j]);
+    }
+  for (; k < end; ++k) {  // the tail, one step at a time
+    std::uint8_t c_k = 0;
+    for (std::size_t t = 0; t < n_t; ++t) {
+      std::uint8_t clear = 0;
+      tracker_scalar<false>(h, k, k + 1, tests[t], &clear, nullptr, counts[t]);
+      c_k = static_cast<std::uint8_t>(c_k + clear);
+    }
+    coverage[k - begin] = c_k;
+  }
+}
+
+namespace {
+
+// Counts of one direction over a tile, as sums of -1 masks.
+struct DirectionSums {
+  __m256i sun, earth, blind, masked;
+};
+
+__attribute__((target("avx2"))) inline void add_direction(const MapTile& t, std::size_t j, __m256 x,
+                                                          __m256 y, __m256 z, bool with_mask,
+                                                          DirectionSums& a) {
+  const __m256 to_sun = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, _mm256_load_ps(&t.sx[j])),
+                                                    _mm256_mul_ps(y, _mm256_load_ps(&t.sy[j]))),
+                                      _mm256_mul_ps(z, _mm256_load_ps(&t.sz[j])));
+  const __m256 to_nadir = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, _mm256_load_ps(&t.nx[j])),
+                                                      _mm256_mul_ps(y, _mm256_load_ps(&t.ny[j]))),
+                                        _mm256_mul_ps(z, _mm256_load_ps(&t.nz[j])));
+  const __m256i blinded =
+      _mm256_castps_si256(_mm256_cmp_ps(to_sun, _mm256_load_ps(&t.sun_threshold[j]), _CMP_GE_OQ));
+  const __m256i blocked =
+      _mm256_castps_si256(_mm256_cmp_ps(to_nadir, _mm256_load_ps(&t.cos_limit[j]), _CMP_GT_OQ));
+  const __m256i blind = _mm256_or_si256(blinded, blocked);
+  a.sun = _mm256_sub_epi32(a.sun, blinded);
+  a.earth = _mm256_sub_epi32(a.earth, blocked);
+  a.blind = _mm256_sub_epi32(a.blind, blind);
+  if (with_mask)
+    a.masked = _mm256_sub_epi32(
+        a.masked, _mm256_andnot_si256(
+                      blind, _mm256_load_si256(reinterpret_cast<const __m256i*>(&t.mask[j]))));
+}
+
+__attribute__((target("avx2"))) inline std::uint32_t lane_sum(__m256i v) {
+  alignas(32) std::int32_t x[8];
+  _mm256_store_si256(reinterpret_cast<__m256i*>(x), v);
+  std::int32_t s = 0;
+  for (std::int32_t e : x) s += e;
+  return static_cast<std::uint32_t>(s);
+}
+
+}  // namespace
+
+__attribute__((target("avx2"))) void directions_avx2(const MapTile& t, bool with_mask,
+                                                     const float* dir_x, const float* dir_y,
+                                                     const float* dir_z, std::size_t D,
+                                                     std::uint32_t* sky, std::uint32_t* sun,
+                                                     std::uint32_t* earth, std::uint32_t* masked) {
+  const auto n = static_cast<std::uint32_t>(t.steps);
+  // Two directions at a time in registers; the padding steps neither blind nor block.
+  for (std::size_t d = 0; d < D; d += 2) {
+    const std::size_t e = d + 1 < D ? d + 1 : d;  // an odd last direction is done twice, kept once
+    const __m256 ax = _mm256_set1_ps(dir_x[d]), ay = _mm256_set1_ps(dir_y[d]);
+    const __m256 az = _mm256_set1_ps(dir_z[d]);
+    const __m256 bx = _mm256_set1_ps(dir_x[e]), by = _mm256_set1_ps(dir_y[e]);
+    const __m256 bz = _mm256_set1_ps(dir_z[e]);
+    const __m256i z = _mm256_setzero_si256();
+    DirectionSums a{z, z, z, z}, b{z, z, z, z};
+    for (std::size_t j = 0; j < t.padded; j += 8) {
+      add_direction(t, j, ax, ay, az, with_mask, a);
+      add_direction(t, j, bx, by, bz, with_mask, b);
+    }
+    sun[d] += lane_sum(a.sun), earth[d] += lane_sum(a.earth);
+    sky[d] += n - lane_sum(a.blind), masked[d] += lane_sum(a.masked);
+    if (e != d) {
+      sun[e] += lane_sum(b.sun), earth[e] += lane_sum(b.earth);
+      sky[e] += n - lane_sum(b.blind), masked[e] += lane_sum(b.masked);
+    }
+  }
+}
+
+}  // namespace stplace::kernels
+
+#endif  // x86

@@ -1,0 +1,111 @@
+#pragma once
+// The tracker tests' kernels, shared by src/tracker.cpp (scalar and SSE2) and
+// src/tracker_avx2.cpp (AVX2, chosen at run time where the CPU has it). Every
+// variant does the same IEEE single-precision operations in the same order,
+// lane by lane (no FMA anywhere), so every variant makes the same decisions.
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+#include "stplace/tracker.hpp"
+
+namespace stplace::kernels {
+
+// The constants of one tracker's tests, single precision (the history's).
+struct TrackerTest {
+  float ex, ey, ez, cos_sun, cos_extra, sin_extra, limb_radius;
+
+  TrackerTest(const Tracker& t, double earth_radius_m)
+      : ex(static_cast<float>(t.boresight_B.x)),
+        ey(static_cast<float>(t.boresight_B.y)),
+        ez(static_cast<float>(t.boresight_B.z)),
+        cos_sun(static_cast<float>(std::cos(t.sun_half_angle_rad))),
+        cos_extra(static_cast<float>(std::cos(t.earth_extra_rad))),
+        sin_extra(static_cast<float>(std::sin(t.earth_extra_rad))),
+        limb_radius(static_cast<float>(earth_radius_m + t.atmosphere_m)) {}
+};
+
+// Steps [begin, end) one at a time: the reference form of the tests, and the
+// tail of the SIMD loop. The SIMD loop below does the same IEEE operations in
+// the same order, lane by lane, so both give the same flags bit for bit.
+template <bool kCauses>
+void tracker_scalar(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                    const TrackerTest& c, std::uint8_t* sky_out, std::uint8_t* cause_out,
+                    TrackerCounts& counts) {
+  for (std::size_t k = begin; k < end; ++k) {
+    const float to_sun = c.ex * h.sun_x[k] + c.ey * h.sun_y[k] + c.ez * h.sun_z[k];
+    const float to_nadir = c.ex * h.nadir_x[k] + c.ey * h.nadir_y[k] + c.ez * h.nadir_z[k];
+    const float sin_rho = std::min(1.0f, c.limb_radius * h.inv_radius_per_m[k]);
+    const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
+    const float cos_limit = cos_rho * c.cos_extra - sin_rho * c.sin_extra;  // cos(rho_E + extra)
+    const std::uint8_t blinded =
+        static_cast<std::uint8_t>(to_sun >= c.cos_sun) & h.sun_can_blind[k];
+    const std::uint8_t blocked = to_nadir > cos_limit;
+    const std::uint8_t clear = static_cast<std::uint8_t>(1u ^ (blinded | blocked));
+    counts.sun += blinded;
+    counts.earth += blocked;
+    counts.sky += clear;
+    sky_out[k - begin] = clear;
+    if constexpr (kCauses)
+      cause_out[k - begin] = static_cast<std::uint8_t>(blinded | (blocked << 1));
+  }
+}
+
+// One tile of steps laid out for the map kernel: the step data copied
+// contiguously, padded to whole groups of eight, with the Earth limit cos(rho_E + extra)
+// and the Sun threshold (cos s where the Sun can blind, +inf where it cannot)
+// worked out once for every direction. Padding steps can neither blind nor
+// block, and are masked out.
+struct MapTile {
+  static constexpr std::size_t kCapacity = kTileSteps;
+  alignas(32) float sx[kCapacity], sy[kCapacity], sz[kCapacity];
+  alignas(32) float nx[kCapacity], ny[kCapacity], nz[kCapacity];
+  alignas(32) float cos_limit[kCapacity], sun_threshold[kCapacity];
+  alignas(32) std::int32_t mask[kCapacity];  // -1 where the gain mask is set
+  std::size_t steps = 0, padded = 0;
+
+  void fill(const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest& c,
+            const std::uint8_t* gain_mask) {
+    steps = end - begin;
+    padded = (steps + 7) / 8 * 8;
+    const float inf = std::numeric_limits<float>::infinity();
+    for (std::size_t j = 0; j < padded; ++j) {
+      if (j >= steps) {
+        sx[j] = sy[j] = sz[j] = nx[j] = ny[j] = nz[j] = 0.0f;
+        cos_limit[j] = sun_threshold[j] = inf;
+        mask[j] = 0;
+        continue;
+      }
+      const std::size_t k = begin + j;
+      sx[j] = h.sun_x[k], sy[j] = h.sun_y[k], sz[j] = h.sun_z[k];
+      nx[j] = h.nadir_x[k], ny[j] = h.nadir_y[k], nz[j] = h.nadir_z[k];
+      // tracker_scalar's expressions, so that every decision is evaluate_tracker's.
+      const float sin_rho = std::min(1.0f, c.limb_radius * h.inv_radius_per_m[k]);
+      const float cos_rho = std::sqrt(std::max(0.0f, 1.0f - sin_rho * sin_rho));
+      cos_limit[j] = cos_rho * c.cos_extra - sin_rho * c.sin_extra;
+      sun_threshold[j] = h.sun_can_blind[k] ? c.cos_sun : inf;  // e . S >= inf never holds
+      mask[j] = gain_mask && gain_mask[k] ? -1 : 0;
+    }
+  }
+};
+
+/// AVX2 variants (src/tracker_avx2.cpp); call only where simd_path() is avx2.
+/// One tracker over steps [begin, end): adds its counts and its 0/1 sky flags
+/// to coverage[0 .. end - begin).
+void tracker_pass_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                       const TrackerTest& c, std::int32_t* coverage, TrackerCounts& counts);
+/// Every tracker of a placement in one pass over steps [begin, end) (at most
+/// 64 trackers; limit_as_previous[t]: tracker t has tracker t - 1's Earth
+/// limit): adds counts[t], writes c_k to coverage[0 .. end - begin).
+void trackers_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                   const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
+                   std::uint8_t* coverage, TrackerCounts* counts);
+/// Every direction over one map tile: adds the counts of direction d to
+/// sky[d], sun[d], earth[d] and masked[d] (masked only with `with_mask`).
+void directions_avx2(const MapTile& tile, bool with_mask, const float* dir_x, const float* dir_y,
+                     const float* dir_z, std::size_t directions, std::uint32_t* sky,
+                     std::uint32_t* sun, std::uint32_t* earth, std::uint32_t* masked);
+
+}  // namespace stplace::kernels
