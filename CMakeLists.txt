@@ -44,7 +44,7 @@ target_compile_options(stplace_warnings INTERFACE -Wall -Wextra -Wpedantic -Wsha
 # The physics: time, Sun, orbit, attitude, trackers, metrics, Monte Carlo.
 add_library(stplace_model STATIC
   src/time.cpp src/sun.cpp src/orbit.cpp src/attitude.cpp src/flight.cpp
-  src/tracker.cpp src/tracker_avx2.cpp src/metrics.cpp src/simulation.cpp src/rng.cpp src/parallel.cpp
+  src/tracker.cpp src/tracker_simd.cpp src/metrics.cpp src/simulation.cpp src/rng.cpp src/parallel.cpp
   ${CMAKE_BINARY_DIR}/generated/version.cpp)
 target_include_directories(stplace_model PUBLIC include)
 target_include_directories(stplace_model PRIVATE src ${RANDOM123_INCLUDE_DIR})

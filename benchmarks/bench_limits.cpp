@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "stplace/flight.hpp"
@@ -16,40 +17,121 @@ using namespace stplace;
 
 namespace {
 
-// Streaming read bandwidth over an array as large as a one-day, 10 s, 16-replication
-// history (8640 x 16 steps x 32 bytes = 4.4 MB), and as large as a 1 s one (44 MB).
+// Sums of eight independent lanes: bound by loads, not by the add latency. The
+// AVX2 copy reads 32 bytes an instruction, as the AVX2 kernels do.
+float sum_sse2(const float* data, std::size_t n) {
+  float s[8] = {};
+  for (std::size_t i = 0; i + 8 <= n; i += 8)
+    for (int j = 0; j < 8; ++j) s[j] += data[i + static_cast<std::size_t>(j)];
+  return s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7];
+}
+#if defined(__x86_64__)
+__attribute__((target("avx2"))) float sum_avx2(const float* data, std::size_t n) {
+  float s[16] = {};
+  for (std::size_t i = 0; i + 16 <= n; i += 16)
+    for (int j = 0; j < 16; ++j) s[j] += data[i + static_cast<std::size_t>(j)];
+  float total = 0;
+  for (float x : s) total += x;
+  return total;
+}
+#endif
+
+bool have_avx2() {
+#if defined(__x86_64__)
+  return __builtin_cpu_supports("avx2");
+#else
+  return false;
+#endif
+}
+
+// Streaming read bandwidth over arrays as large as the histories the kernels read:
+// BM_EvaluatePlacement's (2 x 8640, 2 x 864000 and 2 x 3153600 steps x 31 bytes:
+// cache-resident, about the L3 size, and far beyond it), the default problem's
+// (8640 x 16 steps) and a 1 s one's; range(1) 1 = AVX2 loads. With two
+// threads each reads its own array: the machine's total.
 void BM_StreamingRead(benchmark::State& state) {
+  const bool avx2 = state.range(1) == 1;
+  if (avx2 && !have_avx2()) {
+    state.SkipWithError("no AVX2");
+    return;
+  }
   const std::size_t n = static_cast<std::size_t>(state.range(0)) / sizeof(float);
   std::vector<float> data(n, 1.0f);
   for (auto _ : state) {
-    // Eight independent sums: the loop is bound by loads, not by the add latency.
-    float s[8] = {};
-    for (std::size_t i = 0; i + 8 <= n; i += 8)
-      for (int j = 0; j < 8; ++j) s[j] += data[i + static_cast<std::size_t>(j)];
-    benchmark::DoNotOptimize(s);
+#if defined(__x86_64__)
+    benchmark::DoNotOptimize(avx2 ? sum_avx2(data.data(), n) : sum_sse2(data.data(), n));
+#else
+    benchmark::DoNotOptimize(sum_sse2(data.data(), n));
+#endif
   }
   state.SetBytesProcessed(static_cast<std::int64_t>(state.iterations()) * state.range(0));
+  state.SetLabel(avx2 ? "avx2" : "sse2");
 }
-BENCHMARK(BM_StreamingRead)->Arg(8640 * 16 * 32)->Arg(86400 * 16 * 32);
+BENCHMARK(BM_StreamingRead)
+    ->ArgsProduct({{2 * 8640 * 31, 8640 * 16 * 31, 2 * 864000 * 31, 86400 * 16 * 31,
+                    2 * 3153600 * 31},
+                   {0, 1}})
+    ->Threads(1)
+    ->Threads(2)
+    ->UseRealTime();
 
-// Peak single-precision arithmetic on this build's instruction set (baseline x86-64:
-// SSE2, 4 floats a vector, no FMA): many independent multiply-add chains.
-void BM_PeakFlops(benchmark::State& state) {
-  constexpr int kLanes = 64;
-  float a[kLanes], b[kLanes];
-  for (int i = 0; i < kLanes; ++i) a[i] = 1.0f + 1e-7f * static_cast<float>(i), b[i] = 0.0f;
-  const float m = 0.999999f, c = 1e-7f;
-  const int rounds = 1000;
-  for (auto _ : state) {
-    for (int r = 0; r < rounds; ++r)
-      for (int i = 0; i < kLanes; ++i) b[i] = b[i] * m + a[i] * c;
-    benchmark::DoNotOptimize(b);
-  }
-  // Two multiplies and one add per lane per round.
-  state.counters["flops"] = benchmark::Counter(
-      3.0 * kLanes * rounds * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+// Peak single-precision arithmetic: ten independent multiply-add chains held in
+// registers (two multiplies and one add a lane a round, no FMA, as in stplace's
+// kernels); range(0) 1 = AVX2 (8 floats a vector instead of 4).
+template <typename V>
+V peak_chains(int rounds, V x) {
+  V acc[10];
+  for (int i = 0; i < 10; ++i) acc[i] = x + static_cast<float>(i);
+  const V m = x * 0.0f + 0.999999f, c = x * 0.0f + 1e-7f;
+  for (int r = 0; r < rounds; ++r)
+    for (auto& a : acc) a = a * m + x * c;
+  V total = acc[0];
+  for (int i = 1; i < 10; ++i) total += acc[i];
+  return total;
 }
-BENCHMARK(BM_PeakFlops);
+using V4 = float __attribute__((vector_size(16)));
+float peak_sse2(int rounds) {
+  const V4 v = peak_chains<V4>(rounds, V4{1.0f, 1.1f, 1.2f, 1.3f});
+  return v[0] + v[1] + v[2] + v[3];
+}
+#if defined(__x86_64__)
+using V8 = float __attribute__((vector_size(32)));
+__attribute__((target("avx2"))) float peak_avx2(int rounds) {
+  V8 acc[10];
+  const V8 x = {1.0f, 1.1f, 1.2f, 1.3f, 1.4f, 1.5f, 1.6f, 1.7f};
+  for (int i = 0; i < 10; ++i) acc[i] = x + static_cast<float>(i);
+  const V8 m = x * 0.0f + 0.999999f, c = x * 0.0f + 1e-7f;
+  for (int r = 0; r < rounds; ++r)
+    for (auto& a : acc) a = a * m + x * c;
+  V8 total = acc[0];
+  for (int i = 1; i < 10; ++i) total += acc[i];
+  float out = 0;
+  for (int i = 0; i < 8; ++i) out += total[i];
+  return out;
+}
+#endif
+
+void BM_PeakFlops(benchmark::State& state) {
+  const bool avx2 = state.range(0) == 1;
+  if (avx2 && !have_avx2()) {
+    state.SkipWithError("no AVX2");
+    return;
+  }
+  const int rounds = 10000;
+  for (auto _ : state) {
+#if defined(__x86_64__)
+    benchmark::DoNotOptimize(avx2 ? peak_avx2(rounds) : peak_sse2(rounds));
+#else
+    benchmark::DoNotOptimize(peak_sse2(rounds));
+#endif
+  }
+  const double lanes = avx2 ? 8 : 4;
+  state.counters["flops"] =
+      benchmark::Counter(3.0 * 10 * lanes * rounds * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.SetLabel(avx2 ? "avx2" : "sse2");
+}
+BENCHMARK(BM_PeakFlops)->Arg(0)->Arg(1);
 
 // The naive way: no cached history, double precision, one tracker at a time, the
 // attitude recomputed per evaluation, no threads, acos angles.
@@ -79,6 +161,12 @@ BENCHMARK(BM_NaiveEvaluation)->Unit(benchmark::kMillisecond);
 
 // The map kernel: 256 directions per pass over one replication's cached history.
 void BM_MapKernel(benchmark::State& state) {
+  const auto path = static_cast<SimdPath>(state.range(1));
+  if (set_simd_path(path) != path) {
+    state.SkipWithError("this CPU lacks the SIMD path");
+    return;
+  }
+  state.SetLabel(std::string(simd_path_name(path)));
   const FlightSetup f = bench::default_flight(8640);
   const AttitudeHistory h = build_history(f, 0);
   const std::size_t D = static_cast<std::size_t>(state.range(0));
@@ -97,8 +185,12 @@ void BM_MapKernel(benchmark::State& state) {
   state.counters["direction_steps_per_s"] =
       benchmark::Counter(static_cast<double>(D) * 8640.0 * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
+  // Per direction-step: 6 multiplies, 4 adds, 2 compares (the rest is integer work).
+  state.counters["flops"] = benchmark::Counter(
+      12.0 * static_cast<double>(D) * 8640.0 * static_cast<double>(state.iterations()),
+      benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MapKernel)->Arg(256)->Arg(4096);
+BENCHMARK(BM_MapKernel)->ArgsProduct({{256, 4096}, {0, 1, 2, 3}});
 
 }  // namespace
 

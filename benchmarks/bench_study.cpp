@@ -1,5 +1,6 @@
-// Whole-command speed: one placement evaluation of the default problem and a whole
-// default `optimize`, measured in-process. Run: scripts/bench.
+// Whole-command speed, measured in-process: one placement evaluation of the default
+// problem, a whole default `optimize`, a whole 1-degree `map`, and issue 6's two
+// whole-command cases. Run: scripts/bench.
 #include <benchmark/benchmark.h>
 
 #include <fstream>
@@ -7,19 +8,25 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stplace/overrides.hpp"
 #include "stplace/placement.hpp"
 #include "stplace/problem.hpp"
+#include "stplace/simulation.hpp"
+#include "stplace/skymap.hpp"
 #include "stplace/study.hpp"
 
 using namespace stplace;
 
 namespace {
 
-Problem default_problem() {
+// The default problem, with `--set`-style overrides (key.path=JSON).
+Problem default_problem(std::initializer_list<const char*> overrides = {}) {
   std::ifstream in(std::string(STPLACE_SOURCE_DIR) + "/problems/sso500_imager.json");
   std::stringstream text;
   text << in.rdbuf();
-  return load_problem(nlohmann::json::parse(text.str()));
+  nlohmann::json doc = nlohmann::json::parse(text.str());
+  for (const char* o : overrides) apply_override(doc, o);
+  return load_problem(doc);
 }
 
 // One evaluation of the default problem (3 trackers x 8640 steps x 16 replications).
@@ -42,6 +49,34 @@ void BM_DefaultOptimize(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(optimise_placement(problem, 0).best.objective);
 }
 BENCHMARK(BM_DefaultOptimize)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+
+// A whole 1-degree sky map of the default problem (65160 directions).
+void BM_DefaultMap1Deg(benchmark::State& state) {
+  const Problem problem = default_problem();
+  SkyMapRequest q;
+  q.grid_deg = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(compute_sky_map(problem, q, 0).t_rel.data());
+}
+BENCHMARK(BM_DefaultMap1Deg)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
+
+// Issue 6's whole-command cases, in-process (scripts/bench also times the processes):
+// `evaluate` of one day at 1 s x 16 replications, and a 5-degree map of one day at
+// 2 s x 8 replications.
+void BM_EvaluateOneDayAt1s(benchmark::State& state) {
+  const Problem p = default_problem({"simulation.step_s=1"});
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        evaluate_placement(p.flight, p.tracker_list(), p.objective, 0).objective);
+}
+BENCHMARK(BM_EvaluateOneDayAt1s)->UseRealTime()->Unit(benchmark::kMillisecond);
+
+void BM_Map5DegOneDayAt2s(benchmark::State& state) {
+  const Problem p = default_problem({"simulation.step_s=2", "simulation.replications=8"});
+  SkyMapRequest q;
+  q.grid_deg = 5;
+  for (auto _ : state) benchmark::DoNotOptimize(compute_sky_map(p, q, 0).t_rel.data());
+}
+BENCHMARK(BM_Map5DegOneDayAt2s)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

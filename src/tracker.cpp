@@ -24,6 +24,9 @@ namespace {
 
 SimdPath best_simd_path() {
 #if defined(__x86_64__) || defined(__i386__)
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+      __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("popcnt"))
+    return SimdPath::avx512;
   if (__builtin_cpu_supports("avx2")) return SimdPath::avx2;
 #endif
 #if defined(__SSE2__)
@@ -43,8 +46,12 @@ bool use_sse2() {
 #endif
 }
 
-bool use_avx2() {
-  return g_simd_path.load(std::memory_order_relaxed) == SimdPath::avx2;
+bool use_avx2() {  // avx512 machines run the AVX2 kernels that have no AVX-512 form
+  return g_simd_path.load(std::memory_order_relaxed) >= SimdPath::avx2;
+}
+
+bool use_avx512() {
+  return g_simd_path.load(std::memory_order_relaxed) == SimdPath::avx512;
 }
 
 }  // namespace
@@ -67,6 +74,8 @@ std::string_view simd_path_name(SimdPath path) {
       return "sse2";
     case SimdPath::avx2:
       return "avx2";
+    case SimdPath::avx512:
+      return "avx512";
   }
   return "scalar";
 }
@@ -187,7 +196,10 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
   }
   if (use_avx2()) {
     std::vector<std::uint8_t> same(limit_as_previous.begin(), limit_as_previous.end());
-    kernels::trackers_avx2(h, begin, end, tests.data(), same.data(), T, coverage, counts);
+    if (use_avx512())
+      kernels::trackers_avx512(h, begin, end, tests.data(), same.data(), T, coverage, counts);
+    else
+      kernels::trackers_avx2(h, begin, end, tests.data(), same.data(), T, coverage, counts);
     return;
   }
   std::size_t k = begin;

@@ -1,6 +1,6 @@
 #pragma once
 // The tracker tests' kernels, shared by src/tracker.cpp (scalar and SSE2) and
-// src/tracker_avx2.cpp (AVX2, chosen at run time where the CPU has it). Every
+// src/tracker_simd.cpp (AVX2, chosen at run time where the CPU has it). Every
 // variant does the same IEEE single-precision operations in the same order,
 // lane by lane (no FMA anywhere), so every variant makes the same decisions.
 #include <algorithm>
@@ -91,7 +91,8 @@ struct MapTile {
   }
 };
 
-/// AVX2 variants (src/tracker_avx2.cpp); call only where simd_path() is avx2.
+/// AVX2 variants (src/tracker_simd.cpp); call only where simd_path() is avx2
+/// or better.
 /// One tracker over steps [begin, end): adds its counts and its 0/1 sky flags
 /// to coverage[0 .. end - begin).
 void tracker_pass_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t end,
@@ -102,6 +103,10 @@ void tracker_pass_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t 
 void trackers_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                    const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
                    std::uint8_t* coverage, TrackerCounts* counts);
+/// The same with AVX-512 (F, BW, VL); call only where simd_path() is avx512.
+void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                     const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
+                     std::uint8_t* coverage, TrackerCounts* counts);
 /// Every direction over one map tile: adds the counts of direction d to
 /// sky[d], sun[d], earth[d] and masked[d] (masked only with `with_mask`).
 void directions_avx2(const MapTile& tile, bool with_mask, const float* dir_x, const float* dir_y,

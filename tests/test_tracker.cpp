@@ -144,7 +144,7 @@ TEST(Tracker, AtmosphereAboveTheSatelliteBlocksHalfTheSky) {
       0u);
 }
 
-// Every SIMD path (scalar, SSE2 four steps a lane, AVX2 eight) and the scalar
+// Every SIMD path (scalar, SSE2 four steps a lane, AVX2 eight, AVX-512 sixteen) and the scalar
 // tails make the same decisions: every step evaluated alone (tail only)
 // against whole tiles, for trackers with different and with shared Earth
 // limits; the fused placement kernel's c_k against the sum of the
@@ -161,7 +161,7 @@ TEST(Tracker, EverySimdPathMakesTheSameDecisionAtEveryStep) {
       {"c", boresight_from_az_el(170 * kDeg, 60 * kDeg), 45 * kDeg, 25 * kDeg, 50e3}};
   const SimdPath best = simd_path();
   std::vector<std::vector<std::uint8_t>> reference;  // the scalar path's flags
-  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2}) {
+  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512}) {
     if (set_simd_path(path) != path) continue;  // this CPU lacks it
     SCOPED_TRACE(std::string(simd_path_name(path)));
     std::vector<std::vector<std::uint8_t>> rows(3, std::vector<std::uint8_t>(h.steps));

@@ -22,13 +22,13 @@ void az_el_from_boresight(Vec3 boresight_B, double& az_rad, double& el_rad);
 /// The instruction set the tracker kernels run on. Every path makes the same
 /// decision at every step (same IEEE operations in the same order, no FMA);
 /// the choice changes only the speed. Default: the best the CPU has.
-enum class SimdPath { scalar, sse2, avx2 };
+enum class SimdPath { scalar, sse2, avx2, avx512 };
 SimdPath simd_path();
 /// Chooses a path (tests and benchmarks compare them); one the CPU lacks falls
 /// back to the best it has. Returns the path now in use. Not for use while
 /// kernels run on other threads.
 SimdPath set_simd_path(SimdPath wanted);
-/// "scalar", "sse2" or "avx2".
+/// "scalar", "sse2", "avx2" or "avx512" (AVX-512 F, BW and VL).
 std::string_view simd_path_name(SimdPath path);
 
 struct Tracker {

@@ -1,9 +1,10 @@
-// AVX2 variants of the tracker kernels: eight steps a lane-parallel
-// iteration instead of SSE2's four. Only these functions are compiled for
-// AVX2 (the target attribute, not a flag on the file), so nothing else in the
-// program can pick up AVX2 instructions; they run only where the CPU reports
-// AVX2 (simd_path()). The operations are those of tracker_scalar, in the same
-// order and without FMA, so they decide every step exactly as it does.
+// The AVX2 and AVX-512 variants of the tracker kernels: eight and sixteen
+// steps a lane-parallel iteration instead of SSE2's four. Only these functions
+// are compiled for those instruction sets (the target attribute, not a flag on
+// the file), so nothing else in the program can pick up their instructions;
+// they run only where the CPU reports them (simd_path()). The operations are
+// those of tracker_scalar, in the same order and without FMA, so they decide
+// every step exactly as it does.
 #include "tracker_kernels.hpp"
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -209,3 +210,80 @@ __attribute__((target("avx2"))) void directions_avx2(const MapTile& t, bool with
 }  // namespace stplace::kernels
 
 #endif  // x86
+
+#if defined(__x86_64__) || defined(__i386__)
+namespace stplace::kernels {
+
+// GCC 12's AVX-512 min/max intrinsics start from an "undefined" vector that
+// -Wmaybe-uninitialized reports falsely (the value is never read).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+// The fused placement pass with AVX-512 (16 steps a vector, comparisons into
+// mask registers, counts by popcount): the same operations as tracker_scalar.
+__attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512(
+    const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest* tests,
+    const std::uint8_t* limit_as_previous, std::size_t T, std::uint8_t* coverage,
+    TrackerCounts* counts) {
+  constexpr std::size_t kMaxAtOnce = 64;
+  std::uint64_t sun_n[kMaxAtOnce] = {}, earth_n[kMaxAtOnce] = {}, sky_n[kMaxAtOnce] = {};
+  const __m512 one = _mm512_set1_ps(1.0f), zero = _mm512_setzero_ps();
+  const __m512i one_i = _mm512_set1_epi32(1);
+  const std::size_t n_t = T < kMaxAtOnce ? T : kMaxAtOnce;
+  std::size_t k = begin;
+  for (; k + 16 <= end; k += 16) {
+    const __m512 sx = _mm512_loadu_ps(&h.sun_x[k]), sy = _mm512_loadu_ps(&h.sun_y[k]);
+    const __m512 sz = _mm512_loadu_ps(&h.sun_z[k]), nx = _mm512_loadu_ps(&h.nadir_x[k]);
+    const __m512 ny = _mm512_loadu_ps(&h.nadir_y[k]), nz = _mm512_loadu_ps(&h.nadir_z[k]);
+    const __m512 inv_r = _mm512_loadu_ps(&h.inv_radius_per_m[k]);
+    const __m128i blind_bytes =
+        _mm_loadu_si128(reinterpret_cast<const __m128i*>(&h.sun_can_blind[k]));
+    const __mmask16 can_blind = _mm_test_epi8_mask(blind_bytes, blind_bytes);
+    __m512i c_k = _mm512_setzero_si512();
+    __m512 cos_limit = zero;
+    for (std::size_t t = 0; t < n_t; ++t) {
+      const TrackerTest& c = tests[t];
+      if (!limit_as_previous[t]) {
+        const __m512 sin_rho =
+            _mm512_min_ps(_mm512_mul_ps(_mm512_set1_ps(c.limb_radius), inv_r), one);
+        const __m512 cos_rho = _mm512_sqrt_ps(
+            _mm512_max_ps(_mm512_sub_ps(one, _mm512_mul_ps(sin_rho, sin_rho)), zero));
+        cos_limit = _mm512_sub_ps(_mm512_mul_ps(cos_rho, _mm512_set1_ps(c.cos_extra)),
+                                  _mm512_mul_ps(sin_rho, _mm512_set1_ps(c.sin_extra)));
+      }
+      const __m512 ex = _mm512_set1_ps(c.ex), ey = _mm512_set1_ps(c.ey), ez = _mm512_set1_ps(c.ez);
+      const __m512 to_sun = _mm512_add_ps(
+          _mm512_add_ps(_mm512_mul_ps(ex, sx), _mm512_mul_ps(ey, sy)), _mm512_mul_ps(ez, sz));
+      const __m512 to_nadir = _mm512_add_ps(
+          _mm512_add_ps(_mm512_mul_ps(ex, nx), _mm512_mul_ps(ey, ny)), _mm512_mul_ps(ez, nz));
+      const __mmask16 blinded =
+          _mm512_mask_cmp_ps_mask(can_blind, to_sun, _mm512_set1_ps(c.cos_sun), _CMP_GE_OQ);
+      const __mmask16 blocked = _mm512_cmp_ps_mask(to_nadir, cos_limit, _CMP_GT_OQ);
+      const auto clear = static_cast<__mmask16>(~(blinded | blocked));
+      sun_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(blinded));
+      earth_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(blocked));
+      sky_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(clear));
+      c_k = _mm512_mask_add_epi32(c_k, clear, c_k, one_i);
+    }
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(&coverage[k - begin]), _mm512_cvtepi32_epi8(c_k));
+  }
+  for (std::size_t t = 0; t < n_t; ++t) {
+    counts[t].sun += sun_n[t];
+    counts[t].earth += earth_n[t];
+    counts[t].sky += sky_n[t];
+  }
+  for (; k < end; ++k) {  // the tail, one step at a time
+    std::uint8_t c_k = 0;
+    for (std::size_t t = 0; t < n_t; ++t) {
+      std::uint8_t clear = 0;
+      tracker_scalar<false>(h, k, k + 1, tests[t], &clear, nullptr, counts[t]);
+      c_k = static_cast<std::uint8_t>(c_k + clear);
+    }
+    coverage[k - begin] = c_k;
+  }
+}
+
+#pragma GCC diagnostic pop
+
+}  // namespace stplace::kernels
+#endif
