@@ -280,6 +280,67 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
 
 namespace {
 
+#if defined(__SSE2__)
+// The SSE2 map kernel's pieces: one direction's boresight in all lanes, four
+// steps of a tile, and one direction's counts as sums of -1 masks (blinded,
+// blocked, either, and clear within the gain mask).
+struct DirectionLanes {
+  __m128 x, y, z;
+  DirectionLanes(float ex, float ey, float ez)
+      : x(_mm_set1_ps(ex)), y(_mm_set1_ps(ey)), z(_mm_set1_ps(ez)) {}
+};
+
+struct TileLanes {
+  __m128 sx, sy, sz, nx, ny, nz, limit, threshold;
+  __m128i in_mask;
+  TileLanes(const MapTile& t, std::size_t j, bool with_mask)
+      : sx(_mm_load_ps(&t.sx[j])),
+        sy(_mm_load_ps(&t.sy[j])),
+        sz(_mm_load_ps(&t.sz[j])),
+        nx(_mm_load_ps(&t.nx[j])),
+        ny(_mm_load_ps(&t.ny[j])),
+        nz(_mm_load_ps(&t.nz[j])),
+        limit(_mm_load_ps(&t.cos_limit[j])),
+        threshold(_mm_load_ps(&t.sun_threshold[j])),
+        in_mask(with_mask ? _mm_load_si128(reinterpret_cast<const __m128i*>(&t.mask[j]))
+                          : _mm_setzero_si128()) {}
+};
+
+struct DirectionSums {
+  __m128i sun = _mm_setzero_si128(), earth = sun, blind = sun, masked = sun;
+
+  template <bool kMasked>
+  void add(const DirectionLanes& e, const TileLanes& s) {
+    const __m128 to_sun =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(e.x, s.sx), _mm_mul_ps(e.y, s.sy)), _mm_mul_ps(e.z, s.sz));
+    const __m128 to_nadir =
+        _mm_add_ps(_mm_add_ps(_mm_mul_ps(e.x, s.nx), _mm_mul_ps(e.y, s.ny)), _mm_mul_ps(e.z, s.nz));
+    const __m128i blinded = _mm_castps_si128(_mm_cmpge_ps(to_sun, s.threshold));
+    const __m128i blocked = _mm_castps_si128(_mm_cmpgt_ps(to_nadir, s.limit));
+    const __m128i either = _mm_or_si128(blinded, blocked);
+    sun = _mm_sub_epi32(sun, blinded);
+    earth = _mm_sub_epi32(earth, blocked);
+    blind = _mm_sub_epi32(blind, either);
+    if constexpr (kMasked) masked = _mm_sub_epi32(masked, _mm_andnot_si128(either, s.in_mask));
+  }
+
+  static std::uint32_t lane_sum(__m128i v) {
+    std::int32_t x[4];
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(x), v);
+    return static_cast<std::uint32_t>(x[0] + x[1] + x[2] + x[3]);
+  }
+
+  /// Adds the counts over a tile of `steps` steps to one direction's totals.
+  void add_to(std::uint32_t steps, std::uint32_t& sky_total, std::uint32_t& sun_total,
+              std::uint32_t& earth_total, std::uint32_t& masked_total) const {
+    sun_total += lane_sum(sun);
+    earth_total += lane_sum(earth);
+    sky_total += steps - lane_sum(blind);
+    masked_total += lane_sum(masked);
+  }
+};
+#endif
+
 template <bool kMasked>
 void directions_kernel(const AttitudeHistory& h, const TrackerTest& c, std::span<const float> dir_x,
                        std::span<const float> dir_y, std::span<const float> dir_z,
@@ -302,62 +363,17 @@ void directions_kernel(const AttitudeHistory& h, const TrackerTest& c, std::span
     }
     std::size_t d = 0;
 #if defined(__SSE2__)
-    auto lane_sum = [](__m128i v) {
-      std::int32_t x[4];
-      _mm_storeu_si128(reinterpret_cast<__m128i*>(x), v);
-      return static_cast<std::uint32_t>(x[0] + x[1] + x[2] + x[3]);
-    };
     for (const bool sse2 = use_sse2(); sse2 && d + 2 <= D; d += 2) {
-      const __m128 ax = _mm_set1_ps(dir_x[d]), ay = _mm_set1_ps(dir_y[d]),
-                   az = _mm_set1_ps(dir_z[d]);
-      const __m128 bx = _mm_set1_ps(dir_x[d + 1]), by = _mm_set1_ps(dir_y[d + 1]);
-      const __m128 bz = _mm_set1_ps(dir_z[d + 1]);
-      // Counts as sums of -1 masks: blinded, blocked, either, and clear within the mask.
-      __m128i a_sun = _mm_setzero_si128(), a_earth = a_sun, a_blind = a_sun, a_masked = a_sun;
-      __m128i b_sun = a_sun, b_earth = a_sun, b_blind = a_sun, b_masked = a_sun;
+      const DirectionLanes a(dir_x[d], dir_y[d], dir_z[d]);
+      const DirectionLanes b(dir_x[d + 1], dir_y[d + 1], dir_z[d + 1]);
+      DirectionSums a_sums, b_sums;
       for (std::size_t j = 0; j < t.padded; j += 4) {
-        const __m128 sx = _mm_load_ps(&t.sx[j]), sy = _mm_load_ps(&t.sy[j]),
-                     sz = _mm_load_ps(&t.sz[j]);
-        const __m128 nx = _mm_load_ps(&t.nx[j]), ny = _mm_load_ps(&t.ny[j]),
-                     nz = _mm_load_ps(&t.nz[j]);
-        const __m128 limit = _mm_load_ps(&t.cos_limit[j]);
-        const __m128 threshold = _mm_load_ps(&t.sun_threshold[j]);
-        const __m128i in_mask = kMasked
-                                    ? _mm_load_si128(reinterpret_cast<const __m128i*>(&t.mask[j]))
-                                    : _mm_setzero_si128();
-        {
-          const __m128 to_sun =
-              _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, sx), _mm_mul_ps(ay, sy)), _mm_mul_ps(az, sz));
-          const __m128 to_nadir =
-              _mm_add_ps(_mm_add_ps(_mm_mul_ps(ax, nx), _mm_mul_ps(ay, ny)), _mm_mul_ps(az, nz));
-          const __m128i blinded = _mm_castps_si128(_mm_cmpge_ps(to_sun, threshold));
-          const __m128i blocked = _mm_castps_si128(_mm_cmpgt_ps(to_nadir, limit));
-          const __m128i blind = _mm_or_si128(blinded, blocked);
-          a_sun = _mm_sub_epi32(a_sun, blinded);
-          a_earth = _mm_sub_epi32(a_earth, blocked);
-          a_blind = _mm_sub_epi32(a_blind, blind);
-          if constexpr (kMasked)
-            a_masked = _mm_sub_epi32(a_masked, _mm_andnot_si128(blind, in_mask));
-        }
-        {
-          const __m128 to_sun =
-              _mm_add_ps(_mm_add_ps(_mm_mul_ps(bx, sx), _mm_mul_ps(by, sy)), _mm_mul_ps(bz, sz));
-          const __m128 to_nadir =
-              _mm_add_ps(_mm_add_ps(_mm_mul_ps(bx, nx), _mm_mul_ps(by, ny)), _mm_mul_ps(bz, nz));
-          const __m128i blinded = _mm_castps_si128(_mm_cmpge_ps(to_sun, threshold));
-          const __m128i blocked = _mm_castps_si128(_mm_cmpgt_ps(to_nadir, limit));
-          const __m128i blind = _mm_or_si128(blinded, blocked);
-          b_sun = _mm_sub_epi32(b_sun, blinded);
-          b_earth = _mm_sub_epi32(b_earth, blocked);
-          b_blind = _mm_sub_epi32(b_blind, blind);
-          if constexpr (kMasked)
-            b_masked = _mm_sub_epi32(b_masked, _mm_andnot_si128(blind, in_mask));
-        }
+        const TileLanes step(t, j, kMasked);
+        a_sums.add<kMasked>(a, step);
+        b_sums.add<kMasked>(b, step);
       }
-      sun[d] += lane_sum(a_sun), earth[d] += lane_sum(a_earth);
-      sky[d] += n - lane_sum(a_blind), masked[d] += lane_sum(a_masked);
-      sun[d + 1] += lane_sum(b_sun), earth[d + 1] += lane_sum(b_earth);
-      sky[d + 1] += n - lane_sum(b_blind), masked[d + 1] += lane_sum(b_masked);
+      a_sums.add_to(n, sky[d], sun[d], earth[d], masked[d]);
+      b_sums.add_to(n, sky[d + 1], sun[d + 1], earth[d + 1], masked[d + 1]);
     }
 #endif
     for (; d < D; ++d) {  // the last odd direction (every direction without SSE2)

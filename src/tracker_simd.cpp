@@ -232,20 +232,25 @@ namespace stplace::kernels {
 
 // GCC 12's AVX-512 min/max intrinsics start from an "undefined" vector that
 // -Wmaybe-uninitialized reports falsely (the value is never read).
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 // The fused placement pass with AVX-512 (16 steps a vector, comparisons into
 // mask registers, counts by popcount): the same operations as tracker_scalar.
-__attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512(
+// kTrackers > 0: the tracker count known at compile time (the tracker loop
+// unrolls and its constants stay in registers); 0: any count up to 64.
+template <std::size_t kTrackers>
+__attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512_for(
     const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest* tests,
     const std::uint8_t* limit_as_previous, std::size_t T, std::uint8_t* coverage,
     TrackerCounts* counts) {
-  constexpr std::size_t kMaxAtOnce = 64;
+  constexpr std::size_t kMaxAtOnce = kTrackers ? kTrackers : 64;
   std::uint64_t sun_n[kMaxAtOnce] = {}, earth_n[kMaxAtOnce] = {}, sky_n[kMaxAtOnce] = {};
   const __m512 one = _mm512_set1_ps(1.0f), zero = _mm512_setzero_ps();
   const __m512i one_i = _mm512_set1_epi32(1);
-  const std::size_t n_t = T < kMaxAtOnce ? T : kMaxAtOnce;
+  const std::size_t n_t = kTrackers ? kTrackers : (T < kMaxAtOnce ? T : kMaxAtOnce);
   std::size_t k = begin;
   for (; k + 16 <= end; k += 16) {
     prefetch_ahead(h, k);
@@ -300,7 +305,24 @@ __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512
   }
 }
 
+void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                     const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
+                     std::uint8_t* coverage, TrackerCounts* counts) {
+  switch (T) {
+    case 2:
+      return trackers_avx512_for<2>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+    case 3:
+      return trackers_avx512_for<3>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+    case 4:
+      return trackers_avx512_for<4>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+    default:
+      return trackers_avx512_for<0>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+  }
+}
+
+#if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 
 }  // namespace stplace::kernels
 #endif
