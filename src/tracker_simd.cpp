@@ -14,10 +14,10 @@ namespace stplace::kernels {
 
 constexpr std::size_t kPrefetchSteps = 512;  ///< 2 KiB ahead in each float array
 
-// Eight streams at once outrun the hardware prefetcher, which stops at each
-// 4 KiB page of each array: the fused kernels ask for the cache line of step
-// k + kPrefetchSteps of every array (call once per 16 steps; k % 16 == 0).
-// On a history far larger than the caches this is worth about 1.25x.
+// The hardware prefetcher alone leaves the fused kernels waiting on memory:
+// they ask for the cache line of step k + kPrefetchSteps of every array (call
+// once per 16 steps; k % 16 == 0). On a history far larger than the caches
+// this is worth about 1.25x (docs/performance.md).
 inline void prefetch_ahead(const AttitudeHistory& h, std::size_t k) {
   const std::size_t p = k + kPrefetchSteps;
   if (p + 16 > h.steps) return;

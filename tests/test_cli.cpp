@@ -289,14 +289,18 @@ TEST(CliOptimize, DeterministicFeasibleAndReusable) {
   const Outcome a = run("optimize --json --threads 1 --history " + history.string() +
                         " --save-problem " + saved.string() + small_optimize_args());
   const Outcome b = run("optimize --json --threads 2" + small_optimize_args());
+  // No history cached (every replication flown again at every evaluation).
+  const Outcome c = run("optimize --json --threads 2 --cache-mib 0" + small_optimize_args());
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
-  json ja = json::parse(a.out), jb = json::parse(b.out);
-  for (json* j : {&ja, &jb}) {
+  ASSERT_EQ(c.code, 0) << c.err;
+  json ja = json::parse(a.out), jb = json::parse(b.out), jc = json::parse(c.out);
+  for (json* j : {&ja, &jb, &jc}) {
     j->erase("wall_s");
     (*j)["provenance"].erase("overrides");
   }
   EXPECT_EQ(ja, jb);  // the same result, whatever the thread count
+  EXPECT_EQ(ja, jc);  // and whatever the cache holds
   EXPECT_EQ(ja["evaluations"], 200);
   EXPECT_FALSE(ja["interrupted"].get<bool>());
   for (const json& c : ja["constraints"]) EXPECT_LE(c["value_deg"].get<double>(), 0.0) << c;
@@ -311,6 +315,18 @@ TEST(CliOptimize, DeterministicFeasibleAndReusable) {
   const Outcome e = run("evaluate --json " + saved.string());
   ASSERT_EQ(e.code, 0) << e.err;
   EXPECT_NEAR(json::parse(e.out)["objective"].get<double>(), ja["objective"].get<double>(), 1e-9);
+}
+
+TEST(Cli, ReferenceEvaluationPrintsTheSameReport) {
+  const std::string problem = std::string(STPLACE_SOURCE_DIR) + "/problems/sso500_imager.json";
+  const Outcome fast = run("evaluate " + problem), plain = run("evaluate --reference " + problem);
+  ASSERT_EQ(fast.code, 0) << fast.err;
+  ASSERT_EQ(plain.code, 0) << plain.err;
+  EXPECT_EQ(fast.out, plain.out);
+  const Outcome j = run("evaluate --json --reference " + problem);
+  ASSERT_EQ(j.code, 0) << j.err;
+  EXPECT_EQ(json::parse(j.out)["evaluation_path"], "reference");
+  EXPECT_EQ(run("optimize --cache-mib -1 " + problem).code, 2);
 }
 
 TEST(CliOptimize, BadAlgorithmsExitTwo) {
