@@ -33,7 +33,7 @@ Problem default_problem(std::initializer_list<const char*> overrides = {}) {
 void BM_DefaultPlacementEvaluation(benchmark::State& state) {
   const PlacementProblem p(default_problem(), static_cast<int>(state.range(0)));
   const std::vector<double> x = p.initial_x();
-  for (auto _ : state) benchmark::DoNotOptimize(p.evaluate(x).objective);
+  for (auto _ : state) benchmark::DoNotOptimize(p.objective(x));  // what the optimiser calls
   state.counters["evaluations_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }

@@ -71,6 +71,10 @@ std::vector<double> PlacementProblem::constraints(std::span<const double> x) con
   return c;
 }
 
+double PlacementProblem::objective(std::span<const double> x) const {
+  return cache_->objective(trackers_at(x), problem_.objective);
+}
+
 Evaluation PlacementProblem::evaluate(std::span<const double> x, bool breakdown) const {
   return cache_->evaluate(trackers_at(x), problem_.objective, breakdown);
 }

@@ -19,23 +19,24 @@ struct ReplicationCounts {
 // needs only tile-sized buffers.
 class ReplicationCounter {
  public:
-  ReplicationCounter(const std::vector<Tracker>& trackers, double earth_radius_m, bool breakdown)
+  ReplicationCounter(const std::vector<Tracker>& trackers, double earth_radius_m, Detail detail)
       : trackers_(trackers),
         earth_radius_m_(earth_radius_m),
-        breakdown_(breakdown),
+        breakdown_(detail == Detail::breakdown),
+        sky_only_(detail == Detail::objective),
         sky_(trackers.size() * kTileSteps),
-        causes_(breakdown ? kTileSteps : 0),
+        causes_(breakdown_ ? kTileSteps : 0),
         rows_(trackers.size()),
         joint_(trackers.size()) {
     counts_.trackers.resize(trackers.size());
-    if (breakdown) counts_.by_mode.resize(trackers.size());
+    if (breakdown_) counts_.by_mode.resize(trackers.size());
     for (std::size_t t = 0; t < trackers.size(); ++t) rows_[t] = &sky_[t * kTileSteps];
   }
 
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
     if (!breakdown_) {  // the fast path: every tracker in one pass, straight to c_k
       evaluate_trackers(h, begin, end, trackers_, earth_radius_m_, sky_.data(),
-                        counts_.trackers.data());
+                        counts_.trackers.data(), sky_only_);
       joint_.add_coverage(sky_.data(), end - begin);
       return;
     }
@@ -61,6 +62,7 @@ class ReplicationCounter {
   const std::vector<Tracker>& trackers_;
   double earth_radius_m_;
   bool breakdown_;
+  bool sky_only_;
   std::vector<std::uint8_t> sky_, causes_;
   std::vector<const std::uint8_t*> rows_;
   JointCounter joint_;
@@ -69,8 +71,8 @@ class ReplicationCounter {
 
 ReplicationCounts count_replication(const AttitudeHistory& history,
                                     const std::vector<Tracker>& trackers, double earth_radius_m,
-                                    bool breakdown) {
-  ReplicationCounter counter(trackers, earth_radius_m, breakdown);
+                                    Detail detail) {
+  ReplicationCounter counter(trackers, earth_radius_m, detail);
   for (std::size_t begin = 0; begin < history.steps; begin += kTileSteps)
     counter.add(history, begin, std::min(history.steps, begin + kTileSteps));
   return counter.result();
@@ -79,9 +81,9 @@ ReplicationCounts count_replication(const AttitudeHistory& history,
 // Streams replication r: one tile of history is flown, evaluated and
 // overwritten at a time, so memory does not grow with the duration.
 ReplicationCounts count_flown(const FlightSetup& setup, std::size_t r,
-                              const std::vector<Tracker>& trackers, bool breakdown) {
+                              const std::vector<Tracker>& trackers, Detail detail) {
   AttitudeHistory tile = allocate_history(kTileSteps);
-  ReplicationCounter counter(trackers, setup.constants.earth_radius_m, breakdown);
+  ReplicationCounter counter(trackers, setup.constants.earth_radius_m, detail);
   Flight flight(setup, r);
   const std::size_t K = setup.steps();
   for (std::size_t begin = 0; begin < K; begin += kTileSteps) {
@@ -123,7 +125,7 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
   const std::size_t R = setup.replications;
   std::vector<ReplicationCounts> per_replication(R);
   parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    per_replication[r] = count_flown(setup, r, trackers, true);
+    per_replication[r] = count_flown(setup, r, trackers, Detail::breakdown);
   });
   return finish(per_replication, setup.steps(), setup.step_s, objective);
 }
@@ -188,12 +190,30 @@ std::size_t HistoryCache::cached_bytes() const {
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
                                   const std::vector<ObjectiveTerm>& objective,
                                   bool breakdown) const {
+  return evaluate(trackers, objective, breakdown ? Detail::breakdown : Detail::counts);
+}
+
+double HistoryCache::objective(const std::vector<Tracker>& trackers,
+                               const std::vector<ObjectiveTerm>& objective) const {
+  return evaluate(trackers, objective, Detail::objective).objective;
+}
+
+Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
+                                  const std::vector<ObjectiveTerm>& objective,
+                                  Detail detail) const {
+  // Starting threads costs about 0.1 ms here (parallel_for starts them at every
+  // call): below about a million tracker-steps of cached history (0.4 ms on one
+  // core) one thread is faster. The result is the same for any thread count.
+  constexpr std::size_t kMinTrackerStepsPerThread = 1'000'000;
+  const std::size_t work = setup_.steps() * setup_.replications * trackers.size();
+  const bool all_cached = histories_.size() == setup_.replications;
+  const int threads = all_cached && work < 2 * kMinTrackerStepsPerThread ? 1 : threads_;
   std::vector<ReplicationCounts> per_replication(setup_.replications);
-  parallel_for(setup_.replications, threads_, [&](std::size_t r, std::size_t) {
+  parallel_for(setup_.replications, threads, [&](std::size_t r, std::size_t) {
     per_replication[r] =
         r < histories_.size()
-            ? count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, breakdown)
-            : count_flown(setup_, r, trackers, breakdown);
+            ? count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, detail)
+            : count_flown(setup_, r, trackers, detail);
   });
   return finish(per_replication, setup_.steps(), setup_.step_s, objective);
 }

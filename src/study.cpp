@@ -64,7 +64,7 @@ std::vector<double> PlacementBlackBox::constraints(std::span<const double> x) co
 double PlacementBlackBox::objective(std::span<const double> x) {
   if (journal_)
     if (const auto replayed = journal_->replay(x)) return *replayed;
-  const double f = p_.evaluate(x).objective;
+  const double f = p_.objective(x);
   if (journal_) journal_->append(x, f);
   return f;
 }

@@ -183,7 +183,7 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
 
 void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                        std::span<const Tracker> trackers, double earth_radius_m,
-                       std::uint8_t* coverage, TrackerCounts* counts) {
+                       std::uint8_t* coverage, TrackerCounts* counts, bool sky_only) {
   const std::size_t T = trackers.size();
   std::vector<TrackerTest> tests;
   std::vector<bool> limit_as_previous(T, false);  // same Earth limit as tracker t - 1: reuse it
@@ -197,9 +197,11 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
   if (use_avx2()) {
     std::vector<std::uint8_t> same(limit_as_previous.begin(), limit_as_previous.end());
     if (use_avx512())
-      kernels::trackers_avx512(h, begin, end, tests.data(), same.data(), T, coverage, counts);
+      kernels::trackers_avx512(h, begin, end, tests.data(), same.data(), T, coverage, counts,
+                               sky_only);
     else
-      kernels::trackers_avx2(h, begin, end, tests.data(), same.data(), T, coverage, counts);
+      kernels::trackers_avx2(h, begin, end, tests.data(), same.data(), T, coverage, counts,
+                             sky_only);
     return;
   }
   std::size_t k = begin;

@@ -102,11 +102,11 @@ void tracker_pass_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t 
 /// limit): adds counts[t], writes c_k to coverage[0 .. end - begin).
 void trackers_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                    const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
-                   std::uint8_t* coverage, TrackerCounts* counts);
+                   std::uint8_t* coverage, TrackerCounts* counts, bool sky_only);
 /// The same with AVX-512 (F, BW, VL); call only where simd_path() is avx512.
 void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                      const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
-                     std::uint8_t* coverage, TrackerCounts* counts);
+                     std::uint8_t* coverage, TrackerCounts* counts, bool sky_only);
 /// Every direction over one map tile: adds the counts of direction d to
 /// sky[d], sun[d], earth[d] and masked[d] (masked only with `with_mask`).
 void directions_avx2(const MapTile& tile, bool with_mask, const float* dir_x, const float* dir_y,

@@ -87,7 +87,7 @@ __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std
                                                    std::size_t end, const TrackerTest* tests,
                                                    const std::uint8_t* limit_as_previous,
                                                    std::size_t T, std::uint8_t* coverage,
-                                                   TrackerCounts* counts) {
+                                                   TrackerCounts* counts, bool sky_only) {
   // Per-tracker lane counts (sun, earth, sky) live in L1; the step data are
   // loaded once for all trackers.
   constexpr std::size_t kMaxAtOnce = 64;
@@ -128,8 +128,10 @@ __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std
           _mm256_castps_si256(_mm256_cmp_ps(to_nadir, cos_limit, _CMP_GT_OQ)), one_i);
       const __m256i clear = _mm256_xor_si256(_mm256_or_si256(blinded, blocked), one_i);
       __m256i* a = reinterpret_cast<__m256i*>(acc[t]);
-      _mm256_store_si256(a + 0, _mm256_add_epi32(_mm256_load_si256(a + 0), blinded));
-      _mm256_store_si256(a + 1, _mm256_add_epi32(_mm256_load_si256(a + 1), blocked));
+      if (!sky_only) {
+        _mm256_store_si256(a + 0, _mm256_add_epi32(_mm256_load_si256(a + 0), blinded));
+        _mm256_store_si256(a + 1, _mm256_add_epi32(_mm256_load_si256(a + 1), blocked));
+      }
       _mm256_store_si256(a + 2, _mm256_add_epi32(_mm256_load_si256(a + 2), clear));
       c_k = _mm256_add_epi32(c_k, clear);
     }
@@ -241,7 +243,8 @@ namespace stplace::kernels {
 // mask registers, counts by popcount): the same operations as tracker_scalar.
 // kTrackers > 0: the tracker count known at compile time (the tracker loop
 // unrolls and its constants stay in registers); 0: any count up to 64.
-template <std::size_t kTrackers>
+// kSkyOnly: leave out the Sun and Earth counts (the optimiser's inner loop).
+template <std::size_t kTrackers, bool kSkyOnly>
 __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512_for(
     const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest* tests,
     const std::uint8_t* limit_as_previous, std::size_t T, std::uint8_t* coverage,
@@ -282,8 +285,10 @@ __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512
           _mm512_mask_cmp_ps_mask(can_blind, to_sun, _mm512_set1_ps(c.cos_sun), _CMP_GE_OQ);
       const __mmask16 blocked = _mm512_cmp_ps_mask(to_nadir, cos_limit, _CMP_GT_OQ);
       const auto clear = static_cast<__mmask16>(~(blinded | blocked));
-      sun_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(blinded));
-      earth_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(blocked));
+      if constexpr (!kSkyOnly) {
+        sun_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(blinded));
+        earth_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(blocked));
+      }
       sky_n[t] += static_cast<std::uint64_t>(_mm_popcnt_u32(clear));
       c_k = _mm512_mask_add_epi32(c_k, clear, c_k, one_i);
     }
@@ -305,19 +310,29 @@ __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512
   }
 }
 
-void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t end,
-                     const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
-                     std::uint8_t* coverage, TrackerCounts* counts) {
+template <bool kSkyOnly>
+void trackers_avx512_dispatch(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                              const TrackerTest* tests, const std::uint8_t* same, std::size_t T,
+                              std::uint8_t* coverage, TrackerCounts* counts) {
   switch (T) {
     case 2:
-      return trackers_avx512_for<2>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+      return trackers_avx512_for<2, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
     case 3:
-      return trackers_avx512_for<3>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+      return trackers_avx512_for<3, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
     case 4:
-      return trackers_avx512_for<4>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+      return trackers_avx512_for<4, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
     default:
-      return trackers_avx512_for<0>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+      return trackers_avx512_for<0, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
   }
+}
+
+void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                     const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
+                     std::uint8_t* coverage, TrackerCounts* counts, bool sky_only) {
+  if (sky_only)
+    trackers_avx512_dispatch<true>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+  else
+    trackers_avx512_dispatch<false>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
 }
 
 #if defined(__GNUC__) && !defined(__clang__)

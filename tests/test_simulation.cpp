@@ -79,6 +79,26 @@ TEST(MonteCarlo, ReplicationsPastTheCacheBudgetStreamWithTheSameResult) {
   expect_identical(reference, none.evaluate(three_trackers(), kObjective));
 }
 
+TEST(MonteCarlo, ObjectiveAloneEqualsTheFullEvaluationOnEverySimdPath) {
+  const FlightSetup f = imager();
+  const HistoryCache cache(f, 2);
+  const std::vector<ObjectiveTerm> terms = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
+                                            {ObjectiveTerm::Kind::at_least, 2, 1.0},
+                                            {ObjectiveTerm::Kind::longest_outage, 1, -0.5}};
+  const SimdPath best = simd_path();
+  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512}) {
+    if (set_simd_path(path) != path) continue;
+    for (double az : {-120.0, -60.0, 10.0}) {
+      std::vector<Tracker> t = three_trackers();
+      t[1].boresight_B = boresight_from_az_el(az * kDeg, 35 * kDeg);
+      const double full = cache.evaluate(t, terms).objective;
+      EXPECT_EQ(cache.objective(t, terms), full) << simd_path_name(path) << " az " << az;
+      EXPECT_GT(full, 1.0);
+    }
+  }
+  set_simd_path(best);
+}
+
 TEST(MonteCarlo, SameSeedSameResultOtherSeedOtherResult) {
   FlightSetup f = imager();
   const Evaluation a = evaluate_placement(f, three_trackers(), kObjective, 2);

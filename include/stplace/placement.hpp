@@ -45,6 +45,8 @@ class PlacementProblem {
   /// The common-random-number estimate at x: identical for identical x.
   /// `breakdown` adds the per-mode causes (for reports).
   Evaluation evaluate(std::span<const double> x, bool breakdown = false) const;
+  /// The objective at x alone (the optimiser's inner loop; equal to evaluate(x).objective).
+  double objective(std::span<const double> x) const;
 
   /// Every tracker of the problem (fixed ones as in the file), free ones at x.
   std::vector<Tracker> trackers_at(std::span<const double> x) const;

@@ -27,6 +27,10 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
                                         const std::vector<Tracker>& trackers,
                                         const std::vector<ObjectiveTerm>& objective, int threads);
 
+/// How much an evaluation counts: the objective only (the Sun and Earth counts
+/// may be left out), every count, or every count and the per-mode breakdown.
+enum class Detail { objective, counts, breakdown };
+
 /// Bytes a cached history costs a step: seven floats and three bytes.
 inline constexpr std::size_t kHistoryBytesPerStep = 7 * sizeof(float) + 3;
 /// The default memory budget of a HistoryCache: 4 GiB (a year at 10 s with 16
@@ -47,6 +51,11 @@ class HistoryCache {
   Evaluation evaluate(const std::vector<Tracker>& trackers,
                       const std::vector<ObjectiveTerm>& objective, bool breakdown = false) const;
 
+  /// The objective alone, the optimiser's inner loop: the same value as
+  /// evaluate(...).objective, bit for bit, without the Sun and Earth counts.
+  double objective(const std::vector<Tracker>& trackers,
+                   const std::vector<ObjectiveTerm>& objective) const;
+
   /// Replications 0 .. cached_replications() - 1 are held in memory; the rest stream.
   std::size_t cached_replications() const { return histories_.size(); }
   std::size_t cached_bytes() const;
@@ -55,6 +64,9 @@ class HistoryCache {
   FlightSetup setup_;  ///< a copy: the cache outlives the caller's setup
   int threads_;
   std::vector<AttitudeHistory> histories_;
+
+  Evaluation evaluate(const std::vector<Tracker>& trackers,
+                      const std::vector<ObjectiveTerm>& objective, Detail detail) const;
 };
 
 }  // namespace stplace

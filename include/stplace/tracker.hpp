@@ -72,9 +72,11 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& history, std::size_t begin
 /// history (the optimiser's inner loop): adds each tracker's counts to
 /// counts[t] and writes c_k, the number of trackers that see sky at step k,
 /// to coverage[0 .. end - begin). Decisions are evaluate_tracker's, bit for bit.
+/// `sky_only`: only counts[t].sky is needed (the optimiser's inner loop); the Sun
+/// and Earth counts may then be left out, which saves some of the work.
 void evaluate_trackers(const AttitudeHistory& history, std::size_t begin, std::size_t end,
                        std::span<const Tracker> trackers, double earth_radius_m,
-                       std::uint8_t* coverage, TrackerCounts* counts);
+                       std::uint8_t* coverage, TrackerCounts* counts, bool sky_only = false);
 
 /// The same tests for many boresights at once (the sky-map kernel): directions
 /// (dir_x, dir_y, dir_z, unit, body axes, single precision) share the
