@@ -24,6 +24,7 @@ class ReplicationCounter {
         earth_radius_m_(earth_radius_m),
         breakdown_(detail == Detail::breakdown),
         sky_only_(detail == Detail::objective),
+        tests_(trackers, earth_radius_m),
         sky_(trackers.size() * kTileSteps),
         causes_(breakdown_ ? kTileSteps : 0),
         rows_(trackers.size()),
@@ -35,20 +36,18 @@ class ReplicationCounter {
 
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
     if (!breakdown_) {  // the fast path: every tracker in one pass, straight to c_k
-      evaluate_trackers(h, begin, end, trackers_, earth_radius_m_, sky_.data(),
-                        counts_.trackers.data(), sky_only_);
+      evaluate_trackers(h, begin, end, tests_, sky_.data(), counts_.trackers.data(), sky_only_);
       joint_.add_coverage(sky_.data(), end - begin);
       return;
     }
     for (std::size_t t = 0; t < trackers_.size(); ++t) {
-      const TrackerCounts c =
-          evaluate_tracker(h, begin, end, trackers_[t], earth_radius_m_, &sky_[t * kTileSteps],
-                           breakdown_ ? causes_.data() : nullptr);
+      const TrackerCounts c = evaluate_tracker(h, begin, end, trackers_[t], earth_radius_m_,
+                                               &sky_[t * kTileSteps], causes_.data());
       TrackerCounts& total = counts_.trackers[t];
       total.sky += c.sky;
       total.sun += c.sun;
       total.earth += c.earth;
-      if (breakdown_) add_mode_counts(h, begin, end, causes_.data(), counts_.by_mode[t]);
+      add_mode_counts(h, begin, end, causes_.data(), counts_.by_mode[t]);
     }
     joint_.add(rows_, end - begin);
   }
@@ -63,6 +62,7 @@ class ReplicationCounter {
   double earth_radius_m_;
   bool breakdown_;
   bool sky_only_;
+  PlacementTests tests_;  ///< the fused kernel's constants, worked out once
   std::vector<std::uint8_t> sky_, causes_;
   std::vector<const std::uint8_t*> rows_;
   JointCounter joint_;

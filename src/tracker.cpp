@@ -18,7 +18,6 @@ namespace stplace {
 
 using kernels::MapTile;
 using kernels::tracker_scalar;
-using kernels::TrackerTest;
 
 namespace {
 
@@ -78,6 +77,26 @@ std::string_view simd_path_name(SimdPath path) {
       return "avx512";
   }
   return "scalar";
+}
+
+TrackerTest::TrackerTest(const Tracker& t, double earth_radius_m)
+    : ex(static_cast<float>(t.boresight_B.x)),
+      ey(static_cast<float>(t.boresight_B.y)),
+      ez(static_cast<float>(t.boresight_B.z)),
+      cos_sun(static_cast<float>(std::cos(t.sun_half_angle_rad))),
+      cos_extra(static_cast<float>(std::cos(t.earth_extra_rad))),
+      sin_extra(static_cast<float>(std::sin(t.earth_extra_rad))),
+      limb_radius(static_cast<float>(earth_radius_m + t.atmosphere_m)) {}
+
+PlacementTests::PlacementTests(std::span<const Tracker> trackers, double earth_radius_m) {
+  tests.reserve(trackers.size());
+  for (const Tracker& t : trackers) {
+    tests.emplace_back(t, earth_radius_m);
+    const std::size_t i = tests.size() - 1;
+    limit_as_previous.push_back(i > 0 && tests[i].limb_radius == tests[i - 1].limb_radius &&
+                                tests[i].cos_extra == tests[i - 1].cos_extra &&
+                                tests[i].sin_extra == tests[i - 1].sin_extra);
+  }
 }
 
 Vec3 boresight_from_az_el(double az, double el) {
@@ -182,26 +201,18 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
 }
 
 void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t end,
-                       std::span<const Tracker> trackers, double earth_radius_m,
-                       std::uint8_t* coverage, TrackerCounts* counts, bool sky_only) {
-  const std::size_t T = trackers.size();
-  std::vector<TrackerTest> tests;
-  std::vector<bool> limit_as_previous(T, false);  // same Earth limit as tracker t - 1: reuse it
-  tests.reserve(T);
-  for (std::size_t t = 0; t < T; ++t) {
-    tests.emplace_back(trackers[t], earth_radius_m);
-    limit_as_previous[t] = t > 0 && tests[t].limb_radius == tests[t - 1].limb_radius &&
-                           tests[t].cos_extra == tests[t - 1].cos_extra &&
-                           tests[t].sin_extra == tests[t - 1].sin_extra;
-  }
+                       const PlacementTests& placement, std::uint8_t* coverage,
+                       TrackerCounts* counts, bool sky_only) {
+  const std::vector<TrackerTest>& tests = placement.tests;
+  const std::vector<std::uint8_t>& limit_as_previous = placement.limit_as_previous;
+  const std::size_t T = tests.size();
   if (use_avx2()) {
-    std::vector<std::uint8_t> same(limit_as_previous.begin(), limit_as_previous.end());
     if (use_avx512())
-      kernels::trackers_avx512(h, begin, end, tests.data(), same.data(), T, coverage, counts,
-                               sky_only);
+      kernels::trackers_avx512(h, begin, end, tests.data(), limit_as_previous.data(), T, coverage,
+                               counts, sky_only);
     else
-      kernels::trackers_avx2(h, begin, end, tests.data(), same.data(), T, coverage, counts,
-                             sky_only);
+      kernels::trackers_avx2(h, begin, end, tests.data(), limit_as_previous.data(), T, coverage,
+                             counts, sky_only);
     return;
   }
   std::size_t k = begin;

@@ -13,19 +13,7 @@
 
 namespace stplace::kernels {
 
-// The constants of one tracker's tests, single precision (the history's).
-struct TrackerTest {
-  float ex, ey, ez, cos_sun, cos_extra, sin_extra, limb_radius;
-
-  TrackerTest(const Tracker& t, double earth_radius_m)
-      : ex(static_cast<float>(t.boresight_B.x)),
-        ey(static_cast<float>(t.boresight_B.y)),
-        ez(static_cast<float>(t.boresight_B.z)),
-        cos_sun(static_cast<float>(std::cos(t.sun_half_angle_rad))),
-        cos_extra(static_cast<float>(std::cos(t.earth_extra_rad))),
-        sin_extra(static_cast<float>(std::sin(t.earth_extra_rad))),
-        limb_radius(static_cast<float>(earth_radius_m + t.atmosphere_m)) {}
-};
+using stplace::TrackerTest;
 
 // Steps [begin, end) one at a time: the reference form of the tests, and the
 // tail of the SIMD loop. The SIMD loop below does the same IEEE operations in

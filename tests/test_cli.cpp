@@ -290,11 +290,11 @@ TEST(CliOptimize, DeterministicFeasibleAndReusable) {
                         " --save-problem " + saved.string() + small_optimize_args());
   const Outcome b = run("optimize --json --threads 2" + small_optimize_args());
   // No history cached (every replication flown again at every evaluation).
-  const Outcome c = run("optimize --json --threads 2 --cache-mib 0" + small_optimize_args());
+  const Outcome uncached = run("optimize --json --threads 2 --cache-mib 0" + small_optimize_args());
   ASSERT_EQ(a.code, 0) << a.err;
   ASSERT_EQ(b.code, 0) << b.err;
-  ASSERT_EQ(c.code, 0) << c.err;
-  json ja = json::parse(a.out), jb = json::parse(b.out), jc = json::parse(c.out);
+  ASSERT_EQ(uncached.code, 0) << uncached.err;
+  json ja = json::parse(a.out), jb = json::parse(b.out), jc = json::parse(uncached.out);
   for (json* j : {&ja, &jb, &jc}) {
     j->erase("wall_s");
     (*j)["provenance"].erase("overrides");

@@ -180,9 +180,10 @@ TEST(Tracker, EverySimdPathMakesTheSameDecisionAtEveryStep) {
     EXPECT_EQ(rows, reference);
     std::vector<std::uint8_t> coverage(kTileSteps);
     std::vector<TrackerCounts> counts(3);
+    const PlacementTests placement(trackers, R);
     for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
       const std::size_t end = std::min(h.steps, begin + kTileSteps);
-      evaluate_trackers(h, begin, end, trackers, R, coverage.data(), counts.data());
+      evaluate_trackers(h, begin, end, placement, coverage.data(), counts.data());
       for (std::size_t k = begin; k < end; ++k)
         ASSERT_EQ(coverage[k - begin], rows[0][k] + rows[1][k] + rows[2][k]) << "step " << k;
     }

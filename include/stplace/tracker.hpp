@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "stplace/flight.hpp"
 #include "stplace/vec3.hpp"
@@ -68,6 +69,24 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& history, std::size_t begin
                                const Tracker& tracker, double earth_radius_m, std::uint8_t* sky_out,
                                std::uint8_t* cause_out = nullptr);
 
+/// One tracker's tests as the kernels apply them: the boresight and the
+/// cosines of its exclusion angles in single precision (the history's).
+struct TrackerTest {
+  float ex, ey, ez, cos_sun, cos_extra, sin_extra, limb_radius;  ///< limb radius R_E + h_a, m
+
+  TrackerTest(const Tracker& tracker, double earth_radius_m);
+};
+
+/// A placement's tests, worked out once for every tile of every replication
+/// it is evaluated on; limit_as_previous[t] = 1 where tracker t has tracker
+/// t - 1's Earth limit (the kernels then reuse it).
+struct PlacementTests {
+  std::vector<TrackerTest> tests;
+  std::vector<std::uint8_t> limit_as_previous;
+
+  PlacementTests(std::span<const Tracker> trackers, double earth_radius_m);
+};
+
 /// Every tracker of a placement on steps [begin, end) in one pass over the
 /// history (the optimiser's inner loop): adds each tracker's counts to
 /// counts[t] and writes c_k, the number of trackers that see sky at step k,
@@ -75,8 +94,8 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& history, std::size_t begin
 /// `sky_only`: only counts[t].sky is needed (the optimiser's inner loop); the Sun
 /// and Earth counts may then be left out, which saves some of the work.
 void evaluate_trackers(const AttitudeHistory& history, std::size_t begin, std::size_t end,
-                       std::span<const Tracker> trackers, double earth_radius_m,
-                       std::uint8_t* coverage, TrackerCounts* counts, bool sky_only = false);
+                       const PlacementTests& placement, std::uint8_t* coverage,
+                       TrackerCounts* counts, bool sky_only = false);
 
 /// The same tests for many boresights at once (the sky-map kernel): directions
 /// (dir_x, dir_y, dir_z, unit, body axes, single precision) share the
