@@ -81,10 +81,6 @@ struct MapTile {
 
 /// AVX2 variants (src/tracker_simd.cpp); call only where simd_path() is avx2
 /// or better.
-/// One tracker over steps [begin, end): adds its counts and its 0/1 sky flags
-/// to coverage[0 .. end - begin).
-void tracker_pass_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t end,
-                       const TrackerTest& c, std::int32_t* coverage, TrackerCounts& counts);
 /// Every tracker of a placement in one pass over steps [begin, end) (at most
 /// 64 trackers; limit_as_previous[t]: tracker t has tracker t - 1's Earth
 /// limit): adds counts[t], writes c_k to coverage[0 .. end - begin).

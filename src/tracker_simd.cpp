@@ -27,62 +27,6 @@ inline void prefetch_ahead(const AttitudeHistory& h, std::size_t k) {
   if (p % 64 == 0) _mm_prefetch(reinterpret_cast<const char*>(&h.sun_can_blind[p]), _MM_HINT_T0);
 }
 
-__attribute__((target("avx2"))) void tracker_pass_avx2(const AttitudeHistory& h, std::size_t begin,
-                                                       std::size_t end, const TrackerTest& c,
-                                                       std::int32_t* coverage,
-                                                       TrackerCounts& counts) {
-  const __m256 ex = _mm256_set1_ps(c.ex), ey = _mm256_set1_ps(c.ey), ez = _mm256_set1_ps(c.ez);
-  const __m256 cos_sun = _mm256_set1_ps(c.cos_sun), cos_extra = _mm256_set1_ps(c.cos_extra);
-  const __m256 sin_extra = _mm256_set1_ps(c.sin_extra), limb = _mm256_set1_ps(c.limb_radius);
-  const __m256 one = _mm256_set1_ps(1.0f), zero = _mm256_setzero_ps();
-  const __m256i one_i = _mm256_set1_epi32(1);
-  __m256i sun_n = _mm256_setzero_si256(), earth_n = sun_n, sky_n = sun_n;
-  std::size_t k = begin;
-  for (; k + 8 <= end; k += 8) {
-    const __m256 to_sun =
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ex, _mm256_loadu_ps(&h.sun_x[k])),
-                                    _mm256_mul_ps(ey, _mm256_loadu_ps(&h.sun_y[k]))),
-                      _mm256_mul_ps(ez, _mm256_loadu_ps(&h.sun_z[k])));
-    const __m256 to_nadir =
-        _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ex, _mm256_loadu_ps(&h.nadir_x[k])),
-                                    _mm256_mul_ps(ey, _mm256_loadu_ps(&h.nadir_y[k]))),
-                      _mm256_mul_ps(ez, _mm256_loadu_ps(&h.nadir_z[k])));
-    // min(x, 1) and max(y, 0) pick the same operand as std::min(1, x) and std::max(0, y).
-    const __m256 sin_rho =
-        _mm256_min_ps(_mm256_mul_ps(limb, _mm256_loadu_ps(&h.inv_radius_per_m[k])), one);
-    const __m256 cos_rho =
-        _mm256_sqrt_ps(_mm256_max_ps(_mm256_sub_ps(one, _mm256_mul_ps(sin_rho, sin_rho)), zero));
-    const __m256 cos_limit =
-        _mm256_sub_ps(_mm256_mul_ps(cos_rho, cos_extra), _mm256_mul_ps(sin_rho, sin_extra));
-    const __m256i can_blind = _mm256_cvtepu8_epi32(
-        _mm_loadl_epi64(reinterpret_cast<const __m128i*>(&h.sun_can_blind[k])));  // 0/1 a lane
-    const __m256i blinded = _mm256_and_si256(
-        _mm256_castps_si256(_mm256_cmp_ps(to_sun, cos_sun, _CMP_GE_OQ)), can_blind);
-    const __m256i blocked = _mm256_and_si256(
-        _mm256_castps_si256(_mm256_cmp_ps(to_nadir, cos_limit, _CMP_GT_OQ)), one_i);
-    const __m256i clear = _mm256_xor_si256(_mm256_or_si256(blinded, blocked), one_i);
-    sun_n = _mm256_add_epi32(sun_n, blinded);
-    earth_n = _mm256_add_epi32(earth_n, blocked);
-    sky_n = _mm256_add_epi32(sky_n, clear);
-    __m256i* cov = reinterpret_cast<__m256i*>(&coverage[k - begin]);
-    _mm256_storeu_si256(cov, _mm256_add_epi32(_mm256_loadu_si256(cov), clear));
-  }
-  alignas(32) std::int32_t lanes[3][8];
-  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes[0]), sun_n);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes[1]), earth_n);
-  _mm256_store_si256(reinterpret_cast<__m256i*>(lanes[2]), sky_n);
-  for (int j = 0; j < 8; ++j) {
-    counts.sun += static_cast<std::uint64_t>(lanes[0][j]);
-    counts.earth += static_cast<std::uint64_t>(lanes[1][j]);
-    counts.sky += static_cast<std::uint64_t>(lanes[2][j]);
-  }
-  for (; k < end; ++k) {  // the tail, one step at a time
-    std::uint8_t clear = 0;
-    tracker_scalar<false>(h, k, k + 1, c, &clear, nullptr, counts);
-    coverage[k - begin] += clear;
-  }
-}
-
 __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std::size_t begin,
                                                    std::size_t end, const TrackerTest* tests,
                                                    const std::uint8_t* limit_as_previous,
