@@ -11,11 +11,7 @@
 namespace stplace {
 
 JointCounter::JointCounter(std::size_t trackers)
-    : n_(trackers),
-      at_least_(trackers, 0),
-      outages_(trackers),
-      run_(trackers, 0),
-      previous_out_(trackers, 0) {}
+    : n_(trackers), at_least_(trackers, 0), outages_(trackers), run_(trackers, 0) {}
 
 namespace {
 
@@ -59,7 +55,8 @@ void JointCounter::add_coverage(const std::uint8_t* coverage, std::size_t steps)
   words_.resize(n_words);
   for (std::size_t i = 0; i < n_; ++i) {  // m = i + 1: an outage step has c_k <= i
     outage_bits(coverage, steps, static_cast<std::uint8_t>(i + 1), words_.data());
-    std::uint64_t run = run_[i], longest = outages_[i].longest_steps, previous = previous_out_[i];
+    // The step before this piece was out exactly when a run is open.
+    std::uint64_t run = run_[i], longest = outages_[i].longest_steps, previous = run > 0;
     std::uint64_t total = 0, starts = 0;
     for (std::size_t w = 0; w < n_words; ++w) {
       const int valid = static_cast<int>(std::min<std::size_t>(64, steps - 64 * w));
@@ -92,7 +89,6 @@ void JointCounter::add_coverage(const std::uint8_t* coverage, std::size_t steps)
     outages_[i].total_steps += total;
     outages_[i].longest_steps = longest;
     run_[i] = run;
-    previous_out_[i] = previous;
   }
 }
 
@@ -116,12 +112,6 @@ void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::siz
     out.earth[m] += (c >> 1) & 1u;
     out.sky[m] += c == 0;
   }
-}
-
-ModeCounts mode_counts(const AttitudeHistory& history, const std::uint8_t* causes) {
-  ModeCounts out;
-  add_mode_counts(history, 0, history.steps, causes, out);
-  return out;
 }
 
 Estimate estimate(std::span<const double> values) {

@@ -43,9 +43,9 @@ class JointCounter {
   std::size_t n_;
   std::vector<std::uint64_t> at_least_;
   std::vector<OutageCounts> outages_;
-  std::vector<std::uint64_t> run_, previous_out_;  ///< per m: the run open at the piece's end
-  std::vector<std::uint8_t> c_;                    ///< c_k of the current piece
-  std::vector<std::uint64_t> words_;               ///< one m's outage steps as bits
+  std::vector<std::uint64_t> run_;    ///< per m: the run open at the piece's end (0: none)
+  std::vector<std::uint8_t> c_;       ///< c_k of the current piece
+  std::vector<std::uint64_t> words_;  ///< one m's outage steps as bits
 };
 
 /// Why a tracker is blind, per attitude mode, over one or more replications.
@@ -56,9 +56,8 @@ struct ModeCounts {
   std::uint64_t earth[4] = {};
 };
 
-/// Mode breakdown of one tracker from its per-step causes (1 Sun | 2 Earth).
-ModeCounts mode_counts(const AttitudeHistory& history, const std::uint8_t* causes);
-/// Adds steps [begin, end) to `out`; causes[0 .. end - begin) are those steps' causes.
+/// Mode breakdown of one tracker from its per-step causes (1 Sun | 2 Earth): adds
+/// steps [begin, end) to `out`; causes[0 .. end - begin) are those steps' causes.
 void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::size_t end,
                      const std::uint8_t* causes, ModeCounts& out);
 
