@@ -36,12 +36,8 @@ __attribute__((target("avx2"))) float sum_avx2(const float* data, std::size_t n)
 }
 #endif
 
-bool have_avx2() {
-#if defined(__x86_64__)
-  return __builtin_cpu_supports("avx2");
-#else
-  return false;
-#endif
+bool have_avx2() {  // the kernels' own CPU check
+  return best_simd_path() >= SimdPath::avx2;
 }
 
 // Streaming read bandwidth over arrays as large as the histories the kernels read:

@@ -19,8 +19,6 @@ namespace stplace {
 using kernels::MapTile;
 using kernels::tracker_scalar;
 
-namespace {
-
 SimdPath best_simd_path() {
 #if defined(__x86_64__) || defined(__i386__)
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
@@ -34,6 +32,8 @@ SimdPath best_simd_path() {
   return SimdPath::scalar;
 #endif
 }
+
+namespace {
 
 std::atomic<SimdPath> g_simd_path{best_simd_path()};
 

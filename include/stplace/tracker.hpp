@@ -25,6 +25,8 @@ void az_el_from_boresight(Vec3 boresight_B, double& az_rad, double& el_rad);
 /// the choice changes only the speed. Default: the best the CPU has.
 enum class SimdPath { scalar, sse2, avx2, avx512 };
 SimdPath simd_path();
+/// The fastest path this CPU can run (what simd_path() starts as).
+SimdPath best_simd_path();
 /// Chooses a path (tests and benchmarks compare them); one the CPU lacks falls
 /// back to the best it has. Returns the path now in use. Not for use while
 /// kernels run on other threads.
