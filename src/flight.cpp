@@ -1,5 +1,6 @@
 #include "stplace/flight.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace stplace {
@@ -152,6 +153,18 @@ void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std:
   for (std::size_t k = begin; k < end; ++k) {
     flight.next(s);
     record_step(h, k, s, setup);
+  }
+}
+
+void fly_in_tiles(const FlightSetup& setup, std::size_t replication, std::size_t tile_steps,
+                  const std::function<void(const AttitudeHistory& tile)>& each) {
+  AttitudeHistory tile = allocate_history(tile_steps);
+  Flight flight(setup, replication);
+  const std::size_t K = setup.steps();
+  for (std::size_t begin = 0; begin < K; begin += tile_steps) {
+    tile.steps = std::min(K - begin, tile_steps);
+    fly_into(flight, setup, tile, 0, tile.steps);
+    each(tile);
   }
 }
 

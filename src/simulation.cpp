@@ -82,15 +82,9 @@ ReplicationCounts count_replication(const AttitudeHistory& history,
 // overwritten at a time, so memory does not grow with the duration.
 ReplicationCounts count_flown(const FlightSetup& setup, std::size_t r,
                               const std::vector<Tracker>& trackers, Detail detail) {
-  AttitudeHistory tile = allocate_history(kTileSteps);
   ReplicationCounter counter(trackers, setup.constants.earth_radius_m, detail);
-  Flight flight(setup, r);
-  const std::size_t K = setup.steps();
-  for (std::size_t begin = 0; begin < K; begin += kTileSteps) {
-    const std::size_t n = std::min(K - begin, kTileSteps);
-    fly_into(flight, setup, tile, 0, n);
-    counter.add(tile, 0, n);
-  }
+  fly_in_tiles(setup, r, kTileSteps,
+               [&](const AttitudeHistory& tile) { counter.add(tile, 0, tile.steps); });
   return counter.result();
 }
 

@@ -67,34 +67,28 @@ SkyMap compute_sky_map(const Problem& problem, const SkyMapRequest& q, int threa
   std::vector<std::uint64_t> baseline(R, 0);
   // Each replication is flown one tile at a time (memory does not grow with the
   // duration); the counts of every direction add up over tiles.
+  std::vector<Tracker> others;  // a gain map's fixed trackers
+  for (std::size_t t = 0; t < n_trackers; ++t)
+    if (t != q.tracker) others.push_back(problem.trackers[t].tracker);
+  const PlacementTests others_tests(others, f.constants.earth_radius_m);
   parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    AttitudeHistory tile = allocate_history(kTileSteps);
-    Flight flight(f, r);
-    std::vector<std::uint8_t> others(kTileSteps), flags(kTileSteps), mask(kTileSteps);
-    for (std::size_t begin = 0; begin < K; begin += kTileSteps) {
-      const std::size_t n = std::min(K - begin, kTileSteps);
-      fly_into(flight, f, tile, 0, n);
-      tile.steps = n;
+    std::vector<std::uint8_t> c_k(kTileSteps), mask(kTileSteps);
+    std::vector<TrackerCounts> unused(others.size());
+    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
+      const std::size_t n = tile.steps;
       if (q.gain_term) {
         // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
-        std::fill(others.begin(), others.end(), std::uint8_t{0});
-        for (std::size_t t = 0; t < n_trackers; ++t) {
-          if (t == q.tracker) continue;
-          evaluate_tracker(tile, 0, n, problem.trackers[t].tracker, f.constants.earth_radius_m,
-                           flags.data());
-          for (std::size_t k = 0; k < n; ++k)
-            others[k] = static_cast<std::uint8_t>(others[k] + flags[k]);
-        }
+        evaluate_trackers(tile, 0, n, others_tests, c_k.data(), unused.data(), true);
         const auto m = static_cast<unsigned>(q.gain_term->m);
         for (std::size_t k = 0; k < n; ++k) {
-          mask[k] = others[k] == m - 1;
-          baseline[r] += others[k] >= m;
+          mask[k] = c_k[k] == m - 1;
+          baseline[r] += c_k[k] >= m;
         }
       }
       evaluate_directions(tile, exclusion, f.constants.earth_radius_m, dx, dy, dz,
                           q.gain_term ? mask.data() : nullptr, &sky[r * D], &sun[r * D],
                           &earth[r * D], &masked[r * D]);
-    }
+    });
   });
 
   const auto Kd = static_cast<double>(K);

@@ -5,6 +5,7 @@
 // is what every placement is then evaluated on.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "stplace/attitude.hpp"
@@ -109,6 +110,12 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
 /// (the streaming form: h can be one tile, refilled as the flight goes on).
 void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std::size_t begin,
               std::size_t end);
+
+/// Flies replication r of `setup` one tile of at most `tile_steps` steps at a
+/// time and hands each tile (its `steps` set to the tile's length) to `each`,
+/// in order: the streaming form, whose memory does not grow with the duration.
+void fly_in_tiles(const FlightSetup& setup, std::size_t replication, std::size_t tile_steps,
+                  const std::function<void(const AttitudeHistory& tile)>& each);
 
 /// Flies replication r of `setup` and keeps its history.
 AttitudeHistory build_history(const FlightSetup& setup, std::size_t replication);
