@@ -209,27 +209,30 @@ std::string outage_histogram_svg(const std::vector<std::vector<double>>& by_m, d
 std::vector<std::vector<double>> outage_durations(const Problem& problem, int max_m, int threads) {
   const FlightSetup& f = problem.flight;
   const std::vector<Tracker> trackers = problem.tracker_list();
-  const std::size_t R = f.replications, K = f.steps(), n = trackers.size();
+  const std::size_t R = f.replications, n = trackers.size();
   const std::size_t M = std::min<std::size_t>(static_cast<std::size_t>(max_m), n);
   std::vector<std::vector<std::vector<double>>> per(R, std::vector<std::vector<double>>(M));
+  const PlacementTests tests(trackers, f.constants.earth_radius_m);
   parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    const AttitudeHistory h = build_history(f, r);
-    std::vector<std::uint8_t> count(K, 0), flags(K);
-    for (const Tracker& t : trackers) {
-      evaluate_tracker(h, t, f.constants.earth_radius_m, flags.data());
-      for (std::size_t k = 0; k < K; ++k) count[k] = static_cast<std::uint8_t>(count[k] + flags[k]);
-    }
-    for (std::size_t m = 1; m <= M; ++m) {
-      std::size_t run = 0;
-      for (std::size_t k = 0; k <= K; ++k) {
-        if (k < K && count[k] < m) {
-          ++run;
-        } else if (run) {
-          per[r][m - 1].push_back(static_cast<double>(run) * f.step_s);
-          run = 0;
+    // Streamed tile by tile; a run open at a tile's end goes on into the next.
+    std::vector<std::uint8_t> c_k(kTileSteps);
+    std::vector<TrackerCounts> unused(n);
+    std::vector<std::size_t> run(M, 0);
+    auto close = [&](std::size_t m) {
+      if (run[m - 1]) per[r][m - 1].push_back(static_cast<double>(run[m - 1]) * f.step_s);
+      run[m - 1] = 0;
+    };
+    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
+      evaluate_trackers(tile, 0, tile.steps, tests, c_k.data(), unused.data(), true);
+      for (std::size_t k = 0; k < tile.steps; ++k)
+        for (std::size_t m = 1; m <= M; ++m) {
+          if (c_k[k] < m)
+            ++run[m - 1];
+          else
+            close(m);
         }
-      }
-    }
+    });
+    for (std::size_t m = 1; m <= M; ++m) close(m);  // runs cut by the window's end count
   });
   std::vector<std::vector<double>> out(M);
   for (std::size_t r = 0; r < R; ++r)
