@@ -81,10 +81,13 @@ OrbitAngles Orbit::angles(double t) const {
   OrbitAngles a;
   a.cos_raan = std::cos(raan);
   a.sin_raan = std::sin(raan);
-  a.cos_u = std::cos(argp + M);
-  a.sin_u = std::sin(argp + M);
-  a.cos_argp = std::cos(argp);
-  a.sin_argp = std::sin(argp);
+  if (circular()) {  // state_I reads u only
+    a.cos_u = std::cos(argp + M);
+    a.sin_u = std::sin(argp + M);
+  } else {  // omega and M only
+    a.cos_argp = std::cos(argp);
+    a.sin_argp = std::sin(argp);
+  }
   a.mean_anomaly_rad = M;
   return a;
 }

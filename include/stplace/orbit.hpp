@@ -71,7 +71,8 @@ class Orbit {
   StateVector state_I(double t_s) const;
   /// State in I from the angles of one instant (the formulas of state_I(t)).
   StateVector state_I(const OrbitAngles& angles) const;
-  /// The angles at t_s, by direct trigonometry.
+  /// The angles at t_s, by direct trigonometry (only those state_I reads for this
+  /// orbit: u when circular, omega and M otherwise).
   OrbitAngles angles(double t_s) const;
   bool circular() const { return elements_.eccentricity == 0.0; }
 
