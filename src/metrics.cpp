@@ -4,10 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
-
 namespace stplace {
 
 JointCounter::JointCounter(std::size_t trackers)
@@ -15,27 +11,74 @@ JointCounter::JointCounter(std::size_t trackers)
 
 namespace {
 
-// Bit j of words[j / 64] (least significant first) = 1 when c[j] < m: the
-// outage steps of one m, 64 steps a word, so that runs are walked a word at a
-// time and counted with popcount instead of step by step.
-void outage_bits(const std::uint8_t* c, std::size_t steps, std::uint8_t m, std::uint64_t* words) {
-  const std::size_t n_words = (steps + 63) / 64;
-  std::fill(words, words + n_words, 0);
-  std::size_t k = 0;
-#if defined(__SSE2__)
-  const __m128i below = _mm_set1_epi8(static_cast<char>(m - 1));
-  for (; k + 16 <= steps; k += 16) {
-    const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(c + k));
-    const auto bits = static_cast<std::uint64_t>(static_cast<std::uint32_t>(
-        _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_min_epu8(v, below), v))));  // c <= m - 1, unsigned
-    words[k / 64] |= bits << (k % 64);
+struct RunState {
+  std::uint64_t run, longest, total, starts;
+};
+
+// Whether x has a run of at least `length` set bits (1 <= length <= 64): y marks
+// the bits that start `have` set bits, doubled until the rest of `length` is
+// at most `have` more.
+bool has_run_of(std::uint64_t x, int length) {
+  std::uint64_t y = x;
+  int have = 1;
+  while (2 * have <= length) {
+    y &= y >> have;
+    have *= 2;
   }
-#endif
-  for (; k < steps; ++k) words[k / 64] |= static_cast<std::uint64_t>(c[k] < m) << (k % 64);
+  if (have < length) y &= y >> (length - have);
+  return y != 0;
 }
 
-int lowest_set_bit(std::uint64_t x) {  // x != 0
-  return __builtin_ctzll(x);
+int longest_run(std::uint64_t x) {  // rare: only when it can beat the longest so far
+  int n = 0;
+  for (; x; ++n) x &= x >> 1;
+  return n;
+}
+
+// One m's outage steps, 64 a word (bit set: fewer than m trackers see sky):
+// counts them, counts the runs that start here and carries the open run. A
+// word costs the same whatever its runs: the run at its start extends the open
+// run, the one at its end opens the next, and the runs inside are walked only
+// when one could be longer than the longest so far (never once that is 62 or more).
+// Compiled twice, with and without the POPCNT instruction, and chosen when the
+// program loads: without it, __builtin_popcountll is a call into libgcc that
+// cost a third of a placement evaluation.
+__attribute__((target_clones("popcnt", "default"))) void walk_outage_words(
+    const std::uint64_t* at_least, std::size_t steps, RunState& s) {
+  const std::size_t n_words = (steps + 63) / 64;
+  std::uint64_t previous =
+      s.run > 0;  // the step before this piece was out exactly when a run is open
+  for (std::size_t w = 0; w < n_words; ++w) {
+    const int valid = static_cast<int>(std::min<std::size_t>(64, steps - 64 * w));
+    const std::uint64_t in_window =
+        valid == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << valid) - 1;
+    const std::uint64_t x = ~at_least[w] & in_window;
+    s.total += static_cast<std::uint64_t>(__builtin_popcountll(x));
+    // A run starts where a step is out and the one before is not (one cut by the window's start
+    // counts).
+    s.starts += static_cast<std::uint64_t>(__builtin_popcountll(x & ~((x << 1) | previous)));
+    previous = (x >> (valid - 1)) & 1u;
+    if (x == 0) {  // sky throughout: the open run ends before this word
+      s.longest = std::max(s.longest, s.run);
+      s.run = 0;
+      continue;
+    }
+    if (x == in_window) {  // out throughout
+      s.run += static_cast<std::uint64_t>(valid);
+      continue;
+    }
+    // Sky somewhere in the word: the run at its start closes the open run.
+    const int lead = __builtin_ctzll(~x);
+    s.longest = std::max(s.longest, s.run + static_cast<std::uint64_t>(lead));
+    const int trail = __builtin_clzll(~(x << (64 - valid)));  // out steps at the word's end
+    const std::uint64_t trail_bits =
+        trail ? ((std::uint64_t{1} << trail) - 1) << (valid - trail) : 0;
+    const std::uint64_t inside = x & ~((std::uint64_t{1} << lead) - 1) & ~trail_bits;
+    if (inside != 0 && s.longest < 62 && has_run_of(inside, static_cast<int>(s.longest) + 1))
+      s.longest = static_cast<std::uint64_t>(longest_run(inside));
+    s.run = static_cast<std::uint64_t>(trail);
+  }
+  s.longest = std::max(s.longest, s.run);
 }
 
 }  // namespace
@@ -51,44 +94,24 @@ void JointCounter::add(std::span<const std::uint8_t* const> sky, std::size_t ste
 }
 
 void JointCounter::add_coverage(const std::uint8_t* coverage, std::size_t steps) {
-  const std::size_t n_words = (steps + 63) / 64;
-  words_.resize(n_words);
-  for (std::size_t i = 0; i < n_; ++i) {  // m = i + 1: an outage step has c_k <= i
-    outage_bits(coverage, steps, static_cast<std::uint8_t>(i + 1), words_.data());
-    // The step before this piece was out exactly when a run is open.
-    std::uint64_t run = run_[i], longest = outages_[i].longest_steps, previous = run > 0;
-    std::uint64_t total = 0, starts = 0;
-    for (std::size_t w = 0; w < n_words; ++w) {
-      const int valid = static_cast<int>(std::min<std::size_t>(64, steps - 64 * w));
-      const std::uint64_t x = words_[w];
-      total += static_cast<std::uint64_t>(__builtin_popcountll(x));
-      // A run starts where a step is out and the one before is not (one cut by the window's start
-      // counts).
-      starts += static_cast<std::uint64_t>(__builtin_popcountll(x & ~((x << 1) | previous)));
-      previous = (x >> (valid - 1)) & 1u;
-      int pos = 0;
-      while (pos < valid) {
-        const std::uint64_t rest = x >> pos;
-        if (rest & 1u) {  // in an outage: its length within this word
-          const std::uint64_t sky_after = ~rest;
-          const int length =
-              std::min(valid - pos, sky_after ? lowest_set_bit(sky_after) : 64 - pos);
-          run += static_cast<std::uint64_t>(length);
-          pos += length;
-        } else {  // a step with sky closes the open run
-          longest = std::max(longest, run);
-          run = 0;
-          if (rest == 0) break;  // sky to the end of the word
-          pos += lowest_set_bit(rest);
-        }
-      }
-      longest = std::max(longest, run);
-    }
-    at_least_[i] += steps - total;
-    outages_[i].count += starts;
-    outages_[i].total_steps += total;
-    outages_[i].longest_steps = longest;
-    run_[i] = run;
+  at_least_bits_.resize(n_ * kTileWords);
+  for (std::size_t begin = 0; begin < steps; begin += kTileSteps) {
+    const std::size_t n = std::min(kTileSteps, steps - begin);
+    std::fill(at_least_bits_.begin(), at_least_bits_.end(), 0);
+    set_at_least_bits(coverage + begin, 0, n, n_, at_least_bits_.data());
+    add_at_least(at_least_bits_.data(), n);
+  }
+}
+
+void JointCounter::add_at_least(const std::uint64_t* at_least, std::size_t steps) {
+  for (std::size_t i = 0; i < n_; ++i) {  // m = i + 1
+    RunState s{run_[i], outages_[i].longest_steps, 0, 0};
+    walk_outage_words(at_least + i * kTileWords, steps, s);
+    at_least_[i] += steps - s.total;
+    outages_[i].count += s.starts;
+    outages_[i].total_steps += s.total;
+    outages_[i].longest_steps = s.longest;
+    run_[i] = s.run;
   }
 }
 

@@ -28,6 +28,7 @@ class ReplicationCounter {
         sky_(trackers.size() * kTileSteps),
         causes_(breakdown_ ? kTileSteps : 0),
         rows_(trackers.size()),
+        at_least_(trackers.size() * kTileWords),
         joint_(trackers.size()) {
     counts_.trackers.resize(trackers.size());
     if (breakdown_) counts_.by_mode.resize(trackers.size());
@@ -36,8 +37,9 @@ class ReplicationCounter {
 
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
     if (!breakdown_) {  // the fast path: every tracker in one pass, straight to c_k
-      evaluate_trackers(h, begin, end, tests_, sky_.data(), counts_.trackers.data(), sky_only_);
-      joint_.add_coverage(sky_.data(), end - begin);
+      evaluate_trackers(h, begin, end, tests_, sky_.data(), counts_.trackers.data(), sky_only_,
+                        at_least_.data());
+      joint_.add_at_least(at_least_.data(), end - begin);
       return;
     }
     for (std::size_t t = 0; t < trackers_.size(); ++t) {
@@ -65,6 +67,7 @@ class ReplicationCounter {
   PlacementTests tests_;  ///< the fused kernel's constants, worked out once
   std::vector<std::uint8_t> sky_, causes_;
   std::vector<const std::uint8_t*> rows_;
+  std::vector<std::uint64_t> at_least_;  ///< c_k of a tile as bit rows (evaluate_trackers)
   JointCounter joint_;
   ReplicationCounts counts_;
 };

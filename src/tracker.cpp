@@ -200,19 +200,41 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
   return total;
 }
 
+void set_at_least_bits(const std::uint8_t* coverage, std::size_t from, std::size_t to,
+                       std::size_t T, std::uint64_t* at_least) {
+  for (std::size_t m = 1; m <= T; ++m) {
+    std::uint64_t* row = at_least + (m - 1) * kTileWords;
+    std::size_t j = from;
+#if defined(__SSE2__)
+    if (use_sse2()) {
+      for (; j < to && j % 16 != 0; ++j) row[j / 64] |= std::uint64_t{coverage[j] >= m} << (j % 64);
+      const __m128i below = _mm_set1_epi8(static_cast<char>(m - 1));
+      for (; j + 16 <= to; j += 16) {  // c >= m, unsigned: max(c, m - 1) != m - 1
+        const __m128i v = _mm_loadu_si128(reinterpret_cast<const __m128i*>(coverage + j));
+        const auto out = static_cast<std::uint32_t>(
+            _mm_movemask_epi8(_mm_cmpeq_epi8(_mm_max_epu8(v, below), below)));
+        row[j / 64] |= static_cast<std::uint64_t>(~out & 0xFFFFu) << (j % 64);
+      }
+    }
+#endif
+    for (; j < to; ++j) row[j / 64] |= std::uint64_t{coverage[j] >= m} << (j % 64);
+  }
+}
+
 void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                        const PlacementTests& placement, std::uint8_t* coverage,
-                       TrackerCounts* counts, bool sky_only) {
+                       TrackerCounts* counts, bool sky_only, std::uint64_t* at_least) {
   const std::vector<TrackerTest>& tests = placement.tests;
   const std::vector<std::uint8_t>& limit_as_previous = placement.limit_as_previous;
   const std::size_t T = tests.size();
+  if (at_least) std::fill(at_least, at_least + T * kTileWords, std::uint64_t{0});
   if (use_avx2()) {
     if (use_avx512())
       kernels::trackers_avx512(h, begin, end, tests.data(), limit_as_previous.data(), T, coverage,
-                               counts, sky_only);
+                               counts, sky_only, at_least);
     else
       kernels::trackers_avx2(h, begin, end, tests.data(), limit_as_previous.data(), T, coverage,
-                             counts, sky_only);
+                             counts, sky_only, at_least);
     return;
   }
   std::size_t k = begin;
@@ -289,6 +311,7 @@ void evaluate_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t 
         coverage[j - begin] = static_cast<std::uint8_t>(coverage[j - begin] + flags[j - k]);
     }
   }
+  if (at_least) set_at_least_bits(coverage, 0, end - begin, T, at_least);
 }
 
 namespace {

@@ -83,14 +83,17 @@ struct MapTile {
 /// or better.
 /// Every tracker of a placement in one pass over steps [begin, end) (at most
 /// 64 trackers; limit_as_previous[t]: tracker t has tracker t - 1's Earth
-/// limit): adds counts[t], writes c_k to coverage[0 .. end - begin).
+/// limit): adds counts[t], writes c_k to coverage[0 .. end - begin) and, with
+/// at_least not null, its bit rows (zeroed by the caller; evaluate_trackers).
 void trackers_avx2(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                    const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
-                   std::uint8_t* coverage, TrackerCounts* counts, bool sky_only);
+                   std::uint8_t* coverage, TrackerCounts* counts, bool sky_only,
+                   std::uint64_t* at_least);
 /// The same with AVX-512 (F, BW, VL); call only where simd_path() is avx512.
 void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                      const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
-                     std::uint8_t* coverage, TrackerCounts* counts, bool sky_only);
+                     std::uint8_t* coverage, TrackerCounts* counts, bool sky_only,
+                     std::uint64_t* at_least);
 /// Every direction over one map tile: adds the counts of direction d to
 /// sky[d], sun[d], earth[d] and masked[d] (masked only with `with_mask`).
 void directions_avx2(const MapTile& tile, bool with_mask, const float* dir_x, const float* dir_y,

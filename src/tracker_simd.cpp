@@ -7,6 +7,8 @@
 // every step exactly as it does.
 #include "tracker_kernels.hpp"
 
+#include <cstring>
+
 #if defined(__x86_64__) || defined(__i386__)
 #include <immintrin.h>
 
@@ -31,7 +33,8 @@ __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std
                                                    std::size_t end, const TrackerTest* tests,
                                                    const std::uint8_t* limit_as_previous,
                                                    std::size_t T, std::uint8_t* coverage,
-                                                   TrackerCounts* counts, bool sky_only) {
+                                                   TrackerCounts* counts, bool sky_only,
+                                                   std::uint64_t* at_least) {
   // Per-tracker lane counts (sun, earth, sky) live in L1; the step data are
   // loaded once for all trackers.
   constexpr std::size_t kMaxAtOnce = 64;
@@ -83,6 +86,13 @@ __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std
     const __m128i c16 =
         _mm_packs_epi32(_mm256_castsi256_si128(c_k), _mm256_extracti128_si256(c_k, 1));
     _mm_storel_epi64(reinterpret_cast<__m128i*>(&coverage[k - begin]), _mm_packus_epi16(c16, c16));
+    if (at_least)  // eight bits of each row: c_k > m - 1 (bytes of a word little-endian, as on x86)
+      for (std::size_t m = 0; m < n_t; ++m) {
+        const auto bits = static_cast<std::uint8_t>(_mm256_movemask_ps(
+            _mm256_castsi256_ps(_mm256_cmpgt_epi32(c_k, _mm256_set1_epi32(static_cast<int>(m))))));
+        std::memcpy(reinterpret_cast<unsigned char*>(at_least + m * kTileWords) + (k - begin) / 8,
+                    &bits, 1);
+      }
   }
   for (std::size_t t = 0; t < n_t; ++t)
     for (int j = 0; j < 8; ++j) {
@@ -90,6 +100,7 @@ __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std
       counts[t].earth += static_cast<std::uint64_t>(acc[t][1][j]);
       counts[t].sky += static_cast<std::uint64_t>(acc[t][2][j]);
     }
+  const std::size_t tail = k;
   for (; k < end; ++k) {  // the tail, one step at a time
     std::uint8_t c_k = 0;
     for (std::size_t t = 0; t < n_t; ++t) {
@@ -99,6 +110,7 @@ __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std
     }
     coverage[k - begin] = c_k;
   }
+  if (at_least) set_at_least_bits(coverage, tail - begin, end - begin, n_t, at_least);
 }
 
 namespace {
@@ -192,7 +204,7 @@ template <std::size_t kTrackers, bool kSkyOnly>
 __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512_for(
     const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest* tests,
     const std::uint8_t* limit_as_previous, std::size_t T, std::uint8_t* coverage,
-    TrackerCounts* counts) {
+    TrackerCounts* counts, std::uint64_t* at_least) {
   constexpr std::size_t kMaxAtOnce = kTrackers ? kTrackers : 64;
   std::uint64_t sun_n[kMaxAtOnce] = {}, earth_n[kMaxAtOnce] = {}, sky_n[kMaxAtOnce] = {};
   const __m512 one = _mm512_set1_ps(1.0f), zero = _mm512_setzero_ps();
@@ -237,12 +249,20 @@ __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512
       c_k = _mm512_mask_add_epi32(c_k, clear, c_k, one_i);
     }
     _mm_storeu_si128(reinterpret_cast<__m128i*>(&coverage[k - begin]), _mm512_cvtepi32_epi8(c_k));
+    if (at_least)  // sixteen bits of each row: c_k > m - 1 (bytes of a word little-endian, as on
+                   // x86)
+      for (std::size_t m = 0; m < n_t; ++m) {
+        const __mmask16 bits = _mm512_cmpgt_epu32_mask(c_k, _mm512_set1_epi32(static_cast<int>(m)));
+        std::memcpy(reinterpret_cast<unsigned char*>(at_least + m * kTileWords) + (k - begin) / 8,
+                    &bits, 2);
+      }
   }
   for (std::size_t t = 0; t < n_t; ++t) {
     counts[t].sun += sun_n[t];
     counts[t].earth += earth_n[t];
     counts[t].sky += sky_n[t];
   }
+  const std::size_t tail = k;
   for (; k < end; ++k) {  // the tail, one step at a time
     std::uint8_t c_k = 0;
     for (std::size_t t = 0; t < n_t; ++t) {
@@ -252,31 +272,40 @@ __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512
     }
     coverage[k - begin] = c_k;
   }
+  if (at_least) set_at_least_bits(coverage, tail - begin, end - begin, n_t, at_least);
 }
 
 template <bool kSkyOnly>
 void trackers_avx512_dispatch(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                               const TrackerTest* tests, const std::uint8_t* same, std::size_t T,
-                              std::uint8_t* coverage, TrackerCounts* counts) {
+                              std::uint8_t* coverage, TrackerCounts* counts,
+                              std::uint64_t* at_least) {
   switch (T) {
     case 2:
-      return trackers_avx512_for<2, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
+      return trackers_avx512_for<2, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts,
+                                              at_least);
     case 3:
-      return trackers_avx512_for<3, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
+      return trackers_avx512_for<3, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts,
+                                              at_least);
     case 4:
-      return trackers_avx512_for<4, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
+      return trackers_avx512_for<4, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts,
+                                              at_least);
     default:
-      return trackers_avx512_for<0, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts);
+      return trackers_avx512_for<0, kSkyOnly>(h, begin, end, tests, same, T, coverage, counts,
+                                              at_least);
   }
 }
 
 void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                      const TrackerTest* tests, const std::uint8_t* limit_as_previous, std::size_t T,
-                     std::uint8_t* coverage, TrackerCounts* counts, bool sky_only) {
+                     std::uint8_t* coverage, TrackerCounts* counts, bool sky_only,
+                     std::uint64_t* at_least) {
   if (sky_only)
-    trackers_avx512_dispatch<true>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+    trackers_avx512_dispatch<true>(h, begin, end, tests, limit_as_previous, T, coverage, counts,
+                                   at_least);
   else
-    trackers_avx512_dispatch<false>(h, begin, end, tests, limit_as_previous, T, coverage, counts);
+    trackers_avx512_dispatch<false>(h, begin, end, tests, limit_as_previous, T, coverage, counts,
+                                    at_least);
 }
 
 #if defined(__GNUC__) && !defined(__clang__)

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 using namespace stplace;
 
@@ -12,6 +14,31 @@ JointCounts joint_of(const std::vector<std::vector<std::uint8_t>>& rows) {
   std::vector<const std::uint8_t*> pointers;
   for (const auto& r : rows) pointers.push_back(r.data());
   return joint_counts(pointers, rows.at(0).size());
+}
+
+// The joint measures step by step, the plain way: the independent truth for
+// JointCounter's word-wise walk.
+JointCounts joint_step_by_step(const std::vector<std::vector<std::uint8_t>>& rows) {
+  const std::size_t T = rows.size(), K = rows.at(0).size();
+  JointCounts j{std::vector<std::uint64_t>(T, 0), std::vector<OutageCounts>(T)};
+  for (std::size_t m = 1; m <= T; ++m) {
+    std::uint64_t run = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      std::size_t c = 0;
+      for (const auto& row : rows) c += row[k];
+      OutageCounts& o = j.outages[m - 1];
+      if (c >= m) {
+        ++j.at_least[m - 1];
+        run = 0;
+        continue;
+      }
+      if (run == 0) ++o.count;
+      ++run;
+      ++o.total_steps;
+      o.longest_steps = std::max(o.longest_steps, run);
+    }
+  }
+  return j;
 }
 
 }  // namespace
@@ -75,6 +102,29 @@ TEST(Aggregate, OutagesAcrossReplicationsAndObjective) {
   EXPECT_EQ(terms[3].key(), "longest_outage_2");
 }
 
+// Runs of every length inside, across and at the ends of 64-step words: rows
+// of independent steps, each blind with probability p, from sparse to dense.
+TEST(Joint, WordWiseWalkAgreesWithTheStepByStepCount) {
+  std::uint64_t x = 987654321;
+  for (const double p : {0.02, 0.3, 0.5, 0.8, 0.97}) {
+    const std::size_t K = 3000 + static_cast<std::size_t>(p * 100);  // not a multiple of 64
+    std::vector<std::vector<std::uint8_t>> rows(3, std::vector<std::uint8_t>(K));
+    for (auto& row : rows)
+      for (std::size_t k = 0; k < K; ++k) {
+        x = x * 6364136223846793005ull + 1442695040888963407ull;
+        row[k] = static_cast<double>(x >> 11) * 0x1.0p-53 >= p;
+      }
+    const JointCounts fast = joint_of(rows), plain = joint_step_by_step(rows);
+    for (std::size_t i = 0; i < 3; ++i) {
+      SCOPED_TRACE("p " + std::to_string(p) + " m " + std::to_string(i + 1));
+      EXPECT_EQ(fast.at_least[i], plain.at_least[i]);
+      EXPECT_EQ(fast.outages[i].count, plain.outages[i].count);
+      EXPECT_EQ(fast.outages[i].longest_steps, plain.outages[i].longest_steps);
+      EXPECT_EQ(fast.outages[i].total_steps, plain.outages[i].total_steps);
+    }
+  }
+}
+
 TEST(Joint, CounterFedInPiecesEqualsTheWholeWindow) {
   // Outage runs that cross piece boundaries must stay one run: pseudo-random
   // rows with long blind stretches, cut at uneven places.
@@ -87,6 +137,13 @@ TEST(Joint, CounterFedInPiecesEqualsTheWholeWindow) {
       row[k] = ((k / 300) % 3 == 0) ? 0 : static_cast<std::uint8_t>((x >> 60) & 1u);
     }
   const JointCounts whole = joint_of(rows);
+  const JointCounts plain = joint_step_by_step(rows);
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(whole.at_least[i], plain.at_least[i]);
+    EXPECT_EQ(whole.outages[i].count, plain.outages[i].count);
+    EXPECT_EQ(whole.outages[i].longest_steps, plain.outages[i].longest_steps);
+    EXPECT_EQ(whole.outages[i].total_steps, plain.outages[i].total_steps);
+  }
   JointCounter counter(3);
   for (std::size_t begin = 0, piece = 1; begin < K; begin += piece, piece = piece * 3 + 7) {
     const std::size_t n = std::min(piece, K - begin);

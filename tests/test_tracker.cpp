@@ -149,6 +149,29 @@ TEST(Tracker, AtmosphereAboveTheSatelliteBlocksHalfTheSky) {
 // against whole tiles, for trackers with different and with shared Earth
 // limits; the fused placement kernel's c_k against the sum of the
 // single-tracker flags; the map kernel's counts against the tracker kernel's.
+// The at-least bit rows from c_k bytes on a range that starts and ends
+// mid-word (the SIMD kernels' tails start there), on every path.
+TEST(Tracker, AtLeastBitsFromCoverageMatchTheirDefinition) {
+  std::vector<std::uint8_t> coverage(kTileSteps);
+  for (std::size_t j = 0; j < kTileSteps; ++j)
+    coverage[j] = static_cast<std::uint8_t>((j * 7 + j / 13) % 5);
+  const SimdPath best = simd_path();
+  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2}) {
+    if (set_simd_path(path) != path) continue;
+    for (std::size_t from : {std::size_t{0}, std::size_t{5}, std::size_t{56}}) {
+      const std::size_t to = kTileSteps - 3;
+      std::vector<std::uint64_t> bits(4 * kTileWords, 0);
+      set_at_least_bits(coverage.data(), from, to, 4, bits.data());
+      for (std::size_t m = 1; m <= 4; ++m)
+        for (std::size_t j = 0; j < kTileSteps; ++j)
+          ASSERT_EQ((bits[(m - 1) * kTileWords + j / 64] >> (j % 64)) & 1u,
+                    j >= from && j < to && coverage[j] >= m)
+              << simd_path_name(path) << " from " << from << " m " << m << " j " << j;
+    }
+  }
+  set_simd_path(best);
+}
+
 TEST(Tracker, EverySimdPathMakesTheSameDecisionAtEveryStep) {
   FlightSetup f = circular_setup(500, 97.4, 30);
   f.duration_s = 86400;
@@ -181,11 +204,23 @@ TEST(Tracker, EverySimdPathMakesTheSameDecisionAtEveryStep) {
     std::vector<std::uint8_t> coverage(kTileSteps);
     std::vector<TrackerCounts> counts(3);
     const PlacementTests placement(trackers, R);
+    std::vector<std::uint64_t> at_least(3 * kTileWords);
     for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
       const std::size_t end = std::min(h.steps, begin + kTileSteps);
       evaluate_trackers(h, begin, end, placement, coverage.data(), counts.data());
       for (std::size_t k = begin; k < end; ++k)
         ASSERT_EQ(coverage[k - begin], rows[0][k] + rows[1][k] + rows[2][k]) << "step " << k;
+      // The same c_k as bit rows (the buffer starts dirty: the kernel must clear it).
+      std::fill(at_least.begin(), at_least.end(), ~std::uint64_t{0});
+      TrackerCounts again[3];
+      evaluate_trackers(h, begin, end, placement, coverage.data(), again, true, at_least.data());
+      for (std::size_t m = 1; m <= 3; ++m)
+        for (std::size_t j = 0; j < kTileSteps; ++j) {
+          const bool bit = (at_least[(m - 1) * kTileWords + j / 64] >> (j % 64)) & 1u;
+          const std::size_t k = begin + j;
+          const bool want = k < end && rows[0][k] + rows[1][k] + rows[2][k] >= static_cast<int>(m);
+          ASSERT_EQ(bit, want) << "m " << m << " step " << k;
+        }
     }
     // The map kernel with the first tracker's exclusion angles, on all three boresights
     // (odd count: the AVX2 pairing's last direction) and a gain mask.

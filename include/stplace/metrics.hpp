@@ -37,15 +37,18 @@ class JointCounter {
   void add(std::span<const std::uint8_t* const> sky, std::size_t steps);
   /// The next `steps` steps given as c_k, the number of trackers seeing sky.
   void add_coverage(const std::uint8_t* coverage, std::size_t steps);
+  /// The next `steps` (<= kTileSteps) steps as evaluate_trackers' at-least bit
+  /// rows (one row of kTileWords words for each m = 1 .. trackers).
+  void add_at_least(const std::uint64_t* at_least, std::size_t steps);
   JointCounts result() const;
 
  private:
   std::size_t n_;
   std::vector<std::uint64_t> at_least_;
   std::vector<OutageCounts> outages_;
-  std::vector<std::uint64_t> run_;    ///< per m: the run open at the piece's end (0: none)
-  std::vector<std::uint8_t> c_;       ///< c_k of the current piece
-  std::vector<std::uint64_t> words_;  ///< one m's outage steps as bits
+  std::vector<std::uint64_t> run_;            ///< per m: the run open at the piece's end (0: none)
+  std::vector<std::uint8_t> c_;               ///< c_k of the current piece
+  std::vector<std::uint64_t> at_least_bits_;  ///< add_coverage's bit rows of one tile
 };
 
 /// Why a tracker is blind, per attitude mode, over one or more replications.

@@ -64,6 +64,8 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& history, const Tracker& tr
 /// tile of the history (29 bytes a step) and its flags stay in the L1 cache
 /// while every tracker of a placement reads it.
 inline constexpr std::size_t kTileSteps = 1024;
+/// 64-bit words of one bit row of a tile (one bit a step).
+inline constexpr std::size_t kTileWords = kTileSteps / 64;
 
 /// The same on steps [begin, end) only, end - begin <= kTileSteps; sky_out (not
 /// null) and cause_out get end - begin entries, from index 0.
@@ -95,9 +97,21 @@ struct PlacementTests {
 /// to coverage[0 .. end - begin). Decisions are evaluate_tracker's, bit for bit.
 /// `sky_only`: only counts[t].sky is needed (the optimiser's inner loop); the Sun
 /// and Earth counts may then be left out, which saves some of the work.
+/// With `at_least` not null (T * kTileWords words, end - begin <= kTileSteps), c_k
+/// also goes there as bit rows, the form the joint measures count in: bit j % 64 of
+/// at_least[(m - 1) * kTileWords + j / 64] is 1 when at least m trackers see sky
+/// at step begin + j (m = 1 .. T; bits past end - begin are 0). The SIMD kernels
+/// make them from c_k in registers, so no second pass over c_k is needed.
 void evaluate_trackers(const AttitudeHistory& history, std::size_t begin, std::size_t end,
                        const PlacementTests& placement, std::uint8_t* coverage,
-                       TrackerCounts* counts, bool sky_only = false);
+                       TrackerCounts* counts, bool sky_only = false,
+                       std::uint64_t* at_least = nullptr);
+
+/// The at-least bit rows of evaluate_trackers from c_k bytes: sets the bits of
+/// steps [from, to) of a tile (to <= kTileSteps) in rows m = 1 .. T, which must be
+/// 0 there beforehand. coverage[j] is c_k of step j of the tile.
+void set_at_least_bits(const std::uint8_t* coverage, std::size_t from, std::size_t to,
+                       std::size_t T, std::uint64_t* at_least);
 
 /// The same tests for many boresights at once (the sky-map kernel): directions
 /// (dir_x, dir_y, dir_z, unit, body axes, single precision) share the
