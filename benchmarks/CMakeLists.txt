@@ -6,7 +6,7 @@ target_link_libraries(bench_simulation PRIVATE stplace_model benchmark::benchmar
 if(STPLACE_BUILD_TESTS)
   # Smoke mode: keeps the benchmarks compiling and running; numbers come from scripts/bench.
   add_test(NAME benchmarks.smoke
-           COMMAND bench_simulation --benchmark_min_time=0.01 --benchmark_filter=/8640)
+           COMMAND bench_simulation --benchmark_min_time=0.01 --benchmark_filter=/8640|/17280)
 endif()
 
 add_executable(bench_study bench_study.cpp)

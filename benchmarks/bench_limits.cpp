@@ -17,28 +17,9 @@ using namespace stplace;
 
 namespace {
 
-// Sums of eight independent lanes: bound by loads, not by the add latency. The
-// AVX2 copy reads 32 bytes an instruction, as the AVX2 kernels do.
-float sum_sse2(const float* data, std::size_t n) {
-  float s[8] = {};
-  for (std::size_t i = 0; i + 8 <= n; i += 8)
-    for (int j = 0; j < 8; ++j) s[j] += data[i + static_cast<std::size_t>(j)];
-  return s[0] + s[1] + s[2] + s[3] + s[4] + s[5] + s[6] + s[7];
-}
-#if defined(__x86_64__)
-__attribute__((target("avx2"))) float sum_avx2(const float* data, std::size_t n) {
-  float s[16] = {};
-  for (std::size_t i = 0; i + 16 <= n; i += 16)
-    for (int j = 0; j < 16; ++j) s[j] += data[i + static_cast<std::size_t>(j)];
-  float total = 0;
-  for (float x : s) total += x;
-  return total;
-}
-#endif
-
-bool have_avx2() {  // the kernels' own CPU check
-  return best_simd_path() >= SimdPath::avx2;
-}
+using bench::have_avx2;
+using bench::sum_avx2;
+using bench::sum_sse2;
 
 // Streaming read bandwidth over arrays as large as the histories the kernels read:
 // BM_EvaluatePlacement's (2 x 8640, 2 x 864000 and 2 x 3153600 steps x 31 bytes:

@@ -2,6 +2,8 @@
 // evaluating a placement on a cached history. Run: scripts/bench.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <string>
 #include <vector>
 
@@ -80,6 +82,91 @@ BENCHMARK(BM_EvaluatePlacement)
     ->ArgsProduct({{8640}, {1}, {0, 1, 2, 3}})
     ->ArgsProduct({{864000, 3153600}, {1, 2}, {0, 1, 2, 3}})
     ->UseRealTime();
+
+// The fused placement kernel alone (evaluate_trackers over one history, tile by
+// tile, as HistoryCache::evaluate calls it), without the joint counting that
+// BM_EvaluatePlacement adds: range(0) steps (17280: cache-resident, 6307200: far
+// beyond the L3, as BM_EvaluatePlacement's 2 x 8640 and 2 x 3153600), range(1)
+// the SIMD path, range(2) 1 = sky counts only (the optimiser's objective).
+void BM_PlacementKernel(benchmark::State& state) {
+  if (!use_path(state, 1)) return;
+  const auto n = static_cast<std::size_t>(state.range(0));
+  const bool sky_only = state.range(2) == 1;
+  const FlightSetup f = default_flight(n);
+  const AttitudeHistory h = build_history(f, 0);
+  const std::vector<Tracker> trackers = three_trackers();
+  const PlacementTests tests(trackers, f.constants.earth_radius_m);
+  std::vector<std::uint8_t> coverage(kTileSteps);
+  for (auto _ : state) {
+    TrackerCounts counts[3];
+    for (std::size_t b = 0; b < h.steps; b += kTileSteps)
+      evaluate_trackers(h, b, std::min(h.steps, b + kTileSteps), tests, coverage.data(), counts,
+                        sky_only);
+    benchmark::DoNotOptimize(counts);
+    benchmark::ClobberMemory();
+  }
+  const auto steps = static_cast<double>(state.iterations()) * static_cast<double>(n);
+  state.counters["tracker_steps_per_s"] =
+      benchmark::Counter(3 * steps, benchmark::Counter::kIsRate);
+  state.counters["bytes_per_s"] = benchmark::Counter(
+      steps * static_cast<double>(kHistoryBytesPerStep - 2), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PlacementKernel)
+    ->ArgsProduct({{2 * 8640, 2 * 3153600}, {1, 2, 3}, {0, 1}})
+    ->UseRealTime();
+
+// The placement evaluation of BM_EvaluatePlacement and a streaming read of as many
+// bytes (BM_StreamingRead's), timed back to back in every iteration, in turns of
+// which goes first: the fraction of the streaming bandwidth the evaluation reaches,
+// measured so that it does not depend on what else this machine is doing (its
+// speed changes by up to 5x from one minute to the next, and the two separate
+// benchmarks run minutes apart). range(1) threads: with 2, the evaluation runs
+// two replications at once and two threads read half of the bytes each.
+void BM_PlacementAgainstStreaming(benchmark::State& state) {
+  const auto steps = static_cast<std::size_t>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const FlightSetup f = default_flight(steps);
+  const HistoryCache cache(f, threads);
+  const std::vector<Tracker> trackers = three_trackers();
+  const std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0}};
+  const double bytes =
+      static_cast<double>(f.replications * steps) * static_cast<double>(kHistoryBytesPerStep - 2);
+  const auto per_thread = static_cast<std::size_t>(bytes / sizeof(float)) / threads;
+  std::vector<std::vector<float>> arrays(threads, std::vector<float>(per_thread, 1.0f));
+  const auto read = [&] {
+    if (threads == 1)
+      return benchmark::DoNotOptimize(bench::streaming_sum(arrays[0].data(), per_thread));
+    parallel_for(arrays.size(), threads, [&](std::size_t i, std::size_t) {
+      benchmark::DoNotOptimize(bench::streaming_sum(arrays[i].data(), per_thread));
+    });
+  };
+  const auto evaluate = [&] {
+    benchmark::DoNotOptimize(cache.evaluate(trackers, objective).objective);
+  };
+  using clock = std::chrono::steady_clock;
+  const auto seconds = [](auto&& work) {
+    const auto t0 = clock::now();
+    work();
+    return std::chrono::duration<double>(clock::now() - t0).count();
+  };
+  double read_s = 0, evaluate_s = 0;
+  bool read_first = true;
+  for (auto _ : state) {
+    if (read_first) read_s += seconds(read);
+    evaluate_s += seconds(evaluate);
+    if (!read_first) read_s += seconds(read);
+    read_first = !read_first;
+  }
+  const auto n = static_cast<double>(state.iterations());
+  state.counters["evaluation_bytes_per_s"] = n * bytes / evaluate_s;
+  state.counters["streaming_bytes_per_s"] = n * bytes / read_s;
+  state.counters["fraction_of_streaming"] = read_s / evaluate_s;
+  state.SetLabel(std::string(simd_path_name(simd_path())));
+}
+BENCHMARK(BM_PlacementAgainstStreaming)
+    ->Args({8640, 1})  // cache-resident: two threads would only time their start
+    ->ArgsProduct({{864000, 3153600}, {1, 2}})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
