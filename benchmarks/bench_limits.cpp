@@ -52,63 +52,90 @@ BENCHMARK(BM_StreamingRead)
     ->Threads(2)
     ->UseRealTime();
 
-// Peak single-precision arithmetic: ten independent multiply-add chains held in
-// registers (two multiplies and one add a lane a round, no FMA, as in stplace's
-// kernels); range(0) 1 = AVX2 (8 floats a vector instead of 4).
-template <typename V>
-V peak_chains(int rounds, V x) {
-  V acc[10];
-  for (int i = 0; i < 10; ++i) acc[i] = x + static_cast<float>(i);
+// Peak single-precision arithmetic, no FMA (as in stplace's kernels): kChains
+// independent multiply chains and as many independent add chains, interleaved
+// and held in registers, so that every multiply and add unit has work every
+// cycle and none waits on a result (kChains >= latency x units of each kind).
+// Every operation counts one FLOP a lane. Inlined into each instruction set's
+// wrapper below, so the same source compiles to SSE2, AVX2 and AVX-512.
+// (The earlier version, a = a * m + x * c, counted x * c, which the compiler
+// hoists out of the loop, and waited on each chain's multiply-add latency.)
+template <typename V, int kChains>
+[[gnu::always_inline]] inline float peak_chains(int rounds) {
+  constexpr int kLanes = static_cast<int>(sizeof(V) / sizeof(float));
+  V x;
+  for (int i = 0; i < kLanes; ++i) x[i] = 1.0f + 0.01f * static_cast<float>(i);
+  V mul[kChains], add[kChains];
+  for (int i = 0; i < kChains; ++i) {
+    mul[i] = x + static_cast<float>(i);
+    add[i] = x - static_cast<float>(i);
+  }
   const V m = x * 0.0f + 0.999999f, c = x * 0.0f + 1e-7f;
   for (int r = 0; r < rounds; ++r)
-    for (auto& a : acc) a = a * m + x * c;
-  V total = acc[0];
-  for (int i = 1; i < 10; ++i) total += acc[i];
-  return total;
+    for (int i = 0; i < kChains; ++i) {
+      mul[i] = mul[i] * m;
+      add[i] = add[i] + c;
+    }
+  V total = mul[0] + add[0];
+  for (int i = 1; i < kChains; ++i) total += mul[i] + add[i];
+  float out = 0;
+  for (int i = 0; i < kLanes; ++i) out += total[i];
+  return out;
 }
 using V4 = float __attribute__((vector_size(16)));
+using V8 = float __attribute__((vector_size(32)));
+using V16 = float __attribute__((vector_size(64)));
+constexpr int kChains16 = 7;   ///< 14 chains + 2 constants in SSE2's and AVX2's 16 registers
+constexpr int kChains32 = 14;  ///< AVX-512 has 32 registers
 float peak_sse2(int rounds) {
-  const V4 v = peak_chains<V4>(rounds, V4{1.0f, 1.1f, 1.2f, 1.3f});
-  return v[0] + v[1] + v[2] + v[3];
+  return peak_chains<V4, kChains16>(rounds);
 }
 #if defined(__x86_64__)
-using V8 = float __attribute__((vector_size(32)));
 __attribute__((target("avx2"))) float peak_avx2(int rounds) {
-  V8 acc[10];
-  const V8 x = {1.0f, 1.1f, 1.2f, 1.3f, 1.4f, 1.5f, 1.6f, 1.7f};
-  for (int i = 0; i < 10; ++i) acc[i] = x + static_cast<float>(i);
-  const V8 m = x * 0.0f + 0.999999f, c = x * 0.0f + 1e-7f;
-  for (int r = 0; r < rounds; ++r)
-    for (auto& a : acc) a = a * m + x * c;
-  V8 total = acc[0];
-  for (int i = 1; i < 10; ++i) total += acc[i];
-  float out = 0;
-  for (int i = 0; i < 8; ++i) out += total[i];
-  return out;
+  return peak_chains<V8, kChains16>(rounds);
+}
+// The same 256-bit operations with AVX-512VL's 32 registers, so that twice the
+// chains cover the units' latency (on this project's Zen machines seven chains a
+// kind left them waiting: 90 against 112 GFLOP/s); used where the CPU has them.
+__attribute__((target("avx2,avx512f,avx512vl"))) float peak_avx2_wide(int rounds) {
+  return peak_chains<V8, kChains32>(rounds);
+}
+// Where the CPU splits 512-bit operations into two 256-bit halves (AMD Zen 4)
+// this peak is AVX2's; on CPUs with full-width units, twice that.
+__attribute__((target("avx512f"))) float peak_avx512(int rounds) {
+  return peak_chains<V16, kChains32>(rounds);
 }
 #endif
 
+// range(0): 0 SSE2, 1 AVX2 (256-bit operations), 2 AVX-512 (as SimdPath minus one).
 void BM_PeakFlops(benchmark::State& state) {
-  const bool avx2 = state.range(0) == 1;
-  if (avx2 && !have_avx2()) {
-    state.SkipWithError("no AVX2");
+  const auto path = static_cast<SimdPath>(state.range(0) + 1);
+  if (best_simd_path() < path) {
+    state.SkipWithError("this CPU lacks the instruction set");
     return;
   }
   const int rounds = 10000;
+  const bool wide = best_simd_path() == SimdPath::avx512;  // 32 registers for the AVX2 chains
   for (auto _ : state) {
 #if defined(__x86_64__)
-    benchmark::DoNotOptimize(avx2 ? peak_avx2(rounds) : peak_sse2(rounds));
+    benchmark::DoNotOptimize(path == SimdPath::avx512 ? peak_avx512(rounds)
+                             : path != SimdPath::avx2 ? peak_sse2(rounds)
+                             : wide                   ? peak_avx2_wide(rounds)
+                                                      : peak_avx2(rounds));
 #else
     benchmark::DoNotOptimize(peak_sse2(rounds));
 #endif
   }
-  const double lanes = avx2 ? 8 : 4;
+  const double lanes = path == SimdPath::avx512 ? 16 : path == SimdPath::avx2 ? 8 : 4;
+  const double chains =
+      path == SimdPath::avx512 || (path == SimdPath::avx2 && wide) ? kChains32 : kChains16;
   state.counters["flops"] =
-      benchmark::Counter(3.0 * 10 * lanes * rounds * static_cast<double>(state.iterations()),
+      benchmark::Counter(2 * chains * lanes * rounds * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
-  state.SetLabel(avx2 ? "avx2" : "sse2");
+  state.SetLabel(std::string(simd_path_name(path)) +
+                 (path == SimdPath::avx2 && wide ? ", 32 registers" : ""));
 }
-BENCHMARK(BM_PeakFlops)->Arg(0)->Arg(1);
+BENCHMARK(BM_PeakFlops)->Arg(0)->Arg(1)->Arg(2);
 
 // The naive way: no cached history, double precision, one tracker at a time, the
 // attitude recomputed per evaluation, no threads, acos angles.

@@ -110,6 +110,11 @@ void BM_PlacementKernel(benchmark::State& state) {
       benchmark::Counter(3 * steps, benchmark::Counter::kIsRate);
   state.counters["bytes_per_s"] = benchmark::Counter(
       steps * static_cast<double>(kHistoryBytesPerStep - 2), benchmark::Counter::kIsRate);
+  // Single-precision operations a step, set against BM_PeakFlops: the Earth limit
+  // once (the three trackers share it: 4 multiplies, min, max, subtract twice,
+  // sqrt = 9) and, per tracker, two dot products (6 multiplies, 4 adds) and two
+  // comparisons (12).
+  state.counters["flops"] = benchmark::Counter(steps * (9 + 3 * 12), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PlacementKernel)
     ->ArgsProduct({{2 * 8640, 2 * 3153600}, {1, 2, 3}, {0, 1}})
