@@ -392,6 +392,11 @@ void directions_kernel(const AttitudeHistory& h, const TrackerTest& c, std::span
     tile->fill(h, begin, end, c, mask);
     const MapTile& t = *tile;
     const auto n = static_cast<std::uint32_t>(t.steps);
+    if (use_avx512()) {
+      kernels::directions_avx512(t, kMasked, dir_x.data(), dir_y.data(), dir_z.data(), D, sky, sun,
+                                 earth, masked);
+      continue;
+    }
     if (use_avx2()) {
       kernels::directions_avx2(t, kMasked, dir_x.data(), dir_y.data(), dir_z.data(), D, sky, sun,
                                earth, masked);

@@ -42,22 +42,22 @@ void tracker_scalar(const AttitudeHistory& h, std::size_t begin, std::size_t end
 }
 
 // One tile of steps laid out for the map kernel: the step data copied
-// contiguously, padded to whole groups of eight, with the Earth limit cos(rho_E + extra)
-// and the Sun threshold (cos s where the Sun can blind, +inf where it cannot)
+// contiguously, padded to whole groups of sixteen (AVX-512's vector), with the Earth limit
+// cos(rho_E + extra) and the Sun threshold (cos s where the Sun can blind, +inf where it cannot)
 // worked out once for every direction. Padding steps can neither blind nor
 // block, and are masked out.
 struct MapTile {
   static constexpr std::size_t kCapacity = kTileSteps;
-  alignas(32) float sx[kCapacity], sy[kCapacity], sz[kCapacity];
-  alignas(32) float nx[kCapacity], ny[kCapacity], nz[kCapacity];
-  alignas(32) float cos_limit[kCapacity], sun_threshold[kCapacity];
-  alignas(32) std::int32_t mask[kCapacity];  // -1 where the gain mask is set
+  alignas(64) float sx[kCapacity], sy[kCapacity], sz[kCapacity];
+  alignas(64) float nx[kCapacity], ny[kCapacity], nz[kCapacity];
+  alignas(64) float cos_limit[kCapacity], sun_threshold[kCapacity];
+  alignas(64) std::int32_t mask[kCapacity];  // -1 where the gain mask is set
   std::size_t steps = 0, padded = 0;
 
   void fill(const AttitudeHistory& h, std::size_t begin, std::size_t end, const TrackerTest& c,
             const std::uint8_t* gain_mask) {
     steps = end - begin;
-    padded = (steps + 7) / 8 * 8;
+    padded = (steps + 15) / 16 * 16;
     const float inf = std::numeric_limits<float>::infinity();
     for (std::size_t j = 0; j < padded; ++j) {
       if (j >= steps) {
@@ -99,5 +99,9 @@ void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t en
 void directions_avx2(const MapTile& tile, bool with_mask, const float* dir_x, const float* dir_y,
                      const float* dir_z, std::size_t directions, std::uint32_t* sky,
                      std::uint32_t* sun, std::uint32_t* earth, std::uint32_t* masked);
+/// The same with AVX-512 (F); call only where simd_path() is avx512.
+void directions_avx512(const MapTile& tile, bool with_mask, const float* dir_x, const float* dir_y,
+                       const float* dir_z, std::size_t directions, std::uint32_t* sky,
+                       std::uint32_t* sun, std::uint32_t* earth, std::uint32_t* masked);
 
 }  // namespace stplace::kernels

@@ -308,6 +308,90 @@ void trackers_avx512(const AttitudeHistory& h, std::size_t begin, std::size_t en
                                     at_least);
 }
 
+namespace {
+
+// One direction's counts over a map tile, in lanes: incremented under the
+// comparisons' masks (vector adds, which leave the scalar units free).
+struct DirectionCounts512 {
+  __m512i sun, earth, blind, masked;
+};
+
+template <bool kMasked>
+__attribute__((target("avx512f"))) inline void add_direction_512(const MapTile& t, std::size_t j,
+                                                                 __m512 x, __m512 y, __m512 z,
+                                                                 __mmask16 in_mask,
+                                                                 DirectionCounts512& a) {
+  const __m512i one = _mm512_set1_epi32(1);
+  const __m512 to_sun = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(x, _mm512_load_ps(&t.sx[j])),
+                                                    _mm512_mul_ps(y, _mm512_load_ps(&t.sy[j]))),
+                                      _mm512_mul_ps(z, _mm512_load_ps(&t.sz[j])));
+  const __m512 to_nadir = _mm512_add_ps(_mm512_add_ps(_mm512_mul_ps(x, _mm512_load_ps(&t.nx[j])),
+                                                      _mm512_mul_ps(y, _mm512_load_ps(&t.ny[j]))),
+                                        _mm512_mul_ps(z, _mm512_load_ps(&t.nz[j])));
+  const __mmask16 blinded =
+      _mm512_cmp_ps_mask(to_sun, _mm512_load_ps(&t.sun_threshold[j]), _CMP_GE_OQ);
+  const __mmask16 blocked =
+      _mm512_cmp_ps_mask(to_nadir, _mm512_load_ps(&t.cos_limit[j]), _CMP_GT_OQ);
+  const auto blind = static_cast<__mmask16>(blinded | blocked);
+  a.sun = _mm512_mask_add_epi32(a.sun, blinded, a.sun, one);
+  a.earth = _mm512_mask_add_epi32(a.earth, blocked, a.earth, one);
+  a.blind = _mm512_mask_add_epi32(a.blind, blind, a.blind, one);
+  if constexpr (kMasked)
+    a.masked =
+        _mm512_mask_add_epi32(a.masked, static_cast<__mmask16>(~blind & in_mask), a.masked, one);
+}
+
+__attribute__((target("avx512f"))) inline std::uint32_t lane_sum_512(__m512i v) {
+  alignas(64) std::int32_t x[16];
+  _mm512_store_si512(x, v);
+  std::int32_t s = 0;
+  for (std::int32_t e : x) s += e;
+  return static_cast<std::uint32_t>(s);
+}
+
+template <bool kMasked>
+__attribute__((target("avx512f"))) void directions_avx512_for(
+    const MapTile& t, const float* dir_x, const float* dir_y, const float* dir_z, std::size_t D,
+    std::uint32_t* sky, std::uint32_t* sun, std::uint32_t* earth, std::uint32_t* masked) {
+  const auto n = static_cast<std::uint32_t>(t.steps);
+  constexpr std::size_t kAtOnce = 4;  // directions in registers; each tile load serves all four
+  for (std::size_t d = 0; d < D; d += kAtOnce) {
+    __m512 x[kAtOnce], y[kAtOnce], z[kAtOnce];
+    DirectionCounts512 c[kAtOnce];
+    for (std::size_t i = 0; i < kAtOnce; ++i) {
+      const std::size_t e = d + i < D ? d + i : D - 1;  // past the end: the last again, not kept
+      x[i] = _mm512_set1_ps(dir_x[e]), y[i] = _mm512_set1_ps(dir_y[e]);
+      z[i] = _mm512_set1_ps(dir_z[e]);
+      c[i] = {_mm512_setzero_si512(), _mm512_setzero_si512(), _mm512_setzero_si512(),
+              _mm512_setzero_si512()};
+    }
+    for (std::size_t j = 0; j < t.padded; j += 16) {
+      __mmask16 in_mask = 0;
+      if constexpr (kMasked)
+        in_mask =
+            _mm512_test_epi32_mask(_mm512_load_si512(&t.mask[j]), _mm512_load_si512(&t.mask[j]));
+      for (std::size_t i = 0; i < kAtOnce; ++i)
+        add_direction_512<kMasked>(t, j, x[i], y[i], z[i], in_mask, c[i]);
+    }
+    for (std::size_t i = 0; i < kAtOnce && d + i < D; ++i) {
+      sun[d + i] += lane_sum_512(c[i].sun), earth[d + i] += lane_sum_512(c[i].earth);
+      sky[d + i] += n - lane_sum_512(c[i].blind);
+      if constexpr (kMasked) masked[d + i] += lane_sum_512(c[i].masked);
+    }
+  }
+}
+
+}  // namespace
+
+void directions_avx512(const MapTile& t, bool with_mask, const float* dir_x, const float* dir_y,
+                       const float* dir_z, std::size_t D, std::uint32_t* sky, std::uint32_t* sun,
+                       std::uint32_t* earth, std::uint32_t* masked) {
+  if (with_mask)
+    directions_avx512_for<true>(t, dir_x, dir_y, dir_z, D, sky, sun, earth, masked);
+  else
+    directions_avx512_for<false>(t, dir_x, dir_y, dir_z, D, sky, sun, earth, masked);
+}
+
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif

@@ -222,22 +222,35 @@ TEST(Tracker, EverySimdPathMakesTheSameDecisionAtEveryStep) {
           ASSERT_EQ(bit, want) << "m " << m << " step " << k;
         }
     }
-    // The map kernel with the first tracker's exclusion angles, on all three boresights
-    // (odd count: the AVX2 pairing's last direction) and a gain mask.
+    // The map kernel with the first tracker's exclusion angles, on the three boresights
+    // and four more (seven: the AVX2 pairs' and the AVX-512 fours' last, partial group) and a
+    // gain mask.
+    std::vector<Vec3> directions;
+    for (const Tracker& t : trackers) directions.push_back(t.boresight_B);
+    for (int i = 0; i < 4; ++i)
+      directions.push_back(boresight_from_az_el((-150 + 75 * i) * kDeg, (10 - 25 * i) * kDeg));
     std::vector<float> dx, dy, dz;
-    for (const Tracker& t : trackers) {
-      dx.push_back(static_cast<float>(t.boresight_B.x));
-      dy.push_back(static_cast<float>(t.boresight_B.y));
-      dz.push_back(static_cast<float>(t.boresight_B.z));
+    for (const Vec3& e : directions) {
+      dx.push_back(static_cast<float>(e.x));
+      dy.push_back(static_cast<float>(e.y));
+      dz.push_back(static_cast<float>(e.z));
     }
+    const std::size_t D = directions.size();
     std::vector<std::uint8_t> mask(h.steps);
     for (std::size_t k = 0; k < h.steps; ++k) mask[k] = (k / 100) % 2;
-    std::vector<std::uint32_t> sky(3), sun(3), earth(3), masked(3);
+    std::vector<std::uint32_t> sky(D), sun(D), earth(D), masked(D);
     Tracker exclusion = trackers[0];
     evaluate_directions(h, exclusion, R, dx, dy, dz, mask.data(), sky.data(), sun.data(),
                         earth.data(), masked.data());
-    for (std::size_t d = 0; d < 3; ++d) {
-      exclusion.boresight_B = trackers[d].boresight_B;
+    std::vector<std::uint32_t> sky_nm(D), sun_nm(D), earth_nm(D), masked_nm(D);  // no gain mask
+    evaluate_directions(h, exclusion, R, dx, dy, dz, nullptr, sky_nm.data(), sun_nm.data(),
+                        earth_nm.data(), masked_nm.data());
+    EXPECT_EQ(sky_nm, sky);
+    EXPECT_EQ(sun_nm, sun);
+    EXPECT_EQ(earth_nm, earth);
+    EXPECT_EQ(masked_nm, std::vector<std::uint32_t>(D, 0));
+    for (std::size_t d = 0; d < D; ++d) {
+      exclusion.boresight_B = directions[d];
       std::vector<std::uint8_t> flags(h.steps);
       const TrackerCounts alone = evaluate_tracker(h, exclusion, R, flags.data());
       std::uint32_t in_mask = 0;
