@@ -127,6 +127,8 @@ BENCHMARK(BM_PlacementKernel)
 // speed changes by up to 5x from one minute to the next, and the two separate
 // benchmarks run minutes apart). range(1) threads: with 2, the evaluation runs
 // two replications at once and two threads read half of the bytes each.
+// range(2) 1: the objective alone (HistoryCache::objective, what the optimiser
+// asks for thousands of times), 0: the whole evaluation with every count.
 void BM_PlacementAgainstStreaming(benchmark::State& state) {
   const auto steps = static_cast<std::size_t>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
@@ -145,8 +147,10 @@ void BM_PlacementAgainstStreaming(benchmark::State& state) {
       benchmark::DoNotOptimize(bench::streaming_sum(arrays[i].data(), per_thread));
     });
   };
+  const bool objective_only = state.range(2) == 1;  // the optimiser's inner loop
   const auto evaluate = [&] {
-    benchmark::DoNotOptimize(cache.evaluate(trackers, objective).objective);
+    benchmark::DoNotOptimize(objective_only ? cache.objective(trackers, objective)
+                                            : cache.evaluate(trackers, objective).objective);
   };
   using clock = std::chrono::steady_clock;
   const auto seconds = [](auto&& work) {
@@ -169,8 +173,10 @@ void BM_PlacementAgainstStreaming(benchmark::State& state) {
   state.SetLabel(std::string(simd_path_name(simd_path())));
 }
 BENCHMARK(BM_PlacementAgainstStreaming)
-    ->Args({8640, 1})  // cache-resident: two threads would only time their start
-    ->ArgsProduct({{864000, 3153600}, {1, 2}})
+    // L2-resident, and the default problem's 4.3 MB (16 x 8640 steps) in L3: one
+    // thread (two would only time their start)
+    ->ArgsProduct({{8640, 69120}, {1}, {0, 1}})
+    ->ArgsProduct({{864000, 3153600}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

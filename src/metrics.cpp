@@ -6,8 +6,12 @@
 
 namespace stplace {
 
-JointCounter::JointCounter(std::size_t trackers)
-    : n_(trackers), at_least_(trackers, 0), outages_(trackers), run_(trackers, 0) {}
+JointCounter::JointCounter(std::size_t trackers, bool outage_runs)
+    : n_(trackers),
+      outage_runs_(outage_runs),
+      at_least_(trackers, 0),
+      outages_(trackers),
+      run_(trackers, 0) {}
 
 namespace {
 
@@ -81,6 +85,15 @@ __attribute__((target_clones("popcnt", "default"))) void walk_outage_words(
   s.longest = std::max(s.longest, s.run);
 }
 
+// The steps of one at-least row that are set (the row's bits past `steps` are 0).
+__attribute__((target_clones("popcnt", "default"))) std::uint64_t count_set(
+    const std::uint64_t* row, std::size_t steps) {
+  std::uint64_t n = 0;
+  for (std::size_t w = 0; w < (steps + 63) / 64; ++w)
+    n += static_cast<std::uint64_t>(__builtin_popcountll(row[w]));
+  return n;
+}
+
 }  // namespace
 
 void JointCounter::add(std::span<const std::uint8_t* const> sky, std::size_t steps) {
@@ -105,6 +118,10 @@ void JointCounter::add_coverage(const std::uint8_t* coverage, std::size_t steps)
 
 void JointCounter::add_at_least(const std::uint64_t* at_least, std::size_t steps) {
   for (std::size_t i = 0; i < n_; ++i) {  // m = i + 1
+    if (!outage_runs_) {
+      at_least_[i] += count_set(at_least + i * kTileWords, steps);
+      continue;
+    }
     RunState s{run_[i], outages_[i].longest_steps, 0, 0};
     walk_outage_words(at_least + i * kTileWords, steps, s);
     at_least_[i] += steps - s.total;

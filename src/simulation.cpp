@@ -19,7 +19,8 @@ struct ReplicationCounts {
 // needs only tile-sized buffers.
 class ReplicationCounter {
  public:
-  ReplicationCounter(const std::vector<Tracker>& trackers, double earth_radius_m, Detail detail)
+  ReplicationCounter(const std::vector<Tracker>& trackers, double earth_radius_m, Detail detail,
+                     bool outage_runs)
       : trackers_(trackers),
         earth_radius_m_(earth_radius_m),
         breakdown_(detail == Detail::breakdown),
@@ -29,7 +30,7 @@ class ReplicationCounter {
         causes_(breakdown_ ? kTileSteps : 0),
         rows_(trackers.size()),
         at_least_(trackers.size() * kTileWords),
-        joint_(trackers.size()) {
+        joint_(trackers.size(), outage_runs) {
     counts_.trackers.resize(trackers.size());
     if (breakdown_) counts_.by_mode.resize(trackers.size());
     for (std::size_t t = 0; t < trackers.size(); ++t) rows_[t] = &sky_[t * kTileSteps];
@@ -72,10 +73,12 @@ class ReplicationCounter {
   ReplicationCounts counts_;
 };
 
+// `outage_runs` false: the outage counts are not needed (an objective without an
+// outage term) and stay 0.
 ReplicationCounts count_replication(const AttitudeHistory& history,
                                     const std::vector<Tracker>& trackers, double earth_radius_m,
-                                    Detail detail) {
-  ReplicationCounter counter(trackers, earth_radius_m, detail);
+                                    Detail detail, bool outage_runs) {
+  ReplicationCounter counter(trackers, earth_radius_m, detail, outage_runs);
   for (std::size_t begin = 0; begin < history.steps; begin += kTileSteps)
     counter.add(history, begin, std::min(history.steps, begin + kTileSteps));
   return counter.result();
@@ -84,8 +87,9 @@ ReplicationCounts count_replication(const AttitudeHistory& history,
 // Streams replication r: one tile of history is flown, evaluated and
 // overwritten at a time, so memory does not grow with the duration.
 ReplicationCounts count_flown(const FlightSetup& setup, std::size_t r,
-                              const std::vector<Tracker>& trackers, Detail detail) {
-  ReplicationCounter counter(trackers, setup.constants.earth_radius_m, detail);
+                              const std::vector<Tracker>& trackers, Detail detail,
+                              bool outage_runs) {
+  ReplicationCounter counter(trackers, setup.constants.earth_radius_m, detail, outage_runs);
   fly_in_tiles(setup, r, kTileSteps,
                [&](const AttitudeHistory& tile) { counter.add(tile, 0, tile.steps); });
   return counter.result();
@@ -122,7 +126,7 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
   const std::size_t R = setup.replications;
   std::vector<ReplicationCounts> per_replication(R);
   parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    per_replication[r] = count_flown(setup, r, trackers, Detail::breakdown);
+    per_replication[r] = count_flown(setup, r, trackers, Detail::breakdown, true);
   });
   return finish(per_replication, setup.steps(), setup.step_s, objective);
 }
@@ -205,12 +209,19 @@ Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
   const std::size_t work = setup_.steps() * setup_.replications * trackers.size();
   const bool all_cached = histories_.size() == setup_.replications;
   const int threads = all_cached && work < 2 * kMinTrackerStepsPerThread ? 1 : threads_;
+  // The objective alone needs the outage runs only if one of its terms is an outage.
+  const bool outage_runs =
+      detail != Detail::objective ||
+      std::any_of(objective.begin(), objective.end(), [](const ObjectiveTerm& t) {
+        return t.kind == ObjectiveTerm::Kind::longest_outage;
+      });
   std::vector<ReplicationCounts> per_replication(setup_.replications);
   parallel_for(setup_.replications, threads, [&](std::size_t r, std::size_t) {
     per_replication[r] =
         r < histories_.size()
-            ? count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, detail)
-            : count_flown(setup_, r, trackers, detail);
+            ? count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, detail,
+                                outage_runs)
+            : count_flown(setup_, r, trackers, detail, outage_runs);
   });
   return finish(per_replication, setup_.steps(), setup_.step_s, objective);
 }

@@ -82,19 +82,28 @@ TEST(MonteCarlo, ReplicationsPastTheCacheBudgetStreamWithTheSameResult) {
 TEST(MonteCarlo, ObjectiveAloneEqualsTheFullEvaluationOnEverySimdPath) {
   const FlightSetup f = imager();
   const HistoryCache cache(f, 2);
-  const std::vector<ObjectiveTerm> terms = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
-                                            {ObjectiveTerm::Kind::at_least, 2, 1.0},
-                                            {ObjectiveTerm::Kind::longest_outage, 1, -0.5}};
+  // With an outage term (the runs are counted) and without one (A_m alone: the
+  // default problem's objective), every A_m from m = 1 to 3.
+  using K = ObjectiveTerm::Kind;
+  const std::vector<std::vector<ObjectiveTerm>> objectives = {
+      {{K::mean_t_rel, 0, 1.0}, {K::at_least, 2, 1.0}, {K::longest_outage, 1, -0.5}},
+      {{K::mean_t_rel, 0, 1.0},
+       {K::at_least, 1, 0.5},
+       {K::at_least, 2, 1.0},
+       {K::at_least, 3, 2.0}},
+      {{K::min_t_rel, 0, 1.0}, {K::longest_outage, 3, -1.0}}};
   const SimdPath best = simd_path();
   for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512}) {
     if (set_simd_path(path) != path) continue;
-    for (double az : {-120.0, -60.0, 10.0}) {
-      std::vector<Tracker> t = three_trackers();
-      t[1].boresight_B = boresight_from_az_el(az * kDeg, 35 * kDeg);
-      const double full = cache.evaluate(t, terms).objective;
-      EXPECT_EQ(cache.objective(t, terms), full) << simd_path_name(path) << " az " << az;
-      EXPECT_GT(full, 1.0);
-    }
+    for (const auto& terms : objectives)
+      for (double az : {-120.0, -60.0, 10.0}) {
+        std::vector<Tracker> t = three_trackers();
+        t[1].boresight_B = boresight_from_az_el(az * kDeg, 35 * kDeg);
+        const double full = cache.evaluate(t, terms).objective;
+        EXPECT_EQ(cache.objective(t, terms), full)
+            << simd_path_name(path) << " az " << az << " " << terms.back().key();
+        EXPECT_NE(full, 0.0);
+      }
   }
   set_simd_path(best);
 }

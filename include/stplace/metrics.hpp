@@ -32,7 +32,9 @@ JointCounts joint_counts(std::span<const std::uint8_t* const> sky, std::size_t s
 /// one run): what streaming evaluations use, tile by tile.
 class JointCounter {
  public:
-  explicit JointCounter(std::size_t trackers);
+  /// `outage_runs` false: count A_m only and leave the outages at 0 (for an
+  /// objective without an outage term: the runs are most of the counting work).
+  explicit JointCounter(std::size_t trackers, bool outage_runs = true);
   /// The next `steps` steps of the window: one sky-flag row per tracker.
   void add(std::span<const std::uint8_t* const> sky, std::size_t steps);
   /// The next `steps` steps given as c_k, the number of trackers seeing sky.
@@ -44,6 +46,7 @@ class JointCounter {
 
  private:
   std::size_t n_;
+  bool outage_runs_;
   std::vector<std::uint64_t> at_least_;
   std::vector<OutageCounts> outages_;
   std::vector<std::uint64_t> run_;            ///< per m: the run open at the piece's end (0: none)
