@@ -82,8 +82,8 @@ template <typename V, int kChains>
   for (int i = 0; i < kLanes; ++i) out += total[i];
   return out;
 }
-using V4 = float __attribute__((vector_size(16)));
-using V8 = float __attribute__((vector_size(32)));
+using bench::V4;
+using bench::V8;
 using V16 = float __attribute__((vector_size(64)));
 constexpr int kChains16 = 7;   ///< 14 chains + 2 constants in SSE2's and AVX2's 16 registers
 constexpr int kChains32 = 14;  ///< AVX-512 has 32 registers
