@@ -44,11 +44,8 @@ int longest_run(std::uint64_t x) {  // rare: only when it can beat the longest s
 // word costs the same whatever its runs: the run at its start extends the open
 // run, the one at its end opens the next, and the runs inside are walked only
 // when one could be longer than the longest so far (never once that is 62 or more).
-// Compiled twice, with and without the POPCNT instruction, and chosen when the
-// program loads: without it, __builtin_popcountll is a call into libgcc that
-// cost a third of a placement evaluation.
-__attribute__((target_clones("popcnt", "default"))) void walk_outage_words(
-    const std::uint64_t* at_least, std::size_t steps, RunState& s) {
+[[gnu::always_inline]] inline void walk_outage_words_body(const std::uint64_t* at_least,
+                                                          std::size_t steps, RunState& s) {
   const std::size_t n_words = (steps + 63) / 64;
   std::uint64_t previous =
       s.run > 0;  // the step before this piece was out exactly when a run is open
@@ -86,12 +83,46 @@ __attribute__((target_clones("popcnt", "default"))) void walk_outage_words(
 }
 
 // The steps of one at-least row that are set (the row's bits past `steps` are 0).
-__attribute__((target_clones("popcnt", "default"))) std::uint64_t count_set(
-    const std::uint64_t* row, std::size_t steps) {
+[[gnu::always_inline]] inline std::uint64_t count_set_body(const std::uint64_t* row,
+                                                           std::size_t steps) {
   std::uint64_t n = 0;
   for (std::size_t w = 0; w < (steps + 63) / 64; ++w)
     n += static_cast<std::uint64_t>(__builtin_popcountll(row[w]));
   return n;
+}
+
+// Both bodies are compiled twice, with and without the POPCNT instruction, and
+// chosen at run time: without it, __builtin_popcountll (no -march) is a call into
+// libgcc that cost a third of a placement evaluation. Not GCC's target_clones:
+// its load-time ifunc resolver runs before ThreadSanitizer's runtime is ready and
+// crashes every TSan build at start-up.
+#if defined(__x86_64__) || defined(__i386__)
+bool have_popcnt() {
+  static const bool yes = __builtin_cpu_supports("popcnt");
+  return yes;
+}
+__attribute__((target("popcnt"))) void walk_outage_words_popcnt(const std::uint64_t* at_least,
+                                                                std::size_t steps, RunState& s) {
+  walk_outage_words_body(at_least, steps, s);
+}
+__attribute__((target("popcnt"))) std::uint64_t count_set_popcnt(const std::uint64_t* row,
+                                                                 std::size_t steps) {
+  return count_set_body(row, steps);
+}
+#endif
+
+void walk_outage_words(const std::uint64_t* at_least, std::size_t steps, RunState& s) {
+#if defined(__x86_64__) || defined(__i386__)
+  if (have_popcnt()) return walk_outage_words_popcnt(at_least, steps, s);
+#endif
+  walk_outage_words_body(at_least, steps, s);
+}
+
+std::uint64_t count_set(const std::uint64_t* row, std::size_t steps) {
+#if defined(__x86_64__) || defined(__i386__)
+  if (have_popcnt()) return count_set_popcnt(row, steps);
+#endif
+  return count_set_body(row, steps);
 }
 
 }  // namespace
