@@ -120,6 +120,39 @@ BENCHMARK(BM_PlacementKernel)
     ->ArgsProduct({{2 * 8640, 2 * 3153600}, {1, 2, 3}, {0, 1}})
     ->UseRealTime();
 
+// Eight placements' objectives (the optimiser's random samples come in batches of
+// eight) one by one (range(1) 0) or in one pass (1, HistoryCache::objectives: each
+// tile read from memory once for all eight), on one thread; range(0) steps.
+void BM_EightPlacements(benchmark::State& state) {
+  const auto steps = static_cast<std::size_t>(state.range(0));
+  const bool together = state.range(1) == 1;
+  const FlightSetup f = default_flight(steps);
+  const HistoryCache cache(f, 1);
+  std::vector<std::vector<Tracker>> placements;
+  for (int p = 0; p < 8; ++p) {
+    std::vector<Tracker> t = three_trackers();
+    t[0].boresight_B = boresight_from_az_el((-150 + 10 * p) * kDeg, 20 * kDeg);
+    placements.push_back(t);
+  }
+  const std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
+                                                {ObjectiveTerm::Kind::at_least, 2, 1.0}};
+  for (auto _ : state) {
+    if (together) {
+      benchmark::DoNotOptimize(cache.objectives(placements, objective));
+    } else {
+      for (const auto& p : placements) benchmark::DoNotOptimize(cache.objective(p, objective));
+    }
+  }
+  state.counters["tracker_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * 8 * 3 * 2 * static_cast<double>(steps),
+      benchmark::Counter::kIsRate);
+  state.SetLabel(together ? "one pass" : "one by one");
+}
+BENCHMARK(BM_EightPlacements)
+    ->ArgsProduct({{8640, 3153600}, {0, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 // The placement evaluation of BM_EvaluatePlacement and a streaming read of as many
 // bytes (BM_StreamingRead's), timed back to back in every iteration, in turns of
 // which goes first: the fraction of the streaming bandwidth the evaluation reaches,

@@ -200,15 +200,22 @@ SearchResult maximise(BlackBox& box, const SearchSettings& s, const std::atomic<
     throw std::runtime_error("no feasible placement in " + std::to_string(attempts) +
                              " random draws: the regions and the separation constraints may "
                              "be incompatible");
+  // A batch at a time, so that a box that evaluates points together (one pass over
+  // memory for all) gets them together; the stop flag is read between batches.
+  constexpr std::size_t kSampleBatch = 8;
   std::vector<double> values;
-  for (const auto& x : candidates) {
+  for (std::size_t b = 0; b < candidates.size(); b += kSampleBatch) {
     if (stop && stop->load()) {
       result.interrupted = true;
       break;
     }
-    values.push_back(box.objective(x));
-    record(result, -1, x, values.back(), worst(box.constraints(x)));
-    if (progress) progress(result, max_evals);
+    const std::size_t e = std::min(candidates.size(), b + kSampleBatch);
+    const std::vector<double> batch = box.objectives({candidates.data() + b, e - b});
+    for (std::size_t i = b; i < e; ++i) {
+      values.push_back(batch.at(i - b));
+      record(result, -1, candidates[i], values.back(), worst(box.constraints(candidates[i])));
+      if (progress) progress(result, max_evals);
+    }
   }
   std::vector<std::size_t> order(values.size());
   std::iota(order.begin(), order.end(), 0);

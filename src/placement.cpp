@@ -75,6 +75,12 @@ double PlacementProblem::objective(std::span<const double> x) const {
   return cache_->objective(trackers_at(x), problem_.objective);
 }
 
+std::vector<double> PlacementProblem::objectives(std::span<const std::vector<double>> xs) const {
+  std::vector<std::vector<Tracker>> placements;
+  for (const auto& x : xs) placements.push_back(trackers_at(x));
+  return cache_->objectives(placements, problem_.objective);
+}
+
 Evaluation PlacementProblem::evaluate(std::span<const double> x, bool breakdown) const {
   return cache_->evaluate(trackers_at(x), problem_.objective, breakdown);
 }

@@ -73,26 +73,29 @@ class ReplicationCounter {
   ReplicationCounts counts_;
 };
 
-// `outage_runs` false: the outage counts are not needed (an objective without an
-// outage term) and stay 0.
-ReplicationCounts count_replication(const AttitudeHistory& history,
-                                    const std::vector<Tracker>& trackers, double earth_radius_m,
-                                    Detail detail, bool outage_runs) {
-  ReplicationCounter counter(trackers, earth_radius_m, detail, outage_runs);
-  for (std::size_t begin = 0; begin < history.steps; begin += kTileSteps)
-    counter.add(history, begin, std::min(history.steps, begin + kTileSteps));
-  return counter.result();
+// Feeds replication r's history to every counter, one tile at a time: from
+// `cached` when it holds replication r, else flown again tile by tile (memory
+// does not grow with the duration). Each tile is read from memory once and
+// stays in the caches while every counter (every placement) evaluates it.
+void feed_replication(const FlightSetup& setup, const std::vector<AttitudeHistory>& cached,
+                      std::size_t r, std::span<ReplicationCounter> counters) {
+  if (r < cached.size()) {
+    const AttitudeHistory& h = cached[r];
+    for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps)
+      for (ReplicationCounter& c : counters) c.add(h, begin, std::min(h.steps, begin + kTileSteps));
+    return;
+  }
+  fly_in_tiles(setup, r, kTileSteps, [&](const AttitudeHistory& tile) {
+    for (ReplicationCounter& c : counters) c.add(tile, 0, tile.steps);
+  });
 }
 
-// Streams replication r: one tile of history is flown, evaluated and
-// overwritten at a time, so memory does not grow with the duration.
-ReplicationCounts count_flown(const FlightSetup& setup, std::size_t r,
-                              const std::vector<Tracker>& trackers, Detail detail,
-                              bool outage_runs) {
-  ReplicationCounter counter(trackers, setup.constants.earth_radius_m, detail, outage_runs);
-  fly_in_tiles(setup, r, kTileSteps,
-               [&](const AttitudeHistory& tile) { counter.add(tile, 0, tile.steps); });
-  return counter.result();
+// The objective alone needs the outage runs only if one of its terms is an outage.
+bool needs_outage_runs(Detail detail, const std::vector<ObjectiveTerm>& objective) {
+  return detail != Detail::objective ||
+         std::any_of(objective.begin(), objective.end(), [](const ObjectiveTerm& t) {
+           return t.kind == ObjectiveTerm::Kind::longest_outage;
+         });
 }
 
 Evaluation finish(std::vector<ReplicationCounts>& per_replication, std::size_t steps, double step_s,
@@ -119,6 +122,35 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, std::size_t s
   return ev;
 }
 
+// Every placement's counts, replication by replication (threads over
+// replications): each tile of each replication is read once for all placements.
+std::vector<std::vector<ReplicationCounts>> count_placements(
+    const FlightSetup& setup, const std::vector<AttitudeHistory>& cached, int max_threads,
+    std::span<const std::vector<Tracker>> placements, const std::vector<ObjectiveTerm>& objective,
+    Detail detail) {
+  // Starting threads costs about 0.1 ms here (parallel_for starts them at every
+  // call): below about a million tracker-steps of cached history (0.4 ms on one
+  // core) one thread is faster. The result is the same for any thread count.
+  constexpr std::size_t kMinTrackerStepsPerThread = 1'000'000;
+  std::size_t trackers = 0;
+  for (const auto& p : placements) trackers += p.size();
+  const std::size_t work = setup.steps() * setup.replications * trackers;
+  const bool all_cached = cached.size() == setup.replications;
+  const int threads = all_cached && work < 2 * kMinTrackerStepsPerThread ? 1 : max_threads;
+  const bool outage_runs = needs_outage_runs(detail, objective);
+  std::vector<std::vector<ReplicationCounts>> out(
+      placements.size(), std::vector<ReplicationCounts>(setup.replications));
+  parallel_for(setup.replications, threads, [&](std::size_t r, std::size_t) {
+    std::vector<ReplicationCounter> counters;
+    counters.reserve(placements.size());
+    for (const auto& p : placements)
+      counters.emplace_back(p, setup.constants.earth_radius_m, detail, outage_runs);
+    feed_replication(setup, cached, r, counters);
+    for (std::size_t p = 0; p < placements.size(); ++p) out[p][r] = counters[p].result();
+  });
+  return out;
+}
+
 }  // namespace
 
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
@@ -126,7 +158,9 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
   const std::size_t R = setup.replications;
   std::vector<ReplicationCounts> per_replication(R);
   parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    per_replication[r] = count_flown(setup, r, trackers, Detail::breakdown, true);
+    ReplicationCounter counter(trackers, setup.constants.earth_radius_m, Detail::breakdown, true);
+    feed_replication(setup, {}, r, {&counter, 1});
+    per_replication[r] = counter.result();
   });
   return finish(per_replication, setup.steps(), setup.step_s, objective);
 }
@@ -202,28 +236,20 @@ double HistoryCache::objective(const std::vector<Tracker>& trackers,
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
                                   const std::vector<ObjectiveTerm>& objective,
                                   Detail detail) const {
-  // Starting threads costs about 0.1 ms here (parallel_for starts them at every
-  // call): below about a million tracker-steps of cached history (0.4 ms on one
-  // core) one thread is faster. The result is the same for any thread count.
-  constexpr std::size_t kMinTrackerStepsPerThread = 1'000'000;
-  const std::size_t work = setup_.steps() * setup_.replications * trackers.size();
-  const bool all_cached = histories_.size() == setup_.replications;
-  const int threads = all_cached && work < 2 * kMinTrackerStepsPerThread ? 1 : threads_;
-  // The objective alone needs the outage runs only if one of its terms is an outage.
-  const bool outage_runs =
-      detail != Detail::objective ||
-      std::any_of(objective.begin(), objective.end(), [](const ObjectiveTerm& t) {
-        return t.kind == ObjectiveTerm::Kind::longest_outage;
-      });
-  std::vector<ReplicationCounts> per_replication(setup_.replications);
-  parallel_for(setup_.replications, threads, [&](std::size_t r, std::size_t) {
-    per_replication[r] =
-        r < histories_.size()
-            ? count_replication(histories_[r], trackers, setup_.constants.earth_radius_m, detail,
-                                outage_runs)
-            : count_flown(setup_, r, trackers, detail, outage_runs);
-  });
-  return finish(per_replication, setup_.steps(), setup_.step_s, objective);
+  std::vector<std::vector<ReplicationCounts>> counts =
+      count_placements(setup_, histories_, threads_, {&trackers, 1}, objective, detail);
+  return finish(counts[0], setup_.steps(), setup_.step_s, objective);
+}
+
+std::vector<double> HistoryCache::objectives(std::span<const std::vector<Tracker>> placements,
+                                             const std::vector<ObjectiveTerm>& objective) const {
+  if (placements.empty()) return {};
+  std::vector<std::vector<ReplicationCounts>> counts =
+      count_placements(setup_, histories_, threads_, placements, objective, Detail::objective);
+  std::vector<double> out;
+  for (auto& per_replication : counts)
+    out.push_back(finish(per_replication, setup_.steps(), setup_.step_s, objective).objective);
+  return out;
 }
 
 }  // namespace stplace

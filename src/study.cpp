@@ -68,6 +68,29 @@ double PlacementBlackBox::objective(std::span<const double> x) {
   if (journal_) journal_->append(x, f);
   return f;
 }
+std::vector<double> PlacementBlackBox::objectives(std::span<const std::vector<double>> xs) {
+  // What the journal still replays comes from it (in order, as objective() would
+  // take it); the rest is evaluated in one pass and journalled in order.
+  std::vector<double> out(xs.size());
+  std::vector<std::size_t> missing;
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    const std::optional<double> replayed = journal_ ? journal_->replay(xs[i]) : std::nullopt;
+    if (replayed)
+      out[i] = *replayed;
+    else
+      missing.push_back(i);
+  }
+  std::vector<std::vector<double>> to_evaluate;
+  for (std::size_t i : missing) to_evaluate.push_back(xs[i]);
+  const std::vector<double> values =
+      to_evaluate.empty() ? std::vector<double>{} : p_.objectives(to_evaluate);
+  for (std::size_t j = 0; j < missing.size(); ++j) {
+    out[missing[j]] = values[j];
+    if (journal_) journal_->append(xs[missing[j]], values[j]);
+  }
+  return out;
+}
+
 std::vector<double> PlacementBlackBox::random_point(std::uint64_t seed, std::uint64_t k) const {
   return p_.sample(seed, k);
 }

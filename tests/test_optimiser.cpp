@@ -37,7 +37,36 @@ class DiscProblem : public BlackBox {
 
 const double kOptX = 6 / std::sqrt(10.0), kOptY = -2 / std::sqrt(10.0);
 
+// The same problem evaluating points together: records each batch it is given.
+class BatchingDiscProblem : public DiscProblem {
+ public:
+  std::vector<double> objectives(std::span<const std::vector<double>> xs) override {
+    batches.push_back(xs.size());
+    std::vector<double> out;
+    for (const auto& x : xs) out.push_back(objective(x));
+    return out;
+  }
+  std::vector<std::size_t> batches;
+};
+
 }  // namespace
+
+TEST(Optimiser, RandomSamplesGoToTheBoxInBatchesWithTheSameResult) {
+  DiscProblem one_by_one;
+  BatchingDiscProblem together;
+  SearchSettings s;
+  s.max_evals = 300;
+  s.samples = 21;  // two full batches of 8 and one of 5
+  const SearchResult a = maximise(one_by_one, s);
+  const SearchResult b = maximise(together, s);
+  EXPECT_EQ(together.batches, (std::vector<std::size_t>{8, 8, 5}));
+  ASSERT_EQ(a.history.size(), b.history.size());
+  for (std::size_t i = 0; i < a.history.size(); ++i) {
+    EXPECT_EQ(a.history[i].x, b.history[i].x) << i;
+    EXPECT_EQ(a.history[i].objective, b.history[i].objective) << i;
+  }
+  EXPECT_EQ(a.best_x, b.best_x);
+}
 
 TEST(Optimiser, CobylaFindsTheConstrainedOptimum) {
   DiscProblem p;

@@ -3,10 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include <nlohmann/json.hpp>
 
 #include "stplace/error.hpp"
+#include "stplace/journal.hpp"
 #include "stplace/simulation.hpp"
 #include "stplace/study.hpp"
 
@@ -74,6 +77,41 @@ TEST(Placement, FitnessIsTheCommonRandomNumberEstimate) {
   // The fixed tracker stays where the file put it.
   const std::vector<Tracker> at = p.trackers_at(x);
   EXPECT_NEAR(norm(at[2].boresight_B - problem.trackers[2].tracker.boresight_B), 0, 1e-15);
+}
+
+TEST(Placement, SeveralXInOnePassEqualOneByOne) {
+  const PlacementProblem p(load_problem(base_problem()), 2);
+  const std::vector<std::vector<double>> xs = {
+      {-100, 40, -30, 35}, {-120, 30, -40, 45}, {-100, 40, -30, 35}, {-80, 20, -60, 30}};
+  const std::vector<double> together = p.objectives(xs);
+  ASSERT_EQ(together.size(), xs.size());
+  for (std::size_t i = 0; i < xs.size(); ++i) EXPECT_EQ(together[i], p.objective(xs[i])) << i;
+  EXPECT_EQ(together[0], together[2]);
+  EXPECT_NE(together[0], together[1]);
+  // Through the optimiser's adapter; with a journal, what it replays comes from
+  // it and the rest is evaluated and journalled in order.
+  PlacementBlackBox box(p);
+  EXPECT_EQ(box.objectives(xs), together);
+  const std::string path = ::testing::TempDir() + "stplace_batch_journal.txt";
+  {
+    EvaluationJournal journal = EvaluationJournal::create(path, "batch-test");
+    PlacementBlackBox journalled(p, &journal);
+    EXPECT_EQ(journalled.objectives({xs.data(), 2}),
+              (std::vector<double>{together[0], together[1]}));
+    EXPECT_EQ(journal.recorded(), 2u);
+  }
+  {
+    EvaluationJournal journal = EvaluationJournal::resume(path, "batch-test");
+    PlacementBlackBox resumed(p, &journal);
+    EXPECT_EQ(resumed.objectives(xs), together);  // two replayed, two evaluated and appended
+    EXPECT_EQ(journal.recorded(), 4u);
+  }
+  EvaluationJournal journal = EvaluationJournal::resume(path, "batch-test");
+  EXPECT_EQ(journal.recorded(), 4u);  // the file holds all four, in order
+  PlacementBlackBox replayed(p, &journal);
+  EXPECT_EQ(replayed.objectives(xs), together);
+  EXPECT_EQ(journal.recorded(), 4u);  // every one replayed, none appended
+  std::remove(path.c_str());
 }
 
 TEST(Placement, SamplesAreInsideTheRegions) {

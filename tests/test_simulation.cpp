@@ -79,6 +79,37 @@ TEST(MonteCarlo, ReplicationsPastTheCacheBudgetStreamWithTheSameResult) {
   expect_identical(reference, none.evaluate(three_trackers(), kObjective));
 }
 
+// Several placements in one pass give each placement's objective() bit for bit,
+// in order: placements of different sizes, objectives with and without an outage
+// term, with every history cached, one cached and none (flown again per tile).
+TEST(MonteCarlo, SeveralPlacementsInOnePassEqualOneByOne) {
+  const FlightSetup f = imager();
+  std::vector<std::vector<Tracker>> placements;
+  for (double az : {-150.0, -100.0, -20.0, 60.0, 140.0}) {
+    std::vector<Tracker> t = three_trackers();
+    t[0].boresight_B = boresight_from_az_el(az * kDeg, 25 * kDeg);
+    placements.push_back(t);
+  }
+  placements.push_back({three_trackers()[1], three_trackers()[2]});  // two trackers
+  using K = ObjectiveTerm::Kind;
+  const std::vector<std::vector<ObjectiveTerm>> objectives = {
+      kObjective, {{K::min_t_rel, 0, 1.0}, {K::longest_outage, 2, -0.2}}};
+  const std::size_t one_replication = f.steps() * kHistoryBytesPerStep;
+  for (const std::size_t budget : {kDefaultHistoryCacheBytes, one_replication, std::size_t{0}}) {
+    const HistoryCache cache(f, 2, budget);
+    for (const auto& terms : objectives) {
+      const std::vector<double> together = cache.objectives(placements, terms);
+      ASSERT_EQ(together.size(), placements.size());
+      for (std::size_t p = 0; p < placements.size(); ++p)
+        EXPECT_TRUE(same_bits(together[p], cache.objective(placements[p], terms)))
+            << "placement " << p << ", " << cache.cached_replications() << " cached, "
+            << terms.back().key();
+      EXPECT_NE(together[0], together[3]);  // the placements do differ
+    }
+    EXPECT_TRUE(cache.objectives({}, kObjective).empty());
+  }
+}
+
 TEST(MonteCarlo, ObjectiveAloneEqualsTheFullEvaluationOnEverySimdPath) {
   const FlightSetup f = imager();
   const HistoryCache cache(f, 2);

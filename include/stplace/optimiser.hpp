@@ -34,6 +34,14 @@ class BlackBox {
   virtual std::vector<double> constraints(std::span<const double> x) const = 0;
   /// The value to maximise (may be expensive).
   virtual double objective(std::span<const double> x) = 0;
+  /// The values at several points, in order: objective() at each. A box that
+  /// evaluates points together more cheaply overrides it (the placement problem:
+  /// one pass over memory for all of them); the search gives it its random samples.
+  virtual std::vector<double> objectives(std::span<const std::vector<double>> xs) {
+    std::vector<double> out;
+    for (const auto& x : xs) out.push_back(objective(x));
+    return out;
+  }
   /// A random point, a pure function of (seed, k); the optimiser checks its feasibility.
   virtual std::vector<double> random_point(std::uint64_t seed, std::uint64_t k) const = 0;
 };

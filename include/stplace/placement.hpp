@@ -47,6 +47,9 @@ class PlacementProblem {
   Evaluation evaluate(std::span<const double> x, bool breakdown = false) const;
   /// The objective at x alone (the optimiser's inner loop; equal to evaluate(x).objective).
   double objective(std::span<const double> x) const;
+  /// The objectives at several x in one pass over the histories (HistoryCache::
+  /// objectives): equal to objective(x) at each, in order.
+  std::vector<double> objectives(std::span<const std::vector<double>> xs) const;
 
   /// Every tracker of the problem (fixed ones as in the file), free ones at x.
   std::vector<Tracker> trackers_at(std::span<const double> x) const;

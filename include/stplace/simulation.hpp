@@ -3,6 +3,7 @@
 // replications, each with its own stream and start, in parallel over
 // threads; the result is identical for every number of threads.
 #include <cstddef>
+#include <span>
 #include <vector>
 
 #include "stplace/flight.hpp"
@@ -55,6 +56,13 @@ class HistoryCache {
   /// evaluate(...).objective, bit for bit, without the Sun and Earth counts.
   double objective(const std::vector<Tracker>& trackers,
                    const std::vector<ObjectiveTerm>& objective) const;
+
+  /// The objectives of several placements (the optimiser's random samples) in one
+  /// pass: each tile of history is read from memory once and evaluated for every
+  /// placement while it is in the caches. The same values as objective() one by
+  /// one, bit for bit, in the order given.
+  std::vector<double> objectives(std::span<const std::vector<Tracker>> placements,
+                                 const std::vector<ObjectiveTerm>& objective) const;
 
   /// Replications 0 .. cached_replications() - 1 are held in memory; the rest stream.
   std::size_t cached_replications() const { return histories_.size(); }
