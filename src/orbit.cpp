@@ -67,7 +67,6 @@ Orbit::Orbit(const OrbitElements& elements, const Constants& constants, J2Switch
     : elements_(elements),
       rates_(secular_rates(elements, constants, switches)),
       mean_motion_(std::sqrt(constants.mu_m3_s2 / std::pow(elements.semi_major_axis_m, 3))),
-      mu_(constants.mu_m3_s2),
       cos_i_(std::cos(elements.inclination_rad)),
       sin_i_(std::sin(elements.inclination_rad)),
       b_over_a_(std::sqrt(1.0 - elements.eccentricity * elements.eccentricity)),

@@ -91,7 +91,6 @@ class Orbit {
   OrbitElements elements_;
   SecularRates rates_;
   double mean_motion_;
-  double mu_;
   double cos_i_, sin_i_;
   double b_over_a_;            ///< sqrt(1 - e^2)
   double sqrt_mu_a_;           ///< sqrt(mu a), m^2/s
