@@ -41,6 +41,24 @@ void tracker_scalar(const AttitudeHistory& h, std::size_t begin, std::size_t end
   }
 }
 
+// The steps [k, end) of a tile [begin, end) that the fused SIMD kernels leave
+// over (fewer than a vector), one step at a time: c_k into coverage, the
+// counts, and with at_least not null the bit rows of those steps.
+inline void fused_tail(const AttitudeHistory& h, std::size_t begin, std::size_t k, std::size_t end,
+                       const TrackerTest* tests, std::size_t T, std::uint8_t* coverage,
+                       TrackerCounts* counts, std::uint64_t* at_least) {
+  for (std::size_t j = k; j < end; ++j) {
+    std::uint8_t c_k = 0;
+    for (std::size_t t = 0; t < T; ++t) {
+      std::uint8_t clear = 0;
+      tracker_scalar<false>(h, j, j + 1, tests[t], &clear, nullptr, counts[t]);
+      c_k = static_cast<std::uint8_t>(c_k + clear);
+    }
+    coverage[j - begin] = c_k;
+  }
+  if (at_least) set_at_least_bits(coverage, k - begin, end - begin, T, at_least);
+}
+
 // One tile of steps laid out for the map kernel: the step data copied
 // contiguously, padded to whole groups of sixteen (AVX-512's vector), with the Earth limit
 // cos(rho_E + extra) and the Sun threshold (cos s where the Sun can blind, +inf where it cannot)

@@ -100,17 +100,7 @@ __attribute__((target("avx2"))) void trackers_avx2(const AttitudeHistory& h, std
       counts[t].earth += static_cast<std::uint64_t>(acc[t][1][j]);
       counts[t].sky += static_cast<std::uint64_t>(acc[t][2][j]);
     }
-  const std::size_t tail = k;
-  for (; k < end; ++k) {  // the tail, one step at a time
-    std::uint8_t c_k = 0;
-    for (std::size_t t = 0; t < n_t; ++t) {
-      std::uint8_t clear = 0;
-      tracker_scalar<false>(h, k, k + 1, tests[t], &clear, nullptr, counts[t]);
-      c_k = static_cast<std::uint8_t>(c_k + clear);
-    }
-    coverage[k - begin] = c_k;
-  }
-  if (at_least) set_at_least_bits(coverage, tail - begin, end - begin, n_t, at_least);
+  fused_tail(h, begin, k, end, tests, n_t, coverage, counts, at_least);
 }
 
 namespace {
@@ -262,17 +252,7 @@ __attribute__((target("avx512f,avx512bw,avx512vl,popcnt"))) void trackers_avx512
     counts[t].earth += earth_n[t];
     counts[t].sky += sky_n[t];
   }
-  const std::size_t tail = k;
-  for (; k < end; ++k) {  // the tail, one step at a time
-    std::uint8_t c_k = 0;
-    for (std::size_t t = 0; t < n_t; ++t) {
-      std::uint8_t clear = 0;
-      tracker_scalar<false>(h, k, k + 1, tests[t], &clear, nullptr, counts[t]);
-      c_k = static_cast<std::uint8_t>(c_k + clear);
-    }
-    coverage[k - begin] = c_k;
-  }
-  if (at_least) set_at_least_bits(coverage, tail - begin, end - begin, n_t, at_least);
+  fused_tail(h, begin, k, end, tests, n_t, coverage, counts, at_least);
 }
 
 template <bool kSkyOnly>
