@@ -62,11 +62,8 @@ std::vector<double> PlacementBlackBox::constraints(std::span<const double> x) co
   return p_.constraints(x);
 }
 double PlacementBlackBox::objective(std::span<const double> x) {
-  if (journal_)
-    if (const auto replayed = journal_->replay(x)) return *replayed;
-  const double f = p_.objective(x);
-  if (journal_) journal_->append(x, f);
-  return f;
+  const std::vector<double> one(x.begin(), x.end());
+  return objectives({&one, 1}).front();  // one way through the journal
 }
 std::vector<double> PlacementBlackBox::objectives(std::span<const std::vector<double>> xs) {
   // What the journal still replays comes from it (in order, as objective() would
