@@ -161,6 +161,7 @@ Loaded load(const CommonOptions& o) {
     }
     std::cerr << "stplace: warning: " << w << "\n";
   }
+  for (const std::string& n : l.problem.notes) std::cerr << "stplace: note: " << n << "\n";
   return l;
 }
 
@@ -168,6 +169,7 @@ Loaded load(const CommonOptions& o) {
 void add_warnings(json& j, const Problem& p) {
   if (!j.contains("warnings")) j["warnings"] = json::array();
   for (const std::string& w : p.warnings) j["warnings"].push_back(w);
+  if (!p.notes.empty()) j["notes"] = p.notes;
 }
 
 // Writes to --out atomically (a temporary file renamed into place), else to stdout.
@@ -243,7 +245,9 @@ int run_timeline(const CommonOptions& o, const std::string& svg_path, double orb
     to_file.out_path = svg_path;
     const double period = summarize_orbit(l.problem.flight).keplerian_period_s;
     emit(to_file, timeline_strip_svg(l.problem, orbits * period));
-    if (o.out_path.empty() && !o.json_output) return 0;  // the picture was what was asked
+    // The picture alone was asked for unless --out, --json or a redirected stdout asks
+    // for the rows too (`timeline f --svg s.svg > t.csv` writes both).
+    if (o.out_path.empty() && !o.json_output && isatty(STDOUT_FILENO)) return 0;
   }
   std::ostringstream csv;
   write_timeline_csv(csv, l.problem);
@@ -527,7 +531,9 @@ Command add_timeline(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* c = app.add_subcommand("timeline", "one CSV row per step of the first replication");
   add_common(c, o->common);
-  c->add_option("--svg", o->svg_path, "write the timeline strip as an SVG image");
+  c->add_option("--svg", o->svg_path,
+                "write the timeline strip as an SVG image; the CSV still goes to --out, or to "
+                "stdout when it is not a terminal");
   c->add_option("--orbits", o->orbits, "orbits shown in the SVG strip (default 3)")
       ->check(within(0.01, 1000));
   return {c, [o] { return run_timeline(o->common, o->svg_path, o->orbits); }};

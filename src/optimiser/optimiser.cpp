@@ -45,20 +45,11 @@ struct RunContext {
   int max_evals = 0;
   bool budget_spent = false;  ///< the stop was ours: the evaluation budget ran out
   std::exception_ptr error;
+  // The last measurement: NLopt asks for the objective, then the constraints, at the
+  // same point, and the requirements among them come from the objective's evaluation.
+  std::vector<double> last_x;
+  Measurement last;
 };
-
-// Records one evaluation and keeps the best feasible point.
-void record(SearchResult& result, int run, std::span<const double> x, double objective,
-            double violation) {
-  result.history.push_back({run, std::vector<double>(x.begin(), x.end()), objective, violation});
-  ++result.evaluations;
-  if (violation <= 0.0 && (!result.found_feasible || objective > result.best_objective)) {
-    result.found_feasible = true;
-    result.best_objective = objective;
-    result.best_x.assign(x.begin(), x.end());
-  }
-  result.best_so_far.push_back(result.found_feasible ? result.best_objective : kNaN);
-}
 
 double worst(const std::vector<double>& c) {
   double w = c.empty() ? 0.0 : -std::numeric_limits<double>::infinity();
@@ -66,25 +57,68 @@ double worst(const std::vector<double>& c) {
   return w;
 }
 
+// Records one evaluation and keeps the best point by Deb's feasibility rules (the
+// geometric constraints must hold; then meeting every requirement beats missing one;
+// then the higher objective among those meeting them, the smaller violation among
+// those missing them).
+void record(SearchResult& result, int run, std::span<const double> x, const Measurement& m,
+            double violation) {
+  const double requirement = worst(m.requirements);
+  result.history.push_back(
+      {run, std::vector<double>(x.begin(), x.end()), m.objective, violation, requirement});
+  ++result.evaluations;
+  if (violation <= 0.0) {
+    const bool met = requirement <= 0.0;
+    bool better = !result.found_feasible;
+    if (!better && met != result.requirements_met)
+      better = met;
+    else if (!better && met)
+      better = m.objective > result.best_objective;
+    else if (!better)
+      better =
+          requirement < result.best_requirement_violation ||
+          (requirement == result.best_requirement_violation && m.objective > result.best_objective);
+    if (better) {
+      result.found_feasible = true;
+      result.requirements_met = met;
+      result.best_requirement_violation = requirement;
+      result.best_objective = m.objective;
+      result.best_x.assign(x.begin(), x.end());
+    }
+  }
+  result.best_so_far.push_back(
+      result.found_feasible && result.requirements_met ? result.best_objective : kNaN);
+}
+
+// One evaluation inside an NLopt run: counted against the budgets, recorded, kept as
+// the context's last measurement. Null when the budget or the stop flag ends the run.
+const Measurement* measure_in_run(RunContext& ctx, std::span<const double> x) {
+  const bool out_of_budget =
+      ctx.run_evaluations >= ctx.run_budget || ctx.result->evaluations >= ctx.max_evals;
+  if (out_of_budget || (ctx.stop && ctx.stop->load())) {
+    ctx.budget_spent = out_of_budget;
+    ctx.outer->force_stop();
+    return nullptr;
+  }
+  Measurement m = ctx.box->measure(x);
+  if (!std::isfinite(m.objective)) throw std::runtime_error("the objective is not a finite number");
+  if (m.requirements.size() != ctx.box->requirement_count())
+    throw std::logic_error("the box measured another number of requirements than it has");
+  ++ctx.run_evaluations;
+  record(*ctx.result, ctx.run, x, m, worst(ctx.box->constraints(x)));
+  ctx.last_x.assign(x.begin(), x.end());
+  ctx.last = std::move(m);
+  if (ctx.progress && *ctx.progress) (*ctx.progress)(*ctx.result, ctx.max_evals);
+  return &ctx.last;
+}
+
 // NLopt minimises: it sees -objective. Nothing may escape through NLopt's C
 // code: every exception is kept and NLopt is told to stop.
 double objective_callback(unsigned n, const double* x, double* /*grad*/, void* data) {
   auto* ctx = static_cast<RunContext*>(data);
   try {
-    const bool out_of_budget =
-        ctx->run_evaluations >= ctx->run_budget || ctx->result->evaluations >= ctx->max_evals;
-    if (out_of_budget || (ctx->stop && ctx->stop->load())) {
-      ctx->budget_spent = out_of_budget;
-      ctx->outer->force_stop();
-      return HUGE_VAL;
-    }
-    const std::span<const double> xs(x, n);
-    const double f = ctx->box->objective(xs);
-    if (!std::isfinite(f)) throw std::runtime_error("the objective is not a finite number");
-    ++ctx->run_evaluations;
-    record(*ctx->result, ctx->run, xs, f, worst(ctx->box->constraints(xs)));
-    if (ctx->progress && *ctx->progress) (*ctx->progress)(*ctx->result, ctx->max_evals);
-    return -f;
+    const Measurement* m = measure_in_run(*ctx, std::span<const double>(x, n));
+    return m ? -m->objective : HUGE_VAL;
   } catch (...) {
     ctx->error = std::current_exception();
     ctx->outer->force_stop();
@@ -92,11 +126,24 @@ double objective_callback(unsigned n, const double* x, double* /*grad*/, void* d
   }
 }
 
+// The geometric constraints, then the requirements of the measurement at x (the
+// objective's, when NLopt asks at the point it just evaluated; a new one otherwise).
 void constraint_callback(unsigned m, double* out, unsigned n, const double* x, double* /*grad*/,
                          void* data) {
   auto* ctx = static_cast<RunContext*>(data);
   try {
-    const std::vector<double> c = ctx->box->constraints(std::span<const double>(x, n));
+    const std::span<const double> xs(x, n);
+    std::vector<double> c = ctx->box->constraints(xs);
+    if (ctx->box->requirement_count() > 0) {
+      const bool same =
+          ctx->last_x.size() == n && std::equal(xs.begin(), xs.end(), ctx->last_x.begin());
+      const Measurement* measured = same ? &ctx->last : measure_in_run(*ctx, xs);
+      if (!measured) {
+        std::fill(out, out + m, HUGE_VAL);
+        return;
+      }
+      c.insert(c.end(), measured->requirements.begin(), measured->requirements.end());
+    }
     std::copy(c.begin(), c.begin() + m, out);
   } catch (...) {
     ctx->error = std::current_exception();
@@ -204,24 +251,32 @@ std::vector<std::size_t> evaluate_samples(BlackBox& box,
                                           const ProgressFunction& progress, int max_evals,
                                           SearchResult& result) {
   constexpr std::size_t kSampleBatch = 8;
-  std::vector<double> values;
+  std::vector<Measurement> values;
   for (std::size_t b = 0; b < candidates.size(); b += kSampleBatch) {
     if (stop && stop->load()) {
       result.interrupted = true;
       break;
     }
     const std::size_t e = std::min(candidates.size(), b + kSampleBatch);
-    const std::vector<double> batch = box.objectives({candidates.data() + b, e - b});
+    std::vector<Measurement> batch = box.measures({candidates.data() + b, e - b});
+    if (batch.size() != e - b) throw std::logic_error("the box measured another number of points");
     for (std::size_t i = b; i < e; ++i) {
-      values.push_back(batch.at(i - b));
+      values.push_back(std::move(batch[i - b]));
+      if (values.back().requirements.size() != box.requirement_count())
+        throw std::logic_error("the box measured another number of requirements than it has");
       record(result, -1, candidates[i], values.back(), worst(box.constraints(candidates[i])));
       if (progress) progress(result, max_evals);
     }
   }
+  // Best first by the feasibility rules (every sample is inside the geometric constraints).
   std::vector<std::size_t> order(values.size());
   std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](std::size_t a, std::size_t b) { return values[a] > values[b]; });
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    const double va = std::max(0.0, worst(values[a].requirements));
+    const double vb = std::max(0.0, worst(values[b].requirements));
+    if (va != vb) return va < vb;
+    return values[a].objective > values[b].objective;
+  });
   return order;
 }
 
@@ -258,7 +313,8 @@ std::string run_one(BlackBox& box, const SearchSettings& s, const PlannedRun& ru
                     const ProgressFunction& progress, SearchResult& result) {
   const std::vector<double> lo = box.lower_bounds(), hi = box.upper_bounds();
   std::string describe;
-  nlopt::opt o = build(run.algorithm, s, lo, hi, box.constraint_count(), budget, describe);
+  const std::size_t constraints = box.constraint_count() + box.requirement_count();
+  nlopt::opt o = build(run.algorithm, s, lo, hi, constraints, budget, describe);
   RunContext ctx;
   ctx.box = &box;
   ctx.result = &result;
@@ -269,9 +325,8 @@ std::string run_one(BlackBox& box, const SearchSettings& s, const PlannedRun& ru
   ctx.run_budget = budget;
   ctx.max_evals = max_evals;
   o.set_min_objective(objective_callback, &ctx);
-  if (box.constraint_count() > 0)
-    o.add_inequality_mconstraint(constraint_callback, &ctx,
-                                 std::vector<double>(box.constraint_count(), 0.0));
+  if (constraints > 0)
+    o.add_inequality_mconstraint(constraint_callback, &ctx, std::vector<double>(constraints, 0.0));
   // Stochastic algorithms draw from NLopt's generator: seed it per run.
   nlopt::srand(static_cast<unsigned long>(s.seed * 1000003ULL + r));
   std::vector<double> x = run.x0.empty() ? result.best_x : run.x0;

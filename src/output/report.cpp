@@ -210,6 +210,27 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
     << p.flight.replications << (p.flight.replications == 1 ? " replication, " : " replications, ")
     << p.trackers.size() << (p.trackers.size() == 1 ? " tracker\n" : " trackers\n");
   o << "\n" << trackers_text(p);
+  const SeparationConstraints& sep = p.constraints;
+  if (sep.min_separation_rad > 0 || sep.max_separation_rad || !p.requirements.empty()) {
+    o << "\nconstraints of the search\n";
+    if (sep.min_separation_rad > 0 || sep.max_separation_rad)
+      o << "  boresight separation " << fixed(sep.min_separation_rad / kDeg, 1) << " to "
+        << fixed(sep.max_separation_rad ? *sep.max_separation_rad / kDeg : 180.0, 1)
+        << " deg between every pair\n";
+    for (const Requirement& q : p.requirements) {
+      o << "  " << q.key() << ": ";
+      if (q.at_most())
+        o << "no stretch longer than " << fixed(q.bound, 0) << " s with fewer than " << q.term.m
+          << " tracker" << (q.term.m == 1 ? "" : "s") << " delivering\n";
+      else
+        o << (q.term.kind == ObjectiveTerm::Kind::min_t_rel ? "every tracker's T_rel"
+              : q.term.kind == ObjectiveTerm::Kind::at_least
+                  ? "A_" + std::to_string(q.term.m) + " (at least " + std::to_string(q.term.m) +
+                        " seeing sky)"
+                  : std::string("accuracy_met"))
+          << " at least " << fixed(q.bound, 4) << "\n";
+    }
+  }
   return o.str();
 }
 
@@ -436,6 +457,7 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
   for (const ObjectiveTerm& term : p.objective)
     values[term.key()] = number_or_null(objective_term_value(ev, term));
   j["objective_term_values"] = values;
+  if (!p.requirements.empty()) j["requirements"] = requirements_json(p, ev);
   j["exclusions"] = exclusions_json(p);
   j["slews"] = slews_json(p);
   json by_mode = json::object();
@@ -443,6 +465,30 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
     by_mode[std::string(mode_name(mode))] = fraction;
   if (!by_mode.empty()) j["slews"]["time_by_mode"] = by_mode;
   return j;
+}
+
+bool requirements_met(const Problem& p, const Evaluation& ev) {
+  return std::all_of(p.requirements.begin(), p.requirements.end(),
+                     [&](const Requirement& q) { return q.shortfall(ev) <= 0; });
+}
+
+json requirements_json(const Problem& p, const Evaluation& ev) {
+  json out = json::array();
+  for (const Requirement& q : p.requirements)
+    out.push_back({{"key", q.key()},
+                   {q.at_most() ? "at_most" : "at_least", q.bound},
+                   {"value", number_or_null(q.value(ev))},
+                   {"unit", q.at_most() ? "s" : "fraction"},
+                   {"met", q.shortfall(ev) <= 0}});
+  return out;
+}
+
+std::string requirements_text(const Problem& p, const Evaluation& ev) {
+  std::ostringstream o;
+  o << "requirements (constraints of the search)\n";
+  for (const Requirement& q : p.requirements)
+    o << "  " << (q.shortfall(ev) <= 0 ? "met   " : "MISSED") << "  " << q.describe(ev) << "\n";
+  return o.str();
 }
 
 std::string evaluation_text(const Problem& p, const Evaluation& ev) {
@@ -537,6 +583,7 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
     o << line;
   }
   if (ev.accuracy) o << "\n" << accuracy_text(p, *ev.accuracy);
+  if (!p.requirements.empty()) o << "\n" << requirements_text(p, ev);
   // Each term with its sign, weight and value: "= 1 x at_least_2 (0.9764) - 50 x ...".
   o << "\nobjective " << fixed(ev.objective, 6) << " =";
   char weight[32];

@@ -43,7 +43,8 @@ constexpr const char* kReportCss =
     "h2{font-size:19px;margin-top:34px;border-bottom:1px solid #ccc;padding-bottom:4px}\n"
     "table{border-collapse:collapse;margin:10px 0 18px 0;font-size:14px}"
     "th,td{border:1px solid #ccc;padding:4px 9px;text-align:right}"
-    "th{background:#f0f3f8;text-align:left}td.l{text-align:left}\n"
+    "th{background:#f0f3f8;text-align:left}td.l{text-align:left}td.bad{color:#b00020;font-weight:"
+    "bold}\n"
     "table.kv td{text-align:left}.warn{background:#fff3cd;border:1px solid #e0c060;padding:8px}"
     "figure{margin:12px 0 26px "
     "0}figcaption{font-size:13px;color:#555}svg{max-width:100%;height:auto}"
@@ -206,6 +207,29 @@ void search_summary(std::ostream& o, const json& result) {
         << fmt("%.3f", c["value_deg"].get<double>()) << "</td></tr>\n";
     o << "</table>\n";
   }
+  if (result.contains("requirements")) {  // each with its value in-sample and on fresh streams
+    o << "<table><tr><th>requirement</th><th>bound</th><th>in-sample</th><th>fresh "
+         "streams</th></tr>\n";
+    const json& fresh = result["validation"].value("requirements", json::array());
+    for (std::size_t i = 0; i < result["requirements"].size(); ++i) {
+      const json& q = result["requirements"][i];
+      const bool seconds = q.value("unit", std::string()) == "s";
+      auto cell = [&](const json& r) {
+        if (!r.is_object() || !r["value"].is_number()) return std::string("<td>-</td>");
+        const std::string v = seconds ? fmt("%.0f s", r["value"].get<double>())
+                                      : fmt("%.4f", r["value"].get<double>());
+        return std::string(r.value("met", false) ? "<td>" : "<td class=\"bad\">") + v +
+               (r.value("met", false) ? " met" : " MISSED") + "</td>";
+      };
+      const double bound =
+          q.contains("at_most") ? q["at_most"].get<double>() : q.value("at_least", 0.0);
+      o << "<tr><td class=\"l\">" << esc(q.value("key", std::string())) << "</td><td>"
+        << (q.contains("at_most") ? "&le; " : "&ge; ")
+        << (seconds ? fmt("%.0f s", bound) : fmt("%.4f", bound)) << "</td>" << cell(q)
+        << cell(i < fresh.size() ? fresh[i] : json()) << "</tr>\n";
+    }
+    o << "</table>\n";
+  }
 }
 
 void sky_map_section(std::ostream& o, const Problem& p, int threads) {
@@ -335,6 +359,10 @@ nlohmann::json study_json(const StudyResult& st) {
   j["method"] = st.search.method;
   j["result_code"] = st.search.result_code;
   j["interrupted"] = st.search.interrupted;
+  if (!st.best_problem.requirements.empty()) {
+    j["requirements_met"] = requirements_met(st.best_problem, st.best);
+    j["validation_requirements_met"] = requirements_met(st.best_problem, st.validation);
+  }
   j["wall_s"] = st.wall_s;
   json v = evaluation_json(st.best_problem, st.validation);
   v["seed"] = st.validation_seed;
@@ -369,6 +397,9 @@ std::string study_text(const StudyResult& st) {
       "\nvalidation on fresh random streams: objective %.6f +- %.6f (in-sample %.6f +- %.6f)\n",
       st.validation.objective, st.validation.objective_se, st.best.objective, st.best.objective_se);
   o << line;
+  for (const Requirement& q : st.best_problem.requirements)
+    o << "  " << (q.shortfall(st.validation) <= 0 ? "met   " : "MISSED") << "  "
+      << q.describe(st.validation) << "\n";
   for (std::size_t t = 0; t < st.validation.trackers.size(); ++t) {
     std::snprintf(line, sizeof line, "  %-10s T_rel %.4f +- %.4f\n",
                   st.best_problem.trackers[t].tracker.name.c_str(),

@@ -405,12 +405,11 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
   if (r.has("boresight_body") && (r.has("az_deg") || r.has("el_deg")))
     throw InputError(r.path_of("boresight_body"),
                      "give either boresight_body or az_deg/el_deg, not both");
+  const bool boresight_given = r.has("boresight_body") || r.has("az_deg") || r.has("el_deg");
   if (const json* v = r.find("boresight_body")) {
     t.boresight_B = read_vector(*v, r.path_of("boresight_body"));
     e.given_as_vector = true;
-  } else {
-    if (!r.has("az_deg") && !r.has("el_deg"))
-      throw InputError(path, "the boresight is missing: give az_deg and el_deg, or boresight_body");
+  } else if (boresight_given) {
     const double az =
         as_number(r.require("az_deg"), r.path_of("az_deg"), Range::closed(-360, 360, "deg"));
     const double el =
@@ -448,6 +447,17 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
   read_datasheet_exclusions(r, t);
   e.fixed = r.boolean("fixed", false);
   if (const json* region = r.find("region")) e.region = read_region(*region, r.path_of("region"));
+  if (!boresight_given) {
+    // A tracker to be placed may come without one: it starts deepest inside its region
+    // (or at the zenith, -z_B, without a region), and load_problem notes where.
+    if (e.fixed)
+      throw InputError(path,
+                       "the boresight is missing: a fixed tracker needs az_deg and el_deg, or "
+                       "boresight_body");
+    const AzElPoint start = e.region ? e.region->deepest_point_deg() : AzElPoint{0.0, 90.0};
+    t.boresight_B = boresight_from_az_el(start[0] * kDeg, start[1] * kDeg);
+    e.boresight_defaulted = true;
+  }
   if (r.has("comment")) as_string(*r.find("comment"), r.path_of("comment"));
   return e;
 }
@@ -520,9 +530,33 @@ void read_accuracy(const json* value, Problem& p) {
   p.flight.accuracy = a;
 }
 
+// {"<m>": bound, ...}: a requirement for each m in 1..n (the object's keys are m).
+void read_requirements_by_m(const ObjectReader& r, const std::string& key, ObjectiveTerm::Kind kind,
+                            const Range& range, const char* example, Problem& p) {
+  const json* value = r.find(key);
+  if (!value) return;
+  const std::string path = r.path_of(key);
+  const int n = static_cast<int>(p.trackers.size());
+  if (!value->is_object())  // {} is allowed: no requirement (a sweep may empty it)
+    throw InputError(path, std::string("expected an object from the number of trackers m to its "
+                                       "bound, such as ") +
+                               example + ", got " + show(*value));
+  for (const auto& item : value->items()) {
+    const std::string at = join_path(path, item.key());
+    int m = 0;
+    for (char c : item.key()) m = (c >= '0' && c <= '9' && m < 1000) ? 10 * m + (c - '0') : -1;
+    if (item.key().empty() || item.key()[0] == '0' || m < 1 || m > n)
+      throw InputError(at, "the key is m, the number of trackers, from 1 to " + std::to_string(n) +
+                               ", such as " + example);
+    p.requirements.push_back({{kind, m, 0.0}, as_number(item.value(), at, range)});
+  }
+}
+
 void read_constraints(const json* value, Problem& p) {
   if (!value) return;
-  const ObjectReader r(*value, "constraints", {"min_separation_deg", "max_separation_deg"});
+  const ObjectReader r(*value, "constraints",
+                       {"min_separation_deg", "max_separation_deg", "max_outage_s", "min_t_rel",
+                        "min_at_least", "min_accuracy_met"});
   p.constraints.min_separation_rad =
       r.number("min_separation_deg", 0, Range::closed(0, 180, "deg")) * kDeg;
   if (const auto mx = r.optional_number("max_separation_deg", Range::closed(0, 180, "deg"))) {
@@ -530,6 +564,20 @@ void read_constraints(const json* value, Problem& p) {
       throw InputError(r.path_of("max_separation_deg"),
                        "must not be below min_separation_deg, got " + show(json(*mx)));
     p.constraints.max_separation_rad = *mx * kDeg;
+  }
+  // The requirements, in file order of kinds: outages, T_rel, A_m, accuracy.
+  read_requirements_by_m(r, "max_outage_s", ObjectiveTerm::Kind::longest_outage,
+                         Range::at_least(0, "s"), "{\"2\": 60}", p);
+  if (const auto t = r.optional_number("min_t_rel", Range::closed(0, 1, "")))
+    p.requirements.push_back({{ObjectiveTerm::Kind::min_t_rel, 0, 0.0}, *t});
+  read_requirements_by_m(r, "min_at_least", ObjectiveTerm::Kind::at_least, Range::closed(0, 1, ""),
+                         "{\"2\": 0.99}", p);
+  if (const auto a = r.optional_number("min_accuracy_met", Range::closed(0, 1, ""))) {
+    if (!p.flight.accuracy)
+      throw InputError(r.path_of("min_accuracy_met"),
+                       "needs an accuracy section (accuracy.requirement_arcsec) and every "
+                       "tracker's noise");
+    p.requirements.push_back({{ObjectiveTerm::Kind::accuracy_met, 0, 0.0}, *a});
   }
 }
 
@@ -691,6 +739,10 @@ std::vector<std::string> problem_warnings(const Problem& p) {
       }
     }
   }
+  for (const Requirement& q : p.requirements)
+    if (q.at_most() && q.bound > 0 && q.bound < f.step_s)
+      w.push_back(q.key() + ": " + number(q.bound) + " s is shorter than one step (" +
+                  number(f.step_s) + " s): outages last whole steps, so only none at all meets it");
   for (const ObjectiveTerm& term : p.objective) {
     const std::string at = "objective." + term.key();
     const bool outage = term.kind == ObjectiveTerm::Kind::longest_outage;
@@ -741,6 +793,18 @@ Problem load_problem(const json& document, const InputLimits& limits) {
   read_objective(root.find("objective"), p);
   read_optimizer(root.find("optimizer"), p);
   p.warnings = problem_warnings(p);
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    const TrackerEntry& e = p.trackers[t];
+    if (!e.boresight_defaulted) continue;
+    double az, el;
+    az_el_from_boresight(e.tracker.boresight_B, az, el);
+    char where[96];
+    std::snprintf(where, sizeof where, "az %.2f, el %.2f deg", az / kDeg, el / kDeg);
+    p.notes.push_back(join_path("trackers", t) + ": no boresight given: it starts at " + where +
+                      (e.region ? ", the point deepest inside its region"
+                                : ", the zenith (-z_B), as it has no region") +
+                      "; optimize searches it, evaluate, map and timeline use this start");
+  }
   return p;
 }
 
@@ -868,6 +932,25 @@ json resolved_json(const Problem& p) {
   j["constraints"] = {{"min_separation_deg", p.constraints.min_separation_rad / kDeg}};
   if (p.constraints.max_separation_rad)
     j["constraints"]["max_separation_deg"] = *p.constraints.max_separation_rad / kDeg;
+  for (const Requirement& q : p.requirements) {
+    json& c = j["constraints"];
+    switch (q.term.kind) {
+      case ObjectiveTerm::Kind::longest_outage:
+        c["max_outage_s"][std::to_string(q.term.m)] = q.bound;
+        break;
+      case ObjectiveTerm::Kind::at_least:
+        c["min_at_least"][std::to_string(q.term.m)] = q.bound;
+        break;
+      case ObjectiveTerm::Kind::min_t_rel:
+        c["min_t_rel"] = q.bound;
+        break;
+      case ObjectiveTerm::Kind::accuracy_met:
+        c["min_accuracy_met"] = q.bound;
+        break;
+      case ObjectiveTerm::Kind::mean_t_rel:
+        break;
+    }
+  }
   j["objective"] = json::object();
   for (const ObjectiveTerm& term : p.objective) j["objective"][term.key()] = term.weight;
   j["optimizer"] = {{"algorithm", p.optimizer.algorithm},

@@ -227,4 +227,32 @@ double Region::solid_angle_deg2() const {
   return sr * (180.0 / kPi) * (180.0 / kPi);
 }
 
+AzElPoint Region::deepest_point_deg() const {
+  const std::array<double, 4> b = bounds_deg();
+  constexpr int kGrid = 64;
+  AzElPoint best{0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3])};
+  double depth = signed_distance_deg(best[0], best[1]);
+  for (int i = 0; i < kGrid; ++i)
+    for (int j = 0; j < kGrid; ++j) {
+      const AzElPoint p{b[0] + (i + 0.5) / kGrid * (b[1] - b[0]),
+                        b[2] + (j + 0.5) / kGrid * (b[3] - b[2])};
+      const double d = signed_distance_deg(p[0], p[1]);
+      if (d < depth) depth = d, best = p;
+    }
+  // The distance is continuous and piecewise smooth: a compass search polishes the grid's best.
+  double step = std::max(b[1] - b[0], b[3] - b[2]) / kGrid;
+  while (step > 1e-4) {
+    bool moved = false;
+    // Eight directions: the deepest point often sits on a ridge at 45 deg (two edges).
+    for (const auto& [da, de] :
+         {std::pair{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}}) {
+      const AzElPoint p{best[0] + da * step, best[1] + de * step};
+      const double d = signed_distance_deg(p[0], p[1]);
+      if (d < depth) depth = d, best = p, moved = true;
+    }
+    if (!moved) step *= 0.5;
+  }
+  return best;
+}
+
 }  // namespace stplace

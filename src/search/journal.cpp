@@ -54,7 +54,8 @@ EvaluationJournal EvaluationJournal::resume(const std::string& path,
   bool complete_last_line = true;
   while (std::getline(in, line)) {
     complete_last_line = !in.eof();
-    // "<x0> <x1> ... = <objective>", hex floats; a line cut by a kill is dropped.
+    // "<x0> <x1> ... = <objective> <requirement margins>", hex floats; a line cut by a
+    // kill is dropped.
     const auto equals = line.find(" = ");
     if (equals == std::string::npos || !complete_last_line) break;
     Entry e;
@@ -66,10 +67,16 @@ EvaluationJournal EvaluationJournal::resume(const std::string& path,
       e.x.push_back(std::strtod(token.c_str(), &end));
       ok = ok && *end == '\0';
     }
-    char* end = nullptr;
-    const std::string value = line.substr(equals + 3);
-    e.objective = std::strtod(value.c_str(), &end);
-    ok = ok && *end == '\0' && !e.x.empty() && (dimension == 0 || e.x.size() == dimension);
+    // "= <objective> <requirement margin> ...".
+    std::istringstream values(line.substr(equals + 3));
+    std::vector<double> numbers;
+    while (values >> token) {
+      char* end = nullptr;
+      numbers.push_back(std::strtod(token.c_str(), &end));
+      ok = ok && *end == '\0';
+    }
+    ok = ok && !numbers.empty() && !e.x.empty() && (dimension == 0 || e.x.size() == dimension);
+    if (ok) e.measured = {numbers[0], std::vector<double>(numbers.begin() + 1, numbers.end())};
     if (!ok)
       throw InputError("--resume",
                        path + ": line " + std::to_string(j.entries_.size() + 2) + " is damaged");
@@ -81,10 +88,7 @@ EvaluationJournal EvaluationJournal::resume(const std::string& path,
   j.file_ = std::fopen(path.c_str(), "w");
   if (!j.file_) throw InputError("--resume", path + ": " + std::strerror(errno));
   std::fprintf(j.file_, "%s%s\n", kMagic, fingerprint.c_str());
-  for (const Entry& e : j.entries_) {
-    for (double v : e.x) std::fprintf(j.file_, "%s ", hex(v).c_str());
-    std::fprintf(j.file_, "= %s\n", hex(e.objective).c_str());
-  }
+  for (const Entry& e : j.entries_) j.write(e.x, e.measured);
   std::fflush(j.file_);
   return j;
 }
@@ -110,7 +114,7 @@ EvaluationJournal::~EvaluationJournal() {
   if (file_) std::fclose(file_);
 }
 
-std::optional<double> EvaluationJournal::replay(std::span<const double> x) {
+std::optional<Measurement> EvaluationJournal::replay(std::span<const double> x) {
   if (next_ >= entries_.size()) return std::nullopt;
   const Entry& e = entries_[next_];
   if (e.x.size() != x.size() || std::memcmp(e.x.data(), x.data(), x.size() * sizeof(double)) != 0)
@@ -118,12 +122,18 @@ std::optional<double> EvaluationJournal::replay(std::span<const double> x) {
                                      std::to_string(next_ + 1) +
                                      " than the journal holds (not the same run)");
   ++next_;
-  return e.objective;
+  return e.measured;
 }
 
-void EvaluationJournal::append(std::span<const double> x, double objective) {
+void EvaluationJournal::write(std::span<const double> x, const Measurement& measured) {
   for (double v : x) std::fprintf(file_, "%s ", hex(v).c_str());
-  std::fprintf(file_, "= %s\n", hex(objective).c_str());
+  std::fprintf(file_, "= %s", hex(measured.objective).c_str());
+  for (double v : measured.requirements) std::fprintf(file_, " %s", hex(v).c_str());
+  std::fprintf(file_, "\n");
+}
+
+void EvaluationJournal::append(std::span<const double> x, const Measurement& measured) {
+  write(x, measured);
   std::fflush(file_);  // a killed process loses at most the evaluation under way
   // A machine that loses power: to disk at most once a second (fsync per evaluation would
   // cost as much as the evaluation itself).
@@ -133,7 +143,7 @@ void EvaluationJournal::append(std::span<const double> x, double objective) {
     ::fsync(::fileno(file_));
     last_sync = now;
   }
-  entries_.push_back({std::vector<double>(x.begin(), x.end()), objective});
+  entries_.push_back({std::vector<double>(x.begin(), x.end()), measured});
   ++next_;
 }
 

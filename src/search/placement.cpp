@@ -37,6 +37,9 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
       if (sep.min_separation_rad > 0) constraint_names_.push_back(pair + " min separation");
       if (sep.max_separation_rad) constraint_names_.push_back(pair + " max separation");
     }
+  counted_terms_ = problem_.objective;
+  for (const Requirement& q : problem_.requirements)
+    counted_terms_.push_back({q.term.kind, q.term.m, 0.0});
   cache_ = std::make_unique<HistoryCache>(problem_.flight, threads, cache_bytes);
 }
 
@@ -72,17 +75,35 @@ std::vector<double> PlacementProblem::constraints(std::span<const double> x) con
 }
 
 double PlacementProblem::objective(std::span<const double> x) const {
-  return cache_->objective(trackers_at(x), problem_.objective);
+  return cache_->objective(trackers_at(x), counted_terms_);
 }
 
 std::vector<double> PlacementProblem::objectives(std::span<const std::vector<double>> xs) const {
   std::vector<std::vector<Tracker>> placements;
   for (const auto& x : xs) placements.push_back(trackers_at(x));
-  return cache_->objectives(placements, problem_.objective);
+  return cache_->objectives(placements, counted_terms_);
+}
+
+std::vector<Measurement> PlacementProblem::measures(std::span<const std::vector<double>> xs) const {
+  if (problem_.requirements.empty()) {
+    std::vector<Measurement> out;
+    for (double f : objectives(xs)) out.push_back({f, {}});
+    return out;
+  }
+  std::vector<std::vector<Tracker>> placements;
+  for (const auto& x : xs) placements.push_back(trackers_at(x));
+  std::vector<Measurement> out;
+  for (const Evaluation& ev : cache_->objective_evaluations(placements, counted_terms_)) {
+    Measurement m{ev.objective, {}};
+    for (const Requirement& q : problem_.requirements)
+      m.requirements.push_back(q.search_margin(ev));
+    out.push_back(std::move(m));
+  }
+  return out;
 }
 
 Evaluation PlacementProblem::evaluate(std::span<const double> x, bool breakdown) const {
-  return cache_->evaluate(trackers_at(x), problem_.objective, breakdown);
+  return cache_->evaluate(trackers_at(x), counted_terms_, breakdown);
 }
 
 std::vector<double> PlacementProblem::initial_x() const {

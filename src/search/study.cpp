@@ -46,29 +46,46 @@ std::size_t PlacementBlackBox::constraint_count() const {
 std::vector<double> PlacementBlackBox::constraints(std::span<const double> x) const {
   return p_.constraints(x);
 }
+std::size_t PlacementBlackBox::requirement_count() const {
+  return p_.requirement_count();
+}
 double PlacementBlackBox::objective(std::span<const double> x) {
-  const std::vector<double> one(x.begin(), x.end());
-  return objectives({&one, 1}).front();  // one way through the journal
+  return measure(x).objective;
 }
 std::vector<double> PlacementBlackBox::objectives(std::span<const std::vector<double>> xs) {
-  // What the journal still replays comes from it (in order, as objective() would
-  // take it); the rest is evaluated in one pass and journalled in order.
-  std::vector<double> out(xs.size());
+  std::vector<double> out;
+  for (const Measurement& m : measures(xs)) out.push_back(m.objective);
+  return out;
+}
+Measurement PlacementBlackBox::measure(std::span<const double> x) {
+  const std::vector<double> one(x.begin(), x.end());
+  return measures({&one, 1}).front();  // one way through the journal
+}
+std::vector<Measurement> PlacementBlackBox::measures(std::span<const std::vector<double>> xs) {
+  // What the journal still replays comes from it (in order, as measure() would take
+  // it); the rest is evaluated in one pass and journalled in order.
+  std::vector<Measurement> out(xs.size());
   std::vector<std::size_t> missing;
   for (std::size_t i = 0; i < xs.size(); ++i) {
-    const std::optional<double> replayed = journal_ ? journal_->replay(xs[i]) : std::nullopt;
+    std::optional<Measurement> replayed = journal_ ? journal_->replay(xs[i]) : std::nullopt;
+    if (replayed && replayed->requirements.size() != p_.requirement_count())
+      throw InputError("--resume", "the journal holds " +
+                                       std::to_string(replayed->requirements.size()) +
+                                       " requirement margins at evaluation " +
+                                       std::to_string(journal_->replayed()) + ", the problem has " +
+                                       std::to_string(p_.requirement_count()));
     if (replayed)
-      out[i] = *replayed;
+      out[i] = std::move(*replayed);
     else
       missing.push_back(i);
   }
   std::vector<std::vector<double>> to_evaluate;
   for (std::size_t i : missing) to_evaluate.push_back(xs[i]);
-  const std::vector<double> values =
-      to_evaluate.empty() ? std::vector<double>{} : p_.objectives(to_evaluate);
+  std::vector<Measurement> values =
+      to_evaluate.empty() ? std::vector<Measurement>{} : p_.measures(to_evaluate);
   for (std::size_t j = 0; j < missing.size(); ++j) {
-    out[missing[j]] = values[j];
     if (journal_) journal_->append(xs[missing[j]], values[j]);
+    out[missing[j]] = std::move(values[j]);
   }
   return out;
 }
@@ -126,6 +143,20 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
   } else if (se == 0 && gap != 0) {
     out.warnings.push_back("the validation objective differs from the in-sample one by " +
                            std::to_string(gap) + " with a zero standard error");
+  }
+  // Requirements: the search may have found none that meets them all, and one met on the
+  // search's random streams may be missed on fresh ones (it sits on the bound).
+  for (const Requirement& q : problem.requirements) {
+    if (q.shortfall(out.best) > 0)
+      out.warnings.push_back(
+          "no evaluated placement meets every requirement; this one is the "
+          "closest: " +
+          q.describe(out.best));
+    else if (q.shortfall(out.validation) > 0)
+      out.warnings.push_back("met on the search's random streams but missed on fresh ones: " +
+                             q.describe(out.validation) +
+                             "; the placement sits on the bound: raise simulation.replications "
+                             "or ask for a margin");
   }
   if (out.search.interrupted)
     out.warnings.push_back("interrupted: the best placement found so far");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -471,6 +472,51 @@ double objective_value(const Evaluation& ev, const std::vector<ObjectiveTerm>& t
   double sum = 0;
   for (const ObjectiveTerm& term : terms) sum += term.weight * objective_term_value(ev, term);
   return sum;
+}
+
+std::string Requirement::key() const {
+  switch (term.kind) {
+    case ObjectiveTerm::Kind::longest_outage:
+      return "constraints.max_outage_s." + std::to_string(term.m);
+    case ObjectiveTerm::Kind::at_least:
+      return "constraints.min_at_least." + std::to_string(term.m);
+    case ObjectiveTerm::Kind::min_t_rel:
+      return "constraints.min_t_rel";
+    case ObjectiveTerm::Kind::accuracy_met:
+      return "constraints.min_accuracy_met";
+    case ObjectiveTerm::Kind::mean_t_rel:
+      break;
+  }
+  throw std::logic_error("Requirement::key: no requirement on " + term.key());
+}
+
+double Requirement::value(const Evaluation& ev) const {
+  if (at_most()) return ev.outages.at(static_cast<std::size_t>(term.m - 1)).longest_s;
+  return objective_term_value(ev, term);
+}
+
+double Requirement::shortfall(const Evaluation& ev) const {
+  return at_most() ? value(ev) - bound : bound - value(ev);
+}
+
+std::string Requirement::describe(const Evaluation& ev) const {
+  auto number = [&](double v) {
+    char text[48];
+    if (at_most())
+      std::snprintf(text, sizeof text, "%.0f s", v);
+    else
+      std::snprintf(text, sizeof text, "%.4f", v);
+    return std::string(text);
+  };
+  std::string out = key() + ": " + (at_most() ? "longest outage " : "") + number(value(ev)) +
+                    (at_most() ? ", at most " : ", at least ") + number(bound);
+  if (shortfall(ev) > 0)
+    out += (at_most() ? " (over by " : " (short by ") + number(shortfall(ev)) + ")";
+  return out;
+}
+
+double Requirement::search_margin(const Evaluation& ev) const {
+  return at_most() ? shortfall(ev) / ev.step_s : 100.0 * shortfall(ev);
 }
 
 }  // namespace stplace

@@ -354,15 +354,24 @@ Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
   return finish(counts[0], setup_, trackers, objective, needs_sets(setup_, detail, objective));
 }
 
-std::vector<double> HistoryCache::objectives(std::span<const std::vector<Tracker>> placements,
-                                             const std::vector<ObjectiveTerm>& objective) const {
+std::vector<Evaluation> HistoryCache::objective_evaluations(
+    std::span<const std::vector<Tracker>> placements,
+    const std::vector<ObjectiveTerm>& objective) const {
   if (placements.empty()) return {};
   std::vector<std::vector<ReplicationCounts>> counts =
       count_placements(setup_, histories_, threads_, placements, objective, Detail::objective);
-  std::vector<double> out;
+  std::vector<Evaluation> out;
   const bool sets = needs_sets(setup_, Detail::objective, objective);
   for (std::size_t p = 0; p < counts.size(); ++p)
-    out.push_back(finish(counts[p], setup_, placements[p], objective, sets).objective);
+    out.push_back(finish(counts[p], setup_, placements[p], objective, sets));
+  return out;
+}
+
+std::vector<double> HistoryCache::objectives(std::span<const std::vector<Tracker>> placements,
+                                             const std::vector<ObjectiveTerm>& objective) const {
+  std::vector<double> out;
+  for (const Evaluation& ev : objective_evaluations(placements, objective))
+    out.push_back(ev.objective);
   return out;
 }
 

@@ -427,6 +427,9 @@ TEST(CliMap, PicturesAndErrors) {
   const Outcome t = run("timeline --svg " + strip.string() + sets + " " + file);
   ASSERT_EQ(t.code, 0) << t.err;
   EXPECT_NE(slurp(strip).find("attitude mode"), std::string::npos);
+  // Redirected stdout (as here) still gets the CSV, the same as without --svg.
+  EXPECT_EQ(t.out.rfind("t_s,mode,eclipse,", 0), 0u);
+  EXPECT_EQ(t.out, run("timeline" + sets + " " + file).out);
   const Outcome bad_name = run("map --tracker ST9 " + file);
   EXPECT_EQ(bad_name.code, 2);
   EXPECT_NE(bad_name.err.find("--tracker: no tracker named \"ST9\"; the problem has ST1, ST2, ST3"),
@@ -770,4 +773,45 @@ TEST(CliWarnings, TimelineAnglesAndQuaternion) {
     }
   }
   EXPECT_GT(blinded, 0u);  // the blinded branch ran
+}
+
+// Requirements (issue 19): `check` lists them, `evaluate` says whether the placement in
+// the file meets each one (text and JSON), `optimize` keeps them and says so, and a
+// bound that no outage length can meet but zero is warned about.
+TEST(CliRequirements, CheckEvaluateAndOptimize) {
+  const std::string file = problem("sso500_imager.json") +
+                           " --set 'constraints.max_outage_s={\"2\": 60}'"
+                           " --set constraints.min_t_rel=0.85";
+  const Outcome c = run("check " + file);
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("constraints.max_outage_s.2: no stretch longer than 60 s with fewer than "
+                       "2 trackers delivering"),
+            std::string::npos)
+      << c.out;
+  const Outcome e = run("evaluate " + file);
+  ASSERT_EQ(e.code, 0) << e.err;
+  // The file's placement has a 120 s gap with fewer than two heads (the joint table).
+  EXPECT_NE(e.out.find("MISSED  constraints.max_outage_s.2: longest outage 120 s, at most 60 s "
+                       "(over by 60 s)"),
+            std::string::npos)
+      << e.out;
+  EXPECT_NE(e.out.find("met     constraints.min_t_rel: "), std::string::npos) << e.out;
+  const json j = json::parse(run("evaluate --json " + file).out);
+  ASSERT_EQ(j["requirements"].size(), 2u);
+  EXPECT_EQ(j["requirements"][0]["key"], "constraints.max_outage_s.2");
+  EXPECT_EQ(j["requirements"][0]["value"], j["joint"]["outages"][1]["longest_s"]);
+  EXPECT_EQ(j["requirements"][0]["at_most"], 60.0);
+  EXPECT_EQ(j["requirements"][0]["met"], false);
+  EXPECT_EQ(j["requirements"][1]["met"], true);
+  const Outcome o = run("optimize --json --max-evals 600 " + file);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const json r = json::parse(o.out);
+  EXPECT_EQ(r["requirements_met"], true);
+  EXPECT_LE(r["joint"]["outages"][1]["longest_s"].get<double>(), 60.0);
+  EXPECT_TRUE(r["validation"].contains("requirements"));
+  const Outcome w = run("check " + problem("sso500_imager.json") +
+                        " --set 'constraints.max_outage_s={\"1\": 5}'");
+  EXPECT_NE(w.err.find("constraints.max_outage_s.1: 5 s is shorter than one step (10 s)"),
+            std::string::npos)
+      << w.err;
 }

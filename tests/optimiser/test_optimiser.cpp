@@ -193,3 +193,74 @@ TEST(Optimiser, NoFeasibleSampleIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("no feasible placement"), std::string::npos);
   }
 }
+
+namespace {
+
+// The disc problem with a requirement measured by the objective's own evaluation:
+// x <= limit (margin x - limit). Hand-computed optimum for limit 1: the objective's
+// peak (3, -1) pulled back to the line x = 1 at y = -1, inside the disc (1 + 1 <= 4).
+class RequiredDiscProblem : public DiscProblem {
+ public:
+  explicit RequiredDiscProblem(double limit) : limit_(limit) {}
+  std::size_t requirement_count() const override { return 1; }
+  Measurement measure(std::span<const double> x) override {
+    ++measurements;
+    return {objective(x), {x[0] - limit_}};
+  }
+  std::vector<Measurement> measures(std::span<const std::vector<double>> xs) override {
+    std::vector<Measurement> out;
+    for (const auto& x : xs) out.push_back(measure(x));
+    return out;
+  }
+  int measurements = 0;
+
+ private:
+  double limit_;
+};
+
+}  // namespace
+
+TEST(Optimiser, RequirementsAreConstraintsOfTheSearch) {
+  for (const char* algorithm : {"LN_COBYLA", "LN_SBPLX"}) {  // direct, and inside AUGLAG
+    RequiredDiscProblem p(1.0);
+    SearchSettings s;
+    s.algorithm = algorithm;
+    s.max_evals = 1500;
+    s.starts = 3;
+    s.xtol = 1e-7;
+    const SearchResult r = maximise(p, s);
+    ASSERT_TRUE(r.found_feasible) << algorithm;
+    EXPECT_TRUE(r.requirements_met) << algorithm;
+    EXPECT_LE(r.best_x[0], 1.0) << algorithm;
+    // COBYLA keeps the constraint exactly; AUGLAG's penalty converges more loosely.
+    const double tolerance = std::string(algorithm) == "LN_COBYLA" ? 5e-3 : 2e-2;
+    EXPECT_NEAR(r.best_x[0], 1.0, tolerance) << algorithm;
+    EXPECT_NEAR(r.best_x[1], -1.0, tolerance) << algorithm;
+    // Every evaluation is one measurement (the constraint call reuses the objective's).
+    EXPECT_EQ(p.measurements, r.evaluations) << algorithm;
+    for (const EvaluationRecord& h : r.history)
+      EXPECT_EQ(h.requirement_violation, h.x[0] - 1.0) << algorithm;
+    // The trace counts only points that meet the requirement.
+    for (std::size_t i = 0; i < r.history.size(); ++i)
+      if (std::isfinite(r.best_so_far[i])) EXPECT_LE(r.best_so_far[i], r.best_objective);
+  }
+}
+
+TEST(Optimiser, WithNoPointMeetingARequirementTheClosestIsReturnedAndSaidSo) {
+  // x <= -10 is out of the disc's reach: no point meets it; the search returns the
+  // evaluated point nearest to it (the smallest x among those inside the disc).
+  RequiredDiscProblem p(-10.0);
+  SearchSettings s;
+  s.max_evals = 1500;
+  s.starts = 3;
+  const SearchResult r = maximise(p, s);
+  ASSERT_TRUE(r.found_feasible);
+  EXPECT_FALSE(r.requirements_met);
+  double least = HUGE_VAL;
+  for (const EvaluationRecord& h : r.history)
+    if (h.max_violation <= 0) least = std::min(least, h.requirement_violation);
+  EXPECT_EQ(r.best_requirement_violation, least);
+  EXPECT_EQ(r.best_x[0] + 10.0, least);
+  EXPECT_LT(r.best_x[0], -1.0);  // the search walked towards the requirement
+  for (double b : r.best_so_far) EXPECT_TRUE(std::isnan(b));  // nothing met it
+}

@@ -252,6 +252,21 @@ TEST(Problem, BadInputsNameTheirKeyPath) {
        "constraints.min_separation_deg: must be in [0, 180] deg"},
       {{"constraints.max_separation_deg=10"},
        "constraints.max_separation_deg: must not be below min_separation_deg"},
+      {{"constraints.max_outage_s=60"},
+       "constraints.max_outage_s: expected an object from the number of trackers m to its "
+       "bound, such as {\"2\": 60}, got 60"},
+      {{"constraints.max_outage_s={\"4\": 60}"},
+       "constraints.max_outage_s.4: the key is m, the number of trackers, from 1 to 3"},
+      {{"constraints.max_outage_s={\"02\": 60}"}, "constraints.max_outage_s.02: the key is m"},
+      {{"constraints.max_outage_s={\"two\": 60}"}, "constraints.max_outage_s.two: the key is m"},
+      {{"constraints.max_outage_s={\"2\": -1}"},
+       "constraints.max_outage_s.2: must be at least 0 s, got -1"},
+      {{"constraints.min_at_least={\"2\": 99}"}, "constraints.min_at_least.2: must be in [0, 1]"},
+      {{"constraints.min_t_rel=\"0.9\""}, "constraints.min_t_rel: expected a number"},
+      {{"constraints.min_accuracy_met=0.9"},
+       "constraints.min_accuracy_met: needs an accuracy section"},
+      {{"constraints.max_outage=60"},
+       "constraints.max_outage: unknown key; did you mean max_outage_s?"},
       {{"objective.at_least_4=1"},
        "objective.at_least_4: m must be between 1 and the number of trackers (3)"},
       {{"objective.mean_trel=1"},
@@ -517,4 +532,61 @@ TEST(Problem, ClosedRingsAndTheDescendingNode) {
   EXPECT_NE(error_after({"orbit.ltdn_h=22.5"}).find("give either ltan_h or ltdn_h"),
             std::string::npos)
       << error_after({"orbit.ltdn_h=22.5"});
+}
+
+TEST(Problem, RequirementsAreReadAndResolved) {
+  json doc = example();
+  apply_override(doc, "constraints.max_outage_s={\"2\": 60, \"1\": 0}");
+  apply_override(doc, "constraints.min_t_rel=0.85");
+  apply_override(doc, "constraints.min_at_least={\"3\": 0.5}");
+  const Problem p = load_problem(doc);
+  ASSERT_EQ(p.requirements.size(), 4u);
+  // Outages first (by m, the object's key order), then T_rel, then A_m.
+  EXPECT_EQ(p.requirements[0].key(), "constraints.max_outage_s.1");
+  EXPECT_EQ(p.requirements[0].bound, 0.0);
+  EXPECT_EQ(p.requirements[1].key(), "constraints.max_outage_s.2");
+  EXPECT_EQ(p.requirements[1].bound, 60.0);
+  EXPECT_TRUE(p.requirements[1].at_most());
+  EXPECT_EQ(p.requirements[2].key(), "constraints.min_t_rel");
+  EXPECT_FALSE(p.requirements[2].at_most());
+  EXPECT_EQ(p.requirements[3].key(), "constraints.min_at_least.3");
+  EXPECT_EQ(p.requirements[3].bound, 0.5);
+  // The resolved form keeps them and loads back to the same requirements.
+  const Problem again = load_problem(resolved_json(p));
+  ASSERT_EQ(again.requirements.size(), p.requirements.size());
+  for (std::size_t i = 0; i < p.requirements.size(); ++i) {
+    EXPECT_EQ(again.requirements[i].key(), p.requirements[i].key());
+    EXPECT_EQ(again.requirements[i].bound, p.requirements[i].bound);
+  }
+}
+
+// A tracker to be placed needs no boresight (issue 19): it starts deepest inside its
+// region, or at the zenith without one, and the loader says where; a fixed one does.
+TEST(Problem, AFreeTrackerWithoutABoresightStartsInsideItsRegion) {
+  json doc = example();
+  doc["trackers"][0].erase("az_deg");
+  doc["trackers"][0].erase("el_deg");
+  doc["trackers"][0]["region"] = {{"outer", {{-170, 0}, {-10, 0}, {-10, 75}, {-170, 75}}}};
+  doc["trackers"][1].erase("az_deg");
+  doc["trackers"][1].erase("el_deg");
+  const Problem p = load_problem(doc);
+  double az, el;
+  az_el_from_boresight(p.trackers[0].tracker.boresight_B, az, el);
+  EXPECT_NEAR(az / kDeg, -90, 1e-3);
+  EXPECT_NEAR(el / kDeg, 37.5, 1e-3);
+  EXPECT_TRUE(p.trackers[0].boresight_defaulted);
+  EXPECT_NEAR(p.trackers[1].tracker.boresight_B.z, -1.0, 1e-15);  // the zenith, -z_B
+  EXPECT_FALSE(p.trackers[2].boresight_defaulted);
+  ASSERT_EQ(p.notes.size(), 2u);
+  EXPECT_EQ(p.notes[0].rfind("trackers.0: no boresight given: it starts at az -90.00, el 37.50 "
+                             "deg, the point deepest inside its region",
+                             0),
+            0u)
+      << p.notes[0];
+  EXPECT_NE(p.notes[1].find("the zenith"), std::string::npos) << p.notes[1];
+  EXPECT_TRUE(p.warnings.empty());
+  doc["trackers"][1]["fixed"] = true;
+  EXPECT_EQ(error_after({}, doc),
+            "trackers.1: the boresight is missing: a fixed tracker needs az_deg and el_deg, or "
+            "boresight_body");
 }

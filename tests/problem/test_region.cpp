@@ -146,3 +146,25 @@ TEST(Region, SolidAngleOnTheSphere) {
   }
   EXPECT_NEAR(triangle.solid_angle_deg2(), numeric * to_deg2, 1e-6);
 }
+
+// Where a tracker given no boresight starts. By hand: a rectangle's centre; an L of arms
+// 10 deg wide, whose deepest point lies on the diagonal where the distance a to the two
+// outer edges equals the distance sqrt(2) (10 - a) to the inner corner (10, 10):
+// a = 10 sqrt(2) / (1 + sqrt(2)) = 5.8579 deg; a 60 deg square with a 20..40 hole,
+// deepest on a diagonal in the same way, towards the hole's corner (20, 20):
+// a = 20 sqrt(2) / (1 + sqrt(2)) = 11.716 deg (deeper than the 10 deg midway between
+// the hole's side and the outer edge).
+TEST(Region, DeepestPointByHand) {
+  const AzElPoint c = Region({{square(-170, 0, -10, 75), {}}}).deepest_point_deg();
+  EXPECT_NEAR(c[0], -90, 1e-3);
+  EXPECT_NEAR(c[1], 37.5, 1e-3);
+  const Region l({{{{0, 0}, {40, 0}, {40, 10}, {10, 10}, {10, 40}, {0, 40}}, {}}});
+  const AzElPoint p = l.deepest_point_deg();
+  const double a = 10 * std::sqrt(2.0) / (1 + std::sqrt(2.0));
+  EXPECT_NEAR(p[0], a, 1e-3);
+  EXPECT_NEAR(p[1], a, 1e-3);
+  EXPECT_NEAR(-l.signed_distance_deg(p[0], p[1]), a, 1e-3);
+  const Region ring({{square(0, 0, 60, 60), {square(20, 20, 40, 40)}}});
+  const AzElPoint q = ring.deepest_point_deg();
+  EXPECT_NEAR(-ring.signed_distance_deg(q[0], q[1]), 2 * a, 1e-3);
+}

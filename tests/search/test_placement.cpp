@@ -196,7 +196,7 @@ TEST(Placement, AJournalThatDivergesIsAResumeErrorNotAConstraintOne) {
   std::remove(path.c_str());
   {
     EvaluationJournal journal = EvaluationJournal::create(path, "diverging");
-    journal.append(std::vector<double>{-123.25, 1.5, -17.0, 2.5}, 0.5);
+    journal.append(std::vector<double>{-123.25, 1.5, -17.0, 2.5}, Measurement{0.5, {}});
   }
   EvaluationJournal journal = EvaluationJournal::resume(path, "diverging");
   try {
@@ -205,5 +205,40 @@ TEST(Placement, AJournalThatDivergesIsAResumeErrorNotAConstraintOne) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.key_path(), "--resume") << e.what();
   }
+  std::remove(path.c_str());
+}
+
+// A requirement changes the answer: the unconstrained optimum of the base problem has
+// a 30 s gap with no tracker seeing sky; with constraints.max_outage_s {"1": 0} the
+// search returns one that has none on its random streams (and says whether fresh
+// streams agree). The journal of such a search holds the margins and replays them.
+TEST(Placement, ARequirementIsKeptByTheSearchAndReplayedFromTheJournal) {
+  const Problem free_problem = load_problem(base_problem());
+  const StudyResult free_study = optimise_placement(free_problem, 2);
+  ASSERT_GT(free_study.best.outages[0].longest_s, 0.0) << "the test needs an outage to remove";
+
+  json doc = base_problem();
+  doc["constraints"]["max_outage_s"] = {{"1", 0}};
+  const Problem required = load_problem(doc);
+  const std::string path = ::testing::TempDir() + "stplace_requirement_journal.txt";
+  std::remove(path.c_str());
+  StudyResult study;
+  {
+    EvaluationJournal journal = EvaluationJournal::create(path, "requirement");
+    study = optimise_placement(required, 2, nullptr, {}, &journal);
+  }
+  EXPECT_TRUE(study.search.requirements_met);
+  EXPECT_EQ(study.best.outages[0].longest_s, 0.0);
+  EXPECT_LT(study.best.objective, free_study.best.objective);  // the requirement costs
+  EXPECT_NE(study.search.best_x, free_study.search.best_x);
+  // Replayed entirely from the journal: the same search, evaluation for evaluation.
+  EvaluationJournal journal = EvaluationJournal::resume(path, "requirement");
+  const StudyResult replayed = optimise_placement(required, 1, nullptr, {}, &journal);
+  EXPECT_EQ(journal.replayed(), static_cast<std::size_t>(study.search.evaluations));
+  EXPECT_EQ(replayed.search.best_x, study.search.best_x);
+  ASSERT_EQ(replayed.search.history.size(), study.search.history.size());
+  for (std::size_t i = 0; i < study.search.history.size(); ++i)
+    EXPECT_EQ(replayed.search.history[i].requirement_violation,
+              study.search.history[i].requirement_violation);
   std::remove(path.c_str());
 }

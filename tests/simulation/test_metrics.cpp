@@ -159,3 +159,30 @@ TEST(Joint, CounterFedInPiecesEqualsTheWholeWindow) {
   }
   EXPECT_GE(whole.outages[2].longest_steps, 300u);  // the test does cross pieces with a run
 }
+
+// A requirement's value, shortfall and search margin, by hand on a made-up evaluation.
+TEST(Requirement, ValuesShortfallsAndSearchMarginsByHand) {
+  Evaluation ev;
+  ev.steps = 100;
+  ev.step_s = 10;
+  ev.replications = 2;
+  ev.trackers.resize(2);
+  ev.trackers[0].t_rel.mean = 0.9;
+  ev.trackers[1].t_rel.mean = 0.7;
+  ev.at_least = {{0.99, 0}, {0.6, 0}};
+  ev.outages = {{1, 3, 40, 20}, {2, 9, 130, 50}};
+  const Requirement outage{{ObjectiveTerm::Kind::longest_outage, 2, 0}, 60};
+  EXPECT_EQ(outage.key(), "constraints.max_outage_s.2");
+  EXPECT_EQ(outage.value(ev), 130.0);        // seconds, not a fraction of the window
+  EXPECT_EQ(outage.shortfall(ev), 70.0);     // 130 s against at most 60 s
+  EXPECT_EQ(outage.search_margin(ev), 7.0);  // 7 steps of 10 s
+  EXPECT_EQ(outage.describe(ev),
+            "constraints.max_outage_s.2: longest outage 130 s, at most 60 s (over by 70 s)");
+  const Requirement t_rel{{ObjectiveTerm::Kind::min_t_rel, 0, 0}, 0.75};
+  EXPECT_EQ(t_rel.value(ev), 0.7);  // the smaller tracker's
+  EXPECT_NEAR(t_rel.shortfall(ev), 0.05, 1e-15);
+  EXPECT_NEAR(t_rel.search_margin(ev), 5.0, 1e-12);  // percentage points
+  const Requirement a1{{ObjectiveTerm::Kind::at_least, 1, 0}, 0.95};
+  EXPECT_NEAR(a1.shortfall(ev), -0.04, 1e-15);  // met, with 4 points to spare
+  EXPECT_EQ(a1.describe(ev), "constraints.min_at_least.1: 0.9900, at least 0.9500");
+}

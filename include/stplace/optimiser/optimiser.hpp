@@ -9,11 +9,22 @@
 // penalty updated between subsidiary runs). Gradient-based algorithms (LD_*,
 // GD_*) are refused: the objective is a Monte Carlo count, piecewise constant.
 //
+// Two kinds of constraint. Geometric ones (constraints()) are cheap and must
+// hold: no point outside them is ever evaluated as a sample or returned.
+// Requirements (requirement_count() > 0) are measured by the same evaluation as
+// the objective (say, the longest outage at most 60 s): NLopt sees them as
+// further inequality constraints, and the search ranks points by Deb's
+// feasibility rules: a point meeting every requirement beats one that does
+// not; between two that do, the higher objective; between two that do not, the
+// smaller worst violation.
+//
 // The search: `samples` random feasible points are evaluated first; local
 // algorithms then start from the best `starts` of them (the budget split
 // evenly); a global algorithm runs once over the bounds from the best sample,
-// followed by a COBYLA polish. The best feasible point over every evaluation
-// is returned; an infeasible point never is.
+// followed by a COBYLA polish. The best point over every evaluation is
+// returned; a point outside the geometric constraints never is, and one that
+// misses a requirement only when no evaluated point meets them all
+// (SearchResult::requirements_met is then false).
 #include <atomic>
 #include <cstdint>
 #include <functional>
@@ -22,6 +33,13 @@
 #include <vector>
 
 namespace stplace {
+
+/// One evaluation: the objective and, when the box has requirements, each one's
+/// margin (<= 0 when met), in the units the box chose for the search.
+struct Measurement {
+  double objective = 0;
+  std::vector<double> requirements;
+};
 
 class BlackBox {
  public:
@@ -40,6 +58,16 @@ class BlackBox {
   virtual std::vector<double> objectives(std::span<const std::vector<double>> xs) {
     std::vector<double> out;
     for (const auto& x : xs) out.push_back(objective(x));
+    return out;
+  }
+  /// Requirements measured with the objective: measure() returns this many margins.
+  virtual std::size_t requirement_count() const { return 0; }
+  /// The objective and the requirement margins at x, from one evaluation.
+  virtual Measurement measure(std::span<const double> x) { return {objective(x), {}}; }
+  /// measure() at several points, in order (the batched twin of objectives()).
+  virtual std::vector<Measurement> measures(std::span<const std::vector<double>> xs) {
+    std::vector<Measurement> out;
+    for (double f : objectives(xs)) out.push_back({f, {}});
     return out;
   }
   /// A random point, a pure function of (seed, k); the optimiser checks its feasibility.
@@ -64,20 +92,26 @@ struct EvaluationRecord {
   int run = 0;  ///< -1 for the random samples, then 0, 1, ... per NLopt run
   std::vector<double> x;
   double objective = 0;
-  double max_violation = 0;  ///< max c_i(x); <= 0 is feasible
+  double max_violation = 0;          ///< max c_i(x) of the geometric constraints; <= 0 is feasible
+  double requirement_violation = 0;  ///< the worst requirement margin; <= 0 when all are met
 };
 
 struct SearchResult {
   std::vector<double> best_x;
   double best_objective = 0;
-  bool found_feasible = false;
+  bool found_feasible = false;  ///< a point inside the geometric constraints was evaluated
+  /// Whether best_x meets every requirement (true without requirements). When false,
+  /// best_x is the evaluated point closest to meeting them.
+  bool requirements_met = true;
+  double best_requirement_violation = 0;  ///< the worst requirement margin at best_x
   int evaluations = 0;
   std::string method;       ///< what ran, e.g. "AUGLAG(LN_SBPLX) x 8 starts"
   std::string result_code;  ///< NLopt's result of the last run, e.g. "XTOL_REACHED"
   bool interrupted = false;
   std::vector<EvaluationRecord> history;  ///< every evaluation, in order
-  std::vector<double>
-      best_so_far;  ///< best feasible objective after each evaluation (NaN before one)
+  /// The best objective meeting every constraint and requirement after each evaluation
+  /// (NaN before one).
+  std::vector<double> best_so_far;
 };
 
 /// Called after every evaluation (for progress displays).

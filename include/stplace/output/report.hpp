@@ -42,6 +42,13 @@ std::string slews_text(const Problem& problem);
 /// sun_pointing_turn_deg, sun_pointing_turn_s}, or null without attitude.slew.
 nlohmann::json slews_json(const Problem& problem);
 
+/// Each requirement (Problem::requirements) with its value at `evaluation` and
+/// whether it is met: the JSON array and the text block of evaluate and optimize.
+nlohmann::json requirements_json(const Problem& problem, const Evaluation& evaluation);
+std::string requirements_text(const Problem& problem, const Evaluation& evaluation);
+/// Whether `evaluation` meets every requirement (true without any).
+bool requirements_met(const Problem& problem, const Evaluation& evaluation);
+
 nlohmann::json evaluation_json(const Problem& problem, const Evaluation& evaluation);
 std::string evaluation_text(const Problem& problem, const Evaluation& evaluation);
 

@@ -22,6 +22,8 @@ struct TrackerEntry {
   Tracker tracker;
   bool fixed = false;
   bool given_as_vector = false;  ///< `boresight_body` in the file rather than az/el
+  /// No boresight in the file (a free tracker): it starts at its region's deepest point.
+  bool boresight_defaulted = false;
   double fov_rad = 20 * kDeg;
   std::optional<Region> region;  ///< absent: may point anywhere
 };
@@ -41,11 +43,17 @@ struct Problem {
   std::optional<double> ltan_h;
   std::vector<TrackerEntry> trackers;
   SeparationConstraints constraints;
+  /// Requirements on measured quantities (constraints.max_outage_s, min_t_rel, ...): the
+  /// search keeps them as constraints; evaluate reports each one's margin.
+  std::vector<Requirement> requirements;
   std::vector<ObjectiveTerm> objective;
   SearchSettings optimizer;  ///< the `optimizer` block (x in deg: xtol, initial_step)
   /// Inputs that are valid but almost surely not meant, each starting with its key path
   /// (problem_warnings); every command prints them, `--strict` refuses them.
   std::vector<std::string> warnings;
+  /// What the loader chose for the user (a tracker's start point, ...), each starting with
+  /// its key path: printed as notes, never refused.
+  std::vector<std::string> notes;
 
   std::vector<Tracker> tracker_list() const;
 };

@@ -59,6 +59,10 @@ class Region {
 
   /// Bounding box {az_min, az_max, el_min, el_max}, deg.
   std::array<double, 4> bounds_deg() const;
+  /// The point deepest inside the region (largest distance to its boundary in the
+  /// az/el plane), deg: where a tracker given no boresight starts. A 64 x 64 grid over
+  /// the bounds, then a compass search (eight directions) to 1e-4 deg; deterministic.
+  AzElPoint deepest_point_deg() const;
 
   const std::vector<PolygonWithHoles>& polygons() const { return polygons_; }
 

@@ -1,6 +1,7 @@
 #pragma once
 // The evaluation journal of `optimize --checkpoint/--resume`: every objective
-// evaluation (x and the value, as exact hex floats) appended and flushed as it
+// evaluation (x, the value and any requirement margins, as exact hex floats)
+// appended and flushed as it
 // happens. Because the search is deterministic (same seed, settings and common
 // random numbers give the same sequence of points), a resumed search replays
 // the journal instead of simulating and continues where it ends: a run killed
@@ -10,6 +11,8 @@
 #include <span>
 #include <string>
 #include <vector>
+
+#include "stplace/optimiser/optimiser.hpp"
 
 namespace stplace {
 
@@ -28,18 +31,19 @@ class EvaluationJournal {
 
   /// The journalled value for the next evaluation when it is still being replayed;
   /// throws InputError if x differs from the journalled x (the run diverged).
-  std::optional<double> replay(std::span<const double> x);
+  std::optional<Measurement> replay(std::span<const double> x);
   /// Appends one evaluation and flushes it to the file.
-  void append(std::span<const double> x, double objective);
+  void append(std::span<const double> x, const Measurement& measured);
 
   std::size_t replayed() const { return next_; }
   std::size_t recorded() const { return entries_.size(); }
 
  private:
   EvaluationJournal() = default;
+  void write(std::span<const double> x, const Measurement& measured);
   struct Entry {
     std::vector<double> x;
-    double objective = 0;
+    Measurement measured;
   };
   std::string path_;
   std::FILE* file_ = nullptr;

@@ -42,6 +42,9 @@ class PlacementProblem {
   /// min_sep - angle and angle - max_sep for every pair with a free tracker.
   std::vector<double> constraints(std::span<const double> x) const;
 
+  /// Number of requirements (Problem::requirements), measured with the objective.
+  std::size_t requirement_count() const { return problem_.requirements.size(); }
+
   /// The common-random-number estimate at x: identical for identical x.
   /// `breakdown` adds the per-mode causes (for reports).
   Evaluation evaluate(std::span<const double> x, bool breakdown = false) const;
@@ -50,6 +53,9 @@ class PlacementProblem {
   /// The objectives at several x in one pass over the histories (HistoryCache::
   /// objectives): equal to objective(x) at each, in order.
   std::vector<double> objectives(std::span<const std::vector<double>> xs) const;
+  /// The objective and each requirement's Requirement::search_margin at several x, in
+  /// one pass over the histories (the objectives equal to objective(x) at each).
+  std::vector<Measurement> measures(std::span<const std::vector<double>> xs) const;
 
   /// Every tracker of the problem (fixed ones as in the file), free ones at x.
   std::vector<Tracker> trackers_at(std::span<const double> x) const;
@@ -72,6 +78,9 @@ class PlacementProblem {
   std::vector<std::size_t> free_;  ///< indices into problem_.trackers
   std::vector<double> lower_, upper_;
   std::vector<std::string> constraint_names_;
+  /// The objective's terms, then each requirement's measure at weight 0: what an
+  /// evaluation must count (a 0-weighted term adds exactly 0 to the objective).
+  std::vector<ObjectiveTerm> counted_terms_;
   std::unique_ptr<HistoryCache> cache_;
 };
 

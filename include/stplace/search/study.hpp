@@ -37,8 +37,11 @@ class PlacementBlackBox final : public BlackBox {
   std::vector<double> upper_bounds() const override;
   std::size_t constraint_count() const override;
   std::vector<double> constraints(std::span<const double> x) const override;
+  std::size_t requirement_count() const override;
   double objective(std::span<const double> x) override;
   std::vector<double> objectives(std::span<const std::vector<double>> xs) override;
+  Measurement measure(std::span<const double> x) override;
+  std::vector<Measurement> measures(std::span<const std::vector<double>> xs) override;
   std::vector<double> random_point(std::uint64_t seed, std::uint64_t k) const override;
 
  private:

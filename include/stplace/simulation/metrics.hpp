@@ -172,6 +172,29 @@ std::vector<double> objective_per_replication(
     const std::vector<JointCounts>& joint, std::size_t steps, double step_s,
     const std::vector<ObjectiveTerm>& terms, const KnowledgeModel* knowledge = nullptr);
 
+/// A requirement on a measured quantity, kept by the search as a constraint
+/// (`constraints.max_outage_s`, `min_t_rel`, `min_at_least`, `min_accuracy_met`):
+/// the longest outage for m in seconds at most `bound`, or a fraction (T_rel of every
+/// tracker, A_m, accuracy_met) at least `bound`.
+struct Requirement {
+  ObjectiveTerm term;  ///< which measure (its weight is not used)
+  double bound = 0;    ///< s for an outage, a fraction in [0, 1] otherwise
+
+  bool at_most() const { return term.kind == ObjectiveTerm::Kind::longest_outage; }
+  /// The problem-file key path: "constraints.max_outage_s.2", "constraints.min_t_rel", ...
+  std::string key() const;
+  /// The measure in the bound's units: the longest outage over every replication in s,
+  /// or the replication-mean fraction.
+  double value(const Evaluation& evaluation) const;
+  /// How far the evaluation misses it, in the bound's units: <= 0 when met.
+  double shortfall(const Evaluation& evaluation) const;
+  /// "constraints.max_outage_s.2: longest outage 134 s, at most 60 s (short by 74 s)".
+  std::string describe(const Evaluation& evaluation) const;
+  /// The shortfall scaled for the search, about as steep as the geometric constraints'
+  /// degrees: fractions in percentage points, outages in steps of the evaluation.
+  double search_margin(const Evaluation& evaluation) const;
+};
+
 /// Sum of weight * term over `terms` (MODEL.md section 10); the longest-outage
 /// term is the longest outage divided by the window K step_s.
 double objective_value(const Evaluation& evaluation, const std::vector<ObjectiveTerm>& terms);

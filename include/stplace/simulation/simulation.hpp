@@ -70,6 +70,10 @@ class HistoryCache {
   /// one, bit for bit, in the order given.
   std::vector<double> objectives(std::span<const std::vector<Tracker>> placements,
                                  const std::vector<ObjectiveTerm>& objective) const;
+  /// The same pass, each placement's Evaluation as counted for the objective (the
+  /// Sun, Earth and per-mode counts left at 0): what requirements are measured on.
+  std::vector<Evaluation> objective_evaluations(std::span<const std::vector<Tracker>> placements,
+                                                const std::vector<ObjectiveTerm>& objective) const;
 
   /// Replications 0 .. cached_replications() - 1 are held in memory; the rest stream.
   std::size_t cached_replications() const { return histories_.size(); }
