@@ -266,7 +266,7 @@ void BM_BuildHistoryDatasheet(benchmark::State& state) {
 BENCHMARK(BM_BuildHistoryDatasheet)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 // The history with rest-to-rest slews (2 deg/s, 0.5 deg/s^2: an agile imager) against
-// the same flight turning instantly; MODEL.md 14 asks for 8 M steps/s a core.
+// the same flight turning instantly; docs/model.md 14 asks for 8 M steps/s a core.
 void BM_BuildHistorySlews(benchmark::State& state) {
   FlightSetup f = default_flight(86400);
   if (state.range(0)) f.attitude.slew = SlewLimits{2.0 * kDeg, 0.5 * kDeg};
@@ -283,7 +283,7 @@ void BM_BuildHistorySlews(benchmark::State& state) {
 BENCHMARK(BM_BuildHistorySlews)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // The same placement with and without the trackers' rate limit (1 deg/s) and
-// re-acquisition (30 s) on a cached history with slews: MODEL.md 14's delivery rule on
+// re-acquisition (30 s) on a cached history with slews: docs/model.md 14's delivery rule on
 // the fused pass's bit rows (issue 14 asks for 1.3x).
 void BM_EvaluatePlacementDelivery(benchmark::State& state) {
   FlightSetup f = default_flight(8640);
@@ -306,7 +306,7 @@ BENCHMARK(BM_EvaluatePlacementDelivery)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
-// The optimiser's inner loop with the accuracy_met objective (MODEL.md 15: one fused pass
+// The optimiser's inner loop with the accuracy_met objective (docs/model.md 15: one fused pass
 // to bit rows, the histogram of delivering sets, each set's covariance once) against the
 // same placement with at_least_2 + mean_t_rel; issue 15 asks for at most 1.5x. The
 // default flight, a day at 10 s, 16 replications: the default problem's size.

@@ -54,7 +54,7 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/problems-table --check)
 endif()
 
-# An independent pure-Python implementation of MODEL.md checks the binary end to end.
+# An independent pure-Python implementation of docs/model.md checks the binary end to end.
 if(Python3_Interpreter_FOUND)
   add_test(NAME reference.model_reference
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference/model_reference.py

@@ -1,4 +1,4 @@
-// MODEL.md 15: the fused covariance of a set of trackers, with Eigen (this file only).
+// docs/model.md 15: the fused covariance of a set of trackers, with Eigen (this file only).
 #include "stplace/model/accuracy.hpp"
 
 #include "stplace/model/tracker.hpp"

@@ -5,7 +5,8 @@
 
 namespace stplace {
 namespace {
-constexpr double kSlewTolerance_s = 1e-9;  ///< MODEL.md 14: slewing while t - t_k0 < T - 1e-9 s
+constexpr double kSlewTolerance_s =
+    1e-9;  ///< docs/model.md 14: slewing while t - t_k0 < T - 1e-9 s
 }  // namespace
 
 double sun_fraction(EclipseModel model, Vec3 r_I_m, Vec3 sun_I, double sun_distance_au,
@@ -30,12 +31,12 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
       random_(setup.seed, replication),
       t0_s_(setup.replication_start_s(replication)),
       sin_min_elevation_(std::sin(setup.attitude.min_sun_elevation_rad)) {
-  // The Moon between exact positions 600 s apart (MODEL.md 11); the plain form (the
+  // The Moon between exact positions 600 s apart (docs/model.md 11); the plain form (the
   // reference evaluation) takes the exact series at every step instead.
   if (setup.moon.enabled && !direct_trigonometry)
     moon_.emplace(setup.epoch.days_since_j2000, t0_s_,
                   t0_s_ + static_cast<double>(setup.steps() + 1) * setup.step_s, sun_);
-  // Step k is at t_k = t0 + k dt; every angle below is linear in t (MODEL.md 3, 4).
+  // Step k is at t_k = t0 + k dt; every angle below is linear in t (docs/model.md 3, 4).
   const double dt = setup.step_s;
   const OrbitElements& el = orbit_.elements();
   const SecularRates& rate = orbit_.rates();
@@ -126,7 +127,7 @@ void Flight::next(FlightStep& s) {
       const double due_s = static_cast<double>(next_draw_) * profile.retarget_interval_s;
       if (elapsed_s >= due_s - 1e-6) {
         // At most one draw a step: skip every due time already passed. A draw that falls
-        // inside a slew is skipped too, and takes no random numbers (MODEL.md 14).
+        // inside a slew is skipped too, and takes no random numbers (docs/model.md 14).
         if (!in_slew) {
           draw_target();
           drew = true;
@@ -161,7 +162,7 @@ void Flight::next(FlightStep& s) {
         setup_.body_rate ? norm(cross(s.state_I.r_m, s.state_I.v_m_s)) * inv_r * inv_r : 0.0;
     const bool slewing =
         profile.slew && fly_slew(s, k > 0 && (drew || s.mode != flown_mode_), orbit_rate);
-    // Holding, the body turns with L; sun pointing's hold counts as zero (MODEL.md 14).
+    // Holding, the body turns with L; sun pointing's hold counts as zero (docs/model.md 14).
     if (setup_.body_rate && !slewing && s.mode != AttitudeMode::sun_pointing)
       s.rate_B = body_rate_B(s.dcm_LB, {1, 0, 0}, 0.0, orbit_rate);
   }
@@ -327,7 +328,7 @@ OrbitSummary summarize_orbit(const FlightSetup& setup) {
   const double d0 = setup.epoch.days_since_j2000;
   out.beta_rad = beta_angle(orbit.state_I(0.0), sun.direction_I(d0));
   // Fractions of the first Keplerian period in the umbra and the penumbra, sampled at 1 s
-  // or finer (INTERFACE.md): the error is at most two samples an orbit, 0.0004 for 95 min.
+  // or finer (docs/problem-files.md): the error is at most two samples an orbit, 0.0004 for 95 min.
   const double period = out.keplerian_period_s;
   const auto samples = static_cast<std::size_t>(std::ceil(period / 1.0));
   std::size_t umbra = 0, penumbra = 0;

@@ -46,7 +46,7 @@ double moon_illumination(Vec3 moon_I, Vec3 sun_I) {
 namespace {
 
 // The exact positions lie on one grid for the whole process: t = i * 600 s after J2000
-// (MODEL.md 11 allows exact positions 600 s apart with interpolation between), 48 to a
+// (docs/model.md 11 allows exact positions 600 s apart with interpolation between), 48 to a
 // block with the precession matrix of the block's start (8 h: 50" a year turns it by
 // 0.05"). A block is computed once and shared by every flight that crosses it: the
 // replications of a run, the re-flights of the streaming evaluation, the maps and the

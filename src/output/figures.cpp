@@ -268,7 +268,7 @@ std::vector<std::vector<double>> outage_durations(const Problem& problem, int ma
       if (run[m - 1]) per[r][m - 1].push_back(static_cast<double>(run[m - 1]) * f.step_s);
       run[m - 1] = 0;
     };
-    // With a rate limit or re-acquisition, c_k counts the delivering trackers (MODEL.md
+    // With a rate limit or re-acquisition, c_k counts the delivering trackers (docs/model.md
     // 14), as evaluate does.
     PlacementDelivery delivery(trackers, f.step_s);
     std::vector<std::uint64_t> bits(n * kTileWords), delivering(n), over(n);

@@ -413,7 +413,7 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
       jt["moon_blinded"] = e.moon_blinded.mean;
       jt["moon_blinded_se"] = number_or_null(e.moon_blinded.se);
     }
-    if (tr.max_rate_rad_s) {  // MODEL.md 14: steps over the limit, whatever the sky
+    if (tr.max_rate_rad_s) {  // docs/model.md 14: steps over the limit, whatever the sky
       jt["max_rate_deg_s"] = *tr.max_rate_rad_s / kDeg;
       jt["rate_limited"] = e.rate_limited.mean;
       jt["rate_limited_se"] = number_or_null(e.rate_limited.se);
@@ -520,7 +520,7 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
   for (const auto& [mode, fraction] : slew_time_by_mode(p, ev))
     parts += (parts.empty() ? "" : ", ") + std::string(mode_name(mode)) + " " + fixed(fraction, 3);
   if (!parts.empty()) o << "time in slews (fraction of each mode's time): " << parts << "\n";
-  for (std::size_t t = 0; t < ev.trackers.size(); ++t) {  // the delivery rules (MODEL.md 14)
+  for (std::size_t t = 0; t < ev.trackers.size(); ++t) {  // the delivery rules (docs/model.md 14)
     const Tracker& tr = p.trackers[t].tracker;
     if (!tr.has_delivery_rule()) continue;
     o << tr.name << " delivers only";
@@ -658,7 +658,7 @@ void write_timeline_csv(std::ostream& out, const Problem& p) {
     if (moon) out << "," << e.tracker.name << "_moon_deg";
   }
   out << ",q_w,q_x,q_y,q_z";
-  // MODEL.md 15: the fused knowledge of the delivering heads, 1 sigma ("inf": none).
+  // docs/model.md 15: the fused knowledge of the delivering heads, 1 sigma ("inf": none).
   std::optional<KnowledgeModel> knowledge;
   if (f.accuracy) {
     knowledge.emplace(p.tracker_list(), *f.accuracy);
@@ -693,7 +693,7 @@ void write_timeline_csv(std::ostream& out, const Problem& p) {
       std::snprintf(buffer, sizeof buffer, ",%.6f,%d", norm(s.rate_B) / kDeg, s.slewing ? 1 : 0);
       out << buffer;
     }
-    for (std::size_t t = 0; t < p.trackers.size(); ++t) {  // _sky: delivering (MODEL.md 14)
+    for (std::size_t t = 0; t < p.trackers.size(); ++t) {  // _sky: delivering (docs/model.md 14)
       out << ',' << int(v[t].sky) << ',' << int(v[t].cause & 1) << ','
           << int((v[t].cause >> 1) & 1);
       if (moon) out << ',' << int((v[t].cause >> 2) & 1);

@@ -300,7 +300,7 @@ void timeline_and_outages(std::ostream& o, const Problem& p, const OrbitSummary&
        "sky, over every replication.</figcaption></figure>\n";
 }
 
-// MODEL.md 15: the knowledge over time, its distribution, and the N-1 table.
+// docs/model.md 15: the knowledge over time, its distribution, and the N-1 table.
 void accuracy_section(std::ostream& o, const Problem& p, const OrbitSummary& orbit,
                       const json& result, int threads) {
   if (!p.flight.accuracy || !result.contains("accuracy")) return;

@@ -325,7 +325,7 @@ void read_attitude(const json* value, Problem& p) {
     a.max_off_nadir_rad = ir.number("max_off_nadir_deg", 30, Range::half_open(0, 90, "deg")) * kDeg;
     a.retarget_interval_s = ir.number("retarget_interval_s", 60, Range::at_least(0, "s"));
   }
-  if (const json* slew = r.find("slew")) {  // MODEL.md 14: both limits or neither
+  if (const json* slew = r.find("slew")) {  // docs/model.md 14: both limits or neither
     const ObjectReader sr(*slew, "attitude.slew", {"max_rate_deg_s", "max_accel_deg_s2"});
     for (const char* key : {"max_rate_deg_s", "max_accel_deg_s2"})
       if (!sr.has(key))
@@ -350,7 +350,7 @@ void read_attitude(const json* value, Problem& p) {
   }
 }
 
-// The datasheet's further exclusions (MODEL.md sections 11 and 12): the dark Earth
+// The datasheet's further exclusions (docs/model.md sections 11 and 12): the dark Earth
 // limb's extra, and the Moon's half-angle with the least illumination that blinds.
 void read_datasheet_exclusions(const ObjectReader& r, Tracker& t) {
   if (const auto x = r.optional_number("earth_dark_exclusion_deg", Range::half_open(0, 90, "deg")))
@@ -361,11 +361,11 @@ void read_datasheet_exclusions(const ObjectReader& r, Tracker& t) {
     throw InputError(r.path_of("moon_min_illumination"),
                      "needs moon_exclusion_deg: without it the tracker has no Moon test");
   t.moon_min_illumination = r.number("moon_min_illumination", 0, Range::closed(0, 1, ""));
-  // The rate limit and the re-acquisition time (MODEL.md 14).
+  // The rate limit and the re-acquisition time (docs/model.md 14).
   if (const auto w = r.optional_number("max_rate_deg_s", Range::above(0, "deg/s")))
     t.max_rate_rad_s = *w * kDeg;
   t.reacquisition_s = r.number("reacquisition_s", 0, Range::at_least(0, "s"));
-  // The measurement noise (MODEL.md 15), 1 sigma: both or neither.
+  // The measurement noise (docs/model.md 15), 1 sigma: both or neither.
   const bool cross = r.has("noise_cross_arcsec"), roll = r.has("noise_roll_arcsec");
   if (cross != roll)
     throw InputError(r.path_of(cross ? "noise_roll_arcsec" : "noise_cross_arcsec"),
@@ -477,7 +477,7 @@ void read_trackers(const json* value, Problem& p) {
                        "duplicate tracker name " + show(json(e.tracker.name)));
     p.trackers.push_back(std::move(e));
   }
-  // The history holds the Moon when some tracker tests it (MODEL.md 11); below the least
+  // The history holds the Moon when some tracker tests it (docs/model.md 11); below the least
   // of their minimum illuminations it can blind none of them.
   MoonSetup& moon = p.flight.moon;
   moon = {};
@@ -488,13 +488,13 @@ void read_trackers(const json* value, Problem& p) {
                                 : e.tracker.moon_min_illumination;
     moon.enabled = true;
   }
-  // The body rate in the history when some tracker has a rate limit (MODEL.md 14).
+  // The body rate in the history when some tracker has a rate limit (docs/model.md 14).
   p.flight.body_rate = false;
   for (const TrackerEntry& e : p.trackers)
     p.flight.body_rate = p.flight.body_rate || e.tracker.max_rate_rad_s.has_value();
 }
 
-// The attitude-knowledge requirement (MODEL.md 15): a number (the worst direction) or
+// The attitude-knowledge requirement (docs/model.md 15): a number (the worst direction) or
 // [x, y, z] (about each body axis), arcsec, against sigma_multiple times 1 sigma.
 void read_accuracy(const json* value, Problem& p) {
   p.flight.accuracy.reset();

@@ -59,7 +59,7 @@ class ReplicationCounter {
       std::fill(counts_tile_.begin(), counts_tile_.end(), TrackerCounts{});
       evaluate_trackers(h, begin, end, tests_, sky_.data(), counts_tile_.data(), sky_only_, nullptr,
                         sky_bits_.data());
-      // MODEL.md 14: what counts is the delivering steps.
+      // docs/model.md 14: what counts is the delivering steps.
       std::fill(delivering_.begin(), delivering_.end(), 0);
       std::fill(over_limit_.begin(), over_limit_.end(), 0);
       delivery_.apply(h, begin, end, sky_bits_.data(), delivering_.data(), over_limit_.data());
@@ -81,7 +81,7 @@ class ReplicationCounter {
                                                &sky_[t * kTileSteps], causes_.data());
       TrackerCounts& total = counts_.trackers[t];
       const Tracker& tr = trackers_[t];
-      // MODEL.md 14: with a rate limit or re-acquisition, what counts is the delivering
+      // docs/model.md 14: with a rate limit or re-acquisition, what counts is the delivering
       // steps (sky becomes them); the run of good steps carries across tiles.
       total.sky +=
           tr.has_delivery_rule()
@@ -117,7 +117,7 @@ class ReplicationCounter {
   std::vector<std::uint64_t> sky_bits_;     ///< each tracker's sky of a tile as a bit row
   std::vector<TrackerCounts> counts_tile_;  ///< the fused pass's counts of one tile
   std::vector<std::uint64_t> delivering_, over_limit_;  ///< PlacementDelivery's, a tile
-  PlacementDelivery delivery_;  ///< the bit-row path's delivery rule (MODEL.md 14)
+  PlacementDelivery delivery_;  ///< the bit-row path's delivery rule (docs/model.md 14)
   JointCounter joint_;
   ReplicationCounts counts_;
 };
@@ -222,7 +222,7 @@ std::vector<std::vector<ReplicationCounts>> count_placements(
   return out;
 }
 
-// The tracker test of MODEL.md sections 7, 11 and 12 as written there: angles in double
+// The tracker test of docs/model.md sections 7, 11 and 12 as written there: angles in double
 // precision (atan2, not cosines), the limb point nearest the boresight from its
 // tangent-point formula, the Moon from the exact series (the flight's plain form).
 struct Verdict {
@@ -280,7 +280,7 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
     std::vector<std::vector<std::uint8_t>> sky(T, std::vector<std::uint8_t>(K));
     Flight flight(setup, r, /*direct_trigonometry=*/true);
     FlightStep s;
-    // MODEL.md 14 as written: a tracker delivers at k when it saw sky within its rate
+    // docs/model.md 14 as written: a tracker delivers at k when it saw sky within its rate
     // limit at k and at the c steps before (those before step 0 count as good).
     std::vector<std::uint64_t> good_run(T);
     for (std::size_t t = 0; t < T; ++t)

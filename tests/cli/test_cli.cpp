@@ -93,7 +93,7 @@ TEST(Cli, EvaluateEveryShippedProblem) {
 }
 
 TEST(Cli, CheckReproducesTheInterfaceExample) {
-  // INTERFACE.md: the values `check --json` prints for the example problem.
+  // docs/problem-files.md: the values `check --json` prints for the example problem.
   const Outcome r = run("check --json " + problem("sso500_imager.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
@@ -549,7 +549,7 @@ TEST(CliLimits, BenchReadsItsProblemsWithinTheLimitsGiven) {
   fs::remove_all(dir);
 }
 
-// The datasheet model where the user looks (INTERFACE.md "Part II keys"): check's umbra,
+// The datasheet model where the user looks (docs/problem-files.md "Part II keys"): check's umbra,
 // penumbra and Moon; evaluate's moon_blinded and what was modelled; the timeline's Moon
 // columns; map --what moon (and a clear error for a tracker without a Moon test).
 TEST(CliDatasheet, MoonLimbAndConeInEveryOutput) {
@@ -593,8 +593,8 @@ TEST(CliDatasheet, MoonLimbAndConeInEveryOutput) {
       << no_moon.err;
 }
 
-// The accuracy section of evaluate (MODEL.md 15) in both forms: the JSON names of
-// INTERFACE.md, "inf" for a 95th percentile above the steps without a head, the N-1 rows.
+// The accuracy section of evaluate (docs/model.md 15) in both forms: the JSON names of
+// docs/problem-files.md, "inf" for a 95th percentile above the steps without a head, the N-1 rows.
 TEST(CliAccuracy, EvaluateReportsTheKnowledgeAndItsN1Table) {
   const std::string file = problem("sso500_knowledge.json");
   const Outcome text = run("evaluate " + file);

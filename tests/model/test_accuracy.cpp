@@ -1,4 +1,4 @@
-// The fused attitude knowledge of MODEL.md 15 against closed forms worked by hand.
+// The fused attitude knowledge of docs/model.md 15 against closed forms worked by hand.
 // With J = a I + (b - a) e e^T per tracker (a = 1/sc^2, b = 1/sr^2), the sum over a
 // set is diagonal in the right axes, so each case has a closed-form covariance.
 #include <gtest/gtest.h>

@@ -25,7 +25,7 @@ void expect_vec(Vec3 a, Vec3 b, double tol) {
 }  // namespace
 
 TEST(Attitude, LvlhAxes) {
-  // MODEL.md section 5: z_L nadir, y_L = -h/|h|, x_L = y_L x z_L (the velocity on a circle).
+  // docs/model.md section 5: z_L nadir, y_L = -h/|h|, x_L = y_L x z_L (the velocity on a circle).
   const StateVector s{{7000e3, 0, 0}, {0, 5000, 5000}};
   const Mat3 IL = dcm_IL(s);
   expect_rotation(IL);
@@ -35,7 +35,7 @@ TEST(Attitude, LvlhAxes) {
 }
 
 TEST(Attitude, ImagingBoresightFormula) {
-  // MODEL.md 6.1: the boresight +Z_B in L is (sin t cos g, -sin g, cos t cos g).
+  // docs/model.md 6.1: the boresight +Z_B in L is (sin t cos g, -sin g, cos t cos g).
   for (double t : {-0.4, 0.0, 0.25}) {
     for (double g : {-0.3, 0.0, 0.5}) {
       const Mat3 m = dcm_LB_imaging(t, g);
@@ -69,7 +69,7 @@ TEST(Attitude, SunPointingTurnsThePanelOntoTheSunAndKeepsTheSecondaryNearAlongTr
 }
 
 TEST(Attitude, SunAlongTrackFallsBackToCrossTrack) {
-  // MODEL.md 6.3: S parallel to x_L uses y_L instead. The result must be a valid rotation.
+  // docs/model.md 6.3: S parallel to x_L uses y_L instead. The result must be a valid rotation.
   const Mat3 m = dcm_LB_sun_pointing({1, 0, 0}, {0, 0, -1}, {1, 0, 0});
   expect_rotation(m);
   expect_vec(apply(m, {0, 0, -1}), {1, 0, 0}, 1e-12);

@@ -1,4 +1,4 @@
-// The datasheet model (MODEL.md sections 11-13) in the tracker test: the Moon cone, the
+// The datasheet model (docs/model.md sections 11-13) in the tracker test: the Moon cone, the
 // lit and the dark Earth limb, the conical shadow; each against a hand-computed case,
 // and every SIMD path against the scalar one on a flown history with all of them on.
 #include <gtest/gtest.h>
@@ -66,7 +66,7 @@ TEST(Datasheet, MoonConeOnBothSides) {
   EXPECT_EQ(evaluate_tracker(one_step(sun, nadir, moon_at(3)), t, R, nullptr).moon, 0u);
 }
 
-// The lit and the dark limb (MODEL.md 12). Nadir along +z of the body, the boresight in
+// The lit and the dark limb (docs/model.md 12). Nadir along +z of the body, the boresight in
 // the x-z plane 78.02 deg from nadir (10 deg beyond the limb, rho_E = 68.02 deg at 500 km):
 // the limb point nearest it is at u = +x. Sun along +x: that limb is lit (P . S = d > 0),
 // the lit extra (20 deg) applies and the tracker is blocked; Sun along -x: dark, the dark

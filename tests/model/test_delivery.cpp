@@ -1,4 +1,4 @@
-// The delivery rule of MODEL.md 14: the rate limit and re-acquisition, on step rows
+// The delivery rule of docs/model.md 14: the rate limit and re-acquisition, on step rows
 // worked by hand, across tile boundaries, and against a flight's own body rates.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Slews flown (MODEL.md 14): every change of command becomes a rest-to-rest slew that
+// Slews flown (docs/model.md 14): every change of command becomes a rest-to-rest slew that
 // follows slew.hpp's profile, draws inside a slew are skipped, and without the keys the
 // flight is what it was, bit for bit.
 #include <gtest/gtest.h>

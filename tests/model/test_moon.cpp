@@ -1,4 +1,4 @@
-// The Moon (MODEL.md section 11) against published positions and the 2026 eclipses.
+// The Moon (docs/model.md section 11) against published positions and the 2026 eclipses.
 #include "stplace/model/moon.hpp"
 
 #include <gtest/gtest.h>
@@ -65,7 +65,7 @@ TEST(Moon, The2026EclipsesAreNewAndFullMoons) {
 }
 
 // The interpolated track against the exact series over a year, at instants that
-// fall everywhere between the samples: within 0.005 deg (MODEL.md 11 allows that);
+// fall everywhere between the samples: within 0.005 deg (docs/model.md 11 allows that);
 // the cubic Hermite form is far better.
 TEST(Moon, InterpolatedTrackWithinFiveThousandthsOfADegreeOverAYear) {
   const double epoch = days_at(2026, 1, 1, 0, 0);

@@ -10,7 +10,7 @@ using namespace stplace;
 
 namespace {
 
-const Constants kC;  // MODEL.md section 1 defaults
+const Constants kC;  // docs/model.md section 1 defaults
 const double kR = kC.earth_radius_m;
 
 OrbitElements circular(double altitude_km, double inclination_deg) {
@@ -22,7 +22,7 @@ OrbitElements circular(double altitude_km, double inclination_deg) {
 }  // namespace
 
 TEST(Kepler, ResidualBelow1e12ForEveryEccentricity) {
-  // MODEL.md section 4: E - e sin E = M solved to 1e-12 rad for every e in [0, 0.99].
+  // docs/model.md section 4: E - e sin E = M solved to 1e-12 rad for every e in [0, 0.99].
   double worst = 0;
   for (double e : {0.0, 1e-6, 0.01, 0.1, 0.3, 0.5, 0.7, 0.9, 0.95, 0.98, 0.99}) {
     for (int j = -200; j <= 200; ++j) {
@@ -40,8 +40,8 @@ TEST(Kepler, ResidualBelow1e12ForEveryEccentricity) {
 }
 
 TEST(Orbit, SunSynchronousInclinations) {
-  // KNOWN_VALUES.md (Vallado, secular J2 rates): 97.40 deg at 500 km, 98.16 deg at 694 km,
-  // 98.21 deg for a = 7083.1 km.
+  // docs/model.md (Validation) (Vallado, secular J2 rates): 97.40 deg at 500 km, 98.16 deg at 694
+  // km, 98.21 deg for a = 7083.1 km.
   EXPECT_NEAR(sun_synchronous_inclination(kR + 500e3, 0, kC) / kDeg, 97.40, 0.005);
   EXPECT_NEAR(sun_synchronous_inclination(kR + 694e3, 0, kC) / kDeg, 98.16, 0.005);
   EXPECT_NEAR(sun_synchronous_inclination(7083.1e3, 0, kC) / kDeg, 98.21, 0.005);
@@ -55,7 +55,7 @@ TEST(Orbit, SunSynchronousNodeRateIsOneTurnPerTropicalYear) {
   e.inclination_rad = sun_synchronous_inclination(e.semi_major_axis_m, 0, kC);
   const SecularRates r = secular_rates(e, kC, {});
   EXPECT_NEAR(r.raan_rad_s / kDeg * 86400, 0.98565, 1e-5);
-  // Argument-of-perigee rate at 500 km SSO: -3.51 deg/day (KNOWN_VALUES.md).
+  // Argument-of-perigee rate at 500 km SSO: -3.51 deg/day (docs/model.md (Validation)).
   EXPECT_NEAR(r.arg_perigee_rad_s / kDeg * 86400, -3.51, 0.005);
 }
 
@@ -117,7 +117,7 @@ TEST(Orbit, NodeDriftsAtTheJ2RateAndCanBeSwitchedOff) {
 }
 
 TEST(Geometry, EarthAngularRadius) {
-  // KNOWN_VALUES.md: asin(R/(R+h)) = 68.02 deg at 500 km, 64.40 deg at 694 km
+  // docs/model.md (Validation): asin(R/(R+h)) = 68.02 deg at 500 km, 64.40 deg at 694 km
   // (atan2(R, R+h) = 42.8 deg is the known wrong answer).
   EXPECT_NEAR(angular_radius(kR, kR + 500e3) / kDeg, 68.02, 0.005);
   EXPECT_NEAR(angular_radius(kR, kR + 694e3) / kDeg, 64.40, 0.005);
@@ -125,7 +125,7 @@ TEST(Geometry, EarthAngularRadius) {
 }
 
 TEST(Eclipse, ClosedFormFractionsFromKnownValues) {
-  // KNOWN_VALUES.md table (cylindrical shadow, circular orbit).
+  // docs/model.md (Validation) table (cylindrical shadow, circular orbit).
   struct Row {
     double h_km, beta_deg, fraction;
   };

@@ -1,4 +1,4 @@
-// Rest-to-rest eigen-axis slews (MODEL.md 14) against closed forms worked by hand.
+// Rest-to-rest eigen-axis slews (docs/model.md 14) against closed forms worked by hand.
 #include "stplace/model/slew.hpp"
 
 #include <gtest/gtest.h>

@@ -66,7 +66,7 @@ TEST(Sun, AlmanacLongitudeAtPublishedEquinoxesAndSolstices) {
 }
 
 TEST(Sun, PaperModelIsItsOwnFormula) {
-  // MODEL.md section 3, `paper`: a = 2 pi N / 365 from 21 March 00:00 UTC, delta = 23.5 deg.
+  // docs/model.md section 3, `paper`: a = 2 pi N / 365 from 21 March 00:00 UTC, delta = 23.5 deg.
   const Epoch e = parse_epoch("2026-01-10T00:00:00Z");
   const SunEphemeris sun(SunModel::paper, e);
   const double march21 = days_since_j2000(2026, 3, 21, 0, 0, 0);
@@ -87,7 +87,7 @@ TEST(Sun, PaperModelIsItsOwnFormula) {
 }
 
 TEST(Sun, PaperModelDiffersFromAlmanacByAFewDegrees) {
-  // KNOWN_VALUES.md: the paper's model is off by up to about 3.5 deg in 2026.
+  // docs/model.md (Validation): the paper's model is off by up to about 3.5 deg in 2026.
   const Epoch e = parse_epoch("2026-01-01T00:00:00Z");
   const SunEphemeris paper(SunModel::paper, e), almanac(SunModel::almanac, e);
   double worst = 0;

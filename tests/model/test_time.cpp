@@ -47,7 +47,7 @@ TEST(Time, FormatRoundTrips) {
 }
 
 TEST(Time, StepCountHasTolerance) {
-  // MODEL.md section 2: 86400 / 0.1 gives 864000, not 863999.
+  // docs/model.md section 2: 86400 / 0.1 gives 864000, not 863999.
   EXPECT_EQ(step_count(86400, 0.1), 864000u);
   EXPECT_EQ(step_count(86400, 10), 8640u);
   EXPECT_EQ(step_count(95, 10), 9u);

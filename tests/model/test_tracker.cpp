@@ -13,7 +13,7 @@ using stplace::testing::circular_setup;
 using stplace::testing::nadir_only;
 
 TEST(Tracker, AzimuthElevationConvention) {
-  // MODEL.md section 7: az from +X_B towards +Y_B, el towards -Z_B (zenith).
+  // docs/model.md section 7: az from +X_B towards +Y_B, el towards -Z_B (zenith).
   auto near = [](Vec3 a, Vec3 b) { return norm(a - b) < 1e-15; };
   EXPECT_TRUE(near(boresight_from_az_el(0, 0), {1, 0, 0}));
   EXPECT_TRUE(near(boresight_from_az_el(kPi / 2, 0), {0, 1, 0}));

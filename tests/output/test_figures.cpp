@@ -95,7 +95,7 @@ TEST(SkyMap, EveryGridValueIsExactlyWhatEvaluateGives) {
   q.tracker = 0;
   q.grid_deg = 30;
   const SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, 2);
-  // INTERFACE.md grid: az -180, -150, ... below 180; el -90 ... 90 included.
+  // docs/problem-files.md grid: az -180, -150, ... below 180; el -90 ... 90 included.
   ASSERT_EQ(map.az_deg.size(), 12u);
   EXPECT_EQ(map.az_deg.front(), -180);
   EXPECT_EQ(map.az_deg.back(), 150);

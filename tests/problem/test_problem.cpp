@@ -13,7 +13,7 @@ using nlohmann::json;
 
 namespace {
 
-// The example problem of INTERFACE.md.
+// The example problem of docs/problem-files.md.
 json example() {
   return json::parse(R"({
   "name": "SSO 500 km, LTAN 10:30, three trackers",
@@ -67,7 +67,8 @@ TEST(Problem, ExampleLoadsWithItsValues) {
   EXPECT_NEAR(p.trackers[2].tracker.boresight_B.z, -1, 1e-15);  // normalised
   EXPECT_TRUE(p.trackers[0].region.has_value());
   EXPECT_NEAR(p.flight.elements.inclination_rad / kDeg, 97.4018, 1e-4);
-  EXPECT_NEAR(p.flight.elements.raan_rad / kDeg, 337.856, 1e-3);  // INTERFACE.md check example
+  EXPECT_NEAR(p.flight.elements.raan_rad / kDeg, 337.856,
+              1e-3);  // docs/problem-files.md check example
   EXPECT_EQ(p.flight.steps(), 8640u);
   EXPECT_EQ(p.objective.size(), 2u);
 }
@@ -397,7 +398,7 @@ TEST(Problem, TheEclipseModelReachesTheFlight) {
   }
 }
 
-// The trackers' rate limit and re-acquisition (MODEL.md 14) reach the trackers; a rate
+// The trackers' rate limit and re-acquisition (docs/model.md 14) reach the trackers; a rate
 // limit puts the body rate in the history; the resolved form keeps both.
 TEST(Problem, RateLimitAndReacquisitionReachTheTrackers) {
   json doc = example();
@@ -415,7 +416,7 @@ TEST(Problem, RateLimitAndReacquisitionReachTheTrackers) {
   EXPECT_DOUBLE_EQ(resolved["trackers"][0]["reacquisition_s"].get<double>(), 6.0);
 }
 
-// The noise and the accuracy requirement (MODEL.md 15) reach the trackers and the flight in
+// The noise and the accuracy requirement (docs/model.md 15) reach the trackers and the flight in
 // rad; the objective accepts accuracy_met; the resolved form keeps them all.
 TEST(Problem, AccuracyKeysReachTheTrackersAndTheFlight) {
   json doc = example();
@@ -442,7 +443,7 @@ TEST(Problem, AccuracyKeysReachTheTrackersAndTheFlight) {
             p.flight.accuracy->per_axis_rad->x);
 }
 
-// attitude.slew (MODEL.md 14) reaches the flight in rad, and the resolved form keeps it.
+// attitude.slew (docs/model.md 14) reaches the flight in rad, and the resolved form keeps it.
 TEST(Problem, SlewLimitsReachTheFlight) {
   json doc = example();
   EXPECT_FALSE(load_problem(doc).flight.attitude.slew.has_value());
@@ -456,7 +457,7 @@ TEST(Problem, SlewLimitsReachTheFlight) {
   EXPECT_DOUBLE_EQ(load_problem(resolved).flight.attitude.slew->max_accel_rad_s2, 0.5 * kDeg);
 }
 
-// The datasheet keys (MODEL.md 11, 12) reach the trackers and the flight: the history
+// The datasheet keys (docs/model.md 11, 12) reach the trackers and the flight: the history
 // carries the Moon when a tracker tests it, down to the least illumination any of them
 // minds; the resolved form keeps them.
 TEST(Problem, DatasheetExclusionsReachTheTrackersAndTheFlight) {

@@ -26,7 +26,7 @@ std::string error_of(std::vector<PolygonWithHoles> p) {
 }  // namespace
 
 TEST(Region, SignedDistanceWithAHole) {
-  // Outer [0, 180] x [0, 80], hole [80, 100] x [10, 30] (the INTERFACE.md example).
+  // Outer [0, 180] x [0, 80], hole [80, 100] x [10, 30] (the docs/problem-files.md example).
   const Region r({{square(0, 0, 180, 80), {square(80, 10, 100, 30)}}});
   EXPECT_NEAR(r.signed_distance_deg(40, 40), -40, 1e-12);  // inside, 40 from the left edge
   EXPECT_NEAR(r.signed_distance_deg(90, 20), 10, 1e-12);   // centre of the hole: outside

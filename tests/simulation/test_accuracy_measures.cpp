@@ -1,4 +1,4 @@
-// The accuracy measures of MODEL.md 15 (accuracy_met, the worst-direction error's mean
+// The accuracy measures of docs/model.md 15 (accuracy_met, the worst-direction error's mean
 // and 95th percentile, the per-axis means, the N-1 drops) against the naive sum: every
 // step of every replication flown, each tracker's verdict and delivery rule applied on
 // bytes, the delivering set's covariance solved at every step.

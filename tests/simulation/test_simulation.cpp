@@ -258,7 +258,7 @@ TEST(Flight, EpochSpreadStartsEachReplicationLaterOnTheSameTrajectory) {
 }
 
 TEST(Flight, HistoryEclipseFractionMatchesTheClosedForm) {
-  // Beta near 0 (the node along the Sun): shadow 37.79 % at 500 km (KNOWN_VALUES.md).
+  // Beta near 0 (the node along the Sun): shadow 37.79 % at 500 km (docs/model.md (Validation)).
   FlightSetup f = circular_setup(500, 90, 0);
   f.j2 = {false, false, false};
   f.duration_s = 5676.978 * 10;

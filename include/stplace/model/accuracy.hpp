@@ -1,5 +1,5 @@
 #pragma once
-// Attitude knowledge from the trackers that deliver (MODEL.md section 15).
+// Attitude knowledge from the trackers that deliver (docs/model.md section 15).
 //
 // A tracker with boresight e and 1-sigma noise sc across it, sr about it measures
 // the attitude with information matrix J = (I - e e^T) / sc^2 + e e^T / sr^2 in body

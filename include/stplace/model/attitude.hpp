@@ -1,5 +1,5 @@
 #pragma once
-// Attitude modes and the attitude they command (MODEL.md sections 5 and 6).
+// Attitude modes and the attitude they command (docs/model.md sections 5 and 6).
 //
 // Frames: I inertial; L orbital nadir-pointing (z_L = -r/|r| nadir,
 // y_L = -h/|h| minus the orbit normal, x_L = y_L x z_L along-track);
@@ -30,7 +30,7 @@ struct AttitudeProfile {
   bool sun_pointing = true;                  ///< false: nadir outside imaging and eclipse
   Vec3 panel_normal_B{0, 0, -1};             ///< unit; turned exactly onto the Sun
   Vec3 secondary_B{1, 0, 0};                 ///< unit; brought closest to x_L
-  /// Finite rest-to-rest slews between commanded attitudes (MODEL.md 14); absent: every
+  /// Finite rest-to-rest slews between commanded attitudes (docs/model.md 14); absent: every
   /// change of command is instantaneous, as before.
   std::optional<SlewLimits> slew;
 };
@@ -47,10 +47,10 @@ inline Mat3 dcm_IL(const StateVector& state_I) {
   return m;
 }
 
-/// Imaging attitude: dcm_LB = Ry(pitch) Rx(roll), active rotations (MODEL.md 6.1).
+/// Imaging attitude: dcm_LB = Ry(pitch) Rx(roll), active rotations (docs/model.md 6.1).
 Mat3 dcm_LB_imaging(double pitch_rad, double roll_rad);
 
-/// Sun-pointing attitude by TRIAD (MODEL.md 6.3): panel_normal_B onto sun_L
+/// Sun-pointing attitude by TRIAD (docs/model.md 6.3): panel_normal_B onto sun_L
 /// exactly, secondary_B as close as possible to x_L (y_L when the Sun is
 /// along x_L). Both body vectors unit and not parallel; sun_L unit.
 Mat3 dcm_LB_sun_pointing(Vec3 sun_L, Vec3 panel_normal_B, Vec3 secondary_B);

@@ -1,5 +1,5 @@
 #pragma once
-// Physical constants and unit conversions (MODEL.md section 1). SI inside
+// Physical constants and unit conversions (docs/model.md section 1). SI inside
 // the program; degrees and km appear only at the edge (files, output).
 #include <numbers>
 

@@ -1,5 +1,5 @@
 #pragma once
-// One replication's flight, step by step (MODEL.md sections 2, 6 and 9):
+// One replication's flight, step by step (docs/model.md sections 2, 6 and 9):
 // orbit, Sun, the attitude mode and the attitude at every step. Nothing here
 // depends on where trackers are mounted; the AttitudeHistory built from it
 // is what every placement is then evaluated on.
@@ -21,7 +21,7 @@
 
 namespace stplace {
 
-/// The Earth's shadow: the cylinder of MODEL.md section 6, or the cones of section 13
+/// The Earth's shadow: the cylinder of docs/model.md section 6, or the cones of section 13
 /// (umbra and penumbra, the visible fraction of the solar disc).
 enum class EclipseModel { cylindrical, conical };
 
@@ -31,7 +31,7 @@ enum class EclipseModel { cylindrical, conical };
 double sun_fraction(EclipseModel model, Vec3 r_I_m, Vec3 sun_I, double sun_distance_au,
                     double earth_radius_m);
 
-/// The Moon in the history (MODEL.md section 11), on when a tracker has a Moon exclusion.
+/// The Moon in the history (docs/model.md section 11), on when a tracker has a Moon exclusion.
 struct MoonSetup {
   bool enabled = false;
   /// The least moon_min_illumination of the trackers with a Moon exclusion: steps with a
@@ -53,7 +53,7 @@ struct FlightSetup {
   bool sun_blinding_in_eclipse = false;  ///< the `paper` preset counts Sun blinding in eclipse
   AttitudeProfile attitude;
   /// Not the flight's: what the evaluations of it measure of the attitude knowledge
-  /// (MODEL.md 15; `accuracy`). Absent: no accuracy measures.
+  /// (docs/model.md 15; `accuracy`). Absent: no accuracy measures.
   std::optional<AccuracyRequirement> accuracy;
   double duration_s = 86400;
   double step_s = 10;
@@ -124,7 +124,7 @@ class Flight {
   std::uint64_t next_draw_ = 0;  ///< j of the next draw at entry + j * interval
   double pitch_ = 0, roll_ = 0;
   Mat3 dcm_imaging_;
-  // The slew under way (MODEL.md 14), and what the last step flew.
+  // The slew under way (docs/model.md 14), and what the last step flew.
   Mat3 flown_LB_;  ///< the attitude flown at the previous step
   AttitudeMode flown_mode_ = AttitudeMode::nadir;
   bool slew_active_ = false;

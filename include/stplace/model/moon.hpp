@@ -1,5 +1,5 @@
 #pragma once
-// The Moon (MODEL.md section 11): its geocentric position from ERFA's
+// The Moon (docs/model.md section 11): its geocentric position from ERFA's
 // eraMoon98 (the IAU SOFA routine), in GCRS axes, rotated into the model's
 // inertial frame I (mean equator and equinox of date) by eraPmat06. Time: the
 // model's JD (UTC), used as TT: the 69 s between them move the Moon by 0.01 deg.

@@ -1,5 +1,5 @@
 #pragma once
-// The orbit (MODEL.md section 4): Kepler ellipse with first-order J2 secular
+// The orbit (docs/model.md section 4): Kepler ellipse with first-order J2 secular
 // drift of the node, the perigee and the mean anomaly; no drag. Positions in
 // the inertial frame I, m and m/s; angles rad; time t in s from the epoch.
 #include "stplace/model/constants.hpp"
@@ -25,7 +25,7 @@ struct J2Switches {
   bool mean_motion = true;
 };
 
-/// Secular rates, rad/s (MODEL.md section 4, J2 first order).
+/// Secular rates, rad/s (docs/model.md section 4, J2 first order).
 struct SecularRates {
   double raan_rad_s = 0;
   double arg_perigee_rad_s = 0;
@@ -105,7 +105,7 @@ double angular_radius(double radius_m, double distance_m);
 /// Sun's angle above the orbit plane, rad, positive on the side of r x v.
 double beta_angle(const StateVector& state_I, Vec3 sun_I);
 
-/// Cylindrical shadow: r . S < 0 and |r - (r . S) S| < R (MODEL.md section 6.2).
+/// Cylindrical shadow: r . S < 0 and |r - (r . S) S| < R (docs/model.md section 6.2).
 /// Inline: it runs every step of every flight.
 inline bool in_cylindrical_shadow(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m) {
   const double along = dot(r_I_m, sun_I);
@@ -114,7 +114,7 @@ inline bool in_cylindrical_shadow(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m)
   return dot(perpendicular, perpendicular) < earth_radius_m * earth_radius_m;
 }
 
-/// The visible fraction nu of the solar disc from r (MODEL.md section 13; Montenbruck
+/// The visible fraction nu of the solar disc from r (docs/model.md section 13; Montenbruck
 /// and Gill, Satellite Orbits, 3.4.2): 1 in full Sun, 0 in the umbra, in between in
 /// the penumbra. r and the Sun's geocentric position in the same axes, m.
 double visible_sun_fraction(Vec3 r_I_m, Vec3 sun_position_I_m, double earth_radius_m,

@@ -1,7 +1,7 @@
 #pragma once
 // An angle that advances by a constant amount every step, theta_k = theta_0 +
 // k delta (the orbit's node and argument of latitude, the Sun's mean longitude
-// and anomaly: MODEL.md sections 3 and 4 make each linear in time). Its cosine
+// and anomaly: docs/model.md sections 3 and 4 make each linear in time). Its cosine
 // and sine come without per-step trigonometry: exact at every 64th step (the
 // anchor), and from the angle-sum identity with a table of cos/sin(j delta)
 // in between, so the error is a few ulp and does not accumulate with k

@@ -1,5 +1,5 @@
 #pragma once
-// Rest-to-rest eigen-axis slews (MODEL.md section 14): the bang-coast-bang
+// Rest-to-rest eigen-axis slews (docs/model.md section 14): the bang-coast-bang
 // profile of the angle turned, the rotation between two attitudes as an angle
 // about a body axis, the attitudes along the slew, and the body rate; the
 // flight (flight.hpp) flies them, tested here against closed forms.

@@ -1,5 +1,5 @@
 #pragma once
-// The Sun's direction (MODEL.md section 3): geocentric unit vector in the
+// The Sun's direction (docs/model.md section 3): geocentric unit vector in the
 // inertial frame I (mean equator and equinox of date), the Sun taken as
 // infinitely far, so the same from the satellite as from the Earth's centre.
 #include "stplace/model/time.hpp"
@@ -35,7 +35,7 @@ class SunEphemeris {
                    double sin_g) const;
 
   /// The Sun's distance, au: almanac 1.00014 - 0.01671 cos g - 0.00014 cos 2g (g the
-  /// mean anomaly, from its cosine); paper 1 (MODEL.md section 13).
+  /// mean anomaly, from its cosine); paper 1 (docs/model.md section 13).
   double distance_au(double cos_g) const;
   double distance_au_at(double days_since_j2000) const;
 

@@ -1,5 +1,5 @@
 #pragma once
-// Time (MODEL.md section 2). The clock of a simulation is the step index k;
+// Time (docs/model.md section 2). The clock of a simulation is the step index k;
 // t_k = t0 + k * step_s is derived from it, so nothing drifts over a year.
 // UTC is used as the time scale throughout (TT - UTC, about 69 s, moves the
 // Sun by 0.0008 deg: below the model's accuracy).

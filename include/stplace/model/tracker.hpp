@@ -1,5 +1,5 @@
 #pragma once
-// A star tracker and its blinding tests (MODEL.md section 7).
+// A star tracker and its blinding tests (docs/model.md section 7).
 //
 // Boresight e in body axes B; azimuth from +X_B towards +Y_B, elevation
 // positive towards the zenith side -Z_B: e = (cos el cos az, cos el sin az, -sin el).
@@ -41,22 +41,22 @@ struct Tracker {
   double sun_half_angle_rad = 35 * kDeg;  ///< s: blinded when angle(e, S_B) <= s
   double earth_extra_rad = 20 * kDeg;     ///< blocked when angle(e, N_B) < rho_E + extra (lit limb)
   double atmosphere_m = 0;                ///< h_a added to R_E in the Earth test only
-  /// The dark limb's extra (MODEL.md section 12); absent: earth_extra_rad.
+  /// The dark limb's extra (docs/model.md section 12); absent: earth_extra_rad.
   std::optional<double> earth_dark_extra_rad;
   /// Moon-blinded when angle(e, m_B) <= this, the Moon above the limb and at least
-  /// moon_min_illumination lit (MODEL.md section 11); absent: no Moon test.
+  /// moon_min_illumination lit (docs/model.md section 11); absent: no Moon test.
   std::optional<double> moon_exclusion_rad;
   double moon_min_illumination = 0;
-  /// The rate limit (MODEL.md 14): no measurement at a step whose inertial body rate
+  /// The rate limit (docs/model.md 14): no measurement at a step whose inertial body rate
   /// exceeds it, rad/s; absent: none.
   std::optional<double> max_rate_rad_s;
   /// After any step without a measurement, the next ceil(T_a / step) clear steps still
   /// deliver none (re-acquisition), s; 0: none.
   double reacquisition_s = 0;
-  /// The noise of its attitude measurement (MODEL.md 15, accuracy.hpp); absent: none.
+  /// The noise of its attitude measurement (docs/model.md 15, accuracy.hpp); absent: none.
   std::optional<TrackerNoise> noise;
 
-  /// Whether the delivering steps differ from the clear ones (MODEL.md 14).
+  /// Whether the delivering steps differ from the clear ones (docs/model.md 14).
   bool has_delivery_rule() const { return max_rate_rad_s.has_value() || reacquisition_s > 0; }
   double dark_extra_rad() const { return earth_dark_extra_rad.value_or(earth_extra_rad); }
 };
@@ -67,10 +67,10 @@ struct TrackerCounts {
   std::uint64_t sun = 0;    ///< steps Sun-blinded
   std::uint64_t earth = 0;  ///< steps Earth-blocked (a step can count in several)
   std::uint64_t moon = 0;   ///< steps Moon-blinded
-  std::uint64_t rate = 0;   ///< steps over the rate limit, whatever the sky (MODEL.md 14)
+  std::uint64_t rate = 0;   ///< steps over the rate limit, whatever the sky (docs/model.md 14)
 };
 
-/// MODEL.md 14's delivery rule on tile steps [0, n) of one tracker: sky[k] (1 clear,
+/// docs/model.md 14's delivery rule on tile steps [0, n) of one tracker: sky[k] (1 clear,
 /// in) becomes 1 only where the tracker delivers: clear and its body rate
 /// rate_rad_s[k] within max_rate_rad_s (null: no rate limit) at step k and at the
 /// c = ceil(T_a / step_s) steps before it (T_a = reacquisition_s). `run` carries the
@@ -127,7 +127,7 @@ class StepVerdicts {
 /// Sun-blinded: e . S_B >= cos s, where the Sun can blind (not hidden by eclipse).
 /// Earth-blocked: e . N_B > cos(rho_E + extra), rho_E = asin(min(1, (R_E + h_a)/|r|)),
 /// computed as cos rho_E cos extra - sin rho_E sin extra (rho_E + extra < pi); extra
-/// is the lit or the dark limb's by where the limb point nearest e is (MODEL.md 12).
+/// is the lit or the dark limb's by where the limb point nearest e is (docs/model.md 12).
 /// Moon-blinded: e . m_B >= cos q where the history holds the Moon (not hidden, lit
 /// enough) and its illumination is at least the tracker's minimum. A tracker with a
 /// Moon test needs a history flown with the Moon (FlightSetup::moon).
@@ -201,7 +201,7 @@ void set_at_most_bits(const float* x, std::size_t n, double limit, std::uint64_t
 /// The set bits of words[0 .. n).
 std::uint64_t count_bits(const std::uint64_t* words, std::size_t n);
 
-/// MODEL.md 14's delivery rule for a whole placement, tile after tile, on the bit rows
+/// docs/model.md 14's delivery rule for a whole placement, tile after tile, on the bit rows
 /// evaluate_trackers writes to `sky_bits`: each tracker's runs carried across tiles, the
 /// rate-limit rows computed once a tile for each distinct limit. The one form the
 /// evaluation and the report's outage figure share.

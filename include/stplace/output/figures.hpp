@@ -31,7 +31,7 @@ std::string outage_histogram_svg(const std::vector<std::vector<double>>& duratio
 std::vector<std::vector<double>> outage_durations(const Problem& problem, int max_m, int threads);
 
 /// The worst-direction 1-sigma attitude error of the placement of `problem` at each of
-/// the first `steps` steps of replication r (MODEL.md 15), arcsec, infinite where no
+/// the first `steps` steps of replication r (docs/model.md 15), arcsec, infinite where no
 /// tracker delivers: the delivering sets evaluate counts. Needs `accuracy`.
 std::vector<double> knowledge_errors_arcsec(const Problem& problem, std::size_t replication,
                                             std::size_t steps);

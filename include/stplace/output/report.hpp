@@ -34,7 +34,7 @@ nlohmann::json trackers_json(const Problem& problem);
 std::string exclusions_text(const Problem& problem);
 nlohmann::json exclusions_json(const Problem& problem);
 
-/// The attitude's turns (MODEL.md 14): "instantaneous turns", or the slew limits with
+/// The attitude's turns (docs/model.md 14): "instantaneous turns", or the slew limits with
 /// the time of the largest retarget (2 x max off-nadir, about pitch) and of the first
 /// turn from imaging (or nadir) to Sun pointing of replication 0.
 std::string slews_text(const Problem& problem);
@@ -52,7 +52,7 @@ bool requirements_met(const Problem& problem, const Evaluation& evaluation);
 nlohmann::json evaluation_json(const Problem& problem, const Evaluation& evaluation);
 std::string evaluation_text(const Problem& problem, const Evaluation& evaluation);
 
-/// One CSV row per step of replication 0 (INTERFACE.md `timeline`), plus per
+/// One CSV row per step of replication 0 (docs/problem-files.md `timeline`), plus per
 /// tracker `<name>_sun` and `<name>_earth` (1 when blinded / blocked).
 void write_timeline_csv(std::ostream& out, const Problem& problem);
 

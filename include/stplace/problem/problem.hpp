@@ -1,5 +1,5 @@
 #pragma once
-// The problem file (INTERFACE.md): loading, validation against every rule,
+// The problem file (docs/problem-files.md): loading, validation against every rule,
 // defaults, presets, and the fully resolved form. Everything in a Problem is
 // SI (m, s, rad); the file's km and degrees are converted on load.
 #include <cstdint>

@@ -1,5 +1,5 @@
 #pragma once
-// Joint and redundancy measures (MODEL.md section 8), their Monte Carlo
+// Joint and redundancy measures (docs/model.md section 8), their Monte Carlo
 // aggregation (section 9) and the objective's terms (section 10).
 #include <cstddef>
 #include <cstdint>
@@ -26,7 +26,7 @@ struct JointCounts {
   std::vector<std::uint64_t> at_least;  ///< [m-1]: steps with c_k >= m, m = 1..n
   std::vector<OutageCounts> outages;    ///< [m-1]
   /// [V]: steps at which exactly the trackers of set V see sky (bit t: tracker t), 2^n
-  /// entries; empty unless counted (the accuracy measures, MODEL.md 15).
+  /// entries; empty unless counted (the accuracy measures, docs/model.md 15).
   std::vector<std::uint64_t> sets;
 };
 
@@ -119,7 +119,7 @@ struct Evaluation {
   struct PerTracker {
     Estimate t_rel, sun_blinded, earth_blocked;
     Estimate moon_blinded;  ///< 0 without a Moon test
-    Estimate rate_limited;  ///< steps over the rate limit (MODEL.md 14), 0 without one
+    Estimate rate_limited;  ///< steps over the rate limit (docs/model.md 14), 0 without one
     ModeCounts by_mode;     ///< pooled over replications (filled by evaluate_placement only)
   };
   std::vector<PerTracker> trackers;
@@ -133,7 +133,7 @@ struct Evaluation {
   };
   std::vector<Outage> outages;  ///< [m-1]
 
-  /// Attitude knowledge (MODEL.md 15), with FlightSetup::accuracy. rad, 1 sigma.
+  /// Attitude knowledge (docs/model.md 15), with FlightSetup::accuracy. rad, 1 sigma.
   struct Accuracy {
     Estimate met;  ///< accuracy_met: the fraction of steps the requirement holds
     /// The worst-direction error's mean over every step of every replication at which at
@@ -195,7 +195,7 @@ struct Requirement {
   double search_margin(const Evaluation& evaluation) const;
 };
 
-/// Sum of weight * term over `terms` (MODEL.md section 10); the longest-outage
+/// Sum of weight * term over `terms` (docs/model.md section 10); the longest-outage
 /// term is the longest outage divided by the window K step_s.
 double objective_value(const Evaluation& evaluation, const std::vector<ObjectiveTerm>& terms);
 /// One term's measure, before its weight (a fraction of the window for longest_outage).

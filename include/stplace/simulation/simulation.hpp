@@ -1,5 +1,5 @@
 #pragma once
-// Monte Carlo with common random numbers (MODEL.md section 9): R
+// Monte Carlo with common random numbers (docs/model.md section 9): R
 // replications, each with its own stream and start, in parallel over
 // threads; the result is identical for every number of threads.
 #include <cstddef>
@@ -20,7 +20,7 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
 
 /// The plain model, for checking the fast paths: every angle's trigonometry
 /// evaluated directly at every step, the tests in double precision on angles
-/// (angle(e, S_B) <= s, angle(e, N_B) < asin((R_E + h_a)/|r|) + extra, MODEL.md
+/// (angle(e, S_B) <= s, angle(e, N_B) < asin((R_E + h_a)/|r|) + extra, docs/model.md
 /// section 7; the lit or dark extra from the tangent point, section 12; the Moon
 /// from the exact series at every step, section 11) instead of single-precision
 /// cosines, one tracker at a time, no cached history. Several times slower than evaluate_placement;

@@ -9,7 +9,7 @@
 // hand that copy to code that runs on a CPU without AVX-512. Hence the
 // builtins, and the plain arrays of kernel_args.hpp.
 //
-// The test of one tracker at one step (MODEL.md sections 7, 11, 12), the only
+// The test of one tracker at one step (docs/model.md sections 7, 11, 12), the only
 // place it is written:
 //   Sun-blinded:    e . S_B >= cos s, where the Sun can blind (not hidden by eclipse)
 //   Earth-blocked:  e . N_B >  cos(rho_E + extra) = cos rho_E cos extra - sin rho_E sin extra,
@@ -152,7 +152,7 @@ struct Verdict {
 
 /// The tracker test (the comment at the top) for the tracker c at the steps s, the
 /// limb geometry g of its limb radius. The limb point nearest e is lit when
-/// P . S > 0, P = -R_a n + d u (MODEL.md 12); divided by |r| and multiplied by
+/// P . S > 0, P = -R_a n + d u (docs/model.md 12); divided by |r| and multiplied by
 /// |e - (e . n) n| (>= 0) that is cos rho (e.S - (e.n)(n.S)) > sin rho (n.S) |e - (e.n) n|.
 template <class L, bool kMoon, bool kDark, bool kMoonPhase>
 STPLACE_KERNEL_INLINE Verdict<L> sky_test(const TestLanes<L>& c, const StepLanes<L>& s,

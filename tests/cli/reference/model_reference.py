@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""An independent, deliberately plain implementation of MODEL.md in pure Python.
+"""An independent, deliberately plain implementation of docs/model.md in pure Python.
 
 Written from the spec, not from the C++: explicit rotation matrices R3 R1 R3 for
 the orbit, acos angles in degrees for the tracker tests, and Python's own random
