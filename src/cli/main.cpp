@@ -210,10 +210,13 @@ int run_evaluate(const CommonOptions& o, bool reference) {
                                                l.problem.objective, o.threads)
                 : evaluate_placement(l.problem.flight, l.problem.tracker_list(),
                                      l.problem.objective, o.threads);
+  const std::vector<std::string> seen = evaluation_warnings(l.problem, ev);
+  for (const std::string& w : seen) std::cerr << "stplace: warning: " << w << "\n";
   if (o.json_output) {
     json j = evaluation_json(l.problem, ev);
     j["evaluation_path"] = reference ? "reference" : "fast";
     j["provenance"] = provenance_json(l.provenance, l.problem);
+    j["warnings"] = seen;
     add_warnings(j, l.problem);
     emit(o, j.dump(2) + "\n");
   } else {

@@ -963,7 +963,26 @@ json resolved_json(const Problem& p) {
                     {"population", p.optimizer.population},
                     {"polish_fraction", p.optimizer.polish_fraction},
                     {"seed", p.optimizer.seed}};
+  tidy_numbers(j);
   return j;
+}
+
+double tidy_number(double x) {
+  if (!std::isfinite(x) || x == 0.0) return x;
+  char text[32];
+  std::snprintf(text, sizeof text, "%.12g", x);
+  const double short_form = std::strtod(text, nullptr);
+  // Within 4 units in the last place: the same number, less the conversion's noise.
+  const double ulp = std::nextafter(std::abs(x), HUGE_VAL) - std::abs(x);
+  return std::abs(short_form - x) <= 4.0 * ulp ? short_form : x;
+}
+
+void tidy_numbers(json& j) {
+  if (j.is_number_float()) {
+    j = tidy_number(j.get<double>());
+  } else if (j.is_structured()) {
+    for (json& v : j) tidy_numbers(v);
+  }
 }
 
 }  // namespace stplace

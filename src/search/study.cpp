@@ -25,6 +25,34 @@ std::uint64_t mix(std::uint64_t z) {
 
 }  // namespace
 
+std::vector<std::string> evaluation_warnings(const Problem& p, const Evaluation& ev) {
+  std::vector<std::string> out;
+  std::string blind;
+  int delivering = 0;
+  bool all_fixed = true;  // then no placement of the free ones helps
+  for (std::size_t t = 0; t < ev.trackers.size(); ++t) {
+    if (ev.trackers[t].t_rel.mean > 0) {
+      ++delivering;
+    } else {
+      blind += (blind.empty() ? "" : ", ") + p.trackers.at(t).tracker.name;
+      all_fixed = all_fixed && p.trackers.at(t).fixed;
+    }
+  }
+  auto check = [&](const std::string& key, int m) {
+    if (m > delivering)
+      out.push_back(key + ": " + std::to_string(delivering) + " of the " +
+                    std::to_string(ev.trackers.size()) + " trackers deliver at all (" + blind +
+                    (blind.find(',') == std::string::npos ? " never does" : " never do") +
+                    (all_fixed ? ", fixed" : " where it points") + "), so A_" + std::to_string(m) +
+                    " is 0" + (all_fixed ? " wherever the free ones point" : ""));
+  };
+  for (const ObjectiveTerm& term : p.objective)
+    if (term.kind == ObjectiveTerm::Kind::at_least) check("objective." + term.key(), term.m);
+  for (const Requirement& q : p.requirements)
+    if (q.term.kind == ObjectiveTerm::Kind::at_least) check(q.key(), q.term.m);
+  return out;
+}
+
 std::string search_fingerprint(const Problem& problem) {
   return sha256_hex(resolved_json(problem).dump());
 }
@@ -158,6 +186,8 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
                              "; the placement sits on the bound: raise simulation.replications "
                              "or ask for a margin");
   }
+  for (std::string& w : evaluation_warnings(problem, out.best))
+    out.warnings.push_back(std::move(w));
   if (out.search.interrupted)
     out.warnings.push_back("interrupted: the best placement found so far");
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -815,3 +815,23 @@ TEST(CliRequirements, CheckEvaluateAndOptimize) {
             std::string::npos)
       << w.err;
 }
+
+// An at_least_<m> term that no placement can raise (issue 19): ST1 fixed at nadir with a
+// 150 deg Earth margin never delivers, so A_3 is 0 whatever the others do.
+TEST(CliWarnings, AnAtLeastTermAboveTheTrackersThatDeliver) {
+  const std::string file = problem("sso500_imager.json") +
+                           " --set trackers.0.az_deg=0 --set trackers.0.el_deg=-90"
+                           " --set trackers.0.earth_margin_deg=150 --set trackers.0.fixed=true"
+                           " --set objective.at_least_3=1";
+  const Outcome e = run("evaluate --json " + file);
+  ASSERT_EQ(e.code, 0) << e.err;
+  const std::string w =
+      "objective.at_least_3: 2 of the 3 trackers deliver at all (ST1 never does, fixed), so A_3 "
+      "is 0 wherever the free ones point";
+  EXPECT_NE(e.err.find("stplace: warning: " + w), std::string::npos) << e.err;
+  const json j = json::parse(e.out);
+  EXPECT_EQ(j["joint"]["at_least"][2], 0.0);
+  EXPECT_NE(std::find(j["warnings"].begin(), j["warnings"].end(), w), j["warnings"].end());
+  EXPECT_TRUE(
+      json::parse(run("evaluate --json " + problem("sso500_imager.json")).out)["warnings"].empty());
+}

@@ -591,3 +591,18 @@ TEST(Problem, AFreeTrackerWithoutABoresightStartsInsideItsRegion) {
             "trackers.1: the boresight is missing: a fixed tracker needs az_deg and el_deg, or "
             "boresight_body");
 }
+
+// Numbers through unit conversions come back as the user wrote them (issue 19), and
+// numbers that need every digit are left alone.
+TEST(Problem, ResolvedNumbersCarryNoConversionNoise) {
+  EXPECT_EQ(tidy_number(29.999999999999996), 30.0);  // 30 deg -> rad -> boresight -> deg
+  EXPECT_EQ(tidy_number(0.1 + 0.2), 0.3);
+  EXPECT_EQ(tidy_number(-49.99999999999999), -50.0);
+  EXPECT_EQ(tidy_number(337.85560661117245), 337.85560661117245);
+  EXPECT_EQ(tidy_number(1.0 / 3.0), 1.0 / 3.0);
+  EXPECT_EQ(tidy_number(7.292115e-05), 7.292115e-05);
+  EXPECT_EQ(tidy_number(0.0), 0.0);
+  const json r = resolved_json(load_problem(example()));
+  EXPECT_EQ(r["trackers"][0]["el_deg"].get<double>(), 30.0);
+  EXPECT_EQ(r["trackers"][1]["az_deg"].get<double>(), -90.0);
+}

@@ -92,6 +92,13 @@ Problem load_problem(const nlohmann::json& document, const InputLimits& limits =
 /// (the node and the inclination as numbers), in the file's units.
 nlohmann::json resolved_json(const Problem& problem);
 
+/// x, or the decimal of at most 12 significant digits within 4 units in the last place
+/// of it: 29.999999999999996 (30 deg through radians and back) is written 30, a number
+/// that needs all its digits is left alone.
+double tidy_number(double x);
+/// tidy_number on every floating-point number of `j` (resolved_json applies it).
+void tidy_numbers(nlohmann::json& j);
+
 /// Parses JSON text with a size and nesting limit; throws InputError("", ...)
 /// with the line and column of a syntax error.
 nlohmann::json parse_json_text(const std::string& text, const std::string& what,

@@ -59,6 +59,12 @@ StudyResult optimise_placement(const Problem& problem, int threads,
                                EvaluationJournal* journal = nullptr,
                                std::size_t cache_bytes = kDefaultHistoryCacheBytes);
 
+/// What an evaluation shows the problem cannot ask for: an at_least_<m> term or a
+/// min_at_least requirement with m above the number of trackers that deliver at all
+/// (the others have T_rel 0 on every step of every replication), so A_m is 0 whatever
+/// the placement of the rest. Each starts with its key path.
+std::vector<std::string> evaluation_warnings(const Problem& problem, const Evaluation& evaluation);
+
 /// What identifies a search for its journal: the SHA-256 of the resolved problem
 /// (orbit, models, trackers, objective, optimizer settings and seed).
 std::string search_fingerprint(const Problem& problem);
