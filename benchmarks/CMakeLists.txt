@@ -23,3 +23,11 @@ if(STPLACE_BUILD_TESTS)
   add_test(NAME benchmarks.limits_smoke
            COMMAND bench_limits --benchmark_min_time=0.01 --benchmark_filter=Peak|Map.*/256)
 endif()
+
+add_executable(bench_structure bench_structure.cpp)
+target_link_libraries(bench_structure PRIVATE stplace_structure stplace_model benchmark::benchmark
+                      stplace_warnings)
+if(STPLACE_BUILD_TESTS)
+  add_test(NAME benchmarks.structure_smoke
+           COMMAND bench_structure --benchmark_min_time=0.01 --benchmark_filter=Grid/32)
+endif()

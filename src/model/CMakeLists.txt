@@ -19,3 +19,7 @@ endif()
 # AVX2 and AVX-512 files get their instruction sets through target attributes on
 # the kernels alone, so nothing else can pick up their instructions.
 target_compile_options(stplace_model PRIVATE -fno-math-errno)
+
+# The spacecraft's structure (mesh files, the AABB tree): CGAL in this one file.
+add_library(stplace_structure STATIC structure.cpp)
+target_link_libraries(stplace_structure PUBLIC stplace_core PRIVATE CGAL::CGAL stplace_warnings)

@@ -13,7 +13,7 @@ those it lists:
     output      search, problem, simulation, model, optimiser, core
     cli         everything
 
-Also: CGAL only in src/problem/region.cpp, NLopt only in src/optimiser/,
+Also: CGAL only in src/problem/region.cpp and src/model/structure.cpp, NLopt only in src/optimiser/,
 Eigen and CGAL in no public header, and the kernels' private headers
 (src/model/kernels/) only inside src/model/.
 
@@ -33,6 +33,7 @@ ALLOWED = {
     "output": {"search", "problem", "simulation", "model", "optimiser", "core"},
     "cli": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
 }
+CGAL_FILES = ("src/problem/region.cpp", "src/model/structure.cpp")
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]', re.M)
 
 
@@ -63,8 +64,8 @@ def violations(root: pathlib.Path):
             target = m.group(1) if m else None
             if target in ALLOWED and target != layer and target not in ALLOWED[layer]:
                 yield f"{rel}: the {layer} layer includes {included} from the {target} layer above it"
-            if included.startswith("CGAL/") and rel != "src/problem/region.cpp":
-                yield f"{rel}: includes {included}; CGAL belongs in src/problem/region.cpp alone"
+            if included.startswith("CGAL/") and rel not in CGAL_FILES:
+                yield f"{rel}: includes {included}; CGAL belongs in {' and '.join(CGAL_FILES)} alone"
             if included.startswith("nlopt") and not rel.startswith("src/optimiser/"):
                 yield f"{rel}: includes {included}; NLopt belongs in src/optimiser/ alone"
             if rel.startswith("include/") and (included.startswith("Eigen/")
