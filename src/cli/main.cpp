@@ -148,7 +148,8 @@ Loaded load(const CommonOptions& o) {
   const std::string text = read_file(o.problem_path);
   json document = parse_json_text(text, o.problem_path, g_limits);
   for (const std::string& assignment : o.overrides) apply_override(document, assignment);
-  l.problem = load_problem(document, g_limits);
+  l.problem = load_problem(document, g_limits,
+                           std::filesystem::path(o.problem_path).parent_path().string());
   l.provenance = {o.problem_path, sha256_hex(text), o.overrides};
   l.document = std::move(document);
   // Valid but almost surely not meant: said on stderr by every command, refused by --strict.

@@ -70,7 +70,7 @@ std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const f
   std::uint64_t r = run, delivering = 0, over = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint64_t within = limited ? static_cast<double>(rate_rad_s[k]) <= limit : 1u;
-    const std::uint64_t good = (sky[k] != 0) & within;
+    const std::uint64_t good = (sky[k] != 0) & within & !tracker.obstructed;
     over += 1u - within;
     r = std::min(r + 1, c + 1) * good;  // consecutive good steps, held at c + 1
     const std::uint8_t deliver = r > c;
@@ -131,7 +131,8 @@ std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
   std::uint64_t r = run;
   for (std::size_t w = 0; w < words; ++w) {
     const auto bits = static_cast<unsigned>(std::min<std::size_t>(64, n - w * 64));
-    sky[w] = deliver_word(limited ? sky[w] & within[w] : sky[w], bits, c, r);
+    const std::uint64_t good = tracker.obstructed ? 0 : limited ? sky[w] & within[w] : sky[w];
+    sky[w] = deliver_word(good, bits, c, r);
   }
   run = r;
   if (limited) over_limit += n - count_bits(within, words);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -206,6 +207,7 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
   o << "Moon          " << fixed(100 * s.moon_illumination, 1) << " % illuminated at the epoch\n"
     << "exclusions    " << exclusions_text(p) << "\n"
     << "attitude      " << slews_text(p) << "\n"
+    << (p.spacecraft ? "spacecraft    " + spacecraft_text(*p.spacecraft) + "\n" : std::string())
     << "simulation    " << p.flight.steps() << " steps of " << p.flight.step_s << " s x "
     << p.flight.replications << (p.flight.replications == 1 ? " replication, " : " replications, ")
     << p.trackers.size() << (p.trackers.size() == 1 ? " tracker\n" : " trackers\n");
@@ -257,10 +259,56 @@ std::string tracker_line(const TrackerEntry& e) {
   s += e.region ? "; region " + fixed(e.region->solid_angle_deg2(), 0) + " deg^2 of sky (" +
                       fixed(100 * e.region->solid_angle_deg2() / kSphereDeg2, 1) + " %)"
                 : "; anywhere";
+  if (e.structure_view) {
+    const double margin = *e.structure_margin_rad(t.boresight_B) / kDeg;
+    const double free = free_of_structure_deg2(e);
+    s += "\n           structure: aperture at [" + fixed(e.position_m->x, 3) + ", " +
+         fixed(e.position_m->y, 3) + ", " + fixed(e.position_m->z, 3) + "] m, clearance cone " +
+         fixed(e.clearance_rad / kDeg, 1) + " deg; the boresight " +
+         (margin >= 0 ? "clears it by " + fixed(margin, 2) + " deg"
+                      : "is OBSTRUCTED (" + fixed(margin, 2) + " deg): it never delivers") +
+         "; free of structure " + fixed(free, 0) + " deg^2 of sky (" +
+         fixed(100 * free / kSphereDeg2, 1) + " %" +
+         (e.region ? ", " + fixed(100 * free / e.region->solid_angle_deg2(), 1) + " % of its region"
+                   : std::string()) +
+         "; 1 deg grid)";
+  }
   return s;
 }
 
 }  // namespace
+
+double free_of_structure_deg2(const TrackerEntry& e, double grid_deg) {
+  if (!e.structure_view) return e.region ? e.region->solid_angle_deg2() : kSphereDeg2;
+  // Cell centres of a grid over the region's box (or the sphere), weighted by cos(el):
+  // the share of the region's cells that are free, times the region's exact sky.
+  std::array<double, 4> box{-180, 180, -90, 90};
+  if (e.region) box = e.region->bounds_deg();
+  const int na = std::max(1, static_cast<int>(std::ceil((box[1] - box[0]) / grid_deg)));
+  const int ne = std::max(1, static_cast<int>(std::ceil((box[3] - box[2]) / grid_deg)));
+  double inside = 0, free = 0;
+  for (int j = 0; j < ne; ++j) {
+    const double el = box[2] + (j + 0.5) * (box[3] - box[2]) / ne;
+    const double w = std::cos(el * kDeg);
+    for (int i = 0; i < na; ++i) {
+      const double az = box[0] + (i + 0.5) * (box[1] - box[0]) / na;
+      if (e.region && !e.region->contains(az, el)) continue;
+      inside += w;
+      if (*e.structure_margin_rad(boresight_from_az_el(az * kDeg, el * kDeg)) >= 0) free += w;
+    }
+  }
+  const double sky = e.region ? e.region->solid_angle_deg2() : kSphereDeg2;
+  return inside > 0 ? sky * free / inside : 0.0;
+}
+
+std::string spacecraft_text(const Spacecraft& sc) {
+  const auto b = sc.structure->bounds_m();
+  return std::filesystem::path(sc.mesh_path).filename().string() + ": " +
+         std::to_string(sc.structure->triangle_count()) + " triangles (" +
+         (sc.structure->is_closed() ? "closed" : "open") + "), " + fixed(b[1].x - b[0].x, 2) +
+         " x " + fixed(b[1].y - b[0].y, 2) + " x " + fixed(b[1].z - b[0].z, 2) +
+         " m in body x, y, z (mesh unit " + sc.mesh_unit + ")";
+}
 
 std::string trackers_text(const Problem& p) {
   std::ostringstream o;
@@ -294,6 +342,12 @@ json trackers_json(const Problem& p) {
     if (t.noise) {
       j["noise_cross_arcsec"] = t.noise->cross_rad / kArcsec;
       j["noise_roll_arcsec"] = t.noise->roll_rad / kArcsec;
+    }
+    if (e.structure_view) {
+      j["position_m"] = {e.position_m->x, e.position_m->y, e.position_m->z};
+      j["structure_clearance_cone_deg"] = e.clearance_rad / kDeg;
+      j["structure_clearance_deg"] = *e.structure_margin_rad(t.boresight_B) / kDeg;
+      j["free_of_structure_sky_deg2"] = free_of_structure_deg2(e);
     }
     if (e.region) {
       j["region_sky_deg2"] = e.region->solid_angle_deg2();
@@ -419,6 +473,8 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
       jt["rate_limited_se"] = number_or_null(e.rate_limited.se);
     }
     if (tr.reacquisition_s > 0) jt["reacquisition_s"] = tr.reacquisition_s;
+    if (const auto margin = p.trackers[t].structure_margin_rad(tr.boresight_B))
+      jt["structure_clearance_deg"] = *margin / kDeg;
     const ModeCounts& b = e.by_mode;
     std::uint64_t total = 0;
     for (auto s : b.steps) total += s;
@@ -515,6 +571,13 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
     o << line;
   }
   o << "exclusions modelled: " << exclusions_text(p) << "\n";
+  for (std::size_t t = 0; t < ev.trackers.size(); ++t)  // the structure (docs/model.md 16)
+    if (const auto margin = p.trackers[t].structure_margin_rad(p.trackers[t].tracker.boresight_B))
+      o << p.trackers[t].tracker.name << " field of view "
+        << (*margin >= 0 ? "clears the structure by " + fixed(*margin / kDeg, 2) + " deg"
+                         : "is OBSTRUCTED by the structure (" + fixed(*margin / kDeg, 2) +
+                               " deg): it never delivers")
+        << " (clearance cone " << fixed(p.trackers[t].clearance_rad / kDeg, 1) << " deg)\n";
   o << "attitude: " << slews_text(p) << "\n";
   std::string parts;
   for (const auto& [mode, fraction] : slew_time_by_mode(p, ev))

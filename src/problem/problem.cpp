@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <set>
 
 #include "problem/json_reader.hpp"
@@ -114,6 +115,15 @@ Vec3 read_vector(const json& value, const std::string& path) {
   if (!(length > 1e-12) || !std::isfinite(length))
     throw InputError(path, "vector must be non-zero and finite, got " + show(value));
   return (1.0 / length) * v;
+}
+
+// A position [x, y, z] (not normalised), each finite; `unit` names it in messages.
+Vec3 read_position(const json& value, const std::string& path) {
+  if (!value.is_array() || value.size() != 3)
+    throw InputError(path, "expected a position [x, y, z] in m, got " + show(value));
+  return {as_number(value[0], join_path(path, 0), Range::any()),
+          as_number(value[1], join_path(path, 1), Range::any()),
+          as_number(value[2], join_path(path, 2), Range::any())};
 }
 
 Ring read_ring(const json& value, const std::string& path) {
@@ -395,6 +405,8 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
                         "reacquisition_s",
                         "noise_cross_arcsec",
                         "noise_roll_arcsec",
+                        "position_m",
+                        "structure_clearance_deg",
                         "region",
                         "fixed",
                         "comment"});
@@ -445,6 +457,10 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
   }
   t.atmosphere_m = r.number("atmosphere_km", 0, Range::closed(0, 1000, "km")) * kKm;
   read_datasheet_exclusions(r, t);
+  if (const json* v = r.find("position_m"))
+    e.position_m = read_position(*v, r.path_of("position_m"));
+  e.clearance_rad =
+      r.number("structure_clearance_deg", fov / 2, Range{0.0, 90.0, true, false, "deg"}) * kDeg;
   e.fixed = r.boolean("fixed", false);
   if (const json* region = r.find("region")) e.region = read_region(*region, r.path_of("region"));
   if (!boresight_given) {
@@ -760,15 +776,77 @@ std::vector<std::string> problem_warnings(const Problem& p) {
 
 std::vector<Tracker> Problem::tracker_list() const {
   std::vector<Tracker> out;
-  for (const TrackerEntry& e : trackers) out.push_back(e.tracker);
+  for (const TrackerEntry& e : trackers) {
+    out.push_back(e.tracker);
+    const std::optional<double> margin = e.structure_margin_rad(e.tracker.boresight_B);
+    out.back().obstructed = margin && *margin < 0.0;
+  }
   return out;
 }
 
-Problem load_problem(const json& document, const InputLimits& limits) {
-  const ObjectReader root(
-      document, "",
-      {"name", "description", "comment", "epoch", "preset", "orbit", "models", "simulation",
-       "attitude", "trackers", "accuracy", "constraints", "objective", "optimizer", "constants"});
+std::optional<double> TrackerEntry::structure_margin_rad(Vec3 e) const {
+  if (!structure_view) return std::nullopt;
+  return structure_view->angular_distance(e) - clearance_rad;
+}
+
+namespace {
+
+// The `spacecraft` block: the mesh, read relative to the problem file's folder, and each
+// tracker's view of it from its aperture.
+void read_spacecraft(const json* value, Problem& p, const std::string& base_directory) {
+  if (!value) {
+    for (std::size_t t = 0; t < p.trackers.size(); ++t)
+      if (p.trackers[t].position_m)
+        p.warnings.push_back(join_path(join_path("trackers", t), "position_m") +
+                             ": has no effect without spacecraft.mesh");
+    return;
+  }
+  const ObjectReader r(*value, "spacecraft", {"mesh", "mesh_unit", "comment"});
+  Spacecraft sc;
+  const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
+  if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
+  std::filesystem::path path(given);
+  if (path.is_relative() && !base_directory.empty())
+    path = std::filesystem::path(base_directory) / path;
+  sc.mesh_path = std::filesystem::absolute(path).lexically_normal().string();
+  sc.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
+  sc.unit_m = sc.mesh_unit == "mm"   ? 1e-3
+              : sc.mesh_unit == "cm" ? 1e-2
+              : sc.mesh_unit == "in" ? 0.0254
+                                     : 1.0;
+  try {
+    sc.structure = std::make_shared<const Structure>(Structure::read(sc.mesh_path, sc.unit_m));
+  } catch (const StructureError& e) {
+    throw InputError(r.path_of("mesh"), e.what());
+  }
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    TrackerEntry& e = p.trackers[t];
+    const std::string at = join_path(join_path("trackers", t), "position_m");
+    if (!e.position_m)
+      throw InputError(at,
+                       "needed with spacecraft.mesh: the centre of the tracker's aperture in "
+                       "body axes, m");
+    const Vec3 q = *e.position_m;
+    if (sc.structure->is_inside(q)) {
+      char where[96];
+      std::snprintf(where, sizeof where, "[%.4g, %.4g, %.4g]", q.x, q.y, q.z);
+      throw InputError(at, std::string("the aperture ") + where +
+                               " m lies inside the spacecraft's structure (the mesh is closed "
+                               "there); put it on the outside of its face");
+    }
+    e.structure_view = std::make_shared<const Structure::View>(sc.structure->seen_from(q));
+  }
+  p.spacecraft = std::move(sc);
+}
+
+}  // namespace
+
+Problem load_problem(const json& document, const InputLimits& limits,
+                     const std::string& base_directory) {
+  const ObjectReader root(document, "",
+                          {"name", "description", "comment", "epoch", "preset", "orbit", "models",
+                           "simulation", "attitude", "trackers", "spacecraft", "accuracy",
+                           "constraints", "objective", "optimizer", "constants"});
   Problem p;
   p.name = root.string("name", "");
   p.description = root.string("description", root.string("comment", ""));
@@ -788,11 +866,12 @@ Problem load_problem(const json& document, const InputLimits& limits) {
   read_simulation(root.find("simulation"), p, limits);
   read_attitude(root.find("attitude"), p);
   read_trackers(root.find("trackers"), p);
+  read_spacecraft(root.find("spacecraft"), p, base_directory);
   read_accuracy(root.find("accuracy"), p);
   read_constraints(root.find("constraints"), p);
   read_objective(root.find("objective"), p);
   read_optimizer(root.find("optimizer"), p);
-  p.warnings = problem_warnings(p);
+  for (std::string& w : problem_warnings(p)) p.warnings.push_back(std::move(w));
   for (std::size_t t = 0; t < p.trackers.size(); ++t) {
     const TrackerEntry& e = p.trackers[t];
     if (!e.boresight_defaulted) continue;
@@ -902,6 +981,8 @@ json resolved_json(const Problem& p) {
     }
     if (e.tracker.max_rate_rad_s) t["max_rate_deg_s"] = *e.tracker.max_rate_rad_s / kDeg;
     if (e.tracker.reacquisition_s > 0) t["reacquisition_s"] = e.tracker.reacquisition_s;
+    if (e.position_m) t["position_m"] = {e.position_m->x, e.position_m->y, e.position_m->z};
+    if (p.spacecraft) t["structure_clearance_deg"] = e.clearance_rad / kDeg;
     if (e.tracker.noise) {
       t["noise_cross_arcsec"] = e.tracker.noise->cross_rad / kArcsec;
       t["noise_roll_arcsec"] = e.tracker.noise->roll_rad / kArcsec;
@@ -963,6 +1044,8 @@ json resolved_json(const Problem& p) {
                     {"population", p.optimizer.population},
                     {"polish_fraction", p.optimizer.polish_fraction},
                     {"seed", p.optimizer.seed}};
+  if (p.spacecraft)
+    j["spacecraft"] = {{"mesh", p.spacecraft->mesh_path}, {"mesh_unit", p.spacecraft->mesh_unit}};
   tidy_numbers(j);
   return j;
 }

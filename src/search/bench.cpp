@@ -140,7 +140,8 @@ SuiteProblems load_suite_problems(const BenchSuite& suite) {
   SuiteProblems out;
   for (const std::string& path : suite.problems) {
     const std::string text = read_text_file(path, suite.limits.max_file_bytes);
-    out.problems.push_back(load_problem(parse_json_text(text, path, suite.limits), suite.limits));
+    out.problems.push_back(load_problem(parse_json_text(text, path, suite.limits), suite.limits,
+                                        std::filesystem::path(path).parent_path().string()));
     out.hashes.push_back(sha256_hex(text));
     out.placements.push_back(std::make_unique<PlacementProblem>(out.problems.back(), 1));
   }

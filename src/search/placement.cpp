@@ -27,6 +27,9 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
       upper_.insert(upper_.end(), {180.0, 90.0});
     }
   }
+  for (std::size_t t : free_)
+    if (problem_.trackers[t].structure_view)
+      constraint_names_.push_back(problem_.trackers[t].tracker.name + " structure");
   const auto& sep = problem_.constraints;
   const std::size_t n = problem_.trackers.size();
   for (std::size_t i = 0; i < n; ++i)
@@ -49,8 +52,13 @@ std::size_t PlacementProblem::cached_replications() const {
 
 std::vector<Tracker> PlacementProblem::trackers_at(std::span<const double> x) const {
   std::vector<Tracker> trackers = problem_.tracker_list();
-  for (std::size_t k = 0; k < free_.size(); ++k)
-    trackers[free_[k]].boresight_B = boresight_from_az_el(x[2 * k] * kDeg, x[2 * k + 1] * kDeg);
+  for (std::size_t k = 0; k < free_.size(); ++k) {
+    Tracker& t = trackers[free_[k]];
+    t.boresight_B = boresight_from_az_el(x[2 * k] * kDeg, x[2 * k + 1] * kDeg);
+    const std::optional<double> margin =
+        problem_.trackers[free_[k]].structure_margin_rad(t.boresight_B);
+    t.obstructed = margin && *margin < 0.0;
+  }
   return trackers;
 }
 
@@ -60,6 +68,13 @@ std::vector<double> PlacementProblem::constraints(std::span<const double> x) con
   for (std::size_t k = 0; k < free_.size(); ++k) {
     const TrackerEntry& e = problem_.trackers[free_[k]];
     if (e.region) c.push_back(e.region->signed_distance_deg(x[2 * k], x[2 * k + 1]));
+  }
+  // The structure: clearance - distance, continuous in the angles (docs/model.md 16).
+  for (std::size_t k = 0; k < free_.size(); ++k) {
+    const TrackerEntry& e = problem_.trackers[free_[k]];
+    if (const auto margin =
+            e.structure_margin_rad(boresight_from_az_el(x[2 * k] * kDeg, x[2 * k + 1] * kDeg)))
+      c.push_back(-*margin / kDeg);
   }
   const std::vector<Tracker> trackers = trackers_at(x);
   const auto& sep = problem_.constraints;

@@ -281,7 +281,8 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
     Flight flight(setup, r, /*direct_trigonometry=*/true);
     FlightStep s;
     // docs/model.md 14 as written: a tracker delivers at k when it saw sky within its rate
-    // limit at k and at the c steps before (those before step 0 count as good).
+    // limit at k and at the c steps before (those before step 0 count as good); one whose
+    // field of view the structure obstructs never does (section 16).
     std::vector<std::uint64_t> good_run(T);
     for (std::size_t t = 0; t < T; ++t)
       good_run[t] = reacquisition_steps(trackers[t], setup.step_s);
@@ -297,7 +298,7 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
           const bool within = !tr.max_rate_rad_s || norm(s.rate_B) <= *tr.max_rate_rad_s;
           out.trackers[t].rate += !within;
           const std::uint64_t c = reacquisition_steps(tr, setup.step_s);
-          good_run[t] = clear && within ? std::min(good_run[t] + 1, c + 1) : 0;
+          good_run[t] = clear && within && !tr.obstructed ? std::min(good_run[t] + 1, c + 1) : 0;
           clear = good_run[t] > c;
         }
         sky[t][k] = clear;

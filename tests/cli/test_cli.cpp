@@ -835,3 +835,41 @@ TEST(CliWarnings, AnAtLeastTermAboveTheTrackersThatDeliver) {
   EXPECT_TRUE(
       json::parse(run("evaluate --json " + problem("sso500_imager.json")).out)["warnings"].empty());
 }
+
+// The structure changes the answer (issue 16): the optimum of sso500_imager.json, found
+// without the wings and antenna, is obstructed on problems/smallsat_structure.json; the
+// search there returns heads whose fields of view clear the structure, and `check` says
+// how much sky each one has left.
+TEST(CliStructure, TheOptimiserStaysClearOfTheStructure) {
+  const json free_best =
+      json::parse(run("optimize --json --max-evals 600 " + problem("sso500_imager.json")).out);
+  std::string at_free_best;
+  for (std::size_t t = 0; t < 3; ++t) {
+    const std::string name = "ST" + std::to_string(t + 1);
+    at_free_best += " --set trackers." + std::to_string(t) +
+                    ".az_deg=" + free_best["best_x"][name + "_az_deg"].dump() + " --set trackers." +
+                    std::to_string(t) + ".el_deg=" + free_best["best_x"][name + "_el_deg"].dump();
+  }
+  const std::string file = problem("smallsat_structure.json");
+  const json there = json::parse(run("evaluate --json " + file + at_free_best).out);
+  int obstructed = 0;
+  for (const json& t : there["trackers"]) {
+    obstructed += t["structure_clearance_deg"].get<double>() < 0;
+    if (t["structure_clearance_deg"].get<double>() < 0) EXPECT_EQ(t["t_rel"], 0.0);
+  }
+  EXPECT_GE(obstructed, 1);
+  const Outcome o = run("optimize --json --max-evals 600 " + file);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const json best = json::parse(o.out);
+  for (const json& t : best["trackers"]) {
+    EXPECT_GE(t["structure_clearance_deg"].get<double>(), -1e-9) << t["name"];
+    EXPECT_GT(t["t_rel"].get<double>(), 0.8) << t["name"];
+  }
+  bool structure_constraint = false;
+  for (const json& c : best["constraints"])
+    structure_constraint = structure_constraint || c["name"] == "ST1 structure";
+  EXPECT_TRUE(structure_constraint);
+  const Outcome c = run("check " + file);
+  EXPECT_NE(c.out.find("smallsat_bus.off: 84 triangles (closed)"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("free of structure"), std::string::npos);
+}

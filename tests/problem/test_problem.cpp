@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 
 #include "problem/json_reader.hpp"
@@ -605,4 +608,80 @@ TEST(Problem, ResolvedNumbersCarryNoConversionNoise) {
   const json r = resolved_json(load_problem(example()));
   EXPECT_EQ(r["trackers"][0]["el_deg"].get<double>(), 30.0);
   EXPECT_EQ(r["trackers"][1]["az_deg"].get<double>(), -90.0);
+}
+
+// The structure's keys (docs/model.md 16): a mesh path relative to the problem file's
+// folder, its unit, each tracker's aperture and clearance cone; bad meshes and
+// apertures are errors with their key path.
+TEST(Problem, SpacecraftMeshKeys) {
+  const std::string dir = ::testing::TempDir();
+  {  // a 2 m cube in millimetres, centred on the origin
+    std::ofstream out(dir + "stplace_problem_cube.off");
+    out << "OFF\n8 6 0\n";
+    for (int i = 0; i < 8; ++i)
+      out << (i & 1 ? 1000 : -1000) << " " << (i & 2 ? 1000 : -1000) << " "
+          << (i & 4 ? 1000 : -1000) << "\n";
+    out << "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 5\n";
+  }
+  json doc = example();
+  doc["spacecraft"] = {{"mesh", "stplace_problem_cube.off"}, {"mesh_unit", "mm"}};
+  doc["trackers"][0]["position_m"] = {0, -1.05, 0};  // 5 cm off the -y face
+  doc["trackers"][0]["structure_clearance_deg"] = 12;
+  doc["trackers"][1]["position_m"] = {0, 1.05, 0};
+  doc["trackers"][2]["position_m"] = {0, 0, -1.05};
+  const Problem p = load_problem(doc, {}, dir);
+  ASSERT_TRUE(p.spacecraft);
+  EXPECT_EQ(p.spacecraft->structure->triangle_count(), 12u);
+  EXPECT_EQ(p.trackers[0].clearance_rad, 12 * kDeg);
+  EXPECT_NEAR(p.trackers[1].clearance_rad / kDeg, 10, 1e-12);  // fov 20 / 2
+  // ST1 at az 90 el 30 from the -y face looks into the cube's direction: +y is the body,
+  // so it is obstructed; its margin is the distance minus 12 deg.
+  const std::optional<double> m1 =
+      p.trackers[0].structure_margin_rad(p.trackers[0].tracker.boresight_B);
+  ASSERT_TRUE(m1);
+  EXPECT_LT(*m1, 0);
+  EXPECT_TRUE(p.tracker_list()[0].obstructed);
+  // Looking straight out of its face (-y): 90 deg from the face plane, less the face's
+  // depression seen from 5 cm, atan(0.05 / hypot(1, 1)) off the far corners.
+  EXPECT_NEAR(*p.trackers[0].structure_margin_rad({0, -1, 0}) / kDeg,
+              90 + std::atan(0.05 / std::hypot(1.0, 1.0)) / kDeg - 12, 1e-9);
+  const json r = resolved_json(p);
+  EXPECT_EQ(r["spacecraft"]["mesh_unit"], "mm");
+  EXPECT_EQ(load_problem(r).trackers[0].clearance_rad, p.trackers[0].clearance_rad);
+
+  auto error = [&](json d) {
+    try {
+      load_problem(d, {}, dir);
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  json d = doc;
+  d["trackers"][2].erase("position_m");
+  EXPECT_EQ(error(d).rfind("trackers.2.position_m: needed with spacecraft.mesh", 0), 0u)
+      << error(d);
+  d = doc;
+  d["trackers"][2]["position_m"] = {0.1, 0.2, 0.3};
+  EXPECT_EQ(error(d).rfind("trackers.2.position_m: the aperture [0.1, 0.2, 0.3] m lies inside", 0),
+            0u)
+      << error(d);
+  d = doc;
+  d["spacecraft"]["mesh"] = "no_such.off";
+  EXPECT_NE(error(d).find("spacecraft.mesh: "), std::string::npos);
+  EXPECT_NE(error(d).find("no_such.off: no such file"), std::string::npos) << error(d);
+  d = doc;
+  d["spacecraft"]["mesh_unit"] = "km";
+  EXPECT_EQ(error(d).rfind("spacecraft.mesh_unit: expected one of", 0), 0u) << error(d);
+  d = doc;
+  d["trackers"][0]["structure_clearance_deg"] = 0;
+  EXPECT_EQ(error(d).rfind("trackers.0.structure_clearance_deg: must be in (0, 90] deg", 0), 0u)
+      << error(d);
+  // An aperture without a mesh has no effect, and says so.
+  json plain = example();
+  plain["trackers"][0]["position_m"] = {0, -1.05, 0};
+  const Problem q = load_problem(plain);
+  ASSERT_EQ(q.warnings.size(), 1u);
+  EXPECT_EQ(q.warnings[0], "trackers.0.position_m: has no effect without spacecraft.mesh");
+  EXPECT_FALSE(q.tracker_list()[0].obstructed);
 }

@@ -25,7 +25,8 @@ TEST(ReferencePath, EveryShippedProblemReportsTheSameDigits) {
     if (entry.path().extension() != ".json") continue;
     ++problems;
     const Problem p =
-        load_problem(parse_json_text(read_text_file(entry.path(), 1 << 24), "problem"));
+        load_problem(parse_json_text(read_text_file(entry.path(), 1 << 24), "problem"), {},
+                     entry.path().parent_path().string());
     const std::vector<Tracker> trackers = p.tracker_list();
     const Evaluation fast = evaluate_placement(p.flight, trackers, p.objective, 2);
     const Evaluation plain = evaluate_placement_reference(p.flight, trackers, p.objective, 2);

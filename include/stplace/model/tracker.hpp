@@ -56,8 +56,14 @@ struct Tracker {
   /// The noise of its attitude measurement (docs/model.md 15, accuracy.hpp); absent: none.
   std::optional<TrackerNoise> noise;
 
-  /// Whether the delivering steps differ from the clear ones (docs/model.md 14).
-  bool has_delivery_rule() const { return max_rate_rad_s.has_value() || reacquisition_s > 0; }
+  /// Its field of view is not clear of the spacecraft's structure (docs/model.md 16): it
+  /// delivers at no step, whatever the sky.
+  bool obstructed = false;
+
+  /// Whether the delivering steps differ from the clear ones (docs/model.md 14, 16).
+  bool has_delivery_rule() const {
+    return max_rate_rad_s.has_value() || reacquisition_s > 0 || obstructed;
+  }
   double dark_extra_rad() const { return earth_dark_extra_rad.value_or(earth_extra_rad); }
 };
 

@@ -26,7 +26,13 @@ nlohmann::json orbit_summary_json(const OrbitSummary& summary);
 std::string orbit_summary_text(const Problem& problem, const OrbitSummary& summary);
 /// Every tracker's boresight, exclusions, rate limit, noise and region (its solid angle
 /// on the sphere, deg^2 of sky), one line each: what `check` lists.
+/// "bus.off: 1 284 triangles (closed), 2.60 x 6.10 x 1.40 m in body x, y, z (mesh unit m)".
+std::string spacecraft_text(const Spacecraft& spacecraft);
 std::string trackers_text(const Problem& problem);
+/// The sky a tracker may point at that is inside its region and clear of the structure,
+/// deg^2 (a grid of `grid_deg` over the region, cos(el)-weighted, scaled to the region's
+/// exact solid angle); the region's sky without a mesh.
+double free_of_structure_deg2(const TrackerEntry& entry, double grid_deg = 1.0);
 nlohmann::json trackers_json(const Problem& problem);
 
 /// Which exclusions and shadow the problem models ("Sun, Earth (lit and dark limb), Moon;

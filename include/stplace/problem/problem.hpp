@@ -11,6 +11,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "stplace/model/flight.hpp"
+#include "stplace/model/structure.hpp"
 #include "stplace/model/tracker.hpp"
 #include "stplace/optimiser/optimiser.hpp"
 #include "stplace/problem/region.hpp"
@@ -24,6 +25,16 @@ struct TrackerEntry {
   bool given_as_vector = false;  ///< `boresight_body` in the file rather than az/el
   /// No boresight in the file (a free tracker): it starts at its region's deepest point.
   bool boresight_defaulted = false;
+  /// The centre of its entrance aperture, body axes, m (`position_m`; needed with a mesh).
+  std::optional<Vec3> position_m;
+  /// The half-angle of the cone that must be clear of structure, rad (default fov/2).
+  double clearance_rad = 10 * kDeg;
+  /// The structure seen from the aperture (with `spacecraft.mesh`), shared by copies.
+  std::shared_ptr<const Structure::View> structure_view;
+
+  /// angular distance to the structure - clearance at boresight e (body, unit), rad:
+  /// negative when obstructed; nothing without a mesh.
+  std::optional<double> structure_margin_rad(Vec3 e) const;
   double fov_rad = 20 * kDeg;
   std::optional<Region> region;  ///< absent: may point anywhere
 };
@@ -31,6 +42,14 @@ struct TrackerEntry {
 struct SeparationConstraints {
   double min_separation_rad = 0;
   std::optional<double> max_separation_rad;
+};
+
+/// The spacecraft's structure (`spacecraft` block, docs/model.md section 16).
+struct Spacecraft {
+  std::string mesh_path;  ///< as resolved: absolute
+  std::string mesh_unit = "m";
+  double unit_m = 1.0;
+  std::shared_ptr<const Structure> structure;
 };
 
 struct Problem {
@@ -42,6 +61,7 @@ struct Problem {
   bool inclination_was_sso = false;
   std::optional<double> ltan_h;
   std::vector<TrackerEntry> trackers;
+  std::optional<Spacecraft> spacecraft;
   SeparationConstraints constraints;
   /// Requirements on measured quantities (constraints.max_outage_s, min_t_rel, ...): the
   /// search keeps them as constraints; evaluate reports each one's margin.
@@ -55,6 +75,8 @@ struct Problem {
   /// its key path: printed as notes, never refused.
   std::vector<std::string> notes;
 
+  /// The trackers as flown: each one obstructed by the structure (Tracker::obstructed)
+  /// delivers at no step.
   std::vector<Tracker> tracker_list() const;
 };
 
@@ -86,7 +108,10 @@ std::size_t tracker_index(const Problem& problem, const std::string& name,
 
 /// Loads and validates a problem from parsed JSON. Throws InputError naming
 /// the key path, the value and what was expected.
-Problem load_problem(const nlohmann::json& document, const InputLimits& limits = {});
+/// `base_directory`: where relative file paths in it (spacecraft.mesh) are taken from,
+/// the problem file's folder; "" for the working directory.
+Problem load_problem(const nlohmann::json& document, const InputLimits& limits = {},
+                     const std::string& base_directory = "");
 
 /// The problem with every default filled in and "sso" and `ltan_h` resolved
 /// (the node and the inclination as numbers), in the file's units.

@@ -38,8 +38,9 @@ class PlacementProblem {
   /// A readable name of each constraint ("ST1 region", "ST1-ST2 min separation").
   const std::vector<std::string>& constraint_names() const { return constraint_names_; }
 
-  /// Constraint values at x, deg: region signed distance (negative inside);
-  /// min_sep - angle and angle - max_sep for every pair with a free tracker.
+  /// Constraint values at x, deg: region signed distance (negative inside); with a
+  /// mesh, each free tracker's structure clearance - its angular distance to the
+  /// structure; min_sep - angle and angle - max_sep for every pair with a free tracker.
   std::vector<double> constraints(std::span<const double> x) const;
 
   /// Number of requirements (Problem::requirements), measured with the objective.
