@@ -422,6 +422,9 @@ json with_placement(json document, const StudyResult& study) {
       if (study.variable_names[i] == name) return study.search.best_x[i];
     return std::nullopt;
   };
+  // The mesh path as resolved (absolute): the saved file may go to another folder.
+  if (study.best_problem.spacecraft && document.contains("spacecraft"))
+    document["spacecraft"]["mesh"] = study.best_problem.spacecraft->mesh_path;
   json& trackers = document["trackers"];
   for (std::size_t t = 0; t < study.best_problem.trackers.size() && t < trackers.size(); ++t) {
     const std::string& name = study.best_problem.trackers[t].tracker.name;

@@ -147,6 +147,24 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
     az_el_from_boresight(problem.trackers[t].tracker.boresight_B, az, el);
     h.markers.push_back({{az / kDeg, el / kDeg}, problem.trackers[t].tracker.name, t == tracker});
   }
+  // The directions this tracker's clearance cone finds obstructed by the structure.
+  const TrackerEntry& entry = problem.trackers[tracker];
+  if (entry.structure_view) {
+    h.masked.resize(h.values.size());
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+      for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
+        const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
+        const bool blocked = *entry.structure_margin_rad(e) < 0;
+        h.masked[i * map.el_deg.size() + j] = blocked;
+        count += blocked;
+      }
+    h.mask_label = "obstructed by the spacecraft's structure for " + tr.name + " (aperture at " +
+                   fmt("[%.2f, ", entry.position_m->x) + fmt("%.2f, ", entry.position_m->y) +
+                   fmt("%.2f] m", entry.position_m->z) +
+                   fmt(", %.0f deg clearance cone)", entry.clearance_rad / kDeg);
+    if (count == 0) h.mask_label = "no direction of this map is obstructed by the structure";
+  }
   return plot::heat_map_svg(h);
 }
 

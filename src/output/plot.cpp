@@ -263,6 +263,36 @@ void heat_map_contours(std::ostream& o, const HeatMap& m, const Frame& f) {
 }
 
 // The polygons (regions and their holes), repeated across the seam.
+// The masked cells, hatched, in runs along azimuth; and what the hatching means.
+void heat_map_mask(std::ostream& o, const HeatMap& m, const Frame& f) {
+  if (m.masked.empty()) return;
+  const std::size_t nx = m.x.size(), ny = m.y.size();
+  const double dx = nx > 1 ? m.x[1] - m.x[0] : 1.0, dy = ny > 1 ? m.y[1] - m.y[0] : 1.0;
+  o << "<g class=\"mask\" clip-path=\"url(#plot-area)\">\n";
+  for (std::size_t j = 0; j < ny; ++j) {
+    const double y_top = f.py(std::min(f.y1, m.y[j] + dy / 2));
+    const double y_bottom = f.py(std::max(f.y0, m.y[j] - dy / 2));
+    for (std::size_t i = 0; i < nx;) {
+      if (!m.masked[i * ny + j]) {
+        ++i;
+        continue;
+      }
+      std::size_t end = i + 1;
+      while (end < nx && m.masked[end * ny + j]) ++end;
+      const double x_left = f.px(m.x[i] - dx / 2), x_right = f.px(m.x[end - 1] + dx / 2);
+      o << "<rect x=\"" << num(x_left) << "\" y=\"" << num(y_top) << "\" width=\""
+        << num(x_right - x_left) << "\" height=\"" << num(y_bottom - y_top)
+        << "\" fill=\"url(#hatch)\"/>\n";
+      i = end;
+    }
+  }
+  o << "</g>\n";
+  o << "<rect x=\"" << num(f.left) << "\" y=\"" << num(f.top + f.height + 40)
+    << "\" width=\"22\" height=\"12\" fill=\"url(#hatch)\" stroke=\"#444\"/>\n"
+    << "<text x=\"" << num(f.left + 28) << "\" y=\"" << num(f.top + f.height + 50)
+    << "\" font-size=\"11\" fill=\"#444\">" << xml_escape(m.mask_label) << "</text>\n";
+}
+
 void heat_map_polygons(std::ostream& o, const HeatMap& m, const Frame& f) {
   o << "<g class=\"regions\" clip-path=\"url(#plot-area)\" stroke-width=\"2\">\n";
   for (const Polygon& p : m.polygons) {
@@ -342,9 +372,13 @@ std::string heat_map_svg(const HeatMap& m) {
   o << header(W, H);
   title(o, f.left, m.title, m.subtitle);
   o << "<defs><clipPath id=\"plot-area\"><rect x=\"" << num(f.left) << "\" y=\"" << num(f.top)
-    << "\" width=\"" << num(f.width) << "\" height=\"" << num(f.height)
-    << "\"/></clipPath></defs>\n";
+    << "\" width=\"" << num(f.width) << "\" height=\"" << num(f.height) << "\"/></clipPath>"
+    << "<pattern id=\"hatch\" width=\"6\" height=\"6\" patternUnits=\"userSpaceOnUse\" "
+       "patternTransform=\"rotate(45)\"><rect width=\"6\" height=\"6\" fill=\"#000000\" "
+       "fill-opacity=\"0.35\"/><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"#ffffff\" "
+       "stroke-width=\"1.5\"/></pattern></defs>\n";
   heat_map_cells(o, m, f);
+  heat_map_mask(o, m, f);
   heat_map_contours(o, m, f);
   heat_map_polygons(o, m, f);
   axes(o, f, m.x_label, m.y_label, true);

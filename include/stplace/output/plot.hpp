@@ -41,6 +41,10 @@ struct HeatMap {
   double x_wrap = 0;           ///< > 0: polygons are also drawn shifted by +-x_wrap (azimuth seam)
   std::vector<Polygon> polygons;
   std::vector<Marker> markers;
+  /// Cells drawn hatched over their colour (the spacecraft's structure), by [ix * y.size()
+  /// + iy]; empty: none. `mask_label` says what the hatching means, under the plot.
+  std::vector<char> masked;
+  std::string mask_label;
 };
 std::string heat_map_svg(const HeatMap& map);
 
