@@ -26,6 +26,7 @@
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/output/bench_report.hpp"
+#include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/map_report.hpp"
 #include "stplace/output/report.hpp"
@@ -83,8 +84,8 @@ CLI::Validator at_least(double lo) {
 }
 
 // The subcommands, and the spellings taken for them.
-const std::vector<std::string> kCommands = {"check",    "evaluate", "timeline", "map",
-                                            "optimize", "bench",    "report"};
+const std::vector<std::string> kCommands = {"check", "evaluate", "timeline", "map",
+                                            "draw",  "optimize", "bench",    "report"};
 
 struct CommonOptions {
   std::string problem_path;
@@ -529,6 +530,25 @@ Command add_evaluate(CLI::App& app) {
   return {c, [o, reference] { return run_evaluate(*o, *reference); }};
 }
 
+Command add_draw(CLI::App& app) {
+  struct Options {
+    CommonOptions common;
+    std::string svg_path;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand(
+      "draw", "the spacecraft from its mesh with each tracker's cones and the Sun (SVG)");
+  add_common(c, o->common);
+  c->add_option("--svg", o->svg_path, "the SVG file to write (default: stdout, or --out)");
+  return {c, [o] {
+            const Loaded l = load(o->common);
+            CommonOptions to = o->common;
+            if (!o->svg_path.empty()) to.out_path = o->svg_path;
+            emit(to, spacecraft_svg(l.problem));
+            return 0;
+          }};
+}
+
 Command add_timeline(CLI::App& app) {
   struct Options {
     CommonOptions common;
@@ -636,8 +656,8 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("stplace ") + stplace::version());
   app.require_subcommand(1);
   const std::vector<Command> commands = {add_check(app), add_evaluate(app), add_timeline(app),
-                                         add_map(app),   add_optimize(app), add_bench(app),
-                                         add_report(app)};
+                                         add_map(app),   add_draw(app),     add_optimize(app),
+                                         add_bench(app), add_report(app)};
   // Options given before the subcommand (`stplace --threads 1 evaluate f`) are its
   // options: the subcommand moves to the front. A misspelt subcommand gets a suggestion.
   std::vector<std::string> args(argv + 1, argv + argc);

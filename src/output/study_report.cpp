@@ -2,6 +2,8 @@
 // result, and what `optimize` prints (JSON, text, the evaluation history).
 #include "stplace/output/study_report.hpp"
 
+#include "stplace/output/drawing.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -342,6 +344,12 @@ std::string study_report_html(const json& result, int threads) {
   joint_table(o, result);
   search_summary(o, result);
   sky_map_section(o, p, threads);
+  if (p.spacecraft) {  // the structure in the way (docs/model.md 16), the heads as placed
+    o << "<h2>The spacecraft</h2>\n<p class=\"muted\">The mesh with each head's field of view "
+         "and the cone that must clear the structure, at the best placement; the sky maps "
+         "hatch the directions the structure obstructs.</p>\n<figure>"
+      << spacecraft_svg(p) << "</figure>\n";
+  }
   timeline_and_outages(o, p, orbit, result, threads);
   accuracy_section(o, p, orbit, result, threads);
   o << "<p class=\"muted\">stplace " << esc(version()) << "; input SHA-256 "

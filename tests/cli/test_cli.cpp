@@ -873,3 +873,15 @@ TEST(CliStructure, TheOptimiserStaysClearOfTheStructure) {
   EXPECT_NE(c.out.find("smallsat_bus.off: 84 triangles (closed)"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("free of structure"), std::string::npos);
 }
+
+// `stplace draw`: the SVG to --svg; a problem without a mesh is an input error.
+TEST(CliStructure, DrawWritesTheSpacecraftAndRefusesAProblemWithoutAMesh) {
+  const fs::path svg = scratch() / "spacecraft.svg";
+  const Outcome d = run("draw " + problem("smallsat_structure.json") + " --svg " + svg.string());
+  ASSERT_EQ(d.code, 0) << d.err;
+  EXPECT_EQ(slurp(svg).rfind("<svg", 0), 0u);
+  const Outcome none = run("draw " + problem("sso500_imager.json"));
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("spacecraft.mesh: the problem has no mesh to draw"), std::string::npos)
+      << none.err;
+}

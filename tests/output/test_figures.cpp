@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <map>
 #include <sstream>
 
@@ -12,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/core/error.hpp"
+#include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/study_report.hpp"
 #include "stplace/simulation/simulation.hpp"
@@ -278,4 +280,35 @@ TEST(Figures, ReportIsWellFormedHtmlWithEverySection) {
   EXPECT_GE(figures, 9);
   // From the saved JSON alone (the `report` command): the same page.
   EXPECT_EQ(study_report_html(json::parse(result.dump()), 1), html);
+}
+
+// The spacecraft drawing (issue 16): well-formed, every triangle in each of the four
+// views, each head's two cones, and each boresight drawn along its projection: from the
+// zenith (-Z_B, +X_B up, +Y_B right) a boresight (x, y, z) points along (y, -x) on the
+// screen (SVG's y grows downwards).
+TEST(Figures, TheSpacecraftDrawingShowsTheMeshConesAndBoresights) {
+  const std::string file = std::string(STPLACE_SOURCE_DIR) + "/problems/smallsat_structure.json";
+  std::ifstream in(file);
+  const Problem p =
+      load_problem(nlohmann::json::parse(in), {}, std::string(STPLACE_SOURCE_DIR) + "/problems");
+  const std::string svg = spacecraft_svg(p);
+  const Xml xml(svg);
+  ASSERT_NE(xml.doc, nullptr) << "not well-formed XML";
+  EXPECT_EQ(xml.nodes("//*[local-name()='polygon'][@class='face']").size(),
+            4 * p.spacecraft->structure->triangle_count());
+  EXPECT_EQ(xml.nodes("//*[local-name()='polygon'][@class='fov']").size(), 4 * 3u);
+  EXPECT_EQ(xml.nodes("//*[local-name()='polygon'][@class='clearance']").size(), 4 * 3u);
+  const auto lines = xml.nodes("//*[local-name()='line'][@class='boresight'][@data-view='2']");
+  ASSERT_EQ(lines.size(), 3u);
+  for (std::size_t t = 0; t < 3; ++t) {
+    const Vec3 e = p.trackers[t].tracker.boresight_B;
+    const double dx = std::stod(lines[t].at("x2")) - std::stod(lines[t].at("x1"));
+    const double dy = std::stod(lines[t].at("y2")) - std::stod(lines[t].at("y1"));
+    const double d = std::remainder(std::atan2(dy, dx) - std::atan2(-e.x, e.y), 2 * kPi);
+    EXPECT_NEAR(d, 0.0, 0.02) << t;  // the same direction, the +-180 deg seam aside
+  }
+  EXPECT_NE(svg.find("ST3: OBSTRUCTED"), std::string::npos);
+  Problem plain = p;
+  plain.spacecraft.reset();
+  EXPECT_THROW(spacecraft_svg(plain), InputError);
 }

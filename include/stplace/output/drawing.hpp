@@ -1,0 +1,16 @@
+#pragma once
+// The spacecraft drawn from its mesh (docs/model.md section 16): four views (from +X_B,
+// from -Y_B, from the zenith, and an oblique one), hidden faces removed by painting from
+// the far side, each tracker's field-of-view cone, its clearance cone and boresight, and
+// the Sun's directions over the mission. SVG.
+#include <string>
+
+#include "stplace/problem/problem.hpp"
+
+namespace stplace {
+
+/// The drawing of `problem`'s spacecraft with its trackers as placed; throws InputError
+/// (spacecraft.mesh) when the problem has no mesh.
+std::string spacecraft_svg(const Problem& problem);
+
+}  // namespace stplace

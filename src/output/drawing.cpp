@@ -1,0 +1,267 @@
+#include "stplace/output/drawing.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <vector>
+
+#include "stplace/core/error.hpp"
+#include "stplace/model/constants.hpp"
+#include "stplace/model/flight.hpp"
+#include "stplace/output/plot.hpp"
+
+namespace stplace {
+namespace {
+
+struct P2 {
+  double x = 0, y = 0;
+};
+
+// A view: the screen's right and up directions and the direction towards the viewer,
+// all in body axes (right x up = towards).
+struct View {
+  std::string name;
+  Vec3 right, up, toward;
+  P2 project(Vec3 p) const { return {dot(p, right), dot(p, up)}; }
+  double depth(Vec3 p) const { return dot(p, toward); }
+};
+
+View view_from(const std::string& name, Vec3 toward, Vec3 up_hint) {
+  const Vec3 t = normalized(toward);
+  const Vec3 up = normalized(up_hint - dot(up_hint, t) * t);
+  return {name, cross(up, t), up, t};
+}
+
+std::string num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.1f", v);
+  return b;
+}
+
+std::string fmt(const char* format, double v) {
+  char b[96];
+  std::snprintf(b, sizeof b, format, v);
+  return b;
+}
+
+// The convex hull of points (Andrew's monotone chain), counter-clockwise.
+std::vector<P2> hull(std::vector<P2> p) {
+  std::sort(p.begin(), p.end(), [](P2 a, P2 b) { return a.x < b.x || (a.x == b.x && a.y < b.y); });
+  if (p.size() < 3) return p;
+  auto turn = [](P2 o, P2 a, P2 b) {
+    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
+  };
+  std::vector<P2> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && turn(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && turn(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+// Points on the rim of a cone: apex p, axis e (unit), half-angle a, slant length L.
+std::vector<Vec3> cone_rim(Vec3 p, Vec3 e, double a, double L, int n = 48) {
+  const Vec3 helper = std::abs(e.z) < 0.9 ? Vec3{0, 0, 1} : Vec3{1, 0, 0};
+  const Vec3 u = normalized(cross(e, helper)), w = cross(e, u);
+  std::vector<Vec3> rim;
+  for (int k = 0; k < n; ++k) {
+    const double phi = 2 * kPi * k / n;
+    rim.push_back(p +
+                  L * (std::cos(a) * e + std::sin(a) * (std::cos(phi) * u + std::sin(phi) * w)));
+  }
+  return rim;
+}
+
+const char* kTrackerColours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd",
+                                 "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
+
+}  // namespace
+
+std::string spacecraft_svg(const Problem& problem) {
+  if (!problem.spacecraft) throw InputError("spacecraft.mesh", "the problem has no mesh to draw");
+  const Structure& s = *problem.spacecraft->structure;
+  const auto box = s.bounds_m();
+  const Vec3 centre = 0.5 * (box[0] + box[1]);
+  const double size = norm(box[1] - box[0]);
+  const double cone_length = 0.3 * size;
+  const double sun_radius = 0.62 * size;
+
+  // The Sun in body axes along replication 0, sunlit steps, about 150 of them.
+  std::vector<Vec3> suns;
+  {
+    FlightSetup f = problem.flight;
+    f.moon.enabled = false;
+    Flight flight(f, 0);
+    const std::size_t K = f.steps(), every = std::max<std::size_t>(1, K / 150);
+    FlightStep st;
+    for (std::size_t k = 0; k < K; ++k) {
+      flight.next(st);
+      if (k % every == 0 && !st.eclipse) suns.push_back(st.sun_B);
+    }
+  }
+
+  const std::vector<View> views = {
+      view_from("from +X_B (the flight direction)", {1, 0, 0}, {0, 0, -1}),
+      view_from("from -Y_B", {0, -1, 0}, {0, 0, -1}),
+      view_from("from the zenith (-Z_B), +X_B up", {0, 0, -1}, {1, 0, 0}),
+      view_from("from +X_B, -Y_B and the zenith", {1, -1, -1}, {0, 0, -1}),
+  };
+  const double panel_w = 460, panel_h = 380, top = 66;
+  const double W = 2 * panel_w + 30,
+               H = top + 2 * panel_h + 40 + 16 * static_cast<double>(problem.trackers.size());
+  std::ostringstream o;
+  o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(W) << "\" height=\"" << num(H)
+    << "\" viewBox=\"0 0 " << num(W) << " " << num(H)
+    << "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
+  std::string name = problem.name;
+  if (name.size() > 64) name = name.substr(0, 61) + "...";
+  o << "<text x=\"20\" y=\"22\" font-size=\"16\" font-weight=\"bold\">"
+    << plot::xml_escape("The spacecraft and its star trackers" + (name.empty() ? "" : ": " + name))
+    << "</text>\n<text x=\"20\" y=\"40\" fill=\"#555\">"
+    << plot::xml_escape(std::filesystem::path(problem.spacecraft->mesh_path).filename().string() +
+                        ", " + std::to_string(s.triangle_count()) +
+                        " triangles, body axes (+Z_B nadir, -Z_B zenith). Filled cones: fields "
+                        "of view; dashed: the cones that must clear the structure;")
+    << "</text>\n<text x=\"20\" y=\"55\" fill=\"#555\">"
+    << "arrows: boresights; yellow dots: the Sun's directions over the first replication's "
+       "sunlit steps (paler behind the spacecraft).</text>\n";
+
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const View& view = views[v];
+    const double ox = 10 + (v % 2) * (panel_w + 10), oy = top + (v / 2) * (panel_h + 10);
+    // Fit everything drawn into the panel, the same scale on both axes.
+    std::vector<P2> all;
+    for (const auto& t : s.triangles())
+      for (const Vec3& q : t) all.push_back(view.project(q));
+    for (const Vec3& sun : suns) all.push_back(view.project(centre + sun_radius * sun));
+    for (const TrackerEntry& e : problem.trackers)
+      if (e.position_m)
+        for (const Vec3& q : cone_rim(*e.position_m, e.tracker.boresight_B,
+                                      std::max(e.clearance_rad, 0.5 * e.fov_rad), cone_length))
+          all.push_back(view.project(q));
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const P2& q : all)
+      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y),
+      y1 = std::max(y1, q.y);
+    const double inner_w = panel_w - 40, inner_h = panel_h - 60;
+    const double scale =
+        std::min(inner_w / std::max(x1 - x0, 1e-9), inner_h / std::max(y1 - y0, 1e-9));
+    const double cx = ox + panel_w / 2 - scale * 0.5 * (x0 + x1);
+    const double cy = oy + 30 + inner_h / 2 + scale * 0.5 * (y0 + y1);
+    auto screen = [&](Vec3 q) {
+      const P2 p = view.project(q);
+      return P2{cx + scale * p.x, cy - scale * p.y};
+    };
+    auto points = [&](const std::vector<P2>& ring) {
+      std::string out;
+      for (const P2& q : ring) out += num(q.x) + "," + num(q.y) + " ";
+      return out;
+    };
+    o << "<rect x=\"" << num(ox) << "\" y=\"" << num(oy) << "\" width=\"" << num(panel_w)
+      << "\" height=\"" << num(panel_h) << "\" fill=\"#f7f9fc\" stroke=\"#ccd\"/>\n"
+      << "<text x=\"" << num(ox + 10) << "\" y=\"" << num(oy + 18) << "\" font-weight=\"bold\">"
+      << plot::xml_escape(view.name) << "</text>\n";
+    const double centre_depth = view.depth(centre);
+    auto draw_suns = [&](bool behind) {
+      for (const Vec3& sun : suns) {
+        const Vec3 q = centre + sun_radius * sun;
+        if ((view.depth(q) < centre_depth) != behind) continue;
+        const P2 p = screen(q);
+        o << "<circle cx=\"" << num(p.x) << "\" cy=\"" << num(p.y)
+          << "\" r=\"3\" fill=\"#f2b705\" fill-opacity=\"" << (behind ? "0.35" : "0.8") << "\"/>\n";
+      }
+    };
+    draw_suns(true);
+    // Hidden faces removed by painting from the farthest triangle to the nearest, each
+    // shaded by how squarely it faces the viewer.
+    std::vector<std::size_t> order(s.triangle_count());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::vector<double> depth(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) {
+      const auto& t = s.triangles()[i];
+      depth[i] = (view.depth(t[0]) + view.depth(t[1]) + view.depth(t[2])) / 3;
+    }
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
+    for (std::size_t i : order) {
+      const auto& t = s.triangles()[i];
+      const Vec3 n = normalized(cross(t[1] - t[0], t[2] - t[0]));
+      const double light = 0.45 + 0.55 * std::abs(dot(n, normalized(view.toward + 0.3 * view.up)));
+      const int g = static_cast<int>(std::lround(90 + 140 * light));
+      char colour[16];
+      std::snprintf(colour, sizeof colour, "#%02x%02x%02x", g * 9 / 10, g * 95 / 100, g);
+      o << "<polygon class=\"face\" points=\"" << points({screen(t[0]), screen(t[1]), screen(t[2])})
+        << "\" fill=\"" << colour << "\" stroke=\"" << colour << "\" stroke-width=\"0.6\"/>\n";
+    }
+    draw_suns(false);
+    for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
+      const TrackerEntry& e = problem.trackers[t];
+      if (!e.position_m) continue;
+      const char* colour = kTrackerColours[t % 8];
+      const Vec3 p = *e.position_m, b = e.tracker.boresight_B;
+      std::vector<P2> fov = {screen(p)}, clear = {screen(p)};
+      for (const Vec3& q : cone_rim(p, b, 0.5 * e.fov_rad, cone_length)) fov.push_back(screen(q));
+      for (const Vec3& q : cone_rim(p, b, e.clearance_rad, cone_length)) clear.push_back(screen(q));
+      o << "<polygon class=\"clearance\" points=\"" << points(hull(clear))
+        << "\" fill=\"none\" stroke=\"" << colour
+        << "\" stroke-width=\"1.2\" stroke-dasharray=\"5 3\"/>\n"
+        << "<polygon class=\"fov\" points=\"" << points(hull(fov)) << "\" fill=\"" << colour
+        << "\" fill-opacity=\"0.3\" stroke=\"" << colour << "\" stroke-width=\"1\"/>\n";
+      const P2 a = screen(p), tip = screen(p + 1.25 * cone_length * b);
+      o << "<line class=\"boresight\" data-view=\"" << v << "\" x1=\"" << num(a.x) << "\" y1=\""
+        << num(a.y) << "\" x2=\"" << num(tip.x) << "\" y2=\"" << num(tip.y) << "\" stroke=\""
+        << colour << "\" stroke-width=\"2\"/>\n"
+        << "<circle cx=\"" << num(tip.x) << "\" cy=\"" << num(tip.y) << "\" r=\"3\" fill=\""
+        << colour << "\"/>\n<circle cx=\"" << num(a.x) << "\" cy=\"" << num(a.y)
+        << "\" r=\"3\" fill=\"#ffffff\" stroke=\"" << colour << "\" stroke-width=\"1.5\"/>\n"
+        << "<text x=\"" << num(tip.x + 5) << "\" y=\"" << num(tip.y - 4) << "\" fill=\"" << colour
+        << "\" font-weight=\"bold\">" << plot::xml_escape(e.tracker.name) << "</text>\n";
+    }
+    // The body axes, from the panel's corner.
+    const P2 base{ox + 34, oy + panel_h - 30};
+    const std::array<std::pair<Vec3, const char*>, 3> axes = {
+        {{{1, 0, 0}, "X"}, {{0, 1, 0}, "Y"}, {{0, 0, 1}, "Z"}}};
+    for (const auto& [axis, label] : axes) {
+      const P2 d = view.project(axis);
+      if (std::hypot(d.x, d.y) < 0.2) {  // along the line of sight
+        o << "<text x=\"" << num(base.x + 3) << "\" y=\"" << num(base.y + 14)
+          << "\" font-size=\"10\" fill=\"#333\">" << label
+          << (view.depth(axis) > 0 ? " towards you" : " away") << "</text>\n";
+        continue;
+      }
+      const P2 end{base.x + 22 * d.x, base.y - 22 * d.y};
+      o << "<line x1=\"" << num(base.x) << "\" y1=\"" << num(base.y) << "\" x2=\"" << num(end.x)
+        << "\" y2=\"" << num(end.y) << "\" stroke=\"#333\" stroke-width=\"1.2\"/>\n<text x=\""
+        << num(end.x + 2 * d.x) << "\" y=\"" << num(end.y - 3 * d.y + 4)
+        << "\" font-size=\"10\" fill=\"#333\">+" << label << "</text>\n";
+    }
+  }
+  // The heads' margins, under the panels.
+  const double y = top + 2 * panel_h + 36;
+  for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
+    const TrackerEntry& e = problem.trackers[t];
+    const auto margin = e.structure_margin_rad(e.tracker.boresight_B);
+    if (!margin) continue;
+    o << "<text x=\"20\" y=\"" << num(y + 16 * static_cast<double>(t)) << "\" fill=\""
+      << kTrackerColours[t % 8] << "\">"
+      << plot::xml_escape(e.tracker.name + ": " +
+                          (*margin >= 0 ? fmt("clears the structure by %.1f deg", *margin / kDeg)
+                                        : fmt("OBSTRUCTED (%.1f deg)", *margin / kDeg)) +
+                          fmt(", %.0f deg cone", e.clearance_rad / kDeg))
+      << "</text>\n";
+  }
+  o << "</svg>\n";
+  return o.str();
+}
+
+}  // namespace stplace
