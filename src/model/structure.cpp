@@ -19,6 +19,8 @@
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
 
+#include "stplace/model/constants.hpp"
+
 namespace stplace {
 namespace {
 
@@ -29,8 +31,6 @@ using Triangle = K::Triangle_3;
 using Mesh = CGAL::Surface_mesh<Point>;
 using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>;
 using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
-
-constexpr double kPi = 3.14159265358979323846;
 
 Point point(Vec3 v) {
   return {v.x, v.y, v.z};

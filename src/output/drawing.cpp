@@ -124,7 +124,7 @@ std::string spacecraft_svg(const Problem& problem) {
     << "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\" font-size=\"12\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
   std::string name = problem.name;
-  if (name.size() > 64) name = name.substr(0, 61) + "...";
+  if (name.size() > 56) name = name.substr(0, 53) + "...";
   o << "<text x=\"20\" y=\"22\" font-size=\"16\" font-weight=\"bold\">"
     << plot::xml_escape("The spacecraft and its star trackers" + (name.empty() ? "" : ": " + name))
     << "</text>\n<text x=\"20\" y=\"40\" fill=\"#555\">"
