@@ -271,7 +271,7 @@ std::string tracker_line(const TrackerEntry& e) {
          fixed(100 * free / kSphereDeg2, 1) + " %" +
          (e.region ? ", " + fixed(100 * free / e.region->solid_angle_deg2(), 1) + " % of its region"
                    : std::string()) +
-         "; 1 deg grid)";
+         "; traced on a 1 deg grid)";
   }
   return s;
 }
@@ -280,25 +280,11 @@ std::string tracker_line(const TrackerEntry& e) {
 
 double free_of_structure_deg2(const TrackerEntry& e, double grid_deg) {
   if (!e.structure_view) return e.region ? e.region->solid_angle_deg2() : kSphereDeg2;
-  // Cell centres of a grid over the region's box (or the sphere), weighted by cos(el):
-  // the share of the region's cells that are free, times the region's exact sky.
-  std::array<double, 4> box{-180, 180, -90, 90};
-  if (e.region) box = e.region->bounds_deg();
-  const int na = std::max(1, static_cast<int>(std::ceil((box[1] - box[0]) / grid_deg)));
-  const int ne = std::max(1, static_cast<int>(std::ceil((box[3] - box[2]) / grid_deg)));
-  double inside = 0, free = 0;
-  for (int j = 0; j < ne; ++j) {
-    const double el = box[2] + (j + 0.5) * (box[3] - box[2]) / ne;
-    const double w = std::cos(el * kDeg);
-    for (int i = 0; i < na; ++i) {
-      const double az = box[0] + (i + 0.5) * (box[1] - box[0]) / na;
-      if (e.region && !e.region->contains(az, el)) continue;
-      inside += w;
-      if (*e.structure_margin_rad(boresight_from_az_el(az * kDeg, el * kDeg)) >= 0) free += w;
-    }
-  }
-  const double sky = e.region ? e.region->solid_angle_deg2() : kSphereDeg2;
-  return inside > 0 ? sky * free / inside : 0.0;
+  // The region (or the sphere) less the directions the structure obstructs, as polygons.
+  const auto margin = [&](double az_deg, double el_deg) {
+    return *e.structure_margin_rad(boresight_from_az_el(az_deg * kDeg, el_deg * kDeg));
+  };
+  return solid_angle_deg2(clear_part(e.region ? &*e.region : nullptr, margin, grid_deg));
 }
 
 std::string spacecraft_text(const Spacecraft& sc) {

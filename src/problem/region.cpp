@@ -6,8 +6,11 @@
 #include <limits>
 #include <string>
 
+#include <CGAL/Boolean_set_operations_2.h>
+#include <CGAL/Exact_predicates_exact_constructions_kernel.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_2.h>
+#include <CGAL/Polygon_set_2.h>
 #include <CGAL/Polygon_triangulation_decomposition_2.h>
 #include <CGAL/Polygon_with_holes_2.h>
 
@@ -218,13 +221,131 @@ double ring_sin_el_daz(const Ring& ring) {
 
 }  // namespace
 
-double Region::solid_angle_deg2() const {
+double solid_angle_deg2(const std::vector<PolygonWithHoles>& polygons) {
   double sr = 0;
-  for (const PolygonWithHoles& poly : polygons_) {
+  for (const PolygonWithHoles& poly : polygons) {
     sr += std::abs(ring_sin_el_daz(poly.outer));
     for (const Ring& hole : poly.holes) sr -= std::abs(ring_sin_el_daz(hole));
   }
   return sr * (180.0 / kPi) * (180.0 / kPi);
+}
+
+double Region::solid_angle_deg2() const {
+  return stplace::solid_angle_deg2(polygons_);
+}
+
+namespace {
+
+using ExactKernel = CGAL::Exact_predicates_exact_constructions_kernel;
+using ExactPolygon = CGAL::Polygon_2<ExactKernel>;
+using ExactPolygonWithHoles = CGAL::Polygon_with_holes_2<ExactKernel>;
+using ExactSet = CGAL::Polygon_set_2<ExactKernel>;
+
+ExactPolygon exact_ring(const Ring& ring, CGAL::Orientation want) {
+  ExactPolygon p;
+  for (const AzElPoint& v : ring) p.push_back(ExactKernel::Point_2(v[0], v[1]));
+  if (p.orientation() != want) p.reverse_orientation();
+  return p;
+}
+
+Ring double_ring(const ExactPolygon& p) {
+  Ring ring;
+  for (auto v = p.vertices_begin(); v != p.vertices_end(); ++v)
+    ring.push_back({CGAL::to_double(v->x()), CGAL::to_double(v->y())});
+  return ring;
+}
+
+}  // namespace
+
+std::vector<PolygonWithHoles> clear_part(const Region* region,
+                                         const std::function<double(double, double)>& margin,
+                                         double step_deg) {
+  std::array<double, 4> box{-180, 180, -90, 90};
+  if (region) box = region->bounds_deg();
+  const int na = std::max(1, static_cast<int>(std::ceil((box[1] - box[0]) / step_deg)));
+  const int ne = std::max(1, static_cast<int>(std::ceil((box[3] - box[2]) / step_deg)));
+  auto az_at = [&](int i) { return box[0] + (box[1] - box[0]) * i / na; };
+  auto el_at = [&](int j) { return box[2] + (box[3] - box[2]) * j / ne; };
+  std::vector<double> f(static_cast<std::size_t>((na + 1) * (ne + 1)));
+  auto at = [&](int i, int j) -> double& { return f[static_cast<std::size_t>(i * (ne + 1) + j)]; };
+  for (int i = 0; i <= na; ++i)
+    for (int j = 0; j <= ne; ++j) at(i, j) = margin(az_at(i), el_at(j));
+
+  // The blocked set (margin < 0): whole blocked cells merged into runs along azimuth,
+  // and in each cell the contour crosses, the convex polygon of its blocked corners and
+  // the edge points where the interpolated margin is 0 (all on the cell's boundary, in
+  // order: always convex, the saddle joined through the middle).
+  std::vector<ExactPolygon> blocked;
+  auto add = [&](const std::vector<std::array<double, 2>>& pts) {
+    ExactPolygon p;
+    for (const auto& q : pts) {
+      const ExactKernel::Point_2 v(q[0], q[1]);
+      if (p.is_empty() || (v != *(p.vertices_end() - 1) && v != *p.vertices_begin()))
+        p.push_back(v);
+    }
+    if (p.size() >= 3 && p.is_simple() && p.area() != 0) {
+      if (p.orientation() != CGAL::COUNTERCLOCKWISE) p.reverse_orientation();
+      blocked.push_back(std::move(p));
+    }
+  };
+  for (int j = 0; j < ne; ++j) {
+    int run = -1;  // first cell of a run of wholly blocked cells
+    for (int i = 0; i <= na; ++i) {
+      const bool whole =
+          i < na && at(i, j) < 0 && at(i + 1, j) < 0 && at(i + 1, j + 1) < 0 && at(i, j + 1) < 0;
+      if (whole && run < 0) run = i;
+      if (!whole && run >= 0) {
+        add({{az_at(run), el_at(j)},
+             {az_at(i), el_at(j)},
+             {az_at(i), el_at(j + 1)},
+             {az_at(run), el_at(j + 1)}});
+        run = -1;
+      }
+      if (i == na || whole) continue;
+      const std::array<std::array<double, 2>, 4> corner = {{{az_at(i), el_at(j)},
+                                                            {az_at(i + 1), el_at(j)},
+                                                            {az_at(i + 1), el_at(j + 1)},
+                                                            {az_at(i), el_at(j + 1)}}};
+      const std::array<double, 4> v = {at(i, j), at(i + 1, j), at(i + 1, j + 1), at(i, j + 1)};
+      if (v[0] >= 0 && v[1] >= 0 && v[2] >= 0 && v[3] >= 0) continue;
+      std::vector<std::array<double, 2>> pts;
+      for (int k = 0; k < 4; ++k) {
+        const int n = (k + 1) % 4;
+        if (v[k] < 0) pts.push_back(corner[k]);
+        if ((v[k] < 0) != (v[n] < 0)) {
+          const double t = v[k] / (v[k] - v[n]);
+          pts.push_back({corner[k][0] + t * (corner[n][0] - corner[k][0]),
+                         corner[k][1] + t * (corner[n][1] - corner[k][1])});
+        }
+      }
+      add(pts);
+    }
+  }
+  ExactSet set;
+  if (region) {
+    for (const PolygonWithHoles& poly : region->polygons()) {
+      ExactPolygonWithHoles p(exact_ring(poly.outer, CGAL::COUNTERCLOCKWISE));
+      for (const Ring& h : poly.holes) p.add_hole(exact_ring(h, CGAL::CLOCKWISE));
+      set.join(p);
+    }
+  } else {
+    set.insert(exact_ring({{box[0], box[2]}, {box[1], box[2]}, {box[1], box[3]}, {box[0], box[3]}},
+                          CGAL::COUNTERCLOCKWISE));
+  }
+  if (!blocked.empty()) {
+    ExactSet mask;
+    mask.join(blocked.begin(), blocked.end());
+    set.difference(mask);
+  }
+  std::vector<ExactPolygonWithHoles> pieces;
+  set.polygons_with_holes(std::back_inserter(pieces));
+  std::vector<PolygonWithHoles> out;
+  for (const ExactPolygonWithHoles& p : pieces) {
+    PolygonWithHoles q{double_ring(p.outer_boundary()), {}};
+    for (auto h = p.holes_begin(); h != p.holes_end(); ++h) q.holes.push_back(double_ring(*h));
+    out.push_back(std::move(q));
+  }
+  return out;
 }
 
 AzElPoint Region::deepest_point_deg() const {

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "stplace/model/constants.hpp"
+#include "stplace/model/tracker.hpp"
 
 using namespace stplace;
 
@@ -167,4 +168,36 @@ TEST(Region, DeepestPointByHand) {
   const Region ring({{square(0, 0, 60, 60), {square(20, 20, 40, 40)}}});
   const AzElPoint q = ring.deepest_point_deg();
   EXPECT_NEAR(-ring.signed_distance_deg(q[0], q[1]), 2 * a, 1e-3);
+}
+
+// The clear part of a region (issue 16's free sky): a margin linear in elevation is
+// traced exactly (the band el in [30.3, 75] of the 160 deg wide face: 160 deg x
+// (sin 75 - sin 30.3) rad of sky); a blocked cap of 20 deg radius inside the face takes
+// away 2 pi (1 - cos 20 deg) sr, within the 1 deg tracing's 0.3 %; without a region the
+// whole sphere less that cap.
+TEST(Region, ClearPartByHand) {
+  const Region face({{square(-170, 0, -10, 75), {}}});
+  const auto band = clear_part(
+      &face, [](double, double el) { return el - 30.3; }, 1.0);
+  const double rad2deg2 = (180 / kPi) * (180 / kPi);
+  EXPECT_NEAR(solid_angle_deg2(band),
+              160 * kDeg * (std::sin(75 * kDeg) - std::sin(30.3 * kDeg)) * rad2deg2, 1e-6);
+  const Vec3 c = boresight_from_az_el(-90 * kDeg, 40 * kDeg);
+  auto cap = [&](double az, double el) {
+    return angle_between(boresight_from_az_el(az * kDeg, el * kDeg), c) / kDeg - 20;
+  };
+  const double cap_deg2 = 2 * kPi * (1 - std::cos(20 * kDeg)) * rad2deg2;
+  const auto holed = clear_part(&face, cap, 1.0);
+  ASSERT_EQ(holed.size(), 1u);
+  EXPECT_EQ(holed[0].holes.size(), 1u);  // the cap is a hole in the face
+  EXPECT_NEAR(face.solid_angle_deg2() - solid_angle_deg2(holed), cap_deg2, 0.003 * cap_deg2);
+  const auto sphere = clear_part(nullptr, cap, 1.0);
+  EXPECT_NEAR(kSphereDeg2 - solid_angle_deg2(sphere), cap_deg2, 0.003 * cap_deg2);
+  // Nothing blocked: the region itself; everything blocked: nothing.
+  EXPECT_NEAR(solid_angle_deg2(clear_part(
+                  &face, [](double, double) { return 1.0; }, 1.0)),
+              face.solid_angle_deg2(), 1e-9);
+  EXPECT_TRUE(clear_part(
+                  &face, [](double, double) { return -1.0; }, 1.0)
+                  .empty());
 }

@@ -30,8 +30,8 @@ std::string orbit_summary_text(const Problem& problem, const OrbitSummary& summa
 std::string spacecraft_text(const Spacecraft& spacecraft);
 std::string trackers_text(const Problem& problem);
 /// The sky a tracker may point at that is inside its region and clear of the structure,
-/// deg^2 (a grid of `grid_deg` over the region, cos(el)-weighted, scaled to the region's
-/// exact solid angle); the region's sky without a mesh.
+/// deg^2: the region less the obstructed directions (clear_part, region.hpp: traced on a
+/// `grid_deg` grid, CGAL Boolean set operations); the region's sky without a mesh.
 double free_of_structure_deg2(const TrackerEntry& entry, double grid_deg = 1.0);
 nlohmann::json trackers_json(const Problem& problem);
 

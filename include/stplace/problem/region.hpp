@@ -6,6 +6,7 @@
 // Azimuth wraps: a polygon may use azimuths beyond +-180 deg (down to -360,
 // up to 360) to cross the seam; a direction is tested at az, az - 360 and az + 360.
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -71,5 +72,18 @@ class Region {
   std::vector<PolygonWithHoles> polygons_;  ///< as validated, outer counter-clockwise
   std::shared_ptr<const Impl> impl_;
 };
+
+/// The solid angle of az/el polygons with holes, square degrees of sky (the integral of
+/// cos(el) over them, exact for straight az/el edges).
+double solid_angle_deg2(const std::vector<PolygonWithHoles>& polygons);
+
+/// The part of `region` (of the whole az [-180, 180] x el [-90, 90] rectangle when null)
+/// where margin(az_deg, el_deg) >= 0, as polygons with holes: the set where the margin
+/// is negative is traced by marching squares on a grid of at most `step_deg` (the
+/// margin interpolated linearly along each cell edge), and taken away from the region
+/// with CGAL's Boolean set operations (exact constructions). Deterministic.
+std::vector<PolygonWithHoles> clear_part(const Region* region,
+                                         const std::function<double(double, double)>& margin,
+                                         double step_deg);
 
 }  // namespace stplace
