@@ -336,7 +336,8 @@ int run_map(const CommonOptions& o, const MapOptions& m) {
       m.levels.empty() ? (m.what == "gain" || m.what == "moon" ? std::vector<double>{}
                                                                : std::vector<double>{0.5, 0.8, 0.9})
                        : parse_levels(m.levels);
-  const SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, o.threads);
+  SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, o.threads);
+  apply_structure(p, q.tracker, map);  // obstructed cells: flagged, gain 0
 
   const std::string csv = sky_map_csv(map, moon);
   if (!m.svg_path.empty()) {

@@ -70,6 +70,19 @@ std::string fmt(const char* format, double v) {
 
 }  // namespace
 
+void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
+  const TrackerEntry& entry = problem.trackers.at(tracker);
+  if (!entry.structure_view) return;
+  map.obstructed.assign(map.az_deg.size() * map.el_deg.size(), 0);
+  for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+    for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
+      const std::size_t k = i * map.el_deg.size() + j;
+      const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
+      map.obstructed[k] = *entry.structure_margin_rad(e) < 0;
+      if (map.obstructed[k] && k < map.gain.size()) map.gain[k] = 0.0;
+    }
+}
+
 std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t tracker,
                         const std::string& what, const std::vector<double>& levels) {
   plot::HeatMap h;
@@ -150,15 +163,14 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
   // The directions this tracker's clearance cone finds obstructed by the structure.
   const TrackerEntry& entry = problem.trackers[tracker];
   if (entry.structure_view) {
-    h.masked.resize(h.values.size());
-    std::size_t count = 0;
-    for (std::size_t i = 0; i < map.az_deg.size(); ++i)
-      for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
-        const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
-        const bool blocked = *entry.structure_margin_rad(e) < 0;
-        h.masked[i * map.el_deg.size() + j] = blocked;
-        count += blocked;
-      }
+    SkyMap marked;
+    if (map.obstructed.empty()) {  // a map apply_structure has not seen
+      marked.az_deg = map.az_deg, marked.el_deg = map.el_deg;
+      apply_structure(problem, tracker, marked);
+    }
+    h.masked = map.obstructed.empty() ? marked.obstructed : map.obstructed;
+    const std::size_t count =
+        static_cast<std::size_t>(std::count(h.masked.begin(), h.masked.end(), 1));
     h.mask_label = "obstructed by the spacecraft's structure for " + tr.name + " (aperture at " +
                    fmt("[%.2f, ", entry.position_m->x) + fmt("%.2f, ", entry.position_m->y) +
                    fmt("%.2f] m", entry.position_m->z) +

@@ -19,7 +19,7 @@ std::string shortest(double v) {
 std::string sky_map_csv(const SkyMap& map, bool moon) {
   std::ostringstream csv;
   csv << "az_deg,el_deg,t_rel,sun_blinded,earth_blocked" << (moon ? ",moon_blinded" : "")
-      << (map.gain.empty() ? "" : ",gain") << "\n";
+      << (map.gain.empty() ? "" : ",gain") << (map.obstructed.empty() ? "" : ",obstructed") << "\n";
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
       csv << shortest(map.az_deg[i]) << ',' << shortest(map.el_deg[j]) << ','
@@ -27,6 +27,8 @@ std::string sky_map_csv(const SkyMap& map, bool moon) {
           << ',' << shortest(map.at(map.earth_blocked, i, j));
       if (moon) csv << ',' << shortest(map.at(map.moon_blinded, i, j));
       if (!map.gain.empty()) csv << ',' << shortest(map.at(map.gain, i, j));
+      if (!map.obstructed.empty())
+        csv << ',' << static_cast<int>(map.obstructed[i * map.el_deg.size() + j]);
       csv << '\n';
     }
   return csv.str();
@@ -43,6 +45,10 @@ nlohmann::json sky_map_json(const SkyMap& map, const std::string& tracker_name, 
                       {"replications", map.replications},
                       {"layout", "index = i_az * len(el_deg) + i_el"}};
   if (moon) j["moon_blinded"] = map.moon_blinded;
+  if (!map.obstructed.empty()) {
+    std::vector<int> flags(map.obstructed.begin(), map.obstructed.end());
+    j["obstructed"] = flags;
+  }
   if (!map.gain.empty()) {
     j["gain"] = map.gain;
     j["gain_term"] = map.gain_term;

@@ -253,11 +253,15 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
         for (const Ring& hole : poly.holes)
           for (const AzElPoint& v : hole) signature += fmt(" h%.9g", v[0]) + fmt(",%.9g", v[1]);
       }
+    // With a mesh each aperture sees the structure differently: a map of its own.
+    if (const auto& q = p.trackers[t].position_m; q && p.trackers[t].structure_view)
+      signature += fmt(" p%.9g", q->x) + fmt(",%.9g", q->y) + fmt(",%.9g", q->z) +
+                   fmt(" c%.9g", p.trackers[t].clearance_rad);
     const bool new_map = std::find(drawn.begin(), drawn.end(), signature) == drawn.end();
     if (new_map) drawn.push_back(signature);
     std::string sharing;
     for (std::size_t u = t + 1; u < p.trackers.size(); ++u)
-      if (!p.trackers[u].fixed &&
+      if (!p.trackers[u].fixed && !p.trackers[u].structure_view &&
           p.trackers[u].tracker.sun_half_angle_rad == tr.sun_half_angle_rad &&
           p.trackers[u].tracker.earth_extra_rad == tr.earth_extra_rad)
         sharing += ", " + p.trackers[u].tracker.name;
@@ -265,7 +269,8 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
     q.tracker = t;
     q.grid_deg = 3;
     if (p.trackers.size() >= 2) q.gain_term = ObjectiveTerm{ObjectiveTerm::Kind::at_least, 2, 1.0};
-    const SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, threads);
+    SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, threads);
+    apply_structure(p, t, map);
     if (new_map)
       o << "<figure>" << sky_map_svg(p, map, t, "t_rel", {0.5, 0.8, 0.9, 0.95})
         << "<figcaption>T_rel over the body sphere for the exclusion angles of " << esc(tr.name)

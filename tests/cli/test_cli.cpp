@@ -869,6 +869,28 @@ TEST(CliStructure, TheOptimiserStaysClearOfTheStructure) {
   for (const json& c : best["constraints"])
     structure_constraint = structure_constraint || c["name"] == "ST1 structure";
   EXPECT_TRUE(structure_constraint);
+  // The gain map counts the structure: a head put where its cone is obstructed adds
+  // nothing; the CSV flags those directions, the same ones the structure margin gives.
+  const Outcome g = run("map --tracker ST3 --what gain --grid-deg 10 " + file);
+  ASSERT_EQ(g.code, 0) << g.err;
+  std::istringstream rows(g.out);
+  std::string line;
+  std::getline(rows, line);
+  EXPECT_EQ(line, "az_deg,el_deg,t_rel,sun_blinded,earth_blocked,gain,obstructed");
+  int obstructed_cells = 0, rows_read = 0;
+  while (std::getline(rows, line)) {
+    std::vector<std::string> cells;
+    std::istringstream fields(line);
+    for (std::string cell; std::getline(fields, cell, ',');) cells.push_back(cell);
+    ASSERT_EQ(cells.size(), 7u) << line;
+    ++rows_read;
+    if (cells[6] == "1") {
+      ++obstructed_cells;
+      EXPECT_EQ(cells[5], "0") << line;  // no gain where the head would be obstructed
+    }
+  }
+  EXPECT_GT(obstructed_cells, 0);
+  EXPECT_LT(obstructed_cells, rows_read);
   const Outcome c = run("check " + file);
   EXPECT_NE(c.out.find("smallsat_bus.off: 84 triangles (closed)"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("free of structure"), std::string::npos);

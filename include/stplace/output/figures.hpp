@@ -13,6 +13,11 @@
 namespace stplace {
 
 /// What a sky map shows: "t_rel", "sun", "earth" or "gain".
+/// The structure on a map of tracker `tracker` (docs/model.md 16): marks the directions its
+/// clearance cone finds obstructed (SkyMap::obstructed) and sets the gain there to 0 (a
+/// head put there would deliver nothing). Nothing without a mesh.
+void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map);
+
 std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t tracker,
                         const std::string& what, const std::vector<double>& levels);
 

@@ -35,6 +35,9 @@ struct SkyMap {
   std::vector<double> gain;          ///< gain maps only: A_m with the candidate minus without
   std::string gain_term;             ///< "at_least_2", ...
   double gain_baseline = 0;          ///< A_m of the other trackers alone
+  /// 1 where the spacecraft's structure obstructs the tracker's clearance cone (filled by
+  /// apply_structure, figures.hpp; empty without a mesh). Gain is 0 there.
+  std::vector<char> obstructed;
   std::size_t steps = 0, replications = 0;
 
   double at(const std::vector<double>& v, std::size_t i_az, std::size_t i_el) const {
