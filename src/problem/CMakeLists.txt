@@ -7,3 +7,11 @@ add_library(stplace_problem STATIC problem.cpp json_reader.cpp overrides.cpp fil
 target_include_directories(stplace_problem PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(stplace_problem PUBLIC stplace_simulation stplace_region stplace_structure stplace_optimiser
                       nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto stplace_warnings)
+
+# CGAL's arrangements (the Boolean set operations of clear_part) keep their faces in
+# in-place lists of a base type and downcast them to the arrangement's face type, which
+# adds no data: CGAL's design, which UBSan's vptr check reports from CGAL's own headers.
+# That one check is off for region.cpp in sanitizer builds; every other check stays.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*undefined")
+  set_source_files_properties(region.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=vptr")
+endif()
