@@ -40,6 +40,7 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
       if (sep.min_separation_rad > 0) constraint_names_.push_back(pair + " min separation");
       if (sep.max_separation_rad) constraint_names_.push_back(pair + " max separation");
     }
+  flown_ = problem_.tracker_list();
   counted_terms_ = problem_.objective;
   for (const Requirement& q : problem_.requirements)
     counted_terms_.push_back({q.term.kind, q.term.m, 0.0});
@@ -51,7 +52,7 @@ std::size_t PlacementProblem::cached_replications() const {
 }
 
 std::vector<Tracker> PlacementProblem::trackers_at(std::span<const double> x) const {
-  std::vector<Tracker> trackers = problem_.tracker_list();
+  std::vector<Tracker> trackers = flown_;  // the fixed ones' obstruction is already known
   for (std::size_t k = 0; k < free_.size(); ++k) {
     Tracker& t = trackers[free_[k]];
     t.boresight_B = boresight_from_az_el(x[2 * k] * kDeg, x[2 * k + 1] * kDeg);

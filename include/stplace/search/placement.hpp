@@ -77,6 +77,9 @@ class PlacementProblem {
  private:
   Problem problem_;
   std::vector<std::size_t> free_;  ///< indices into problem_.trackers
+  /// problem_.tracker_list() once (each structure margin is a mesh query): trackers_at
+  /// starts from it and replaces the free ones.
+  std::vector<Tracker> flown_;
   std::vector<double> lower_, upper_;
   std::vector<std::string> constraint_names_;
   /// The objective's terms, then each requirement's measure at weight 0: what an
