@@ -26,6 +26,7 @@
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/output/bench_report.hpp"
+#include "stplace/output/commands.hpp"
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/map_report.hpp"
@@ -138,40 +139,16 @@ std::string read_file(const std::string& path) {
   return read_text_file(path, g_limits.max_file_bytes);
 }
 
-struct Loaded {
-  Problem problem;
-  Provenance provenance;
-  json document;  ///< the user's file with the --set overrides, as given (not resolved)
-};
-
-Loaded load(const CommonOptions& o) {
-  Loaded l;
-  const std::string text = read_file(o.problem_path);
-  json document = parse_json_text(text, o.problem_path, g_limits);
-  for (const std::string& assignment : o.overrides) apply_override(document, assignment);
-  l.problem = load_problem(document, g_limits,
-                           std::filesystem::path(o.problem_path).parent_path().string());
-  l.provenance = {o.problem_path, sha256_hex(text), o.overrides};
-  l.document = std::move(document);
+// Reads the file, applies --set, loads; says the warnings (or refuses them, --strict).
+LoadedProblem load(const CommonOptions& o) {
+  LoadedProblem l =
+      load_problem_text(read_file(o.problem_path), o.problem_path, o.overrides,
+                        std::filesystem::path(o.problem_path).parent_path().string(), g_limits);
   // Valid but almost surely not meant: said on stderr by every command, refused by --strict.
-  for (const std::string& w : l.problem.warnings) {
-    if (o.strict) {
-      const std::size_t colon = w.find(": ");
-      throw InputError(colon == std::string::npos ? "" : w.substr(0, colon),
-                       (colon == std::string::npos ? w : w.substr(colon + 2)) +
-                           " (a warning, refused by --strict)");
-    }
-    std::cerr << "stplace: warning: " << w << "\n";
-  }
+  if (o.strict) refuse_warnings(l.problem);
+  for (const std::string& w : l.problem.warnings) std::cerr << "stplace: warning: " << w << "\n";
   for (const std::string& n : l.problem.notes) std::cerr << "stplace: note: " << n << "\n";
   return l;
-}
-
-// The problem's warnings in a JSON result, after any the command itself has.
-void add_warnings(json& j, const Problem& p) {
-  if (!j.contains("warnings")) j["warnings"] = json::array();
-  for (const std::string& w : p.warnings) j["warnings"].push_back(w);
-  if (!p.notes.empty()) j["notes"] = p.notes;
 }
 
 // Writes to --out atomically (a temporary file renamed into place), else to stdout.
@@ -185,20 +162,12 @@ void emit(const CommonOptions& o, const std::string& text) {
 }
 
 int run_check(const CommonOptions& o, bool resolved) {
-  const Loaded l = load(o);
-  const OrbitSummary summary = summarize_orbit(l.problem.flight);
+  const LoadedProblem l = load(o);
   if (o.json_output) {
-    json j = orbit_summary_json(summary);
-    j["slews"] = slews_json(l.problem);
-    j["trackers"] = trackers_json(l.problem);
-    j["valid"] = true;
-    if (resolved) j["resolved"] = resolved_json(l.problem);
-    j["provenance"] = provenance_json(l.provenance, l.problem);
-    add_warnings(j, l.problem);
-    emit(o, j.dump(2) + "\n");
+    emit(o, check_result_json(l, resolved).dump(2) + "\n");
   } else {
-    std::string text =
-        "valid problem file: " + o.problem_path + "\n\n" + orbit_summary_text(l.problem, summary);
+    std::string text = "valid problem file: " + o.problem_path + "\n\n" +
+                       orbit_summary_text(l.problem, summarize_orbit(l.problem.flight));
     if (resolved) text += "\nresolved problem:\n" + resolved_json(l.problem).dump(2) + "\n";
     emit(o, text);
   }
@@ -206,45 +175,18 @@ int run_check(const CommonOptions& o, bool resolved) {
 }
 
 int run_evaluate(const CommonOptions& o, bool reference) {
-  const Loaded l = load(o);
-  const Evaluation ev =
-      reference ? evaluate_placement_reference(l.problem.flight, l.problem.tracker_list(),
-                                               l.problem.objective, o.threads)
-                : evaluate_placement(l.problem.flight, l.problem.tracker_list(),
-                                     l.problem.objective, o.threads);
-  const std::vector<std::string> seen = evaluation_warnings(l.problem, ev);
-  for (const std::string& w : seen) std::cerr << "stplace: warning: " << w << "\n";
-  if (o.json_output) {
-    json j = evaluation_json(l.problem, ev);
-    j["evaluation_path"] = reference ? "reference" : "fast";
-    j["provenance"] = provenance_json(l.provenance, l.problem);
-    j["warnings"] = seen;
-    add_warnings(j, l.problem);
-    emit(o, j.dump(2) + "\n");
-  } else {
-    emit(o, evaluation_text(l.problem, ev));
-  }
+  const LoadedProblem l = load(o);
+  const EvaluateOutcome outcome = evaluate_loaded(l, reference, o.threads);
+  for (const std::string& w : outcome.warnings) std::cerr << "stplace: warning: " << w << "\n";
+  if (o.json_output)
+    emit(o, evaluate_result_json(l, outcome).dump(2) + "\n");
+  else
+    emit(o, evaluation_text(l.problem, outcome.evaluation));
   return 0;
 }
 
-// One CSV line -> JSON values (numbers where they parse, strings otherwise).
-json csv_row(const std::string& line) {
-  json row = json::array();
-  std::stringstream cells(line);
-  std::string cell;
-  while (std::getline(cells, cell, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(cell.c_str(), &end);
-    if (!cell.empty() && end == cell.c_str() + cell.size())
-      row.push_back(x);
-    else
-      row.push_back(cell);
-  }
-  return row;
-}
-
 int run_timeline(const CommonOptions& o, const std::string& svg_path, double orbits) {
-  const Loaded l = load(o);
+  const LoadedProblem l = load(o);
   if (!svg_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = svg_path;
@@ -254,28 +196,19 @@ int run_timeline(const CommonOptions& o, const std::string& svg_path, double orb
     // for the rows too (`timeline f --svg s.svg > t.csv` writes both).
     if (o.out_path.empty() && !o.json_output && isatty(STDOUT_FILENO)) return 0;
   }
-  std::ostringstream csv;
-  write_timeline_csv(csv, l.problem);
-  if (!o.json_output) {
-    emit(o, csv.str());
+  if (o.json_output) {
+    emit(o, timeline_result_json(l).dump() + "\n");
     return 0;
   }
-  std::istringstream lines(csv.str());
-  std::string line;
-  std::getline(lines, line);
-  json j;
-  j["columns"] = csv_row(line);
-  j["rows"] = json::array();
-  while (std::getline(lines, line)) j["rows"].push_back(csv_row(line));
-  j["provenance"] = provenance_json(l.provenance, l.problem);
-  add_warnings(j, l.problem);
-  emit(o, j.dump() + "\n");
+  std::ostringstream csv;
+  write_timeline_csv(csv, l.problem);
+  emit(o, csv.str());
   return 0;
 }
 
-struct MapOptions {
-  std::string tracker, what = "t_rel", gain_term, csv_path, svg_path, az_range, el_range, levels;
-  double grid_deg = 5;
+struct MapCommandOptions {
+  MapOptions map;
+  std::string csv_path, svg_path, az_range, el_range, levels;
 };
 
 // "a,b" -> {a, b}; throws InputError naming the option.
@@ -306,58 +239,32 @@ std::vector<double> parse_levels(const std::string& text) {
   return levels;
 }
 
-int run_map(const CommonOptions& o, const MapOptions& m) {
-  const Loaded l = load(o);
+int run_map(const CommonOptions& o, MapCommandOptions m) {
+  const LoadedProblem l = load(o);
   const Problem& p = l.problem;
-  SkyMapRequest q;
-  q.tracker = m.tracker.empty() ? 0 : tracker_index(p, m.tracker, "--tracker");
-  q.grid_deg = m.grid_deg;
-  if (!m.az_range.empty()) std::tie(q.az_min_deg, q.az_max_deg) = parse_range(m.az_range, "--az");
-  if (!m.el_range.empty()) std::tie(q.el_min_deg, q.el_max_deg) = parse_range(m.el_range, "--el");
-  if (m.what != "t_rel" && m.what != "sun" && m.what != "earth" && m.what != "moon" &&
-      m.what != "gain")
-    throw InputError("--what", "expected t_rel, sun, earth, moon or gain, got \"" + m.what + "\"");
-  const bool moon = p.trackers[q.tracker].tracker.moon_exclusion_rad.has_value();
-  if (m.what == "moon" && !moon)
-    throw InputError("--what", "moon: tracker " + p.trackers[q.tracker].tracker.name +
-                                   " has no moon_exclusion_deg, so the Moon never blinds it");
-  if (m.what == "gain" || !m.gain_term.empty()) {
-    std::string key = m.gain_term;
-    if (key.empty()) {
-      for (const ObjectiveTerm& t : p.objective)
-        if (t.kind == ObjectiveTerm::Kind::at_least && key.empty()) key = t.key();
-      if (key.empty()) key = "at_least_2";
-    }
-    q.gain_term = ObjectiveTerm::parse(key);
-    if (!q.gain_term || q.gain_term->kind != ObjectiveTerm::Kind::at_least)
-      throw InputError("--gain-term", "expected at_least_<m>, got \"" + key + "\"");
-  }
+  if (!m.az_range.empty()) m.map.az_deg = parse_range(m.az_range, "--az");
+  if (!m.el_range.empty()) m.map.el_deg = parse_range(m.el_range, "--el");
   const std::vector<double> levels =
-      m.levels.empty() ? (m.what == "gain" || m.what == "moon" ? std::vector<double>{}
-                                                               : std::vector<double>{0.5, 0.8, 0.9})
-                       : parse_levels(m.levels);
-  SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, o.threads);
-  apply_structure(p, q.tracker, map);  // obstructed cells: flagged, gain 0
-
-  const std::string csv = sky_map_csv(map, moon);
+      m.levels.empty()
+          ? (m.map.what == "gain" || m.map.what == "moon" ? std::vector<double>{}
+                                                          : std::vector<double>{0.5, 0.8, 0.9})
+          : parse_levels(m.levels);
+  const MapOutcome out = map_loaded(l, m.map, o.threads);
+  const std::string csv = sky_map_csv(out.map, out.moon);
   if (!m.svg_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = m.svg_path;
-    emit(to_file, sky_map_svg(p, map, q.tracker, m.what, levels));
+    emit(to_file, sky_map_svg(p, out.map, out.request.tracker, m.map.what, levels));
   }
   if (!m.csv_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = m.csv_path;
     emit(to_file, csv);
   }
-  if (o.json_output) {
-    json j = sky_map_json(map, p.trackers[q.tracker].tracker.name, moon);
-    j["provenance"] = provenance_json(l.provenance, p);
-    add_warnings(j, p);
-    emit(o, j.dump() + "\n");
-  } else if ((m.svg_path.empty() && m.csv_path.empty()) || !o.out_path.empty()) {
+  if (o.json_output)
+    emit(o, map_result_json(l, out).dump() + "\n");
+  else if ((m.svg_path.empty() && m.csv_path.empty()) || !o.out_path.empty())
     emit(o, csv);
-  }
   return 0;
 }
 
@@ -409,45 +316,16 @@ void install_interrupt_handler() {
 }
 
 struct OptimizeOptions {
-  std::string algorithm, history_path, save_problem_path, report_path, checkpoint_path, resume_path;
-  long long max_evals = 0, seed = -1, starts = 0;
+  OptimizeSettings settings;
+  std::string history_path, save_problem_path, report_path, checkpoint_path, resume_path;
   double cache_mib = static_cast<double>(kDefaultHistoryCacheBytes >> 20);
 };
 
-// The user's own document with only the optimised angles changed (each free tracker's
-// az_deg and el_deg as the search left them; a boresight_body becomes az/el): every
-// other key stays as written, so "sso", ltan_h and the user's numbers survive and the
-// file can be edited and overridden again. `check --resolved` gives the resolved form.
-json with_placement(json document, const StudyResult& study) {
-  const auto value = [&](const std::string& name) -> std::optional<double> {
-    for (std::size_t i = 0; i < study.variable_names.size(); ++i)
-      if (study.variable_names[i] == name) return study.search.best_x[i];
-    return std::nullopt;
-  };
-  // The mesh path as resolved (absolute): the saved file may go to another folder.
-  if (study.best_problem.spacecraft && document.contains("spacecraft"))
-    document["spacecraft"]["mesh"] = study.best_problem.spacecraft->mesh_path;
-  json& trackers = document["trackers"];
-  for (std::size_t t = 0; t < study.best_problem.trackers.size() && t < trackers.size(); ++t) {
-    const std::string& name = study.best_problem.trackers[t].tracker.name;
-    const std::optional<double> az = value(name + "_az_deg"), el = value(name + "_el_deg");
-    if (!az || !el) continue;  // fixed
-    trackers[t].erase("boresight_body");
-    trackers[t]["az_deg"] = *az;
-    trackers[t]["el_deg"] = *el;
-  }
-  return document;
-}
-
 int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
   // The command-line settings are overrides of the file's optimizer block, validated and recorded.
-  if (!opt.algorithm.empty())
-    o.overrides.push_back("optimizer.algorithm=\"" + opt.algorithm + "\"");
-  if (opt.max_evals > 0)
-    o.overrides.push_back("optimizer.max_evals=" + std::to_string(opt.max_evals));
-  if (opt.starts > 0) o.overrides.push_back("optimizer.starts=" + std::to_string(opt.starts));
-  if (opt.seed >= 0) o.overrides.push_back("optimizer.seed=" + std::to_string(opt.seed));
-  const Loaded l = load(o);
+  for (const std::string& assignment : optimizer_overrides(opt.settings))
+    o.overrides.push_back(assignment);
+  const LoadedProblem l = load(o);
 
   install_interrupt_handler();
   const bool show_progress = isatty(STDERR_FILENO);
@@ -491,9 +369,7 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     to_file.out_path = opt.save_problem_path;
     emit(to_file, with_placement(l.document, study).dump(2) + "\n");
   }
-  json j = study_json(study);
-  j["provenance"] = provenance_json(l.provenance, l.problem);
-  add_warnings(j, l.problem);
+  const json j = optimize_result_json(l, study);
   if (!opt.report_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = opt.report_path;
@@ -542,7 +418,7 @@ Command add_draw(CLI::App& app) {
   add_common(c, o->common);
   c->add_option("--svg", o->svg_path, "the SVG file to write (default: stdout, or --out)");
   return {c, [o] {
-            const Loaded l = load(o->common);
+            const LoadedProblem l = load(o->common);
             CommonOptions to = o->common;
             if (!o->svg_path.empty()) to.out_path = o->svg_path;
             emit(to, spacecraft_svg(l.problem));
@@ -574,15 +450,17 @@ Command add_optimize(CLI::App& app) {
                                    "search the free trackers' az/el and print the best placement");
   c->alias("optimise");
   add_common(c, *o);
-  c->add_option("--algorithm", x->algorithm, "NLopt algorithm (overrides the file)");
-  c->add_option("--max-evals", x->max_evals, "evaluation budget (overrides the file)")
+  c->add_option("--algorithm", x->settings.algorithm, "NLopt algorithm (overrides the file)");
+  c->add_option("--max-evals", x->settings.max_evals, "evaluation budget (overrides the file)")
       ->check(at_least(1));
-  c->add_option("--starts", x->starts, "local runs (overrides the file)")->check(at_least(1));
+  c->add_option("--starts", x->settings.starts, "local runs (overrides the file)")
+      ->check(at_least(1));
   c->add_option("--cache-mib", x->cache_mib,
                 "memory for cached attitude histories, MiB (default 4096); replications "
                 "beyond it are flown again at every evaluation, same result, slower")
       ->check(within(0, 1e7));
-  c->add_option("--seed", x->seed, "optimiser seed (overrides the file)")->check(at_least(0));
+  c->add_option("--seed", x->settings.seed, "optimiser seed (overrides the file)")
+      ->check(at_least(0));
   c->add_option("--history", x->history_path,
                 "write every evaluation (x, objective, feasible) as CSV");
   c->add_option("--save-problem", x->save_problem_path,
@@ -599,16 +477,16 @@ Command add_optimize(CLI::App& app) {
 
 Command add_map(CLI::App& app) {
   auto o = std::make_shared<CommonOptions>();
-  auto m = std::make_shared<MapOptions>();
+  auto m = std::make_shared<MapCommandOptions>();
   CLI::App* c = app.add_subcommand("map", "T_rel of one tracker over an az/el grid (CSV, SVG)");
   add_common(c, *o);
-  c->add_option("--tracker", m->tracker,
+  c->add_option("--tracker", m->map.tracker,
                 "the tracker whose exclusion angles are mapped (default: the first)");
-  c->add_option("--grid-deg", m->grid_deg, "grid step, deg (default 5)");
+  c->add_option("--grid-deg", m->map.grid_deg, "grid step, deg (default 5)");
   c->add_option("--az", m->az_range, "azimuth range MIN,MAX, deg (default -180,180)");
   c->add_option("--el", m->el_range, "elevation range MIN,MAX, deg (default -90,90)");
-  c->add_option("--what", m->what, "t_rel (default), sun, earth, moon, or gain");
-  c->add_option("--gain-term", m->gain_term,
+  c->add_option("--what", m->map.what, "t_rel (default), sun, earth, moon, or gain");
+  c->add_option("--gain-term", m->map.gain_term,
                 "the redundancy term of a gain map (default: the objective's, else at_least_2)");
   c->add_option("--levels", m->levels, "contour levels, e.g. 0.5,0.8,0.9");
   c->add_option("--csv", m->csv_path, "write the grid as CSV");

@@ -1,0 +1,191 @@
+// Each command's work and JSON result, shared by the command line and the Python module.
+#include "stplace/output/commands.hpp"
+
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "stplace/core/error.hpp"
+#include "stplace/output/figures.hpp"
+#include "stplace/output/map_report.hpp"
+#include "stplace/output/study_report.hpp"
+#include "stplace/problem/files.hpp"
+#include "stplace/problem/overrides.hpp"
+#include "stplace/simulation/simulation.hpp"
+
+namespace stplace {
+
+using nlohmann::json;
+
+LoadedProblem load_problem_text(const std::string& text, const std::string& source,
+                                const std::vector<std::string>& overrides,
+                                const std::string& base_directory, const InputLimits& limits) {
+  LoadedProblem l;
+  json document = parse_json_text(text, source, limits);
+  for (const std::string& assignment : overrides) apply_override(document, assignment);
+  l.problem = load_problem(document, limits, base_directory);
+  l.provenance = {source, sha256_hex(text), overrides};
+  l.document = std::move(document);
+  l.text = text;
+  l.base_directory = base_directory;
+  return l;
+}
+
+void refuse_warnings(const Problem& problem) {
+  if (problem.warnings.empty()) return;
+  const std::string& w = problem.warnings.front();
+  const std::size_t colon = w.find(": ");
+  throw InputError(
+      colon == std::string::npos ? "" : w.substr(0, colon),
+      (colon == std::string::npos ? w : w.substr(colon + 2)) + " (a warning, refused by --strict)");
+}
+
+void add_problem_warnings(json& j, const Problem& p) {
+  if (!j.contains("warnings")) j["warnings"] = json::array();
+  for (const std::string& w : p.warnings) j["warnings"].push_back(w);
+  if (!p.notes.empty()) j["notes"] = p.notes;
+}
+
+json check_result_json(const LoadedProblem& l, bool resolved) {
+  json j = orbit_summary_json(summarize_orbit(l.problem.flight));
+  j["slews"] = slews_json(l.problem);
+  j["trackers"] = trackers_json(l.problem);
+  j["valid"] = true;
+  if (resolved) j["resolved"] = resolved_json(l.problem);
+  j["provenance"] = provenance_json(l.provenance, l.problem);
+  add_problem_warnings(j, l.problem);
+  return j;
+}
+
+EvaluateOutcome evaluate_loaded(const LoadedProblem& l, bool reference, int threads) {
+  EvaluateOutcome o;
+  o.reference = reference;
+  o.evaluation = reference
+                     ? evaluate_placement_reference(l.problem.flight, l.problem.tracker_list(),
+                                                    l.problem.objective, threads)
+                     : evaluate_placement(l.problem.flight, l.problem.tracker_list(),
+                                          l.problem.objective, threads);
+  o.warnings = evaluation_warnings(l.problem, o.evaluation);
+  return o;
+}
+
+json evaluate_result_json(const LoadedProblem& l, const EvaluateOutcome& o) {
+  json j = evaluation_json(l.problem, o.evaluation);
+  j["evaluation_path"] = o.reference ? "reference" : "fast";
+  j["provenance"] = provenance_json(l.provenance, l.problem);
+  j["warnings"] = o.warnings;
+  add_problem_warnings(j, l.problem);
+  return j;
+}
+
+namespace {
+
+// One CSV line -> JSON values (numbers where they parse, strings otherwise).
+json csv_row(const std::string& line) {
+  json row = json::array();
+  std::stringstream cells(line);
+  std::string cell;
+  while (std::getline(cells, cell, ',')) {
+    char* end = nullptr;
+    const double x = std::strtod(cell.c_str(), &end);
+    if (!cell.empty() && end == cell.c_str() + cell.size())
+      row.push_back(x);
+    else
+      row.push_back(cell);
+  }
+  return row;
+}
+
+}  // namespace
+
+json timeline_result_json(const LoadedProblem& l) {
+  std::ostringstream csv;
+  write_timeline_csv(csv, l.problem);
+  std::istringstream lines(csv.str());
+  std::string line;
+  std::getline(lines, line);
+  json j;
+  j["columns"] = csv_row(line);
+  j["rows"] = json::array();
+  while (std::getline(lines, line)) j["rows"].push_back(csv_row(line));
+  j["provenance"] = provenance_json(l.provenance, l.problem);
+  add_problem_warnings(j, l.problem);
+  return j;
+}
+
+MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) {
+  const Problem& p = l.problem;
+  MapOutcome out;
+  SkyMapRequest& q = out.request;
+  q.tracker = m.tracker.empty() ? 0 : tracker_index(p, m.tracker, "--tracker");
+  q.grid_deg = m.grid_deg;
+  if (m.az_deg) std::tie(q.az_min_deg, q.az_max_deg) = *m.az_deg;
+  if (m.el_deg) std::tie(q.el_min_deg, q.el_max_deg) = *m.el_deg;
+  if (m.what != "t_rel" && m.what != "sun" && m.what != "earth" && m.what != "moon" &&
+      m.what != "gain")
+    throw InputError("--what", "expected t_rel, sun, earth, moon or gain, got \"" + m.what + "\"");
+  out.moon = p.trackers[q.tracker].tracker.moon_exclusion_rad.has_value();
+  if (m.what == "moon" && !out.moon)
+    throw InputError("--what", "moon: tracker " + p.trackers[q.tracker].tracker.name +
+                                   " has no moon_exclusion_deg, so the Moon never blinds it");
+  if (m.what == "gain" || !m.gain_term.empty()) {
+    std::string key = m.gain_term;
+    if (key.empty()) {
+      for (const ObjectiveTerm& t : p.objective)
+        if (t.kind == ObjectiveTerm::Kind::at_least && key.empty()) key = t.key();
+      if (key.empty()) key = "at_least_2";
+    }
+    q.gain_term = ObjectiveTerm::parse(key);
+    if (!q.gain_term || q.gain_term->kind != ObjectiveTerm::Kind::at_least)
+      throw InputError("--gain-term", "expected at_least_<m>, got \"" + key + "\"");
+  }
+  out.map = compute_sky_map(p.flight, p.tracker_list(), q, threads);
+  apply_structure(p, q.tracker, out.map);  // obstructed cells: flagged, gain 0
+  return out;
+}
+
+json map_result_json(const LoadedProblem& l, const MapOutcome& o) {
+  json j = sky_map_json(o.map, l.problem.trackers[o.request.tracker].tracker.name, o.moon);
+  j["provenance"] = provenance_json(l.provenance, l.problem);
+  add_problem_warnings(j, l.problem);
+  return j;
+}
+
+std::vector<std::string> optimizer_overrides(const OptimizeSettings& s) {
+  std::vector<std::string> o;
+  if (!s.algorithm.empty()) o.push_back("optimizer.algorithm=" + json(s.algorithm).dump());
+  if (s.max_evals > 0) o.push_back("optimizer.max_evals=" + std::to_string(s.max_evals));
+  if (s.starts > 0) o.push_back("optimizer.starts=" + std::to_string(s.starts));
+  if (s.seed >= 0) o.push_back("optimizer.seed=" + std::to_string(s.seed));
+  return o;
+}
+
+json optimize_result_json(const LoadedProblem& l, const StudyResult& study) {
+  json j = study_json(study);
+  j["provenance"] = provenance_json(l.provenance, l.problem);
+  add_problem_warnings(j, l.problem);
+  return j;
+}
+
+json with_placement(json document, const StudyResult& study) {
+  const auto value = [&](const std::string& name) -> std::optional<double> {
+    for (std::size_t i = 0; i < study.variable_names.size(); ++i)
+      if (study.variable_names[i] == name) return study.search.best_x[i];
+    return std::nullopt;
+  };
+  // The mesh path as resolved (absolute): the saved file may go to another folder.
+  if (study.best_problem.spacecraft && document.contains("spacecraft"))
+    document["spacecraft"]["mesh"] = study.best_problem.spacecraft->mesh_path;
+  json& trackers = document["trackers"];
+  for (std::size_t t = 0; t < study.best_problem.trackers.size() && t < trackers.size(); ++t) {
+    const std::string& name = study.best_problem.trackers[t].tracker.name;
+    const std::optional<double> az = value(name + "_az_deg"), el = value(name + "_el_deg");
+    if (!az || !el) continue;  // fixed
+    trackers[t].erase("boresight_body");
+    trackers[t]["az_deg"] = *az;
+    trackers[t]["el_deg"] = *el;
+  }
+  return document;
+}
+
+}  // namespace stplace
