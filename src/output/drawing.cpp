@@ -138,7 +138,8 @@ std::string spacecraft_svg(const Problem& problem) {
 
   for (std::size_t v = 0; v < views.size(); ++v) {
     const View& view = views[v];
-    const double ox = 10 + (v % 2) * (panel_w + 10), oy = top + (v / 2) * (panel_h + 10);
+    const double ox = 10 + static_cast<double>(v % 2) * (panel_w + 10),
+                 oy = top + static_cast<double>(v / 2) * (panel_h + 10);
     // Fit everything drawn into the panel, the same scale on both axes.
     std::vector<P2> all;
     for (const auto& t : s.triangles())

@@ -12,6 +12,7 @@ those it lists:
     search      problem, simulation, model, optimiser, core
     output      search, problem, simulation, model, optimiser, core
     cli         everything
+    python      everything (the Python module, a front end like cli)
 
 Also: CGAL only in src/problem/region.cpp and src/model/structure.cpp, NLopt only in src/optimiser/,
 Eigen and CGAL in no public header, and the kernels' private headers
@@ -32,6 +33,7 @@ ALLOWED = {
     "search": {"problem", "simulation", "model", "optimiser", "core"},
     "output": {"search", "problem", "simulation", "model", "optimiser", "core"},
     "cli": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
+    "python": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
 }
 CGAL_FILES = ("src/problem/region.cpp", "src/model/structure.cpp")
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]', re.M)

@@ -1,0 +1,197 @@
+"""stplace: where to point the star trackers of an Earth-observation satellite.
+
+The library behind the ``stplace`` command line, for Python::
+
+    import stplace
+    p = stplace.load("problems/sso500_imager.json", set={"orbit.ltan_h": 6.0})
+    r = p.evaluate()                 # the same dict as `stplace evaluate --json`
+    r["trackers"][0]["t_rel"]
+
+Every result is the command line's ``--json`` document as plain Python objects
+(dicts, lists, floats), the same names and the same numbers bit for bit; maps and
+timelines are NumPy arrays. Walk-through: docs/python.md.
+"""
+from __future__ import annotations
+
+import json as _json
+import os as _os
+import warnings as _warnings
+from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Tuple, Union
+
+from . import _stplace
+
+__version__ = _stplace.__version__
+__all__ = ["load", "Problem", "InputError", "Interrupted", "ProblemWarning", "__version__"]
+
+InputError = _stplace.InputError
+InputError.__module__ = "stplace"
+
+
+class ProblemWarning(UserWarning):
+    """A problem that is valid but almost surely not meant (what the command line says
+    as ``stplace: warning:``); ``strict=True`` refuses it instead."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C stopped :meth:`Problem.optimize`; the search stopped cleanly and
+    ``result`` holds the best placement found so far (``result["interrupted"]`` is True)."""
+
+    def __init__(self, result: dict):
+        super().__init__("optimisation interrupted; the best placement so far is in .result")
+        self.result = result
+
+
+Source = Union[str, "_os.PathLike[str]", Mapping[str, Any]]
+
+
+def _assignments(overrides) -> list:
+    """{key: value} (value any JSON-able object) or ["key=JSON", ...] as --set strings."""
+    if overrides is None:
+        return []
+    if isinstance(overrides, Mapping):
+        return [f"{key}={_json.dumps(value)}" for key, value in overrides.items()]
+    if isinstance(overrides, str):
+        raise TypeError('set= takes a dict {"key.path": value} or a list of "key.path=VALUE" strings')
+    return [str(a) for a in overrides]
+
+
+def load(source: Source, set=None, *, strict: bool = False,
+         base_directory: Optional[str] = None, max_steps: Optional[float] = None) -> "Problem":
+    """Loads and validates a problem.
+
+    source: a problem file's path, its JSON text (a string starting with ``{``), or a dict.
+    set: overrides like ``--set``, as ``{"orbit.ltan_h": 6.0}`` or ``["orbit.ltan_h=6.0"]``.
+    strict: refuse a problem with warnings (``--strict``); otherwise each is a
+      :class:`ProblemWarning`.
+    base_directory: where relative paths in the problem (``spacecraft.mesh``) start; by
+      default the file's folder, or the working directory for text and dicts.
+    max_steps: the guard on steps x replications (``--max-steps``, default 4e9).
+    Raises :class:`InputError` (with ``key_path``) for anything invalid.
+    """
+    if isinstance(source, Mapping):
+        text, name, folder = _json.dumps(source), "<dict>", ""
+    elif isinstance(source, str) and source.lstrip().startswith("{"):
+        text, name, folder = source, "<text>", ""
+    elif isinstance(source, (str, _os.PathLike)):
+        name = _os.fspath(source)
+        text, folder = _stplace.read_text_file(name), _os.path.dirname(name)
+    else:
+        raise TypeError(f"load() takes a path, JSON text or a dict, not {type(source).__name__}")
+    if base_directory is not None:
+        folder = _os.fspath(base_directory)
+    return Problem(text, name, _assignments(set), folder, strict, max_steps or 0.0)
+
+
+class Problem:
+    """A loaded problem. Every method computes on the library with the GIL released;
+    ``threads`` is ``--threads`` (0: every core; the result is the same for any number)."""
+
+    def __init__(self, text: str, source: str, overrides: list, base_directory: str,
+                 strict: bool, max_steps: float):
+        self._args = (text, source, list(overrides), base_directory, strict, max_steps)
+        self._p = _stplace.load(text, source, list(overrides), base_directory, strict, max_steps)
+        for w in self._p.warnings:
+            _warnings.warn(w, ProblemWarning, stacklevel=3)
+
+    def with_set(self, set) -> "Problem":
+        """The same problem with more overrides (applied after the ones it has)."""
+        text, source, overrides, folder, strict, max_steps = self._args
+        return Problem(text, source, overrides + _assignments(set), folder, strict, max_steps)
+
+    @property
+    def source(self) -> str:
+        return self._args[1]
+
+    @property
+    def overrides(self) -> list:
+        return list(self._args[2])
+
+    @property
+    def tracker_names(self) -> list:
+        return self._p.tracker_names
+
+    @property
+    def warnings(self) -> list:
+        return self._p.warnings
+
+    @property
+    def notes(self) -> list:
+        return self._p.notes
+
+    @property
+    def document(self) -> dict:
+        """The user's document with the overrides applied (not resolved)."""
+        return self._p.document
+
+    def resolved(self) -> dict:
+        """The problem with every default filled in (``check --resolved``)."""
+        return self._p.resolved()
+
+    def check(self, resolved: bool = False) -> dict:
+        """``check --json``: the derived orbit, the trackers, the slews."""
+        return self._p.check(resolved)
+
+    def evaluate(self, *, threads: int = 0, reference: bool = False) -> dict:
+        """``evaluate --json``: T_rel and the joint measures of the file's placement."""
+        result, seen = self._p.evaluate(reference, threads)
+        for w in seen:
+            _warnings.warn(w, ProblemWarning, stacklevel=2)
+        return result
+
+    def map(self, tracker: str = "", *, what: str = "t_rel", grid_deg: float = 5.0,
+            az_deg: Optional[Tuple[float, float]] = None,
+            el_deg: Optional[Tuple[float, float]] = None, gain_term: str = "",
+            threads: int = 0, svg: Optional[str] = None,
+            levels: Optional[Sequence[float]] = None) -> dict:
+        """``map --json`` with NumPy arrays: ``az_deg`` and ``el_deg`` are the axes, each
+        layer (``t_rel``, ``sun_blinded``, ``earth_blocked``, and where they apply
+        ``moon_blinded``, ``gain``, ``obstructed``) a 2-D array indexed ``[i_el, i_az]``,
+        so ``pcolormesh(m["az_deg"], m["el_deg"], m["t_rel"])`` draws it. ``svg``: also
+        write the SVG map of layer ``what`` there (``map --svg``)."""
+        return self._p.map(tracker, what, gain_term, grid_deg,
+                           None if az_deg is None else tuple(map(float, az_deg)),
+                           None if el_deg is None else tuple(map(float, el_deg)),
+                           threads, "" if svg is None else _os.fspath(svg),
+                           None if levels is None else [float(v) for v in levels])
+
+    def timeline(self, *, svg: Optional[str] = None, orbits: float = 3.0) -> dict:
+        """The first replication step by step (``timeline``) as ``{column: array}``:
+        numbers as float64, the attitude mode as str. ``svg``: also write the strip of
+        the first ``orbits`` orbits there."""
+        return self._p.timeline("" if svg is None else _os.fspath(svg), float(orbits))
+
+    def draw(self) -> str:
+        """The spacecraft from its mesh with the trackers' cones (``draw``), SVG text."""
+        return self._p.draw()
+
+    def optimize(self, *, algorithm: str = "", max_evals: int = 0, starts: int = 0,
+                 seed: int = -1, threads: int = 0,
+                 progress: Optional[Callable[[int, int, Optional[float]], Any]] = None,
+                 progress_interval_s: float = 0.25, cache_mib: float = 4096.0,
+                 report: Optional[str] = None, save_problem: Optional[str] = None) -> dict:
+        """``optimize --json``: searches the free trackers' az/el.
+
+        algorithm, max_evals, starts, seed: ``--algorithm`` ... ``--seed`` (they override
+          the file's optimizer block and are recorded as overrides).
+        progress: called as ``progress(evaluations, max_evals, best_objective)`` (None
+          before a feasible point) at most every ``progress_interval_s`` and at the end;
+          an exception it raises stops the search and propagates.
+        report: also write the HTML study report there (``--report``).
+        save_problem: also write your document with only the free trackers' angles
+          changed to the best placement there (``--save-problem``); ``stplace.load`` it.
+        Ctrl-C stops the search cleanly and raises
+        :class:`Interrupted`, whose ``result`` holds the best placement so far.
+        """
+        extra = _stplace.optimizer_overrides(algorithm, int(max_evals), int(starts), int(seed))
+        problem = self.with_set(extra) if extra else self
+        result, interrupted = problem._p.optimize(
+            threads, progress, float(progress_interval_s), float(cache_mib),
+            "" if report is None else _os.fspath(report),
+            "" if save_problem is None else _os.fspath(save_problem))
+        if interrupted:
+            raise Interrupted(result)
+        return result
+
+    def __repr__(self) -> str:
+        return (f"<stplace.Problem {self.source!r}, trackers {', '.join(self.tracker_names)}"
+                + (f", overrides {self.overrides}" if self.overrides else "") + ">")
