@@ -154,11 +154,14 @@ class Problem:
                            threads, "" if svg is None else _os.fspath(svg),
                            None if levels is None else [float(v) for v in levels])
 
-    def timeline(self, *, svg: Optional[str] = None, orbits: float = 3.0) -> dict:
+    def timeline(self, *, svg: Optional[str] = None, orbits: float = 3.0,
+                 oem: Optional[str] = None, aem: Optional[str] = None) -> dict:
         """The first replication step by step (``timeline``) as ``{column: array}``:
         numbers as float64, the attitude mode as str. ``svg``: also write the strip of
-        the first ``orbits`` orbits there."""
-        return self._p.timeline("" if svg is None else _os.fspath(svg), float(orbits))
+        the first ``orbits`` orbits there; ``oem``, ``aem``: also write the orbit and the
+        attitude as CCSDS messages (``timeline --oem``, ``--aem``)."""
+        path = lambda p: "" if p is None else _os.fspath(p)
+        return self._p.timeline(path(svg), float(orbits), path(oem), path(aem))
 
     def draw(self) -> str:
         """The spacecraft from its mesh with the trackers' cones (``draw``), SVG text."""

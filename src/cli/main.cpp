@@ -185,8 +185,12 @@ int run_evaluate(const CommonOptions& o, bool reference) {
   return 0;
 }
 
-int run_timeline(const CommonOptions& o, const std::string& svg_path, double orbits) {
+int run_timeline(const CommonOptions& o, const std::string& svg_path, double orbits,
+                 const std::string& oem_path, const std::string& aem_path) {
   const LoadedProblem l = load(o);
+  if (!oem_path.empty()) write_file_atomically(oem_path, timeline_oem(l.problem));
+  if (!aem_path.empty()) write_file_atomically(aem_path, timeline_aem(l.problem));
+  const bool files_only = !oem_path.empty() || !aem_path.empty();
   if (!svg_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = svg_path;
@@ -196,6 +200,8 @@ int run_timeline(const CommonOptions& o, const std::string& svg_path, double orb
     // for the rows too (`timeline f --svg s.svg > t.csv` writes both).
     if (o.out_path.empty() && !o.json_output && isatty(STDOUT_FILENO)) return 0;
   }
+  // So do the OEM and AEM files.
+  if (files_only && o.out_path.empty() && !o.json_output && isatty(STDOUT_FILENO)) return 0;
   if (o.json_output) {
     emit(o, timeline_result_json(l).dump() + "\n");
     return 0;
@@ -429,7 +435,7 @@ Command add_draw(CLI::App& app) {
 Command add_timeline(CLI::App& app) {
   struct Options {
     CommonOptions common;
-    std::string svg_path;
+    std::string svg_path, oem_path, aem_path;
     double orbits = 3;
   };
   auto o = std::make_shared<Options>();
@@ -440,7 +446,13 @@ Command add_timeline(CLI::App& app) {
                 "stdout when it is not a terminal");
   c->add_option("--orbits", o->orbits, "orbits shown in the SVG strip (default 3)")
       ->check(within(0.01, 1000));
-  return {c, [o] { return run_timeline(o->common, o->svg_path, o->orbits); }};
+  c->add_option("--oem", o->oem_path,
+                "write the orbit as a CCSDS OEM (EME2000, UTC; orbit.oem_file reads it back)");
+  c->add_option("--aem", o->aem_path,
+                "write the attitude as a CCSDS AEM (EME2000 to SC_BODY_1, quaternions; "
+                "attitude.aem_file reads it back)");
+  return {
+      c, [o] { return run_timeline(o->common, o->svg_path, o->orbits, o->oem_path, o->aem_path); }};
 }
 
 Command add_optimize(CLI::App& app) {

@@ -87,7 +87,7 @@ void Flight::next(FlightStep& s) {
   if (direct_trigonometry_) {
     s.sun_I = sun_.direction_I(days);
     cos_g = std::cos(sun_.linear_angles(days).g_rad);
-    s.state_I = orbit_.state_I(s.t_s);
+    s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(s.t_s);
   } else {
     double cL, sL, cg = 1, sg = 0;
     sun_longitude_.at(k, cL, sL);
@@ -103,7 +103,7 @@ void Flight::next(FlightStep& s) {
       angles.mean_anomaly_rad =
           orbit_.elements().mean_anomaly_rad + orbit_.rates().mean_anomaly_rad_s * s.t_s;
     }
-    s.state_I = orbit_.state_I(angles);
+    s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(angles);
   }
   const double inv_r = 1.0 / norm(s.state_I.r_m);
   const Vec3 r_hat = inv_r * s.state_I.r_m;  // normalized(r), with 1/|r| kept for the Moon
@@ -165,6 +165,14 @@ void Flight::next(FlightStep& s) {
     // Holding, the body turns with L; sun pointing's hold counts as zero (docs/model.md 14).
     if (setup_.body_rate && !slewing && s.mode != AttitudeMode::sun_pointing)
       s.rate_B = body_rate_B(s.dcm_LB, {1, 0, 0}, 0.0, orbit_rate);
+  }
+  if (setup_.attitude_table) {
+    // The mission's plan: dcm_LB = dcm_IL^T dcm_IB; its rate is the slerp interval's.
+    Vec3 rate_B;
+    const Mat3 dcm_ib = setup_.attitude_table->dcm_IB(s.t_s, &rate_B);
+    s.dcm_LB = multiply(transpose(dcm_il), dcm_ib);
+    s.pitch_rad = s.roll_rad = 0.0;
+    if (setup_.body_rate) s.rate_B = rate_B;
   }
   s.sun_B = apply_transpose(s.dcm_LB, sun_L);
   s.nadir_B = {s.dcm_LB.col[0].z, s.dcm_LB.col[1].z, s.dcm_LB.col[2].z};  // dcm_LB^T (0, 0, 1)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace stplace {
 
@@ -23,6 +24,43 @@ OrbitElements elements_from_radii(double rp, double ra) {
   OrbitElements el;
   el.semi_major_axis_m = 0.5 * (rp + ra);
   el.eccentricity = (ra - rp) / (ra + rp);
+  return el;
+}
+
+OrbitElements elements_from_state(const StateVector& s, double mu) {
+  const auto wrap = [](double x) {
+    x = std::fmod(x, 2.0 * kPi);
+    return x < 0 ? x + 2.0 * kPi : x;
+  };
+  const Vec3 r = s.r_m, v = s.v_m_s;
+  const double rn = norm(r);
+  const Vec3 h = cross(r, v);
+  const double energy = 0.5 * dot(v, v) - mu / rn;
+  if (!(energy < 0)) throw std::invalid_argument("the state is not a bound orbit");
+  OrbitElements el;
+  el.semi_major_axis_m = -mu / (2.0 * energy);
+  const Vec3 e_vec = (1.0 / mu) * cross(v, h) - (1.0 / rn) * r;  // points at the perigee
+  el.eccentricity = norm(e_vec);
+  el.inclination_rad = std::acos(std::clamp(h.z / norm(h), -1.0, 1.0));
+  const Vec3 node{-h.y, h.x, 0};  // z x h: towards the ascending node
+  const bool equatorial = norm(node) < 1e-12 * norm(h);
+  const Vec3 n_hat = equatorial ? Vec3{1, 0, 0} : normalized(node);
+  el.raan_rad = equatorial ? 0.0 : wrap(std::atan2(n_hat.y, n_hat.x));
+  // Angles measured in the orbit plane from the node, positive along the motion.
+  const Vec3 m_hat = cross(normalized(h), n_hat);
+  const double u = std::atan2(dot(r, m_hat), dot(r, n_hat));  // argument of latitude
+  if (el.eccentricity < 1e-9) {
+    el.eccentricity = 0;
+    el.arg_perigee_rad = 0;
+    el.mean_anomaly_rad = wrap(u);
+    return el;
+  }
+  el.arg_perigee_rad = wrap(std::atan2(dot(e_vec, m_hat), dot(e_vec, n_hat)));
+  const double nu = u - el.arg_perigee_rad;  // true anomaly
+  const double e = el.eccentricity;
+  const double E =
+      2.0 * std::atan2(std::sqrt(1 - e) * std::sin(nu / 2), std::sqrt(1 + e) * std::cos(nu / 2));
+  el.mean_anomaly_rad = wrap(E - e * std::sin(E));
   return el;
 }
 

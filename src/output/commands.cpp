@@ -51,6 +51,8 @@ json check_result_json(const LoadedProblem& l, bool resolved) {
   j["slews"] = slews_json(l.problem);
   j["trackers"] = trackers_json(l.problem);
   j["valid"] = true;
+  if (!l.problem.oem_path.empty()) j["orbit_file"] = l.problem.oem_path;
+  if (!l.problem.aem_path.empty()) j["attitude_file"] = l.problem.aem_path;
   if (resolved) j["resolved"] = resolved_json(l.problem);
   j["provenance"] = provenance_json(l.provenance, l.problem);
   add_problem_warnings(j, l.problem);

@@ -1,5 +1,7 @@
 #include "stplace/output/report.hpp"
 
+#include "stplace/problem/ccsds.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -181,8 +183,22 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
   const double per_day = kSecondsPerDay / kDeg;
   std::ostringstream o;
   o << "problem       " << (p.name.empty() ? "(unnamed)" : p.name) << "\n"
-    << "epoch         " << p.epoch_text << " (preset " << p.preset << ")\n"
-    << "orbit         a = " << fixed(s.semi_major_axis_m / kKm, 3)
+    << "epoch         " << p.epoch_text << " (preset " << p.preset << ")\n";
+  if (p.flight.orbit_table) {
+    std::size_t records = 0;
+    for (const OrbitSegment& seg : p.flight.orbit_table->segments()) records += seg.records.size();
+    o << "orbit file    " << p.oem_path << ": " << records << " records in "
+      << p.flight.orbit_table->segments().size() << " segment(s), "
+      << format_epoch(p.flight.epoch, p.flight.orbit_table->start_s()) << " to "
+      << format_epoch(p.flight.epoch, p.flight.orbit_table->stop_s())
+      << "; the elements below are the first record's, osculating\n";
+  }
+  if (p.flight.attitude_table)
+    o << "attitude file " << p.aem_path << ": " << p.flight.attitude_table->size() << " records, "
+      << format_epoch(p.flight.epoch, p.flight.attitude_table->start_s()) << " to "
+      << format_epoch(p.flight.epoch, p.flight.attitude_table->stop_s())
+      << ", slerp between them; the modes below only label the steps\n";
+  o << "orbit         a = " << fixed(s.semi_major_axis_m / kKm, 3)
     << " km, e = " << fixed(s.eccentricity, 6) << ", altitude "
     << fixed(s.perigee_altitude_m / kKm, 1) << " x " << fixed(s.apogee_altitude_m / kKm, 1)
     << " km\n"
@@ -652,37 +668,37 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
 
 namespace {
 
-struct Quaternion {
-  double w, x, y, z;
-};
-
-// The unit quaternion of a rotation matrix (Shepperd's method: from the largest of the
-// four squared components, so no division by a small number), scalar first, w >= 0.
-// For m the body-to-inertial matrix it rotates body vectors into I: v_I = q v_B q*.
-Quaternion quaternion_of(const Mat3& m) {
-  const double m00 = m.col[0].x, m11 = m.col[1].y, m22 = m.col[2].z;
-  const double m01 = m.col[1].x, m10 = m.col[0].y, m02 = m.col[2].x, m20 = m.col[0].z;
-  const double m12 = m.col[2].y, m21 = m.col[1].z;
-  const double tr = m00 + m11 + m22;
-  Quaternion q{};
-  if (tr >= m00 && tr >= m11 && tr >= m22) {
-    q.w = 0.5 * std::sqrt(1.0 + tr);
-    q.x = (m21 - m12) / (4 * q.w), q.y = (m02 - m20) / (4 * q.w), q.z = (m10 - m01) / (4 * q.w);
-  } else if (m00 >= m11 && m00 >= m22) {
-    q.x = 0.5 * std::sqrt(1.0 + m00 - m11 - m22);
-    q.w = (m21 - m12) / (4 * q.x), q.y = (m01 + m10) / (4 * q.x), q.z = (m02 + m20) / (4 * q.x);
-  } else if (m11 >= m22) {
-    q.y = 0.5 * std::sqrt(1.0 - m00 + m11 - m22);
-    q.w = (m02 - m20) / (4 * q.y), q.x = (m01 + m10) / (4 * q.y), q.z = (m12 + m21) / (4 * q.y);
-  } else {
-    q.z = 0.5 * std::sqrt(1.0 - m00 - m11 + m22);
-    q.w = (m10 - m01) / (4 * q.z), q.x = (m02 + m20) / (4 * q.z), q.y = (m12 + m21) / (4 * q.z);
+// Replication 0 step by step: its states in I and its body-to-I attitudes.
+void fly_records(const Problem& p, std::vector<OrbitRecord>* orbit,
+                 std::vector<AttitudeRecord>* attitude) {
+  Flight flight(p.flight, 0);
+  const std::size_t steps = p.flight.steps();
+  for (std::size_t k = 0; k < steps; ++k) {
+    const FlightStep s = flight.next();
+    if (orbit) orbit->push_back({s.t_s, s.state_I.r_m, s.state_I.v_m_s});
+    if (attitude)
+      attitude->push_back({s.t_s, quaternion_of(multiply(dcm_IL(s.state_I), s.dcm_LB))});
   }
-  if (q.w < 0) q = {-q.w, -q.x, -q.y, -q.z};
-  return q;
+}
+
+std::string replay_comment(const Problem& p) {
+  return "replication 0 of " + (p.name.empty() ? std::string("a problem") : p.name) +
+         ", as simulated by stplace " + version() + " (seed " + std::to_string(p.flight.seed) + ")";
 }
 
 }  // namespace
+
+std::string timeline_oem(const Problem& p) {
+  std::vector<OrbitRecord> records;
+  fly_records(p, &records, nullptr);
+  return oem_text(records, p.flight.epoch, "STPLACE_SATELLITE", replay_comment(p));
+}
+
+std::string timeline_aem(const Problem& p) {
+  std::vector<AttitudeRecord> records;
+  fly_records(p, nullptr, &records);
+  return aem_text(records, p.flight.epoch, "STPLACE_SATELLITE", replay_comment(p));
+}
 
 void write_timeline_csv(std::ostream& out, const Problem& p) {
   FlightSetup f = p.flight;

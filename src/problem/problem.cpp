@@ -1,5 +1,7 @@
 #include "stplace/problem/problem.hpp"
 
+#include "stplace/problem/ccsds.hpp"
+
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -219,11 +221,51 @@ void read_models(const json* value, const Preset& preset, Problem& p) {
   f.sun_blinding_in_eclipse = r.boolean("sun_blinding_in_eclipse", preset.sun_blinding_in_eclipse);
 }
 
-void read_orbit(const json* value, Problem& p) {
+// A file named by the problem, relative to the problem file's folder.
+std::string resolve_path(const std::string& given, const std::string& base_directory) {
+  std::filesystem::path path(given);
+  if (path.is_relative() && !base_directory.empty())
+    path = std::filesystem::path(base_directory) / path;
+  return std::filesystem::absolute(path).lexically_normal().string();
+}
+
+// orbit.oem_file: the orbit from a CCSDS OEM instead of elements; the elements become the
+// first record's osculating ones (what check and the summaries show).
+void read_orbit_file(const ObjectReader& r, Problem& p, const std::string& base_directory,
+                     const InputLimits& limits) {
+  const std::string given = as_string(r.require("oem_file"), r.path_of("oem_file"));
+  if (given.empty()) throw InputError(r.path_of("oem_file"), "must not be empty");
+  p.oem_path = resolve_path(given, base_directory);
+  const OemContents oem =
+      read_oem(p.oem_path, p.flight.epoch, limits.max_file_bytes, r.path_of("oem_file"));
+  p.flight.orbit_table = oem.ephemeris;
+  for (const std::string& n : oem.notes) p.notes.push_back(r.path_of("oem_file") + ": " + n);
+  const OrbitRecord& first = oem.ephemeris->segments().front().records.front();
+  try {
+    p.flight.elements = elements_from_state({first.r_m, first.v_m_s}, p.flight.constants.mu_m3_s2);
+  } catch (const std::invalid_argument&) {
+    throw InputError(r.path_of("oem_file"), p.oem_path +
+                                                ": the first record is not a bound "
+                                                "Earth orbit (check the units: km and km/s)");
+  }
+}
+
+void read_orbit(const json* value, Problem& p, const std::string& base_directory,
+                const InputLimits& limits) {
   if (!value) throw InputError("orbit", "required key is missing");
+  if (value->is_object() && value->contains("oem_file")) {
+    for (auto it = value->begin(); it != value->end(); ++it)
+      if (it.key() != "oem_file" && it.key() != "comment")
+        throw InputError(join_path("orbit", it.key()),
+                         "not with oem_file: the OEM gives the orbit (remove the elements, or "
+                         "oem_file)");
+    const ObjectReader r(*value, "orbit", {"oem_file", "comment"});
+    read_orbit_file(r, p, base_directory, limits);
+    return;
+  }
   const ObjectReader r(*value, "orbit",
                        {"perigee_altitude_km", "apogee_altitude_km", "inclination_deg", "raan_deg",
-                        "ltan_h", "ltdn_h", "arg_perigee_deg", "mean_anomaly_deg"});
+                        "ltan_h", "ltdn_h", "arg_perigee_deg", "mean_anomaly_deg", "oem_file"});
   FlightSetup& f = p.flight;
   const double R = f.constants.earth_radius_m;
   const double hp = as_number(r.require("perigee_altitude_km"), r.path_of("perigee_altitude_km"),
@@ -321,10 +363,25 @@ void read_simulation(const json* value, Problem& p, const InputLimits& limits) {
   check_work(r.has("replications") ? r.path_of("replications") : r.path_of("duration_s"));
 }
 
-void read_attitude(const json* value, Problem& p) {
+void read_attitude(const json* value, Problem& p, const std::string& base_directory,
+                   const InputLimits& limits) {
   AttitudeProfile& a = p.flight.attitude;
   if (!value) return;
-  const ObjectReader r(*value, "attitude", {"imaging", "sun_pointing", "slew"});
+  const ObjectReader r(*value, "attitude", {"imaging", "sun_pointing", "slew", "aem_file"});
+  if (const json* file = r.find("aem_file")) {
+    // The mission's plan flies the attitude; the modes only label the steps.
+    const std::string given = as_string(*file, r.path_of("aem_file"));
+    if (given.empty()) throw InputError(r.path_of("aem_file"), "must not be empty");
+    if (r.has("slew"))
+      throw InputError(r.path_of("slew"),
+                       "not with aem_file: the plan's attitudes already hold "
+                       "its slews; remove attitude.slew");
+    p.aem_path = resolve_path(given, base_directory);
+    const AemContents aem =
+        read_aem(p.aem_path, p.flight.epoch, limits.max_file_bytes, r.path_of("aem_file"));
+    p.flight.attitude_table = aem.ephemeris;
+    for (const std::string& n : aem.notes) p.notes.push_back(r.path_of("aem_file") + ": " + n);
+  }
   if (const json* imaging = r.find("imaging")) {
     const ObjectReader ir(
         *imaging, "attitude.imaging",
@@ -839,6 +896,33 @@ void read_spacecraft(const json* value, Problem& p, const std::string& base_dire
   p.spacecraft = std::move(sc);
 }
 
+// Every step of every replication must lie inside the OEM's and the AEM's records.
+void check_tables_cover(const Problem& p) {
+  const FlightSetup& f = p.flight;
+  const double last = static_cast<double>(f.steps() - 1) * f.step_s;
+  for (std::size_t rep = 0; rep < f.replications; ++rep) {
+    const double t0 = f.replication_start_s(rep), t1 = t0 + last;
+    const auto fail = [&](const std::string& key, const std::string& path, double start,
+                          double stop) {
+      throw InputError(
+          key, path + " covers " + format_epoch(f.epoch, start) + " to " +
+                   format_epoch(f.epoch, stop) + ", but replication " + std::to_string(rep) +
+                   " flies " + format_epoch(f.epoch, t0) + " to " + format_epoch(f.epoch, t1) +
+                   (rep > 0 && f.epoch_spread_days > 0
+                        ? " (simulation.epoch_spread_days spreads the replications over " +
+                              show(json(f.epoch_spread_days)) +
+                              " days; 0 flies them all from "
+                              "the epoch)"
+                        : ""));
+    };
+    if (f.orbit_table && !f.orbit_table->covers(t0, t1))
+      fail("orbit.oem_file", p.oem_path, f.orbit_table->start_s(), f.orbit_table->stop_s());
+    if (f.attitude_table && !f.attitude_table->covers(t0, t1))
+      fail("attitude.aem_file", p.aem_path, f.attitude_table->start_s(),
+           f.attitude_table->stop_s());
+  }
+}
+
 }  // namespace
 
 Problem load_problem(const json& document, const InputLimits& limits,
@@ -862,9 +946,10 @@ Problem load_problem(const json& document, const InputLimits& limits,
     throw InputError("epoch", std::string(e.what()) + ", got " + show(json(p.epoch_text)));
   }
   read_models(root.find("models"), preset, p);
-  read_orbit(root.find("orbit"), p);
+  read_orbit(root.find("orbit"), p, base_directory, limits);
   read_simulation(root.find("simulation"), p, limits);
-  read_attitude(root.find("attitude"), p);
+  read_attitude(root.find("attitude"), p, base_directory, limits);
+  check_tables_cover(p);
   read_trackers(root.find("trackers"), p);
   read_spacecraft(root.find("spacecraft"), p, base_directory);
   read_accuracy(root.find("accuracy"), p);
@@ -937,6 +1022,7 @@ json resolved_json(const Problem& p) {
                 {"raan_deg", el.raan_rad / kDeg},
                 {"arg_perigee_deg", el.arg_perigee_rad / kDeg},
                 {"mean_anomaly_deg", el.mean_anomaly_rad / kDeg}};
+  if (!p.oem_path.empty()) j["orbit"] = {{"oem_file", p.oem_path}};
   j["models"] = {{"sun", f.sun_model == SunModel::paper ? "paper" : "almanac"},
                  {"j2", f.j2.node || f.j2.perigee || f.j2.mean_motion},
                  {"j2_node", f.j2.node},
@@ -960,6 +1046,7 @@ json resolved_json(const Problem& p) {
                     {{"enabled", a.sun_pointing},
                      {"panel_normal_body", vec(a.panel_normal_B)},
                      {"secondary_body", vec(a.secondary_B)}}}};
+  if (!p.aem_path.empty()) j["attitude"]["aem_file"] = p.aem_path;
   if (a.slew)
     j["attitude"]["slew"] = {{"max_rate_deg_s", a.slew->max_rate_rad_s / kDeg},
                              {"max_accel_deg_s2", a.slew->max_accel_rad_s2 / kDeg}};

@@ -206,11 +206,14 @@ py::object map(const Loaded& l, const std::string& tracker, const std::string& w
   return map_to_python(j);
 }
 
-py::object timeline(const Loaded& l, const std::string& svg_path, double orbits) {
+py::object timeline(const Loaded& l, const std::string& svg_path, double orbits,
+                    const std::string& oem_path, const std::string& aem_path) {
   json j;
   {
     py::gil_scoped_release release;
     j = timeline_result_json(l.loaded);
+    if (!oem_path.empty()) write_file_atomically(oem_path, timeline_oem(l.loaded.problem));
+    if (!aem_path.empty()) write_file_atomically(aem_path, timeline_aem(l.loaded.problem));
     if (!svg_path.empty()) {
       const double period = summarize_orbit(l.loaded.problem.flight).keplerian_period_s;
       write_file_atomically(svg_path, timeline_strip_svg(l.loaded.problem, orbits * period));

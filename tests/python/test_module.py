@@ -215,3 +215,25 @@ def test_ctrl_c_stops_the_search_cleanly():
 
 def test_version_matches_the_command_line(cli):
     assert cli("--version").stdout.strip() == f"stplace {stplace.__version__}"
+
+
+def test_ccsds_files_from_both_front_ends_replay_the_flight(cli, tmp_path):
+    path = "problems/sso500_imager.json"
+    one = {"simulation.epoch_spread_days": 0, "simulation.replications": 1}
+    p = stplace.load(path, set=one)
+    p.timeline(oem=tmp_path / "py.oem", aem=tmp_path / "py.aem")
+    cli("timeline", path, "--set", "simulation.epoch_spread_days=0", "--set",
+        "simulation.replications=1", "--oem", tmp_path / "cli.oem", "--aem", tmp_path / "cli.aem",
+        "--out", tmp_path / "t.csv")
+    for kind in ("oem", "aem"):
+        assert (tmp_path / f"py.{kind}").read_text() == (tmp_path / f"cli.{kind}").read_text()
+    replay = p.with_set({"orbit": {"oem_file": str(tmp_path / "py.oem")},
+                         "attitude.aem_file": str(tmp_path / "py.aem")})
+    assert replay.check()["orbit_file"] == str(tmp_path / "py.oem")
+    a, b = p.evaluate(), replay.evaluate()
+    for x, y in zip(a["trackers"], b["trackers"]):
+        assert abs(x["t_rel"] - y["t_rel"]) < 1e-3
+    with pytest.raises(stplace.InputError) as e:
+        p.with_set({"simulation.replications": 2, "simulation.epoch_spread_days": 30,
+                    "orbit": {"oem_file": str(tmp_path / "py.oem")}})
+    assert e.value.key_path == "orbit.oem_file" and "covers" in e.value.message

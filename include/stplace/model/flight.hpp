@@ -6,12 +6,14 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "stplace/model/accuracy.hpp"
 #include "stplace/model/attitude.hpp"
 #include "stplace/model/constants.hpp"
+#include "stplace/model/ephemeris.hpp"
 #include "stplace/model/moon.hpp"
 #include "stplace/model/orbit.hpp"
 #include "stplace/model/phase.hpp"
@@ -52,6 +54,12 @@ struct FlightSetup {
   bool body_rate = false;
   bool sun_blinding_in_eclipse = false;  ///< the `paper` preset counts Sun blinding in eclipse
   AttitudeProfile attitude;
+  /// orbit.oem_file (docs/model.md 18): the state at every step from this table instead of
+  /// the elements (which then hold the first record's osculating elements, for summaries).
+  std::shared_ptr<const OrbitEphemeris> orbit_table;
+  /// attitude.aem_file: the attitude at every step from this plan; the modes are still
+  /// decided (they label the steps) but no longer choose the attitude.
+  std::shared_ptr<const AttitudeEphemeris> attitude_table;
   /// Not the flight's: what the evaluations of it measure of the attitude knowledge
   /// (docs/model.md 15; `accuracy`). Absent: no accuracy measures.
   std::optional<AccuracyRequirement> accuracy;

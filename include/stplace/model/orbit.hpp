@@ -54,6 +54,12 @@ struct StateVector {
   Vec3 v_m_s;
 };
 
+/// The osculating Keplerian elements of a state in I (r m, v m/s; mu m^3/s^2); angles in
+/// [0, 2 pi). Circular (e < 1e-9): the argument of perigee is 0 and the mean anomaly is
+/// the argument of latitude; equatorial: the node is 0. Throws std::invalid_argument for
+/// an unbound state (e >= 1).
+OrbitElements elements_from_state(const StateVector& state_I, double mu_m3_s2);
+
 /// The orbit's angles at one instant, as cosines and sines (what state_I needs;
 /// a stepper supplies them without per-step trigonometry, see phase.hpp).
 struct OrbitAngles {

@@ -61,5 +61,10 @@ std::string evaluation_text(const Problem& problem, const Evaluation& evaluation
 /// One CSV row per step of replication 0 (docs/problem-files.md `timeline`), plus per
 /// tracker `<name>_sun` and `<name>_earth` (1 when blinded / blocked).
 void write_timeline_csv(std::ostream& out, const Problem& problem);
+/// Replication 0's orbit as a CCSDS OEM (EME2000, UTC, km; a record every step) and its
+/// attitude as an AEM (EME2000 to SC_BODY_1, scalar-first quaternions): timeline --oem,
+/// --aem, for other tools to replay the flight stplace simulated.
+std::string timeline_oem(const Problem& problem);
+std::string timeline_aem(const Problem& problem);
 
 }  // namespace stplace

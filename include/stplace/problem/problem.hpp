@@ -62,6 +62,9 @@ struct Problem {
   std::optional<double> ltan_h;
   std::vector<TrackerEntry> trackers;
   std::optional<Spacecraft> spacecraft;
+  /// orbit.oem_file / attitude.aem_file as absolute paths ("" when not used): the flight's
+  /// orbit_table and attitude_table were read from them (docs/ccsds.md).
+  std::string oem_path, aem_path;
   SeparationConstraints constraints;
   /// Requirements on measured quantities (constraints.max_outage_s, min_t_rel, ...): the
   /// search keeps them as constraints; evaluate reports each one's margin.

@@ -1,0 +1,490 @@
+// CCSDS OEM and AEM, KVN form (CCSDS 502.0-B-2, 504.0-B-1): a line is a comment, a
+// KEYWORD = value, a block marker (META_START, DATA_START, ...) or a data line.
+#include "stplace/problem/ccsds.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+#include "stplace/core/error.hpp"
+#include "stplace/model/constants.hpp"
+#include "stplace/problem/files.hpp"
+
+namespace stplace {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t\r") - b + 1);
+}
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// Reports "FILE line N: message" under the problem key that named the file.
+struct Reader {
+  std::string name, key_path;
+  std::vector<std::string> lines;
+  std::size_t at = 0;  // the next line
+
+  [[noreturn]] void fail(std::size_t line, const std::string& message) const {
+    throw InputError(key_path,
+                     name + (line ? " line " + std::to_string(line) : "") + ": " + message);
+  }
+  // The next line that is not empty and not a COMMENT; false at the end.
+  bool next(std::string& line, std::size_t& number) {
+    while (at < lines.size()) {
+      line = trim(lines[at++]);
+      number = at;
+      if (line.empty() || line.rfind("COMMENT", 0) == 0) continue;
+      return true;
+    }
+    return false;
+  }
+  void back() { --at; }
+};
+
+bool key_value(const std::string& line, std::string& key, std::string& value) {
+  const auto eq = line.find('=');
+  if (eq == std::string::npos) return false;
+  key = upper(trim(line.substr(0, eq)));
+  value = trim(line.substr(eq + 1));
+  return !key.empty() && key.find(' ') == std::string::npos;
+}
+
+// A CCSDS ASCII time, "YYYY-MM-DDThh:mm:ss[.d...][Z]" or "YYYY-DDDThh:mm:ss[.d...][Z]",
+// as s after `epoch` on the file's scale (converted to UTC by the caller).
+bool parse_time(const std::string& text, const Epoch& epoch, double& t_s) {
+  int y = 0, mo = 0, d = 0, h = 0, mi = 0, n = 0;
+  double s = 0;
+  std::string t = text;
+  if (!t.empty() && (t.back() == 'Z' || t.back() == 'z')) t.pop_back();
+  int doy = 0;
+  if (std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &y, &mo, &d, &h, &mi, &s, &n) == 6 &&
+      static_cast<std::size_t>(n) == t.size()) {
+  } else if (std::sscanf(t.c_str(), "%4d-%3dT%2d:%2d:%lf%n", &y, &doy, &h, &mi, &s, &n) == 5 &&
+             static_cast<std::size_t>(n) == t.size() && t[4] == '-' && t[8] == 'T') {
+    static const int kCum[] = {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365};
+    const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
+    if (doy < 1 || doy > (leap ? 366 : 365)) return false;
+    for (mo = 1; mo <= 12; ++mo) {
+      const int end = kCum[mo] + (leap && mo >= 2 ? 1 : 0);
+      if (doy <= end) {
+        d = doy - (kCum[mo - 1] + (leap && mo > 2 ? 1 : 0));
+        break;
+      }
+    }
+  } else {
+    return false;
+  }
+  if (y < 1901 || y > 2099 || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 ||
+      mi > 59 || !(s >= 0 && s < 61))
+    return false;
+  // The day's midnight and the seconds apart: t keeps the file's sub-millisecond digits.
+  t_s = (days_since_j2000(y, mo, d, 0, 0, 0.0) - epoch.days_since_j2000) * kSecondsPerDay +
+        h * 3600.0 + mi * 60.0 + s;
+  return true;
+}
+
+// UTC = file time - offset(t); the offset from the time system's name.
+double utc_offset_s(const std::string& system, double t_s, const Epoch& epoch) {
+  const double leap = tai_minus_utc_s(epoch.days_since_j2000 + t_s / kSecondsPerDay);
+  if (system == "UTC") return 0;
+  if (system == "TAI") return leap;
+  if (system == "GPS") return leap - 19.0;
+  return leap + 32.184;  // TT, and TDB within 2 ms
+}
+
+void check_time_system(const Reader& r, std::size_t line, const std::string& v) {
+  if (v != "UTC" && v != "TAI" && v != "TT" && v != "GPS" && v != "TDB")
+    r.fail(line, "TIME_SYSTEM = " + v + ": expected UTC, TAI, TT, GPS or TDB");
+}
+
+// The rotation from an inertial frame's name into I, or false.
+bool inertial_frame(const std::string& frame) {
+  return frame == "EME2000" || frame == "GCRF" || frame == "ICRF" || frame == "J2000";
+}
+Mat3 frame_to_I(const std::string& frame, double days) {
+  return frame == "EME2000" || frame == "J2000" ? eme2000_to_I(days) : gcrf_to_I(days);
+}
+
+double number(const Reader& r, std::size_t line, const std::string& token, const char* what) {
+  char* end = nullptr;
+  const double x = std::strtod(token.c_str(), &end);
+  if (token.empty() || *end != '\0' || !std::isfinite(x))
+    r.fail(line, std::string("expected a number for ") + what + ", got \"" + token + "\"");
+  return x;
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<std::string> out;
+  std::string token;
+  while (in >> token) out.push_back(token);
+  return out;
+}
+
+Reader reader_of(const std::string& text, const std::string& name, const std::string& key_path) {
+  Reader r{name, key_path, {}, 0};
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line)) r.lines.push_back(line);
+  return r;
+}
+
+void read_header(Reader& r, const char* version_key) {
+  std::string line, key, value;
+  std::size_t n = 0;
+  if (!r.next(line, n) || !key_value(line, key, value) || key != version_key)
+    r.fail(n, std::string("expected the first line to be ") + version_key +
+                  " = ... (is this a CCSDS " + (version_key[6] == 'O' ? "OEM" : "AEM") +
+                  " in KVN form?)");
+  while (r.next(line, n)) {
+    if (upper(line) == "META_START") {
+      r.back();
+      return;
+    }
+    if (!key_value(line, key, value)) r.fail(n, "expected KEYWORD = value or META_START");
+  }
+  r.fail(n, "no META_START: the file has no segment");
+}
+
+struct Meta {
+  std::vector<std::pair<std::string, std::string>> items;
+  std::vector<std::size_t> lines;
+  std::size_t start_line = 0;
+  std::string get(const std::string& key) const {
+    for (const auto& [k, v] : items)
+      if (k == key) return v;
+    return "";
+  }
+  std::size_t line_of(const std::string& key) const {
+    for (std::size_t i = 0; i < items.size(); ++i)
+      if (items[i].first == key) return lines[i];
+    return start_line;
+  }
+};
+
+Meta read_meta(Reader& r) {
+  std::string line, key, value;
+  std::size_t n = 0;
+  r.next(line, n);  // META_START
+  Meta m;
+  m.start_line = n;
+  while (r.next(line, n)) {
+    if (upper(line) == "META_STOP") return m;
+    if (!key_value(line, key, value)) r.fail(n, "expected KEYWORD = value or META_STOP");
+    m.items.emplace_back(key, value);
+    m.lines.push_back(n);
+  }
+  r.fail(n, "META_START without META_STOP");
+}
+
+std::string require(const Reader& r, const Meta& m, const std::string& key) {
+  const std::string v = m.get(key);
+  if (v.empty()) r.fail(m.start_line, "the segment's metadata has no " + key);
+  return v;
+}
+
+}  // namespace
+
+OemContents parse_oem(const std::string& text, const std::string& name, const Epoch& epoch,
+                      const std::string& key_path) {
+  Reader r = reader_of(text, name, key_path);
+  read_header(r, "CCSDS_OEM_VERS");
+  OemContents out;
+  std::vector<OrbitSegment> segments;
+  std::string line;
+  std::size_t n = 0;
+  while (r.next(line, n)) {
+    if (upper(line) != "META_START") r.fail(n, "expected META_START, got \"" + line + "\"");
+    r.back();
+    const Meta m = read_meta(r);
+    const std::string center = upper(require(r, m, "CENTER_NAME"));
+    if (center != "EARTH")
+      r.fail(m.line_of("CENTER_NAME"), "CENTER_NAME = " + center +
+                                           ": stplace flies Earth orbits "
+                                           "(expected EARTH)");
+    const std::string frame = upper(require(r, m, "REF_FRAME"));
+    if (!inertial_frame(frame))
+      r.fail(m.line_of("REF_FRAME"),
+             "REF_FRAME = " + frame +
+                 ": expected EME2000, GCRF or ICRF (an Earth-fixed or "
+                 "true-of-date frame needs Earth orientation data stplace does not model)");
+    const std::string system = upper(require(r, m, "TIME_SYSTEM"));
+    check_time_system(r, m.line_of("TIME_SYSTEM"), system);
+    if (!m.get("REF_FRAME_EPOCH").empty())
+      r.fail(m.line_of("REF_FRAME_EPOCH"),
+             "REF_FRAME_EPOCH: only the frames' own epochs are "
+             "supported; remove it");
+    OrbitSegment seg;
+    const std::string method = upper(m.get("INTERPOLATION"));
+    const std::string degree = m.get("INTERPOLATION_DEGREE");
+    if (method.empty()) {
+      seg.method = Interpolation::hermite;
+      seg.degree = 5;
+      out.notes.push_back(name + ": segment at line " + std::to_string(m.start_line) +
+                          " names no INTERPOLATION: Hermite of degree 5 (3 records, positions "
+                          "and velocities)");
+    } else if (method == "LAGRANGE") {
+      seg.method = Interpolation::lagrange;
+    } else if (method == "HERMITE") {
+      seg.method = Interpolation::hermite;
+    } else if (method == "LINEAR") {
+      seg.method = Interpolation::linear;
+      seg.degree = 1;
+    } else {
+      r.fail(m.line_of("INTERPOLATION"),
+             "INTERPOLATION = " + method + ": expected LAGRANGE, HERMITE or LINEAR");
+    }
+    if (!degree.empty() && seg.method != Interpolation::linear) {
+      char* end = nullptr;
+      const long d = std::strtol(degree.c_str(), &end, 10);
+      if (*end != '\0' || d < 1 || d > (seg.method == Interpolation::hermite ? 31 : 31))
+        r.fail(m.line_of("INTERPOLATION_DEGREE"),
+               "INTERPOLATION_DEGREE = " + degree + ": expected a whole number in [1, 31]");
+      seg.degree = static_cast<int>(d);
+    } else if (!method.empty() && seg.method != Interpolation::linear) {
+      seg.degree = 5;
+      out.notes.push_back(name + ": segment at line " + std::to_string(m.start_line) +
+                          " names no INTERPOLATION_DEGREE: degree 5");
+    }
+    // Data lines up to the next segment or covariance block (which is skipped).
+    while (r.next(line, n)) {
+      const std::string word = upper(line);
+      if (word == "META_START") {
+        r.back();
+        break;
+      }
+      if (word == "COVARIANCE_START") {
+        while (r.next(line, n) && upper(line) != "COVARIANCE_STOP") {
+        }
+        continue;
+      }
+      const std::vector<std::string> f = split(line);
+      if (f.size() != 7 && f.size() != 10)
+        r.fail(n,
+               "expected an epoch and 6 numbers (x y z in km, x_dot y_dot z_dot in km/s; 9 "
+               "with accelerations), got " +
+                   std::to_string(f.size()) + " fields");
+      double t = 0;
+      if (!parse_time(f[0], epoch, t))
+        r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000, got \"" + f[0] + "\"");
+      t -= utc_offset_s(system, t, epoch);
+      const Vec3 p{number(r, n, f[1], "X"), number(r, n, f[2], "Y"), number(r, n, f[3], "Z")};
+      const Vec3 v{number(r, n, f[4], "X_DOT"), number(r, n, f[5], "Y_DOT"),
+                   number(r, n, f[6], "Z_DOT")};
+      if (!seg.records.empty() && t <= seg.records.back().t_s)
+        r.fail(n, "epochs must increase within a segment; " + f[0] + " does not");
+      if (norm(p) < 6000.0)
+        r.fail(n, "the position is " + std::to_string(norm(p)) +
+                      " km from the Earth's centre, "
+                      "inside the Earth (positions are in km)");
+      const Mat3 to_I = frame_to_I(frame, epoch.days_since_j2000 + t / kSecondsPerDay);
+      seg.records.push_back({t, apply(to_I, kKm * p), apply(to_I, kKm * v)});
+    }
+    if (seg.records.empty()) r.fail(m.start_line, "the segment has no data lines");
+    const std::size_t needed = seg.method == Interpolation::hermite
+                                   ? static_cast<std::size_t>((seg.degree + 2) / 2)
+                                   : static_cast<std::size_t>(seg.degree + 1);
+    if (seg.records.size() < needed)
+      r.fail(m.start_line, "the segment has " + std::to_string(seg.records.size()) +
+                               " records; its interpolation needs at least " +
+                               std::to_string(needed));
+    out.records += seg.records.size();
+    if (out.object_name.empty()) out.object_name = m.get("OBJECT_NAME");
+    out.ref_frame = frame;
+    out.time_system = system;
+    segments.push_back(std::move(seg));
+  }
+  if (segments.empty()) r.fail(n, "no segment");
+  out.ephemeris = std::make_shared<const OrbitEphemeris>(std::move(segments));
+  return out;
+}
+
+OemContents read_oem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,
+                     const std::string& key_path) {
+  std::string text;
+  try {
+    text = read_text_file(path, max_bytes);
+  } catch (const InputError& e) {
+    throw InputError(key_path, e.what());
+  }
+  return parse_oem(text, path, epoch, key_path);
+}
+
+AemContents parse_aem(const std::string& text, const std::string& name, const Epoch& epoch,
+                      const std::string& key_path) {
+  Reader r = reader_of(text, name, key_path);
+  read_header(r, "CCSDS_AEM_VERS");
+  AemContents out;
+  std::vector<AttitudeRecord> records;
+  std::string line;
+  std::size_t n = 0;
+  while (r.next(line, n)) {
+    if (upper(line) != "META_START") r.fail(n, "expected META_START, got \"" + line + "\"");
+    r.back();
+    const Meta m = read_meta(r);
+    const std::string a = upper(require(r, m, "REF_FRAME_A")),
+                      b = upper(require(r, m, "REF_FRAME_B"));
+    const bool a_inertial = inertial_frame(a), b_inertial = inertial_frame(b);
+    if (a_inertial == b_inertial)
+      r.fail(m.line_of("REF_FRAME_A"),
+             "REF_FRAME_A = " + a + ", REF_FRAME_B = " + b +
+                 ": expected one inertial frame "
+                 "(EME2000, GCRF or ICRF) and one spacecraft body frame (SC_BODY_1, ...)");
+    const std::string dir = upper(require(r, m, "ATTITUDE_DIR"));
+    if (dir != "A2B" && dir != "B2A")
+      r.fail(m.line_of("ATTITUDE_DIR"), "ATTITUDE_DIR = " + dir + ": expected A2B or B2A");
+    const std::string system = upper(require(r, m, "TIME_SYSTEM"));
+    check_time_system(r, m.line_of("TIME_SYSTEM"), system);
+    const std::string type = upper(require(r, m, "ATTITUDE_TYPE"));
+    if (type != "QUATERNION" && type != "QUATERNION/DERIVATIVE" && type != "QUATERNION/RATE")
+      r.fail(m.line_of("ATTITUDE_TYPE"), "ATTITUDE_TYPE = " + type +
+                                             ": stplace reads quaternions (QUATERNION, "
+                                             "QUATERNION/DERIVATIVE, QUATERNION/RATE)");
+    const std::string order = upper(m.get("QUATERNION_TYPE"));
+    if (order != "FIRST" && order != "LAST")
+      r.fail(m.line_of("QUATERNION_TYPE"),
+             "QUATERNION_TYPE = " + (order.empty() ? std::string("(missing)") : order) +
+                 ": expected FIRST (scalar first: QC Q1 Q2 Q3) or LAST (Q1 Q2 Q3 QC)");
+    const std::string method = upper(m.get("INTERPOLATION_METHOD"));
+    if (!method.empty() && method != "LINEAR" && method != "SLERP")
+      out.notes.push_back(name + ": INTERPOLATION_METHOD = " + method + " at line " +
+                          std::to_string(m.line_of("INTERPOLATION_METHOD")) +
+                          ": stplace interpolates attitudes by slerp");
+    const std::size_t fields = type == "QUATERNION" ? 5 : type == "QUATERNION/RATE" ? 8 : 9;
+    std::string l2;
+    if (!r.next(l2, n) || upper(l2) != "DATA_START")
+      r.fail(n, "expected DATA_START after META_STOP");
+    bool stopped = false;
+    while (r.next(line, n)) {
+      if (upper(line) == "DATA_STOP") {
+        stopped = true;
+        break;
+      }
+      const std::vector<std::string> f = split(line);
+      if (f.size() != fields)
+        r.fail(n, "expected an epoch and " + std::to_string(fields - 1) + " numbers for " + type +
+                      ", got " + std::to_string(f.size()) + " fields");
+      double t = 0;
+      if (!parse_time(f[0], epoch, t))
+        r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000, got \"" + f[0] + "\"");
+      t -= utc_offset_s(system, t, epoch);
+      double c[4];
+      for (int k = 0; k < 4; ++k)
+        c[k] = number(r, n, f[static_cast<std::size_t>(k + 1)], "a quaternion component");
+      Quaternion q = order == "FIRST" ? Quaternion{c[0], c[1], c[2], c[3]}
+                                      : Quaternion{c[3], c[0], c[1], c[2]};
+      const double norm_q = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+      if (std::abs(norm_q - 1.0) > 1e-3)
+        r.fail(n, "the quaternion's norm is " + std::to_string(norm_q) + ", expected 1");
+      // A2B: q turns A's axes onto B's, R(q) holds B's axes in A; B2A the inverse.
+      if (dir == "B2A") q = conjugate(q);
+      if (b_inertial) q = conjugate(q);  // A is the body: the rotation body -> inertial is q*
+      const std::string& inertial = a_inertial ? a : b;
+      const Mat3 to_I = frame_to_I(inertial, epoch.days_since_j2000 + t / kSecondsPerDay);
+      const Quaternion q_ib = quaternion_of(multiply(to_I, matrix_of(q)));
+      if (!records.empty() && t < records.back().t_s)
+        r.fail(n, "epochs must not decrease; " + f[0] + " does");
+      if (!records.empty() && t == records.back().t_s) records.pop_back();  // a segment's join
+      records.push_back({t, q_ib});
+    }
+    if (!stopped) r.fail(n, "DATA_START without DATA_STOP");
+    if (out.object_name.empty()) out.object_name = m.get("OBJECT_NAME");
+    out.inertial_frame = a_inertial ? a : b;
+    out.body_frame = a_inertial ? b : a;
+    out.time_system = system;
+  }
+  if (records.empty()) r.fail(n, "no attitude records");
+  out.records = records.size();
+  out.ephemeris = std::make_shared<const AttitudeEphemeris>(std::move(records));
+  return out;
+}
+
+AemContents read_aem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,
+                     const std::string& key_path) {
+  std::string text;
+  try {
+    text = read_text_file(path, max_bytes);
+  } catch (const InputError& e) {
+    throw InputError(key_path, e.what());
+  }
+  return parse_aem(text, path, epoch, key_path);
+}
+
+namespace {
+
+// "2026-03-21T00:00:10.000": the epoch's text without the Z.
+std::string ccsds_time(const Epoch& epoch, double t_s) {
+  std::string s = format_epoch(epoch, t_s);
+  if (!s.empty() && s.back() == 'Z') s.pop_back();
+  return s;
+}
+
+std::string header(const char* version_key, const char* version, const std::string& comment) {
+  std::ostringstream o;
+  o << version_key << " = " << version << "\n"
+    << "CREATION_DATE = 2000-01-01T00:00:00\n"  // fixed: the same flight, the same bytes
+    << "ORIGINATOR = stplace\n";
+  if (!comment.empty()) o << "COMMENT " << comment << "\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::string oem_text(const std::vector<OrbitRecord>& records, const Epoch& epoch,
+                     const std::string& object_name, const std::string& comment) {
+  std::ostringstream o;
+  o << header("CCSDS_OEM_VERS", "2.0", comment) << "\nMETA_START\n"
+    << "OBJECT_NAME = " << (object_name.empty() ? "SATELLITE" : object_name) << "\n"
+    << "OBJECT_ID = 0000-000A\n"
+    << "CENTER_NAME = EARTH\nREF_FRAME = EME2000\nTIME_SYSTEM = UTC\n"
+    << "START_TIME = " << ccsds_time(epoch, records.front().t_s) << "\n"
+    << "STOP_TIME = " << ccsds_time(epoch, records.back().t_s)
+    << "\n"
+    // Lagrange, not Hermite: the model's velocity is the Keplerian one of its drifting
+    // elements, which differs from dr/dt by the J2 drift (a few m/s, docs/ccsds.md).
+    << "INTERPOLATION = LAGRANGE\nINTERPOLATION_DEGREE = 7\nMETA_STOP\n\n";
+  char line[256];
+  for (const OrbitRecord& rec : records) {
+    const Mat3 to_eme = transpose(eme2000_to_I(epoch.days_since_j2000 + rec.t_s / kSecondsPerDay));
+    const Vec3 p = (1.0 / kKm) * apply(to_eme, rec.r_m), v = (1.0 / kKm) * apply(to_eme, rec.v_m_s);
+    std::snprintf(line, sizeof line, "%s %.9f %.9f %.9f %.12f %.12f %.12f\n",
+                  ccsds_time(epoch, rec.t_s).c_str(), p.x, p.y, p.z, v.x, v.y, v.z);
+    o << line;
+  }
+  return o.str();
+}
+
+std::string aem_text(const std::vector<AttitudeRecord>& records, const Epoch& epoch,
+                     const std::string& object_name, const std::string& comment) {
+  std::ostringstream o;
+  o << header("CCSDS_AEM_VERS", "1.0", comment) << "\nMETA_START\n"
+    << "OBJECT_NAME = " << (object_name.empty() ? "SATELLITE" : object_name) << "\n"
+    << "OBJECT_ID = 0000-000A\n"
+    << "CENTER_NAME = EARTH\nREF_FRAME_A = EME2000\nREF_FRAME_B = SC_BODY_1\n"
+    << "ATTITUDE_DIR = A2B\nTIME_SYSTEM = UTC\n"
+    << "START_TIME = " << ccsds_time(epoch, records.front().t_s) << "\n"
+    << "STOP_TIME = " << ccsds_time(epoch, records.back().t_s) << "\n"
+    << "ATTITUDE_TYPE = QUATERNION\nQUATERNION_TYPE = FIRST\nINTERPOLATION_METHOD = LINEAR\n"
+    << "META_STOP\n\nDATA_START\n";
+  char line[256];
+  for (const AttitudeRecord& rec : records) {
+    const Mat3 to_eme = transpose(eme2000_to_I(epoch.days_since_j2000 + rec.t_s / kSecondsPerDay));
+    const Quaternion q = quaternion_of(multiply(to_eme, matrix_of(rec.q_IB)));
+    std::snprintf(line, sizeof line, "%s %.15f %.15f %.15f %.15f\n",
+                  ccsds_time(epoch, rec.t_s).c_str(), q.w, q.x, q.y, q.z);
+    o << line;
+  }
+  o << "DATA_STOP\n";
+  return o.str();
+}
+
+}  // namespace stplace
