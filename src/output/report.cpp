@@ -122,6 +122,8 @@ std::vector<std::pair<AttitudeMode, double>> slew_time_by_mode(const Problem& p,
 }  // namespace
 
 std::string slews_text(const Problem& p) {
+  if (p.flight.attitude_table)
+    return "the plan of attitude.aem_file (its turns are its own; no attitude.slew)";
   if (!p.flight.attitude.slew) return "instantaneous turns (no attitude.slew)";
   const SlewLimits& limits = *p.flight.attitude.slew;
   const SlewSummary s = slew_summary(p);

@@ -855,7 +855,9 @@ TEST(CliStructure, TheOptimiserStaysClearOfTheStructure) {
   int obstructed = 0;
   for (const json& t : there["trackers"]) {
     obstructed += t["structure_clearance_deg"].get<double>() < 0;
-    if (t["structure_clearance_deg"].get<double>() < 0) EXPECT_EQ(t["t_rel"], 0.0);
+    if (t["structure_clearance_deg"].get<double>() < 0) {
+      EXPECT_EQ(t["t_rel"], 0.0);
+    }
   }
   EXPECT_GE(obstructed, 1);
   const Outcome o = run("optimize --json --max-evals 600 " + file);

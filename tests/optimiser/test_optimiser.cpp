@@ -242,7 +242,9 @@ TEST(Optimiser, RequirementsAreConstraintsOfTheSearch) {
       EXPECT_EQ(h.requirement_violation, h.x[0] - 1.0) << algorithm;
     // The trace counts only points that meet the requirement.
     for (std::size_t i = 0; i < r.history.size(); ++i)
-      if (std::isfinite(r.best_so_far[i])) EXPECT_LE(r.best_so_far[i], r.best_objective);
+      if (std::isfinite(r.best_so_far[i])) {
+        EXPECT_LE(r.best_so_far[i], r.best_objective);
+      }
   }
 }
 
