@@ -51,6 +51,18 @@ if(STPLACE_BUILD_PYTHON)
   endif()
 endif()
 
+# Open MPI for sweeps over ranks (`mpirun -n N stplace sweep ...`): on when found.
+option(STPLACE_WITH_MPI "Build the sweep's MPI runner when MPI is found" ON)
+set(STPLACE_MPI OFF)
+if(STPLACE_WITH_MPI)
+  find_package(MPI COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    set(STPLACE_MPI ON)
+  else()
+    message(STATUS "stplace: no MPI (scripts/deps installs libopenmpi-dev): sweeps run on one process")
+  endif()
+endif()
+
 option(STPLACE_SIMD "Build the SSE2, AVX2 and AVX-512 tracker kernels (x86-64 only; OFF: the portable scalar path alone)" ON)
 if(STPLACE_SIMD AND NOT CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|i[3-6]86")
   message(STATUS "stplace: ${CMAKE_SYSTEM_PROCESSOR} is not x86: the scalar kernels only")

@@ -32,6 +32,7 @@
 #include "stplace/output/map_report.hpp"
 #include "stplace/output/report.hpp"
 #include "stplace/output/study_report.hpp"
+#include "stplace/output/sweep.hpp"
 #include "stplace/problem/files.hpp"
 #include "stplace/problem/overrides.hpp"
 #include "stplace/problem/problem.hpp"
@@ -39,6 +40,8 @@
 #include "stplace/simulation/skymap.hpp"
 
 #include <unistd.h>
+
+#include "cli/mpi_sweep.hpp"
 
 namespace {
 
@@ -52,7 +55,8 @@ constexpr int kExitFailure = 1;
 // ends the process at once.
 std::atomic<bool> g_interrupted{false};  // lock-free, so safe to set from a signal handler
 
-InputLimits g_limits;  // set once from the command line, before any file is read
+InputLimits g_limits;         // set once from the command line, before any file is read
+int g_rank = 0, g_ranks = 1;  // MPI: this process's rank and the number of ranks
 
 std::string shortest(double x) {
   char text[32];
@@ -85,8 +89,8 @@ CLI::Validator at_least(double lo) {
 }
 
 // The subcommands, and the spellings taken for them.
-const std::vector<std::string> kCommands = {"check", "evaluate", "timeline", "map",
-                                            "draw",  "optimize", "bench",    "report"};
+const std::vector<std::string> kCommands = {"check",    "evaluate", "timeline", "map",  "draw",
+                                            "optimize", "bench",    "report",   "sweep"};
 
 struct CommonOptions {
   std::string problem_path;
@@ -524,6 +528,66 @@ Command add_bench(CLI::App& app) {
   return {c, [o] { return run_bench_command(o->suite, o->dir, o->threads, o->json); }};
 }
 
+int run_sweep_command(const std::string& sweep_path, const std::string& dir, int threads,
+                      bool json_output) {
+  const std::string text = read_file(sweep_path);
+  const SweepSpec spec =
+      load_sweep(parse_json_text(text, sweep_path, g_limits),
+                 std::filesystem::path(sweep_path).parent_path().string(), g_limits);
+  install_interrupt_handler();
+  if (g_ranks > 1 && g_rank > 0) {  // a worker: run what rank 0 hands out
+    cli::mpi_sweep_worker(spec, threads);
+    return 0;
+  }
+  const bool show_progress = isatty(STDERR_FILENO);
+  std::size_t shown = 0;
+  SweepExecutor here = [&](const std::vector<SweepCase>& pending,
+                           const std::function<void(const json&)>& finished) {
+    for (const SweepCase& c : pending) {
+      if (g_interrupted) break;
+      finished(run_sweep_case(spec, c, threads));
+      if (show_progress)
+        std::fprintf(stderr, "\r  case %zu of %zu done   ", ++shown, pending.size());
+    }
+    if (show_progress && shown) std::fprintf(stderr, "\n");
+  };
+  if (g_ranks > 1) here = cli::mpi_sweep_executor(spec, threads, &g_interrupted, g_rank, g_ranks);
+  const SweepOutcome outcome = run_sweep(spec, dir, threads, &g_interrupted, here);
+  write_sweep_outputs(spec, outcome, dir);
+  std::size_t failed = 0;
+  for (const json& r : outcome.records) failed += r.contains("error");
+  if (json_output) {
+    std::ifstream in(std::filesystem::path(dir) / "summary.json");
+    std::cout << in.rdbuf();
+  } else {
+    std::cout << "wrote " << dir << "/cases.jsonl, cases.csv, summary.json, index.html, plots/ ("
+              << outcome.records.size() << " of " << outcome.planned << " cases; " << outcome.reused
+              << " from an earlier run, " << outcome.run_now << " now"
+              << (failed ? "; " + std::to_string(failed) + " with an input error, see cases.csv"
+                         : std::string())
+              << ")\n";
+  }
+  return outcome.interrupted ? 130 : 0;
+}
+
+Command add_sweep(CLI::App& app) {
+  struct Options {
+    std::string sweep, dir = "sweep-results";
+    int threads = 0;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand(
+      "sweep", "a design study: evaluate or optimize every case of a base problem's axes");
+  c->add_option("sweep", o->sweep, "the sweep file (JSON)")->required();
+  c->add_option("--out", o->dir, "the results folder (default sweep-results); rerun to resume");
+  c->add_option("--threads", o->threads, "threads per case (0, the default: every core)")
+      ->check(within(0, 1024, " (0: every core)"));
+  c->add_flag("--json", o->json, "print summary.json on standard output");
+  add_limit_options(c);
+  return {c, [o] { return run_sweep_command(o->sweep, o->dir, o->threads, o->json); }};
+}
+
 Command add_report(CLI::App& app) {
   struct Options {
     std::string input, out;
@@ -542,13 +606,22 @@ Command add_report(CLI::App& app) {
 
 }  // namespace
 
+int run(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  stplace::cli::mpi_start(argc, argv, g_rank, g_ranks);
+  const int status = run(argc, argv);
+  stplace::cli::mpi_stop();
+  return status;
+}
+
+int run(int argc, char** argv) {
   CLI::App app{"stplace: where to point the star trackers of an Earth-observation satellite"};
   app.set_version_flag("--version", std::string("stplace ") + stplace::version());
   app.require_subcommand(1);
   const std::vector<Command> commands = {add_check(app), add_evaluate(app), add_timeline(app),
                                          add_map(app),   add_draw(app),     add_optimize(app),
-                                         add_bench(app), add_report(app)};
+                                         add_bench(app), add_report(app),   add_sweep(app)};
   // Options given before the subcommand (`stplace --threads 1 evaluate f`) are its
   // options: the subcommand moves to the front. A misspelt subcommand gets a suggestion.
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -563,9 +636,10 @@ int main(int argc, char** argv) {
     for (const std::string& a : args) {
       if (a.empty() || a[0] == '-' || std::isdigit(static_cast<unsigned char>(a[0]))) continue;
       const std::string near = closest_name(a, kCommands);
-      std::cerr << "stplace: error: unknown command \"" << a << "\""
-                << (near.empty() ? "" : "; did you mean " + near + "?") << " (commands: check, "
-                << "evaluate, timeline, map, optimize, bench, report; --help for more)\n";
+      std::cerr
+          << "stplace: error: unknown command \"" << a << "\""
+          << (near.empty() ? "" : "; did you mean " + near + "?") << " (commands: check, "
+          << "evaluate, timeline, map, draw, optimize, bench, report, sweep; --help for more)\n";
       return kExitInput;
     }
   }
@@ -580,8 +654,12 @@ int main(int argc, char** argv) {
     return kExitInput;
   }
   try {
-    for (const Command& c : commands)
-      if (*c.app) return c.run();
+    for (const Command& c : commands) {
+      if (!*c.app) continue;
+      // Under mpirun only a sweep spreads over ranks; any other command runs on rank 0.
+      if (g_ranks > 1 && g_rank > 0 && c.app->get_name() != "sweep") return 0;
+      return c.run();
+    }
   } catch (const stplace::InputError& e) {
     std::cerr << "stplace: error: " << e.what() << "\n";
     return kExitInput;

@@ -15,6 +15,7 @@ those it lists:
     python      everything (the Python module, a front end like cli)
 
 Also: CGAL only in src/problem/region.cpp and src/model/structure.cpp, NLopt only in src/optimiser/,
+MPI (mpi.h) only in src/cli/mpi_sweep.cpp, pybind11 only in src/python/,
 Eigen and CGAL in no public header, and the kernels' private headers
 (src/model/kernels/) only inside src/model/.
 
@@ -68,6 +69,10 @@ def violations(root: pathlib.Path):
                 yield f"{rel}: the {layer} layer includes {included} from the {target} layer above it"
             if included.startswith("CGAL/") and rel not in CGAL_FILES:
                 yield f"{rel}: includes {included}; CGAL belongs in {' and '.join(CGAL_FILES)} alone"
+            if included == "mpi.h" and rel != "src/cli/mpi_sweep.cpp":
+                yield f"{rel}: includes mpi.h; MPI belongs in src/cli/mpi_sweep.cpp alone"
+            if included.startswith("pybind11/") and not rel.startswith("src/python/"):
+                yield f"{rel}: includes {included}; pybind11 belongs in src/python/ alone"
             if included.startswith("nlopt") and not rel.startswith("src/optimiser/"):
                 yield f"{rel}: includes {included}; NLopt belongs in src/optimiser/ alone"
             if rel.startswith("include/") and (included.startswith("Eigen/")

@@ -1,0 +1,111 @@
+// The sweep over MPI ranks: one rank hands out cases, the others run them (mpi_sweep.hpp).
+// What travels: a case index to a worker (8 bytes), its record back as JSON text (about
+// 1 kB); nothing else, so a case costs one round trip whatever its size.
+#include "cli/mpi_sweep.hpp"
+
+#include <cstdint>
+#include <cstdlib>
+#include <deque>
+#include <vector>
+
+#ifdef STPLACE_MPI
+#include <mpi.h>
+#endif
+
+namespace stplace::cli {
+
+#ifdef STPLACE_MPI
+
+namespace {
+bool g_started = false;
+constexpr int kTagWork = 1, kTagRecord = 2;
+constexpr std::uint64_t kStop = ~std::uint64_t{0};
+
+bool launched_by_mpi() {
+  for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_RANK", "SLURM_STEP_NUM_TASKS"})
+    if (std::getenv(v)) return true;
+  return false;
+}
+}  // namespace
+
+bool mpi_built() {
+  return true;
+}
+
+void mpi_start(int& argc, char**& argv, int& rank, int& size) {
+  rank = 0;
+  size = 1;
+  if (!launched_by_mpi()) return;
+  int provided = 0;
+  MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided);
+  g_started = true;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &size);
+}
+
+void mpi_stop() {
+  if (g_started) MPI_Finalize();
+  g_started = false;
+}
+
+SweepExecutor mpi_sweep_executor(const SweepSpec& spec, int threads, const std::atomic<bool>* stop,
+                                 int rank, int size) {
+  (void)spec;
+  (void)threads;
+  (void)rank;
+  return [stop, size](const std::vector<SweepCase>& pending,
+                      const std::function<void(const nlohmann::json&)>& finished) {
+    std::size_t next = 0, outstanding = 0;
+    const auto hand_out = [&](int worker) {
+      std::uint64_t what = kStop;
+      if (next < pending.size() && !(stop && stop->load())) {
+        what = pending[next++].index;
+        ++outstanding;
+      }
+      MPI_Send(&what, 1, MPI_UINT64_T, worker, kTagWork, MPI_COMM_WORLD);
+    };
+    for (int w = 1; w < size; ++w) hand_out(w);
+    while (outstanding > 0) {
+      MPI_Status status;
+      MPI_Probe(MPI_ANY_SOURCE, kTagRecord, MPI_COMM_WORLD, &status);
+      int length = 0;
+      MPI_Get_count(&status, MPI_CHAR, &length);
+      std::string text(static_cast<std::size_t>(length), '\0');
+      MPI_Recv(text.data(), length, MPI_CHAR, status.MPI_SOURCE, kTagRecord, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
+      --outstanding;
+      finished(nlohmann::json::parse(text));
+      hand_out(status.MPI_SOURCE);  // the next case, or stop
+    }
+  };
+}
+
+void mpi_sweep_worker(const SweepSpec& spec, int threads) {
+  const std::vector<SweepCase> cases = sweep_cases(spec);
+  for (;;) {
+    std::uint64_t index = kStop;
+    MPI_Recv(&index, 1, MPI_UINT64_T, 0, kTagWork, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+    if (index == kStop || index >= cases.size()) return;
+    const std::string text = run_sweep_case(spec, cases[index], threads).dump();
+    MPI_Send(text.data(), static_cast<int>(text.size()), MPI_CHAR, 0, kTagRecord, MPI_COMM_WORLD);
+  }
+}
+
+#else
+
+bool mpi_built() {
+  return false;
+}
+void mpi_start(int&, char**&, int& rank, int& size) {
+  rank = 0;
+  size = 1;
+}
+void mpi_stop() {}
+SweepExecutor mpi_sweep_executor(const SweepSpec&, int, const std::atomic<bool>*, int, int) {
+  return {};
+}
+void mpi_sweep_worker(const SweepSpec&, int) {}
+
+#endif
+
+}  // namespace stplace::cli

@@ -1,0 +1,29 @@
+#pragma once
+// MPI for the command line (Open MPI; the only file that includes mpi.h is
+// mpi_sweep.cpp, built when CMake finds MPI). Without MPI every function says so: one
+// process, rank 0 of 1.
+#include <atomic>
+#include <string>
+
+#include "stplace/output/sweep.hpp"
+
+namespace stplace::cli {
+
+/// Starts MPI when the process was launched by mpirun/srun (their environment says so);
+/// returns this process's rank and the number of ranks (0 and 1 otherwise).
+void mpi_start(int& argc, char**& argv, int& rank, int& size);
+/// Ends MPI if mpi_start started it.
+void mpi_stop();
+/// Whether the build has MPI at all.
+bool mpi_built();
+
+/// The sweep over ranks: rank 0 hands out cases one at a time (dynamic load balancing,
+/// the next case to whichever rank reports first) and journals every record it receives;
+/// every other rank runs the cases it is handed (each on `threads` threads) until told to
+/// stop. Returns rank 0's executor; on other ranks it runs the worker loop and returns {}.
+SweepExecutor mpi_sweep_executor(const SweepSpec& spec, int threads, const std::atomic<bool>* stop,
+                                 int rank, int size);
+/// Rank 0 only: the worker loop for ranks > 0 (called by every rank but rank 0).
+void mpi_sweep_worker(const SweepSpec& spec, int threads);
+
+}  // namespace stplace::cli

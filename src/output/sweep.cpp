@@ -1,0 +1,567 @@
+// stplace sweep: cases of a design study, journalled, run, summarised (sweep.hpp).
+#include "stplace/output/sweep.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+#include "problem/json_reader.hpp"
+#include "stplace/core/error.hpp"
+#include "stplace/model/rng.hpp"
+#include "stplace/output/plot.hpp"
+#include "stplace/problem/files.hpp"
+
+namespace stplace {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::size_t kMaxCases = 1000000;
+
+SweepAxis read_axis(const json& value, const std::string& path, bool& any_range) {
+  const ObjectReader r(value, path, {"name", "key", "keys", "values", "range", "integer"});
+  SweepAxis a;
+  r.exclusive("key", "keys");
+  if (const json* key = r.find("key")) {
+    a.keys.push_back(as_string(*key, r.path_of("key")));
+  } else if (const json* keys = r.find("keys")) {
+    if (!keys->is_array() || keys->empty())
+      throw InputError(r.path_of("keys"),
+                       "expected a non-empty list of key paths, got " + show(*keys));
+    for (std::size_t i = 0; i < keys->size(); ++i)
+      a.keys.push_back(as_string((*keys)[i], join_path(r.path_of("keys"), i)));
+  } else {
+    throw InputError(r.path_of("key"), "missing: the key path the axis sets (or keys: [...])");
+  }
+  for (const std::string& k : a.keys)
+    if (k.empty() || k.find('=') != std::string::npos)
+      throw InputError(r.path_of(a.keys.size() == 1 ? "key" : "keys"),
+                       "expected a key path like orbit.ltan_h, got " + show(json(k)));
+  a.name = r.string("name", a.keys.front());
+  r.exclusive("values", "range");
+  if (const json* values = r.find("values")) {
+    if (!values->is_array() || values->empty())
+      throw InputError(r.path_of("values"),
+                       "expected a non-empty list of values, got " + show(*values));
+    a.values.assign(values->begin(), values->end());
+  } else if (const json* range = r.find("range")) {
+    if (!range->is_array() || range->size() != 2)
+      throw InputError(r.path_of("range"), "expected [low, high], got " + show(*range));
+    a.lo = as_number((*range)[0], join_path(r.path_of("range"), std::size_t{0}), Range::any());
+    a.hi = as_number((*range)[1], join_path(r.path_of("range"), std::size_t{1}), Range::any());
+    if (!(a.hi > a.lo))
+      throw InputError(r.path_of("range"), "expected low < high, got " + show(*range));
+    a.has_range = true;
+    any_range = true;
+  } else {
+    throw InputError(r.path_of("values"),
+                     "missing: the axis's values (or a range for a Latin "
+                     "hypercube)");
+  }
+  a.integer = r.boolean("integer", false);
+  return a;
+}
+
+// A value as the sweep's files show it: a number, or its JSON text.
+std::string value_text(const json& v) {
+  if (v.is_string()) return v.get<std::string>();
+  return v.dump();
+}
+
+// The numbers that summarise a case, named for the CSV and the plots.
+json case_measures(const json& result, bool optimized) {
+  json m = json::object();
+  const json& figures = optimized ? result["validation"] : result;
+  m["objective"] = result["objective"];
+  if (optimized) m["validation_objective"] = figures["objective"];
+  for (const json& t : figures["trackers"]) m["t_rel_" + t["name"].get<std::string>()] = t["t_rel"];
+  const json& joint = figures["joint"];
+  for (std::size_t i = 0; i < joint["at_least"].size(); ++i)
+    m["at_least_" + std::to_string(i + 1)] = joint["at_least"][i];
+  for (std::size_t i = 0; i < joint["outages"].size(); ++i)
+    m["longest_outage_" + std::to_string(i + 1) + "_s"] = joint["outages"][i]["longest_s"];
+  if (result.contains("requirements_met")) m["requirements_met"] = result["requirements_met"];
+  if (optimized) m["evaluations"] = result["evaluations"];
+  return m;
+}
+
+json placement_of(const json& result) {
+  json p = json::object();
+  for (const json& t : result["trackers"])
+    p[t["name"].get<std::string>()] = {{"az_deg", t["az_deg"]}, {"el_deg", t["el_deg"]}};
+  return p;
+}
+
+}  // namespace
+
+SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
+                     const InputLimits& limits) {
+  const ObjectReader root(
+      document, "",
+      {"name", "comment", "description", "problem", "set", "axes", "design", "run", "optimize"});
+  SweepSpec s;
+  s.limits = limits;
+  s.name = root.string("name", "");
+  const std::string given = as_string(root.require("problem"), "problem");
+  fs::path path(given);
+  if (path.is_relative() && !sweep_directory.empty()) path = fs::path(sweep_directory) / path;
+  s.problem_path = path.lexically_normal().string();
+  try {
+    s.problem_text = read_text_file(s.problem_path, limits.max_file_bytes);
+  } catch (const InputError& e) {
+    throw InputError("problem", e.what());
+  }
+  if (const json* set = root.find("set")) {
+    if (!set->is_object()) throw InputError("set", "expected {\"key.path\": value, ...}");
+    for (auto it = set->begin(); it != set->end(); ++it)
+      s.fixed_overrides.push_back(it.key() + "=" + it.value().dump());
+  }
+  const json& axes = root.require("axes");
+  if (!axes.is_array() || axes.empty())
+    throw InputError("axes", "expected a non-empty list of axes, got " + show(axes));
+  bool any_range = false;
+  for (std::size_t i = 0; i < axes.size(); ++i)
+    s.axes.push_back(read_axis(axes[i], join_path("axes", i), any_range));
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < s.axes.size(); ++i)
+    if (!names.insert(s.axes[i].name).second)
+      throw InputError(join_path(join_path("axes", i), "name"),
+                       "two axes are named " + show(json(s.axes[i].name)));
+  const json* design = root.find("design");
+  if (design && design->is_object()) {
+    const ObjectReader d(*design, "design", {"latin_hypercube"});
+    const ObjectReader lh(d.require("latin_hypercube"), "design.latin_hypercube",
+                          {"samples", "seed"});
+    s.latin_hypercube = true;
+    s.samples = static_cast<std::size_t>(lh.integer("samples", 10, 1, kMaxCases));
+    s.seed = static_cast<std::uint64_t>(lh.integer("seed", 1, 0, 1LL << 62));
+    for (std::size_t i = 0; i < s.axes.size(); ++i)
+      if (!s.axes[i].has_range)
+        throw InputError(join_path(join_path("axes", i), "range"),
+                         "a Latin hypercube samples ranges: give [low, high] instead of values");
+  } else {
+    if (design && !(design->is_string() && design->get<std::string>() == "factorial"))
+      throw InputError("design",
+                       "expected \"factorial\" or {\"latin_hypercube\": {\"samples\": "
+                       "N, \"seed\": S}}, got " +
+                           show(*design));
+    for (std::size_t i = 0; i < s.axes.size(); ++i)
+      if (s.axes[i].has_range)
+        throw InputError(join_path(join_path("axes", i), "range"),
+                         "a factorial design takes listed values; a range needs design "
+                         "{\"latin_hypercube\": {...}}");
+    double cases = 1;
+    for (const SweepAxis& a : s.axes) cases *= static_cast<double>(a.values.size());
+    if (cases > static_cast<double>(kMaxCases))
+      throw InputError(
+          "axes", "the factorial has " + std::to_string(cases) + " cases; the limit is 1000000");
+  }
+  s.optimize = root.choice("run", "evaluate", {"evaluate", "optimize"}) == "optimize";
+  if (const json* o = root.find("optimize")) {
+    const ObjectReader r(*o, "optimize", {"algorithm", "max_evals", "starts", "seed"});
+    s.settings.algorithm = r.string("algorithm", "");
+    s.settings.max_evals = r.integer("max_evals", 0, 1, 100000000);
+    s.settings.starts = r.integer("starts", 0, 1, 100000);
+    s.settings.seed = r.integer("seed", -1, 0, 1LL << 62);
+    if (!s.optimize)
+      throw InputError("optimize", "has no effect with run \"evaluate\" (set run: \"optimize\")");
+  }
+  // Every case must at least parse: the first one is loaded here, so a key path that does
+  // not exist fails before anything runs.
+  const SweepCase first = sweep_cases(s).front();
+  load_problem_text(s.problem_text, s.problem_path, first.overrides,
+                    fs::path(s.problem_path).parent_path().string(), s.limits);
+  return s;
+}
+
+std::vector<SweepCase> sweep_cases(const SweepSpec& s) {
+  std::vector<SweepCase> cases;
+  const std::size_t n_axes = s.axes.size();
+  std::vector<std::vector<json>> values(n_axes);
+  std::size_t count = 1;
+  if (s.latin_hypercube) {
+    count = s.samples;
+    // Each axis: the N strata in a random order, a uniform point in each (McKay, Beckman
+    // and Conover 1979), from its own Philox stream.
+    for (std::size_t a = 0; a < n_axes; ++a) {
+      RandomStream random(s.seed, a);
+      std::vector<std::size_t> order(count);
+      for (std::size_t i = 0; i < count; ++i) order[i] = i;
+      for (std::size_t i = count; i-- > 1;) {  // Fisher-Yates
+        const auto j = static_cast<std::size_t>(random.uniform() * static_cast<double>(i + 1));
+        std::swap(order[i], order[std::min(j, i)]);
+      }
+      const SweepAxis& axis = s.axes[a];
+      for (std::size_t i = 0; i < count; ++i) {
+        const double u =
+            (static_cast<double>(order[i]) + random.uniform()) / static_cast<double>(count);
+        const double x = axis.lo + (axis.hi - axis.lo) * u;
+        values[a].push_back(axis.integer ? json(static_cast<long long>(std::llround(x))) : json(x));
+      }
+    }
+  } else {
+    for (const SweepAxis& a : s.axes) count *= a.values.size();
+  }
+  for (std::size_t i = 0; i < count; ++i) {
+    SweepCase c;
+    c.index = i;
+    c.overrides = s.fixed_overrides;
+    std::size_t rest = i;
+    std::vector<json> picked(n_axes);
+    for (std::size_t a = n_axes; a-- > 0;) {
+      if (s.latin_hypercube) {
+        picked[a] = values[a][i];
+      } else {
+        const std::size_t n = s.axes[a].values.size();
+        picked[a] = s.axes[a].values[rest % n];
+        rest /= n;
+      }
+    }
+    for (std::size_t a = 0; a < n_axes; ++a)
+      for (const std::string& key : s.axes[a].keys)
+        c.overrides.push_back(key + "=" + picked[a].dump());
+    c.values = std::move(picked);
+    cases.push_back(std::move(c));
+  }
+  return cases;
+}
+
+json run_sweep_case(const SweepSpec& s, const SweepCase& c, int threads) {
+  json record = {{"case", c.index}, {"overrides", c.overrides}};
+  json values = json::object();
+  for (std::size_t a = 0; a < s.axes.size(); ++a) values[s.axes[a].name] = c.values[a];
+  record["values"] = values;
+  try {
+    std::vector<std::string> overrides = c.overrides;
+    if (s.optimize)
+      for (const std::string& o : optimizer_overrides(s.settings)) overrides.push_back(o);
+    const LoadedProblem l =
+        load_problem_text(s.problem_text, s.problem_path, overrides,
+                          fs::path(s.problem_path).parent_path().string(), s.limits);
+    record["problem_sha256"] = sha256_hex(resolved_json(l.problem).dump());
+    if (s.optimize) {
+      const StudyResult study = optimise_placement(l.problem, threads);
+      json result = optimize_result_json(l, study);
+      record["measures"] = case_measures(result, true);
+      record["placement"] = placement_of(result);
+    } else {
+      const json result = evaluate_result_json(l, evaluate_loaded(l, false, threads));
+      record["measures"] = case_measures(result, false);
+      record["placement"] = placement_of(result);
+    }
+  } catch (const InputError& e) {
+    record["error"] = e.what();
+  }
+  return record;
+}
+
+SweepOutcome run_sweep(const SweepSpec& s, const std::string& dir, int threads,
+                       const std::atomic<bool>* stop, const SweepExecutor& executor) {
+  fs::create_directories(dir);
+  const fs::path journal = fs::path(dir) / "cases.jsonl";
+  const std::vector<SweepCase> cases = sweep_cases(s);
+  std::map<std::size_t, json> done;
+  bool ends_in_newline = true;
+  if (fs::exists(journal)) {
+    std::ifstream in(journal, std::ios::binary);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ends_in_newline = text.empty() || text.back() == '\n';
+    std::istringstream lines(text);
+    std::string line;
+    std::size_t number = 0;
+    while (std::getline(lines, line)) {
+      ++number;
+      json r = json::parse(line, nullptr, false);
+      // A line cut by a kill does not parse: that case runs again.
+      if (r.is_discarded() || !r.is_object() || !r.contains("case")) continue;
+      const auto index = r["case"].get<std::size_t>();
+      if (index >= cases.size() || r["overrides"] != json(cases[index].overrides))
+        throw InputError(journal.string(), "line " + std::to_string(number) +
+                                               " is a case of another sweep (its overrides "
+                                               "differ); give another --out folder");
+      done[index] = std::move(r);
+    }
+  }
+  SweepOutcome out;
+  out.planned = cases.size();
+  out.reused = done.size();
+  std::vector<SweepCase> pending;
+  for (const SweepCase& c : cases)
+    if (!done.count(c.index)) pending.push_back(c);
+  {
+    std::ofstream append(journal, std::ios::app | std::ios::binary);
+    if (!ends_in_newline) append << "\n";  // the cut line's rest stays on a line of its own
+    const auto finished = [&](const json& record) {
+      append << record.dump() << "\n";
+      append.flush();
+      done[record["case"].get<std::size_t>()] = record;
+      ++out.run_now;
+    };
+    if (executor) {
+      executor(pending, finished);
+    } else {
+      for (const SweepCase& c : pending) {
+        if (stop && stop->load()) break;
+        finished(run_sweep_case(s, c, threads));
+      }
+    }
+  }
+  out.interrupted = done.size() < cases.size();
+  for (auto& [index, record] : done) out.records.push_back(record);
+  return out;
+}
+
+namespace {
+
+bool numeric_axis(const SweepSpec& s, std::size_t a, const std::vector<json>& records) {
+  for (const json& r : records)
+    if (!r["values"][s.axes[a].name].is_number()) return false;
+  return true;
+}
+
+std::string plot_name(std::string text) {
+  for (char& ch : text)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_') ch = '_';
+  return text;
+}
+
+const std::vector<std::string> kColours = {"#4e79a7", "#f28e2b", "#e15759", "#76b7b2",
+                                           "#59a14f", "#edc948", "#b07aa1", "#ff9da7"};
+
+// A two-axis factorial as a grid of coloured cells (viridis over the measure's range),
+// each with its value written in it: the axes' values are categories, so every column
+// and row is labelled with its own value rather than with ticks.
+std::string case_grid_svg(const SweepSpec& s, const std::vector<json>& ok,
+                          const std::string& measure) {
+  const std::size_t nx = s.axes[0].values.size(), ny = s.axes[1].values.size();
+  std::vector<double> v(nx * ny, std::nan(""));
+  double lo = 1e300, hi = -1e300;
+  for (const json& r : ok) {
+    const json& x = r["measures"][measure];
+    if (!x.is_number()) continue;
+    v[r["case"].get<std::size_t>()] = x.get<double>();  // [i0 * n1 + i1]
+    lo = std::min(lo, x.get<double>());
+    hi = std::max(hi, x.get<double>());
+  }
+  const double cw = 90, ch = 44, left = 150, top = 60;
+  const double width = left + cw * static_cast<double>(nx) + 30;
+  const double height = top + ch * static_cast<double>(ny) + 70;
+  char text[64], lo_text[32], hi_text[32];
+  std::snprintf(lo_text, sizeof lo_text, "%.4f", lo);
+  std::snprintf(hi_text, sizeof hi_text, "%.4f", hi);
+  std::ostringstream g;
+  g << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << width << "\" height=\"" << height
+    << "\" font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" "
+       "fill=\"white\"/>\n<text x=\"10\" y=\"22\" font-size=\"14\" font-weight=\"bold\">"
+    << plot::xml_escape(measure) << " of every case</text>\n<text x=\"10\" y=\"40\" fill=\"#555\">"
+    << "colour from " << lo_text << " (dark) to " << hi_text << " (bright)</text>\n";
+  for (std::size_t i = 0; i < nx; ++i)
+    for (std::size_t k = 0; k < ny; ++k) {
+      const double x = left + cw * static_cast<double>(i);
+      const double y = top + ch * static_cast<double>(ny - 1 - k);  // the second axis upwards
+      const double value = v[i * ny + k];
+      const double t = hi > lo ? (value - lo) / (hi - lo) : 1.0;
+      g << "<rect x=\"" << x << "\" y=\"" << y << "\" width=\"" << cw - 2 << "\" height=\""
+        << ch - 2 << "\" fill=\""
+        << (std::isfinite(value) ? plot::viridis(t) : std::string("#dddddd")) << "\"/>\n";
+      std::snprintf(text, sizeof text, std::isfinite(value) ? "%.4f" : "error", value);
+      g << "<text x=\"" << x + cw / 2 - 1 << "\" y=\"" << y + ch / 2 + 4
+        << "\" text-anchor=\"middle\" fill=\"" << (t > 0.55 ? "black" : "white") << "\">" << text
+        << "</text>\n";
+    }
+  for (std::size_t i = 0; i < nx; ++i)
+    g << "<text x=\"" << left + cw * (static_cast<double>(i) + 0.5) << "\" y=\""
+      << top + ch * static_cast<double>(ny) + 16 << "\" text-anchor=\"middle\">"
+      << plot::xml_escape(value_text(s.axes[0].values[i])) << "</text>\n";
+  for (std::size_t k = 0; k < ny; ++k)
+    g << "<text x=\"" << left - 8 << "\" y=\""
+      << top + ch * (static_cast<double>(ny - 1 - k) + 0.5) + 4 << "\" text-anchor=\"end\">"
+      << plot::xml_escape(value_text(s.axes[1].values[k])) << "</text>\n";
+  g << "<text x=\"" << left + cw * static_cast<double>(nx) / 2 << "\" y=\""
+    << top + ch * static_cast<double>(ny) + 40 << "\" text-anchor=\"middle\">"
+    << plot::xml_escape(s.axes[0].name) << "</text>\n<text x=\"14\" y=\""
+    << top + ch * static_cast<double>(ny) / 2 << "\">" << plot::xml_escape(s.axes[1].name)
+    << "</text>\n</svg>\n";
+  return g.str();
+}
+
+}  // namespace
+
+void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::string& dir) {
+  const fs::path folder(dir);
+  fs::create_directories(folder / "plots");
+  // The journal, sorted: the same bytes whatever order the cases finished in.
+  std::string sorted;
+  for (const json& r : o.records) sorted += r.dump() + "\n";
+  write_file_atomically((folder / "cases.jsonl").string(), sorted);
+
+  // The measures' names in the order the first case with measures gives them.
+  std::vector<std::string> measures, trackers;
+  for (const json& r : o.records)
+    if (r.contains("measures")) {
+      for (auto it = r["measures"].begin(); it != r["measures"].end(); ++it)
+        if (std::find(measures.begin(), measures.end(), it.key()) == measures.end())
+          measures.push_back(it.key());
+      for (auto it = r["placement"].begin(); it != r["placement"].end(); ++it)
+        if (std::find(trackers.begin(), trackers.end(), it.key()) == trackers.end())
+          trackers.push_back(it.key());
+    }
+  std::ostringstream csv;
+  csv << "case";
+  for (const SweepAxis& a : s.axes) csv << "," << a.name;
+  for (const std::string& m : measures) csv << "," << m;
+  for (const std::string& t : trackers) csv << "," << t << "_az_deg," << t << "_el_deg";
+  csv << ",problem_sha256,error\n";
+  const auto cell = [](const json& v) {
+    if (v.is_null()) return std::string();
+    if (v.is_string()) return "\"" + v.get<std::string>() + "\"";
+    if (v.is_boolean()) return std::string(v.get<bool>() ? "1" : "0");
+    return v.dump();
+  };
+  for (const json& r : o.records) {
+    csv << r["case"].get<std::size_t>();
+    for (const SweepAxis& a : s.axes) csv << "," << cell(r["values"][a.name]);
+    for (const std::string& m : measures)
+      csv << "," << (r.contains("measures") ? cell(r["measures"].value(m, json())) : "");
+    for (const std::string& t : trackers) {
+      const json p =
+          r.contains("placement") ? r["placement"].value(t, json::object()) : json::object();
+      csv << "," << cell(p.value("az_deg", json())) << "," << cell(p.value("el_deg", json()));
+    }
+    std::string error = r.value("error", "");
+    std::replace(error.begin(), error.end(), '"', '\'');
+    csv << "," << r.value("problem_sha256", "") << "," << (error.empty() ? "" : "\"" + error + "\"")
+        << "\n";
+  }
+  write_file_atomically((folder / "cases.csv").string(), csv.str());
+
+  // Figures: each numeric measure against each numeric axis (one line per value of the
+  // other axis when there are two), and a heat map of the first measure over two axes.
+  std::vector<std::string> figures;  // file names
+  std::vector<json> ok;
+  for (const json& r : o.records)
+    if (r.contains("measures")) ok.push_back(r);
+  const std::string headline = s.optimize ? "validation_objective" : "objective";
+  std::vector<std::string> plotted = {headline};
+  for (const std::string& m : measures)
+    if (m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0) plotted.push_back(m);
+  for (std::size_t a = 0; a < s.axes.size() && !ok.empty(); ++a) {
+    if (!numeric_axis(s, a, ok)) continue;
+    const std::size_t other = s.axes.size() == 2 ? 1 - a : s.axes.size();
+    for (const std::string& m : plotted) {
+      plot::LineChart chart;
+      chart.title = m + " against " + s.axes[a].name +
+                    (other < s.axes.size() ? ", a line for each " + s.axes[other].name : "");
+      chart.x_label = s.axes[a].name;
+      chart.y_label = m;
+      std::map<std::string, plot::Series> by_other;
+      for (const json& r : ok) {
+        const json& v = r["measures"][m];
+        if (!v.is_number()) continue;
+        const std::string group =
+            other < s.axes.size() ? value_text(r["values"][s.axes[other].name]) : m;
+        plot::Series& series = by_other[group];
+        series.label = group;
+        series.points.push_back({r["values"][s.axes[a].name].get<double>(), v.get<double>()});
+      }
+      std::size_t k = 0;
+      for (auto& [group, series] : by_other) {
+        std::sort(series.points.begin(), series.points.end(),
+                  [](const plot::Point& p, const plot::Point& q) { return p.x < q.x; });
+        series.color = kColours[k++ % kColours.size()];
+        chart.series.push_back(series);
+      }
+      if (chart.series.empty()) continue;
+      const std::string file =
+          "plots/" + plot_name(m) + "_vs_" + plot_name(s.axes[a].name) + ".svg";
+      write_file_atomically((folder / file).string(), plot::line_chart_svg(chart));
+      figures.push_back(file);
+    }
+  }
+  if (!s.latin_hypercube && s.axes.size() == 2 && !ok.empty()) {
+    const std::string file = "plots/" + plot_name(headline) + "_grid.svg";
+    write_file_atomically((folder / file).string(), case_grid_svg(s, ok, headline));
+    figures.insert(figures.begin(), file);
+  }
+
+  // summary.json: what ran, and the best case of every numeric measure.
+  json summary = {{"name", s.name},
+                  {"problem", s.problem_path},
+                  {"run", s.optimize ? "optimize" : "evaluate"},
+                  {"design", s.latin_hypercube ? "latin_hypercube" : "factorial"},
+                  {"cases_planned", o.planned},
+                  {"cases_done", o.records.size()},
+                  {"cases_failed", o.records.size() - ok.size()},
+                  {"complete", !o.interrupted},
+                  {"measures", measures},
+                  {"figures", figures}};
+  json axes = json::array();
+  for (const SweepAxis& a : s.axes) axes.push_back({{"name", a.name}, {"keys", a.keys}});
+  summary["axes"] = axes;
+  json best = json::object();
+  for (const std::string& m : measures) {
+    const json* top = nullptr;
+    for (const json& r : ok) {
+      const json& v = r["measures"][m];
+      if (v.is_number() && (!top || v.get<double>() > (*top)["measures"][m].get<double>()))
+        top = &r;
+    }
+    if (top)
+      best[m] = {
+          {"case", (*top)["case"]}, {"value", (*top)["measures"][m]}, {"values", (*top)["values"]}};
+  }
+  summary["highest"] = best;
+  write_file_atomically((folder / "summary.json").string(), summary.dump(2) + "\n");
+
+  // index.html: the table and the figures, self-contained.
+  std::ostringstream html;
+  const auto esc = plot::xml_escape;
+  html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>stplace sweep: "
+       << esc(s.name) << "</title>\n<style>body{font-family:sans-serif;margin:2em;max-width:72em}"
+       << "table{border-collapse:collapse;font-size:0.85em}td,th{border:1px solid #ccc;padding:"
+       << "2px 6px;text-align:right}th{background:#eee}.fig{display:inline-block;margin:0.5em}"
+       << "</style></head><body>\n<h1>Sweep: " << esc(s.name.empty() ? "(unnamed)" : s.name)
+       << "</h1>\n<p>Base problem <code>" << esc(s.problem_path) << "</code>; "
+       << (s.latin_hypercube ? "Latin hypercube of " + std::to_string(s.samples) + " cases"
+                             : "full factorial of " + std::to_string(o.planned) + " cases")
+       << ", each "
+       << (s.optimize ? "optimised (the measures are on the validation's fresh "
+                        "random streams, except <code>objective</code>, in-sample)"
+                      : "evaluated")
+       << ". " << o.records.size() << " of " << o.planned << " done"
+       << (o.interrupted ? " (interrupted: rerun the same command to finish)" : "") << ".</p>\n";
+  for (const std::string& f : figures) {
+    std::ifstream in(folder / f);
+    std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto start = svg.find("<svg");
+    html << "<div class=\"fig\">" << (start == std::string::npos ? svg : svg.substr(start))
+         << "</div>\n";
+  }
+  html << "<h2>Cases</h2>\n<table><tr><th>case</th>";
+  for (const SweepAxis& a : s.axes) html << "<th>" << esc(a.name) << "</th>";
+  for (const std::string& m : plotted) html << "<th>" << esc(m) << "</th>";
+  html << "</tr>\n";
+  for (const json& r : o.records) {
+    html << "<tr><td>" << r["case"].get<std::size_t>() << "</td>";
+    for (const SweepAxis& a : s.axes)
+      html << "<td>" << esc(value_text(r["values"][a.name])) << "</td>";
+    for (const std::string& m : plotted) {
+      const json v = r.contains("measures") ? r["measures"].value(m, json()) : json();
+      char text[32] = "";
+      if (v.is_number()) std::snprintf(text, sizeof text, "%.4f", v.get<double>());
+      html << "<td>" << (r.contains("error") ? "error" : text) << "</td>";
+    }
+    html << "</tr>\n";
+  }
+  html << "</table>\n<p>Files: <code>cases.jsonl</code> (every case: values, overrides, the "
+          "resolved problem's SHA-256, measures, placement), <code>cases.csv</code>, "
+          "<code>summary.json</code>, <code>plots/</code>.</p>\n</body></html>\n";
+  write_file_atomically((folder / "index.html").string(), html.str());
+}
+
+}  // namespace stplace

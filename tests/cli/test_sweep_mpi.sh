@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# stplace sweep over MPI ranks: the files are the same bytes with 1, 2, 3 and more ranks
+# than cases as on one process, and a sweep whose rank is killed mid-run completes on the
+# rerun with the same bytes again. Usage: test_sweep_mpi.sh STPLACE SOURCE_DIR MPIEXEC
+set -euo pipefail
+stplace="$1" source="$2" mpiexec="$3"
+sweep="$source/tests/data/sweeps/small_optimize.json"
+work="$(mktemp -d)"
+trap 'rm -rf "$work"' EXIT
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+same() {  # the result files of two folders, byte for byte
+  for f in cases.jsonl cases.csv summary.json index.html; do
+    cmp -s "$1/$f" "$2/$f" || { echo "FAIL: $1/$f differs from $2/$f"; exit 1; }
+  done
+}
+"$stplace" sweep "$sweep" --out "$work/one" --threads 1 >/dev/null
+test "$(wc -l < "$work/one/cases.jsonl")" -eq 8
+for n in 1 2 3 10; do
+  "$mpiexec" -n "$n" "$stplace" sweep "$sweep" --out "$work/n$n" --threads 1 >/dev/null
+  same "$work/one" "$work/n$n"
+  echo "ranks $n: the same files"
+done
+
+# A worker killed mid-run: mpirun ends the job; the journal keeps every finished case.
+"$mpiexec" -n 3 "$stplace" sweep "$sweep" --out "$work/killed" --threads 1 >/dev/null 2>&1 &
+job=$!
+for _ in $(seq 1 600); do
+  [[ -s "$work/killed/cases.jsonl" ]] && break
+  sleep 0.05
+done
+victim=""
+for pid in $(pgrep -f "stplace sweep $sweep --out $work/killed" || true); do
+  # rank 0 is the process that holds the journal open; kill another
+  if ! ls -l "/proc/$pid/fd" 2>/dev/null | grep -q cases.jsonl; then
+    if [[ "$(cat /proc/$pid/comm 2>/dev/null)" == stplace ]]; then victim=$pid; break; fi
+  fi
+done
+if [[ -n "$victim" ]]; then kill -9 "$victim"; fi
+wait "$job" && echo "note: the job finished before a rank could be killed" || true
+kept=$(grep -c '"case"' "$work/killed/cases.jsonl" || true)
+echo "killed rank ${victim:-none}; the journal kept $kept of 8 cases"
+"$stplace" sweep "$sweep" --out "$work/killed" --threads 1 >/dev/null
+same "$work/one" "$work/killed"
+echo "rerun after the kill: the same files"

@@ -1,0 +1,186 @@
+// stplace sweep (sweep.hpp): the cases of a factorial and of a Latin hypercube, bad
+// sweep files, cases whose values are invalid, and resuming after a kill.
+#include "stplace/output/sweep.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "stplace/core/error.hpp"
+
+namespace stplace {
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+const std::string kProblems = std::string(STPLACE_SOURCE_DIR) + "/problems";
+
+json sweep(json axes, json extra = json::object()) {
+  json d = {{"problem", "sso500_imager.json"}, {"axes", std::move(axes)}};
+  for (auto it = extra.begin(); it != extra.end(); ++it) d[it.key()] = it.value();
+  return d;
+}
+
+std::string error_of(const json& d) {
+  try {
+    load_sweep(d, kProblems);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+TEST(Sweep, FactorialCasesVaryTheLastAxisFastest) {
+  const SweepSpec s = load_sweep(
+      sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {6, 12}}},
+                         {{"name", "sun"},
+                          {"keys", {"trackers.0.sun_margin_deg", "trackers.1.sun_margin_deg"}},
+                          {"values", {40, 50, 60}}}}),
+            {{"set", {{"simulation.replications", 2}}}}),
+      kProblems);
+  const std::vector<SweepCase> cases = sweep_cases(s);
+  ASSERT_EQ(cases.size(), 6u);
+  EXPECT_EQ(cases[1].values[0], 6);
+  EXPECT_EQ(cases[1].values[1], 50);
+  EXPECT_EQ(cases[3].values[0], 12);
+  EXPECT_EQ(cases[3].values[1], 40);
+  EXPECT_EQ(
+      cases[5].overrides,
+      (std::vector<std::string>{"simulation.replications=2", "orbit.ltan_h=12",
+                                "trackers.0.sun_margin_deg=60", "trackers.1.sun_margin_deg=60"}));
+}
+
+TEST(Sweep, LatinHypercubeHasOneSampleInEveryStratumOfEveryAxis) {
+  const json axes = json::array({{{"key", "orbit.ltan_h"}, {"range", {6, 12}}},
+                                 {{"key", "trackers.0.fov_deg"}, {"range", {10, 30}}}});
+  const SweepSpec s = load_sweep(
+      sweep(axes, {{"design", {{"latin_hypercube", {{"samples", 12}, {"seed", 5}}}}}}), kProblems);
+  const std::vector<SweepCase> cases = sweep_cases(s);
+  ASSERT_EQ(cases.size(), 12u);
+  for (std::size_t a = 0; a < 2; ++a) {
+    const double lo = a == 0 ? 6 : 10, hi = a == 0 ? 12 : 30;
+    std::set<int> strata;
+    for (const SweepCase& c : cases) {
+      const double u = (c.values[a].get<double>() - lo) / (hi - lo);
+      ASSERT_GE(u, 0.0);
+      ASSERT_LT(u, 1.0);
+      strata.insert(static_cast<int>(u * 12));
+    }
+    EXPECT_EQ(strata.size(), 12u) << "axis " << a;  // each of the 12 strata exactly once
+  }
+  // The seed decides the design: the same seed the same cases, another seed others.
+  EXPECT_EQ(sweep_cases(s)[4].values, cases[4].values);
+  SweepSpec other = s;
+  other.seed = 6;
+  EXPECT_NE(sweep_cases(other)[4].values, cases[4].values);
+}
+
+TEST(Sweep, BadSweepFilesNameTheKey) {
+  EXPECT_NE(error_of({{"problem", "sso500_imager.json"}}).find("axes"), std::string::npos);
+  EXPECT_NE(error_of(sweep(json::array())).find("axes: expected a non-empty list"),
+            std::string::npos);
+  EXPECT_NE(error_of(sweep(json::array({{{"values", {1}}}}))).find("axes.0.key: missing"),
+            std::string::npos);
+  EXPECT_NE(error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"range", {6, 12}}}})))
+                .find("axes.0.range: a factorial design takes listed values"),
+            std::string::npos);
+  EXPECT_NE(error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"range", {12, 6}}}}),
+                           {{"design", {{"latin_hypercube", {{"samples", 3}}}}}}))
+                .find("low < high"),
+            std::string::npos);
+  EXPECT_NE(error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {6}}}}),
+                           {{"run", "optimise_it"}}))
+                .find("run"),
+            std::string::npos);
+  EXPECT_NE(error_of(sweep(json::array({{{"key", "orbit.no_such_key"}, {"values", {6}}}})))
+                .find("orbit.no_such_key"),
+            std::string::npos);
+  json missing = sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {6}}}}));
+  missing["problem"] = "no_such_problem.json";
+  EXPECT_NE(error_of(missing).find("problem"), std::string::npos);
+}
+
+TEST(Sweep, AnInvalidCaseIsRecordedNotFatal) {
+  const SweepSpec s = load_sweep(
+      sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {10.5, 30}}}}),
+            {{"set", {{"simulation.replications", 1}, {"simulation.duration_s", 6000}}}}),
+      kProblems);
+  const std::vector<SweepCase> cases = sweep_cases(s);
+  const json good = run_sweep_case(s, cases[0], 1), bad = run_sweep_case(s, cases[1], 1);
+  EXPECT_TRUE(good.contains("measures"));
+  EXPECT_EQ(good["measures"]["objective"].get<double>() > 0, true);
+  EXPECT_EQ(good["problem_sha256"].get<std::string>().size(), 64u);
+  ASSERT_TRUE(bad.contains("error"));
+  EXPECT_NE(bad["error"].get<std::string>().find("orbit.ltan_h"), std::string::npos);
+}
+
+std::string read(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Sweep, ResumesAfterACutLineToTheSameFiles) {
+  const SweepSpec s = load_sweep(
+      sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {6, 9, 12}}},
+                         {{"key", "trackers.0.fov_deg"}, {"values", {16, 24}}}}),
+            {{"set", {{"simulation.replications", 2}, {"simulation.duration_s", 12000}}}}),
+      kProblems);
+  const fs::path base = fs::temp_directory_path() / "stplace_test_sweep";
+  fs::remove_all(base);
+  const std::string whole = (base / "whole").string(), cut = (base / "cut").string();
+  const SweepOutcome all = run_sweep(s, whole, 2, nullptr);
+  write_sweep_outputs(s, all, whole);
+  EXPECT_EQ(all.run_now, 6u);
+  EXPECT_FALSE(all.interrupted);
+  // Stopped after nothing: the stop flag is honoured and nothing is lost.
+  std::atomic<bool> stop{true};
+  const SweepOutcome none = run_sweep(s, cut, 2, &stop);
+  EXPECT_TRUE(none.interrupted);
+  EXPECT_EQ(none.run_now, 0u);
+  // Two cases finished and a third cut mid-line, in another order than the sweep's.
+  const std::string journal = read(fs::path(whole) / "cases.jsonl");
+  std::vector<std::string> lines;
+  std::istringstream in(journal);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  std::ofstream(fs::path(cut) / "cases.jsonl", std::ios::binary)
+      << lines[4] << "\n"
+      << lines[1] << "\n"
+      << lines[2].substr(0, lines[2].size() / 2);
+  const SweepOutcome resumed = run_sweep(s, cut, 2, nullptr);
+  EXPECT_EQ(resumed.reused, 2u);
+  EXPECT_EQ(resumed.run_now, 4u);
+  write_sweep_outputs(s, resumed, cut);
+  for (const char* f : {"cases.jsonl", "cases.csv", "summary.json", "index.html"})
+    EXPECT_EQ(read(fs::path(whole) / f), read(fs::path(cut) / f)) << f;
+  // A journal of another sweep is refused.
+  SweepSpec other = s;
+  other.axes[0].values = {7, 9, 12};
+  EXPECT_THROW(run_sweep(other, cut, 2, nullptr), InputError);
+  fs::remove_all(base);
+}
+
+TEST(Sweep, TheShippedTestHypercubeRunsEveryCase) {
+  const std::string dir = std::string(STPLACE_SOURCE_DIR) + "/tests/data/sweeps";
+  std::ifstream in(dir + "/lhs_evaluate.json");
+  const SweepSpec s = load_sweep(json::parse(in), dir);
+  const fs::path out = fs::temp_directory_path() / "stplace_test_sweep_lhs";
+  fs::remove_all(out);
+  const SweepOutcome o = run_sweep(s, out.string(), 2, nullptr);
+  write_sweep_outputs(s, o, out.string());
+  ASSERT_EQ(o.records.size(), 7u);
+  for (const json& r : o.records) {
+    EXPECT_TRUE(r.contains("measures")) << r.dump();
+    EXPECT_TRUE(r["values"]["simulation.seed"].is_number_integer());
+  }
+  // A hypercube has no grid: line charts only, every one a valid SVG file.
+  EXPECT_FALSE(fs::exists(out / "plots" / "objective_grid.svg"));
+  EXPECT_TRUE(fs::exists(out / "plots" / "objective_vs_altitude_km.svg"));
+  fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace stplace
