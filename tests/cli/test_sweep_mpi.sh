@@ -21,6 +21,20 @@ for n in 1 2 3 10; do
   echo "ranks $n: the same files"
 done
 
+# A case is the optimize run of its problem: case 5 (ltan_h 10.5, fov_deg 24) by hand.
+"$stplace" optimize "$source/problems/sso500_imager.json" --json --threads 1 \
+  --set simulation.replications=4 --set simulation.duration_s=43200 \
+  --set orbit.ltan_h=10.5 --set trackers.0.fov_deg=24 --max-evals 150 --starts 2 > "$work/by_hand.json"
+python3 - "$work/one/cases.jsonl" "$work/by_hand.json" <<'EOF'
+import json, sys
+case = [json.loads(l) for l in open(sys.argv[1])][5]
+alone = json.load(open(sys.argv[2]))
+assert case["values"] == {"orbit.ltan_h": 10.5, "fov_deg": 24}, case["values"]
+assert case["measures"]["objective"] == alone["objective"], (case["measures"], alone["objective"])
+assert case["measures"]["validation_objective"] == alone["validation"]["objective"]
+print("case 5 is the optimize run of its problem:", alone["objective"])
+EOF
+
 # A worker killed mid-run: mpirun ends the job; the journal keeps every finished case.
 "$mpiexec" -n 3 "$stplace" sweep "$sweep" --out "$work/killed" --threads 1 >/dev/null 2>&1 &
 job=$!
