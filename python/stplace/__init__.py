@@ -21,7 +21,8 @@ from typing import Any, Callable, Iterable, Mapping, Optional, Sequence, Tuple, 
 from . import _stplace
 
 __version__ = _stplace.__version__
-__all__ = ["load", "Problem", "InputError", "Interrupted", "ProblemWarning", "__version__"]
+__all__ = ["load", "sweep", "Problem", "InputError", "Interrupted", "ProblemWarning",
+           "__version__"]
 
 InputError = _stplace.InputError
 InputError.__module__ = "stplace"
@@ -80,6 +81,29 @@ def load(source: Source, set=None, *, strict: bool = False,
     if base_directory is not None:
         folder = _os.fspath(base_directory)
     return Problem(text, name, _assignments(set), folder, strict, max_steps or 0.0)
+
+
+def sweep(source: Source, out: str, *, threads: int = 0) -> dict:
+    """``stplace sweep SWEEP --out OUT`` (docs/sweeps.md): runs every case ``out`` does not
+    hold yet and writes its files there; returns ``{"summary": ..., "cases": [...]}``,
+    the summary.json document and every case's record (sorted by case).
+
+    source: a sweep file's path, its JSON text, or a dict (its ``problem`` path is then
+    taken from the working directory). Ctrl-C stops after the case under way and raises
+    :class:`Interrupted` with the same dict as ``result``; rerun to resume.
+    """
+    if isinstance(source, Mapping):
+        text, name, folder = _json.dumps(source), "<dict>", ""
+    elif isinstance(source, str) and source.lstrip().startswith("{"):
+        text, name, folder = source, "<text>", ""
+    else:
+        name = _os.fspath(source)
+        text, folder = _stplace.read_text_file(name), _os.path.dirname(name)
+    summary, cases, interrupted = _stplace.sweep(text, name, folder, _os.fspath(out), int(threads))
+    result = {"summary": summary, "cases": cases}
+    if interrupted:
+        raise Interrupted(result)
+    return result
 
 
 class Problem:

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
+#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,6 +25,7 @@
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/study_report.hpp"
+#include "stplace/output/sweep.hpp"
 #include "stplace/problem/files.hpp"
 #include "stplace/simulation/simulation.hpp"
 
@@ -274,6 +276,42 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
   return py::make_tuple(to_python(j), interrupted_by_signal);
 }
 
+// A sweep (sweep.hpp) from its JSON text: runs what `out` does not hold yet, writes the
+// files, returns (summary.json as a dict, every record as a list of dicts, stopped by Ctrl-C).
+py::tuple sweep(const std::string& text, const std::string& name, const std::string& folder,
+                const std::string& out, int threads) {
+  const InputLimits limits;
+  SweepSpec spec;
+  SweepOutcome outcome;
+  bool interrupted_by_signal = false;
+  std::atomic<bool> stop{false};
+  {
+    py::gil_scoped_release release;
+    spec = load_sweep(parse_json_text(text, name, limits), folder, limits);
+    const SweepExecutor here = [&](const std::vector<SweepCase>& pending,
+                                   const std::function<void(const json&)>& finished) {
+      for (const SweepCase& c : pending) {
+        {
+          py::gil_scoped_acquire acquire;
+          if (PyErr_CheckSignals() != 0) {
+            PyErr_Clear();
+            interrupted_by_signal = true;
+          }
+        }
+        if (interrupted_by_signal) break;
+        finished(run_sweep_case(spec, c, threads));
+      }
+    };
+    outcome = run_sweep(spec, out, threads, &stop, here);
+    write_sweep_outputs(spec, outcome, out);
+  }
+  std::ifstream in(out + "/summary.json");
+  const json summary = json::parse(in);
+  py::list records;
+  for (const json& r : outcome.records) records.append(to_python(r));
+  return py::make_tuple(to_python(summary), records, interrupted_by_signal);
+}
+
 }  // namespace
 
 PYBIND11_MODULE(_stplace, m) {
@@ -324,6 +362,7 @@ PYBIND11_MODULE(_stplace, m) {
       .def("draw", [](const Loaded& l) { return spacecraft_svg(l.loaded.problem); })
       .def("optimize", &optimize);
   m.def("load", &load);
+  m.def("sweep", &sweep);
   m.def("optimizer_overrides",
         [](const std::string& algorithm, long long max_evals, long long starts, long long seed) {
           OptimizeSettings s;

@@ -237,3 +237,16 @@ def test_ccsds_files_from_both_front_ends_replay_the_flight(cli, tmp_path):
         p.with_set({"simulation.replications": 2, "simulation.epoch_spread_days": 30,
                     "orbit": {"oem_file": str(tmp_path / "py.oem")}})
     assert e.value.key_path == "orbit.oem_file" and "covers" in e.value.message
+
+
+def test_sweep_is_the_command_lines(cli, tmp_path):
+    sweep = "tests/data/sweeps/lhs_evaluate.json"
+    cli("sweep", sweep, "--out", tmp_path / "cli", "--threads", "1")
+    got = stplace.sweep(sweep, tmp_path / "py", threads=2)
+    for f in ("cases.jsonl", "cases.csv", "summary.json"):
+        assert (tmp_path / "py" / f).read_bytes() == (tmp_path / "cli" / f).read_bytes(), f
+    assert len(got["cases"]) == 7 and got["summary"]["complete"] is True
+    assert [c["case"] for c in got["cases"]] == list(range(7))
+    with pytest.raises(stplace.InputError) as e:
+        stplace.sweep({"problem": "problems/sso500_imager.json", "axes": []}, tmp_path / "bad")
+    assert e.value.key_path == "axes"
