@@ -49,12 +49,13 @@ stplace_test(search/test_edge_cases.cpp stplace_output)
 find_package(LibXml2 REQUIRED)
 stplace_test(output/test_figures.cpp stplace_output LibXml2::LibXml2)
 stplace_test(output/test_sweep.cpp stplace_output)
-# The sweep over MPI ranks: the same bytes on 1, 2, 3 and 10 ranks, and after a killed rank.
+# MPI: a sweep's files the same bytes on 1, 2, 3 and 10 ranks and after a killed rank;
+# evaluate --mpi-replications the same JSON as one process.
 if(STPLACE_MPI)
-  add_test(NAME cli.sweep_mpi
-           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_sweep_mpi.sh $<TARGET_FILE:stplace>
+  add_test(NAME cli.mpi
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_mpi.sh $<TARGET_FILE:stplace>
                    ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
-  set_tests_properties(cli.sweep_mpi PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
+  set_tests_properties(cli.mpi PROPERTIES TIMEOUT 300 RUN_SERIAL TRUE)
 endif()
 stplace_test(cli/test_cli.cpp stplace_problem)
 add_dependencies(test_cli stplace)

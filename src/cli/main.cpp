@@ -178,9 +178,25 @@ int run_check(const CommonOptions& o, bool resolved) {
   return 0;
 }
 
-int run_evaluate(const CommonOptions& o, bool reference) {
+int run_evaluate(const CommonOptions& o, bool reference, bool mpi_replications) {
+  if (mpi_replications && reference)
+    throw InputError("--mpi-replications", "not with --reference (the plain path runs alone)");
+  if (mpi_replications && !cli::mpi_built())
+    throw InputError("--mpi-replications",
+                     "this stplace was built without MPI (install "
+                     "libopenmpi-dev and rebuild)");
+  if (!mpi_replications && g_ranks > 1 && g_rank > 0) return 0;  // rank 0 alone evaluates
   const LoadedProblem l = load(o);
-  const EvaluateOutcome outcome = evaluate_loaded(l, reference, o.threads);
+  EvaluateOutcome outcome;
+  if (mpi_replications && g_ranks > 1) {
+    // Every rank counts its block of replications; rank 0 finishes and prints.
+    outcome.evaluation = cli::mpi_evaluate(l.problem.flight, l.problem.tracker_list(),
+                                           l.problem.objective, o.threads, g_rank, g_ranks);
+    if (g_rank > 0) return 0;
+    outcome.warnings = evaluation_warnings(l.problem, outcome.evaluation);
+  } else {
+    outcome = evaluate_loaded(l, reference, o.threads);
+  }
   for (const std::string& w : outcome.warnings) std::cerr << "stplace: warning: " << w << "\n";
   if (o.json_output)
     emit(o, evaluate_result_json(l, outcome).dump(2) + "\n");
@@ -408,13 +424,19 @@ Command add_check(CLI::App& app) {
 Command add_evaluate(CLI::App& app) {
   auto o = std::make_shared<CommonOptions>();
   auto reference = std::make_shared<bool>(false);
+  auto mpi_replications = std::make_shared<bool>(false);
   CLI::App* c = app.add_subcommand("evaluate",
                                    "T_rel and joint measures of the placement written in the file");
   add_common(c, *o);
   c->add_flag("--reference", *reference,
               "the plain model instead of the fast paths: direct trigonometry every step, "
               "double precision, angle tests, one tracker at a time (slower; for checking)");
-  return {c, [o, reference] { return run_evaluate(*o, *reference); }};
+  c->add_flag("--mpi-replications", *mpi_replications,
+              "under mpirun: spread the replications over the ranks (rank 0 prints; the same "
+              "result as one process)");
+  return {c, [o, reference, mpi_replications] {
+            return run_evaluate(*o, *reference, *mpi_replications);
+          }};
 }
 
 Command add_draw(CLI::App& app) {
@@ -657,7 +679,9 @@ int run(int argc, char** argv) {
     for (const Command& c : commands) {
       if (!*c.app) continue;
       // Under mpirun only a sweep spreads over ranks; any other command runs on rank 0.
-      if (g_ranks > 1 && g_rank > 0 && c.app->get_name() != "sweep") return 0;
+      if (g_ranks > 1 && g_rank > 0 && c.app->get_name() != "sweep" &&
+          c.app->get_name() != "evaluate")
+        return 0;
       return c.run();
     }
   } catch (const stplace::InputError& e) {

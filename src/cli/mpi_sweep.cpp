@@ -91,7 +91,37 @@ void mpi_sweep_worker(const SweepSpec& spec, int threads) {
   }
 }
 
+Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                        const std::vector<ObjectiveTerm>& objective, int threads, int rank,
+                        int size) {
+  const std::size_t R = setup.replications, n = static_cast<std::size_t>(size);
+  const std::size_t r = static_cast<std::size_t>(rank);
+  const std::vector<std::uint64_t> mine =
+      count_replications(setup, trackers, objective, r * R / n, (r + 1) * R / n, threads);
+  const int count = static_cast<int>(mine.size());
+  std::vector<int> counts(n), offsets(n);
+  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::vector<std::uint64_t> all;
+  if (rank == 0) {
+    int total = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      offsets[i] = total;
+      total += counts[i];
+    }
+    all.resize(static_cast<std::size_t>(total));
+  }
+  MPI_Gatherv(mine.data(), count, MPI_UINT64_T, all.data(), counts.data(), offsets.data(),
+              MPI_UINT64_T, 0, MPI_COMM_WORLD);
+  if (rank != 0) return {};
+  return evaluation_from_counts(all, setup, trackers, objective);
+}
+
 #else
+
+Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                        const std::vector<ObjectiveTerm>& objective, int threads, int, int) {
+  return evaluate_placement(setup, trackers, objective, threads);
+}
 
 bool mpi_built() {
   return false;

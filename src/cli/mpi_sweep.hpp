@@ -6,6 +6,7 @@
 #include <string>
 
 #include "stplace/output/sweep.hpp"
+#include "stplace/simulation/simulation.hpp"
 
 namespace stplace::cli {
 
@@ -25,5 +26,13 @@ SweepExecutor mpi_sweep_executor(const SweepSpec& spec, int threads, const std::
                                  int rank, int size);
 /// Rank 0 only: the worker loop for ranks > 0 (called by every rank but rank 0).
 void mpi_sweep_worker(const SweepSpec& spec, int threads);
+
+/// evaluate --mpi-replications: every rank counts its block of replications (rank r of N:
+/// [r R / N, (r + 1) R / N)) and rank 0 gathers the packed counts in replication order and
+/// finishes the evaluation, bit for bit the one-process result. Every rank must call it;
+/// only rank 0's result is meaningful (the others return an empty Evaluation).
+Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                        const std::vector<ObjectiveTerm>& objective, int threads, int rank,
+                        int size);
 
 }  // namespace stplace::cli

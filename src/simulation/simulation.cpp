@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "stplace/simulation/parallel.hpp"
 
@@ -252,18 +254,106 @@ Verdict reference_test(const Tracker& tr, const FlightStep& s, bool sun_can_blin
 
 }  // namespace
 
-Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
-                              const std::vector<ObjectiveTerm>& objective, int threads) {
-  const std::size_t R = setup.replications;
+namespace {
+
+// Replications [first, last) of evaluate_placement, counted (threads over replications).
+std::vector<ReplicationCounts> count_range(const FlightSetup& setup,
+                                           const std::vector<Tracker>& trackers,
+                                           const std::vector<ObjectiveTerm>& objective,
+                                           std::size_t first, std::size_t last, int threads) {
   const bool sets = needs_sets(setup, Detail::breakdown, objective);
-  std::vector<ReplicationCounts> per_replication(R);
-  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+  std::vector<ReplicationCounts> out(last > first ? last - first : 0);
+  parallel_for(out.size(), threads, [&](std::size_t i, std::size_t) {
     ReplicationCounter counter(trackers, setup.constants.earth_radius_m, setup.step_s,
                                Detail::breakdown, true, sets);
-    feed_replication(setup, {}, r, {&counter, 1});
-    per_replication[r] = counter.result();
+    feed_replication(setup, {}, first + i, {&counter, 1});
+    out[i] = counter.result();
   });
-  return finish(per_replication, setup, trackers, objective, sets);
+  return out;
+}
+
+// Every count of a replication as integers, and back: sizes first, then the values.
+void pack(const ReplicationCounts& c, std::vector<std::uint64_t>& out) {
+  out.push_back(c.trackers.size());
+  for (const TrackerCounts& t : c.trackers)
+    for (std::uint64_t v : {t.sky, t.sun, t.earth, t.moon, t.rate}) out.push_back(v);
+  out.push_back(c.joint.at_least.size());
+  out.insert(out.end(), c.joint.at_least.begin(), c.joint.at_least.end());
+  out.push_back(c.joint.outages.size());
+  for (const OutageCounts& o : c.joint.outages)
+    for (std::uint64_t v : {o.count, o.longest_steps, o.total_steps}) out.push_back(v);
+  out.push_back(c.joint.sets.size());
+  out.insert(out.end(), c.joint.sets.begin(), c.joint.sets.end());
+  out.push_back(c.by_mode.size());
+  for (const ModeCounts& m : c.by_mode)
+    for (const std::uint64_t* row : {m.steps, m.sky, m.sun, m.earth, m.moon, m.slewing})
+      out.insert(out.end(), row, row + 4);
+}
+
+ReplicationCounts unpack(const std::vector<std::uint64_t>& in, std::size_t& at) {
+  const auto next = [&]() -> std::uint64_t {
+    if (at >= in.size()) throw std::invalid_argument("packed replication counts end too soon");
+    return in[at++];
+  };
+  const auto size = [&]() -> std::size_t {
+    const std::uint64_t n = next();
+    if (n > in.size()) throw std::invalid_argument("packed replication counts are malformed");
+    return static_cast<std::size_t>(n);
+  };
+  ReplicationCounts c;
+  c.trackers.resize(size());
+  for (TrackerCounts& t : c.trackers)
+    for (std::uint64_t* v : {&t.sky, &t.sun, &t.earth, &t.moon, &t.rate}) *v = next();
+  c.joint.at_least.resize(size());
+  for (std::uint64_t& v : c.joint.at_least) v = next();
+  c.joint.outages.resize(size());
+  for (OutageCounts& o : c.joint.outages)
+    for (std::uint64_t* v : {&o.count, &o.longest_steps, &o.total_steps}) *v = next();
+  c.joint.sets.resize(size());
+  for (std::uint64_t& v : c.joint.sets) v = next();
+  c.by_mode.resize(size());
+  for (ModeCounts& m : c.by_mode)
+    for (std::uint64_t* row : {m.steps, m.sky, m.sun, m.earth, m.moon, m.slewing})
+      for (int k = 0; k < 4; ++k) row[k] = next();
+  return c;
+}
+
+}  // namespace
+
+Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                              const std::vector<ObjectiveTerm>& objective, int threads) {
+  std::vector<ReplicationCounts> per_replication =
+      count_range(setup, trackers, objective, 0, setup.replications, threads);
+  return finish(per_replication, setup, trackers, objective,
+                needs_sets(setup, Detail::breakdown, objective));
+}
+
+std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
+                                              const std::vector<Tracker>& trackers,
+                                              const std::vector<ObjectiveTerm>& objective,
+                                              std::size_t first, std::size_t last, int threads) {
+  std::vector<std::uint64_t> packed;
+  for (const ReplicationCounts& c :
+       count_range(setup, trackers, objective, first, std::min(last, setup.replications), threads))
+    pack(c, packed);
+  return packed;
+}
+
+Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
+                                  const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                                  const std::vector<ObjectiveTerm>& objective) {
+  std::vector<ReplicationCounts> per_replication;
+  std::size_t at = 0;
+  while (at < packed.size()) {
+    per_replication.push_back(unpack(packed, at));
+    if (per_replication.back().trackers.size() != trackers.size())
+      throw std::invalid_argument("packed counts of another number of trackers");
+  }
+  if (per_replication.size() != setup.replications)
+    throw std::invalid_argument("packed counts of " + std::to_string(per_replication.size()) +
+                                " replications, expected " + std::to_string(setup.replications));
+  return finish(per_replication, setup, trackers, objective,
+                needs_sets(setup, Detail::breakdown, objective));
 }
 
 Evaluation evaluate_placement_reference(const FlightSetup& setup,

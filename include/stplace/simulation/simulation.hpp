@@ -6,7 +6,9 @@
 #include <span>
 #include <vector>
 
+#include <cstdint>
 #include "stplace/model/flight.hpp"
+
 #include "stplace/model/tracker.hpp"
 #include "stplace/simulation/metrics.hpp"
 #include "stplace/simulation/parallel.hpp"
@@ -17,6 +19,20 @@ namespace stplace {
 /// `trackers` on it, without keeping the histories. threads <= 0: every core.
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
                               const std::vector<ObjectiveTerm>& objective, int threads);
+
+/// evaluate_placement split across processes (evaluate --mpi-replications): the counts of
+/// replications [first, last) only, packed as integers (per replication: each tracker's
+/// counts, the joint counts, the by-mode counts) to be sent to the process that finishes.
+std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
+                                              const std::vector<Tracker>& trackers,
+                                              const std::vector<ObjectiveTerm>& objective,
+                                              std::size_t first, std::size_t last, int threads);
+/// The evaluation from the packed counts of every replication, concatenated in replication
+/// order: bit for bit evaluate_placement's. Throws std::invalid_argument if they do not
+/// unpack into setup.replications replications of these trackers.
+Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
+                                  const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                                  const std::vector<ObjectiveTerm>& objective);
 
 /// The plain model, for checking the fast paths: every angle's trigonometry
 /// evaluated directly at every step, the tests in double precision on angles

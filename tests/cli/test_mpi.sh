@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# stplace sweep over MPI ranks: the files are the same bytes with 1, 2, 3 and more ranks
+# stplace over MPI ranks. A sweep: the files are the same bytes with 1, 2, 3 and more ranks
 # than cases as on one process, and a sweep whose rank is killed mid-run completes on the
-# rerun with the same bytes again. Usage: test_sweep_mpi.sh STPLACE SOURCE_DIR MPIEXEC
+# rerun with the same bytes again. evaluate --mpi-replications: the same JSON as one process
+# on 1, 2, 3 and more ranks than replications. Usage: test_mpi.sh STPLACE SOURCE_DIR MPIEXEC
 set -euo pipefail
 stplace="$1" source="$2" mpiexec="$3"
 sweep="$source/tests/data/sweeps/small_optimize.json"
@@ -56,3 +57,14 @@ echo "killed rank ${victim:-none}; the journal kept $kept of 8 cases"
 "$stplace" sweep "$sweep" --out "$work/killed" --threads 1 >/dev/null
 same "$work/one" "$work/killed"
 echo "rerun after the kill: the same files"
+
+# evaluate --mpi-replications: replication blocks counted on every rank, finished on rank 0.
+for problem in sso500_knowledge.json agile_imager_slews.json sso500_datasheet.json; do
+  "$stplace" evaluate "$source/problems/$problem" --json > "$work/alone.json"
+  for n in 1 2 3 20; do
+    "$mpiexec" -n "$n" "$stplace" evaluate "$source/problems/$problem" --json --threads 1 \
+      --mpi-replications > "$work/spread.json"
+    cmp -s "$work/alone.json" "$work/spread.json" || { echo "FAIL: $problem on $n ranks"; exit 1; }
+  done
+  echo "evaluate --mpi-replications $problem: the same JSON on 1, 2, 3 and 20 ranks"
+done
