@@ -308,15 +308,21 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
   return out;
 }
 
-OemContents read_oem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,
-                     const std::string& key_path) {
-  std::string text;
+namespace {
+// The file's text; a missing or unreadable file is an error of the key that named it.
+std::string message_text(const std::string& path, std::size_t max_bytes,
+                         const std::string& key_path) {
   try {
-    text = read_text_file(path, max_bytes);
+    return read_text_file(path, max_bytes);
   } catch (const InputError& e) {
     throw InputError(key_path, e.what());
   }
-  return parse_oem(text, path, epoch, key_path);
+}
+}  // namespace
+
+OemContents read_oem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,
+                     const std::string& key_path) {
+  return parse_oem(message_text(path, max_bytes, key_path), path, epoch, key_path);
 }
 
 AemContents parse_aem(const std::string& text, const std::string& name, const Epoch& epoch,
@@ -410,13 +416,7 @@ AemContents parse_aem(const std::string& text, const std::string& name, const Ep
 
 AemContents read_aem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,
                      const std::string& key_path) {
-  std::string text;
-  try {
-    text = read_text_file(path, max_bytes);
-  } catch (const InputError& e) {
-    throw InputError(key_path, e.what());
-  }
-  return parse_aem(text, path, epoch, key_path);
+  return parse_aem(message_text(path, max_bytes, key_path), path, epoch, key_path);
 }
 
 namespace {
