@@ -447,9 +447,10 @@ void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
   for (const json& r : o.records)
     if (r.contains("measures")) ok.push_back(r);
   const std::string headline = s.optimize ? "validation_objective" : "objective";
+  // Every numeric measure, the headline first (requirements_met is a yes/no).
   std::vector<std::string> plotted = {headline};
   for (const std::string& m : measures)
-    if (m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0) plotted.push_back(m);
+    if (m != headline && m != "requirements_met") plotted.push_back(m);
   for (std::size_t a = 0; a < s.axes.size() && !ok.empty(); ++a) {
     if (!numeric_axis(s, a, ok)) continue;
     const std::size_t other = s.axes.size() == 2 ? 1 - a : s.axes.size();
@@ -544,13 +545,17 @@ void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
   }
   html << "<h2>Cases</h2>\n<table><tr><th>case</th>";
   for (const SweepAxis& a : s.axes) html << "<th>" << esc(a.name) << "</th>";
-  for (const std::string& m : plotted) html << "<th>" << esc(m) << "</th>";
+  std::vector<std::string> columns;  // the table's: the headline, T_rel and A_m
+  for (const std::string& m : plotted)
+    if (m == headline || m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0)
+      columns.push_back(m);
+  for (const std::string& m : columns) html << "<th>" << esc(m) << "</th>";
   html << "</tr>\n";
   for (const json& r : o.records) {
     html << "<tr><td>" << r["case"].get<std::size_t>() << "</td>";
     for (const SweepAxis& a : s.axes)
       html << "<td>" << esc(value_text(r["values"][a.name])) << "</td>";
-    for (const std::string& m : plotted) {
+    for (const std::string& m : columns) {
       const json v = r.contains("measures") ? r["measures"].value(m, json()) : json();
       char text[32] = "";
       if (v.is_number()) std::snprintf(text, sizeof text, "%.4f", v.get<double>());
