@@ -1,13 +1,18 @@
-# What every layer may use: the input error and the program's version.
-execute_process(COMMAND git describe --always --dirty --tags
-                WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                OUTPUT_VARIABLE STPLACE_GIT_DESCRIBE
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT STPLACE_GIT_DESCRIBE)
-  set(STPLACE_GIT_DESCRIBE "unknown")
-endif()
-configure_file(version.cpp.in ${PROJECT_BINARY_DIR}/generated/version.cpp @ONLY)
+# What every layer may use: the input error and the program's version. The version names
+# the commit built (git describe), regenerated at every build, not only at configure time.
+set(STPLACE_VERSION_SOURCE ${PROJECT_BINARY_DIR}/generated/version.cpp)
+set(STPLACE_VERSION_ARGS -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DIN=${CMAKE_CURRENT_SOURCE_DIR}/version.cpp.in -DOUT=${STPLACE_VERSION_SOURCE}
+    -DPROJECT_VERSION=${PROJECT_VERSION})
+execute_process(COMMAND ${CMAKE_COMMAND} ${STPLACE_VERSION_ARGS}
+                        -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake)
+add_custom_target(stplace_version
+                  COMMAND ${CMAKE_COMMAND} ${STPLACE_VERSION_ARGS}
+                          -P ${CMAKE_CURRENT_SOURCE_DIR}/version.cmake
+                  BYPRODUCTS ${STPLACE_VERSION_SOURCE}
+                  COMMENT "stplace: the version of the commit being built")
 
-add_library(stplace_core STATIC ${PROJECT_BINARY_DIR}/generated/version.cpp)
+add_library(stplace_core STATIC ${STPLACE_VERSION_SOURCE})
+add_dependencies(stplace_core stplace_version)
 target_include_directories(stplace_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(stplace_core PRIVATE stplace_warnings)
