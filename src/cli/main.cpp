@@ -271,10 +271,7 @@ int run_map(const CommonOptions& o, MapCommandOptions m) {
   if (!m.az_range.empty()) m.map.az_deg = parse_range(m.az_range, "--az");
   if (!m.el_range.empty()) m.map.el_deg = parse_range(m.el_range, "--el");
   const std::vector<double> levels =
-      m.levels.empty()
-          ? (m.map.what == "gain" || m.map.what == "moon" ? std::vector<double>{}
-                                                          : std::vector<double>{0.5, 0.8, 0.9})
-          : parse_levels(m.levels);
+      m.levels.empty() ? default_map_levels(m.map.what) : parse_levels(m.levels);
   const MapOutcome out = map_loaded(l, m.map, o.threads);
   const std::string csv = sky_map_csv(out.map, out.moon);
   if (!m.svg_path.empty()) {
@@ -573,14 +570,13 @@ int run_sweep_command(const std::string& sweep_path, const std::string& dir, int
     }
     if (show_progress && shown) std::fprintf(stderr, "\n");
   };
-  if (g_ranks > 1) here = cli::mpi_sweep_executor(spec, threads, &g_interrupted, g_rank, g_ranks);
+  if (g_ranks > 1) here = cli::mpi_sweep_executor(&g_interrupted, g_ranks);
   const SweepOutcome outcome = run_sweep(spec, dir, threads, &g_interrupted, here);
-  write_sweep_outputs(spec, outcome, dir);
+  const json summary = write_sweep_outputs(spec, outcome, dir);
   std::size_t failed = 0;
   for (const json& r : outcome.records) failed += r.contains("error");
   if (json_output) {
-    std::ifstream in(std::filesystem::path(dir) / "summary.json");
-    std::cout << in.rdbuf();
+    std::cout << summary.dump(2) << "\n";
   } else {
     std::cout << "wrote " << dir << "/cases.jsonl, cases.csv, summary.json, index.html, plots/ ("
               << outcome.records.size() << " of " << outcome.planned << " cases; " << outcome.reused

@@ -48,11 +48,7 @@ void mpi_stop() {
   g_started = false;
 }
 
-SweepExecutor mpi_sweep_executor(const SweepSpec& spec, int threads, const std::atomic<bool>* stop,
-                                 int rank, int size) {
-  (void)spec;
-  (void)threads;
-  (void)rank;
+SweepExecutor mpi_sweep_executor(const std::atomic<bool>* stop, int size) {
   return [stop, size](const std::vector<SweepCase>& pending,
                       const std::function<void(const nlohmann::json&)>& finished) {
     std::size_t next = 0, outstanding = 0;
@@ -131,7 +127,7 @@ void mpi_start(int&, char**&, int& rank, int& size) {
   size = 1;
 }
 void mpi_stop() {}
-SweepExecutor mpi_sweep_executor(const SweepSpec&, int, const std::atomic<bool>*, int, int) {
+SweepExecutor mpi_sweep_executor(const std::atomic<bool>*, int) {
   return {};
 }
 void mpi_sweep_worker(const SweepSpec&, int) {}

@@ -18,13 +18,12 @@ void mpi_stop();
 /// Whether the build has MPI at all.
 bool mpi_built();
 
-/// The sweep over ranks: rank 0 hands out cases one at a time (dynamic load balancing,
-/// the next case to whichever rank reports first) and journals every record it receives;
-/// every other rank runs the cases it is handed (each on `threads` threads) until told to
-/// stop. Returns rank 0's executor; on other ranks it runs the worker loop and returns {}.
-SweepExecutor mpi_sweep_executor(const SweepSpec& spec, int threads, const std::atomic<bool>* stop,
-                                 int rank, int size);
-/// Rank 0 only: the worker loop for ranks > 0 (called by every rank but rank 0).
+/// The sweep over `size` ranks, rank 0's side: it hands out cases one at a time (dynamic
+/// load balancing, the next case to whichever rank reports first), hands each record to
+/// run_sweep's journal, and stops handing out once `stop` is set.
+SweepExecutor mpi_sweep_executor(const std::atomic<bool>* stop, int size);
+/// The other ranks' side: run the cases rank 0 hands out (each on `threads` threads) until
+/// told to stop.
 void mpi_sweep_worker(const SweepSpec& spec, int threads);
 
 /// evaluate --mpi-replications: every rank counts its block of replications (rank r of N:

@@ -115,6 +115,11 @@ json timeline_result_json(const LoadedProblem& l) {
   return j;
 }
 
+std::vector<double> default_map_levels(const std::string& what) {
+  if (what == "gain" || what == "moon") return {};
+  return {0.5, 0.8, 0.9};
+}
+
 MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) {
   const Problem& p = l.problem;
   MapOutcome out;

@@ -392,7 +392,7 @@ std::string case_grid_svg(const SweepSpec& s, const std::vector<json>& ok,
 
 }  // namespace
 
-void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::string& dir) {
+json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::string& dir) {
   const fs::path folder(dir);
   fs::create_directories(folder / "plots");
   // The journal, sorted: the same bytes whatever order the cases finished in.
@@ -442,7 +442,7 @@ void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
 
   // Figures: each numeric measure against each numeric axis (one line per value of the
   // other axis when there are two), and a heat map of the first measure over two axes.
-  std::vector<std::string> figures;  // file names
+  std::vector<std::pair<std::string, std::string>> figures;  // (file name, SVG), as drawn
   std::vector<json> ok;
   for (const json& r : o.records)
     if (r.contains("measures")) ok.push_back(r);
@@ -480,14 +480,17 @@ void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
       if (chart.series.empty()) continue;
       const std::string file =
           "plots/" + plot_name(m) + "_vs_" + plot_name(s.axes[a].name) + ".svg";
-      write_file_atomically((folder / file).string(), plot::line_chart_svg(chart));
-      figures.push_back(file);
+      figures.emplace_back(file, plot::line_chart_svg(chart));
     }
   }
   if (!s.latin_hypercube && s.axes.size() == 2 && !ok.empty()) {
     const std::string file = "plots/" + plot_name(headline) + "_grid.svg";
-    write_file_atomically((folder / file).string(), case_grid_svg(s, ok, headline));
-    figures.insert(figures.begin(), file);
+    figures.emplace(figures.begin(), file, case_grid_svg(s, ok, headline));
+  }
+  std::vector<std::string> figure_files;
+  for (const auto& [file, svg] : figures) {
+    write_file_atomically((folder / file).string(), svg);
+    figure_files.push_back(file);
   }
 
   // summary.json: what ran, and the best case of every numeric measure.
@@ -500,7 +503,7 @@ void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
                   {"cases_failed", o.records.size() - ok.size()},
                   {"complete", !o.interrupted},
                   {"measures", measures},
-                  {"figures", figures}};
+                  {"figures", figure_files}};
   json axes = json::array();
   for (const SweepAxis& a : s.axes) axes.push_back({{"name", a.name}, {"keys", a.keys}});
   summary["axes"] = axes;
@@ -536,9 +539,7 @@ void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
                       : "evaluated")
        << ". " << o.records.size() << " of " << o.planned << " done"
        << (o.interrupted ? " (interrupted: rerun the same command to finish)" : "") << ".</p>\n";
-  for (const std::string& f : figures) {
-    std::ifstream in(folder / f);
-    std::string svg((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const auto& [file, svg] : figures) {
     const auto start = svg.find("<svg");
     html << "<div class=\"fig\">" << (start == std::string::npos ? svg : svg.substr(start))
          << "</div>\n";
@@ -567,6 +568,7 @@ void write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
           "resolved problem's SHA-256, measures, placement), <code>cases.csv</code>, "
           "<code>summary.json</code>, <code>plots/</code>.</p>\n</body></html>\n";
   write_file_atomically((folder / "index.html").string(), html.str());
+  return summary;
 }
 
 }  // namespace stplace

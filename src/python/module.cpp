@@ -11,7 +11,6 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
-#include <fstream>
 #include <memory>
 #include <optional>
 #include <string>
@@ -197,10 +196,7 @@ py::object map(const Loaded& l, const std::string& tracker, const std::string& w
     const MapOutcome out = map_loaded(l.loaded, m, threads);
     j = map_result_json(l.loaded, out);
     if (!svg_path.empty()) {
-      const std::vector<double> lv =
-          levels ? *levels
-                 : (what == "gain" || what == "moon" ? std::vector<double>{}
-                                                     : std::vector<double>{0.5, 0.8, 0.9});
+      const std::vector<double> lv = levels ? *levels : default_map_levels(what);
       write_file_atomically(svg_path,
                             sky_map_svg(l.loaded.problem, out.map, out.request.tracker, what, lv));
     }
@@ -283,6 +279,7 @@ py::tuple sweep(const std::string& text, const std::string& name, const std::str
   const InputLimits limits;
   SweepSpec spec;
   SweepOutcome outcome;
+  json summary;
   bool interrupted_by_signal = false;
   std::atomic<bool> stop{false};
   {
@@ -303,10 +300,8 @@ py::tuple sweep(const std::string& text, const std::string& name, const std::str
       }
     };
     outcome = run_sweep(spec, out, threads, &stop, here);
-    write_sweep_outputs(spec, outcome, out);
+    summary = write_sweep_outputs(spec, outcome, out);
   }
-  std::ifstream in(out + "/summary.json");
-  const json summary = json::parse(in);
   py::list records;
   for (const json& r : outcome.records) records.append(to_python(r));
   return py::make_tuple(to_python(summary), records, interrupted_by_signal);

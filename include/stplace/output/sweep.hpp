@@ -82,8 +82,9 @@ struct SweepOutcome {
 SweepOutcome run_sweep(const SweepSpec& spec, const std::string& dir, int threads,
                        const std::atomic<bool>* stop, const SweepExecutor& executor = {});
 
-/// DIR/cases.jsonl (sorted), cases.csv, summary.json, plots/*.svg and index.html.
-void write_sweep_outputs(const SweepSpec& spec, const SweepOutcome& outcome,
-                         const std::string& dir);
+/// DIR/cases.jsonl (sorted), cases.csv, summary.json, plots/*.svg and index.html;
+/// returns the summary.json document.
+nlohmann::json write_sweep_outputs(const SweepSpec& spec, const SweepOutcome& outcome,
+                                   const std::string& dir);
 
 }  // namespace stplace
