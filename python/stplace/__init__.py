@@ -56,6 +56,18 @@ def _assignments(overrides) -> list:
     return [str(a) for a in overrides]
 
 
+def _read_source(source, caller: str):
+    """(text, name in messages, folder of relative paths) of a path, JSON text or a dict."""
+    if isinstance(source, Mapping):
+        return _json.dumps(source), "<dict>", ""
+    if isinstance(source, str) and source.lstrip().startswith("{"):
+        return source, "<text>", ""
+    if isinstance(source, (str, _os.PathLike)):
+        name = _os.fspath(source)
+        return _stplace.read_text_file(name), name, _os.path.dirname(name)
+    raise TypeError(f"{caller}() takes a path, JSON text or a dict, not {type(source).__name__}")
+
+
 def load(source: Source, set=None, *, strict: bool = False,
          base_directory: Optional[str] = None, max_steps: Optional[float] = None) -> "Problem":
     """Loads and validates a problem.
@@ -69,15 +81,7 @@ def load(source: Source, set=None, *, strict: bool = False,
     max_steps: the guard on steps x replications (``--max-steps``, default 4e9).
     Raises :class:`InputError` (with ``key_path``) for anything invalid.
     """
-    if isinstance(source, Mapping):
-        text, name, folder = _json.dumps(source), "<dict>", ""
-    elif isinstance(source, str) and source.lstrip().startswith("{"):
-        text, name, folder = source, "<text>", ""
-    elif isinstance(source, (str, _os.PathLike)):
-        name = _os.fspath(source)
-        text, folder = _stplace.read_text_file(name), _os.path.dirname(name)
-    else:
-        raise TypeError(f"load() takes a path, JSON text or a dict, not {type(source).__name__}")
+    text, name, folder = _read_source(source, "load")
     if base_directory is not None:
         folder = _os.fspath(base_directory)
     return Problem(text, name, _assignments(set), folder, strict, max_steps or 0.0)
@@ -92,13 +96,7 @@ def sweep(source: Source, out: str, *, threads: int = 0) -> dict:
     taken from the working directory). Ctrl-C stops after the case under way and raises
     :class:`Interrupted` with the same dict as ``result``; rerun to resume.
     """
-    if isinstance(source, Mapping):
-        text, name, folder = _json.dumps(source), "<dict>", ""
-    elif isinstance(source, str) and source.lstrip().startswith("{"):
-        text, name, folder = source, "<text>", ""
-    else:
-        name = _os.fspath(source)
-        text, folder = _stplace.read_text_file(name), _os.path.dirname(name)
+    text, name, folder = _read_source(source, "sweep")
     summary, cases, interrupted = _stplace.sweep(text, name, folder, _os.fspath(out), int(threads))
     result = {"summary": summary, "cases": cases}
     if interrupted:
