@@ -190,8 +190,9 @@ int run_evaluate(const CommonOptions& o, bool reference, bool mpi_replications) 
   EvaluateOutcome outcome;
   if (mpi_replications && g_ranks > 1) {
     // Every rank counts its block of replications; rank 0 finishes and prints.
-    outcome.evaluation = cli::mpi_evaluate(l.problem.flight, l.problem.tracker_list(),
-                                           l.problem.objective, o.threads, g_rank, g_ranks);
+    outcome.evaluation =
+        cli::mpi_evaluate(l.problem.flight, l.problem.tracker_list(), l.problem.device_list(),
+                          l.problem.objective, o.threads, g_rank, g_ranks);
     if (g_rank > 0) return 0;
     outcome.warnings = evaluation_warnings(l.problem, outcome.evaluation);
   } else {

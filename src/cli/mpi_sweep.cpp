@@ -88,12 +88,13 @@ void mpi_sweep_worker(const SweepSpec& spec, int threads) {
 }
 
 Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                        const std::vector<Device>& devices,
                         const std::vector<ObjectiveTerm>& objective, int threads, int rank,
                         int size) {
   const std::size_t R = setup.replications, n = static_cast<std::size_t>(size);
   const std::size_t r = static_cast<std::size_t>(rank);
   const std::vector<std::uint64_t> mine =
-      count_replications(setup, trackers, objective, r * R / n, (r + 1) * R / n, threads);
+      count_replications(setup, trackers, objective, r * R / n, (r + 1) * R / n, threads, devices);
   const int count = static_cast<int>(mine.size());
   std::vector<int> counts(n), offsets(n);
   MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
@@ -115,8 +116,9 @@ Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& tr
 #else
 
 Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                        const std::vector<Device>& devices,
                         const std::vector<ObjectiveTerm>& objective, int threads, int, int) {
-  return evaluate_placement(setup, trackers, objective, threads);
+  return evaluate_placement(setup, trackers, objective, threads, devices);
 }
 
 bool mpi_built() {

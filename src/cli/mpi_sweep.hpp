@@ -31,6 +31,7 @@ void mpi_sweep_worker(const SweepSpec& spec, int threads);
 /// finishes the evaluation, bit for bit the one-process result. Every rank must call it;
 /// only rank 0's result is meaningful (the others return an empty Evaluation).
 Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                        const std::vector<Device>& devices,
                         const std::vector<ObjectiveTerm>& objective, int threads, int rank,
                         int size);
 

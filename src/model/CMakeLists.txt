@@ -6,7 +6,8 @@ if(STPLACE_SIMD)
        kernels/kernels_avx512.cpp)
 endif()
 add_library(stplace_model STATIC time.cpp sun.cpp orbit.cpp attitude.cpp flight.cpp tracker.cpp
-                                 rng.cpp moon.cpp slew.cpp accuracy.cpp ephemeris.cpp ${kernel_sources})
+                                 rng.cpp moon.cpp slew.cpp accuracy.cpp ephemeris.cpp
+                                 relay.cpp device.cpp ${kernel_sources})
 target_include_directories(stplace_model PRIVATE ${PROJECT_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(stplace_model PUBLIC stplace_core Threads::Threads
                       PRIVATE Eigen3::Eigen PkgConfig::ERFA stplace_warnings)

@@ -54,6 +54,9 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
   const double dt_days = dt / kSecondsPerDay;
   sun_longitude_ = PhaseStepper(sun.L_rad, sun.L_rate_rad_per_day * dt_days);
   sun_anomaly_ = PhaseStepper(sun.g_rad, sun.g_rate_rad_per_day * dt_days);
+  if (!setup.relays.empty())
+    gmst_ = PhaseStepper(gmst_rad(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay),
+                         360.98564736629 * kDeg * dt_days);
 }
 
 void Flight::draw_target() {
@@ -177,6 +180,33 @@ void Flight::next(FlightStep& s) {
   s.sun_B = apply_transpose(s.dcm_LB, sun_L);
   s.nadir_B = {s.dcm_LB.col[0].z, s.dcm_LB.col[1].z, s.dcm_LB.col[2].z};  // dcm_LB^T (0, 0, 1)
   if (setup_.moon.enabled) moon_step(s, r_hat, inv_r, dcm_il, days);
+  if (!setup_.relays.empty()) relay_step(s, dcm_il, days);
+}
+
+void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
+  double cos_g, sin_g;
+  if (direct_trigonometry_) {
+    const double g = gmst_rad(days);
+    cos_g = std::cos(g), sin_g = std::sin(g);
+  } else {
+    gmst_.at(k_ - 1, cos_g, sin_g);
+  }
+  s.relay_B.resize(setup_.relays.size());
+  const double R_E = setup_.constants.earth_radius_m;
+  for (std::size_t j = 0; j < setup_.relays.size(); ++j) {
+    const RelaySite& site = setup_.relays[j];
+    // R3(-GMST) (cos lon, sin lon, 0): the angle sum, with GMST's cosine and sine stepped.
+    const double c = std::cos(site.longitude_rad), sn = std::sin(site.longitude_rad);
+    const Vec3 relay_I{kGeostationaryRadius_m * (c * cos_g - sn * sin_g),
+                       kGeostationaryRadius_m * (c * sin_g + sn * cos_g), 0.0};
+    if (!segment_clears_sphere(s.state_I.r_m, relay_I, R_E + site.graze_m)) {
+      s.relay_B[j] = {};
+      continue;
+    }
+    const Vec3 d_B =
+        apply_transpose(s.dcm_LB, apply_transpose(dcm_il, relay_I - s.state_I.r_m));
+    s.relay_B[j] = normalized(d_B);
+  }
 }
 
 bool Flight::slew_under_way(double t_s) const {
@@ -236,13 +266,17 @@ void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_
 
 AttitudeHistory allocate_history(std::size_t steps, const FlightSetup& setup) {
   return allocate_history(steps, setup.moon.enabled, setup.body_rate,
-                          setup.attitude.slew.has_value());
+                          setup.attitude.slew.has_value(), setup.relays.size());
 }
 
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_rate,
-                                 bool with_slews) {
+                                 bool with_slews, std::size_t relays) {
   AttitudeHistory h;
   h.steps = steps;
+  if (relays) {
+    h.relay_stride = steps;
+    for (auto* v : {&h.relay_x, &h.relay_y, &h.relay_z}) v->resize(relays * steps);
+  }
   for (auto* v :
        {&h.sun_x, &h.sun_y, &h.sun_z, &h.nadir_x, &h.nadir_y, &h.nadir_z, &h.inv_radius_per_m})
     v->resize(steps);
@@ -275,6 +309,12 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
     h.moon_z[k] = static_cast<float>(s.moon_B.z);
     h.moon_illumination[k] = static_cast<float>(s.moon_illumination);
   }
+  for (std::size_t j = 0; j < setup.relays.size(); ++j) {
+    const std::size_t at = j * h.relay_stride + k;
+    h.relay_x[at] = static_cast<float>(s.relay_B[j].x);
+    h.relay_y[at] = static_cast<float>(s.relay_B[j].y);
+    h.relay_z[at] = static_cast<float>(s.relay_B[j].z);
+  }
 }
 
 void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std::size_t begin,
@@ -302,7 +342,8 @@ void build_history_into(const FlightSetup& setup, std::size_t replication, Attit
   if (h.steps != setup.steps() || h.mode.size() != setup.steps() ||
       h.moon_x.size() != (setup.moon.enabled ? setup.steps() : 0) ||
       h.rate_rad_s.size() != (setup.body_rate ? setup.steps() : 0) ||
-      h.slewing.size() != (setup.attitude.slew ? setup.steps() : 0))
+      h.slewing.size() != (setup.attitude.slew ? setup.steps() : 0) ||
+      h.relay_x.size() != setup.relays.size() * setup.steps())
     h = allocate_history(setup.steps(), setup);
   Flight flight(setup, replication);
   fly_into(flight, setup, h, 0, h.steps);

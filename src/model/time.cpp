@@ -135,6 +135,16 @@ std::string format_epoch(const Epoch& epoch, double offset_s) {
   return buffer;
 }
 
+double gmst_rad(double days_since_j2000) {
+  // The day's whole turns dropped first: 360.98564736629 d deg is 3.5e6 deg in 2026, whose
+  // rounding (5e-10 deg) is far below the formula's own accuracy.
+  const double whole = std::floor(days_since_j2000);
+  const double deg = std::fmod(280.46061837 + 0.98564736629 * whole +
+                                   360.98564736629 * (days_since_j2000 - whole),
+                               360.0);
+  return (deg < 0 ? deg + 360.0 : deg) * kDeg;
+}
+
 std::size_t step_count(double duration_s, double step_s) {
   return static_cast<std::size_t>(std::floor(duration_s / step_s + 1e-9));
 }

@@ -1,6 +1,7 @@
 # What the commands print and draw: JSON and text results, CSV, SVG figures and
 # the HTML study report.
-add_library(stplace_output STATIC commands.cpp sweep.cpp drawing.cpp report.cpp figures.cpp plot.cpp study_report.cpp
+add_library(stplace_output STATIC commands.cpp sweep.cpp drawing.cpp report.cpp device_report.cpp figures.cpp
+                                  plot.cpp study_report.cpp
                                   bench_report.cpp map_report.cpp)
 target_include_directories(stplace_output PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(stplace_output PUBLIC stplace_search PRIVATE stplace_warnings)

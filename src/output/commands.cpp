@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/core/error.hpp"
+#include "stplace/output/device_report.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/map_report.hpp"
 #include "stplace/output/study_report.hpp"
@@ -50,6 +51,7 @@ json check_result_json(const LoadedProblem& l, bool resolved) {
   json j = orbit_summary_json(summarize_orbit(l.problem.flight));
   j["slews"] = slews_json(l.problem);
   j["trackers"] = trackers_json(l.problem);
+  if (!l.problem.devices.empty()) j["devices"] = devices_json(l.problem);
   j["valid"] = true;
   if (!l.problem.oem_path.empty()) j["orbit_file"] = l.problem.oem_path;
   if (!l.problem.aem_path.empty()) j["attitude_file"] = l.problem.aem_path;
@@ -64,9 +66,10 @@ EvaluateOutcome evaluate_loaded(const LoadedProblem& l, bool reference, int thre
   o.reference = reference;
   o.evaluation = reference
                      ? evaluate_placement_reference(l.problem.flight, l.problem.tracker_list(),
-                                                    l.problem.objective, threads)
+                                                    l.problem.objective, threads,
+                                                    l.problem.device_list())
                      : evaluate_placement(l.problem.flight, l.problem.tracker_list(),
-                                          l.problem.objective, threads);
+                                          l.problem.objective, threads, l.problem.device_list());
   o.warnings = evaluation_warnings(l.problem, o.evaluation);
   return o;
 }

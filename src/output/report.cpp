@@ -1,5 +1,7 @@
 #include "stplace/output/report.hpp"
 
+#include "stplace/output/device_report.hpp"
+
 #include "stplace/problem/ccsds.hpp"
 
 #include <algorithm>
@@ -230,6 +232,7 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
     << p.flight.replications << (p.flight.replications == 1 ? " replication, " : " replications, ")
     << p.trackers.size() << (p.trackers.size() == 1 ? " tracker\n" : " trackers\n");
   o << "\n" << trackers_text(p);
+  if (!p.devices.empty()) o << "devices (docs/model.md 17)\n" << devices_text(p);
   const SeparationConstraints& sep = p.constraints;
   if (sep.min_separation_rad > 0 || sep.max_separation_rad || !p.requirements.empty()) {
     o << "\nconstraints of the search\n";
@@ -508,6 +511,7 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
         {{"m", o.m}, {"count", o.count}, {"longest_s", o.longest_s}, {"mean_s", o.mean_s}});
   j["joint"] = {{"at_least", at_least}, {"at_least_se", at_least_se}, {"outages", outages}};
   if (ev.accuracy) j["accuracy"] = accuracy_json(p, *ev.accuracy);
+  if (!ev.devices.empty()) j["devices"] = devices_evaluation_json(p, ev);
   j["objective"] = ev.objective;
   j["objective_se"] = number_or_null(ev.objective_se);
   json terms = json::object();
@@ -538,7 +542,11 @@ json requirements_json(const Problem& p, const Evaluation& ev) {
     out.push_back({{"key", q.key()},
                    {q.at_most() ? "at_most" : "at_least", q.bound},
                    {"value", number_or_null(q.value(ev))},
-                   {"unit", q.at_most() ? "s" : "fraction"},
+                   {"unit", q.in_seconds() ? "s"
+                            : q.term.kind == ObjectiveTerm::Kind::device &&
+                                    q.term.field == DeviceField::contacts_per_orbit
+                                ? "per orbit"
+                                : "fraction"},
                    {"met", q.shortfall(ev) <= 0}});
   return out;
 }
@@ -650,6 +658,7 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
     o << line;
   }
   if (ev.accuracy) o << "\n" << accuracy_text(p, *ev.accuracy);
+  if (!ev.devices.empty()) o << "\ndevices\n" << devices_evaluation_text(p, ev);
   if (!p.requirements.empty()) o << "\n" << requirements_text(p, ev);
   // Each term with its sign, weight and value: "= 1 x at_least_2 (0.9764) - 50 x ...".
   o << "\nobjective " << fixed(ev.objective, 6) << " =";
@@ -659,6 +668,8 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
     std::snprintf(weight, sizeof weight, "%.6g", std::abs(term.weight));
     o << (term.weight < 0 ? (i ? " - " : " -") : (i ? " + " : " ")) << weight << " x " << term.key()
       << " (" << fixed(objective_term_value(ev, term), 4);
+    if (term.kind == ObjectiveTerm::Kind::device && term.field == DeviceField::longest_gap_s)
+      o << " s";
     if (term.kind == ObjectiveTerm::Kind::longest_outage)
       o << " of the window: "
         << fixed(ev.outages[static_cast<std::size_t>(term.m - 1)].longest_s, 0) << " s";
@@ -725,6 +736,7 @@ void write_timeline_csv(std::ostream& out, const Problem& p) {
     if (moon) out << "," << e.tracker.name << "_moon_deg";
   }
   out << ",q_w,q_x,q_y,q_z";
+  for (const std::string& c : device_timeline_columns(p)) out << ',' << c;  // docs/model.md 17
   // docs/model.md 15: the fused knowledge of the delivering heads, 1 sigma ("inf": none).
   std::optional<KnowledgeModel> knowledge;
   if (f.accuracy) {
@@ -735,10 +747,12 @@ void write_timeline_csv(std::ostream& out, const Problem& p) {
   // One step at a time through the same kernel as evaluate.
   Flight flight(f, 0);
   StepVerdicts verdicts(p.tracker_list(), f);
+  AttitudeHistory one = allocate_history(1, f);  // the devices' step, as evaluate decides it
   const std::size_t K = f.steps();
   char buffer[512];
   for (std::size_t k = 0; k < K; ++k) {
     const FlightStep s = flight.next();
+    if (!p.devices.empty()) record_step(one, 0, s, f);
     const std::vector<StepVerdicts::Verdict>& v = verdicts.next(s);
     const double off_nadir = std::acos(std::clamp(s.nadir_B.z, -1.0, 1.0)) / kDeg;
     std::snprintf(buffer, sizeof buffer, "%.3f,%s,%d,%.9f,%.9f,%.9f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f",
@@ -787,6 +801,11 @@ void write_timeline_csv(std::ostream& out, const Problem& p) {
     const Quaternion q = quaternion_of(dcm_IB);
     std::snprintf(buffer, sizeof buffer, ",%.9f,%.9f,%.9f,%.9f", q.w, q.x, q.y, q.z);
     out << buffer;
+    if (!p.devices.empty())
+      for (double value : device_timeline_values(p, one, f.constants.earth_radius_m)) {
+        std::snprintf(buffer, sizeof buffer, ",%.6g", value);
+        out << buffer;
+      }
     if (knowledge) {
       std::uint32_t set = 0;
       for (std::size_t t = 0; t < v.size(); ++t) set |= std::uint32_t{v[t].sky} << t;

@@ -85,6 +85,13 @@ json case_measures(const json& result, bool optimized) {
     m["at_least_" + std::to_string(i + 1)] = joint["at_least"][i];
   for (std::size_t i = 0; i < joint["outages"].size(); ++i)
     m["longest_outage_" + std::to_string(i + 1) + "_s"] = joint["outages"][i]["longest_s"];
+  if (figures.contains("devices"))  // docs/model.md 17: "<device>.<field>", as the objective names them
+    for (const json& d : figures["devices"]) {
+      const std::string name = d["name"].get<std::string>();
+      for (const char* field : {"sun_free", "earth_view_factor", "linked", "contacts_per_orbit",
+                                "longest_gap_s", "power_factor"})
+        if (d.contains(field)) m[name + "." + field] = d[field];
+    }
   if (result.contains("requirements_met")) m["requirements_met"] = result["requirements_met"];
   if (optimized) m["evaluations"] = result["evaluations"];
   return m;
@@ -94,6 +101,9 @@ json placement_of(const json& result) {
   json p = json::object();
   for (const json& t : result["trackers"])
     p[t["name"].get<std::string>()] = {{"az_deg", t["az_deg"]}, {"el_deg", t["el_deg"]}};
+  if (result.contains("devices"))
+    for (const json& d : result["devices"])
+      p[d["name"].get<std::string>()] = {{"az_deg", d["az_deg"]}, {"el_deg", d["el_deg"]}};
   return p;
 }
 

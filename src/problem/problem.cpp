@@ -11,7 +11,9 @@
 #include <filesystem>
 #include <set>
 
+#include "problem/devices.hpp"
 #include "problem/json_reader.hpp"
+#include "problem/readers.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/optimiser/optimiser.hpp"
 
@@ -105,72 +107,6 @@ std::string overflowing_number(const std::string& text) {
     return text.size();
   });
   return found;
-}
-
-Vec3 read_vector(const json& value, const std::string& path) {
-  if (!value.is_array() || value.size() != 3)
-    throw InputError(path, "expected a vector [x, y, z], got " + show(value));
-  Vec3 v{as_number(value[0], join_path(path, 0), Range::any()),
-         as_number(value[1], join_path(path, 1), Range::any()),
-         as_number(value[2], join_path(path, 2), Range::any())};
-  const double length = norm(v);
-  if (!(length > 1e-12) || !std::isfinite(length))
-    throw InputError(path, "vector must be non-zero and finite, got " + show(value));
-  return (1.0 / length) * v;
-}
-
-// A position [x, y, z] (not normalised), each finite; `unit` names it in messages.
-Vec3 read_position(const json& value, const std::string& path) {
-  if (!value.is_array() || value.size() != 3)
-    throw InputError(path, "expected a position [x, y, z] in m, got " + show(value));
-  return {as_number(value[0], join_path(path, 0), Range::any()),
-          as_number(value[1], join_path(path, 1), Range::any()),
-          as_number(value[2], join_path(path, 2), Range::any())};
-}
-
-Ring read_ring(const json& value, const std::string& path) {
-  if (!value.is_array())
-    throw InputError(path, "expected a list of [az_deg, el_deg] vertices, got " + show(value));
-  Ring ring;
-  for (std::size_t i = 0; i < value.size(); ++i) {
-    const std::string at = join_path(path, i);
-    if (!value[i].is_array() || value[i].size() != 2)
-      throw InputError(at, "expected a vertex [az_deg, el_deg], got " + show(value[i]));
-    ring.push_back({as_number(value[i][0], join_path(at, 0), Range::closed(-360, 360, "deg")),
-                    as_number(value[i][1], join_path(at, 1), Range::closed(-90, 90, "deg"))});
-  }
-  // A closed ring (the last vertex repeats the first: the GeoJSON and CAD convention)
-  // is the same ring.
-  if (ring.size() >= 4 && ring.front() == ring.back()) ring.pop_back();
-  return ring;
-}
-
-PolygonWithHoles read_polygon(const json& value, const std::string& path) {
-  const ObjectReader r(value, path, {"outer", "holes"});
-  PolygonWithHoles polygon;
-  polygon.outer = read_ring(r.require("outer"), r.path_of("outer"));
-  if (const json* holes = r.find("holes")) {
-    if (!holes->is_array()) throw InputError(r.path_of("holes"), "expected a list of rings");
-    for (std::size_t h = 0; h < holes->size(); ++h)
-      polygon.holes.push_back(read_ring((*holes)[h], join_path(r.path_of("holes"), h)));
-  }
-  return polygon;
-}
-
-Region read_region(const json& value, const std::string& path) {
-  std::vector<PolygonWithHoles> polygons;
-  if (value.is_array()) {
-    if (value.empty()) throw InputError(path, "a list of polygons must not be empty");
-    for (std::size_t i = 0; i < value.size(); ++i)
-      polygons.push_back(read_polygon(value[i], join_path(path, i)));
-  } else {
-    polygons.push_back(read_polygon(value, path));
-  }
-  try {
-    return Region(std::move(polygons));
-  } catch (const RegionError& e) {
-    throw InputError(e.where.empty() ? path : join_path(path, e.where), e.message);
-  }
 }
 
 struct Preset {
@@ -621,7 +557,10 @@ void read_requirements_by_m(const ObjectReader& r, const std::string& key, Objec
     if (item.key().empty() || item.key()[0] == '0' || m < 1 || m > n)
       throw InputError(at, "the key is m, the number of trackers, from 1 to " + std::to_string(n) +
                                ", such as " + example);
-    p.requirements.push_back({{kind, m, 0.0}, as_number(item.value(), at, range)});
+    Requirement q;
+    q.term = ObjectiveTerm{kind, m, 0.0};
+    q.bound = as_number(item.value(), at, range);
+    p.requirements.push_back(std::move(q));
   }
 }
 
@@ -629,7 +568,8 @@ void read_constraints(const json* value, Problem& p) {
   if (!value) return;
   const ObjectReader r(*value, "constraints",
                        {"min_separation_deg", "max_separation_deg", "max_outage_s", "min_t_rel",
-                        "min_at_least", "min_accuracy_met"});
+                        "min_at_least", "min_accuracy_met", "min_device_tracker_separation_deg",
+                        "device_min", "device_max"});
   p.constraints.min_separation_rad =
       r.number("min_separation_deg", 0, Range::closed(0, 180, "deg")) * kDeg;
   if (const auto mx = r.optional_number("max_separation_deg", Range::closed(0, 180, "deg"))) {
@@ -652,6 +592,17 @@ void read_constraints(const json* value, Problem& p) {
                        "tracker's noise");
     p.requirements.push_back({{ObjectiveTerm::Kind::accuracy_met, 0, 0.0}, *a});
   }
+  // The devices (docs/model.md 17): requirements on their fields, and the least angle
+  // between each device's axis and every boresight (a device's own key wins).
+  read_device_requirements(r, p);
+  if (const auto sep =
+          r.optional_number("min_device_tracker_separation_deg", Range::closed(0, 180, "deg"))) {
+    if (p.devices.empty())
+      throw InputError(r.path_of("min_device_tracker_separation_deg"),
+                       "the problem has no devices (the devices list)");
+    for (DeviceEntry& e : p.devices)
+      if (!e.separation_given) e.min_tracker_separation_rad = *sep * kDeg;
+  }
 }
 
 void read_objective(const json* value, Problem& p) {
@@ -672,13 +623,14 @@ void read_objective(const json* value, Problem& p) {
   for (const auto& item : value->items()) {
     const std::string path = join_path("objective", item.key());
     const double weight = as_number(item.value(), path, Range::any());
-    const std::optional<ObjectiveTerm> term = ObjectiveTerm::parse(item.key(), weight);
+    std::optional<ObjectiveTerm> term = read_device_term(item.key(), weight, p, path);
+    if (!term) term = ObjectiveTerm::parse(item.key(), weight);
     if (!term) {
       const std::string near = closest_key(item.key(), known);
       throw InputError(path, "unknown objective term" +
                                  (near.empty() ? std::string("; expected mean_t_rel, min_t_rel, "
-                                                             "at_least_<m>, longest_outage_<m> "
-                                                             "or accuracy_met")
+                                                             "at_least_<m>, longest_outage_<m>, "
+                                                             "accuracy_met or <device>.<field>")
                                                : "; did you mean " + near + "?"));
     }
     if (term->kind == ObjectiveTerm::Kind::accuracy_met && !p.flight.accuracy)
@@ -813,21 +765,28 @@ std::vector<std::string> problem_warnings(const Problem& p) {
     }
   }
   for (const Requirement& q : p.requirements)
-    if (q.at_most() && q.bound > 0 && q.bound < f.step_s)
+    if (q.at_most() && q.in_seconds() && q.bound > 0 && q.bound < f.step_s)
       w.push_back(q.key() + ": " + number(q.bound) + " s is shorter than one step (" +
                   number(f.step_s) + " s): outages last whole steps, so only none at all meets it");
   for (const ObjectiveTerm& term : p.objective) {
     const std::string at = "objective." + term.key();
-    const bool outage = term.kind == ObjectiveTerm::Kind::longest_outage;
+    // Less is better for an outage, a relay's gap and a radiator's view of the Earth.
+    const bool device = term.kind == ObjectiveTerm::Kind::device;
+    const bool outage = term.kind == ObjectiveTerm::Kind::longest_outage ||
+                        (device && (term.field == DeviceField::longest_gap_s ||
+                                    term.field == DeviceField::earth_view_factor));
     if (outage && term.weight > 0)
-      w.push_back(at +
-                  ": a positive weight rewards longer outages; give it a negative "
-                  "weight to penalise them");
+      w.push_back(at + (device && term.field == DeviceField::earth_view_factor
+                            ? ": a positive weight rewards a radiator that sees more of the "
+                              "warm Earth; give it a negative weight to penalise that"
+                            : ": a positive weight rewards longer outages; give it a negative "
+                              "weight to penalise them"));
     if (!outage && term.weight < 0)
       w.push_back(at +
                   ": a negative weight rewards less of it; give it a positive weight to "
                   "ask for more");
   }
+  for (std::string& d : device_warnings(p)) w.push_back(std::move(d));
   return w;
 }
 
@@ -929,7 +888,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
                      const std::string& base_directory) {
   const ObjectReader root(document, "",
                           {"name", "description", "comment", "epoch", "preset", "orbit", "models",
-                           "simulation", "attitude", "trackers", "spacecraft", "accuracy",
+                           "simulation", "attitude", "trackers", "devices", "spacecraft", "accuracy",
                            "constraints", "objective", "optimizer", "constants"});
   Problem p;
   p.name = root.string("name", "");
@@ -951,6 +910,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
   read_attitude(root.find("attitude"), p, base_directory, limits);
   check_tables_cover(p);
   read_trackers(root.find("trackers"), p);
+  read_devices(root.find("devices"), p);
   read_spacecraft(root.find("spacecraft"), p, base_directory);
   read_accuracy(root.find("accuracy"), p);
   read_constraints(root.find("constraints"), p);
@@ -969,7 +929,37 @@ Problem load_problem(const json& document, const InputLimits& limits,
                                 : ", the zenith (-z_B), as it has no region") +
                       "; optimize searches it, evaluate, map and timeline use this start");
   }
+  for (std::size_t d = 0; d < p.devices.size(); ++d) {
+    const DeviceEntry& e = p.devices[d];
+    if (!e.axis_defaulted) continue;
+    double az, el;
+    az_el_from_boresight(e.device.axis_B, az, el);
+    char where[96];
+    std::snprintf(where, sizeof where, "az %.2f, el %.2f deg", az / kDeg, el / kDeg);
+    p.notes.push_back(join_path("devices", d) + ": no mounting direction given: it starts at " +
+                      where +
+                      (e.region ? ", the point deepest inside its region"
+                                : ", the zenith (-z_B), as it has no region") +
+                      "; optimize searches it, evaluate and timeline use this start");
+  }
   return p;
+}
+
+std::size_t device_index(const Problem& p, const std::string& name, const std::string& option) {
+  std::string names;
+  for (std::size_t d = 0; d < p.devices.size(); ++d) {
+    if (p.devices[d].device.name == name) return d;
+    names += (d ? ", " : "") + p.devices[d].device.name;
+  }
+  throw InputError(option, "no device named \"" + name + "\"" +
+                               (names.empty() ? "; the problem has no devices"
+                                              : "; the problem has " + names));
+}
+
+std::vector<Device> Problem::device_list() const {
+  std::vector<Device> out;
+  for (const DeviceEntry& e : devices) out.push_back(e.device);
+  return out;
 }
 
 std::size_t tracker_index(const Problem& p, const std::string& name, const std::string& option) {
@@ -1115,10 +1105,14 @@ json resolved_json(const Problem& p) {
       case ObjectiveTerm::Kind::accuracy_met:
         c["min_accuracy_met"] = q.bound;
         break;
+      case ObjectiveTerm::Kind::device:
+        c[q.maximum ? "device_max" : "device_min"][q.term.key()] = q.bound;
+        break;
       case ObjectiveTerm::Kind::mean_t_rel:
         break;
     }
   }
+  if (!p.devices.empty()) j["devices"] = devices_resolved_json(p);
   j["objective"] = json::object();
   for (const ObjectiveTerm& term : p.objective) j["objective"][term.key()] = term.weight;
   j["optimizer"] = {{"algorithm", p.optimizer.algorithm},

@@ -12,13 +12,17 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
     : problem_(problem) {
   for (std::size_t t = 0; t < problem_.trackers.size(); ++t)
     if (!problem_.trackers[t].fixed) free_.push_back(t);
-  if (free_.empty())
-    throw InputError("trackers", "every tracker is fixed: there is nothing to optimise");
-  for (std::size_t t : free_) {
-    const TrackerEntry& e = problem_.trackers[t];
-    const std::string& name = e.tracker.name;
-    if (e.region) {
-      const auto box = e.region->bounds_deg();
+  for (std::size_t d = 0; d < problem_.devices.size(); ++d)
+    if (!problem_.devices[d].fixed) free_devices_.push_back(d);
+  if (free_.empty() && free_devices_.empty())
+    throw InputError("trackers", problem_.devices.empty()
+                                     ? "every tracker is fixed: there is nothing to optimise"
+                                     : "every tracker and every device is fixed: there is "
+                                       "nothing to optimise");
+  // x: each free tracker's az, el, then each free device's, in file order.
+  const auto add_variables = [&](const std::optional<Region>& region, const std::string& name) {
+    if (region) {
+      const auto box = region->bounds_deg();
       lower_.insert(lower_.end(), {box[0], box[2]});
       upper_.insert(upper_.end(), {box[1], box[3]});
       constraint_names_.push_back(name + " region");
@@ -26,7 +30,10 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
       lower_.insert(lower_.end(), {-180.0, -90.0});
       upper_.insert(upper_.end(), {180.0, 90.0});
     }
-  }
+  };
+  for (std::size_t t : free_) add_variables(problem_.trackers[t].region, problem_.trackers[t].tracker.name);
+  for (std::size_t d : free_devices_)
+    add_variables(problem_.devices[d].region, problem_.devices[d].device.name);
   for (std::size_t t : free_)
     if (problem_.trackers[t].structure_view)
       constraint_names_.push_back(problem_.trackers[t].tracker.name + " structure");
@@ -40,10 +47,19 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
       if (sep.min_separation_rad > 0) constraint_names_.push_back(pair + " min separation");
       if (sep.max_separation_rad) constraint_names_.push_back(pair + " max separation");
     }
+  for (std::size_t d = 0; d < problem_.devices.size(); ++d)
+    for (std::size_t t = 0; t < n; ++t)
+      if (device_tracker_pair_constrained(d, t))
+        constraint_names_.push_back(problem_.devices[d].device.name + "-" +
+                                    problem_.trackers[t].tracker.name + " min separation");
   flown_ = problem_.tracker_list();
+  devices_ = problem_.device_list();
   counted_terms_ = problem_.objective;
-  for (const Requirement& q : problem_.requirements)
-    counted_terms_.push_back({q.term.kind, q.term.m, 0.0});
+  for (const Requirement& q : problem_.requirements) {
+    ObjectiveTerm term = q.term;
+    term.weight = 0;
+    counted_terms_.push_back(std::move(term));
+  }
   cache_ = std::make_unique<HistoryCache>(problem_.flight, threads, cache_bytes);
 }
 
@@ -63,12 +79,31 @@ std::vector<Tracker> PlacementProblem::trackers_at(std::span<const double> x) co
   return trackers;
 }
 
+bool PlacementProblem::device_tracker_pair_constrained(std::size_t d, std::size_t t) const {
+  const DeviceEntry& e = problem_.devices[d];
+  return e.min_tracker_separation_rad > 0 && !(e.fixed && problem_.trackers[t].fixed);
+}
+
+std::vector<Device> PlacementProblem::devices_at(std::span<const double> x) const {
+  std::vector<Device> devices = devices_;
+  const std::size_t at = 2 * free_.size();
+  for (std::size_t k = 0; k < free_devices_.size(); ++k)
+    devices[free_devices_[k]].axis_B =
+        boresight_from_az_el(x[at + 2 * k] * kDeg, x[at + 2 * k + 1] * kDeg);
+  return devices;
+}
+
 std::vector<double> PlacementProblem::constraints(std::span<const double> x) const {
   std::vector<double> c;
   c.reserve(constraint_count());
   for (std::size_t k = 0; k < free_.size(); ++k) {
     const TrackerEntry& e = problem_.trackers[free_[k]];
     if (e.region) c.push_back(e.region->signed_distance_deg(x[2 * k], x[2 * k + 1]));
+  }
+  for (std::size_t k = 0; k < free_devices_.size(); ++k) {
+    const DeviceEntry& e = problem_.devices[free_devices_[k]];
+    const std::size_t i = 2 * (free_.size() + k);
+    if (e.region) c.push_back(e.region->signed_distance_deg(x[i], x[i + 1]));
   }
   // The structure: clearance - distance, continuous in the angles (docs/model.md 16).
   for (std::size_t k = 0; k < free_.size(); ++k) {
@@ -87,17 +122,27 @@ std::vector<double> PlacementProblem::constraints(std::span<const double> x) con
       if (sep.min_separation_rad > 0) c.push_back(sep.min_separation_rad / kDeg - angle_deg);
       if (sep.max_separation_rad) c.push_back(angle_deg - *sep.max_separation_rad / kDeg);
     }
+  const std::vector<Device> devices = devices_at(x);
+  for (std::size_t d = 0; d < devices.size(); ++d)
+    for (std::size_t t = 0; t < trackers.size(); ++t)
+      if (device_tracker_pair_constrained(d, t))
+        c.push_back(problem_.devices[d].min_tracker_separation_rad / kDeg -
+                    angle_between(devices[d].axis_B, trackers[t].boresight_B) / kDeg);
   return c;
 }
 
 double PlacementProblem::objective(std::span<const double> x) const {
-  return cache_->objective(trackers_at(x), counted_terms_);
+  return cache_->objective(trackers_at(x), counted_terms_, devices_at(x));
 }
 
 std::vector<double> PlacementProblem::objectives(std::span<const std::vector<double>> xs) const {
   std::vector<std::vector<Tracker>> placements;
-  for (const auto& x : xs) placements.push_back(trackers_at(x));
-  return cache_->objectives(placements, counted_terms_);
+  std::vector<std::vector<Device>> devices;
+  for (const auto& x : xs) {
+    placements.push_back(trackers_at(x));
+    devices.push_back(devices_at(x));
+  }
+  return cache_->objectives(placements, counted_terms_, devices);
 }
 
 std::vector<Measurement> PlacementProblem::measures(std::span<const std::vector<double>> xs) const {
@@ -107,9 +152,13 @@ std::vector<Measurement> PlacementProblem::measures(std::span<const std::vector<
     return out;
   }
   std::vector<std::vector<Tracker>> placements;
-  for (const auto& x : xs) placements.push_back(trackers_at(x));
+  std::vector<std::vector<Device>> devices;
+  for (const auto& x : xs) {
+    placements.push_back(trackers_at(x));
+    devices.push_back(devices_at(x));
+  }
   std::vector<Measurement> out;
-  for (const Evaluation& ev : cache_->objective_evaluations(placements, counted_terms_)) {
+  for (const Evaluation& ev : cache_->objective_evaluations(placements, counted_terms_, devices)) {
     Measurement m{ev.objective, {}};
     for (const Requirement& q : problem_.requirements)
       m.requirements.push_back(q.search_margin(ev));
@@ -119,14 +168,17 @@ std::vector<Measurement> PlacementProblem::measures(std::span<const std::vector<
 }
 
 Evaluation PlacementProblem::evaluate(std::span<const double> x, bool breakdown) const {
-  return cache_->evaluate(trackers_at(x), counted_terms_, breakdown);
+  return cache_->evaluate(trackers_at(x), counted_terms_, breakdown, devices_at(x));
 }
 
 std::vector<double> PlacementProblem::initial_x() const {
+  std::vector<Vec3> axes;
+  for (std::size_t t : free_) axes.push_back(problem_.trackers[t].tracker.boresight_B);
+  for (std::size_t d : free_devices_) axes.push_back(problem_.devices[d].device.axis_B);
   std::vector<double> x;
-  for (std::size_t t : free_) {
+  for (const Vec3& axis : axes) {
     double az, el;
-    az_el_from_boresight(problem_.trackers[t].tracker.boresight_B, az, el);
+    az_el_from_boresight(axis, az, el);
     az /= kDeg;
     el /= kDeg;
     // Bring the azimuth into the bounds when the region is written beyond +-180 deg.
@@ -144,12 +196,14 @@ std::vector<double> PlacementProblem::initial_x() const {
 
 std::vector<double> PlacementProblem::sample(std::uint64_t seed, std::uint64_t stream) const {
   RandomStream random(seed ^ 0x5bd1e9955bd1e995ULL, stream);
+  std::vector<const std::optional<Region>*> regions;
+  for (std::size_t t : free_) regions.push_back(&problem_.trackers[t].region);
+  for (std::size_t d : free_devices_) regions.push_back(&problem_.devices[d].region);
   std::vector<double> x;
-  for (std::size_t t : free_) {
-    const TrackerEntry& e = problem_.trackers[t];
+  for (const std::optional<Region>* region : regions) {
     const double u1 = random.uniform(), u2 = random.uniform(), u3 = random.uniform();
-    if (e.region) {
-      const AzElPoint p = e.region->sample(u1, u2, u3);
+    if (*region) {
+      const AzElPoint p = (*region)->sample(u1, u2, u3);
       x.push_back(p[0]);
       x.push_back(p[1]);
     } else {  // uniform on the sphere: el = asin(2u - 1)
@@ -165,6 +219,10 @@ std::vector<std::string> PlacementProblem::variable_names() const {
   for (std::size_t t : free_) {
     names.push_back(problem_.trackers[t].tracker.name + "_az_deg");
     names.push_back(problem_.trackers[t].tracker.name + "_el_deg");
+  }
+  for (std::size_t d : free_devices_) {
+    names.push_back(problem_.devices[d].device.name + "_az_deg");
+    names.push_back(problem_.devices[d].device.name + "_el_deg");
   }
   return names;
 }

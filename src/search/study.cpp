@@ -147,6 +147,8 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
   const std::vector<Tracker> trackers = placement.trackers_at(x);
   for (std::size_t t = 0; t < trackers.size(); ++t)
     out.best_problem.trackers[t].tracker = trackers[t];
+  const std::vector<Device> devices = placement.devices_at(x);
+  for (std::size_t d = 0; d < devices.size(); ++d) out.best_problem.devices[d].device = devices[d];
   out.best = placement.evaluate(x, true);
   out.constraint_names = placement.constraint_names();
   out.constraint_values_deg = placement.constraints(x);
@@ -157,7 +159,7 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
   FlightSetup fresh = problem.flight;
   out.validation_seed = mix(problem.flight.seed ^ mix(problem.optimizer.seed));
   fresh.seed = out.validation_seed;
-  out.validation = evaluate_placement(fresh, trackers, problem.objective, threads);
+  out.validation = evaluate_placement(fresh, trackers, problem.objective, threads, devices);
   const double se =
       std::hypot(std::isfinite(out.best.objective_se) ? out.best.objective_se : 0.0,
                  std::isfinite(out.validation.objective_se) ? out.validation.objective_se : 0.0);

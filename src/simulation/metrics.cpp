@@ -283,6 +283,8 @@ std::string ObjectiveTerm::key() const {
       return "longest_outage_" + std::to_string(m);
     case Kind::accuracy_met:
       return "accuracy_met";
+    case Kind::device:
+      return device_name + "." + std::string(device_field_name(field));
   }
   return "";
 }
@@ -423,19 +425,76 @@ Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_coun
   return ev;
 }
 
+std::vector<Evaluation::PerDevice> aggregate_devices(
+    const std::vector<std::vector<DeviceCounts>>& device_counts, std::size_t steps, double step_s,
+    double period_s) {
+  const std::size_t R = device_counts.size(), n = R ? device_counts[0].size() : 0;
+  const auto K = static_cast<double>(steps);
+  const double orbits = K * step_s / period_s;  // Keplerian periods in a window
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<Evaluation::PerDevice> out(n);
+  std::vector<double> good(R), mean(R), contacts(R);
+  for (std::size_t d = 0; d < n; ++d) {
+    Evaluation::PerDevice& pd = out[d];
+    double sunlit_sum = 0, mode_sum[4] = {};
+    std::uint64_t sunlit = 0, mode_steps[4] = {}, longest = 0;
+    for (std::size_t r = 0; r < R; ++r) {
+      const DeviceCounts& c = device_counts[r][d];
+      good[r] = static_cast<double>(c.good) / K;
+      mean[r] = c.sum / K;
+      contacts[r] = static_cast<double>(c.contacts) / orbits;
+      longest = std::max(longest, c.longest_gap);
+      sunlit_sum += c.sum;  // the panel's eclipse steps add 0
+      sunlit += c.sunlit;
+      for (std::size_t m = 0; m < 4; ++m) mode_sum[m] += c.mode_sum[m], mode_steps[m] += c.mode_steps[m];
+    }
+    pd.sun_free = pd.linked = estimate(good);
+    pd.earth_view_factor = pd.power_factor = estimate(mean);
+    pd.contacts_per_orbit = estimate(contacts);
+    pd.contact_time_per_orbit_s = pd.linked.mean * period_s;
+    pd.longest_gap_s = static_cast<double>(longest) * step_s;
+    pd.power_factor_sunlit = sunlit ? sunlit_sum / static_cast<double>(sunlit) : nan;
+    for (std::size_t m = 0; m < 4; ++m)
+      pd.power_factor_by_mode[m] =
+          mode_steps[m] ? mode_sum[m] / static_cast<double>(mode_steps[m]) : nan;
+  }
+  return out;
+}
+
+double device_field_value(const Evaluation::PerDevice& d, DeviceField field) {
+  switch (field) {
+    case DeviceField::sun_free:
+      return d.sun_free.mean;
+    case DeviceField::earth_view_factor:
+      return d.earth_view_factor.mean;
+    case DeviceField::linked:
+      return d.linked.mean;
+    case DeviceField::contacts_per_orbit:
+      return d.contacts_per_orbit.mean;
+    case DeviceField::longest_gap_s:
+      return d.longest_gap_s;
+    case DeviceField::power_factor:
+      return d.power_factor.mean;
+  }
+  return 0;
+}
+
 std::vector<double> objective_per_replication(
     const std::vector<std::vector<TrackerCounts>>& tracker_counts,
     const std::vector<JointCounts>& joint, std::size_t steps, double step_s,
-    const std::vector<ObjectiveTerm>& terms, const KnowledgeModel* knowledge) {
+    const std::vector<ObjectiveTerm>& terms, const KnowledgeModel* knowledge,
+    const std::vector<std::vector<DeviceCounts>>* device_counts, double period_s) {
   const bool accuracy =
       knowledge && std::any_of(terms.begin(), terms.end(), [](const ObjectiveTerm& t) {
         return t.kind == ObjectiveTerm::Kind::accuracy_met;
       });
   std::vector<double> values;
-  for (std::size_t r = 0; r < tracker_counts.size(); ++r)
-    values.push_back(objective_value(
-        aggregate({tracker_counts[r]}, {joint[r]}, steps, step_s, accuracy ? knowledge : nullptr),
-        terms));
+  for (std::size_t r = 0; r < tracker_counts.size(); ++r) {
+    Evaluation ev =
+        aggregate({tracker_counts[r]}, {joint[r]}, steps, step_s, accuracy ? knowledge : nullptr);
+    if (device_counts) ev.devices = aggregate_devices({(*device_counts)[r]}, steps, step_s, period_s);
+    values.push_back(objective_value(ev, terms));
+  }
   return values;
 }
 
@@ -463,6 +522,9 @@ double objective_term_value(const Evaluation& ev, const ObjectiveTerm& term) {
           throw std::logic_error("objective_value: accuracy_met without the accuracy measures");
         value = ev.accuracy->met.mean;
         break;
+      case ObjectiveTerm::Kind::device:
+        value = device_field_value(ev.devices.at(term.device), term.field);
+        break;
     }
   }
   return value;
@@ -484,6 +546,8 @@ std::string Requirement::key() const {
       return "constraints.min_t_rel";
     case ObjectiveTerm::Kind::accuracy_met:
       return "constraints.min_accuracy_met";
+    case ObjectiveTerm::Kind::device:
+      return (maximum ? "constraints.device_max." : "constraints.device_min.") + term.key();
     case ObjectiveTerm::Kind::mean_t_rel:
       break;
   }
@@ -491,7 +555,7 @@ std::string Requirement::key() const {
 }
 
 double Requirement::value(const Evaluation& ev) const {
-  if (at_most()) return ev.outages.at(static_cast<std::size_t>(term.m - 1)).longest_s;
+  if (term.kind == ObjectiveTerm::Kind::longest_outage) return ev.outages.at(static_cast<std::size_t>(term.m - 1)).longest_s;
   return objective_term_value(ev, term);
 }
 
@@ -502,13 +566,17 @@ double Requirement::shortfall(const Evaluation& ev) const {
 std::string Requirement::describe(const Evaluation& ev) const {
   auto number = [&](double v) {
     char text[48];
-    if (at_most())
+    if (in_seconds())
       std::snprintf(text, sizeof text, "%.0f s", v);
     else
       std::snprintf(text, sizeof text, "%.4f", v);
     return std::string(text);
   };
-  std::string out = key() + ": " + (at_most() ? "longest outage " : "") + number(value(ev)) +
+  const bool outage = term.kind == ObjectiveTerm::Kind::longest_outage;
+  const std::string what = outage ? "longest outage "
+                           : term.kind == ObjectiveTerm::Kind::device ? term.key() + " "
+                                                                      : "";
+  std::string out = key() + ": " + what + number(value(ev)) +
                     (at_most() ? ", at most " : ", at least ") + number(bound);
   if (shortfall(ev) > 0)
     out += (at_most() ? " (over by " : " (short by ") + number(shortfall(ev)) + ")";
@@ -516,7 +584,7 @@ std::string Requirement::describe(const Evaluation& ev) const {
 }
 
 double Requirement::search_margin(const Evaluation& ev) const {
-  return at_most() ? shortfall(ev) / ev.step_s : 100.0 * shortfall(ev);
+  return in_seconds() ? shortfall(ev) / ev.step_s : 100.0 * shortfall(ev);
 }
 
 }  // namespace stplace

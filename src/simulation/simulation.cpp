@@ -1,6 +1,7 @@
 #include "stplace/simulation/simulation.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -14,6 +15,7 @@ namespace {
 struct ReplicationCounts {
   std::vector<TrackerCounts> trackers;
   JointCounts joint;
+  std::vector<DeviceCounts> devices;  ///< [d]: the placement's devices (docs/model.md 17)
   std::vector<ModeCounts> by_mode;  ///< only with the diagnostic breakdown
 };
 
@@ -23,8 +25,9 @@ struct ReplicationCounts {
 // needs only tile-sized buffers.
 class ReplicationCounter {
  public:
-  ReplicationCounter(const std::vector<Tracker>& trackers, double earth_radius_m, double step_s,
-                     Detail detail, bool outage_runs, bool count_sets)
+  ReplicationCounter(const std::vector<Tracker>& trackers, const std::vector<Device>& devices,
+                     double earth_radius_m, double step_s, Detail detail, bool outage_runs,
+                     bool count_sets)
       : trackers_(trackers),
         earth_radius_m_(earth_radius_m),
         breakdown_(detail == Detail::breakdown),
@@ -47,9 +50,12 @@ class ReplicationCounter {
     counts_.trackers.resize(trackers.size());
     if (breakdown_) counts_.by_mode.resize(trackers.size());
     for (std::size_t t = 0; t < trackers.size(); ++t) rows_[t] = &sky_[t * kTileSteps];
+    for (const Device& d : devices) devices_.emplace_back(d, earth_radius_m);
   }
 
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
+    // The devices read the tile while it is in the caches, before the trackers do.
+    for (DeviceCounter& d : devices_) d.add(h, begin, end);
     if (!breakdown_ && !delivery_.any() &&
         !sets_) {  // the fast path: every tracker in one pass, to c_k
       evaluate_trackers(h, begin, end, tests_, sky_.data(), counts_.trackers.data(), sky_only_,
@@ -101,6 +107,7 @@ class ReplicationCounter {
 
   ReplicationCounts result() {
     counts_.joint = joint_.result();
+    for (const DeviceCounter& d : devices_) counts_.devices.push_back(d.result());
     return std::move(counts_);
   }
 
@@ -121,6 +128,7 @@ class ReplicationCounter {
   std::vector<std::uint64_t> delivering_, over_limit_;  ///< PlacementDelivery's, a tile
   PlacementDelivery delivery_;  ///< the bit-row path's delivery rule (docs/model.md 14)
   JointCounter joint_;
+  std::vector<DeviceCounter> devices_;
   ReplicationCounts counts_;
 };
 
@@ -164,6 +172,12 @@ bool needs_sets(const FlightSetup& setup, Detail detail,
 Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightSetup& setup,
                   const std::vector<Tracker>& placement,
                   const std::vector<ObjectiveTerm>& objective, bool sets) {
+  const bool with_devices = !per_replication.empty() && !per_replication[0].devices.empty();
+  const double period_s =
+      with_devices ? Orbit(setup.elements, setup.constants, setup.j2).keplerian_period_s() : 0.0;
+  std::vector<std::vector<DeviceCounts>> devices;
+  if (with_devices)
+    for (const auto& rc : per_replication) devices.push_back(rc.devices);
   const std::size_t steps = setup.steps();
   const double step_s = setup.step_s;
   std::optional<KnowledgeModel> knowledge;
@@ -176,8 +190,10 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightS
     joint.push_back(std::move(rc.joint));
   }
   Evaluation ev = aggregate(trackers, joint, steps, step_s, k);
-  ev.objective_se =
-      estimate(objective_per_replication(trackers, joint, steps, step_s, objective, k)).se;
+  if (with_devices) ev.devices = aggregate_devices(devices, steps, step_s, period_s);
+  ev.objective_se = estimate(objective_per_replication(trackers, joint, steps, step_s, objective, k,
+                                                       with_devices ? &devices : nullptr, period_s))
+                        .se;
   for (const auto& rc : per_replication)
     for (std::size_t t = 0; t < rc.by_mode.size(); ++t)
       for (std::size_t m = 0; m < 4; ++m) {
@@ -197,8 +213,10 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightS
 // replications): each tile of each replication is read once for all placements.
 std::vector<std::vector<ReplicationCounts>> count_placements(
     const FlightSetup& setup, const std::vector<AttitudeHistory>& cached, int max_threads,
-    std::span<const std::vector<Tracker>> placements, const std::vector<ObjectiveTerm>& objective,
+    std::span<const std::vector<Tracker>> placements,
+    std::span<const std::vector<Device>> devices, const std::vector<ObjectiveTerm>& objective,
     Detail detail) {
+  static const std::vector<Device> none;
   // Starting threads costs about 0.1 ms here (parallel_for starts them at every
   // call): below about a million tracker-steps of cached history (0.4 ms on one
   // core) one thread is faster. The result is the same for any thread count.
@@ -215,8 +233,9 @@ std::vector<std::vector<ReplicationCounts>> count_placements(
   parallel_for(setup.replications, threads, [&](std::size_t r, std::size_t) {
     std::vector<ReplicationCounter> counters;
     counters.reserve(placements.size());
-    for (const auto& p : placements)
-      counters.emplace_back(p, setup.constants.earth_radius_m, setup.step_s, detail, outage_runs,
+    for (std::size_t p = 0; p < placements.size(); ++p)
+      counters.emplace_back(placements[p], devices.empty() ? none : devices[p],
+                            setup.constants.earth_radius_m, setup.step_s, detail, outage_runs,
                             sets);
     feed_replication(setup, cached, r, counters);
     for (std::size_t p = 0; p < placements.size(); ++p) out[p][r] = counters[p].result();
@@ -259,12 +278,13 @@ namespace {
 // Replications [first, last) of evaluate_placement, counted (threads over replications).
 std::vector<ReplicationCounts> count_range(const FlightSetup& setup,
                                            const std::vector<Tracker>& trackers,
+                                           const std::vector<Device>& devices,
                                            const std::vector<ObjectiveTerm>& objective,
                                            std::size_t first, std::size_t last, int threads) {
   const bool sets = needs_sets(setup, Detail::breakdown, objective);
   std::vector<ReplicationCounts> out(last > first ? last - first : 0);
   parallel_for(out.size(), threads, [&](std::size_t i, std::size_t) {
-    ReplicationCounter counter(trackers, setup.constants.earth_radius_m, setup.step_s,
+    ReplicationCounter counter(trackers, devices, setup.constants.earth_radius_m, setup.step_s,
                                Detail::breakdown, true, sets);
     feed_replication(setup, {}, first + i, {&counter, 1});
     out[i] = counter.result();
@@ -288,6 +308,16 @@ void pack(const ReplicationCounts& c, std::vector<std::uint64_t>& out) {
   for (const ModeCounts& m : c.by_mode)
     for (const std::uint64_t* row : {m.steps, m.sky, m.sun, m.earth, m.moon, m.slewing})
       out.insert(out.end(), row, row + 4);
+  out.push_back(c.devices.size());  // the sums travel as their bits: exact
+  for (const DeviceCounts& d : c.devices) {
+    for (std::uint64_t v : {d.steps, d.good, d.contacts, d.longest_gap, d.sunlit,
+                            std::bit_cast<std::uint64_t>(d.sum)})
+      out.push_back(v);
+    for (int m = 0; m < 4; ++m) {
+      out.push_back(d.mode_steps[m]);
+      out.push_back(std::bit_cast<std::uint64_t>(d.mode_sum[m]));
+    }
+  }
 }
 
 ReplicationCounts unpack(const std::vector<std::uint64_t>& in, std::size_t& at) {
@@ -315,15 +345,25 @@ ReplicationCounts unpack(const std::vector<std::uint64_t>& in, std::size_t& at) 
   for (ModeCounts& m : c.by_mode)
     for (std::uint64_t* row : {m.steps, m.sky, m.sun, m.earth, m.moon, m.slewing})
       for (int k = 0; k < 4; ++k) row[k] = next();
+  c.devices.resize(size());
+  for (DeviceCounts& d : c.devices) {
+    for (std::uint64_t* v : {&d.steps, &d.good, &d.contacts, &d.longest_gap, &d.sunlit}) *v = next();
+    d.sum = std::bit_cast<double>(next());
+    for (int m = 0; m < 4; ++m) {
+      d.mode_steps[m] = next();
+      d.mode_sum[m] = std::bit_cast<double>(next());
+    }
+  }
   return c;
 }
 
 }  // namespace
 
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
-                              const std::vector<ObjectiveTerm>& objective, int threads) {
+                              const std::vector<ObjectiveTerm>& objective, int threads,
+                              const std::vector<Device>& devices) {
   std::vector<ReplicationCounts> per_replication =
-      count_range(setup, trackers, objective, 0, setup.replications, threads);
+      count_range(setup, trackers, devices, objective, 0, setup.replications, threads);
   return finish(per_replication, setup, trackers, objective,
                 needs_sets(setup, Detail::breakdown, objective));
 }
@@ -331,10 +371,11 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
 std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
                                               const std::vector<Tracker>& trackers,
                                               const std::vector<ObjectiveTerm>& objective,
-                                              std::size_t first, std::size_t last, int threads) {
+                                              std::size_t first, std::size_t last, int threads,
+                                              const std::vector<Device>& devices) {
   std::vector<std::uint64_t> packed;
-  for (const ReplicationCounts& c :
-       count_range(setup, trackers, objective, first, std::min(last, setup.replications), threads))
+  for (const ReplicationCounts& c : count_range(setup, trackers, devices, objective, first,
+                                                std::min(last, setup.replications), threads))
     pack(c, packed);
   return packed;
 }
@@ -358,7 +399,8 @@ Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
 
 Evaluation evaluate_placement_reference(const FlightSetup& setup,
                                         const std::vector<Tracker>& trackers,
-                                        const std::vector<ObjectiveTerm>& objective, int threads) {
+                                        const std::vector<ObjectiveTerm>& objective, int threads,
+                                        const std::vector<Device>& devices) {
   const std::size_t R = setup.replications, K = setup.steps(), T = trackers.size();
   const double R_E = setup.constants.earth_radius_m;
   const bool sets = needs_sets(setup, Detail::breakdown, objective);
@@ -376,8 +418,12 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
     std::vector<std::uint64_t> good_run(T);
     for (std::size_t t = 0; t < T; ++t)
       good_run[t] = reacquisition_steps(trackers[t], setup.step_s);
+    std::vector<DeviceCounter> device_counters;
+    for (const Device& d : devices) device_counters.emplace_back(d, R_E);
     for (std::size_t k = 0; k < K; ++k) {
       flight.next(s);
+      for (std::size_t d = 0; d < devices.size(); ++d)
+        device_counters[d].add_step(device_step_reference(s, setup, devices[d]), s.mode);
       const auto m = static_cast<std::size_t>(s.mode);
       const bool sun_can_blind = !s.eclipse || setup.sun_blinding_in_eclipse;
       for (std::size_t t = 0; t < T; ++t) {
@@ -408,6 +454,7 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
     std::vector<const std::uint8_t*> rows;
     for (const auto& row : sky) rows.push_back(row.data());
     out.joint = joint_counts(rows, K, sets);
+    for (const DeviceCounter& d : device_counters) out.devices.push_back(d.result());
     per_replication[r] = std::move(out);
   });
   return finish(per_replication, setup, trackers, objective, sets);
@@ -427,30 +474,33 @@ std::size_t HistoryCache::cached_bytes() const {
 }
 
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
-                                  const std::vector<ObjectiveTerm>& objective,
-                                  bool breakdown) const {
-  return evaluate(trackers, objective, breakdown ? Detail::breakdown : Detail::counts);
+                                  const std::vector<ObjectiveTerm>& objective, bool breakdown,
+                                  const std::vector<Device>& devices) const {
+  return evaluate(trackers, objective, breakdown ? Detail::breakdown : Detail::counts, devices);
 }
 
 double HistoryCache::objective(const std::vector<Tracker>& trackers,
-                               const std::vector<ObjectiveTerm>& objective) const {
-  return evaluate(trackers, objective, Detail::objective).objective;
+                               const std::vector<ObjectiveTerm>& objective,
+                               const std::vector<Device>& devices) const {
+  return evaluate(trackers, objective, Detail::objective, devices).objective;
 }
 
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
-                                  const std::vector<ObjectiveTerm>& objective,
-                                  Detail detail) const {
-  std::vector<std::vector<ReplicationCounts>> counts =
-      count_placements(setup_, histories_, threads_, {&trackers, 1}, objective, detail);
+                                  const std::vector<ObjectiveTerm>& objective, Detail detail,
+                                  const std::vector<Device>& devices) const {
+  std::vector<std::vector<ReplicationCounts>> counts = count_placements(
+      setup_, histories_, threads_, {&trackers, 1}, {&devices, 1}, objective, detail);
   return finish(counts[0], setup_, trackers, objective, needs_sets(setup_, detail, objective));
 }
 
 std::vector<Evaluation> HistoryCache::objective_evaluations(
-    std::span<const std::vector<Tracker>> placements,
-    const std::vector<ObjectiveTerm>& objective) const {
+    std::span<const std::vector<Tracker>> placements, const std::vector<ObjectiveTerm>& objective,
+    std::span<const std::vector<Device>> devices) const {
   if (placements.empty()) return {};
-  std::vector<std::vector<ReplicationCounts>> counts =
-      count_placements(setup_, histories_, threads_, placements, objective, Detail::objective);
+  if (!devices.empty() && devices.size() != placements.size())
+    throw std::logic_error("objective_evaluations: one device list per placement, or none");
+  std::vector<std::vector<ReplicationCounts>> counts = count_placements(
+      setup_, histories_, threads_, placements, devices, objective, Detail::objective);
   std::vector<Evaluation> out;
   const bool sets = needs_sets(setup_, Detail::objective, objective);
   for (std::size_t p = 0; p < counts.size(); ++p)
@@ -459,9 +509,10 @@ std::vector<Evaluation> HistoryCache::objective_evaluations(
 }
 
 std::vector<double> HistoryCache::objectives(std::span<const std::vector<Tracker>> placements,
-                                             const std::vector<ObjectiveTerm>& objective) const {
+                                             const std::vector<ObjectiveTerm>& objective,
+                                             std::span<const std::vector<Device>> devices) const {
   std::vector<double> out;
-  for (const Evaluation& ev : objective_evaluations(placements, objective))
+  for (const Evaluation& ev : objective_evaluations(placements, objective, devices))
     out.push_back(ev.objective);
   return out;
 }

@@ -17,6 +17,7 @@
 #include "stplace/model/moon.hpp"
 #include "stplace/model/orbit.hpp"
 #include "stplace/model/phase.hpp"
+#include "stplace/model/relay.hpp"
 #include "stplace/model/rng.hpp"
 #include "stplace/model/sun.hpp"
 #include "stplace/model/time.hpp"
@@ -50,6 +51,9 @@ struct FlightSetup {
   SunModel sun_model = SunModel::almanac;
   EclipseModel eclipse = EclipseModel::cylindrical;  ///< models.eclipse
   MoonSetup moon;
+  /// The data relays of the relay antennas (docs/model.md 17): the history holds the unit
+  /// direction to each, in body axes, zero where the Earth hides it. Empty: none.
+  std::vector<RelaySite> relays;
   /// The body rate in the history (`rate_rad_s`): on when a tracker has a rate limit.
   bool body_rate = false;
   bool sun_blinding_in_eclipse = false;  ///< the `paper` preset counts Sun blinding in eclipse
@@ -95,6 +99,9 @@ struct FlightStep {
                 ///< it cannot blind (hidden, or below setup.moon.min_illumination)
   bool moon_hidden = false;      ///< behind the solid Earth: angle(m, nadir) < asin(R_E / |r|)
   double moon_illumination = 0;  ///< illuminated fraction, 0 new .. 1 full
+  /// The relays (setup.relays): unit direction from the satellite in body axes, zero
+  /// where the line of sight does not clear R_E + graze.
+  std::vector<Vec3> relay_B;
   // Slews (attitude.slew only; otherwise false and zero):
   bool slewing = false;  ///< inside a slew: t - t_k0 < T - 1e-9 s
   Vec3 rate_B;           ///< inertial body rate, body axes, rad/s (sun pointing's hold: 0;
@@ -120,6 +127,7 @@ class Flight {
   SunEphemeris sun_;
   // The angles linear in time, stepped without per-step trigonometry (phase.hpp).
   PhaseStepper raan_, latitude_or_perigee_, sun_longitude_, sun_anomaly_;
+  PhaseStepper gmst_;  ///< the Earth's rotation, for the relays (setup.relays)
   Mat3 body_triad_;  ///< the sun-pointing TRIAD's body half
   bool direct_trigonometry_;
   RandomStream random_;
@@ -148,6 +156,8 @@ class Flight {
   bool fly_slew(FlightStep& s, bool command_changed, double orbit_rate_rad_s);
   /// The Moon of step s; r_hat and inv_r: the satellite's unit position and 1/|r|, 1/m.
   void moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_il, double days) const;
+  /// The relays of step s (FlightSetup::relays): where each is, whether the Earth hides it.
+  void relay_step(FlightStep& s, const Mat3& dcm_il, double days);
 };
 
 /// Per-step geometry in body axes, structure of arrays, single precision:
@@ -161,6 +171,10 @@ struct AttitudeHistory {
   /// (0, 0, 0) where it cannot blind (hidden by the Earth, or dimmer than every
   /// tracker's moon_min_illumination), and its illuminated fraction.
   std::vector<float> moon_x, moon_y, moon_z, moon_illumination;
+  /// The relays (FlightSetup::relays): relay j's unit direction from the satellite in B
+  /// at step k is element j * relay_stride + k of each; (0, 0, 0) where the Earth hides it.
+  std::vector<float> relay_x, relay_y, relay_z;
+  std::size_t relay_stride = 0;  ///< the steps allocated (a tile's capacity)
   /// |omega_B|, the inertial body rate, rad/s (empty unless setup.body_rate).
   std::vector<float> rate_rad_s;
   /// 1 inside a slew (empty without attitude.slew).
@@ -173,7 +187,7 @@ struct AttitudeHistory {
 
 /// A history of `steps` steps, allocated, not yet filled.
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon = false, bool with_rate = false,
-                                 bool with_slews = false);
+                                 bool with_slews = false, std::size_t relays = 0);
 /// The same with the arrays `setup` asks for.
 AttitudeHistory allocate_history(std::size_t steps, const FlightSetup& setup);
 /// Stores step s as step k of h (single precision; the eclipse rule of `setup`).

@@ -29,6 +29,11 @@ Epoch parse_epoch(std::string_view text);
 /// ISO 8601 text of an instant, to the millisecond, "Z" suffix.
 std::string format_epoch(const Epoch& epoch, double offset_s = 0.0);
 
+/// Greenwich mean sidereal angle (docs/model.md 4), rad in [0, 2 pi):
+/// 280.46061837 deg + 360.98564736629 deg (JD - 2451545.0), JD on the UTC scale (UT1 taken
+/// as UTC: 0.9 s at most, 0.004 deg). Only the Earth-fixed relays of section 17 use it.
+double gmst_rad(double days_since_j2000);
+
 /// K = floor(duration_s / step_s) with a 1e-9 tolerance, so 86400 / 0.1 gives 864000.
 std::size_t step_count(double duration_s, double step_s);
 

@@ -10,6 +10,7 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "stplace/model/device.hpp"
 #include "stplace/model/flight.hpp"
 #include "stplace/model/structure.hpp"
 #include "stplace/model/tracker.hpp"
@@ -39,6 +40,22 @@ struct TrackerEntry {
   std::optional<Region> region;  ///< absent: may point anywhere
 };
 
+/// A radiator, relay antenna or solar panel of the `devices` list (docs/model.md 17),
+/// mounted and placed like a tracker.
+struct DeviceEntry {
+  Device device;  ///< its relays index FlightSetup::relays
+  bool fixed = false;
+  bool given_as_vector = false;  ///< `normal_body` in the file rather than az/el
+  bool axis_defaulted = false;   ///< none given (a free device): starts deepest in its region
+  std::optional<Region> region;  ///< absent: may point anywhere
+  /// The least angle between its axis and every tracker's boresight, rad (0: none):
+  /// devices[].min_tracker_separation_deg, default constraints.min_device_tracker_separation_deg.
+  double min_tracker_separation_rad = 0;
+  std::vector<double> relay_longitudes_rad;  ///< relay antenna, as given (east positive)
+  double graze_m = 100e3;                    ///< relay antenna
+  bool separation_given = false;  ///< its own min_tracker_separation_deg was in the file
+};
+
 struct SeparationConstraints {
   double min_separation_rad = 0;
   std::optional<double> max_separation_rad;
@@ -61,6 +78,7 @@ struct Problem {
   bool inclination_was_sso = false;
   std::optional<double> ltan_h;
   std::vector<TrackerEntry> trackers;
+  std::vector<DeviceEntry> devices;  ///< the `devices` list; empty: none
   std::optional<Spacecraft> spacecraft;
   /// orbit.oem_file / attitude.aem_file as absolute paths ("" when not used): the flight's
   /// orbit_table and attitude_table were read from them (docs/ccsds.md).
@@ -81,6 +99,8 @@ struct Problem {
   /// The trackers as flown: each one obstructed by the structure (Tracker::obstructed)
   /// delivers at no step.
   std::vector<Tracker> tracker_list() const;
+  /// The devices as evaluated.
+  std::vector<Device> device_list() const;
 };
 
 /// The warnings of a loaded problem (load_problem fills Problem::warnings with them): a
@@ -108,6 +128,11 @@ struct InputLimits {
 /// names there are when none is.
 std::size_t tracker_index(const Problem& problem, const std::string& name,
                           const std::string& option);
+
+/// The index of the device named `name`; an InputError under `option` lists the names
+/// there are when none is.
+std::size_t device_index(const Problem& problem, const std::string& name,
+                         const std::string& option);
 
 /// Loads and validates a problem from parsed JSON. Throws InputError naming
 /// the key path, the value and what was expected.

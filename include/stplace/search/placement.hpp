@@ -1,6 +1,7 @@
 #pragma once
 // The placement problem, separate from any optimisation algorithm (the
-// pagmo2 split): a decision vector x = (az_deg, el_deg) of each free tracker,
+// pagmo2 split): a decision vector x = (az_deg, el_deg) of each free tracker, then of
+// each free device (docs/model.md 17),
 // its bounds, the objective to maximise, and inequality constraints
 // c(x) <= 0, all in degrees. It knows nothing of NLopt; the optimiser module
 // knows nothing of orbits.
@@ -28,8 +29,9 @@ class PlacementProblem {
   /// Replications whose history is kept in memory (the rest are flown again).
   std::size_t cached_replications() const;
 
-  /// 2 x (number of free trackers): az_deg, el_deg of each, in file order.
-  std::size_t dimension() const { return 2 * free_.size(); }
+  /// 2 x (number of free trackers and devices): az_deg, el_deg of each, in file order,
+  /// the trackers first.
+  std::size_t dimension() const { return 2 * (free_.size() + free_devices_.size()); }
   std::vector<double> lower_bounds() const { return lower_; }
   std::vector<double> upper_bounds() const { return upper_; }
 
@@ -40,7 +42,8 @@ class PlacementProblem {
 
   /// Constraint values at x, deg: region signed distance (negative inside); with a
   /// mesh, each free tracker's structure clearance - its angular distance to the
-  /// structure; min_sep - angle and angle - max_sep for every pair with a free tracker.
+  /// structure; min_sep - angle and angle - max_sep for every pair with a free tracker;
+  /// a device's min_tracker_separation - angle for every device-tracker pair not both fixed.
   std::vector<double> constraints(std::span<const double> x) const;
 
   /// Number of requirements (Problem::requirements), measured with the objective.
@@ -60,11 +63,13 @@ class PlacementProblem {
 
   /// Every tracker of the problem (fixed ones as in the file), free ones at x.
   std::vector<Tracker> trackers_at(std::span<const double> x) const;
+  /// Every device of the problem (fixed ones as in the file), free ones at x.
+  std::vector<Device> devices_at(std::span<const double> x) const;
 
   /// x of the placement written in the file.
   std::vector<double> initial_x() const;
 
-  /// A random x with every free tracker uniformly inside its region (or
+  /// A random x with every free tracker and device uniformly inside its region (or
   /// anywhere on the sphere, uniformly, without one), from stream `stream`.
   std::vector<double> sample(std::uint64_t seed, std::uint64_t stream) const;
 
@@ -73,10 +78,15 @@ class PlacementProblem {
 
   const Problem& problem() const { return problem_; }
   const std::vector<std::size_t>& free_trackers() const { return free_; }
+  const std::vector<std::size_t>& free_devices() const { return free_devices_; }
 
  private:
   Problem problem_;
-  std::vector<std::size_t> free_;  ///< indices into problem_.trackers
+  std::vector<std::size_t> free_;          ///< indices into problem_.trackers
+  std::vector<std::size_t> free_devices_;  ///< indices into problem_.devices
+  std::vector<Device> devices_;            ///< problem_.device_list(): devices_at starts from it
+  /// Whether device d and tracker t are kept apart (a separation and not both fixed).
+  bool device_tracker_pair_constrained(std::size_t d, std::size_t t) const;
   /// problem_.tracker_list() once (each structure margin is a mesh query): trackers_at
   /// starts from it and replaces the free ones.
   std::vector<Tracker> flown_;

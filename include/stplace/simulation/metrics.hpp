@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "stplace/model/accuracy.hpp"
+#include "stplace/model/device.hpp"
 #include "stplace/model/tracker.hpp"
 
 namespace stplace {
@@ -98,12 +99,16 @@ Estimate estimate(std::span<const double> values);
 
 /// One objective term: weight * measure.
 struct ObjectiveTerm {
-  enum class Kind { mean_t_rel, min_t_rel, at_least, longest_outage, accuracy_met };
+  enum class Kind { mean_t_rel, min_t_rel, at_least, longest_outage, accuracy_met, device };
   Kind kind = Kind::mean_t_rel;
   int m = 0;  ///< for at_least and longest_outage, 1..n
   double weight = 1;
+  /// Kind::device: a device's measure (docs/model.md 17), "<device name>.<field>".
+  std::size_t device = 0;  ///< index into Problem::devices and Evaluation::devices
+  DeviceField field = DeviceField::sun_free;
+  std::string device_name;
 
-  /// The key of the problem file: "mean_t_rel", "at_least_2", "accuracy_met", ...
+  /// The key of the problem file: "mean_t_rel", "at_least_2", "accuracy_met", "RAD1.sun_free"...
   std::string key() const;
   /// The term a key names (key()'s inverse; m of at most three digits), or nothing when
   /// the key names no term. m is not checked against a number of trackers here.
@@ -149,6 +154,22 @@ struct Evaluation {
   };
   std::optional<Accuracy> accuracy;
 
+  /// The devices (docs/model.md 17), in the order given; every field is filled for every
+  /// device, the ones of its type are meaningful (device_fields).
+  struct PerDevice {
+    Estimate sun_free;           ///< radiator: eclipse or angle(d, S_B) > 90 deg + margin
+    Estimate earth_view_factor;  ///< radiator: the mean configuration factor to the Earth
+    Estimate linked;             ///< relay antenna: fraction of steps linked to any relay
+    Estimate contacts_per_orbit;  ///< relay antenna: linked runs / (K step_s / P), P Keplerian
+    double contact_time_per_orbit_s = 0;  ///< relay antenna: linked.mean P
+    double longest_gap_s = 0;  ///< relay antenna: the longest unlinked run, max over replications
+    Estimate power_factor;     ///< solar panel: mean over all steps (0 in eclipse)
+    double power_factor_sunlit = 0;  ///< pooled over the sunlit steps of every replication
+    /// Pooled over the steps of each AttitudeMode (index = the enum's value); NaN where none.
+    double power_factor_by_mode[4] = {};
+  };
+  std::vector<PerDevice> devices;
+
   double objective = 0;
   /// Standard error of the objective: of the mean of the per-replication objectives
   /// (each term computed within one replication; NaN with one replication).
@@ -162,6 +183,14 @@ Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_coun
                      const std::vector<JointCounts>& joint, std::size_t steps, double step_s,
                      const KnowledgeModel* knowledge = nullptr);
 
+/// The devices' measures from their per-replication counts ([r][d]); P = the Keplerian
+/// period, s (for the contacts per orbit).
+std::vector<Evaluation::PerDevice> aggregate_devices(
+    const std::vector<std::vector<DeviceCounts>>& device_counts, std::size_t steps, double step_s,
+    double period_s);
+/// The value of one device field (its mean; longest_gap_s in s).
+double device_field_value(const Evaluation::PerDevice& device, DeviceField field);
+
 /// The accuracy measures from one set histogram per replication (each summing to K).
 Evaluation::Accuracy accuracy_measures(const KnowledgeModel& knowledge,
                                        const std::vector<JointCounts>& joint, std::size_t steps);
@@ -170,18 +199,31 @@ Evaluation::Accuracy accuracy_measures(const KnowledgeModel& knowledge,
 std::vector<double> objective_per_replication(
     const std::vector<std::vector<TrackerCounts>>& tracker_counts,
     const std::vector<JointCounts>& joint, std::size_t steps, double step_s,
-    const std::vector<ObjectiveTerm>& terms, const KnowledgeModel* knowledge = nullptr);
+    const std::vector<ObjectiveTerm>& terms, const KnowledgeModel* knowledge = nullptr,
+    const std::vector<std::vector<DeviceCounts>>* device_counts = nullptr, double period_s = 0);
 
 /// A requirement on a measured quantity, kept by the search as a constraint
-/// (`constraints.max_outage_s`, `min_t_rel`, `min_at_least`, `min_accuracy_met`):
-/// the longest outage for m in seconds at most `bound`, or a fraction (T_rel of every
-/// tracker, A_m, accuracy_met) at least `bound`.
+/// (`constraints.max_outage_s`, `min_t_rel`, `min_at_least`, `min_accuracy_met`,
+/// `device_min`, `device_max`): the longest outage for m in seconds at most `bound`, a
+/// fraction (T_rel of every tracker, A_m, accuracy_met) at least `bound`, or a device's
+/// field at least or at most `bound`.
 struct Requirement {
   ObjectiveTerm term;  ///< which measure (its weight is not used)
-  double bound = 0;    ///< s for an outage, a fraction in [0, 1] otherwise
+  double bound = 0;    ///< s for an outage or a gap, the field's own units otherwise
+  bool maximum = false;  ///< a device field's upper bound (constraints.device_max)
 
-  bool at_most() const { return term.kind == ObjectiveTerm::Kind::longest_outage; }
-  /// The problem-file key path: "constraints.max_outage_s.2", "constraints.min_t_rel", ...
+  bool at_most() const {
+    return term.kind == ObjectiveTerm::Kind::longest_outage ||
+           (term.kind == ObjectiveTerm::Kind::device && maximum);
+  }
+  /// Whether the measure is in seconds (an outage, a relay's gap).
+  bool in_seconds() const {
+    return term.kind == ObjectiveTerm::Kind::longest_outage ||
+           (term.kind == ObjectiveTerm::Kind::device &&
+            term.field == DeviceField::longest_gap_s);
+  }
+  /// The problem-file key path: "constraints.max_outage_s.2", "constraints.min_t_rel",
+  /// "constraints.device_min.RAD1.sun_free", ...
   std::string key() const;
   /// The measure in the bound's units: the longest outage over every replication in s,
   /// or the replication-mean fraction.
@@ -196,7 +238,8 @@ struct Requirement {
 };
 
 /// Sum of weight * term over `terms` (docs/model.md section 10); the longest-outage
-/// term is the longest outage divided by the window K step_s.
+/// term is the longest outage divided by the window K step_s; a device's term is its
+/// field's value as reported (longest_gap_s in s).
 double objective_value(const Evaluation& evaluation, const std::vector<ObjectiveTerm>& terms);
 /// One term's measure, before its weight (a fraction of the window for longest_outage).
 double objective_term_value(const Evaluation& evaluation, const ObjectiveTerm& term);

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <cstdint>
+#include "stplace/model/device.hpp"
 #include "stplace/model/flight.hpp"
 
 #include "stplace/model/tracker.hpp"
@@ -16,17 +17,21 @@
 namespace stplace {
 
 /// Flies every replication once (each history built once) and evaluates
-/// `trackers` on it, without keeping the histories. threads <= 0: every core.
+/// `trackers` and `devices` (docs/model.md 17) on it, without keeping the histories.
+/// threads <= 0: every core. A relay antenna's relays index setup.relays.
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
-                              const std::vector<ObjectiveTerm>& objective, int threads);
+                              const std::vector<ObjectiveTerm>& objective, int threads,
+                              const std::vector<Device>& devices = {});
 
 /// evaluate_placement split across processes (evaluate --mpi-replications): the counts of
 /// replications [first, last) only, packed as integers (per replication: each tracker's
-/// counts, the joint counts, the by-mode counts) to be sent to the process that finishes.
+/// counts, the joint counts, the by-mode counts, each device's counts with its sums as
+/// their IEEE bits) to be sent to the process that finishes.
 std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
                                               const std::vector<Tracker>& trackers,
                                               const std::vector<ObjectiveTerm>& objective,
-                                              std::size_t first, std::size_t last, int threads);
+                                              std::size_t first, std::size_t last, int threads,
+                                              const std::vector<Device>& devices = {});
 /// The evaluation from the packed counts of every replication, concatenated in replication
 /// order: bit for bit evaluate_placement's. Throws std::invalid_argument if they do not
 /// unpack into setup.replications replications of these trackers.
@@ -42,20 +47,24 @@ Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
 /// cosines, one tracker at a time, no cached history. Several times slower than evaluate_placement;
 /// agrees with it to the last reported digit on every shipped problem
 /// (tests/test_reference_path.cpp).
+/// The devices likewise (device_step_reference: angles, relays from GMST directly).
 Evaluation evaluate_placement_reference(const FlightSetup& setup,
                                         const std::vector<Tracker>& trackers,
-                                        const std::vector<ObjectiveTerm>& objective, int threads);
+                                        const std::vector<ObjectiveTerm>& objective, int threads,
+                                        const std::vector<Device>& devices = {});
 
 /// How much an evaluation counts: the objective only (the Sun and Earth counts
 /// may be left out), every count, or every count and the per-mode breakdown.
 enum class Detail { objective, counts, breakdown };
 
 /// Bytes a cached history costs a step: seven floats and three bytes, four more floats
-/// with the Moon, one more with the body rate, one more byte with slews.
+/// with the Moon, one more with the body rate, one more byte with slews, three floats
+/// a relay.
 inline constexpr std::size_t kHistoryBytesPerStep = 7 * sizeof(float) + 3;
 inline std::size_t history_bytes_per_step(const FlightSetup& setup) {
   return kHistoryBytesPerStep + (setup.moon.enabled ? 4 * sizeof(float) : 0) +
-         (setup.body_rate ? sizeof(float) : 0) + (setup.attitude.slew ? 1 : 0);
+         (setup.body_rate ? sizeof(float) : 0) + (setup.attitude.slew ? 1 : 0) +
+         3 * sizeof(float) * setup.relays.size();
 }
 /// The default memory budget of a HistoryCache: 4 GiB (a year at 10 s with 16
 /// replications, 50 million steps, needs 1.6 GB).
@@ -72,24 +81,31 @@ class HistoryCache {
 
   /// `breakdown`: also count why each tracker is blind per attitude mode (slower;
   /// for reports, not for the optimiser's inner loop).
+  /// `devices`: evaluated on the same tiles (docs/model.md 17).
   Evaluation evaluate(const std::vector<Tracker>& trackers,
-                      const std::vector<ObjectiveTerm>& objective, bool breakdown = false) const;
+                      const std::vector<ObjectiveTerm>& objective, bool breakdown = false,
+                      const std::vector<Device>& devices = {}) const;
 
   /// The objective alone, the optimiser's inner loop: the same value as
   /// evaluate(...).objective, bit for bit, without the Sun and Earth counts.
   double objective(const std::vector<Tracker>& trackers,
-                   const std::vector<ObjectiveTerm>& objective) const;
+                   const std::vector<ObjectiveTerm>& objective,
+                   const std::vector<Device>& devices = {}) const;
 
   /// The objectives of several placements (the optimiser's random samples) in one
   /// pass: each tile of history is read from memory once and evaluated for every
   /// placement while it is in the caches. The same values as objective() one by
-  /// one, bit for bit, in the order given.
+  /// one, bit for bit, in the order given. `devices`: each placement's devices
+  /// (as many lists as placements), or empty for none.
   std::vector<double> objectives(std::span<const std::vector<Tracker>> placements,
-                                 const std::vector<ObjectiveTerm>& objective) const;
+                                 const std::vector<ObjectiveTerm>& objective,
+                                 std::span<const std::vector<Device>> devices = {}) const;
   /// The same pass, each placement's Evaluation as counted for the objective (the
   /// Sun, Earth and per-mode counts left at 0): what requirements are measured on.
-  std::vector<Evaluation> objective_evaluations(std::span<const std::vector<Tracker>> placements,
-                                                const std::vector<ObjectiveTerm>& objective) const;
+  std::vector<Evaluation> objective_evaluations(
+      std::span<const std::vector<Tracker>> placements,
+      const std::vector<ObjectiveTerm>& objective,
+      std::span<const std::vector<Device>> devices = {}) const;
 
   /// Replications 0 .. cached_replications() - 1 are held in memory; the rest stream.
   std::size_t cached_replications() const { return histories_.size(); }
@@ -101,7 +117,8 @@ class HistoryCache {
   std::vector<AttitudeHistory> histories_;
 
   Evaluation evaluate(const std::vector<Tracker>& trackers,
-                      const std::vector<ObjectiveTerm>& objective, Detail detail) const;
+                      const std::vector<ObjectiveTerm>& objective, Detail detail,
+                      const std::vector<Device>& devices) const;
 };
 
 }  // namespace stplace

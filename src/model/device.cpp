@@ -1,0 +1,306 @@
+#include "stplace/model/device.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+
+#include "stplace/model/attitude.hpp"
+#include "stplace/model/constants.hpp"
+
+namespace stplace {
+
+std::string_view device_type_name(DeviceType type) {
+  switch (type) {
+    case DeviceType::radiator:
+      return "radiator";
+    case DeviceType::relay_antenna:
+      return "relay_antenna";
+    case DeviceType::solar_panel:
+      return "solar_panel";
+  }
+  return "";
+}
+
+std::optional<DeviceType> parse_device_type(std::string_view name) {
+  for (DeviceType t : {DeviceType::radiator, DeviceType::relay_antenna, DeviceType::solar_panel})
+    if (device_type_name(t) == name) return t;
+  return std::nullopt;
+}
+
+std::string_view device_field_name(DeviceField field) {
+  switch (field) {
+    case DeviceField::sun_free:
+      return "sun_free";
+    case DeviceField::earth_view_factor:
+      return "earth_view_factor";
+    case DeviceField::linked:
+      return "linked";
+    case DeviceField::contacts_per_orbit:
+      return "contacts_per_orbit";
+    case DeviceField::longest_gap_s:
+      return "longest_gap_s";
+    case DeviceField::power_factor:
+      return "power_factor";
+  }
+  return "";
+}
+
+std::vector<DeviceField> device_fields(DeviceType type) {
+  switch (type) {
+    case DeviceType::radiator:
+      return {DeviceField::sun_free, DeviceField::earth_view_factor};
+    case DeviceType::relay_antenna:
+      return {DeviceField::linked, DeviceField::contacts_per_orbit, DeviceField::longest_gap_s};
+    case DeviceType::solar_panel:
+      return {DeviceField::power_factor};
+  }
+  return {};
+}
+
+std::optional<DeviceField> parse_device_field(DeviceType type, std::string_view name) {
+  for (DeviceField f : device_fields(type))
+    if (device_field_name(f) == name) return f;
+  return std::nullopt;
+}
+
+double plate_to_sphere_view_factor(double cos_phi, double H) {
+  if (!(H > 1.0)) return std::numeric_limits<double>::quiet_NaN();
+  cos_phi = std::clamp(cos_phi, -1.0, 1.0);
+  // The sphere's angular radius alpha has sin alpha = 1 / H: the whole disc is in view
+  // for phi <= 90 deg - alpha (cos phi >= 1 / H), none of it for phi >= 90 deg + alpha.
+  const double inv_H = 1.0 / H;
+  if (cos_phi >= inv_H) return cos_phi * inv_H * inv_H;
+  if (cos_phi <= -inv_H) return 0.0;
+  const double sin_phi = std::sqrt(1.0 - cos_phi * cos_phi);  // > 0: |cos phi| < 1 / H < 1
+  const double s = std::sqrt(H * H - 1.0);
+  const double a = std::min(1.0, s / (H * sin_phi));
+  const double b = std::clamp(-s * cos_phi / sin_phi, -1.0, 1.0);
+  const double c = std::sqrt(std::max(0.0, 1.0 - H * H * cos_phi * cos_phi));
+  return 0.5 - std::asin(a) / kPi + (cos_phi * std::acos(b) - s * c) / (kPi * H * H);
+}
+
+namespace {
+
+// plate_to_sphere_view_factor on a grid (ViewFactorLookup): the exact form costs an asin,
+// an acos and three roots a step (about 70 ns here: 10 ms an evaluation of the default
+// flight), the table a bilinear interpolation. Nodes: u = 1/H = j/kU (u = 0 is H infinite,
+// F = 0; u = 1 the plate on the surface, (1 + c)/2) and c = cos phi = -1 + 2i/kC. Rows are
+// built the first time a flight needs them (a circular orbit needs two), each once for the
+// process: every thread reads the same numbers, whichever built them.
+class ViewFactorTable {
+ public:
+  static constexpr std::size_t kU = ViewFactorLookup::kRows, kC = ViewFactorLookup::kColumns;
+
+  static ViewFactorTable& instance() {
+    static ViewFactorTable table;
+    return table;
+  }
+  // Row j, built if it is not yet.
+  const double* row(std::size_t j) {
+    std::call_once(once_[j], [&] {
+      double* out = &values_[j * (kC + 1)];
+      const double u = static_cast<double>(j) / kU;
+      for (std::size_t i = 0; i <= kC; ++i) {
+        const double c = -1.0 + 2.0 * static_cast<double>(i) / kC;
+        out[i] = j == 0 ? 0.0 : j == kU ? 0.5 * (1.0 + c) : plate_to_sphere_view_factor(c, 1.0 / u);
+      }
+    });
+    return &values_[j * (kC + 1)];
+  }
+
+ private:
+  ViewFactorTable() : values_((kU + 1) * (kC + 1)), once_(kU + 1) {}
+  std::vector<double> values_;
+  std::vector<std::once_flag> once_;
+};
+
+// The cosine below which the Sun is more than 90 deg + margin from the normal.
+double sun_free_threshold(double margin_rad) {
+  return -std::sin(margin_rad);
+}
+
+// Each device's test at step k of h, written once for the counter's loops and for
+// device_step: the history's floats widened, every test in double.
+inline double dot_at(const Device& d, const float* x, const float* y, const float* z,
+                     std::size_t k) {
+  return d.axis_B.x * x[k] + d.axis_B.y * y[k] + d.axis_B.z * z[k];
+}
+
+inline bool radiator_sun_free(const AttitudeHistory& h, std::size_t k, const Device& d,
+                              double sun_free_below) {
+  return h.eclipse[k] || dot_at(d, h.sun_x.data(), h.sun_y.data(), h.sun_z.data(), k) <
+                             sun_free_below;
+}
+
+inline double radiator_view_factor(const AttitudeHistory& h, std::size_t k, const Device& d,
+                                   double R_E, ViewFactorLookup& view_factor) {
+  return view_factor(dot_at(d, h.nadir_x.data(), h.nadir_y.data(), h.nadir_z.data(), k),
+                     R_E * h.inv_radius_per_m[k]);
+}
+
+inline bool relay_linked(const AttitudeHistory& h, std::size_t k, const Device& d,
+                         double cos_cone) {
+  bool linked = false;
+  for (std::size_t j : d.relays) {
+    const std::size_t at = j * h.relay_stride + k;
+    const double ux = h.relay_x[at], uy = h.relay_y[at], uz = h.relay_z[at];
+    // A hidden relay is stored as zero: not a unit vector.
+    linked |= (ux * ux + uy * uy + uz * uz > 0.5) &
+              (d.axis_B.x * ux + d.axis_B.y * uy + d.axis_B.z * uz >= cos_cone);
+  }
+  return linked;
+}
+
+inline double panel_power(const AttitudeHistory& h, std::size_t k, const Device& d) {
+  const double p = std::max(0.0, dot_at(d, h.sun_x.data(), h.sun_y.data(), h.sun_z.data(), k));
+  return h.eclipse[k] ? 0.0 : p;
+}
+
+}  // namespace
+
+void ViewFactorLookup::load_rows(std::size_t j) {
+  ViewFactorTable& table = ViewFactorTable::instance();
+  lo_ = table.row(j), hi_ = table.row(j + 1), row_ = j;
+}
+
+DeviceCounter::DeviceCounter(const Device& device, double earth_radius_m)
+    : device_(device),
+      earth_radius_m_(earth_radius_m),
+      sun_free_below_(sun_free_threshold(device.sun_margin_rad)),
+      cos_cone_(std::cos(device.cone_half_angle_rad)) {}
+
+// One loop a type, no per-step dispatch: the sums are sequential over steps, so any
+// tiling of a replication gives the same bits.
+void DeviceCounter::add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
+  DeviceCounts& c = counts_;
+  const Device& d = device_;
+  c.steps += end - begin;
+  switch (d.type) {
+    case DeviceType::radiator: {
+      std::uint64_t good = 0;
+      double sum = c.sum;
+      for (std::size_t k = begin; k < end; ++k) {
+        good += radiator_sun_free(h, k, d, sun_free_below_);
+        sum += radiator_view_factor(h, k, d, earth_radius_m_, view_factor_);
+      }
+      c.good += good;
+      c.sum = sum;
+      break;
+    }
+    case DeviceType::relay_antenna: {
+      std::uint64_t good = 0, contacts = 0, longest = c.longest_gap, gap = open_gap_;
+      bool was = was_linked_;
+      for (std::size_t k = begin; k < end; ++k) {
+        const bool linked = relay_linked(h, k, d, cos_cone_);
+        good += linked;
+        contacts += linked & !was;
+        gap = linked ? 0 : gap + 1;
+        longest = std::max(longest, gap);
+        was = linked;
+      }
+      c.good += good;
+      c.contacts += contacts;
+      c.longest_gap = longest;
+      open_gap_ = gap;
+      was_linked_ = was;
+      break;
+    }
+    case DeviceType::solar_panel: {
+      double sum = c.sum;
+      for (std::size_t k = begin; k < end; ++k) {
+        const double p = panel_power(h, k, d);
+        const auto m = static_cast<std::size_t>(h.mode[k]);
+        sum += p;
+        c.sunlit += !h.eclipse[k];
+        ++c.mode_steps[m];
+        c.mode_sum[m] += p;
+      }
+      c.sum = sum;
+      break;
+    }
+  }
+}
+
+void DeviceCounter::add_step(const DeviceStep& st, AttitudeMode mode) {
+  DeviceCounts& c = counts_;
+  ++c.steps;
+  c.sum += st.value;
+  switch (device_.type) {
+    case DeviceType::radiator:
+      c.good += st.good;
+      break;
+    case DeviceType::relay_antenna:
+      c.good += st.good;
+      c.contacts += st.good && !was_linked_;
+      open_gap_ = st.good ? 0 : open_gap_ + 1;
+      c.longest_gap = std::max(c.longest_gap, open_gap_);
+      was_linked_ = st.good;
+      break;
+    case DeviceType::solar_panel: {
+      const auto m = static_cast<std::size_t>(mode);
+      c.sunlit += st.good;
+      ++c.mode_steps[m];
+      c.mode_sum[m] += st.value;
+      break;
+    }
+  }
+}
+
+DeviceCounts DeviceCounter::result() const {
+  return counts_;
+}
+
+DeviceStep device_step(const AttitudeHistory& h, std::size_t k, const Device& d,
+                       double earth_radius_m) {
+  DeviceStep st;
+  switch (d.type) {
+    case DeviceType::radiator: {
+      ViewFactorLookup view_factor;
+      st.good = radiator_sun_free(h, k, d, sun_free_threshold(d.sun_margin_rad));
+      st.value = radiator_view_factor(h, k, d, earth_radius_m, view_factor);
+      break;
+    }
+    case DeviceType::relay_antenna:
+      st.good = relay_linked(h, k, d, std::cos(d.cone_half_angle_rad));
+      break;
+    case DeviceType::solar_panel:
+      st.good = !h.eclipse[k];
+      st.value = panel_power(h, k, d);
+      break;
+  }
+  return st;
+}
+
+DeviceStep device_step_reference(const FlightStep& s, const FlightSetup& setup,
+                                 const Device& device) {
+  const Vec3 d = device.axis_B;
+  const double R_E = setup.constants.earth_radius_m;
+  DeviceStep st;
+  switch (device.type) {
+    case DeviceType::radiator:
+      st.good = s.eclipse || angle_between(d, s.sun_B) > 0.5 * kPi + device.sun_margin_rad;
+      st.value = plate_to_sphere_view_factor(std::cos(angle_between(d, s.nadir_B)),
+                                             norm(s.state_I.r_m) / R_E);
+      break;
+    case DeviceType::relay_antenna: {
+      const double gmst = gmst_rad(setup.epoch.days_since_j2000 + s.t_s / kSecondsPerDay);
+      const Mat3 dcm_il = dcm_IL(s.state_I);
+      for (std::size_t j : device.relays) {
+        const RelaySite& site = setup.relays.at(j);
+        const Vec3 q = relay_position_I(site.longitude_rad, gmst);
+        if (!segment_clears_sphere(s.state_I.r_m, q, R_E + site.graze_m)) continue;
+        const Vec3 u_B = apply_transpose(s.dcm_LB, apply_transpose(dcm_il, q - s.state_I.r_m));
+        if (angle_between(d, u_B) <= device.cone_half_angle_rad) st.good = true;
+      }
+      break;
+    }
+    case DeviceType::solar_panel:
+      st.good = !s.eclipse;
+      st.value = st.good ? std::max(0.0, dot(d, s.sun_B)) : 0.0;
+      break;
+  }
+  return st;
+}
+
+}  // namespace stplace

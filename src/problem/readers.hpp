@@ -1,0 +1,19 @@
+#pragma once
+// The problem file's shared value readers: vectors, positions and mounting regions, each
+// checked and its errors naming the key path (trackers and devices both use them).
+#include <string>
+
+#include "problem/json_reader.hpp"
+#include "stplace/model/vec3.hpp"
+#include "stplace/problem/region.hpp"
+
+namespace stplace {
+
+/// A direction [x, y, z], non-zero and finite, returned normalised.
+Vec3 read_vector(const json& value, const std::string& path);
+/// A position [x, y, z] in m (not normalised), each finite.
+Vec3 read_position(const json& value, const std::string& path);
+/// An allowed az/el region: one polygon {"outer", "holes"} or a list of them.
+Region read_region(const json& value, const std::string& path);
+
+}  // namespace stplace
