@@ -164,17 +164,19 @@ class Problem:
             az_deg: Optional[Tuple[float, float]] = None,
             el_deg: Optional[Tuple[float, float]] = None, gain_term: str = "",
             threads: int = 0, svg: Optional[str] = None,
-            levels: Optional[Sequence[float]] = None) -> dict:
+            levels: Optional[Sequence[float]] = None, device: str = "") -> dict:
         """``map --json`` with NumPy arrays: ``az_deg`` and ``el_deg`` are the axes, each
         layer (``t_rel``, ``sun_blinded``, ``earth_blocked``, and where they apply
         ``moon_blinded``, ``gain``, ``obstructed``) a 2-D array indexed ``[i_el, i_az]``,
         so ``pcolormesh(m["az_deg"], m["el_deg"], m["t_rel"])`` draws it. ``svg``: also
-        write the SVG map of layer ``what`` there (``map --svg``)."""
+        write the SVG map of layer ``what`` there (``map --svg``). ``device``: map that
+        device's fields over its mounting directions instead (``map --device``; ``what``
+        one of its fields, default the first)."""
         return self._p.map(tracker, what, gain_term, grid_deg,
                            None if az_deg is None else tuple(map(float, az_deg)),
                            None if el_deg is None else tuple(map(float, el_deg)),
                            threads, "" if svg is None else _os.fspath(svg),
-                           None if levels is None else [float(v) for v in levels])
+                           None if levels is None else [float(v) for v in levels], device)
 
     def timeline(self, *, svg: Optional[str] = None, orbits: float = 3.0,
                  oem: Optional[str] = None, aem: Optional[str] = None) -> dict:

@@ -268,17 +268,16 @@ std::vector<double> parse_levels(const std::string& text) {
 
 int run_map(const CommonOptions& o, MapCommandOptions m) {
   const LoadedProblem l = load(o);
-  const Problem& p = l.problem;
   if (!m.az_range.empty()) m.map.az_deg = parse_range(m.az_range, "--az");
   if (!m.el_range.empty()) m.map.el_deg = parse_range(m.el_range, "--el");
-  const std::vector<double> levels =
-      m.levels.empty() ? default_map_levels(m.map.what) : parse_levels(m.levels);
   const MapOutcome out = map_loaded(l, m.map, o.threads);
-  const std::string csv = sky_map_csv(out.map, out.moon);
+  const std::vector<double> levels =
+      m.levels.empty() ? default_map_levels(out.what) : parse_levels(m.levels);
+  const std::string csv = map_csv(out);
   if (!m.svg_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = m.svg_path;
-    emit(to_file, sky_map_svg(p, out.map, out.request.tracker, m.map.what, levels));
+    emit(to_file, map_svg(l, out, levels));
   }
   if (!m.csv_path.empty()) {
     CommonOptions to_file = o;
@@ -521,7 +520,11 @@ Command add_map(CLI::App& app) {
   c->add_option("--grid-deg", m->map.grid_deg, "grid step, deg (default 5)");
   c->add_option("--az", m->az_range, "azimuth range MIN,MAX, deg (default -180,180)");
   c->add_option("--el", m->el_range, "elevation range MIN,MAX, deg (default -90,90)");
-  c->add_option("--what", m->map.what, "t_rel (default), sun, earth, moon, or gain");
+  c->add_option("--device", m->map.device,
+                "map a device's measures over its mounting directions instead (docs/model.md 17)");
+  c->add_option("--what", m->map.what,
+                "t_rel (default), sun, earth, moon, or gain; with --device: sun_free, "
+                "earth_view_factor, linked, contacts_per_orbit, longest_gap_s or power_factor");
   c->add_option("--gain-term", m->map.gain_term,
                 "the redundancy term of a gain map (default: the objective's, else at_least_2)");
   c->add_option("--levels", m->levels, "contour levels, e.g. 0.5,0.8,0.9");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <mutex>
 
 #include "stplace/model/attitude.hpp"
@@ -84,10 +85,11 @@ namespace {
 
 // plate_to_sphere_view_factor on a grid (ViewFactorLookup): the exact form costs an asin,
 // an acos and three roots a step (about 70 ns here: 10 ms an evaluation of the default
-// flight), the table a bilinear interpolation. Nodes: u = 1/H = j/kU (u = 0 is H infinite,
-// F = 0; u = 1 the plate on the surface, (1 + c)/2) and c = cos phi = -1 + 2i/kC. Rows are
-// built the first time a flight needs them (a circular orbit needs two), each once for the
-// process: every thread reads the same numbers, whichever built them.
+// flight), the table a bilinear interpolation. 4096 x 2048 intervals: 1024 x 1024 was
+// within 2.6e-5 at worst and moved evaluate's objective in its sixth decimal. Nodes: u = 1/H = j/kU
+// (u = 0 is H infinite, F = 0; u = 1 the plate on the surface, (1 + c)/2) and c = cos phi = -1 +
+// 2i/kC. Rows are built the first time a flight needs them (a circular orbit needs two), each once
+// for the process: every thread reads the same numbers, whichever built them.
 class ViewFactorTable {
  public:
   static constexpr std::size_t kU = ViewFactorLookup::kRows, kC = ViewFactorLookup::kColumns;
@@ -96,22 +98,24 @@ class ViewFactorTable {
     static ViewFactorTable table;
     return table;
   }
-  // Row j, built if it is not yet.
+  // Row j, built if it is not yet (memory only for the rows a flight needs).
   const double* row(std::size_t j) {
     std::call_once(once_[j], [&] {
-      double* out = &values_[j * (kC + 1)];
+      rows_[j] = std::make_unique<double[]>(kC + 1);
       const double u = static_cast<double>(j) / kU;
       for (std::size_t i = 0; i <= kC; ++i) {
         const double c = -1.0 + 2.0 * static_cast<double>(i) / kC;
-        out[i] = j == 0 ? 0.0 : j == kU ? 0.5 * (1.0 + c) : plate_to_sphere_view_factor(c, 1.0 / u);
+        rows_[j][i] = j == 0    ? 0.0
+                      : j == kU ? 0.5 * (1.0 + c)
+                                : plate_to_sphere_view_factor(c, 1.0 / u);
       }
     });
-    return &values_[j * (kC + 1)];
+    return rows_[j].get();
   }
 
  private:
-  ViewFactorTable() : values_((kU + 1) * (kC + 1)), once_(kU + 1) {}
-  std::vector<double> values_;
+  ViewFactorTable() : rows_(kU + 1), once_(kU + 1) {}
+  std::vector<std::unique_ptr<double[]>> rows_;
   std::vector<std::once_flag> once_;
 };
 
@@ -129,8 +133,8 @@ inline double dot_at(const Device& d, const float* x, const float* y, const floa
 
 inline bool radiator_sun_free(const AttitudeHistory& h, std::size_t k, const Device& d,
                               double sun_free_below) {
-  return h.eclipse[k] || dot_at(d, h.sun_x.data(), h.sun_y.data(), h.sun_z.data(), k) <
-                             sun_free_below;
+  return h.eclipse[k] ||
+         dot_at(d, h.sun_x.data(), h.sun_y.data(), h.sun_z.data(), k) < sun_free_below;
 }
 
 inline double radiator_view_factor(const AttitudeHistory& h, std::size_t k, const Device& d,

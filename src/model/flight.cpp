@@ -203,8 +203,7 @@ void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
       s.relay_B[j] = {};
       continue;
     }
-    const Vec3 d_B =
-        apply_transpose(s.dcm_LB, apply_transpose(dcm_il, relay_I - s.state_I.r_m));
+    const Vec3 d_B = apply_transpose(s.dcm_LB, apply_transpose(dcm_il, relay_I - s.state_I.r_m));
     s.relay_B[j] = normalized(d_B);
   }
 }
@@ -269,8 +268,8 @@ AttitudeHistory allocate_history(std::size_t steps, const FlightSetup& setup) {
                           setup.attitude.slew.has_value(), setup.relays.size());
 }
 
-AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_rate,
-                                 bool with_slews, std::size_t relays) {
+AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_rate, bool with_slews,
+                                 std::size_t relays) {
   AttitudeHistory h;
   h.steps = steps;
   if (relays) {

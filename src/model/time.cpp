@@ -139,9 +139,8 @@ double gmst_rad(double days_since_j2000) {
   // The day's whole turns dropped first: 360.98564736629 d deg is 3.5e6 deg in 2026, whose
   // rounding (5e-10 deg) is far below the formula's own accuracy.
   const double whole = std::floor(days_since_j2000);
-  const double deg = std::fmod(280.46061837 + 0.98564736629 * whole +
-                                   360.98564736629 * (days_since_j2000 - whole),
-                               360.0);
+  const double deg = std::fmod(
+      280.46061837 + 0.98564736629 * whole + 360.98564736629 * (days_since_j2000 - whole), 360.0);
   return (deg < 0 ? deg + 360.0 : deg) * kDeg;
 }
 

@@ -64,12 +64,12 @@ json check_result_json(const LoadedProblem& l, bool resolved) {
 EvaluateOutcome evaluate_loaded(const LoadedProblem& l, bool reference, int threads) {
   EvaluateOutcome o;
   o.reference = reference;
-  o.evaluation = reference
-                     ? evaluate_placement_reference(l.problem.flight, l.problem.tracker_list(),
-                                                    l.problem.objective, threads,
-                                                    l.problem.device_list())
-                     : evaluate_placement(l.problem.flight, l.problem.tracker_list(),
-                                          l.problem.objective, threads, l.problem.device_list());
+  o.evaluation =
+      reference
+          ? evaluate_placement_reference(l.problem.flight, l.problem.tracker_list(),
+                                         l.problem.objective, threads, l.problem.device_list())
+          : evaluate_placement(l.problem.flight, l.problem.tracker_list(), l.problem.objective,
+                               threads, l.problem.device_list());
   o.warnings = evaluation_warnings(l.problem, o.evaluation);
   return o;
 }
@@ -120,6 +120,11 @@ json timeline_result_json(const LoadedProblem& l) {
 
 std::vector<double> default_map_levels(const std::string& what) {
   if (what == "gain" || what == "moon") return {};
+  // A device's fields (docs/model.md 17), each on its own scale.
+  if (what == "sun_free") return {0.9, 0.95, 0.99};
+  if (what == "earth_view_factor") return {0.1, 0.2, 0.3};
+  if (what == "power_factor") return {0.2, 0.4, 0.6};
+  if (what == "linked" || what == "contacts_per_orbit" || what == "longest_gap_s") return {};
   return {0.5, 0.8, 0.9};
 }
 
@@ -127,6 +132,27 @@ MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) 
   const Problem& p = l.problem;
   MapOutcome out;
   SkyMapRequest& q = out.request;
+  if (!m.device.empty()) {  // docs/model.md 17: a device's measures over its mounting directions
+    if (!m.tracker.empty())
+      throw InputError("--device", "give either --device or --tracker, not both");
+    out.device = device_index(p, m.device, "--device");
+    const Device& d = p.devices[out.device].device;
+    const std::vector<DeviceField> fields = device_fields(d.type);
+    out.what = m.what == "t_rel" ? std::string(device_field_name(fields[0])) : m.what;
+    if (!parse_device_field(d.type, out.what)) {
+      std::string names;
+      for (DeviceField f : fields)
+        names += (names.empty() ? "" : ", ") + std::string(device_field_name(f));
+      throw InputError("--what", "a " + std::string(device_type_name(d.type)) + " maps " + names +
+                                     ", got \"" + m.what + "\"");
+    }
+    q.grid_deg = m.grid_deg;
+    if (m.az_deg) std::tie(q.az_min_deg, q.az_max_deg) = *m.az_deg;
+    if (m.el_deg) std::tie(q.el_min_deg, q.el_max_deg) = *m.el_deg;
+    out.device_map = compute_device_map(p.flight, d, q, threads);
+    return out;
+  }
+  out.what = m.what;
   q.tracker = m.tracker.empty() ? 0 : tracker_index(p, m.tracker, "--tracker");
   q.grid_deg = m.grid_deg;
   if (m.az_deg) std::tie(q.az_min_deg, q.az_max_deg) = *m.az_deg;
@@ -154,8 +180,23 @@ MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) 
   return out;
 }
 
+std::string map_csv(const MapOutcome& o) {
+  return o.device_map ? device_map_csv(*o.device_map) : sky_map_csv(o.map, o.moon);
+}
+
+std::string map_svg(const LoadedProblem& l, const MapOutcome& o,
+                    const std::vector<double>& levels) {
+  if (o.device_map)
+    return device_map_svg(l.problem, *o.device_map, o.device,
+                          *parse_device_field(l.problem.devices[o.device].device.type, o.what),
+                          levels);
+  return sky_map_svg(l.problem, o.map, o.request.tracker, o.what, levels);
+}
+
 json map_result_json(const LoadedProblem& l, const MapOutcome& o) {
-  json j = sky_map_json(o.map, l.problem.trackers[o.request.tracker].tracker.name, o.moon);
+  json j = o.device_map
+               ? device_map_json(*o.device_map, l.problem.devices[o.device].device)
+               : sky_map_json(o.map, l.problem.trackers[o.request.tracker].tracker.name, o.moon);
   j["provenance"] = provenance_json(l.provenance, l.problem);
   add_problem_warnings(j, l.problem);
   return j;
@@ -194,6 +235,17 @@ json with_placement(json document, const StudyResult& study) {
     trackers[t].erase("boresight_body");
     trackers[t]["az_deg"] = *az;
     trackers[t]["el_deg"] = *el;
+  }
+  if (document.contains("devices") && document["devices"].is_array()) {
+    json& devices = document["devices"];
+    for (std::size_t d = 0; d < study.best_problem.devices.size() && d < devices.size(); ++d) {
+      const std::string& name = study.best_problem.devices[d].device.name;
+      const std::optional<double> az = value(name + "_az_deg"), el = value(name + "_el_deg");
+      if (!az || !el) continue;  // fixed
+      devices[d].erase("normal_body");
+      devices[d]["az_deg"] = *az;
+      devices[d]["el_deg"] = *el;
+    }
   }
   return document;
 }

@@ -167,7 +167,8 @@ std::string devices_text(const Problem& p) {
       << ", el " << fixed(el / kDeg, 2) << " deg" << (e.fixed ? ", fixed" : "");
     switch (d.type) {
       case DeviceType::radiator:
-        o << "; Sun-free beyond " << fixed(90 + d.sun_margin_rad / kDeg, 1) << " deg from its normal";
+        o << "; Sun-free beyond " << fixed(90 + d.sun_margin_rad / kDeg, 1)
+          << " deg from its normal";
         break;
       case DeviceType::relay_antenna: {
         o << "; relays at";

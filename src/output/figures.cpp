@@ -27,6 +27,9 @@ constexpr const char* kEarth = "#4e79a7";
 constexpr const char* kBoth = "#b07aa1";
 constexpr const char* kMoon = "#e15759";
 constexpr const char* kSlewing = "#76b7b2";
+// The devices' rows (docs/model.md 17): the Sun on a radiator, a relay link.
+constexpr const char* kRadiatorSun = "#ff9da7";
+constexpr const char* kLinked = "#6b4c9a";
 constexpr const char* kNoMeasurement =
     "#ff9da7";  ///< clear, but over the rate limit or re-acquiring
 
@@ -82,6 +85,43 @@ void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
       if (map.obstructed[k] && k < map.gain.size()) map.gain[k] = 0.0;
     }
 }
+
+namespace {
+
+// A region's outline (white) and its holes (dashed red) over a map.
+void add_region(plot::HeatMap& h, const std::optional<Region>& region) {
+  if (!region) return;
+  for (const PolygonWithHoles& p : region->polygons()) {
+    plot::Polygon outer;
+    for (const AzElPoint& v : p.outer) outer.ring.push_back({v[0], v[1]});
+    outer.stroke = "#ffffff";
+    h.polygons.push_back(outer);
+    for (const Ring& hole : p.holes) {
+      plot::Polygon ph;
+      for (const AzElPoint& v : hole) ph.ring.push_back({v[0], v[1]});
+      ph.stroke = "#ff2d55";
+      ph.dashed = true;
+      h.polygons.push_back(ph);
+    }
+  }
+}
+
+// Every tracker and device where the problem mounts it, the mapped one highlighted
+// (tracker index `tracker`, or device index `device`; out of range: none).
+void add_markers(plot::HeatMap& h, const Problem& problem, std::size_t tracker,
+                 std::size_t device) {
+  const auto mark = [&](Vec3 axis, const std::string& name, bool highlighted) {
+    double az, el;
+    az_el_from_boresight(axis, az, el);
+    h.markers.push_back({{az / kDeg, el / kDeg}, name, highlighted});
+  };
+  for (std::size_t t = 0; t < problem.trackers.size(); ++t)
+    mark(problem.trackers[t].tracker.boresight_B, problem.trackers[t].tracker.name, t == tracker);
+  for (std::size_t d = 0; d < problem.devices.size(); ++d)
+    mark(problem.devices[d].device.axis_B, problem.devices[d].device.name, d == device);
+}
+
+}  // namespace
 
 std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t tracker,
                         const std::string& what, const std::vector<double>& levels) {
@@ -140,26 +180,8 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
   h.y_label = "elevation (deg, towards the zenith -Z_B)";
   h.levels = levels;
   h.x_wrap = 360;
-  if (const auto& region = problem.trackers[tracker].region) {
-    for (const PolygonWithHoles& p : region->polygons()) {
-      plot::Polygon outer;
-      for (const AzElPoint& v : p.outer) outer.ring.push_back({v[0], v[1]});
-      outer.stroke = "#ffffff";
-      h.polygons.push_back(outer);
-      for (const Ring& hole : p.holes) {
-        plot::Polygon ph;
-        for (const AzElPoint& v : hole) ph.ring.push_back({v[0], v[1]});
-        ph.stroke = "#ff2d55";
-        ph.dashed = true;
-        h.polygons.push_back(ph);
-      }
-    }
-  }
-  for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
-    double az, el;
-    az_el_from_boresight(problem.trackers[t].tracker.boresight_B, az, el);
-    h.markers.push_back({{az / kDeg, el / kDeg}, problem.trackers[t].tracker.name, t == tracker});
-  }
+  add_region(h, problem.trackers[tracker].region);
+  add_markers(h, problem, tracker, problem.devices.size());
   // The directions this tracker's clearance cone finds obstructed by the structure.
   const TrackerEntry& entry = problem.trackers[tracker];
   if (entry.structure_view) {
@@ -180,13 +202,90 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
   return plot::heat_map_svg(h);
 }
 
+std::string device_map_svg(const Problem& problem, const DeviceSkyMap& map, std::size_t device,
+                           DeviceField field, const std::vector<double>& levels) {
+  const DeviceEntry& e = problem.devices.at(device);
+  const Device& d = e.device;
+  plot::HeatMap h;
+  h.x = map.az_deg;
+  h.y = map.el_deg;
+  h.values = map.layer(field);
+  std::string settings;
+  switch (field) {
+    case DeviceField::sun_free:
+      h.value_label = "fraction of time Sun-free";
+      h.title = "Where is " + d.name + " out of the Sun? Sun-free fraction over its normal";
+      break;
+    case DeviceField::earth_view_factor: {
+      h.value_label = "mean view factor to the Earth (Howell, plate to sphere)";
+      h.title = "How much Earth does " + d.name + " see? Mean Earth view factor over its normal";
+      double top = 0;
+      for (double v : h.values) top = std::max(top, v);
+      h.vmax = top > 0 ? top : 1;
+      break;
+    }
+    case DeviceField::linked: {
+      h.value_label = "fraction of time linked to a relay";
+      h.title = "Where should " + d.name + " point? Fraction of time linked to a relay";
+      double top = 0;  // links are a minority of the time: the scale to the best direction
+      for (double v : h.values) top = std::max(top, v);
+      h.vmax = top > 0 ? top : 1;
+      break;
+    }
+    case DeviceField::contacts_per_orbit:
+    case DeviceField::longest_gap_s: {
+      const bool gap = field == DeviceField::longest_gap_s;
+      h.value_label = gap ? "longest time without a link (s, max over replications)"
+                          : "linked runs per Keplerian period";
+      h.title =
+          (gap ? "Longest gap without a relay link, " : "Relay contacts per orbit, ") + d.name;
+      double top = 0;
+      for (double v : h.values) top = std::max(top, v);
+      h.vmax = top > 0 ? top : 1;
+      break;
+    }
+    case DeviceField::power_factor:
+      h.value_label = "mean power factor max(0, n . S), 0 in eclipse";
+      h.title = "Where should " + d.name + " face? Mean power factor over its normal";
+      break;
+  }
+  if (d.type == DeviceType::relay_antenna) {
+    settings = "relays at";
+    for (double lon : e.relay_longitudes_rad) settings += fmt(" %.1f", lon / kDeg);
+    settings += fmt(" deg E, cone %.0f deg", d.cone_half_angle_rad / kDeg);
+  } else if (d.type == DeviceType::radiator) {
+    settings = "radiator: Sun-free in eclipse or with the Sun beyond " +
+               fmt("%.0f", 90 + d.sun_margin_rad / kDeg) + " deg of the normal";
+  } else {
+    settings = "solar panel";
+  }
+  const std::string run =
+      std::to_string(map.steps) + " steps x " + std::to_string(map.replications) +
+      (map.replications == 1 ? " replication, " : " replications, ") +
+      fmt("%g", map.az_deg.size() > 1 ? map.az_deg[1] - map.az_deg[0] : 0) + " deg grid";
+  h.subtitle = settings + "; " +
+               (!problem.name.empty() && settings.size() + problem.name.size() + run.size() < 106
+                    ? problem.name + "; "
+                    : std::string()) +
+               run;
+  h.x_label = "azimuth (deg, from +X_B towards +Y_B)";
+  h.y_label = "elevation (deg, towards the zenith -Z_B)";
+  h.levels = levels;
+  h.x_wrap = 360;
+  add_region(h, e.region);
+  add_markers(h, problem, problem.trackers.size(), device);
+  return plot::heat_map_svg(h);
+}
+
 std::string timeline_strip_svg(const Problem& problem, double duration_s) {
   const FlightSetup& f = problem.flight;
   const std::size_t K =
       std::min(f.steps(), static_cast<std::size_t>(std::ceil(duration_s / f.step_s)));
   plot::Timeline t;
-  t.title = "Attitude mode and sky visibility, first " +
-            fmt("%.0f", static_cast<double>(K) * f.step_s / 60) + " min of replication 0";
+  t.title = std::string(problem.devices.empty() ? "Attitude mode and sky visibility"
+                                                : "Attitude mode, sky visibility and devices") +
+            ", first " + fmt("%.0f", static_cast<double>(K) * f.step_s / 60) +
+            " min of replication 0";
   t.t_min = 0;
   t.t_max = static_cast<double>(K) * f.step_s / 60.0;
   // With slews, a row of their own between the eclipse and the trackers.
@@ -198,6 +297,17 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
   if (slews) rows[2].label = "slewing";
   for (std::size_t i = 0; i < problem.trackers.size(); ++i)
     rows[first_tracker + i].label = problem.trackers[i].tracker.name;
+  // A row for each radiator (the Sun on it) and relay antenna (linked), under the trackers.
+  std::vector<std::size_t> strip_devices;
+  for (std::size_t d = 0; d < problem.devices.size(); ++d)
+    if (problem.devices[d].device.type != DeviceType::solar_panel) {
+      strip_devices.push_back(d);
+      plot::TimelineRow row;
+      row.label = problem.devices[d].device.name;
+      rows.push_back(row);
+    }
+  const std::size_t first_device = first_tracker + problem.trackers.size();
+  AttitudeHistory one = allocate_history(1, f);
   Flight flight(f, 0);
   StepVerdicts verdicts(problem.tracker_list(), f);
   bool delivery = false;
@@ -221,6 +331,14 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
     if (slews) extend(2, s.slewing ? kSlewing : "", t_min);
     for (std::size_t i = 0; i < v.size(); ++i)
       extend(first_tracker + i, cause_colour(v[i].sky, v[i].cause), t_min);
+    if (!strip_devices.empty()) record_step(one, 0, s, f);
+    for (std::size_t i = 0; i < strip_devices.size(); ++i) {
+      const Device& d = problem.devices[strip_devices[i]].device;
+      const bool good = device_step(one, 0, d, f.constants.earth_radius_m).good;
+      extend(first_device + i,
+             d.type == DeviceType::radiator ? (good ? "" : kRadiatorSun) : (good ? kLinked : ""),
+             t_min);
+    }
   }
   for (std::size_t row = 0; row < rows.size(); ++row)
     if (!current[row].empty()) rows[row].segments.push_back({since[row], t.t_max, current[row]});
@@ -235,6 +353,12 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
   if (f.moon.enabled) t.legend.push_back({"Moon-blinded", kMoon});
   if (delivery) t.legend.push_back({"no measurement (rate limit, re-acquisition)", kNoMeasurement});
   t.legend.push_back({"several", kBoth});
+  const auto has = [&](DeviceType type) {
+    return std::any_of(problem.devices.begin(), problem.devices.end(),
+                       [&](const DeviceEntry& e) { return e.device.type == type; });
+  };
+  if (has(DeviceType::radiator)) t.legend.push_back({"Sun on a radiator", kRadiatorSun});
+  if (has(DeviceType::relay_antenna)) t.legend.push_back({"relay linked", kLinked});
   return plot::timeline_svg(t);
 }
 

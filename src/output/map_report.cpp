@@ -57,4 +57,33 @@ nlohmann::json sky_map_json(const SkyMap& map, const std::string& tracker_name, 
   return j;
 }
 
+std::string device_map_csv(const DeviceSkyMap& map) {
+  std::ostringstream csv;
+  csv << "az_deg,el_deg";
+  for (DeviceField f : map.fields) csv << ',' << device_field_name(f);
+  csv << '\n';
+  const std::size_t n_el = map.el_deg.size();
+  for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+    for (std::size_t j = 0; j < n_el; ++j) {
+      csv << shortest(map.az_deg[i]) << ',' << shortest(map.el_deg[j]);
+      for (const std::vector<double>& layer : map.layers)
+        csv << ',' << shortest(layer[i * n_el + j]);
+      csv << '\n';
+    }
+  return csv.str();
+}
+
+nlohmann::json device_map_json(const DeviceSkyMap& map, const Device& device) {
+  nlohmann::json j = {{"device", device.name},
+                      {"type", std::string(device_type_name(device.type))},
+                      {"az_deg", map.az_deg},
+                      {"el_deg", map.el_deg},
+                      {"steps", map.steps},
+                      {"replications", map.replications},
+                      {"layout", "index = i_az * len(el_deg) + i_el"}};
+  for (std::size_t i = 0; i < map.fields.size(); ++i)
+    j[std::string(device_field_name(map.fields[i]))] = map.layers[i];
+  return j;
+}
+
 }  // namespace stplace

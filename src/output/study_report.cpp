@@ -16,6 +16,7 @@
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/model/constants.hpp"
+#include "stplace/output/commands.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/plot.hpp"
 #include "stplace/output/report.hpp"
@@ -183,6 +184,61 @@ void joint_table(std::ostream& o, const json& result) {
   o << "</table>\n";
 }
 
+// The devices (docs/model.md 17): each one's measures in-sample and on fresh streams, and
+// for each free one the map of its first field with the placement marked.
+void device_section(std::ostream& o, const Problem& p, const json& result, int threads) {
+  if (!result.contains("devices") || result["devices"].empty()) return;
+  o << "<h2>Devices</h2>\n<table><tr><th>device</th><th>type</th><th>az (deg)</th><th>el "
+       "(deg)</th><th>nearest tracker (deg)</th><th>measure</th><th>in-sample</th>"
+       "<th>validation</th></tr>\n";
+  const json& fresh = result["validation"].value("devices", json::array());
+  for (std::size_t d = 0; d < result["devices"].size(); ++d) {
+    const json& dev = result["devices"][d];
+    const json fresh_dev = d < fresh.size() ? fresh[d] : json::object();
+    std::vector<std::string> fields;
+    for (const char* f : {"sun_free", "earth_view_factor", "linked", "contacts_per_orbit",
+                          "longest_gap_s", "power_factor"})
+      if (dev.contains(f)) fields.push_back(f);
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const std::string& f = fields[i];
+      auto cell = [&](const json& from) {
+        if (!from.contains(f) || !from[f].is_number()) return std::string("-");
+        const bool seconds = f == "longest_gap_s";
+        std::string v = fmt(seconds ? "%.0f s" : "%.4f", from[f].get<double>());
+        if (from.contains(f + "_se") && from[f + "_se"].is_number())
+          v += " &plusmn; " + fmt("%.4f", from[f + "_se"].get<double>());
+        return v;
+      };
+      o << "<tr>";
+      if (i == 0) {
+        const auto rows = std::to_string(fields.size());
+        o << "<td class=\"l\" rowspan=\"" << rows << "\">" << esc(dev["name"].get<std::string>())
+          << (dev.value("fixed", false) ? " (fixed)" : "") << "</td><td class=\"l\" rowspan=\""
+          << rows << "\">" << esc(dev["type"].get<std::string>()) << "</td><td rowspan=\"" << rows
+          << "\">" << fmt("%.2f", dev["az_deg"].get<double>()) << "</td><td rowspan=\"" << rows
+          << "\">" << fmt("%.2f", dev["el_deg"].get<double>()) << "</td><td rowspan=\"" << rows
+          << "\">" << fmt("%.1f", dev.value("nearest_tracker_deg", 0.0)) << "</td>";
+      }
+      o << "<td class=\"l\">" << esc(f) << "</td><td>" << cell(dev) << "</td><td>"
+        << cell(fresh_dev) << "</td></tr>\n";
+    }
+  }
+  o << "</table>\n";
+  for (std::size_t d = 0; d < p.devices.size(); ++d) {
+    if (p.devices[d].fixed) continue;
+    const Device& dev = p.devices[d].device;
+    SkyMapRequest q;
+    q.grid_deg = 5;
+    const DeviceSkyMap map = compute_device_map(p.flight, dev, q, threads);
+    const DeviceField field = device_fields(dev.type)[0];
+    o << "<figure>"
+      << device_map_svg(p, map, d, field, default_map_levels(std::string(device_field_name(field))))
+      << "<figcaption>" << esc(std::string(device_field_name(field))) << " of " << esc(dev.name)
+      << " over every mounting direction (5 deg grid, the study's own random streams); the "
+         "ring marks where the search put it.</figcaption></figure>\n";
+  }
+}
+
 void search_summary(std::ostream& o, const json& result) {
   auto row = [&](const std::string& k, const std::string& v) {
     o << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>\n";
@@ -347,6 +403,7 @@ std::string study_report_html(const json& result, int threads) {
   tracker_table(o, p);
   placement_table(o, result);
   joint_table(o, result);
+  device_section(o, p, result, threads);
   search_summary(o, result);
   sky_map_section(o, p, threads);
   if (p.spacecraft) {  // the structure in the way (docs/model.md 16), the heads as placed

@@ -85,7 +85,8 @@ json case_measures(const json& result, bool optimized) {
     m["at_least_" + std::to_string(i + 1)] = joint["at_least"][i];
   for (std::size_t i = 0; i < joint["outages"].size(); ++i)
     m["longest_outage_" + std::to_string(i + 1) + "_s"] = joint["outages"][i]["longest_s"];
-  if (figures.contains("devices"))  // docs/model.md 17: "<device>.<field>", as the objective names them
+  if (figures.contains(
+          "devices"))  // docs/model.md 17: "<device>.<field>", as the objective names them
     for (const json& d : figures["devices"]) {
       const std::string name = d["name"].get<std::string>();
       for (const char* field : {"sun_free", "earth_view_factor", "linked", "contacts_per_orbit",

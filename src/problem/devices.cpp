@@ -40,14 +40,15 @@ DeviceEntry read_device(const json& value, const std::string& path,
                         std::vector<std::size_t>& numbered) {
   const ObjectReader r(value, path,
                        {"name", "type", "az_deg", "el_deg", "normal_body", "region", "fixed",
-                        "sun_margin_deg", "relay_longitudes_deg", "cone_half_angle_deg",
-                        "graze_km", "min_tracker_separation_deg", "comment"});
+                        "sun_margin_deg", "relay_longitudes_deg", "cone_half_angle_deg", "graze_km",
+                        "min_tracker_separation_deg", "comment"});
   DeviceEntry e;
   Device& d = e.device;
   const json& type = r.require("type");
   const std::optional<DeviceType> parsed =
       type.is_string() ? parse_device_type(type.get<std::string>()) : std::nullopt;
-  if (!parsed) throw InputError(r.path_of("type"), "expected " + type_list() + ", got " + show(type));
+  if (!parsed)
+    throw InputError(r.path_of("type"), "expected " + type_list() + ", got " + show(type));
   d.type = *parsed;
   d.name = r.string("name", default_name(d.type, ++numbered[static_cast<std::size_t>(d.type)]));
   if (d.name.empty()) throw InputError(r.path_of("name"), "must not be empty");
@@ -57,7 +58,8 @@ DeviceEntry read_device(const json& value, const std::string& path,
                          show(json(d.name)));
   refuse_foreign_keys(r, d.type);
   if (r.has("normal_body") && (r.has("az_deg") || r.has("el_deg")))
-    throw InputError(r.path_of("normal_body"), "give either normal_body or az_deg/el_deg, not both");
+    throw InputError(r.path_of("normal_body"),
+                     "give either normal_body or az_deg/el_deg, not both");
   const bool axis_given = r.has("normal_body") || r.has("az_deg") || r.has("el_deg");
   if (const json* v = r.find("normal_body")) {
     d.axis_B = read_vector(*v, r.path_of("normal_body"));
@@ -158,7 +160,7 @@ std::optional<ObjectiveTerm> read_device_term(const std::string& key, double wei
   if (found == names.end()) {
     const std::string near = closest_name(name, names);
     throw InputError(path, "no device named \"" + name + "\"" +
-                               (names.empty() ? std::string("; the problem has no devices")
+                               (names.empty()  ? std::string("; the problem has no devices")
                                 : near.empty() ? ""
                                                : "; did you mean " + near + "?"));
   }
@@ -185,9 +187,10 @@ void read_device_requirements(const ObjectReader& r, Problem& p) {
     if (!value) continue;
     const std::string path = r.path_of(key);
     if (!value->is_object())
-      throw InputError(path, "expected an object from \"<device>.<field>\" to its bound, such as "
-                             "{\"RAD1.sun_free\": 0.9}, got " +
-                                 show(*value));
+      throw InputError(path,
+                       "expected an object from \"<device>.<field>\" to its bound, such as "
+                       "{\"RAD1.sun_free\": 0.9}, got " +
+                           show(*value));
     for (const auto& item : value->items()) {
       const std::string at = join_path(path, item.key());
       std::optional<ObjectiveTerm> term = read_device_term(item.key(), 0.0, p, at);
@@ -209,7 +212,8 @@ json devices_resolved_json(const Problem& p) {
   json out = json::array();
   for (const DeviceEntry& e : p.devices) {
     const Device& d = e.device;
-    json j = {{"name", d.name}, {"type", std::string(device_type_name(d.type))}, {"fixed", e.fixed}};
+    json j = {
+        {"name", d.name}, {"type", std::string(device_type_name(d.type))}, {"fixed", e.fixed}};
     if (e.given_as_vector) {
       j["normal_body"] = {d.axis_B.x, d.axis_B.y, d.axis_B.z};
     } else {

@@ -50,6 +50,17 @@ void apply_override(nlohmann::json& document, std::string_view assignment) {
       node = &(*node)[index];
     } else if (node->is_object() || node->is_null()) {
       if (node->is_null()) *node = nlohmann::json::object();
+      // The maps whose keys hold a dot, "<device>.<field>" (docs/problem-files.md): the
+      // rest of the path is one key there.
+      const std::string parent_path = walked.substr(0, walked.size() - part.size());
+      if (!last && (parent_path == "objective." || parent_path == "constraints.device_min." ||
+                    parent_path == "constraints.device_max.")) {
+        const std::string key(path.substr(start));
+        parent = node;
+        last_key = key;
+        node = &(*node)[key];
+        break;
+      }
       last_key = part;
       node = &(*node)[part];
     } else {

@@ -566,10 +566,10 @@ void read_requirements_by_m(const ObjectReader& r, const std::string& key, Objec
 
 void read_constraints(const json* value, Problem& p) {
   if (!value) return;
-  const ObjectReader r(*value, "constraints",
-                       {"min_separation_deg", "max_separation_deg", "max_outage_s", "min_t_rel",
-                        "min_at_least", "min_accuracy_met", "min_device_tracker_separation_deg",
-                        "device_min", "device_max"});
+  const ObjectReader r(
+      *value, "constraints",
+      {"min_separation_deg", "max_separation_deg", "max_outage_s", "min_t_rel", "min_at_least",
+       "min_accuracy_met", "min_device_tracker_separation_deg", "device_min", "device_max"});
   p.constraints.min_separation_rad =
       r.number("min_separation_deg", 0, Range::closed(0, 180, "deg")) * kDeg;
   if (const auto mx = r.optional_number("max_separation_deg", Range::closed(0, 180, "deg"))) {
@@ -888,8 +888,8 @@ Problem load_problem(const json& document, const InputLimits& limits,
                      const std::string& base_directory) {
   const ObjectReader root(document, "",
                           {"name", "description", "comment", "epoch", "preset", "orbit", "models",
-                           "simulation", "attitude", "trackers", "devices", "spacecraft", "accuracy",
-                           "constraints", "objective", "optimizer", "constants"});
+                           "simulation", "attitude", "trackers", "devices", "spacecraft",
+                           "accuracy", "constraints", "objective", "optimizer", "constants"});
   Problem p;
   p.name = root.string("name", "");
   p.description = root.string("description", root.string("comment", ""));
@@ -951,9 +951,9 @@ std::size_t device_index(const Problem& p, const std::string& name, const std::s
     if (p.devices[d].device.name == name) return d;
     names += (d ? ", " : "") + p.devices[d].device.name;
   }
-  throw InputError(option, "no device named \"" + name + "\"" +
-                               (names.empty() ? "; the problem has no devices"
-                                              : "; the problem has " + names));
+  throw InputError(
+      option, "no device named \"" + name + "\"" +
+                  (names.empty() ? "; the problem has no devices" : "; the problem has " + names));
 }
 
 std::vector<Device> Problem::device_list() const {

@@ -182,9 +182,11 @@ py::object map(const Loaded& l, const std::string& tracker, const std::string& w
                const std::string& gain_term, double grid_deg,
                std::optional<std::pair<double, double>> az_deg,
                std::optional<std::pair<double, double>> el_deg, int threads,
-               const std::string& svg_path, std::optional<std::vector<double>> levels) {
+               const std::string& svg_path, std::optional<std::vector<double>> levels,
+               const std::string& device) {
   MapOptions m;
   m.tracker = tracker;
+  m.device = device;
   m.what = what;
   m.gain_term = gain_term;
   m.grid_deg = grid_deg;
@@ -196,9 +198,8 @@ py::object map(const Loaded& l, const std::string& tracker, const std::string& w
     const MapOutcome out = map_loaded(l.loaded, m, threads);
     j = map_result_json(l.loaded, out);
     if (!svg_path.empty()) {
-      const std::vector<double> lv = levels ? *levels : default_map_levels(what);
-      write_file_atomically(svg_path,
-                            sky_map_svg(l.loaded.problem, out.map, out.request.tracker, what, lv));
+      const std::vector<double> lv = levels ? *levels : default_map_levels(out.what);
+      write_file_atomically(svg_path, map_svg(l.loaded, out, lv));
     }
   }
   return map_to_python(j);

@@ -31,7 +31,8 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
       upper_.insert(upper_.end(), {180.0, 90.0});
     }
   };
-  for (std::size_t t : free_) add_variables(problem_.trackers[t].region, problem_.trackers[t].tracker.name);
+  for (std::size_t t : free_)
+    add_variables(problem_.trackers[t].region, problem_.trackers[t].tracker.name);
   for (std::size_t d : free_devices_)
     add_variables(problem_.devices[d].region, problem_.devices[d].device.name);
   for (std::size_t t : free_)

@@ -446,7 +446,8 @@ std::vector<Evaluation::PerDevice> aggregate_devices(
       longest = std::max(longest, c.longest_gap);
       sunlit_sum += c.sum;  // the panel's eclipse steps add 0
       sunlit += c.sunlit;
-      for (std::size_t m = 0; m < 4; ++m) mode_sum[m] += c.mode_sum[m], mode_steps[m] += c.mode_steps[m];
+      for (std::size_t m = 0; m < 4; ++m)
+        mode_sum[m] += c.mode_sum[m], mode_steps[m] += c.mode_steps[m];
     }
     pd.sun_free = pd.linked = estimate(good);
     pd.earth_view_factor = pd.power_factor = estimate(mean);
@@ -492,7 +493,8 @@ std::vector<double> objective_per_replication(
   for (std::size_t r = 0; r < tracker_counts.size(); ++r) {
     Evaluation ev =
         aggregate({tracker_counts[r]}, {joint[r]}, steps, step_s, accuracy ? knowledge : nullptr);
-    if (device_counts) ev.devices = aggregate_devices({(*device_counts)[r]}, steps, step_s, period_s);
+    if (device_counts)
+      ev.devices = aggregate_devices({(*device_counts)[r]}, steps, step_s, period_s);
     values.push_back(objective_value(ev, terms));
   }
   return values;
@@ -523,7 +525,10 @@ double objective_term_value(const Evaluation& ev, const ObjectiveTerm& term) {
         value = ev.accuracy->met.mean;
         break;
       case ObjectiveTerm::Kind::device:
-        value = device_field_value(ev.devices.at(term.device), term.field);
+        if (term.device >= ev.devices.size())
+          throw std::logic_error("objective_value: the term " + term.key() +
+                                 " names a device the evaluation did not count");
+        value = device_field_value(ev.devices[term.device], term.field);
         break;
     }
   }
@@ -555,7 +560,8 @@ std::string Requirement::key() const {
 }
 
 double Requirement::value(const Evaluation& ev) const {
-  if (term.kind == ObjectiveTerm::Kind::longest_outage) return ev.outages.at(static_cast<std::size_t>(term.m - 1)).longest_s;
+  if (term.kind == ObjectiveTerm::Kind::longest_outage)
+    return ev.outages.at(static_cast<std::size_t>(term.m - 1)).longest_s;
   return objective_term_value(ev, term);
 }
 
@@ -573,7 +579,7 @@ std::string Requirement::describe(const Evaluation& ev) const {
     return std::string(text);
   };
   const bool outage = term.kind == ObjectiveTerm::Kind::longest_outage;
-  const std::string what = outage ? "longest outage "
+  const std::string what = outage                                     ? "longest outage "
                            : term.kind == ObjectiveTerm::Kind::device ? term.key() + " "
                                                                       : "";
   std::string out = key() + ": " + what + number(value(ev)) +

@@ -16,7 +16,7 @@ struct ReplicationCounts {
   std::vector<TrackerCounts> trackers;
   JointCounts joint;
   std::vector<DeviceCounts> devices;  ///< [d]: the placement's devices (docs/model.md 17)
-  std::vector<ModeCounts> by_mode;  ///< only with the diagnostic breakdown
+  std::vector<ModeCounts> by_mode;    ///< only with the diagnostic breakdown
 };
 
 // One replication's counts, fed its history tile by tile (kTileSteps at most
@@ -213,9 +213,8 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightS
 // replications): each tile of each replication is read once for all placements.
 std::vector<std::vector<ReplicationCounts>> count_placements(
     const FlightSetup& setup, const std::vector<AttitudeHistory>& cached, int max_threads,
-    std::span<const std::vector<Tracker>> placements,
-    std::span<const std::vector<Device>> devices, const std::vector<ObjectiveTerm>& objective,
-    Detail detail) {
+    std::span<const std::vector<Tracker>> placements, std::span<const std::vector<Device>> devices,
+    const std::vector<ObjectiveTerm>& objective, Detail detail) {
   static const std::vector<Device> none;
   // Starting threads costs about 0.1 ms here (parallel_for starts them at every
   // call): below about a million tracker-steps of cached history (0.4 ms on one
@@ -347,7 +346,8 @@ ReplicationCounts unpack(const std::vector<std::uint64_t>& in, std::size_t& at) 
       for (int k = 0; k < 4; ++k) row[k] = next();
   c.devices.resize(size());
   for (DeviceCounts& d : c.devices) {
-    for (std::uint64_t* v : {&d.steps, &d.good, &d.contacts, &d.longest_gap, &d.sunlit}) *v = next();
+    for (std::uint64_t* v : {&d.steps, &d.good, &d.contacts, &d.longest_gap, &d.sunlit})
+      *v = next();
     d.sum = std::bit_cast<double>(next());
     for (int m = 0; m < 4; ++m) {
       d.mode_steps[m] = next();

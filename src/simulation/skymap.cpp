@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include "stplace/simulation/parallel.hpp"
 
 #include "stplace/core/error.hpp"
+#include "stplace/model/orbit.hpp"
 #include "stplace/simulation/simulation.hpp"
 
 namespace stplace {
@@ -20,16 +22,72 @@ std::vector<double> axis(double lo, double hi, double step, bool include_hi) {
   return v;
 }
 
-}  // namespace
-
-SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
-                       const SkyMapRequest& q, int threads) {
+// The grid's axes, validated: the options' errors name them.
+void make_grid(const SkyMapRequest& q, std::size_t max_directions, std::vector<double>& az,
+               std::vector<double>& el) {
   if (!(q.grid_deg > 0 && q.grid_deg <= 90))
     throw InputError("--grid-deg", "must be in (0, 90] deg, got " + std::to_string(q.grid_deg));
   if (!(q.az_min_deg >= -360 && q.az_max_deg <= 360 && q.az_min_deg < q.az_max_deg))
     throw InputError("--az", "expected MIN,MAX with -360 <= MIN < MAX <= 360 deg");
   if (!(q.el_min_deg >= -90 && q.el_max_deg <= 90 && q.el_min_deg <= q.el_max_deg))
     throw InputError("--el", "expected MIN,MAX with -90 <= MIN <= MAX <= 90 deg");
+  az = axis(q.az_min_deg, q.az_max_deg, q.grid_deg, false);
+  el = axis(q.el_min_deg, q.el_max_deg, q.grid_deg, true);
+  const std::size_t D = az.size() * el.size();
+  if (D > max_directions)
+    throw InputError("--grid-deg", "asks for " + std::to_string(D) + " directions; the limit is " +
+                                       std::to_string(max_directions));
+}
+
+}  // namespace
+
+const std::vector<double>& DeviceSkyMap::layer(DeviceField field) const {
+  for (std::size_t i = 0; i < fields.size(); ++i)
+    if (fields[i] == field) return layers[i];
+  throw std::invalid_argument("DeviceSkyMap::layer: the device has no such field");
+}
+
+DeviceSkyMap compute_device_map(const FlightSetup& f, const Device& device, const SkyMapRequest& q,
+                                int threads) {
+  DeviceSkyMap map;
+  make_grid(q, 200'000, map.az_deg, map.el_deg);
+  const std::size_t D = map.az_deg.size() * map.el_deg.size();
+  const std::size_t R = f.replications, K = f.steps();
+  map.steps = K;
+  map.replications = R;
+  // Every direction's counter reads each tile while it is in the caches.
+  std::vector<std::vector<DeviceCounts>> counts(R, std::vector<DeviceCounts>(D));
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+    std::vector<DeviceCounter> counters;
+    counters.reserve(D);
+    for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+      for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
+        Device d = device;  // the same conversion as a device's az_deg/el_deg in a file
+        d.axis_B = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
+        counters.emplace_back(d, f.constants.earth_radius_m);
+      }
+    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
+      for (DeviceCounter& c : counters) c.add(tile, 0, tile.steps);
+    });
+    for (std::size_t d = 0; d < D; ++d) counts[r][d] = counters[d].result();
+  });
+  const double period_s = Orbit(f.elements, f.constants, f.j2).keplerian_period_s();
+  map.fields = device_fields(device.type);
+  map.layers.assign(map.fields.size(), std::vector<double>(D));
+  std::vector<std::vector<DeviceCounts>> one(R, std::vector<DeviceCounts>(1));
+  for (std::size_t d = 0; d < D; ++d) {
+    for (std::size_t r = 0; r < R; ++r) one[r][0] = counts[r][d];
+    const Evaluation::PerDevice pd = aggregate_devices(one, K, f.step_s, period_s)[0];
+    for (std::size_t i = 0; i < map.fields.size(); ++i)
+      map.layers[i][d] = device_field_value(pd, map.fields[i]);
+  }
+  return map;
+}
+
+SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
+                       const SkyMapRequest& q, int threads) {
+  SkyMap map;
+  make_grid(q, 2'000'000, map.az_deg, map.el_deg);
   if (q.tracker >= trackers.size()) throw InputError("--tracker", "no such tracker");
   const std::size_t n_trackers = trackers.size();
   if (q.gain_term) {
@@ -40,13 +98,7 @@ SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
                        "expected at_least_<m> with m in 1.." + std::to_string(n_trackers));
   }
 
-  SkyMap map;
-  map.az_deg = axis(q.az_min_deg, q.az_max_deg, q.grid_deg, false);
-  map.el_deg = axis(q.el_min_deg, q.el_max_deg, q.grid_deg, true);
   const std::size_t D = map.az_deg.size() * map.el_deg.size();
-  if (D > 2'000'000)
-    throw InputError("--grid-deg",
-                     "asks for " + std::to_string(D) + " directions; the limit is 2000000");
   std::vector<float> dx(D), dy(D), dz(D);
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < map.el_deg.size(); ++j) {

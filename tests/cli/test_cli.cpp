@@ -7,6 +7,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -438,6 +439,91 @@ TEST(CliMap, PicturesAndErrors) {
   EXPECT_EQ(run("map --grid-deg 0 " + file).code, 2);
   EXPECT_EQ(run("map --az 10 " + file).code, 2);
   EXPECT_EQ(run("map --what moon " + file).code, 2);
+}
+
+// docs/model.md 17 end to end: evaluate's devices, a device map whose cell at the device's
+// own direction equals evaluate's numbers, the timeline's columns, the saved placement.
+TEST(CliDevices, EvaluateMapTimelineAndSavedPlacement) {
+  const std::string file = problem("sso500_devices.json");
+  const std::string sets = " --set simulation.replications=3 --set simulation.duration_s=21600";
+  const Outcome e = run("evaluate --json" + sets + " " + file);
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json j = json::parse(e.out);
+  ASSERT_EQ(j["devices"].size(), 2u);
+  const json& rad = j["devices"][0];
+  const json& ant = j["devices"][1];
+  EXPECT_EQ(rad["type"], "radiator");
+  for (const char* key : {"sun_free", "sun_free_se", "earth_view_factor", "earth_view_factor_se"})
+    EXPECT_TRUE(rad[key].is_number()) << key;
+  for (const char* key : {"linked", "linked_se", "contacts_per_orbit", "longest_gap_s"})
+    EXPECT_TRUE(ant[key].is_number()) << key;
+  EXPECT_FALSE(ant.contains("sun_free"));
+  // The objective is the weighted sum of the terms' values, the devices' included.
+  double sum = 0;
+  for (auto it = j["objective_terms"].begin(); it != j["objective_terms"].end(); ++it)
+    sum += it.value().get<double>() * j["objective_term_values"][it.key()].get<double>();
+  EXPECT_NEAR(sum, j["objective"].get<double>(), 1e-12);
+  EXPECT_EQ(j["objective_term_values"]["ANT1.linked"], ant["linked"]);
+
+  // RAD1 sits at (-90, 0) and ANT1 at (0, 80): both on a 10 deg grid.
+  for (const auto& [name, az, el, fields] :
+       {std::tuple{std::string("RAD1"), -90, 0,
+                   std::vector<std::string>{"sun_free", "earth_view_factor"}},
+        std::tuple{std::string("ANT1"), 0, 80,
+                   std::vector<std::string>{"linked", "contacts_per_orbit", "longest_gap_s"}}}) {
+    const Outcome m = run("map --device " + name + " --grid-deg 10" + sets + " " + file);
+    ASSERT_EQ(m.code, 0) << m.err;
+    std::istringstream rows(m.out);
+    std::string header, row;
+    std::getline(rows, header);
+    std::string expected = "az_deg,el_deg";
+    for (const std::string& f : fields) expected += "," + f;
+    EXPECT_EQ(header, expected);
+    const std::string prefix = std::to_string(az) + "," + std::to_string(el) + ",";
+    bool found = false;
+    while (std::getline(rows, row)) {
+      if (row.rfind(prefix, 0) != 0) continue;
+      found = true;
+      std::istringstream cells(row.substr(prefix.size()));
+      const json& dev = name == "RAD1" ? rad : ant;
+      for (const std::string& f : fields) {
+        std::string cell;
+        std::getline(cells, cell, ',');
+        EXPECT_EQ(std::stod(cell), dev[f].get<double>()) << name << " " << f;
+      }
+    }
+    EXPECT_TRUE(found) << name;
+  }
+  const Outcome no_device = run("map --device RAD9" + sets + " " + file);
+  EXPECT_EQ(no_device.code, 2);
+  EXPECT_NE(no_device.err.find("--device: no device named \"RAD9\"; the problem has RAD1, ANT1"),
+            std::string::npos)
+      << no_device.err;
+  const Outcome wrong_field = run("map --device RAD1 --what linked" + sets + " " + file);
+  EXPECT_EQ(wrong_field.code, 2);
+  EXPECT_NE(wrong_field.err.find("--what: a radiator maps sun_free, earth_view_factor"),
+            std::string::npos)
+      << wrong_field.err;
+  const fs::path svg = scratch() / "device_map.svg";
+  ASSERT_EQ(run("map --device ANT1 --grid-deg 15 --svg " + svg.string() + sets + " " + file).code,
+            0);
+  EXPECT_NE(slurp(svg).find("Fraction of time linked to a relay"), std::string::npos);
+
+  const Outcome t = run("timeline" + sets + " " + file);
+  ASSERT_EQ(t.code, 0) << t.err;
+  const std::string columns = t.out.substr(0, t.out.find('\n'));
+  EXPECT_NE(columns.find(",RAD1_sun_free,RAD1_view_factor,ANT1_linked"), std::string::npos);
+
+  const fs::path saved = scratch() / "devices_best.json";
+  const Outcome o = run("optimize --max-evals 60 --starts 2 --save-problem " + saved.string() +
+                        sets + " " + file);
+  ASSERT_EQ(o.code, 0) << o.err;
+  const json best = json::parse(slurp(saved));
+  const Outcome again = run("evaluate --json " + saved.string());
+  ASSERT_EQ(again.code, 0) << again.err;
+  const json k = json::parse(again.out);
+  EXPECT_EQ(best["devices"][0]["az_deg"], k["devices"][0]["az_deg"]);
+  EXPECT_NE(best["devices"][1]["el_deg"].get<double>(), 80.0);  // the search moved it
 }
 
 TEST(CliReport, FromASavedResult) {

@@ -110,12 +110,13 @@ TEST(ViewFactor, TheTableIsWithinItsStatedError) {
   const int n = 50000;
   for (int i = 0; i < n; ++i) {
     const double inv_H = u(random), cos_phi = c(random);
-    const double error = std::abs(table(cos_phi, inv_H) - plate_to_sphere_view_factor(cos_phi, 1.0 / inv_H));
+    const double error =
+        std::abs(table(cos_phi, inv_H) - plate_to_sphere_view_factor(cos_phi, 1.0 / inv_H));
     worst = std::max(worst, error);
     total += error;
   }
-  EXPECT_LT(worst, 3e-5);
-  EXPECT_LT(total / n, 1e-6);
+  EXPECT_LT(worst, 2e-6);
+  EXPECT_LT(total / n, 1e-7);
 }
 
 // Meeus, Astronomical Algorithms (2nd ed.), examples 12.a and 12.b: 1987 April 10 at 0h UT,
@@ -250,7 +251,8 @@ TEST(DeviceCounter, RunsAndSumsDoNotDependOnTheTiles) {
 TEST(DeviceNames, TypesAndFieldsRoundTrip) {
   for (DeviceType t : {DeviceType::radiator, DeviceType::relay_antenna, DeviceType::solar_panel}) {
     EXPECT_EQ(parse_device_type(device_type_name(t)), t);
-    for (DeviceField f : device_fields(t)) EXPECT_EQ(parse_device_field(t, device_field_name(f)), f);
+    for (DeviceField f : device_fields(t))
+      EXPECT_EQ(parse_device_field(t, device_field_name(f)), f);
   }
   EXPECT_FALSE(parse_device_field(DeviceType::radiator, "linked"));
   EXPECT_FALSE(parse_device_type("antenna"));

@@ -98,6 +98,24 @@ def test_map_with_structure_and_gain(cli):
     assert (m["gain"][m["obstructed"]] == 0).all()
 
 
+def test_devices_evaluate_and_map_are_the_command_lines(cli, tmp_path):
+    path = "problems/sso500_devices.json"
+    sets = ["simulation.replications=2", "simulation.duration_s=21600"]
+    args = [a for s in sets for a in ("--set", s)]
+    p = stplace.load(path, set=sets)
+    assert p.evaluate() == cli.json("evaluate", path, *args)
+    want = cli.json("map", path, "--device", "ANT1", "--grid-deg", "15", *args)
+    m = p.map(device="ANT1", grid_deg=15, svg=tmp_path / "ant.svg")
+    n_az, n_el = len(want["az_deg"]), len(want["el_deg"])
+    for layer in ("linked", "contacts_per_orbit", "longest_gap_s"):
+        assert np.array_equal(m[layer], np.array(want[layer]).reshape(n_az, n_el).T), layer
+    assert m["device"] == "ANT1" and m["type"] == "relay_antenna"
+    assert "Fraction of time linked" in (tmp_path / "ant.svg").read_text()
+    with pytest.raises(stplace.InputError) as e:
+        p.map(device="ANT1", what="sun_free")
+    assert e.value.key_path == "--what"
+
+
 def test_timeline_columns_are_the_command_lines(cli):
     path = "problems/sso500_datasheet.json"
     want = cli.json("timeline", path)

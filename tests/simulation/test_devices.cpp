@@ -101,9 +101,9 @@ TEST(Devices, NadirFlightRadiatorAndPanelMatchTheGeometry) {
       device("PANEL", DeviceType::solar_panel, {0, 1, 0})};  // power sin(-beta) when lit
   for (Device& d : devices) d.sun_margin_rad = 5 * kDeg;
   const Evaluation ev = evaluate_placement(f, one_tracker(), kMeanTrel, 1, devices);
-  EXPECT_NEAR(ev.devices[0].earth_view_factor.mean, 1.0 / (H * H), 3e-5);
+  EXPECT_NEAR(ev.devices[0].earth_view_factor.mean, 1.0 / (H * H), 2e-6);
   EXPECT_NEAR(ev.devices[1].earth_view_factor.mean, 0.0, 1e-12);
-  EXPECT_NEAR(ev.devices[2].earth_view_factor.mean, plate_to_sphere_view_factor(0.0, H), 3e-5);
+  EXPECT_NEAR(ev.devices[2].earth_view_factor.mean, plate_to_sphere_view_factor(0.0, H), 2e-6);
   // beta is -22.3 deg: the h side is 112 deg from the Sun (Sun-free beyond 95), the other
   // side 68 deg (Sun-free only in eclipse).
   ASSERT_LT(summary.beta_rad, -10 * kDeg);
@@ -134,7 +134,8 @@ TEST(Devices, FastPathAgreesWithTheReferencePath) {
   ant.cone_half_angle_rad = 65 * kDeg;
   Device rad = device("RAD", DeviceType::radiator, boresight_from_az_el(-90 * kDeg, -20 * kDeg));
   rad.sun_margin_rad = 5 * kDeg;
-  const Device sa = device("SA", DeviceType::solar_panel, boresight_from_az_el(30 * kDeg, 50 * kDeg));
+  const Device sa =
+      device("SA", DeviceType::solar_panel, boresight_from_az_el(30 * kDeg, 50 * kDeg));
   const std::vector<Device> devices = {rad, ant, sa};
   const Evaluation fast = evaluate_placement(f, one_tracker(), kMeanTrel, 2, devices);
   const Evaluation ref = evaluate_placement_reference(f, one_tracker(), kMeanTrel, 2, devices);
@@ -142,7 +143,7 @@ TEST(Devices, FastPathAgreesWithTheReferencePath) {
   // Single-precision histories against double-precision angles: a step on a threshold may
   // go the other way; the view factor from the table.
   EXPECT_NEAR(fast.devices[0].sun_free.mean, ref.devices[0].sun_free.mean, 1e-3);
-  EXPECT_NEAR(fast.devices[0].earth_view_factor.mean, ref.devices[0].earth_view_factor.mean, 3e-5);
+  EXPECT_NEAR(fast.devices[0].earth_view_factor.mean, ref.devices[0].earth_view_factor.mean, 2e-6);
   EXPECT_NEAR(fast.devices[1].linked.mean, ref.devices[1].linked.mean, 1e-3);
   EXPECT_NEAR(fast.devices[1].longest_gap_s, ref.devices[1].longest_gap_s, 2 * f.step_s);
   EXPECT_NEAR(fast.devices[2].power_factor.mean, ref.devices[2].power_factor.mean, 1e-6);
@@ -167,10 +168,13 @@ TEST(Devices, BitIdenticalOverThreadsCachesAndProcesses) {
   objective.push_back(term);
   const Evaluation one = evaluate_placement(f, one_tracker(), objective, 1, devices);
   const Evaluation two = evaluate_placement(f, one_tracker(), objective, 2, devices);
-  const HistoryCache cache(f, 2, 2 * f.steps() * history_bytes_per_step(f));  // 2 cached, 3 streamed
+  const HistoryCache cache(f, 2,
+                           2 * f.steps() * history_bytes_per_step(f));  // 2 cached, 3 streamed
   const Evaluation cached = cache.evaluate(one_tracker(), objective, true, devices);
-  std::vector<std::uint64_t> packed = count_replications(f, one_tracker(), objective, 0, 2, 1, devices);
-  const std::vector<std::uint64_t> rest = count_replications(f, one_tracker(), objective, 2, 5, 1, devices);
+  std::vector<std::uint64_t> packed =
+      count_replications(f, one_tracker(), objective, 0, 2, 1, devices);
+  const std::vector<std::uint64_t> rest =
+      count_replications(f, one_tracker(), objective, 2, 5, 1, devices);
   packed.insert(packed.end(), rest.begin(), rest.end());
   const Evaluation gathered = evaluation_from_counts(packed, f, one_tracker(), objective);
   for (const Evaluation* other : {&two, &cached, &gathered}) {

@@ -28,8 +28,9 @@ TEST(ReferencePath, EveryShippedProblemReportsTheSameDigits) {
         load_problem(parse_json_text(read_text_file(entry.path(), 1 << 24), "problem"), {},
                      entry.path().parent_path().string());
     const std::vector<Tracker> trackers = p.tracker_list();
-    const Evaluation fast = evaluate_placement(p.flight, trackers, p.objective, 2);
-    const Evaluation plain = evaluate_placement_reference(p.flight, trackers, p.objective, 2);
+    const Evaluation fast = evaluate_placement(p.flight, trackers, p.objective, 2, p.device_list());
+    const Evaluation plain =
+        evaluate_placement_reference(p.flight, trackers, p.objective, 2, p.device_list());
     EXPECT_EQ(evaluation_text(p, fast), evaluation_text(p, plain)) << entry.path();
     // The raw difference, for the record: steps whose decision differs.
     double worst = 0;

@@ -47,12 +47,12 @@ std::optional<DeviceField> parse_device_field(DeviceType type, std::string_view 
 double plate_to_sphere_view_factor(double cos_phi, double H);
 
 /// plate_to_sphere_view_factor from a table, for the evaluations' inner loop: bilinear in
-/// u = 1/H and cos phi on a 1024 x 1024 grid (within 2.6e-5 of the exact form at 200 000
-/// random points with u in [0.1, 0.99], 4e-7 on average), each row built once for the
-/// process the first time a flight needs it. Keeps the two rows it last used.
+/// u = 1/H and cos phi on a 4096 x 2048 grid (within 1.7e-6 of the exact form at 200 000
+/// random points with u in [0.1, 0.99], 3e-8 on average), each row (16 KiB) built once for
+/// the process the first time a flight needs it. Keeps the two rows it last used.
 class ViewFactorLookup {
  public:
-  static constexpr std::size_t kRows = 1024, kColumns = 1024;  ///< intervals in u, cos phi
+  static constexpr std::size_t kRows = 4096, kColumns = 2048;  ///< intervals in u, cos phi
 
   /// F at cos phi and u = R / |r| (both clamped to their ranges).
   double operator()(double cos_phi, double inv_H) {
@@ -78,8 +78,8 @@ class ViewFactorLookup {
 struct Device {
   std::string name;
   DeviceType type = DeviceType::radiator;
-  Vec3 axis_B{0, 0, -1};  ///< unit mounting vector in body axes: the plate's outward normal,
-                          ///< the antenna's steering axis
+  Vec3 axis_B{0, 0, -1};      ///< unit mounting vector in body axes: the plate's outward normal,
+                              ///< the antenna's steering axis
   double sun_margin_rad = 0;  ///< radiator: Sun-free when angle(d, S_B) > 90 deg + this
   /// Relay antenna: the relays it may link to, as indices into FlightSetup::relays.
   std::vector<std::size_t> relays;
@@ -129,8 +129,7 @@ class DeviceCounter {
 };
 
 /// Step k of h alone (DeviceCounter's decision, bit for bit). A radiator's F comes from
-/// a table of plate_to_sphere_view_factor (bilinear in 1/H and cos phi; within 3e-5 of it,
-/// 4e-7 on average), as in DeviceCounter.
+/// the table of ViewFactorLookup, as in DeviceCounter.
 DeviceStep device_step(const AttitudeHistory& h, std::size_t k, const Device& device,
                        double earth_radius_m);
 

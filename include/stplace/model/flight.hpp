@@ -128,7 +128,7 @@ class Flight {
   // The angles linear in time, stepped without per-step trigonometry (phase.hpp).
   PhaseStepper raan_, latitude_or_perigee_, sun_longitude_, sun_anomaly_;
   PhaseStepper gmst_;  ///< the Earth's rotation, for the relays (setup.relays)
-  Mat3 body_triad_;  ///< the sun-pointing TRIAD's body half
+  Mat3 body_triad_;    ///< the sun-pointing TRIAD's body half
   bool direct_trigonometry_;
   RandomStream random_;
   double t0_s_;

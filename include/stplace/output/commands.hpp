@@ -63,6 +63,9 @@ nlohmann::json timeline_result_json(const LoadedProblem& loaded);
 /// term ("" the objective's at_least term, else at_least_2), grid and ranges in deg.
 struct MapOptions {
   std::string tracker, what = "t_rel", gain_term;
+  /// A device to map instead of a tracker (`map --device`): `what` is then one of its
+  /// fields (default its first: sun_free, linked, power_factor).
+  std::string device;
   double grid_deg = 5;
   std::optional<std::pair<double, double>> az_deg, el_deg;
 };
@@ -70,6 +73,10 @@ struct MapOutcome {
   SkyMapRequest request;
   SkyMap map;
   bool moon = false;  ///< the tracker has a Moon test (the map has a moon_blinded layer)
+  /// `map --device`: the device's map instead (`map` then holds nothing).
+  std::optional<DeviceSkyMap> device_map;
+  std::size_t device = 0;  ///< its index in the problem's devices
+  std::string what;        ///< the layer the SVG draws, as resolved
 };
 /// The contour levels a map of layer `what` draws unless told: 0.5, 0.8, 0.9 of T_rel (and
 /// of the Sun and Earth fractions); none on a gain or a Moon map, whose scales differ.
@@ -77,6 +84,11 @@ std::vector<double> default_map_levels(const std::string& what);
 /// Validates the options (InputError naming --what, --tracker, --gain-term) and computes
 /// the map with the structure's obstructed cells applied.
 MapOutcome map_loaded(const LoadedProblem& loaded, const MapOptions& options, int threads);
+/// The map as CSV (sky_map_csv, or the device's az_deg,el_deg,<fields>).
+std::string map_csv(const MapOutcome& outcome);
+/// The SVG of layer outcome.what with these contour levels (a tracker's or a device's).
+std::string map_svg(const LoadedProblem& loaded, const MapOutcome& outcome,
+                    const std::vector<double>& levels);
 nlohmann::json map_result_json(const LoadedProblem& loaded, const MapOutcome& outcome);
 
 /// The command line's optimizer settings, which are overrides of the file's optimizer

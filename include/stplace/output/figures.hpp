@@ -21,6 +21,11 @@ void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map);
 std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t tracker,
                         const std::string& what, const std::vector<double>& levels);
 
+/// `map --device`: one field of device `device` over its mounting directions, its region,
+/// the trackers and the other devices marked (docs/model.md 17).
+std::string device_map_svg(const Problem& problem, const DeviceSkyMap& map, std::size_t device,
+                           DeviceField field, const std::vector<double>& levels);
+
 /// Mode, eclipse and per-tracker sky/Sun/Earth over the first `duration_s` of replication 0.
 std::string timeline_strip_svg(const Problem& problem, double duration_s);
 

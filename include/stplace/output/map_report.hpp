@@ -16,4 +16,9 @@ std::string sky_map_csv(const SkyMap& map, bool moon = false);
 /// The grid's axes and values (index = i_az * len(el_deg) + i_el) for the named tracker.
 nlohmann::json sky_map_json(const SkyMap& map, const std::string& tracker_name, bool moon = false);
 
+/// `map --device`: `az_deg,el_deg,<the device's fields>`, one row a direction, as above.
+std::string device_map_csv(const DeviceSkyMap& map);
+/// The same grid as JSON, with the device's name and type.
+nlohmann::json device_map_json(const DeviceSkyMap& map, const Device& device);
+
 }  // namespace stplace

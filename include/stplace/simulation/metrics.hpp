@@ -157,9 +157,9 @@ struct Evaluation {
   /// The devices (docs/model.md 17), in the order given; every field is filled for every
   /// device, the ones of its type are meaningful (device_fields).
   struct PerDevice {
-    Estimate sun_free;           ///< radiator: eclipse or angle(d, S_B) > 90 deg + margin
-    Estimate earth_view_factor;  ///< radiator: the mean configuration factor to the Earth
-    Estimate linked;             ///< relay antenna: fraction of steps linked to any relay
+    Estimate sun_free;            ///< radiator: eclipse or angle(d, S_B) > 90 deg + margin
+    Estimate earth_view_factor;   ///< radiator: the mean configuration factor to the Earth
+    Estimate linked;              ///< relay antenna: fraction of steps linked to any relay
     Estimate contacts_per_orbit;  ///< relay antenna: linked runs / (K step_s / P), P Keplerian
     double contact_time_per_orbit_s = 0;  ///< relay antenna: linked.mean P
     double longest_gap_s = 0;  ///< relay antenna: the longest unlinked run, max over replications
@@ -208,8 +208,8 @@ std::vector<double> objective_per_replication(
 /// fraction (T_rel of every tracker, A_m, accuracy_met) at least `bound`, or a device's
 /// field at least or at most `bound`.
 struct Requirement {
-  ObjectiveTerm term;  ///< which measure (its weight is not used)
-  double bound = 0;    ///< s for an outage or a gap, the field's own units otherwise
+  ObjectiveTerm term;    ///< which measure (its weight is not used)
+  double bound = 0;      ///< s for an outage or a gap, the field's own units otherwise
   bool maximum = false;  ///< a device field's upper bound (constraints.device_max)
 
   bool at_most() const {
@@ -219,8 +219,7 @@ struct Requirement {
   /// Whether the measure is in seconds (an outage, a relay's gap).
   bool in_seconds() const {
     return term.kind == ObjectiveTerm::Kind::longest_outage ||
-           (term.kind == ObjectiveTerm::Kind::device &&
-            term.field == DeviceField::longest_gap_s);
+           (term.kind == ObjectiveTerm::Kind::device && term.field == DeviceField::longest_gap_s);
   }
   /// The problem-file key path: "constraints.max_outage_s.2", "constraints.min_t_rel",
   /// "constraints.device_min.RAD1.sun_free", ...

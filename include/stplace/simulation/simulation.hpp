@@ -103,8 +103,7 @@ class HistoryCache {
   /// The same pass, each placement's Evaluation as counted for the objective (the
   /// Sun, Earth and per-mode counts left at 0): what requirements are measured on.
   std::vector<Evaluation> objective_evaluations(
-      std::span<const std::vector<Tracker>> placements,
-      const std::vector<ObjectiveTerm>& objective,
+      std::span<const std::vector<Tracker>> placements, const std::vector<ObjectiveTerm>& objective,
       std::span<const std::vector<Device>> devices = {}) const;
 
   /// Replications 0 .. cached_replications() - 1 are held in memory; the rest stream.

@@ -12,6 +12,7 @@
 #include <span>
 #include "stplace/simulation/metrics.hpp"
 
+#include "stplace/model/device.hpp"
 #include "stplace/model/flight.hpp"
 #include "stplace/model/tracker.hpp"
 
@@ -44,6 +45,23 @@ struct SkyMap {
     return v[i_az * el_deg.size() + i_el];
   }
 };
+
+/// A device's measures over an az/el grid of mounting directions (`map --device`, docs/model.md
+/// 17): each value is what `evaluate` gives for the device mounted there.
+struct DeviceSkyMap {
+  std::vector<double> az_deg, el_deg;
+  std::vector<DeviceField> fields;          ///< the device type's fields (device_fields)
+  std::vector<std::vector<double>> layers;  ///< [field][i_az * el_deg.size() + i_el]
+  std::size_t steps = 0, replications = 0;
+
+  /// The layer of `field` (one of `fields`).
+  const std::vector<double>& layer(DeviceField field) const;
+};
+
+/// The grid of `request` (its tracker and gain term unused) for `device`; validated as
+/// compute_sky_map does, at most 200 000 directions.
+DeviceSkyMap compute_device_map(const FlightSetup& flight, const Device& device,
+                                const SkyMapRequest& request, int threads);
 
 /// Validates the request (grid in (0, 90], ranges inside [-360, 360] x [-90, 90],
 /// at most 2 million directions; a gain term needs another tracker) and computes the map.
