@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "stplace/model/device.hpp"
 #include "stplace/model/flight.hpp"
 #include "stplace/model/orbit.hpp"
 #include "stplace/model/tracker.hpp"
@@ -211,6 +212,51 @@ BENCHMARK(BM_PlacementAgainstStreaming)
     ->ArgsProduct({{8640, 69120}, {1}, {0, 1}})
     ->ArgsProduct({{864000, 3153600}, {1, 2}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
+
+// The devices of docs/model.md 17 in the optimiser's inner loop: three heads on the default
+// flight (a day at 10 s, 16 replications, cached) with no device (0), a radiator whose
+// objective term is its Earth view factor (1), a relay antenna with two relays (2), a solar
+// panel (3), all three (4), and the radiator with only its sun_free term (5: the view factor
+// is then not summed). A device costs one loop over the history per evaluation.
+void BM_ObjectiveDevices(benchmark::State& state) {
+  FlightSetup f = default_flight(8640);
+  f.replications = 16;
+  f.relays = {{9 * kDeg, 100e3}, {31 * kDeg, 100e3}};
+  const HistoryCache cache(f, 1);
+  Device rad;
+  rad.name = "RAD", rad.type = DeviceType::radiator;
+  rad.axis_B = boresight_from_az_el(-90 * kDeg, -20 * kDeg), rad.sun_margin_rad = 5 * kDeg;
+  Device ant;
+  ant.name = "ANT", ant.type = DeviceType::relay_antenna;
+  ant.axis_B = boresight_from_az_el(90 * kDeg, 40 * kDeg), ant.relays = {0, 1};
+  ant.cone_half_angle_rad = 65 * kDeg;
+  Device sa;
+  sa.name = "SA", sa.type = DeviceType::solar_panel, sa.axis_B = {0, 0, -1};
+  const long which = state.range(0);
+  std::vector<Device> devices;
+  if (which == 1 || which == 4 || which == 5) devices.push_back(rad);
+  if (which == 2 || which == 4) devices.push_back(ant);
+  if (which == 3 || which == 4) devices.push_back(sa);
+  std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
+                                          {ObjectiveTerm::Kind::at_least, 2, 1.0}};
+  const DeviceField first[] = {DeviceField::earth_view_factor, DeviceField::linked,
+                               DeviceField::power_factor};
+  for (std::size_t d = 0; d < devices.size(); ++d) {
+    ObjectiveTerm term{ObjectiveTerm::Kind::device, 0, 1.0};
+    term.device = d, term.device_name = devices[d].name;
+    term.field = which == 5 ? DeviceField::sun_free : first[static_cast<int>(devices[d].type)];
+    objective.push_back(term);
+  }
+  const std::vector<Tracker> trackers = three_trackers();
+  for (auto _ : state) benchmark::DoNotOptimize(cache.objective(trackers, objective, devices));
+  const char* labels[] = {"no device",   "radiator",  "relay antenna (2 relays)",
+                          "solar panel", "all three", "radiator, sun_free term only"};
+  state.SetLabel(labels[which]);
+  state.counters["device_steps_per_s"] = benchmark::Counter(
+      static_cast<double>(devices.size()) * static_cast<double>(state.iterations() * 8640 * 16),
+      benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_ObjectiveDevices)->DenseRange(0, 5)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -124,40 +124,61 @@ double sun_free_threshold(double margin_rad) {
   return -std::sin(margin_rad);
 }
 
-// Each device's test at step k of h, written once for the counter's loops and for
-// device_step: the history's floats widened, every test in double.
-inline double dot_at(const Device& d, const float* x, const float* y, const float* z,
-                     std::size_t k) {
-  return d.axis_B.x * x[k] + d.axis_B.y * y[k] + d.axis_B.z * z[k];
+// The history's arrays as raw pointers, taken once a call: the loops below then keep them in
+// registers (through the AttitudeHistory, every store to the counter's state made the
+// compiler load them again at every step; 27 ns a radiator step became ...).
+struct Columns {
+  const float *sx, *sy, *sz, *nx, *ny, *nz, *inv_r, *rx, *ry, *rz;
+  const std::uint8_t* eclipse;
+  const AttitudeMode* mode;
+  std::size_t stride;
+
+  explicit Columns(const AttitudeHistory& h)
+      : sx(h.sun_x.data()),
+        sy(h.sun_y.data()),
+        sz(h.sun_z.data()),
+        nx(h.nadir_x.data()),
+        ny(h.nadir_y.data()),
+        nz(h.nadir_z.data()),
+        inv_r(h.inv_radius_per_m.data()),
+        rx(h.relay_x.data()),
+        ry(h.relay_y.data()),
+        rz(h.relay_z.data()),
+        eclipse(h.eclipse.data()),
+        mode(h.mode.data()),
+        stride(h.relay_stride) {}
+};
+
+// Each device's test at step k, written once for the counter's loops and for device_step:
+// the history's floats widened, every test in double.
+inline double dot(Vec3 a, const float* x, const float* y, const float* z, std::size_t k) {
+  return a.x * x[k] + a.y * y[k] + a.z * z[k];
 }
 
-inline bool radiator_sun_free(const AttitudeHistory& h, std::size_t k, const Device& d,
-                              double sun_free_below) {
-  return h.eclipse[k] ||
-         dot_at(d, h.sun_x.data(), h.sun_y.data(), h.sun_z.data(), k) < sun_free_below;
+inline bool radiator_sun_free(const Columns& h, std::size_t k, Vec3 axis, double sun_free_below) {
+  return h.eclipse[k] || dot(axis, h.sx, h.sy, h.sz, k) < sun_free_below;
 }
 
-inline double radiator_view_factor(const AttitudeHistory& h, std::size_t k, const Device& d,
-                                   double R_E, ViewFactorLookup& view_factor) {
-  return view_factor(dot_at(d, h.nadir_x.data(), h.nadir_y.data(), h.nadir_z.data(), k),
-                     R_E * h.inv_radius_per_m[k]);
+inline double radiator_view_factor(const Columns& h, std::size_t k, Vec3 axis, double R_E,
+                                   ViewFactorLookup& view_factor) {
+  return view_factor(dot(axis, h.nx, h.ny, h.nz, k), R_E * h.inv_r[k]);
 }
 
-inline bool relay_linked(const AttitudeHistory& h, std::size_t k, const Device& d,
-                         double cos_cone) {
+inline bool relay_linked(const Columns& h, std::size_t k, Vec3 axis, const std::size_t* relays,
+                         std::size_t n_relays, double cos_cone) {
   bool linked = false;
-  for (std::size_t j : d.relays) {
-    const std::size_t at = j * h.relay_stride + k;
-    const double ux = h.relay_x[at], uy = h.relay_y[at], uz = h.relay_z[at];
+  for (std::size_t i = 0; i < n_relays; ++i) {
+    const std::size_t at = relays[i] * h.stride + k;
+    const double ux = h.rx[at], uy = h.ry[at], uz = h.rz[at];
     // A hidden relay is stored as zero: not a unit vector.
-    linked |= (ux * ux + uy * uy + uz * uz > 0.5) &
-              (d.axis_B.x * ux + d.axis_B.y * uy + d.axis_B.z * uz >= cos_cone);
+    linked |=
+        (ux * ux + uy * uy + uz * uz > 0.5) & (axis.x * ux + axis.y * uy + axis.z * uz >= cos_cone);
   }
   return linked;
 }
 
-inline double panel_power(const AttitudeHistory& h, std::size_t k, const Device& d) {
-  const double p = std::max(0.0, dot_at(d, h.sun_x.data(), h.sun_y.data(), h.sun_z.data(), k));
+inline double panel_power(const Columns& h, std::size_t k, Vec3 axis) {
+  const double p = std::max(0.0, dot(axis, h.sx, h.sy, h.sz, k));
   return h.eclipse[k] ? 0.0 : p;
 }
 
@@ -168,26 +189,36 @@ void ViewFactorLookup::load_rows(std::size_t j) {
   lo_ = table.row(j), hi_ = table.row(j + 1), row_ = j;
 }
 
-DeviceCounter::DeviceCounter(const Device& device, double earth_radius_m)
+DeviceCounter::DeviceCounter(const Device& device, double earth_radius_m, bool sums)
     : device_(device),
       earth_radius_m_(earth_radius_m),
       sun_free_below_(sun_free_threshold(device.sun_margin_rad)),
-      cos_cone_(std::cos(device.cone_half_angle_rad)) {}
+      cos_cone_(std::cos(device.cone_half_angle_rad)),
+      sums_(sums) {}
 
 // One loop a type, no per-step dispatch: the sums are sequential over steps, so any
 // tiling of a replication gives the same bits.
-void DeviceCounter::add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
+void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::size_t end) {
+  const Columns h(history);
   DeviceCounts& c = counts_;
-  const Device& d = device_;
+  const Vec3 axis = device_.axis_B;
   c.steps += end - begin;
-  switch (d.type) {
+  switch (device_.type) {
     case DeviceType::radiator: {
       std::uint64_t good = 0;
       double sum = c.sum;
-      for (std::size_t k = begin; k < end; ++k) {
-        good += radiator_sun_free(h, k, d, sun_free_below_);
-        sum += radiator_view_factor(h, k, d, earth_radius_m_, view_factor_);
+      const double below = sun_free_below_, R_E = earth_radius_m_;
+      if (!sums_) {
+        for (std::size_t k = begin; k < end; ++k) good += radiator_sun_free(h, k, axis, below);
+        c.good += good;
+        break;
       }
+      ViewFactorLookup view_factor = view_factor_;
+      for (std::size_t k = begin; k < end; ++k) {
+        good += radiator_sun_free(h, k, axis, below);
+        sum += radiator_view_factor(h, k, axis, R_E, view_factor);
+      }
+      view_factor_ = view_factor;
       c.good += good;
       c.sum = sum;
       break;
@@ -195,8 +226,11 @@ void DeviceCounter::add(const AttitudeHistory& h, std::size_t begin, std::size_t
     case DeviceType::relay_antenna: {
       std::uint64_t good = 0, contacts = 0, longest = c.longest_gap, gap = open_gap_;
       bool was = was_linked_;
+      const std::size_t* relays = device_.relays.data();
+      const std::size_t n_relays = device_.relays.size();
+      const double cos_cone = cos_cone_;
       for (std::size_t k = begin; k < end; ++k) {
-        const bool linked = relay_linked(h, k, d, cos_cone_);
+        const bool linked = relay_linked(h, k, axis, relays, n_relays, cos_cone);
         good += linked;
         contacts += linked & !was;
         gap = linked ? 0 : gap + 1;
@@ -211,15 +245,19 @@ void DeviceCounter::add(const AttitudeHistory& h, std::size_t begin, std::size_t
       break;
     }
     case DeviceType::solar_panel: {
-      double sum = c.sum;
+      double sum = c.sum, mode_sum[4], sunlit = 0;
+      std::uint64_t mode_steps[4];
+      for (int m = 0; m < 4; ++m) mode_sum[m] = c.mode_sum[m], mode_steps[m] = c.mode_steps[m];
       for (std::size_t k = begin; k < end; ++k) {
-        const double p = panel_power(h, k, d);
+        const double p = panel_power(h, k, axis);
         const auto m = static_cast<std::size_t>(h.mode[k]);
         sum += p;
-        c.sunlit += !h.eclipse[k];
-        ++c.mode_steps[m];
-        c.mode_sum[m] += p;
+        sunlit += !h.eclipse[k];
+        ++mode_steps[m];
+        mode_sum[m] += p;
       }
+      for (int m = 0; m < 4; ++m) c.mode_sum[m] = mode_sum[m], c.mode_steps[m] = mode_steps[m];
+      c.sunlit += static_cast<std::uint64_t>(sunlit);
       c.sum = sum;
       break;
     }
@@ -255,22 +293,24 @@ DeviceCounts DeviceCounter::result() const {
   return counts_;
 }
 
-DeviceStep device_step(const AttitudeHistory& h, std::size_t k, const Device& d,
+DeviceStep device_step(const AttitudeHistory& history, std::size_t k, const Device& d,
                        double earth_radius_m) {
+  const Columns h(history);
   DeviceStep st;
   switch (d.type) {
     case DeviceType::radiator: {
       ViewFactorLookup view_factor;
-      st.good = radiator_sun_free(h, k, d, sun_free_threshold(d.sun_margin_rad));
-      st.value = radiator_view_factor(h, k, d, earth_radius_m, view_factor);
+      st.good = radiator_sun_free(h, k, d.axis_B, sun_free_threshold(d.sun_margin_rad));
+      st.value = radiator_view_factor(h, k, d.axis_B, earth_radius_m, view_factor);
       break;
     }
     case DeviceType::relay_antenna:
-      st.good = relay_linked(h, k, d, std::cos(d.cone_half_angle_rad));
+      st.good = relay_linked(h, k, d.axis_B, d.relays.data(), d.relays.size(),
+                             std::cos(d.cone_half_angle_rad));
       break;
     case DeviceType::solar_panel:
       st.good = !h.eclipse[k];
-      st.value = panel_power(h, k, d);
+      st.value = panel_power(h, k, d.axis_B);
       break;
   }
   return st;

@@ -19,6 +19,14 @@ struct ReplicationCounts {
   std::vector<ModeCounts> by_mode;    ///< only with the diagnostic breakdown
 };
 
+// Whether the objective's terms need device d's sum (a radiator's view factor, a panel's power).
+bool device_sum_needed(const std::vector<ObjectiveTerm>& objective, std::size_t d) {
+  return std::any_of(objective.begin(), objective.end(), [&](const ObjectiveTerm& t) {
+    return t.kind == ObjectiveTerm::Kind::device && t.device == d &&
+           (t.field == DeviceField::earth_view_factor || t.field == DeviceField::power_factor);
+  });
+}
+
 // One replication's counts, fed its history tile by tile (kTileSteps at most
 // at a time): every tracker reads the tile while it is in L1, and the joint
 // measures carry their open runs across tiles, so a replication of any length
@@ -27,7 +35,7 @@ class ReplicationCounter {
  public:
   ReplicationCounter(const std::vector<Tracker>& trackers, const std::vector<Device>& devices,
                      double earth_radius_m, double step_s, Detail detail, bool outage_runs,
-                     bool count_sets)
+                     bool count_sets, const std::vector<ObjectiveTerm>* objective = nullptr)
       : trackers_(trackers),
         earth_radius_m_(earth_radius_m),
         breakdown_(detail == Detail::breakdown),
@@ -50,7 +58,12 @@ class ReplicationCounter {
     counts_.trackers.resize(trackers.size());
     if (breakdown_) counts_.by_mode.resize(trackers.size());
     for (std::size_t t = 0; t < trackers.size(); ++t) rows_[t] = &sky_[t * kTileSteps];
-    for (const Device& d : devices) devices_.emplace_back(d, earth_radius_m);
+    // The optimiser's inner loop counts a radiator's view factor only when a term asks for
+    // it (it is most of a radiator's cost); every other evaluation counts everything.
+    for (std::size_t d = 0; d < devices.size(); ++d)
+      devices_.emplace_back(
+          devices[d], earth_radius_m,
+          detail != Detail::objective || !objective || device_sum_needed(*objective, d));
   }
 
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
@@ -234,8 +247,8 @@ std::vector<std::vector<ReplicationCounts>> count_placements(
     counters.reserve(placements.size());
     for (std::size_t p = 0; p < placements.size(); ++p)
       counters.emplace_back(placements[p], devices.empty() ? none : devices[p],
-                            setup.constants.earth_radius_m, setup.step_s, detail, outage_runs,
-                            sets);
+                            setup.constants.earth_radius_m, setup.step_s, detail, outage_runs, sets,
+                            &objective);
     feed_replication(setup, cached, r, counters);
     for (std::size_t p = 0; p < placements.size(); ++p) out[p][r] = counters[p].result();
   });

@@ -110,7 +110,9 @@ struct DeviceStep {
 /// the sums are sequential over steps, so any tiling gives the same bits).
 class DeviceCounter {
  public:
-  DeviceCounter(const Device& device, double earth_radius_m);
+  /// `sums` false: a radiator's view factor is not summed (DeviceCounts::sum stays 0; the
+  /// optimiser's inner loop when no term needs it, the view factor being most of its cost).
+  DeviceCounter(const Device& device, double earth_radius_m, bool sums = true);
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end);
   /// One step decided elsewhere (the reference evaluation's device_step_reference).
   void add_step(const DeviceStep& step, AttitudeMode mode);
@@ -122,6 +124,7 @@ class DeviceCounter {
   double earth_radius_m_;
   double sun_free_below_;  ///< radiator: Sun-free when d . S_B < -sin(margin)
   double cos_cone_;        ///< relay antenna
+  bool sums_;
   DeviceCounts counts_;
   ViewFactorLookup view_factor_;
   bool was_linked_ = false;
