@@ -88,6 +88,26 @@ void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
 
 namespace {
 
+// What every map over body directions says around its data: the subtitle (what is mapped,
+// the problem's name where the line has room for it, about 110 characters, and the run),
+// the axes, the contour levels, the azimuth seam.
+void frame_body_map(plot::HeatMap& h, const Problem& problem, const std::string& what,
+                    std::size_t steps, std::size_t replications, const std::vector<double>& az,
+                    const std::vector<double>& levels) {
+  const std::string run = std::to_string(steps) + " steps x " + std::to_string(replications) +
+                          (replications == 1 ? " replication, " : " replications, ") +
+                          fmt("%g", az.size() > 1 ? az[1] - az[0] : 0) + " deg grid";
+  h.subtitle = what + "; " +
+               (!problem.name.empty() && what.size() + problem.name.size() + run.size() < 106
+                    ? problem.name + "; "
+                    : std::string()) +
+               run;
+  h.x_label = "azimuth (deg, from +X_B towards +Y_B)";
+  h.y_label = "elevation (deg, towards the zenith -Z_B)";
+  h.levels = levels;
+  h.x_wrap = 360;
+}
+
 // A region's outline (white) and its holes (dashed red) over a map.
 void add_region(plot::HeatMap& h, const std::optional<Region>& region) {
   if (!region) return;
@@ -166,20 +186,7 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
     h.value_label = "T_rel (fraction of time seeing sky)";
     h.title = "T_rel over body directions, " + who;
   }
-  const std::string run =
-      std::to_string(map.steps) + " steps x " + std::to_string(map.replications) +
-      (map.replications == 1 ? " replication, " : " replications, ") +
-      fmt("%g", map.az_deg.size() > 1 ? map.az_deg[1] - map.az_deg[0] : 0) + " deg grid";
-  // The problem's name too where the line has room for it (about 110 characters).
-  h.subtitle = angles + "; " +
-               (!problem.name.empty() && angles.size() + problem.name.size() + run.size() < 106
-                    ? problem.name + "; "
-                    : std::string()) +
-               run;
-  h.x_label = "azimuth (deg, from +X_B towards +Y_B)";
-  h.y_label = "elevation (deg, towards the zenith -Z_B)";
-  h.levels = levels;
-  h.x_wrap = 360;
+  frame_body_map(h, problem, angles, map.steps, map.replications, map.az_deg, levels);
   add_region(h, problem.trackers[tracker].region);
   add_markers(h, problem, tracker, problem.devices.size());
   // The directions this tracker's clearance cone finds obstructed by the structure.
@@ -259,19 +266,7 @@ std::string device_map_svg(const Problem& problem, const DeviceSkyMap& map, std:
   } else {
     settings = "solar panel";
   }
-  const std::string run =
-      std::to_string(map.steps) + " steps x " + std::to_string(map.replications) +
-      (map.replications == 1 ? " replication, " : " replications, ") +
-      fmt("%g", map.az_deg.size() > 1 ? map.az_deg[1] - map.az_deg[0] : 0) + " deg grid";
-  h.subtitle = settings + "; " +
-               (!problem.name.empty() && settings.size() + problem.name.size() + run.size() < 106
-                    ? problem.name + "; "
-                    : std::string()) +
-               run;
-  h.x_label = "azimuth (deg, from +X_B towards +Y_B)";
-  h.y_label = "elevation (deg, towards the zenith -Z_B)";
-  h.levels = levels;
-  h.x_wrap = 360;
+  frame_body_map(h, problem, settings, map.steps, map.replications, map.az_deg, levels);
   add_region(h, e.region);
   add_markers(h, problem, problem.trackers.size(), device);
   return plot::heat_map_svg(h);

@@ -917,31 +917,26 @@ Problem load_problem(const json& document, const InputLimits& limits,
   read_objective(root.find("objective"), p);
   read_optimizer(root.find("optimizer"), p);
   for (std::string& w : problem_warnings(p)) p.warnings.push_back(std::move(w));
-  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
-    const TrackerEntry& e = p.trackers[t];
-    if (!e.boresight_defaulted) continue;
+  // What the loader chose: where a free tracker or device without a direction starts.
+  const auto note_start = [&](const std::string& path, const char* what, Vec3 axis, bool has_region,
+                              const char* used_by) {
     double az, el;
-    az_el_from_boresight(e.tracker.boresight_B, az, el);
+    az_el_from_boresight(axis, az, el);
     char where[96];
     std::snprintf(where, sizeof where, "az %.2f, el %.2f deg", az / kDeg, el / kDeg);
-    p.notes.push_back(join_path("trackers", t) + ": no boresight given: it starts at " + where +
-                      (e.region ? ", the point deepest inside its region"
-                                : ", the zenith (-z_B), as it has no region") +
-                      "; optimize searches it, evaluate, map and timeline use this start");
-  }
-  for (std::size_t d = 0; d < p.devices.size(); ++d) {
-    const DeviceEntry& e = p.devices[d];
-    if (!e.axis_defaulted) continue;
-    double az, el;
-    az_el_from_boresight(e.device.axis_B, az, el);
-    char where[96];
-    std::snprintf(where, sizeof where, "az %.2f, el %.2f deg", az / kDeg, el / kDeg);
-    p.notes.push_back(join_path("devices", d) + ": no mounting direction given: it starts at " +
-                      where +
-                      (e.region ? ", the point deepest inside its region"
-                                : ", the zenith (-z_B), as it has no region") +
-                      "; optimize searches it, evaluate and timeline use this start");
-  }
+    p.notes.push_back(path + ": no " + what + " given: it starts at " + where +
+                      (has_region ? ", the point deepest inside its region"
+                                  : ", the zenith (-z_B), as it has no region") +
+                      "; optimize searches it, " + used_by + " use this start");
+  };
+  for (std::size_t t = 0; t < p.trackers.size(); ++t)
+    if (p.trackers[t].boresight_defaulted)
+      note_start(join_path("trackers", t), "boresight", p.trackers[t].tracker.boresight_B,
+                 p.trackers[t].region.has_value(), "evaluate, map and timeline");
+  for (std::size_t d = 0; d < p.devices.size(); ++d)
+    if (p.devices[d].axis_defaulted)
+      note_start(join_path("devices", d), "mounting direction", p.devices[d].device.axis_B,
+                 p.devices[d].region.has_value(), "evaluate and timeline");
   return p;
 }
 
