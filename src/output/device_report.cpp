@@ -74,6 +74,7 @@ json devices_json(const Problem& p) {
       j["cone_half_angle_deg"] = d.cone_half_angle_rad / kDeg;
       j["graze_km"] = e.graze_m / kKm;
     }
+    tidy_numbers(j);  // 30 deg through radians and back is written 30
     out.push_back(j);
   }
   return out;

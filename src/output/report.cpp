@@ -232,7 +232,7 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
     << p.flight.replications << (p.flight.replications == 1 ? " replication, " : " replications, ")
     << p.trackers.size() << (p.trackers.size() == 1 ? " tracker\n" : " trackers\n");
   o << "\n" << trackers_text(p);
-  if (!p.devices.empty()) o << "devices (docs/model.md 17)\n" << devices_text(p);
+  if (!p.devices.empty()) o << "devices\n" << devices_text(p);
   const SeparationConstraints& sep = p.constraints;
   if (sep.min_separation_rad > 0 || sep.max_separation_rad || !p.requirements.empty()) {
     o << "\nconstraints of the search\n";
@@ -242,7 +242,10 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
         << " deg between every pair\n";
     for (const Requirement& q : p.requirements) {
       o << "  " << q.key() << ": ";
-      if (q.at_most())
+      if (q.term.kind == ObjectiveTerm::Kind::device)  // docs/model.md 17
+        o << q.term.key() << (q.at_most() ? " at most " : " at least ")
+          << (q.in_seconds() ? fixed(q.bound, 0) + " s" : fixed(q.bound, 4)) << "\n";
+      else if (q.at_most())
         o << "no stretch longer than " << fixed(q.bound, 0) << " s with fewer than " << q.term.m
           << " tracker" << (q.term.m == 1 ? "" : "s") << " delivering\n";
       else
