@@ -135,6 +135,8 @@ MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) 
   if (!m.device.empty()) {  // docs/model.md 17: a device's measures over its mounting directions
     if (!m.tracker.empty())
       throw InputError("--device", "give either --device or --tracker, not both");
+    if (!m.gain_term.empty())
+      throw InputError("--gain-term", "a gain map is a tracker's: not with --device");
     out.device = device_index(p, m.device, "--device");
     const Device& d = p.devices[out.device].device;
     const std::vector<DeviceField> fields = device_fields(d.type);

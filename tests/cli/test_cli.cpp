@@ -504,6 +504,8 @@ TEST(CliDevices, EvaluateMapTimelineAndSavedPlacement) {
   EXPECT_NE(wrong_field.err.find("--what: a radiator maps sun_free, earth_view_factor"),
             std::string::npos)
       << wrong_field.err;
+  EXPECT_EQ(run("map --device RAD1 --tracker ST1" + sets + " " + file).code, 2);
+  EXPECT_EQ(run("map --device RAD1 --gain-term at_least_2" + sets + " " + file).code, 2);
   const fs::path svg = scratch() / "device_map.svg";
   ASSERT_EQ(run("map --device ANT1 --grid-deg 15 --svg " + svg.string() + sets + " " + file).code,
             0);
