@@ -126,7 +126,7 @@ double sun_free_threshold(double margin_rad) {
 
 // The history's arrays as raw pointers, taken once a call: the loops below then keep them in
 // registers (through the AttitudeHistory, every store to the counter's state made the
-// compiler load them again at every step; 27 ns a radiator step became ...).
+// compiler load them again at every step: 5-10 % slower, docs/performance.md).
 struct Columns {
   const float *sx, *sy, *sz, *nx, *ny, *nz, *inv_r, *rx, *ry, *rz;
   const std::uint8_t* eclipse;
