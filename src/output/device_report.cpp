@@ -1,5 +1,7 @@
 #include "stplace/output/device_report.hpp"
 
+#include "output/format.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -15,23 +17,13 @@ using nlohmann::json;
 
 namespace {
 
-json number_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
-
-std::string fixed(double x, int digits) {
-  if (!std::isfinite(x)) return "-";
-  char text[48];
-  std::snprintf(text, sizeof text, "%.*f", digits, x);
-  return text;
-}
+using format::fixed;
+using format::kModes;
+using format::number_or_null;
 
 std::string plus_minus(const Estimate& e, int digits) {
   return fixed(e.mean, digits) + " +- " + fixed(e.se, digits);
 }
-
-constexpr AttitudeMode kModes[] = {AttitudeMode::imaging, AttitudeMode::eclipse,
-                                   AttitudeMode::sun_pointing, AttitudeMode::nadir};
 
 void add_estimate(json& j, const std::string& key, const Estimate& e) {
   j[key] = number_or_null(e.mean);

@@ -1,5 +1,6 @@
 #include "stplace/output/report.hpp"
 
+#include "output/format.hpp"
 #include "stplace/output/device_report.hpp"
 
 #include "stplace/problem/ccsds.hpp"
@@ -24,23 +25,9 @@ namespace {
 
 using nlohmann::json;
 
-std::string fixed(double x, int digits) {
-  if (std::isnan(x)) return "n/a";
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", digits, x);
-  std::string text = buffer;
-  // A value that rounds to zero prints without a sign ("-0.000" reads as a result).
-  if (text[0] == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
-  return text;
-}
-
-// NaN (an undefined standard error) becomes null in JSON.
-json number_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
-
-constexpr AttitudeMode kModes[] = {AttitudeMode::imaging, AttitudeMode::sun_pointing,
-                                   AttitudeMode::eclipse, AttitudeMode::nadir};
+using format::fixed;
+using format::kModes;
+using format::number_or_null;
 
 double ratio(std::uint64_t a, std::uint64_t b) {
   return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0;

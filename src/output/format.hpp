@@ -1,0 +1,33 @@
+#pragma once
+// Number formatting shared by the output layer's tables and JSON (private to src/output).
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "stplace/model/attitude.hpp"
+
+namespace stplace::format {
+
+/// x with `digits` decimals; NaN (an undefined standard error) is "n/a", and a value that
+/// rounds to zero prints without a sign ("-0.000" reads as a result).
+inline std::string fixed(double x, int digits) {
+  if (std::isnan(x)) return "n/a";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", digits, x);
+  std::string text = buffer;
+  if (text[0] == '-' && text.find_first_not_of("-0.") == std::string::npos) text.erase(0, 1);
+  return text;
+}
+
+/// NaN and infinities become null in JSON.
+inline nlohmann::json number_or_null(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
+/// The attitude modes in the order the tables show them.
+inline constexpr AttitudeMode kModes[] = {AttitudeMode::imaging, AttitudeMode::sun_pointing,
+                                          AttitudeMode::eclipse, AttitudeMode::nadir};
+
+}  // namespace stplace::format
