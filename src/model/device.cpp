@@ -224,24 +224,13 @@ void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::
       break;
     }
     case DeviceType::relay_antenna: {
-      std::uint64_t good = 0, contacts = 0, longest = c.longest_gap, gap = open_gap_;
-      bool was = was_linked_;
+      LinkRuns runs = load_runs();  // a local copy: its counts stay in registers
       const std::size_t* relays = device_.relays.data();
       const std::size_t n_relays = device_.relays.size();
       const double cos_cone = cos_cone_;
-      for (std::size_t k = begin; k < end; ++k) {
-        const bool linked = relay_linked(h, k, axis, relays, n_relays, cos_cone);
-        good += linked;
-        contacts += linked & !was;
-        gap = linked ? 0 : gap + 1;
-        longest = std::max(longest, gap);
-        was = linked;
-      }
-      c.good += good;
-      c.contacts += contacts;
-      c.longest_gap = longest;
-      open_gap_ = gap;
-      was_linked_ = was;
+      for (std::size_t k = begin; k < end; ++k)
+        runs.step(relay_linked(h, k, axis, relays, n_relays, cos_cone));
+      store_runs(runs);
       break;
     }
     case DeviceType::solar_panel: {
@@ -272,13 +261,12 @@ void DeviceCounter::add_step(const DeviceStep& st, AttitudeMode mode) {
     case DeviceType::radiator:
       c.good += st.good;
       break;
-    case DeviceType::relay_antenna:
-      c.good += st.good;
-      c.contacts += st.good && !was_linked_;
-      open_gap_ = st.good ? 0 : open_gap_ + 1;
-      c.longest_gap = std::max(c.longest_gap, open_gap_);
-      was_linked_ = st.good;
+    case DeviceType::relay_antenna: {
+      LinkRuns runs = load_runs();
+      runs.step(st.good);
+      store_runs(runs);
       break;
+    }
     case DeviceType::solar_panel: {
       const auto m = static_cast<std::size_t>(mode);
       c.sunlit += st.good;
@@ -287,6 +275,15 @@ void DeviceCounter::add_step(const DeviceStep& st, AttitudeMode mode) {
       break;
     }
   }
+}
+
+DeviceCounter::LinkRuns DeviceCounter::load_runs() const {
+  return {counts_.good, counts_.contacts, counts_.longest_gap, open_gap_, was_linked_};
+}
+
+void DeviceCounter::store_runs(const LinkRuns& runs) {
+  counts_.good = runs.good, counts_.contacts = runs.contacts;
+  counts_.longest_gap = runs.longest_gap, open_gap_ = runs.open_gap, was_linked_ = runs.was_linked;
 }
 
 DeviceCounts DeviceCounter::result() const {

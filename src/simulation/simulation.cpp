@@ -19,11 +19,11 @@ struct ReplicationCounts {
   std::vector<ModeCounts> by_mode;    ///< only with the diagnostic breakdown
 };
 
-// Whether the objective's terms need device d's sum (a radiator's view factor, a panel's power).
+// Whether the objective's terms need radiator d's view factor (the one sum DeviceCounter skips).
 bool device_sum_needed(const std::vector<ObjectiveTerm>& objective, std::size_t d) {
   return std::any_of(objective.begin(), objective.end(), [&](const ObjectiveTerm& t) {
     return t.kind == ObjectiveTerm::Kind::device && t.device == d &&
-           (t.field == DeviceField::earth_view_factor || t.field == DeviceField::power_factor);
+           t.field == DeviceField::earth_view_factor;
   });
 }
 

@@ -129,6 +129,20 @@ class DeviceCounter {
   ViewFactorLookup view_factor_;
   bool was_linked_ = false;
   std::uint64_t open_gap_ = 0;
+  /// A relay antenna's linked steps and runs, one step at a time (add and add_step share it).
+  struct LinkRuns {
+    std::uint64_t good, contacts, longest_gap, open_gap;
+    bool was_linked;
+    void step(bool linked) {
+      good += linked;
+      contacts += linked && !was_linked;
+      open_gap = linked ? 0 : open_gap + 1;
+      longest_gap = std::max(longest_gap, open_gap);
+      was_linked = linked;
+    }
+  };
+  LinkRuns load_runs() const;
+  void store_runs(const LinkRuns& runs);
 };
 
 /// Step k of h alone (DeviceCounter's decision, bit for bit). A radiator's F comes from
