@@ -54,6 +54,10 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
   const double dt_days = dt / kSecondsPerDay;
   sun_longitude_ = PhaseStepper(sun.L_rad, sun.L_rate_rad_per_day * dt_days);
   sun_anomaly_ = PhaseStepper(sun.g_rad, sun.g_rate_rad_per_day * dt_days);
+  for (const RelaySite& site : setup.relays) {  // constant: once, not at every step
+    relay_cos_sin_.push_back(std::cos(site.longitude_rad));
+    relay_cos_sin_.push_back(std::sin(site.longitude_rad));
+  }
   if (!setup.relays.empty())
     gmst_ = PhaseStepper(gmst_rad(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay),
                          360.98564736629 * kDeg * dt_days);
@@ -196,7 +200,7 @@ void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
   for (std::size_t j = 0; j < setup_.relays.size(); ++j) {
     const RelaySite& site = setup_.relays[j];
     // R3(-GMST) (cos lon, sin lon, 0): the angle sum, with GMST's cosine and sine stepped.
-    const double c = std::cos(site.longitude_rad), sn = std::sin(site.longitude_rad);
+    const double c = relay_cos_sin_[2 * j], sn = relay_cos_sin_[2 * j + 1];
     const Vec3 relay_I{kGeostationaryRadius_m * (c * cos_g - sn * sin_g),
                        kGeostationaryRadius_m * (c * sin_g + sn * cos_g), 0.0};
     if (!segment_clears_sphere(s.state_I.r_m, relay_I, R_E + site.graze_m)) {

@@ -127,8 +127,9 @@ class Flight {
   SunEphemeris sun_;
   // The angles linear in time, stepped without per-step trigonometry (phase.hpp).
   PhaseStepper raan_, latitude_or_perigee_, sun_longitude_, sun_anomaly_;
-  PhaseStepper gmst_;  ///< the Earth's rotation, for the relays (setup.relays)
-  Mat3 body_triad_;    ///< the sun-pointing TRIAD's body half
+  PhaseStepper gmst_;                  ///< the Earth's rotation, for the relays (setup.relays)
+  std::vector<double> relay_cos_sin_;  ///< cos and sin of each relay's longitude
+  Mat3 body_triad_;                    ///< the sun-pointing TRIAD's body half
   bool direct_trigonometry_;
   RandomStream random_;
   double t0_s_;
