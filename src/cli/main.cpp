@@ -150,6 +150,7 @@ LoadedProblem load(const CommonOptions& o) {
                         std::filesystem::path(o.problem_path).parent_path().string(), g_limits);
   // Valid but almost surely not meant: said on stderr by every command, refused by --strict.
   if (o.strict) refuse_warnings(l.problem);
+  if (g_rank > 0) return l;  // --mpi-replications: rank 0 speaks for every rank
   for (const std::string& w : l.problem.warnings) std::cerr << "stplace: warning: " << w << "\n";
   for (const std::string& n : l.problem.notes) std::cerr << "stplace: note: " << n << "\n";
   return l;
@@ -178,22 +179,30 @@ int run_check(const CommonOptions& o, bool resolved) {
   return 0;
 }
 
-int run_evaluate(const CommonOptions& o, bool reference, bool mpi_replications) {
-  if (mpi_replications && reference)
-    throw InputError("--mpi-replications", "not with --reference (the plain path runs alone)");
-  if (mpi_replications && !cli::mpi_built())
+// --mpi-replications: the team of every rank, or null on one process; refused where it
+// cannot work.
+std::unique_ptr<ReplicationTeam> replication_team(bool mpi_replications) {
+  if (!mpi_replications) return nullptr;
+  if (!cli::mpi_built())
     throw InputError("--mpi-replications",
                      "this stplace was built without MPI (install "
                      "libopenmpi-dev and rebuild)");
-  if (!mpi_replications && g_ranks > 1 && g_rank > 0) return 0;  // rank 0 alone evaluates
+  return g_ranks > 1 ? cli::mpi_team() : nullptr;
+}
+
+int run_evaluate(const CommonOptions& o, bool reference, bool mpi_replications) {
+  if (mpi_replications && reference)
+    throw InputError("--mpi-replications", "not with --reference (the plain path runs alone)");
+  const std::unique_ptr<ReplicationTeam> team = replication_team(mpi_replications);
+  if (!team && g_rank > 0) return 0;  // rank 0 alone evaluates
   const LoadedProblem l = load(o);
   EvaluateOutcome outcome;
-  if (mpi_replications && g_ranks > 1) {
+  if (team) {
     // Every rank counts its block of replications; rank 0 finishes and prints.
     outcome.evaluation =
-        cli::mpi_evaluate(l.problem.flight, l.problem.tracker_list(), l.problem.device_list(),
-                          l.problem.objective, o.threads, g_rank, g_ranks);
-    if (g_rank > 0) return 0;
+        evaluate_placement(l.problem.flight, l.problem.tracker_list(), l.problem.objective,
+                           o.threads, l.problem.device_list(), team.get());
+    if (!team->root()) return 0;
     outcome.warnings = evaluation_warnings(l.problem, outcome.evaluation);
   } else {
     outcome = evaluate_loaded(l, reference, o.threads);
@@ -342,13 +351,21 @@ struct OptimizeOptions {
   OptimizeSettings settings;
   std::string history_path, save_problem_path, report_path, checkpoint_path, resume_path;
   double cache_mib = static_cast<double>(kDefaultHistoryCacheBytes >> 20);
+  bool mpi_replications = false;
 };
 
 int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
+  const std::unique_ptr<ReplicationTeam> team = replication_team(opt.mpi_replications);
+  if (!team && g_rank > 0) return 0;  // rank 0 alone optimises
   // The command-line settings are overrides of the file's optimizer block, validated and recorded.
   for (const std::string& assignment : optimizer_overrides(opt.settings))
     o.overrides.push_back(assignment);
   const LoadedProblem l = load(o);
+  const std::size_t cache_bytes = static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0);
+  if (team && !team->root()) {  // take part in rank 0's evaluations; it alone writes
+    optimise_placement(l.problem, o.threads, nullptr, {}, nullptr, cache_bytes, team.get());
+    return 0;
+  }
 
   install_interrupt_handler();
   const bool show_progress = isatty(STDERR_FILENO);
@@ -375,9 +392,9 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(l.problem));
   if (!opt.resume_path.empty())
     journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(l.problem));
-  const StudyResult study = optimise_placement(
-      l.problem, o.threads, &g_interrupted, progress, journal ? &*journal : nullptr,
-      static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0));
+  const StudyResult study =
+      optimise_placement(l.problem, o.threads, &g_interrupted, progress,
+                         journal ? &*journal : nullptr, cache_bytes, team.get());
   if (show_progress) std::fprintf(stderr, "\n");
 
   if (!opt.history_path.empty()) {
@@ -507,6 +524,9 @@ Command add_optimize(CLI::App& app) {
                 "replay the journal FILE of a killed run and continue it to the same result");
   c->add_option("--report", x->report_path,
                 "write a self-contained HTML study report (maps, timeline, convergence)");
+  c->add_flag("--mpi-replications", x->mpi_replications,
+              "under mpirun: every rank flies and counts its block of the replications at each "
+              "evaluation, rank 0 searches and writes (the same result as one process)");
   return {c, [o, x] { return run_optimize(*o, *x); }};
 }
 
@@ -678,9 +698,10 @@ int run(int argc, char** argv) {
   try {
     for (const Command& c : commands) {
       if (!*c.app) continue;
-      // Under mpirun only a sweep spreads over ranks; any other command runs on rank 0.
+      // Under mpirun a sweep spreads its cases over the ranks, evaluate and optimize
+      // --mpi-replications their replications; any other command runs on rank 0 alone.
       if (g_ranks > 1 && g_rank > 0 && c.app->get_name() != "sweep" &&
-          c.app->get_name() != "evaluate")
+          c.app->get_name() != "evaluate" && c.app->get_name() != "optimize")
         return 0;
       return c.run();
     }

@@ -87,38 +87,59 @@ void mpi_sweep_worker(const SweepSpec& spec, int threads) {
   }
 }
 
-Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
-                        const std::vector<Device>& devices,
-                        const std::vector<ObjectiveTerm>& objective, int threads, int rank,
-                        int size) {
-  const std::size_t R = setup.replications, n = static_cast<std::size_t>(size);
-  const std::size_t r = static_cast<std::size_t>(rank);
-  const std::vector<std::uint64_t> mine =
-      count_replications(setup, trackers, objective, r * R / n, (r + 1) * R / n, threads, devices);
-  const int count = static_cast<int>(mine.size());
-  std::vector<int> counts(n), offsets(n);
-  MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  std::vector<std::uint64_t> all;
-  if (rank == 0) {
-    int total = 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      offsets[i] = total;
-      total += counts[i];
-    }
-    all.resize(static_cast<std::size_t>(total));
+namespace {
+// MPI_COMM_WORLD: the counts gathered on rank 0 (sizes first, then MPI_Gatherv), the
+// announcements broadcast from it (length, then the doubles: exact).
+class WorldTeam final : public ReplicationTeam {
+ public:
+  WorldTeam() {
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
   }
-  MPI_Gatherv(mine.data(), count, MPI_UINT64_T, all.data(), counts.data(), offsets.data(),
-              MPI_UINT64_T, 0, MPI_COMM_WORLD);
-  if (rank != 0) return {};
-  return evaluation_from_counts(all, setup, trackers, objective);
+  int rank() const override { return rank_; }
+  int size() const override { return size_; }
+
+  std::vector<std::uint64_t> gather(const std::vector<std::uint64_t>& mine) override {
+    const int count = static_cast<int>(mine.size());
+    const auto n = static_cast<std::size_t>(size_);
+    std::vector<int> counts(n), offsets(n);
+    MPI_Gather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+    std::vector<std::uint64_t> all;
+    if (rank_ == 0) {
+      int total = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        offsets[i] = total;
+        total += counts[i];
+      }
+      all.resize(static_cast<std::size_t>(total));
+    }
+    MPI_Gatherv(mine.data(), count, MPI_UINT64_T, all.data(), counts.data(), offsets.data(),
+                MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    return all;
+  }
+
+  std::vector<double> broadcast(const std::vector<double>& message) override {
+    std::uint64_t length = rank_ == 0 ? message.size() : 0;
+    MPI_Bcast(&length, 1, MPI_UINT64_T, 0, MPI_COMM_WORLD);
+    std::vector<double> out = rank_ == 0 ? message : std::vector<double>(length);
+    MPI_Bcast(out.data(), static_cast<int>(length), MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    return out;
+  }
+
+ private:
+  int rank_ = 0, size_ = 1;
+};
+}  // namespace
+
+std::unique_ptr<ReplicationTeam> mpi_team() {
+  if (!g_started) return nullptr;
+  return std::make_unique<WorldTeam>();
 }
 
 #else
 
-Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
-                        const std::vector<Device>& devices,
-                        const std::vector<ObjectiveTerm>& objective, int threads, int, int) {
-  return evaluate_placement(setup, trackers, objective, threads, devices);
+std::unique_ptr<ReplicationTeam> mpi_team() {
+  return nullptr;
 }
 
 bool mpi_built() {

@@ -3,10 +3,11 @@
 // mpi_sweep.cpp, built when CMake finds MPI). Without MPI every function says so: one
 // process, rank 0 of 1.
 #include <atomic>
+#include <memory>
 #include <string>
 
 #include "stplace/output/sweep.hpp"
-#include "stplace/simulation/simulation.hpp"
+#include "stplace/simulation/team.hpp"
 
 namespace stplace::cli {
 
@@ -26,13 +27,9 @@ SweepExecutor mpi_sweep_executor(const std::atomic<bool>* stop, int size);
 /// told to stop.
 void mpi_sweep_worker(const SweepSpec& spec, int threads);
 
-/// evaluate --mpi-replications: every rank counts its block of replications (rank r of N:
-/// [r R / N, (r + 1) R / N)) and rank 0 gathers the packed counts in replication order and
-/// finishes the evaluation, bit for bit the one-process result. Every rank must call it;
-/// only rank 0's result is meaningful (the others return an empty Evaluation).
-Evaluation mpi_evaluate(const FlightSetup& setup, const std::vector<Tracker>& trackers,
-                        const std::vector<Device>& devices,
-                        const std::vector<ObjectiveTerm>& objective, int threads, int rank,
-                        int size);
+/// The ranks of MPI_COMM_WORLD as a ReplicationTeam (evaluate and optimize
+/// --mpi-replications: replication blocks counted on every rank, finished on rank 0); null
+/// without MPI or when the process was not launched by mpirun/srun.
+std::unique_ptr<ReplicationTeam> mpi_team();
 
 }  // namespace stplace::cli

@@ -8,8 +8,15 @@
 
 namespace stplace {
 
-PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::size_t cache_bytes)
-    : problem_(problem) {
+namespace {
+// What process 0 of a team announces before an evaluation (PlacementProblem::serve): the
+// kind, then the number of placements and their decision vectors.
+constexpr double kRelease = 0, kObjective = 1, kCounts = 2, kBreakdown = 3;
+}  // namespace
+
+PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::size_t cache_bytes,
+                                   ReplicationTeam* team)
+    : problem_(problem), team_(team && team->size() > 1 ? team : nullptr) {
   for (std::size_t t = 0; t < problem_.trackers.size(); ++t)
     if (!problem_.trackers[t].fixed) free_.push_back(t);
   for (std::size_t d = 0; d < problem_.devices.size(); ++d)
@@ -61,7 +68,41 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
     term.weight = 0;
     counted_terms_.push_back(std::move(term));
   }
-  cache_ = std::make_unique<HistoryCache>(problem_.flight, threads, cache_bytes);
+  cache_ = std::make_unique<HistoryCache>(problem_.flight, threads, cache_bytes, team_);
+}
+
+void PlacementProblem::announce(double kind, std::span<const std::vector<double>> xs) const {
+  if (!team_) return;
+  std::vector<double> message{kind, static_cast<double>(xs.size())};
+  for (const std::vector<double>& x : xs) message.insert(message.end(), x.begin(), x.end());
+  team_->broadcast(message);
+}
+
+void PlacementProblem::serve() const {
+  if (!team_ || team_->root()) return;
+  for (;;) {
+    const std::vector<double> message = team_->broadcast({});
+    if (message.size() < 2 || message[0] == kRelease) return;
+    const auto n = static_cast<std::size_t>(message[1]);
+    const std::size_t d = dimension();
+    if (message.size() != 2 + n * d)
+      throw std::logic_error("PlacementProblem::serve: a malformed announcement");
+    std::vector<std::vector<Tracker>> placements;
+    std::vector<std::vector<Device>> devices;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::span<const double> x(message.data() + 2 + i * d, d);
+      placements.push_back(trackers_at(x));
+      devices.push_back(devices_at(x));
+    }
+    if (message[0] == kObjective)
+      cache_->objective_evaluations(placements, counted_terms_, devices);
+    else
+      cache_->evaluate(placements.at(0), counted_terms_, message[0] == kBreakdown, devices.at(0));
+  }
+}
+
+void PlacementProblem::release() const {
+  if (team_ && team_->root()) team_->broadcast({kRelease, 0});
 }
 
 std::size_t PlacementProblem::cached_replications() const {
@@ -133,17 +174,31 @@ std::vector<double> PlacementProblem::constraints(std::span<const double> x) con
 }
 
 double PlacementProblem::objective(std::span<const double> x) const {
+  if (team_) {
+    const std::vector<double> one(x.begin(), x.end());
+    return objective_evaluations({&one, 1}).front().objective;
+  }
   return cache_->objective(trackers_at(x), counted_terms_, devices_at(x));
 }
 
-std::vector<double> PlacementProblem::objectives(std::span<const std::vector<double>> xs) const {
+// Every evaluation of the objective and the requirements' measures goes through here (or
+// through objective() alone, the same numbers): one pass over the histories for all xs.
+std::vector<Evaluation> PlacementProblem::objective_evaluations(
+    std::span<const std::vector<double>> xs) const {
+  announce(kObjective, xs);
   std::vector<std::vector<Tracker>> placements;
   std::vector<std::vector<Device>> devices;
   for (const auto& x : xs) {
     placements.push_back(trackers_at(x));
     devices.push_back(devices_at(x));
   }
-  return cache_->objectives(placements, counted_terms_, devices);
+  return cache_->objective_evaluations(placements, counted_terms_, devices);
+}
+
+std::vector<double> PlacementProblem::objectives(std::span<const std::vector<double>> xs) const {
+  std::vector<double> out;
+  for (const Evaluation& ev : objective_evaluations(xs)) out.push_back(ev.objective);
+  return out;
 }
 
 std::vector<Measurement> PlacementProblem::measures(std::span<const std::vector<double>> xs) const {
@@ -152,14 +207,8 @@ std::vector<Measurement> PlacementProblem::measures(std::span<const std::vector<
     for (double f : objectives(xs)) out.push_back({f, {}});
     return out;
   }
-  std::vector<std::vector<Tracker>> placements;
-  std::vector<std::vector<Device>> devices;
-  for (const auto& x : xs) {
-    placements.push_back(trackers_at(x));
-    devices.push_back(devices_at(x));
-  }
   std::vector<Measurement> out;
-  for (const Evaluation& ev : cache_->objective_evaluations(placements, counted_terms_, devices)) {
+  for (const Evaluation& ev : objective_evaluations(xs)) {
     Measurement m{ev.objective, {}};
     for (const Requirement& q : problem_.requirements)
       m.requirements.push_back(q.search_margin(ev));
@@ -169,6 +218,8 @@ std::vector<Measurement> PlacementProblem::measures(std::span<const std::vector<
 }
 
 Evaluation PlacementProblem::evaluate(std::span<const double> x, bool breakdown) const {
+  const std::vector<double> one(x.begin(), x.end());
+  announce(breakdown ? kBreakdown : kCounts, {&one, 1});
   return cache_->evaluate(trackers_at(x), counted_terms_, breakdown, devices_at(x));
 }
 

@@ -124,9 +124,36 @@ std::vector<double> PlacementBlackBox::random_point(std::uint64_t seed, std::uin
 
 StudyResult optimise_placement(const Problem& problem, int threads, const std::atomic<bool>* stop,
                                const ProgressFunction& progress, EvaluationJournal* journal,
-                               std::size_t cache_bytes) {
+                               std::size_t cache_bytes, ReplicationTeam* team) {
   const auto start = std::chrono::steady_clock::now();
-  const PlacementProblem placement(problem, threads, cache_bytes);
+  if (team && team->size() == 1) team = nullptr;
+  const PlacementProblem placement(problem, threads, cache_bytes, team);
+  FlightSetup fresh = problem.flight;
+  const std::uint64_t validation_seed = mix(problem.flight.seed ^ mix(problem.optimizer.seed));
+  fresh.seed = validation_seed;
+  if (team && !team->root()) {
+    // Take part in process 0's evaluations, then in the validation of the placement it
+    // found (it sends none when it failed).
+    placement.serve();
+    const std::vector<double> x = team->broadcast({});
+    if (x.size() == placement.dimension())
+      evaluate_placement(fresh, placement.trackers_at(x), problem.objective, threads,
+                         placement.devices_at(x), team);
+    return {};
+  }
+  // Process 0 of a team: whatever ends the search (an error too) lets the others go.
+  struct Release {
+    const PlacementProblem& placement;
+    ReplicationTeam* team;
+    bool done = false;
+    void operator()(const std::vector<double>& x) {
+      if (!team || done) return;
+      done = true;
+      placement.release();
+      team->broadcast(x);
+    }
+    ~Release() { (*this)({}); }
+  } release{placement, team};
   PlacementBlackBox box(placement, journal);
   StudyResult out;
   try {
@@ -156,10 +183,9 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
   if (max_violation(out.constraint_values_deg) > 0)
     throw std::logic_error("internal error: the best placement violates a constraint");
 
-  FlightSetup fresh = problem.flight;
-  out.validation_seed = mix(problem.flight.seed ^ mix(problem.optimizer.seed));
-  fresh.seed = out.validation_seed;
-  out.validation = evaluate_placement(fresh, trackers, problem.objective, threads, devices);
+  out.validation_seed = validation_seed;
+  release(x);
+  out.validation = evaluate_placement(fresh, trackers, problem.objective, threads, devices, team);
   const double se =
       std::hypot(std::isfinite(out.best.objective_se) ? out.best.objective_se : 0.0,
                  std::isfinite(out.validation.objective_se) ? out.validation.objective_se : 0.0);

@@ -146,13 +146,13 @@ class ReplicationCounter {
 };
 
 // Feeds replication r's history to every counter, one tile at a time: from
-// `cached` when it holds replication r, else flown again tile by tile (memory
-// does not grow with the duration). Each tile is read from memory once and
-// stays in the caches while every counter (every placement) evaluates it.
+// `cached` when it holds replication r (cached[i] is replication first + i), else flown
+// again tile by tile (memory does not grow with the duration). Each tile is read from
+// memory once and stays in the caches while every counter (every placement) evaluates it.
 void feed_replication(const FlightSetup& setup, const std::vector<AttitudeHistory>& cached,
-                      std::size_t r, std::span<ReplicationCounter> counters) {
-  if (r < cached.size()) {
-    const AttitudeHistory& h = cached[r];
+                      std::size_t first, std::size_t r, std::span<ReplicationCounter> counters) {
+  if (r >= first && r - first < cached.size()) {
+    const AttitudeHistory& h = cached[r - first];
     for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps)
       for (ReplicationCounter& c : counters) c.add(h, begin, std::min(h.steps, begin + kTileSteps));
     return;
@@ -222,35 +222,38 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightS
   return ev;
 }
 
-// Every placement's counts, replication by replication (threads over
-// replications): each tile of each replication is read once for all placements.
+// Every placement's counts of replications [first, last), replication by replication
+// (threads over replications; cached[i] holds replication first + i): each tile of each
+// replication is read once for all placements.
 std::vector<std::vector<ReplicationCounts>> count_placements(
-    const FlightSetup& setup, const std::vector<AttitudeHistory>& cached, int max_threads,
-    std::span<const std::vector<Tracker>> placements, std::span<const std::vector<Device>> devices,
-    const std::vector<ObjectiveTerm>& objective, Detail detail) {
+    const FlightSetup& setup, const std::vector<AttitudeHistory>& cached, std::size_t first,
+    std::size_t last, int max_threads, std::span<const std::vector<Tracker>> placements,
+    std::span<const std::vector<Device>> devices, const std::vector<ObjectiveTerm>& objective,
+    Detail detail) {
   static const std::vector<Device> none;
+  const std::size_t n = last - first;
   // Starting threads costs about 0.1 ms here (parallel_for starts them at every
   // call): below about a million tracker-steps of cached history (0.4 ms on one
   // core) one thread is faster. The result is the same for any thread count.
   constexpr std::size_t kMinTrackerStepsPerThread = 1'000'000;
   std::size_t trackers = 0;
   for (const auto& p : placements) trackers += p.size();
-  const std::size_t work = setup.steps() * setup.replications * trackers;
-  const bool all_cached = cached.size() == setup.replications;
+  const std::size_t work = setup.steps() * n * trackers;
+  const bool all_cached = cached.size() == n;
   const int threads = all_cached && work < 2 * kMinTrackerStepsPerThread ? 1 : max_threads;
   const bool outage_runs = needs_outage_runs(detail, objective);
   const bool sets = needs_sets(setup, detail, objective);
-  std::vector<std::vector<ReplicationCounts>> out(
-      placements.size(), std::vector<ReplicationCounts>(setup.replications));
-  parallel_for(setup.replications, threads, [&](std::size_t r, std::size_t) {
+  std::vector<std::vector<ReplicationCounts>> out(placements.size(),
+                                                  std::vector<ReplicationCounts>(n));
+  parallel_for(n, threads, [&](std::size_t i, std::size_t) {
     std::vector<ReplicationCounter> counters;
     counters.reserve(placements.size());
     for (std::size_t p = 0; p < placements.size(); ++p)
       counters.emplace_back(placements[p], devices.empty() ? none : devices[p],
                             setup.constants.earth_radius_m, setup.step_s, detail, outage_runs, sets,
                             &objective);
-    feed_replication(setup, cached, r, counters);
-    for (std::size_t p = 0; p < placements.size(); ++p) out[p][r] = counters[p].result();
+    feed_replication(setup, cached, first, first + i, counters);
+    for (std::size_t p = 0; p < placements.size(); ++p) out[p][i] = counters[p].result();
   });
   return out;
 }
@@ -298,7 +301,7 @@ std::vector<ReplicationCounts> count_range(const FlightSetup& setup,
   parallel_for(out.size(), threads, [&](std::size_t i, std::size_t) {
     ReplicationCounter counter(trackers, devices, setup.constants.earth_radius_m, setup.step_s,
                                Detail::breakdown, true, sets);
-    feed_replication(setup, {}, first + i, {&counter, 1});
+    feed_replication(setup, {}, 0, first + i, {&counter, 1});
     out[i] = counter.result();
   });
   return out;
@@ -370,11 +373,52 @@ ReplicationCounts unpack(const std::vector<std::uint64_t>& in, std::size_t& at) 
   return c;
 }
 
+// Every placement's counts of this process's replications, packed for the team: per
+// placement, its word count and then its replications.
+std::vector<std::uint64_t> pack_placements(
+    const std::vector<std::vector<ReplicationCounts>>& counts) {
+  std::vector<std::uint64_t> out;
+  for (const std::vector<ReplicationCounts>& placement : counts) {
+    const std::size_t at = out.size();
+    out.push_back(0);
+    for (const ReplicationCounts& c : placement) pack(c, out);
+    out[at] = out.size() - at - 1;
+  }
+  return out;
+}
+
+// What the team's gather gives process 0 (every process's pack_placements, in rank order)
+// as each placement's counts of every replication, in replication order.
+std::vector<std::vector<ReplicationCounts>> unpack_placements(const std::vector<std::uint64_t>& all,
+                                                              std::size_t placements,
+                                                              int processes) {
+  std::vector<std::vector<ReplicationCounts>> out(placements);
+  std::size_t at = 0;
+  for (int r = 0; r < processes; ++r)
+    for (std::size_t p = 0; p < placements; ++p) {
+      if (at >= all.size() || all[at] > all.size() - at - 1)
+        throw std::invalid_argument("gathered replication counts end too soon");
+      const std::size_t end = at + 1 + static_cast<std::size_t>(all[at]);
+      ++at;
+      while (at < end) out[p].push_back(unpack(all, at));
+      if (at != end) throw std::invalid_argument("gathered replication counts are malformed");
+    }
+  if (at != all.size()) throw std::invalid_argument("gathered replication counts run on");
+  return out;
+}
+
 }  // namespace
 
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
                               const std::vector<ObjectiveTerm>& objective, int threads,
-                              const std::vector<Device>& devices) {
+                              const std::vector<Device>& devices, ReplicationTeam* team) {
+  if (team) {
+    const std::size_t R = setup.replications;
+    const std::vector<std::uint64_t> all = team->gather(count_replications(
+        setup, trackers, objective, team->first(R), team->last(R), threads, devices));
+    if (!team->root()) return {};
+    return evaluation_from_counts(all, setup, trackers, objective);
+  }
   std::vector<ReplicationCounts> per_replication =
       count_range(setup, trackers, devices, objective, 0, setup.replications, threads);
   return finish(per_replication, setup, trackers, objective,
@@ -473,37 +517,57 @@ Evaluation evaluate_placement_reference(const FlightSetup& setup,
   return finish(per_replication, setup, trackers, objective, sets);
 }
 
-HistoryCache::HistoryCache(const FlightSetup& setup, int threads, std::size_t max_bytes)
-    : setup_(setup), threads_(resolve_threads(threads)) {
+HistoryCache::HistoryCache(const FlightSetup& setup, int threads, std::size_t max_bytes,
+                           ReplicationTeam* team)
+    : setup_(setup),
+      threads_(resolve_threads(threads)),
+      team_(team),
+      first_(team ? team->first(setup.replications) : 0),
+      last_(team ? team->last(setup.replications) : setup.replications) {
   const std::size_t per_replication = setup.steps() * history_bytes_per_step(setup);
-  const std::size_t fit = per_replication == 0 ? setup.replications : max_bytes / per_replication;
-  histories_.resize(std::min(setup.replications, fit));
-  parallel_for(histories_.size(), threads_,
-               [&](std::size_t r, std::size_t) { histories_[r] = build_history(setup_, r); });
+  const std::size_t mine = last_ - first_;
+  const std::size_t fit = per_replication == 0 ? mine : max_bytes / per_replication;
+  histories_.resize(std::min(mine, fit));
+  parallel_for(histories_.size(), threads_, [&](std::size_t i, std::size_t) {
+    histories_[i] = build_history(setup_, first_ + i);
+  });
 }
 
 std::size_t HistoryCache::cached_bytes() const {
   return histories_.size() * setup_.steps() * history_bytes_per_step(setup_);
 }
 
+std::vector<Evaluation> HistoryCache::count_and_finish(
+    std::span<const std::vector<Tracker>> placements, std::span<const std::vector<Device>> devices,
+    const std::vector<ObjectiveTerm>& objective, Detail detail) const {
+  std::vector<std::vector<ReplicationCounts>> counts = count_placements(
+      setup_, histories_, first_, last_, threads_, placements, devices, objective, detail);
+  if (team_) {
+    const std::vector<std::uint64_t> all = team_->gather(pack_placements(counts));
+    if (!team_->root()) return std::vector<Evaluation>(placements.size());
+    counts = unpack_placements(all, placements.size(), team_->size());
+  }
+  const bool sets = needs_sets(setup_, detail, objective);
+  std::vector<Evaluation> out;
+  for (std::size_t p = 0; p < counts.size(); ++p)
+    out.push_back(finish(counts[p], setup_, placements[p], objective, sets));
+  return out;
+}
+
 Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
                                   const std::vector<ObjectiveTerm>& objective, bool breakdown,
                                   const std::vector<Device>& devices) const {
-  return evaluate(trackers, objective, breakdown ? Detail::breakdown : Detail::counts, devices);
+  return count_and_finish({&trackers, 1}, {&devices, 1}, objective,
+                          breakdown ? Detail::breakdown : Detail::counts)
+      .front();
 }
 
 double HistoryCache::objective(const std::vector<Tracker>& trackers,
                                const std::vector<ObjectiveTerm>& objective,
                                const std::vector<Device>& devices) const {
-  return evaluate(trackers, objective, Detail::objective, devices).objective;
-}
-
-Evaluation HistoryCache::evaluate(const std::vector<Tracker>& trackers,
-                                  const std::vector<ObjectiveTerm>& objective, Detail detail,
-                                  const std::vector<Device>& devices) const {
-  std::vector<std::vector<ReplicationCounts>> counts = count_placements(
-      setup_, histories_, threads_, {&trackers, 1}, {&devices, 1}, objective, detail);
-  return finish(counts[0], setup_, trackers, objective, needs_sets(setup_, detail, objective));
+  return count_and_finish({&trackers, 1}, {&devices, 1}, objective, Detail::objective)
+      .front()
+      .objective;
 }
 
 std::vector<Evaluation> HistoryCache::objective_evaluations(
@@ -512,13 +576,7 @@ std::vector<Evaluation> HistoryCache::objective_evaluations(
   if (placements.empty()) return {};
   if (!devices.empty() && devices.size() != placements.size())
     throw std::logic_error("objective_evaluations: one device list per placement, or none");
-  std::vector<std::vector<ReplicationCounts>> counts = count_placements(
-      setup_, histories_, threads_, placements, devices, objective, Detail::objective);
-  std::vector<Evaluation> out;
-  const bool sets = needs_sets(setup_, Detail::objective, objective);
-  for (std::size_t p = 0; p < counts.size(); ++p)
-    out.push_back(finish(counts[p], setup_, placements[p], objective, sets));
-  return out;
+  return count_and_finish(placements, devices, objective, Detail::objective);
 }
 
 std::vector<double> HistoryCache::objectives(std::span<const std::vector<Tracker>> placements,

@@ -2,7 +2,8 @@
 # stplace over MPI ranks. A sweep: the files are the same bytes with 1, 2, 3 and more ranks
 # than cases as on one process, and a sweep whose rank is killed mid-run completes on the
 # rerun with the same bytes again. evaluate --mpi-replications: the same JSON as one process
-# on 1, 2, 3 and more ranks than replications. Usage: test_mpi.sh STPLACE SOURCE_DIR MPIEXEC
+# on 1, 2, 3 and more ranks than replications; optimize --mpi-replications likewise (the wall
+# time aside). Usage: test_mpi.sh STPLACE SOURCE_DIR MPIEXEC
 set -euo pipefail
 stplace="$1" source="$2" mpiexec="$3"
 sweep="$source/tests/data/sweeps/small_optimize.json"
@@ -67,4 +68,21 @@ for problem in sso500_knowledge.json agile_imager_slews.json sso500_datasheet.js
     cmp -s "$work/alone.json" "$work/spread.json" || { echo "FAIL: $problem on $n ranks"; exit 1; }
   done
   echo "evaluate --mpi-replications $problem: the same JSON on 1, 2, 3 and 20 ranks"
+done
+
+# optimize --mpi-replications: rank 0 searches, every rank counts its block of each
+# evaluation's replications and of the validation's; the same result as one process (the
+# wall time aside) on 1, 2, 3 and more ranks than replications.
+no_wall() { python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); d.pop("wall_s"); print(json.dumps(d, sort_keys=True))' "$1"; }
+for problem in sso500_devices.json sso500_knowledge.json; do
+  "$stplace" optimize "$source/problems/$problem" --json --threads 1 --max-evals 80 \
+    > "$work/alone.json" 2>/dev/null
+  no_wall "$work/alone.json" > "$work/alone.txt"
+  for n in 1 2 3 20; do
+    "$mpiexec" -n "$n" "$stplace" optimize "$source/problems/$problem" --json --threads 1 \
+      --max-evals 80 --mpi-replications > "$work/spread.json" 2>/dev/null
+    no_wall "$work/spread.json" > "$work/spread.txt"
+    cmp -s "$work/alone.txt" "$work/spread.txt" || { echo "FAIL: optimize $problem on $n ranks"; exit 1; }
+  done
+  echo "optimize --mpi-replications $problem: the same result on 1, 2, 3 and 20 ranks"
 done

@@ -23,8 +23,20 @@ class PlacementProblem {
   /// Throws InputError when no tracker is free.
   /// `cache_bytes`: memory the cached histories may take; replications beyond
   /// it are flown again at every evaluation (HistoryCache).
+  /// With `team` (optimize --mpi-replications), every process builds its block of the
+  /// replications only; process 0 runs the search and its evaluations (objective,
+  /// objectives, measures, evaluate) are collectives the others take part in through
+  /// serve(), until process 0 calls release(). Process 0 gets the one-process values bit
+  /// for bit.
   PlacementProblem(const Problem& problem, int threads,
-                   std::size_t cache_bytes = kDefaultHistoryCacheBytes);
+                   std::size_t cache_bytes = kDefaultHistoryCacheBytes,
+                   ReplicationTeam* team = nullptr);
+
+  /// A process other than 0 of the team: takes part in every evaluation process 0 makes,
+  /// until process 0 calls release(). Without a team, returns at once.
+  void serve() const;
+  /// Process 0 of the team: lets the others' serve() return (after its last evaluation).
+  void release() const;
 
   /// Replications whose history is kept in memory (the rest are flown again).
   std::size_t cached_replications() const;
@@ -96,6 +108,10 @@ class PlacementProblem {
   /// evaluation must count (a 0-weighted term adds exactly 0 to the objective).
   std::vector<ObjectiveTerm> counted_terms_;
   std::unique_ptr<HistoryCache> cache_;
+  ReplicationTeam* team_;
+  /// Process 0 of a team: tells the others which evaluation comes next (serve()).
+  void announce(double kind, std::span<const std::vector<double>> xs) const;
+  std::vector<Evaluation> objective_evaluations(std::span<const std::vector<double>> xs) const;
 };
 
 /// Worst constraint value (max over c_i), deg; <= 0 means feasible.

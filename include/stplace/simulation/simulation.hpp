@@ -13,15 +13,20 @@
 #include "stplace/model/tracker.hpp"
 #include "stplace/simulation/metrics.hpp"
 #include "stplace/simulation/parallel.hpp"
+#include "stplace/simulation/team.hpp"
 
 namespace stplace {
 
 /// Flies every replication once (each history built once) and evaluates
 /// `trackers` and `devices` (docs/model.md 17) on it, without keeping the histories.
 /// threads <= 0: every core. A relay antenna's relays index setup.relays.
+/// With `team` (every process of it calls this): this process flies its block of the
+/// replications only and process 0 returns the evaluation, bit for bit the one-process
+/// one; the other processes return an empty Evaluation.
 Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
                               const std::vector<ObjectiveTerm>& objective, int threads,
-                              const std::vector<Device>& devices = {});
+                              const std::vector<Device>& devices = {},
+                              ReplicationTeam* team = nullptr);
 
 /// evaluate_placement split across processes (evaluate --mpi-replications): the counts of
 /// replications [first, last) only, packed as integers (per replication: each tracker's
@@ -76,8 +81,12 @@ inline constexpr std::size_t kDefaultHistoryCacheBytes = std::size_t{4} << 30;
 /// one tile at a time (slower, same numbers), so a problem of any length runs.
 class HistoryCache {
  public:
+  /// With `team`: this process keeps (or streams) its block of the replications only,
+  /// and every evaluation below is a collective of the team: each process must make the
+  /// same calls in the same order (PlacementProblem::serve arranges it); process 0 gets
+  /// the one-process results bit for bit, the others empty Evaluations (and objectives 0).
   HistoryCache(const FlightSetup& setup, int threads,
-               std::size_t max_bytes = kDefaultHistoryCacheBytes);
+               std::size_t max_bytes = kDefaultHistoryCacheBytes, ReplicationTeam* team = nullptr);
 
   /// `breakdown`: also count why each tracker is blind per attitude mode (slower;
   /// for reports, not for the optimiser's inner loop).
@@ -106,18 +115,22 @@ class HistoryCache {
       std::span<const std::vector<Tracker>> placements, const std::vector<ObjectiveTerm>& objective,
       std::span<const std::vector<Device>> devices = {}) const;
 
-  /// Replications 0 .. cached_replications() - 1 are held in memory; the rest stream.
+  /// Replications first .. first + cached_replications() - 1 of this process's block are
+  /// held in memory; the rest stream.
   std::size_t cached_replications() const { return histories_.size(); }
   std::size_t cached_bytes() const;
 
  private:
   FlightSetup setup_;  ///< a copy: the cache outlives the caller's setup
   int threads_;
-  std::vector<AttitudeHistory> histories_;
+  ReplicationTeam* team_;
+  std::size_t first_, last_;                ///< this process's replications [first_, last_)
+  std::vector<AttitudeHistory> histories_;  ///< replications first_, first_ + 1, ...
 
-  Evaluation evaluate(const std::vector<Tracker>& trackers,
-                      const std::vector<ObjectiveTerm>& objective, Detail detail,
-                      const std::vector<Device>& devices) const;
+  std::vector<Evaluation> count_and_finish(std::span<const std::vector<Tracker>> placements,
+                                           std::span<const std::vector<Device>> devices,
+                                           const std::vector<ObjectiveTerm>& objective,
+                                           Detail detail) const;
 };
 
 }  // namespace stplace
