@@ -113,6 +113,7 @@ void Flight::next(FlightStep& s) {
     s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(angles);
   }
   const double inv_r = 1.0 / norm(s.state_I.r_m);
+  s.inv_r_per_m = inv_r;
   const Vec3 r_hat = inv_r * s.state_I.r_m;  // normalized(r), with 1/|r| kept for the Moon
   s.sun_fraction = sun_fraction(setup_.eclipse, s.state_I.r_m, s.sun_I, sun_.distance_au(cos_g),
                                 setup_.constants.earth_radius_m);
@@ -300,7 +301,7 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
   h.nadir_x[k] = static_cast<float>(s.nadir_B.x);
   h.nadir_y[k] = static_cast<float>(s.nadir_B.y);
   h.nadir_z[k] = static_cast<float>(s.nadir_B.z);
-  h.inv_radius_per_m[k] = static_cast<float>(1.0 / norm(s.state_I.r_m));
+  h.inv_radius_per_m[k] = static_cast<float>(s.inv_r_per_m);
   h.eclipse[k] = s.eclipse ? 1 : 0;
   h.sun_can_blind[k] = (!s.eclipse || setup.sun_blinding_in_eclipse) ? 1 : 0;
   h.mode[k] = s.mode;

@@ -133,16 +133,11 @@ StateVector Orbit::state_I(double t) const {
   return state_I(angles(t));
 }
 
-StateVector Orbit::state_I(const OrbitAngles& an) const {
+StateVector Orbit::elliptic_state_I(const OrbitAngles& an) const {
   const double a = elements_.semi_major_axis_m, e = elements_.eccentricity;
   const double cO = an.cos_raan, sO = an.sin_raan;
   const Vec3 N{cO, sO, 0.0};
   const Vec3 W{-sO * cos_i_, cO * cos_i_, sin_i_};
-  if (e == 0.0) {
-    const double cu = an.cos_u, su = an.sin_u;
-    const Vec3 radial = cu * N + su * W, along = -su * N + cu * W;
-    return {a * radial, circular_speed_m_s_ * along};
-  }
   const double E = solve_kepler(an.mean_anomaly_rad, e);
   const double cE = std::cos(E), sE = std::sin(E);
   const double xp = a * (cE - e), yp = a * b_over_a_ * sE;

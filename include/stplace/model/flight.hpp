@@ -85,6 +85,7 @@ struct FlightSetup {
 struct FlightStep {
   double t_s = 0;  ///< seconds after the epoch
   StateVector state_I;
+  double inv_r_per_m = 0;  ///< 1 / |state_I.r_m|, 1/m
   Vec3 sun_I;
   AttitudeMode mode = AttitudeMode::nadir;
   bool eclipse = false;                ///< physical shadow (the umbra), whatever the mode

@@ -101,7 +101,20 @@ class Orbit {
   double b_over_a_;            ///< sqrt(1 - e^2)
   double sqrt_mu_a_;           ///< sqrt(mu a), m^2/s
   double circular_speed_m_s_;  ///< sqrt(mu / a)
+
+  StateVector elliptic_state_I(const OrbitAngles& angles) const;
 };
+
+// Inline for the circular orbit: the history build calls it at every step.
+inline StateVector Orbit::state_I(const OrbitAngles& an) const {
+  if (elements_.eccentricity != 0.0) return elliptic_state_I(an);
+  const double cO = an.cos_raan, sO = an.sin_raan;
+  const Vec3 N{cO, sO, 0.0};
+  const Vec3 W{-sO * cos_i_, cO * cos_i_, sin_i_};
+  const double cu = an.cos_u, su = an.sin_u;
+  const Vec3 radial = cu * N + su * W, along = -su * N + cu * W;
+  return {elements_.semi_major_axis_m * radial, circular_speed_m_s_ * along};
+}
 
 /// Angular radius of a sphere of radius `radius_m` seen from distance `distance_m`:
 /// asin(min(1, R/d)), rad. (atan2(R, d) is the known wrong answer: 42.8 deg

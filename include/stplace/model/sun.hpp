@@ -2,6 +2,7 @@
 // The Sun's direction (docs/model.md section 3): geocentric unit vector in the
 // inertial frame I (mean equator and equinox of date), the Sun taken as
 // infinitely far, so the same from the satellite as from the Earth's centre.
+#include "stplace/model/constants.hpp"
 #include "stplace/model/time.hpp"
 #include "stplace/model/vec3.hpp"
 
@@ -47,6 +48,33 @@ class SunEphemeris {
   double sin_paper_obliquity_ = 0, cos_paper_obliquity_ = 1;  ///< of the paper's 23.5 deg
   double paper_reference_days_ = 0.0;  ///< 21 March 00:00 UTC of the epoch's year, days since J2000
 };
+
+// Inline: the history build calls them at every step (docs/performance.md).
+inline double SunEphemeris::distance_au(double cos_g) const {
+  if (model_ == SunModel::paper) return 1.0;
+  return 1.00014 - 0.01671 * cos_g - 0.00014 * (2.0 * cos_g * cos_g - 1.0);
+}
+
+inline Vec3 SunEphemeris::direction_I(double n, double cL, double sL, double cg, double sg) const {
+  if (model_ == SunModel::paper) {
+    return {cL, sL * cos_paper_obliquity_, sL * sin_paper_obliquity_};
+  }
+  // Ecliptic longitude lambda = L + q, q = 1.915 sin g + 0.020 sin 2g deg (|q| < 0.034 rad):
+  // cos/sin q by Taylor series to q^9 (remainder < 1e-20), then the angle sum.
+  const double q = (1.915 * sg + 0.020 * (2.0 * sg * cg)) * kDeg;
+  const double q2 = q * q;
+  constexpr double s3 = -1.0 / 6, s5 = 1.0 / 120, s7 = -1.0 / 5040, s9 = 1.0 / 362880;
+  constexpr double c2 = -1.0 / 2, c4 = 1.0 / 24, c6 = -1.0 / 720, c8 = 1.0 / 40320;
+  const double sq = q * (1.0 + q2 * (s3 + q2 * (s5 + q2 * (s7 + q2 * s9))));
+  const double cq = 1.0 + q2 * (c2 + q2 * (c4 + q2 * (c6 + q2 * c8)));
+  const double sl = sL * cq + cL * sq, cl = cL * cq - sL * sq;
+  // Obliquity eps = 23.439 - 4e-7 n deg: the drift d is below 1.3e-4 rad within 1950..2050,
+  // so cos/sin(eps0 + d) to second order in d (error < 4e-13).
+  const double d = -4e-7 * n * kDeg;
+  const double sin_eps = sin_eps0_ * (1.0 - 0.5 * d * d) + cos_eps0_ * d;
+  const double cos_eps = cos_eps0_ * (1.0 - 0.5 * d * d) - sin_eps0_ * d;
+  return {cl, cos_eps * sl, sin_eps * sl};
+}
 
 /// The astronomical unit, m (IAU 2012 B2).
 inline constexpr double kAstronomicalUnit_m = 149597870700.0;
