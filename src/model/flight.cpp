@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 namespace stplace {
 namespace {
@@ -21,7 +22,92 @@ double sun_fraction(EclipseModel model, Vec3 r_I_m, Vec3 sun_I, double sun_dista
   return 1.0;
 }
 
-Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry)
+// The attitude-independent part of kAnchorEvery consecutive steps, structure of arrays.
+struct GeometryBlock {
+  static constexpr std::size_t n = PhaseStepper::kAnchorEvery;
+  // In: the stepped angles' cosines and sines (PhaseStepper::block).
+  alignas(64) double cL[n], sL[n], cg[n], sg[n], cO[n], sO[n], cu[n], su[n];
+  // Out: t (s after the epoch), days since J2000, r and v in I (m, m/s), the unit Sun in I,
+  // 1/|r| (1/m), the visible fraction of the Sun, dcm_IL by columns (m[3 c + i]: column c,
+  // component i) and the unit Sun in L.
+  alignas(64) double t_s[n], days[n], rx[n], ry[n], rz[n], vx[n], vy[n], vz[n];
+  alignas(64) double sx[n], sy[n], sz[n], inv_r[n], fraction[n];
+  alignas(64) double m[9][n];
+  alignas(64) double lx[n], ly[n], lz[n];
+};
+
+namespace {
+
+struct BlockConstants {
+  const Orbit& orbit;
+  const SunEphemeris& sun;
+  double t0_s, step_s, epoch_days, earth_radius_m;
+  std::size_t k0;
+};
+
+// The formulas of Flight::next's per-step form (the same inline functions, so the same
+// bits: tests/model/test_phase.cpp compares them), over independent steps, without a
+// branch so that the compiler vectorises the loop.
+template <bool almanac>
+[[gnu::always_inline]] inline void fill_geometry_of(const BlockConstants& c, GeometryBlock& b) {
+  constexpr std::size_t n = GeometryBlock::n;
+  const double R2 = c.earth_radius_m * c.earth_radius_m;
+  // The step indices as doubles first: x86 has no vector conversion from 64-bit integers
+  // before AVX-512 (the same exact values).
+  alignas(64) double index[n];
+  for (std::size_t j = 0; j < n; ++j) index[j] = static_cast<double>(c.k0 + j);
+  for (std::size_t j = 0; j < n; ++j) {
+    const double t = c.t0_s + index[j] * c.step_s;
+    const double days = c.epoch_days + t / kSecondsPerDay;
+    const Vec3 sun = almanac ? c.sun.almanac_direction_I(days, b.cL[j], b.sL[j], b.cg[j], b.sg[j])
+                             : c.sun.paper_direction_I(b.cL[j], b.sL[j]);
+    OrbitAngles angles;
+    angles.cos_raan = b.cO[j];
+    angles.sin_raan = b.sO[j];
+    angles.cos_u = b.cu[j];
+    angles.sin_u = b.su[j];
+    const StateVector st = c.orbit.circular_state_I(angles);
+    const double inv_r = 1.0 / norm(st.r_m);
+    // in_cylindrical_shadow without its early return (the conical fraction comes after).
+    const double along = dot(st.r_m, sun);
+    const Vec3 perpendicular = st.r_m - along * sun;
+    const double shadow_lit = dot(perpendicular, perpendicular) < R2 ? 0.0 : 1.0;
+    const double fraction = along < 0.0 ? shadow_lit : 1.0;
+    const Mat3 il = dcm_IL(st);
+    const Vec3 sun_L = apply_transpose(il, sun);
+    b.t_s[j] = t;
+    b.days[j] = days;
+    b.rx[j] = st.r_m.x, b.ry[j] = st.r_m.y, b.rz[j] = st.r_m.z;
+    b.vx[j] = st.v_m_s.x, b.vy[j] = st.v_m_s.y, b.vz[j] = st.v_m_s.z;
+    b.sx[j] = sun.x, b.sy[j] = sun.y, b.sz[j] = sun.z;
+    b.inv_r[j] = inv_r;
+    b.fraction[j] = fraction;
+    for (int col = 0; col < 3; ++col) {
+      b.m[3 * col][j] = il.col[col].x;
+      b.m[3 * col + 1][j] = il.col[col].y;
+      b.m[3 * col + 2][j] = il.col[col].z;
+    }
+    b.lx[j] = sun_L.x, b.ly[j] = sun_L.y, b.lz[j] = sun_L.z;
+  }
+}
+
+// Compiled for AVX2 and for the baseline, chosen when the program loads (GCC's function
+// multiversioning); -ffp-contract=off keeps every path free of fused multiply-adds, so
+// both give the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void fill_geometry(const BlockConstants& c, GeometryBlock& b) {
+  if (c.sun.model() == SunModel::almanac)
+    fill_geometry_of<true>(c, b);
+  else
+    fill_geometry_of<false>(c, b);
+}
+
+}  // namespace
+
+Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry,
+               bool in_blocks)
     : setup_(setup),
       orbit_(setup.elements, setup.constants, setup.j2),
       sun_(setup.sun_model, setup.epoch),
@@ -58,9 +144,36 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
     relay_cos_sin_.push_back(std::cos(site.longitude_rad));
     relay_cos_sin_.push_back(std::sin(site.longitude_rad));
   }
+  if (in_blocks && !direct_trigonometry && !setup.orbit_table && orbit_.circular())
+    block_ = std::make_unique<GeometryBlock>();
   if (!setup.relays.empty())
     gmst_ = PhaseStepper(gmst_rad(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay),
                          360.98564736629 * kDeg * dt_days);
+}
+
+Flight::~Flight() = default;
+
+void Flight::fill_block(std::size_t k0) {
+  GeometryBlock& b = *block_;
+  sun_longitude_.block(k0, b.cL, b.sL);
+  if (sun_.model() == SunModel::almanac) {
+    sun_anomaly_.block(k0, b.cg, b.sg);
+  } else {
+    std::fill(std::begin(b.cg), std::end(b.cg), 1.0);
+    std::fill(std::begin(b.sg), std::end(b.sg), 0.0);
+  }
+  raan_.block(k0, b.cO, b.sO);
+  latitude_or_perigee_.block(k0, b.cu, b.su);
+  fill_geometry({orbit_, sun_, t0_s_, setup_.step_s, setup_.epoch.days_since_j2000,
+                 setup_.constants.earth_radius_m, k0},
+                b);
+  if (setup_.eclipse != EclipseModel::cylindrical)  // the cone has branches and roots
+    for (std::size_t j = 0; j < GeometryBlock::n; ++j)
+      b.fraction[j] =
+          sun_fraction(setup_.eclipse, {b.rx[j], b.ry[j], b.rz[j]}, {b.sx[j], b.sy[j], b.sz[j]},
+                       sun_.distance_au(b.cg[j]), setup_.constants.earth_radius_m);
+  block_k0_ = k0;
+  block_filled_ = true;
 }
 
 void Flight::draw_target() {
@@ -88,38 +201,56 @@ FlightStep Flight::next() {
 void Flight::next(FlightStep& s) {
   const AttitudeProfile& profile = setup_.attitude;
   const std::size_t k = k_++;
-  s.t_s = t0_s_ + static_cast<double>(k) * setup_.step_s;
-  const double days = setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay;
-  double cos_g = 1;  // the Sun's mean anomaly, for its distance (conical shadow)
-  if (direct_trigonometry_) {
-    s.sun_I = sun_.direction_I(days);
-    cos_g = std::cos(sun_.linear_angles(days).g_rad);
-    s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(s.t_s);
+  double days = 0;
+  Mat3 dcm_il;
+  Vec3 sun_L;
+  if (block_) {  // the vector form: the same numbers as the per-step one below
+    if (!block_filled_ || k - block_k0_ >= GeometryBlock::n) fill_block(k);
+    const GeometryBlock& b = *block_;
+    const std::size_t j = k - block_k0_;
+    s.t_s = b.t_s[j];
+    days = b.days[j];
+    s.sun_I = {b.sx[j], b.sy[j], b.sz[j]};
+    s.state_I = {{b.rx[j], b.ry[j], b.rz[j]}, {b.vx[j], b.vy[j], b.vz[j]}};
+    s.inv_r_per_m = b.inv_r[j];
+    s.sun_fraction = b.fraction[j];
+    for (int col = 0; col < 3; ++col)
+      dcm_il.col[col] = {b.m[3 * col][j], b.m[3 * col + 1][j], b.m[3 * col + 2][j]};
+    sun_L = {b.lx[j], b.ly[j], b.lz[j]};
   } else {
-    double cL, sL, cg = 1, sg = 0;
-    sun_longitude_.at(k, cL, sL);
-    if (sun_.model() == SunModel::almanac) sun_anomaly_.at(k, cg, sg);
-    s.sun_I = sun_.direction_I(days, cL, sL, cg, sg);
-    cos_g = cg;
-    OrbitAngles angles;
-    raan_.at(k, angles.cos_raan, angles.sin_raan);
-    if (orbit_.circular()) {
-      latitude_or_perigee_.at(k, angles.cos_u, angles.sin_u);
+    s.t_s = t0_s_ + static_cast<double>(k) * setup_.step_s;
+    days = setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay;
+    double cos_g = 1;  // the Sun's mean anomaly, for its distance (conical shadow)
+    if (direct_trigonometry_) {
+      s.sun_I = sun_.direction_I(days);
+      cos_g = std::cos(sun_.linear_angles(days).g_rad);
+      s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(s.t_s);
     } else {
-      latitude_or_perigee_.at(k, angles.cos_argp, angles.sin_argp);
-      angles.mean_anomaly_rad =
-          orbit_.elements().mean_anomaly_rad + orbit_.rates().mean_anomaly_rad_s * s.t_s;
+      double cL, sL, cg = 1, sg = 0;
+      sun_longitude_.at(k, cL, sL);
+      if (sun_.model() == SunModel::almanac) sun_anomaly_.at(k, cg, sg);
+      s.sun_I = sun_.direction_I(days, cL, sL, cg, sg);
+      cos_g = cg;
+      OrbitAngles angles;
+      raan_.at(k, angles.cos_raan, angles.sin_raan);
+      if (orbit_.circular()) {
+        latitude_or_perigee_.at(k, angles.cos_u, angles.sin_u);
+      } else {
+        latitude_or_perigee_.at(k, angles.cos_argp, angles.sin_argp);
+        angles.mean_anomaly_rad =
+            orbit_.elements().mean_anomaly_rad + orbit_.rates().mean_anomaly_rad_s * s.t_s;
+      }
+      s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(angles);
     }
-    s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(angles);
+    s.inv_r_per_m = 1.0 / norm(s.state_I.r_m);
+    s.sun_fraction = sun_fraction(setup_.eclipse, s.state_I.r_m, s.sun_I, sun_.distance_au(cos_g),
+                                  setup_.constants.earth_radius_m);
+    dcm_il = dcm_IL(s.state_I);
+    sun_L = apply_transpose(dcm_il, s.sun_I);
   }
-  const double inv_r = 1.0 / norm(s.state_I.r_m);
-  s.inv_r_per_m = inv_r;
+  const double inv_r = s.inv_r_per_m;
   const Vec3 r_hat = inv_r * s.state_I.r_m;  // normalized(r), with 1/|r| kept for the Moon
-  s.sun_fraction = sun_fraction(setup_.eclipse, s.state_I.r_m, s.sun_I, sun_.distance_au(cos_g),
-                                setup_.constants.earth_radius_m);
   s.eclipse = s.sun_fraction <= 0.0;
-  const Mat3 dcm_il = dcm_IL(s.state_I);
-  const Vec3 sun_L = apply_transpose(dcm_il, s.sun_I);
 
   const bool in_slew = slew_under_way(s.t_s);
   bool drew = false;

@@ -4,7 +4,9 @@
 
 #include <cmath>
 
+#include "flight_fixture.hpp"
 #include "stplace/model/constants.hpp"
+#include "stplace/model/flight.hpp"
 
 using namespace stplace;
 
@@ -42,4 +44,51 @@ TEST(Phase, RandomOrderGivesTheSameValues) {
   in_order.at(63, c1, s1);
   EXPECT_EQ(c1, c2);
   EXPECT_EQ(s1, s2);
+}
+
+TEST(Phase, ABlockIsTheStepsOneByOne) {
+  PhaseStepper one(0.3, 1e-3), whole(0.3, 1e-3);
+  double c[PhaseStepper::kAnchorEvery], s[PhaseStepper::kAnchorEvery];
+  for (std::size_t anchor : {std::size_t{0}, std::size_t{64}, std::size_t{640000}}) {
+    whole.block(anchor, c, s);
+    for (std::size_t j = 0; j < PhaseStepper::kAnchorEvery; ++j) {
+      double cj, sj;
+      one.at(anchor + j, cj, sj);
+      ASSERT_EQ(c[j], cj) << anchor + j;
+      ASSERT_EQ(s[j], sj) << anchor + j;
+    }
+  }
+}
+
+// The flight's geometry in vector blocks (the default for a circular orbit) against the
+// same formulas one step at a time: every field the history and the timeline read, bit
+// for bit, with each Sun model and shadow model, over a window that does not end on a
+// block's edge, with the imaging retargets, sun pointing and the J2 drift on.
+TEST(Phase, AFlightInBlocksIsTheFlightStepByStep) {
+  for (const SunModel sun : {SunModel::almanac, SunModel::paper})
+    for (const EclipseModel eclipse : {EclipseModel::cylindrical, EclipseModel::conical}) {
+      FlightSetup f = stplace::testing::circular_setup(500, 97.4, 40);
+      f.j2 = J2Switches{true, true, true};
+      f.sun_model = sun;
+      f.eclipse = eclipse;
+      f.duration_s = 12345 * f.step_s;  // not a multiple of the block
+      f.body_rate = true;
+      Flight blocks(f, 1), steps(f, 1, false, /*in_blocks=*/false);
+      for (std::size_t k = 0; k < f.steps(); ++k) {
+        const FlightStep a = blocks.next(), b = steps.next();
+        const auto same = [&](Vec3 x, Vec3 y, const char* what) {
+          ASSERT_TRUE(x.x == y.x && x.y == y.y && x.z == y.z) << what << " at step " << k;
+        };
+        ASSERT_EQ(a.t_s, b.t_s) << k;
+        same(a.state_I.r_m, b.state_I.r_m, "r");
+        same(a.state_I.v_m_s, b.state_I.v_m_s, "v");
+        ASSERT_EQ(a.inv_r_per_m, b.inv_r_per_m) << k;
+        same(a.sun_I, b.sun_I, "sun_I");
+        ASSERT_EQ(a.sun_fraction, b.sun_fraction) << k;
+        ASSERT_EQ(a.mode, b.mode) << k;
+        same(a.sun_B, b.sun_B, "sun_B");
+        same(a.nadir_B, b.nadir_B, "nadir_B");
+        same(a.rate_B, b.rate_B, "rate_B");
+      }
+    }
 }

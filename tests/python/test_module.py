@@ -190,7 +190,8 @@ def test_warnings_and_strict():
 
 
 def test_the_gil_is_released_while_it_computes():
-    p = stplace.load("problems/sso500_imager.json", set={"simulation.replications": 64})
+    # Long enough (a few tenths of a second) that the counter must tick during it.
+    p = stplace.load("problems/sso500_imager.json", set={"simulation.replications": 256})
     done = threading.Event()
     ticks = []
 

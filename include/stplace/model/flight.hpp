@@ -109,13 +109,22 @@ struct FlightStep {
                          ///< 0 throughout unless FlightSetup::body_rate)
 };
 
+struct GeometryBlock;  // flight.cpp
+
 /// Flies one replication; call next() K times, in order.
 class Flight {
  public:
   /// `direct_trigonometry`: evaluate every angle's sine and cosine directly
   /// at every step (the plain form the reference evaluation uses) instead of
   /// stepping them (phase.hpp); the two agree to rounding (tests/test_phase.cpp).
-  Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry = false);
+  /// `in_blocks` (the default): the attitude-independent geometry of a circular orbit's
+  /// steps computed kAnchorEvery steps at a time in a vector loop; false, one at a time.
+  /// The two give the same bits (tests/model/test_phase.cpp); only tests ask for false.
+  Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry = false,
+         bool in_blocks = true);
+  ~Flight();
+  Flight(const Flight&) = delete;
+  Flight& operator=(const Flight&) = delete;
 
   FlightStep next();
   /// The same into `s`, overwriting every field (the fast form for long loops).
@@ -149,6 +158,15 @@ class Flight {
   double slew_t0_s_ = 0;
   EigenAxisSlew slew_path_;  ///< the slew under way's attitudes
   SlewProfile slew_profile_;
+
+  /// What the steps block_k0_ .. block_k0_ + PhaseStepper::kAnchorEvery - 1 have whatever
+  /// the attitude (time, orbit, Sun, shadow, LVLH axes), computed together in a loop over
+  /// independent steps that the compiler vectorises (flight.cpp). Null where the steps are
+  /// flown one at a time: the plain form, an orbit table, an elliptical orbit.
+  std::unique_ptr<GeometryBlock> block_;
+  std::size_t block_k0_ = 0;
+  bool block_filled_ = false;
+  void fill_block(std::size_t k0);
 
   void draw_target();
   /// Whether the slew last started still turns at t (s after the epoch).

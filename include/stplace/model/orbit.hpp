@@ -77,6 +77,8 @@ class Orbit {
   StateVector state_I(double t_s) const;
   /// State in I from the angles of one instant (the formulas of state_I(t)).
   StateVector state_I(const OrbitAngles& angles) const;
+  /// The same for a circular orbit only (no branch: the history build's vector loop).
+  StateVector circular_state_I(const OrbitAngles& angles) const;
   /// The angles at t_s, by direct trigonometry (only those state_I reads for this
   /// orbit: u when circular, omega and M otherwise).
   OrbitAngles angles(double t_s) const;
@@ -107,7 +109,10 @@ class Orbit {
 
 // Inline for the circular orbit: the history build calls it at every step.
 inline StateVector Orbit::state_I(const OrbitAngles& an) const {
-  if (elements_.eccentricity != 0.0) return elliptic_state_I(an);
+  return elements_.eccentricity != 0.0 ? elliptic_state_I(an) : circular_state_I(an);
+}
+
+inline StateVector Orbit::circular_state_I(const OrbitAngles& an) const {
   const double cO = an.cos_raan, sO = an.sin_raan;
   const Vec3 N{cO, sO, 0.0};
   const Vec3 W{-sO * cos_i_, cO * cos_i_, sin_i_};

@@ -39,6 +39,18 @@ class PhaseStepper {
     s = anchor_sin_ * cos_j_[j] + anchor_cos_ * sin_j_[j];
   }
 
+  /// cos and sin of theta_k for the kAnchorEvery steps k = anchor .. anchor + kAnchorEvery - 1
+  /// (anchor a multiple of kAnchorEvery), into c and s: the values at() gives, bit for bit,
+  /// in a loop the compiler can vectorise.
+  void block(std::size_t anchor, double* c, double* s) const {
+    const double theta = theta0_ + static_cast<double>(anchor) * delta_;
+    const double ac = std::cos(theta), as = std::sin(theta);
+    for (std::size_t j = 0; j < kAnchorEvery; ++j) {
+      c[j] = ac * cos_j_[j] - as * sin_j_[j];
+      s[j] = as * cos_j_[j] + ac * sin_j_[j];
+    }
+  }
+
   /// theta_k itself, rad (not reduced).
   double angle(std::size_t k) const { return theta0_ + static_cast<double>(k) * delta_; }
 

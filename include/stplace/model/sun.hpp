@@ -34,6 +34,12 @@ class SunEphemeris {
   /// slowly drifting obliquity.
   Vec3 direction_I(double days_since_j2000, double cos_L, double sin_L, double cos_g,
                    double sin_g) const;
+  /// The same, each model alone (no branch: the history build's vector loop).
+  Vec3 almanac_direction_I(double days_since_j2000, double cos_L, double sin_L, double cos_g,
+                           double sin_g) const;
+  Vec3 paper_direction_I(double cos_L, double sin_L) const {
+    return {cos_L, sin_L * cos_paper_obliquity_, sin_L * sin_paper_obliquity_};
+  }
 
   /// The Sun's distance, au: almanac 1.00014 - 0.01671 cos g - 0.00014 cos 2g (g the
   /// mean anomaly, from its cosine); paper 1 (docs/model.md section 13).
@@ -56,9 +62,12 @@ inline double SunEphemeris::distance_au(double cos_g) const {
 }
 
 inline Vec3 SunEphemeris::direction_I(double n, double cL, double sL, double cg, double sg) const {
-  if (model_ == SunModel::paper) {
-    return {cL, sL * cos_paper_obliquity_, sL * sin_paper_obliquity_};
-  }
+  return model_ == SunModel::paper ? paper_direction_I(cL, sL)
+                                   : almanac_direction_I(n, cL, sL, cg, sg);
+}
+
+inline Vec3 SunEphemeris::almanac_direction_I(double n, double cL, double sL, double cg,
+                                              double sg) const {
   // Ecliptic longitude lambda = L + q, q = 1.915 sin g + 0.020 sin 2g deg (|q| < 0.034 rad):
   // cos/sin q by Taylor series to q^9 (remainder < 1e-20), then the angle sum.
   const double q = (1.915 * sg + 0.020 * (2.0 * sg * cg)) * kDeg;
