@@ -116,7 +116,9 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
       direct_trigonometry_(direct_trigonometry),
       random_(setup.seed, replication),
       t0_s_(setup.replication_start_s(replication)),
-      sin_min_elevation_(std::sin(setup.attitude.min_sun_elevation_rad)) {
+      sin_min_elevation_(std::sin(setup.attitude.min_sun_elevation_rad)),
+      tan2_max_off_nadir_(std::tan(setup.attitude.max_off_nadir_rad) *
+                          std::tan(setup.attitude.max_off_nadir_rad)) {
   // The Moon between exact positions 600 s apart (docs/model.md 11); the plain form (the
   // reference evaluation) takes the exact series at every step instead.
   if (setup.moon.enabled && !direct_trigonometry)
@@ -183,7 +185,7 @@ void Flight::draw_target() {
   if (rho <= 0.0) {
     pitch_ = roll_ = 0.0;
   } else {
-    const double limit = std::tan(rho) * std::tan(rho);
+    const double limit = tan2_max_off_nadir_;
     do {
       pitch_ = random_.uniform(-rho, rho);
       roll_ = random_.uniform(-rho, rho);
@@ -425,7 +427,10 @@ AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_ra
   return h;
 }
 
-void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const FlightSetup& setup) {
+namespace {
+// record_step's body, inlined into the history build's loop.
+[[gnu::always_inline]] inline void record(AttitudeHistory& h, std::size_t k, const FlightStep& s,
+                                          const FlightSetup& setup) {
   h.sun_x[k] = static_cast<float>(s.sun_B.x);
   h.sun_y[k] = static_cast<float>(s.sun_B.y);
   h.sun_z[k] = static_cast<float>(s.sun_B.z);
@@ -451,13 +456,18 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
     h.relay_z[at] = static_cast<float>(s.relay_B[j].z);
   }
 }
+}  // namespace
+
+void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const FlightSetup& setup) {
+  record(h, k, s, setup);
+}
 
 void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std::size_t begin,
               std::size_t end) {
   FlightStep s;
   for (std::size_t k = begin; k < end; ++k) {
     flight.next(s);
-    record_step(h, k, s, setup);
+    record(h, k, s, setup);
   }
 }
 

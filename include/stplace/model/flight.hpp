@@ -145,6 +145,7 @@ class Flight {
   double t0_s_;
   std::optional<MoonTrack> moon_;  ///< the replication's window, when the Moon is on
   double sin_min_elevation_;
+  double tan2_max_off_nadir_;  ///< tan^2 of attitude.max_off_nadir_rad (draw_target's bound)
   std::size_t k_ = 0;
   bool was_imaging_ = false;
   double entry_s_ = 0;           ///< start of the current imaging pass
