@@ -397,6 +397,10 @@ void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_
   const Vec3 d_B = apply_transpose(s.dcm_LB, apply_transpose(dcm_il, d));
   const auto x = static_cast<float>(d_B.x), y = static_cast<float>(d_B.y),
              z = static_cast<float>(d_B.z);
+  if (!unit_moon_) {  // fly_into normalises the tile (normalise_moon: the same operations)
+    s.moon_B = {x, y, z};
+    return;
+  }
   const float inv = 1.0f / std::sqrt(x * x + y * y + z * z);
   s.moon_B = {x * inv, y * inv, z * inv};
 }
@@ -462,13 +466,36 @@ void record_step(AttitudeHistory& h, std::size_t k, const FlightStep& s, const F
   record(h, k, s, setup);
 }
 
+namespace {
+// Flight::moon_step's normalisation of the Moon's body direction, over a tile: the same
+// single-precision operations (so the same bits), zero left zero (where it cannot blind),
+// in a loop the compiler vectorises.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void normalise_moon(float* x, float* y, float* z, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const float n2 = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];
+    const float inv = n2 > 0.0f ? 1.0f / std::sqrt(n2) : 0.0f;
+    x[i] *= inv;
+    y[i] *= inv;
+    z[i] *= inv;
+  }
+}
+}  // namespace
+
 void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std::size_t begin,
               std::size_t end) {
   FlightStep s;
+  flight.unit_moon_ = false;
   for (std::size_t k = begin; k < end; ++k) {
     flight.next(s);
     record(h, k, s, setup);
   }
+  flight.unit_moon_ = true;
+  if (setup.moon.enabled)
+    normalise_moon(h.moon_x.data() + begin, h.moon_y.data() + begin, h.moon_z.data() + begin,
+                   end - begin);
 }
 
 void fly_in_tiles(const FlightSetup& setup, std::size_t replication, std::size_t tile_steps,

@@ -92,3 +92,31 @@ TEST(Phase, AFlightInBlocksIsTheFlightStepByStep) {
       }
     }
 }
+
+// The history build normalises the Moon's body direction a tile at a time in a vector
+// pass (fly_into); recorded step by step from Flight::next it is normalised at each step.
+// Every column of the two histories, bit for bit, the Moon's included.
+TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
+  FlightSetup f = stplace::testing::circular_setup(500, 97.4, 40);
+  f.moon.enabled = true;
+  f.eclipse = EclipseModel::conical;
+  f.duration_s = 20000 * f.step_s;
+  const AttitudeHistory built = build_history(f, 2);
+  AttitudeHistory stepped = allocate_history(f.steps(), f);
+  Flight flight(f, 2);
+  for (std::size_t k = 0; k < f.steps(); ++k) record_step(stepped, k, flight.next(), f);
+  std::size_t visible = 0;
+  for (std::size_t k = 0; k < f.steps(); ++k) {
+    ASSERT_EQ(built.sun_x[k], stepped.sun_x[k]) << k;
+    ASSERT_EQ(built.nadir_z[k], stepped.nadir_z[k]) << k;
+    ASSERT_EQ(built.inv_radius_per_m[k], stepped.inv_radius_per_m[k]) << k;
+    ASSERT_EQ(built.eclipse[k], stepped.eclipse[k]) << k;
+    ASSERT_EQ(built.mode[k], stepped.mode[k]) << k;
+    ASSERT_EQ(built.moon_x[k], stepped.moon_x[k]) << k;
+    ASSERT_EQ(built.moon_y[k], stepped.moon_y[k]) << k;
+    ASSERT_EQ(built.moon_z[k], stepped.moon_z[k]) << k;
+    ASSERT_EQ(built.moon_illumination[k], stepped.moon_illumination[k]) << k;
+    visible += built.moon_x[k] != 0.0f;
+  }
+  EXPECT_GT(visible, f.steps() / 4);  // the Moon is in the columns, not only zeros
+}

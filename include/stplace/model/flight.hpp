@@ -110,6 +110,7 @@ struct FlightStep {
 };
 
 struct GeometryBlock;  // flight.cpp
+struct AttitudeHistory;
 
 /// Flies one replication; call next() K times, in order.
 class Flight {
@@ -168,6 +169,11 @@ class Flight {
   std::size_t block_k0_ = 0;
   bool block_filled_ = false;
   void fill_block(std::size_t k0);
+  /// False while fly_into flies: moon_B is left unnormalised (its single-precision
+  /// components), and fly_into normalises a whole tile in one vector pass instead.
+  bool unit_moon_ = true;
+  friend void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h,
+                       std::size_t begin, std::size_t end);
 
   void draw_target();
   /// Whether the slew last started still turns at t (s after the epoch).
