@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iterator>
+#include <limits>
 
 namespace stplace {
 namespace {
@@ -104,6 +105,36 @@ void fill_geometry(const BlockConstants& c, GeometryBlock& b) {
     fill_geometry_of<false>(c, b);
 }
 
+// visible_sun_fraction's quick decisions over a block, its own expressions (so the same
+// decisions and values): 1 in the sunward half and in full Sun, 0 deep in the umbra, NaN
+// where its exact formula must decide (the penumbra and near its edges). `distance_m`: the
+// Sun's distance at each step. Written with selects only, so that the loop vectorises.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void decide_sun_fraction(GeometryBlock& b, const double* distance_m, double earth_radius_m) {
+  constexpr double kUndecided = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kMargin = 1e-9;  // as visible_sun_fraction's
+  const double R_E = earth_radius_m, R_S = kSunRadius_m;
+  for (std::size_t j = 0; j < GeometryBlock::n; ++j) {
+    const Vec3 r{b.rx[j], b.ry[j], b.rz[j]};
+    const Vec3 sun = distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]};
+    const double r2 = dot(r, r);
+    const Vec3 to_sun = sun - r;
+    const double r_norm = norm(r), to_sun_norm = norm(to_sun);
+    const double sin_a = std::min(1.0, R_S / to_sun_norm);
+    const double sin_b = std::min(1.0, R_E / r_norm);
+    const double cos_a = std::sqrt(1.0 - sin_a * sin_a), cos_b = std::sqrt(1.0 - sin_b * sin_b);
+    const double cos_c = -dot(r, to_sun) / (r_norm * to_sun_norm);
+    const double deep = cos_c > cos_b * cos_a + sin_b * sin_a + kMargin ? 0.0 : kUndecided;
+    const double umbra = sin_b > sin_a ? deep : kUndecided;
+    const double shadowed = cos_c < cos_a * cos_b - sin_a * sin_b - kMargin ? 1.0 : umbra;
+    const double far_sun = R_S * R_S <= 1e-3 * dot(sun, sun) ? 1.0 : shadowed;
+    const double high = R_E * R_E <= 0.998 * r2 ? far_sun : shadowed;
+    b.fraction[j] = dot(r, sun) >= r2 ? high : shadowed;
+  }
+}
+
 }  // namespace
 
 Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry,
@@ -169,11 +200,19 @@ void Flight::fill_block(std::size_t k0) {
   fill_geometry({orbit_, sun_, t0_s_, setup_.step_s, setup_.epoch.days_since_j2000,
                  setup_.constants.earth_radius_m, k0},
                 b);
-  if (setup_.eclipse != EclipseModel::cylindrical)  // the cone has branches and roots
+  if (setup_.eclipse == EclipseModel::conical) {
+    // The cone's quick decisions for every step in one vector pass, its exact formula
+    // (inverse trigonometry, branches) only for the steps they leave open.
+    alignas(64) double distance_m[GeometryBlock::n];
     for (std::size_t j = 0; j < GeometryBlock::n; ++j)
-      b.fraction[j] =
-          sun_fraction(setup_.eclipse, {b.rx[j], b.ry[j], b.rz[j]}, {b.sx[j], b.sy[j], b.sz[j]},
-                       sun_.distance_au(b.cg[j]), setup_.constants.earth_radius_m);
+      distance_m[j] = sun_.distance_au(b.cg[j]) * kAstronomicalUnit_m;
+    decide_sun_fraction(b, distance_m, setup_.constants.earth_radius_m);
+    for (std::size_t j = 0; j < GeometryBlock::n; ++j)
+      if (std::isnan(b.fraction[j]))
+        b.fraction[j] =
+            sun_fraction(setup_.eclipse, {b.rx[j], b.ry[j], b.rz[j]}, {b.sx[j], b.sy[j], b.sz[j]},
+                         sun_.distance_au(b.cg[j]), setup_.constants.earth_radius_m);
+  }
   block_k0_ = k0;
   block_filled_ = true;
 }

@@ -138,11 +138,14 @@ inline bool in_cylindrical_shadow(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m)
   return dot(perpendicular, perpendicular) < earth_radius_m * earth_radius_m;
 }
 
+/// The Sun's radius, m (the nominal 696 000 km; IAU 2015 B3 gives 695 700 km).
+inline constexpr double kSunRadius_m = 696000e3;
+
 /// The visible fraction nu of the solar disc from r (docs/model.md section 13; Montenbruck
 /// and Gill, Satellite Orbits, 3.4.2): 1 in full Sun, 0 in the umbra, in between in
 /// the penumbra. r and the Sun's geocentric position in the same axes, m.
 double visible_sun_fraction(Vec3 r_I_m, Vec3 sun_position_I_m, double earth_radius_m,
-                            double sun_radius_m = 696000e3);
+                            double sun_radius_m = kSunRadius_m);
 
 /// Closed-form shadow fraction of a circular orbit of altitude h_m, cylindrical
 /// shadow, Sun at beta_rad above the plane: (1/pi) acos(sqrt(h^2 + 2 R h) / ((R + h) cos beta)).
