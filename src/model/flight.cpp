@@ -105,34 +105,16 @@ void fill_geometry(const BlockConstants& c, GeometryBlock& b) {
     fill_geometry_of<false>(c, b);
 }
 
-// visible_sun_fraction's quick decisions over a block, its own expressions (so the same
-// decisions and values): 1 in the sunward half and in full Sun, 0 deep in the umbra, NaN
-// where its exact formula must decide (the penumbra and near its edges). `distance_m`: the
-// Sun's distance at each step. Written with selects only, so that the loop vectorises.
+// decided_sun_fraction over a block (orbit.hpp): one vector pass. `distance_m`: the Sun's
+// distance at each step.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
 __attribute__((target_clones("avx2", "default")))
 #endif
 void decide_sun_fraction(GeometryBlock& b, const double* distance_m, double earth_radius_m) {
-  constexpr double kUndecided = std::numeric_limits<double>::quiet_NaN();
-  constexpr double kMargin = 1e-9;  // as visible_sun_fraction's
-  const double R_E = earth_radius_m, R_S = kSunRadius_m;
-  for (std::size_t j = 0; j < GeometryBlock::n; ++j) {
-    const Vec3 r{b.rx[j], b.ry[j], b.rz[j]};
-    const Vec3 sun = distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]};
-    const double r2 = dot(r, r);
-    const Vec3 to_sun = sun - r;
-    const double r_norm = norm(r), to_sun_norm = norm(to_sun);
-    const double sin_a = std::min(1.0, R_S / to_sun_norm);
-    const double sin_b = std::min(1.0, R_E / r_norm);
-    const double cos_a = std::sqrt(1.0 - sin_a * sin_a), cos_b = std::sqrt(1.0 - sin_b * sin_b);
-    const double cos_c = -dot(r, to_sun) / (r_norm * to_sun_norm);
-    const double deep = cos_c > cos_b * cos_a + sin_b * sin_a + kMargin ? 0.0 : kUndecided;
-    const double umbra = sin_b > sin_a ? deep : kUndecided;
-    const double shadowed = cos_c < cos_a * cos_b - sin_a * sin_b - kMargin ? 1.0 : umbra;
-    const double far_sun = R_S * R_S <= 1e-3 * dot(sun, sun) ? 1.0 : shadowed;
-    const double high = R_E * R_E <= 0.998 * r2 ? far_sun : shadowed;
-    b.fraction[j] = dot(r, sun) >= r2 ? high : shadowed;
-  }
+  for (std::size_t j = 0; j < GeometryBlock::n; ++j)
+    b.fraction[j] =
+        decided_sun_fraction({b.rx[j], b.ry[j], b.rz[j]},
+                             distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]}, earth_radius_m);
 }
 
 }  // namespace

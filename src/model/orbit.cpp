@@ -158,25 +158,16 @@ double beta_angle(const StateVector& s, Vec3 sun_I) {
 }
 
 double visible_sun_fraction(Vec3 r, Vec3 sun, double earth_radius_m, double sun_radius_m) {
-  // The sunward half, first and without a root: r . (S - r) <= 0 puts the Earth's centre
-  // and the Sun 90 deg or more apart (c >= 90 deg), beyond a + b when b < 87.5 deg (above
-  // 7 km altitude) and a < 2 deg (the Sun farther than 32 solar radii).
+  // The sunward half first (half the steps): decided_sun_fraction says 1 there too.
   const double r2 = dot(r, r);
   if (dot(r, sun) >= r2 && earth_radius_m * earth_radius_m <= 0.998 * r2 &&
       sun_radius_m * sun_radius_m <= 1e-3 * dot(sun, sun))
     return 1.0;
+  const double decided = decided_sun_fraction(r, sun, earth_radius_m, sun_radius_m);
+  if (!std::isnan(decided)) return decided;
   const Vec3 to_sun = sun - r;
-  const double r_norm = norm(r), to_sun_norm = norm(to_sun);
-  const double sin_a = std::min(1.0, sun_radius_m / to_sun_norm);
-  const double sin_b = std::min(1.0, earth_radius_m / r_norm);
-  // Most steps are in full Sun or deep in the umbra: decide those from cos c against
-  // cos(a + b) and cos(b - a), without the inverse trigonometry (the same decisions:
-  // the cosine falls on [0, pi]).
-  const double cos_a = std::sqrt(1.0 - sin_a * sin_a), cos_b = std::sqrt(1.0 - sin_b * sin_b);
-  const double cos_c = -dot(r, to_sun) / (r_norm * to_sun_norm);
-  constexpr double kMargin = 1e-9;  // near either edge, the exact formula below decides
-  if (cos_c < cos_a * cos_b - sin_a * sin_b - kMargin) return 1.0;                   // c > a + b
-  if (sin_b > sin_a && cos_c > cos_b * cos_a + sin_b * sin_a + kMargin) return 0.0;  // c < b - a
+  const double sin_a = std::min(1.0, sun_radius_m / norm(to_sun));
+  const double sin_b = std::min(1.0, earth_radius_m / norm(r));
   const double a = std::asin(sin_a), b = std::asin(sin_b);
   const double c = angle_between(-1.0 * r, to_sun);
   if (c >= a + b) return 1.0;

@@ -2,6 +2,9 @@
 // The orbit (docs/model.md section 4): Kepler ellipse with first-order J2 secular
 // drift of the node, the perigee and the mean anomaly; no drag. Positions in
 // the inertial frame I, m and m/s; angles rad; time t in s from the epoch.
+#include <algorithm>
+#include <cmath>
+#include <limits>
 #include "stplace/model/constants.hpp"
 #include "stplace/model/vec3.hpp"
 
@@ -146,6 +149,37 @@ inline constexpr double kSunRadius_m = 696000e3;
 /// the penumbra. r and the Sun's geocentric position in the same axes, m.
 double visible_sun_fraction(Vec3 r_I_m, Vec3 sun_position_I_m, double earth_radius_m,
                             double sun_radius_m = kSunRadius_m);
+
+/// visible_sun_fraction's quick decisions, with selects only (the history build runs it
+/// over blocks of steps in a vector loop): 1 in the sunward half and in full Sun, 0 deep
+/// in the umbra, NaN where the exact formula must decide (the penumbra, near its edges).
+/// visible_sun_fraction returns these values where it is not NaN.
+inline double decided_sun_fraction(Vec3 r, Vec3 sun, double earth_radius_m,
+                                   double sun_radius_m = kSunRadius_m) {
+  constexpr double kUndecided = std::numeric_limits<double>::quiet_NaN();
+  constexpr double kMargin = 1e-9;  // near either edge, the exact formula decides
+  const double R_E = earth_radius_m, R_S = sun_radius_m;
+  // The sunward half, without a root: r . (S - r) <= 0 puts the Earth's centre and the
+  // Sun 90 deg or more apart (c >= 90 deg), beyond a + b when b < 87.5 deg (above 7 km
+  // altitude) and a < 2 deg (the Sun farther than 32 solar radii).
+  const double r2 = dot(r, r);
+  const Vec3 to_sun = sun - r;
+  const double r_norm = norm(r), to_sun_norm = norm(to_sun);
+  const double sin_a = std::min(1.0, R_S / to_sun_norm);
+  const double sin_b = std::min(1.0, R_E / r_norm);
+  // Most other steps are in full Sun or deep in the umbra: cos c against cos(a + b) and
+  // cos(b - a), without the inverse trigonometry (the same decisions: the cosine falls
+  // on [0, pi]).
+  const double cos_a = std::sqrt(1.0 - sin_a * sin_a), cos_b = std::sqrt(1.0 - sin_b * sin_b);
+  const double cos_c = -dot(r, to_sun) / (r_norm * to_sun_norm);
+  const double deep = cos_c > cos_b * cos_a + sin_b * sin_a + kMargin ? 0.0 : kUndecided;
+  const double umbra = sin_b > sin_a ? deep : kUndecided;  // c < b - a
+  const double shadowed =
+      cos_c < cos_a * cos_b - sin_a * sin_b - kMargin ? 1.0 : umbra;  // c > a + b
+  const double far_sun = R_S * R_S <= 1e-3 * dot(sun, sun) ? 1.0 : shadowed;
+  const double high = R_E * R_E <= 0.998 * r2 ? far_sun : shadowed;
+  return dot(r, sun) >= r2 ? high : shadowed;
+}
 
 /// Closed-form shadow fraction of a circular orbit of altitude h_m, cylindrical
 /// shadow, Sun at beta_rad above the plane: (1/pi) acos(sqrt(h^2 + 2 R h) / ((R + h) cos beta)).
