@@ -15,13 +15,22 @@ double sun_fraction(EclipseModel model, Vec3 r_I_m, Vec3 sun_I, double sun_dista
                     double earth_radius_m) {
   switch (model) {
     case EclipseModel::cylindrical:
-      return in_cylindrical_shadow(r_I_m, sun_I, earth_radius_m) ? 0.0 : 1.0;
+      return cylindrical_sun_fraction(r_I_m, sun_I, earth_radius_m);
     case EclipseModel::conical:
       return visible_sun_fraction(r_I_m, (sun_distance_au * kAstronomicalUnit_m) * sun_I,
                                   earth_radius_m);
   }
   return 1.0;
 }
+
+// The vector loops below are compiled for AVX2 and for the baseline and chosen when the
+// program loads (GCC's function multiversioning); -ffp-contract=off keeps every path free
+// of fused multiply-adds, so all give the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
+#define STPLACE_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define STPLACE_AVX2_CLONES
+#endif
 
 // The attitude-independent part of kAnchorEvery consecutive steps, structure of arrays.
 struct GeometryBlock {
@@ -52,7 +61,6 @@ struct BlockConstants {
 template <bool almanac>
 [[gnu::always_inline]] inline void fill_geometry_of(const BlockConstants& c, GeometryBlock& b) {
   constexpr std::size_t n = GeometryBlock::n;
-  const double R2 = c.earth_radius_m * c.earth_radius_m;
   // The step indices as doubles first: x86 has no vector conversion from 64-bit integers
   // before AVX-512 (the same exact values).
   alignas(64) double index[n];
@@ -69,11 +77,8 @@ template <bool almanac>
     angles.sin_u = b.su[j];
     const StateVector st = c.orbit.circular_state_I(angles);
     const double inv_r = 1.0 / norm(st.r_m);
-    // in_cylindrical_shadow without its early return (the conical fraction comes after).
-    const double along = dot(st.r_m, sun);
-    const Vec3 perpendicular = st.r_m - along * sun;
-    const double shadow_lit = dot(perpendicular, perpendicular) < R2 ? 0.0 : 1.0;
-    const double fraction = along < 0.0 ? shadow_lit : 1.0;
+    // The conical model's fraction replaces it afterwards (Flight::fill_block).
+    const double fraction = cylindrical_sun_fraction(st.r_m, sun, c.earth_radius_m);
     const Mat3 il = dcm_IL(st);
     const Vec3 sun_L = apply_transpose(il, sun);
     b.t_s[j] = t;
@@ -92,12 +97,7 @@ template <bool almanac>
   }
 }
 
-// Compiled for AVX2 and for the baseline, chosen when the program loads (GCC's function
-// multiversioning); -ffp-contract=off keeps every path free of fused multiply-adds, so
-// both give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
-__attribute__((target_clones("avx2", "default")))
-#endif
+STPLACE_AVX2_CLONES
 void fill_geometry(const BlockConstants& c, GeometryBlock& b) {
   if (c.sun.model() == SunModel::almanac)
     fill_geometry_of<true>(c, b);
@@ -107,9 +107,7 @@ void fill_geometry(const BlockConstants& c, GeometryBlock& b) {
 
 // decided_sun_fraction over a block (orbit.hpp): one vector pass. `distance_m`: the Sun's
 // distance at each step.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
-__attribute__((target_clones("avx2", "default")))
-#endif
+STPLACE_AVX2_CLONES
 void decide_sun_fraction(GeometryBlock& b, const double* distance_m, double earth_radius_m) {
   for (std::size_t j = 0; j < GeometryBlock::n; ++j)
     b.fraction[j] =
@@ -191,9 +189,9 @@ void Flight::fill_block(std::size_t k0) {
     decide_sun_fraction(b, distance_m, setup_.constants.earth_radius_m);
     for (std::size_t j = 0; j < GeometryBlock::n; ++j)
       if (std::isnan(b.fraction[j]))
-        b.fraction[j] =
-            sun_fraction(setup_.eclipse, {b.rx[j], b.ry[j], b.rz[j]}, {b.sx[j], b.sy[j], b.sz[j]},
-                         sun_.distance_au(b.cg[j]), setup_.constants.earth_radius_m);
+        b.fraction[j] = visible_sun_fraction({b.rx[j], b.ry[j], b.rz[j]},
+                                             distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]},
+                                             setup_.constants.earth_radius_m);
   }
   block_k0_ = k0;
   block_filled_ = true;
@@ -491,9 +489,7 @@ namespace {
 // Flight::moon_step's normalisation of the Moon's body direction, over a tile: the same
 // single-precision operations (so the same bits), zero left zero (where it cannot blind),
 // in a loop the compiler vectorises.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
-__attribute__((target_clones("avx2", "default")))
-#endif
+STPLACE_AVX2_CLONES
 void normalise_moon(float* x, float* y, float* z, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) {
     const float n2 = x[i] * x[i] + y[i] * y[i] + z[i] * z[i];

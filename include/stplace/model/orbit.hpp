@@ -132,13 +132,20 @@ double angular_radius(double radius_m, double distance_m);
 /// Sun's angle above the orbit plane, rad, positive on the side of r x v.
 double beta_angle(const StateVector& state_I, Vec3 sun_I);
 
-/// Cylindrical shadow: r . S < 0 and |r - (r . S) S| < R (docs/model.md section 6.2).
-/// Inline: it runs every step of every flight.
-inline bool in_cylindrical_shadow(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m) {
+/// The visible fraction of the Sun in the cylindrical shadow: 0 where r . S < 0 and
+/// |r - (r . S) S| < R (docs/model.md section 6.2), else 1. Selects only: the history
+/// build runs it over blocks of steps in a vector loop. Inline: it runs every step.
+inline double cylindrical_sun_fraction(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m) {
   const double along = dot(r_I_m, sun_I);
-  if (along >= 0.0) return false;
   const Vec3 perpendicular = r_I_m - along * sun_I;
-  return dot(perpendicular, perpendicular) < earth_radius_m * earth_radius_m;
+  const double behind =
+      dot(perpendicular, perpendicular) < earth_radius_m * earth_radius_m ? 0.0 : 1.0;
+  return along < 0.0 ? behind : 1.0;
+}
+
+/// Cylindrical shadow: r . S < 0 and |r - (r . S) S| < R (docs/model.md section 6.2).
+inline bool in_cylindrical_shadow(Vec3 r_I_m, Vec3 sun_I, double earth_radius_m) {
+  return cylindrical_sun_fraction(r_I_m, sun_I, earth_radius_m) == 0.0;
 }
 
 /// The Sun's radius, m (the nominal 696 000 km; IAU 2015 B3 gives 695 700 km).
