@@ -87,17 +87,15 @@ void PlacementProblem::serve() const {
     const std::size_t d = dimension();
     if (message.size() != 2 + n * d)
       throw std::logic_error("PlacementProblem::serve: a malformed announcement");
-    std::vector<std::vector<Tracker>> placements;
-    std::vector<std::vector<Device>> devices;
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::span<const double> x(message.data() + 2 + i * d, d);
-      placements.push_back(trackers_at(x));
-      devices.push_back(devices_at(x));
-    }
+    std::vector<std::vector<double>> xs;
+    for (std::size_t i = 0; i < n; ++i)
+      xs.emplace_back(message.begin() + static_cast<std::ptrdiff_t>(2 + i * d),
+                      message.begin() + static_cast<std::ptrdiff_t>(2 + (i + 1) * d));
+    const Placements p = placements_at(xs);
     if (message[0] == kObjective)
-      cache_->objective_evaluations(placements, counted_terms_, devices);
+      cache_->objective_evaluations(p.trackers, counted_terms_, p.devices);
     else
-      cache_->evaluate(placements.at(0), counted_terms_, message[0] == kBreakdown, devices.at(0));
+      cache_->evaluate(p.trackers.at(0), counted_terms_, message[0] == kBreakdown, p.devices.at(0));
   }
 }
 
@@ -186,13 +184,18 @@ double PlacementProblem::objective(std::span<const double> x) const {
 std::vector<Evaluation> PlacementProblem::objective_evaluations(
     std::span<const std::vector<double>> xs) const {
   announce(kObjective, xs);
-  std::vector<std::vector<Tracker>> placements;
-  std::vector<std::vector<Device>> devices;
+  const Placements p = placements_at(xs);
+  return cache_->objective_evaluations(p.trackers, counted_terms_, p.devices);
+}
+
+PlacementProblem::Placements PlacementProblem::placements_at(
+    std::span<const std::vector<double>> xs) const {
+  Placements p;
   for (const auto& x : xs) {
-    placements.push_back(trackers_at(x));
-    devices.push_back(devices_at(x));
+    p.trackers.push_back(trackers_at(x));
+    p.devices.push_back(devices_at(x));
   }
-  return cache_->objective_evaluations(placements, counted_terms_, devices);
+  return p;
 }
 
 std::vector<double> PlacementProblem::objectives(std::span<const std::vector<double>> xs) const {

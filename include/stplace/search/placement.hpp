@@ -112,6 +112,12 @@ class PlacementProblem {
   /// Process 0 of a team: tells the others which evaluation comes next (serve()).
   void announce(double kind, std::span<const std::vector<double>> xs) const;
   std::vector<Evaluation> objective_evaluations(std::span<const std::vector<double>> xs) const;
+  /// Each x's trackers and devices (trackers_at, devices_at), in order.
+  struct Placements {
+    std::vector<std::vector<Tracker>> trackers;
+    std::vector<std::vector<Device>> devices;
+  };
+  Placements placements_at(std::span<const std::vector<double>> xs) const;
 };
 
 /// Worst constraint value (max over c_i), deg; <= 0 means feasible.
