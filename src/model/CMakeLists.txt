@@ -20,10 +20,11 @@ endif()
 # AVX2 and AVX-512 files get their instruction sets through target attributes on
 # the kernels alone, so nothing else can pick up their instructions.
 target_compile_options(stplace_model PRIVATE -fno-math-errno)
-# The flight's vector blocks (flight.cpp) choose values with selects; GCC if-converts a
-# select over floating-point operations only when they may not trap. stplace never reads
-# the floating-point exception flags, and the values are the same IEEE results.
-set_source_files_properties(flight.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+# The flight's vector blocks (flight.cpp) and the Moon's runs (moon.cpp) choose values
+# with selects; GCC if-converts a select over floating-point operations only when they may
+# not trap. stplace never reads the floating-point exception flags, and the values are the
+# same IEEE results.
+set_source_files_properties(flight.cpp moon.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 
 # The spacecraft's structure (mesh files, the AABB tree): CGAL in this one file.
 add_library(stplace_structure STATIC structure.cpp)

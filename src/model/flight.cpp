@@ -5,6 +5,8 @@
 #include <iterator>
 #include <limits>
 
+#include "model/vector_clones.hpp"
+
 namespace stplace {
 namespace {
 constexpr double kSlewTolerance_s =
@@ -23,15 +25,6 @@ double sun_fraction(EclipseModel model, Vec3 r_I_m, Vec3 sun_I, double sun_dista
   return 1.0;
 }
 
-// The vector loops below are compiled for AVX2 and for the baseline and chosen when the
-// program loads (GCC's function multiversioning); -ffp-contract=off keeps every path free
-// of fused multiply-adds, so all give the same bits.
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(STPLACE_SIMD)
-#define STPLACE_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
-#else
-#define STPLACE_AVX2_CLONES
-#endif
-
 // The attitude-independent part of kAnchorEvery consecutive steps, structure of arrays.
 struct GeometryBlock {
   static constexpr std::size_t n = PhaseStepper::kAnchorEvery;
@@ -44,6 +37,12 @@ struct GeometryBlock {
   alignas(64) double sx[n], sy[n], sz[n], inv_r[n], fraction[n];
   alignas(64) double m[9][n];
   alignas(64) double lx[n], ly[n], lz[n];
+  // The fast form's attitude (Flight::fly_block_into): 1 where the imaging test passes,
+  // 1 where the step points the Sun, dcm_LB by columns (as m), the Moon's geocentric position in I
+  // (m) and illuminated fraction.
+  alignas(64) double zone[n], sun_pointing[n];
+  alignas(64) double lb[9][n];
+  alignas(64) double mx[n], my[n], mz[n], mk[n];
 };
 
 namespace {
@@ -115,6 +114,123 @@ void decide_sun_fraction(GeometryBlock& b, const double* distance_m, double eart
                              distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]}, earth_radius_m);
 }
 
+// Whether every step of the block is in_full_sun_sunward (its fraction then stays the
+// cylinder's 1, as visible_sun_fraction and decided_sun_fraction would say).
+STPLACE_AVX2_CLONES
+bool all_in_full_sun(const GeometryBlock& b, const double* distance_m, double earth_radius_m) {
+  int in_full_sun = 0;
+  for (std::size_t j = 0; j < GeometryBlock::n; ++j)
+    in_full_sun +=
+        in_full_sun_sunward({b.rx[j], b.ry[j], b.rz[j]},
+                            distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]}, earth_radius_m)
+            ? 1
+            : 0;
+  return in_full_sun == static_cast<int>(GeometryBlock::n);
+}
+
+// The fast form's first pass over steps [j0, j1) of a block: Flight::next's imaging-zone
+// test, dot(r_hat, S) >= sin h_min, into b.zone.
+STPLACE_AVX2_CLONES
+void imaging_zone(GeometryBlock& b, std::size_t j0, std::size_t j1, double sin_min_elevation) {
+  for (std::size_t j = j0; j < j1; ++j) {
+    const Vec3 r_hat = b.inv_r[j] * Vec3{b.rx[j], b.ry[j], b.rz[j]};
+    b.zone[j] = dot(r_hat, {b.sx[j], b.sy[j], b.sz[j]}) >= sin_min_elevation ? 1.0 : 0.0;
+  }
+}
+
+// The sun-pointing attitude into b.lb on the steps of [j0, j1) where b.sun_pointing is 1
+// (the others keep theirs): after the sequential pass, over the span of the sun-pointing
+// steps only, because its three roots and two divisions are most of the attitude's cost.
+STPLACE_AVX2_CLONES
+void sun_pointing_attitudes(GeometryBlock& b, std::size_t j0, std::size_t j1,
+                            const Mat3& body_triad) {
+  for (std::size_t j = j0; j < j1; ++j) {
+    const Mat3 lb = dcm_LB_sun_pointing({b.lx[j], b.ly[j], b.lz[j]}, body_triad);
+    const bool here = b.sun_pointing[j] != 0.0;
+    for (int col = 0; col < 3; ++col) {
+      b.lb[3 * col][j] = here ? lb.col[col].x : b.lb[3 * col][j];
+      b.lb[3 * col + 1][j] = here ? lb.col[col].y : b.lb[3 * col + 1][j];
+      b.lb[3 * col + 2][j] = here ? lb.col[col].z : b.lb[3 * col + 2][j];
+    }
+  }
+}
+
+// Where the fast form's last pass writes step j0 of the block (history columns).
+struct HistoryColumns {
+  float *sun_x, *sun_y, *sun_z, *nadir_x, *nadir_y, *nadir_z, *inv_r;
+  float *moon_x, *moon_y, *moon_z, *moon_k;
+};
+
+// Column j of a block's 3x3 matrices (m or lb).
+[[gnu::always_inline]] inline Mat3 block_matrix(const double (&m)[9][GeometryBlock::n],
+                                                std::size_t j) {
+  Mat3 a;
+  for (int col = 0; col < 3; ++col)
+    a.col[col] = {m[3 * col][j], m[3 * col + 1][j], m[3 * col + 2][j]};
+  return a;
+}
+
+// The fast form's last passes: Flight::next's body-frame vectors and record_step's
+// conversions over steps [j0, j1); then moon_step's Moon, in a loop of its own (one loop for both
+// spills registers). The columns alias neither each other nor the block: ivdep says so, or GCC
+// would need more run-time alias checks than it makes (ten) and leave the loops scalar.
+STPLACE_AVX2_CLONES
+void record_block(const GeometryBlock& b, std::size_t j0, std::size_t j1, const HistoryColumns& h) {
+  float* sun_x = h.sun_x - j0;
+  float* sun_y = h.sun_y - j0;
+  float* sun_z = h.sun_z - j0;
+  float* nadir_x = h.nadir_x - j0;
+  float* nadir_y = h.nadir_y - j0;
+  float* nadir_z = h.nadir_z - j0;
+  float* inv_r = h.inv_r - j0;
+#pragma GCC ivdep
+  for (std::size_t j = j0; j < j1; ++j) {
+    const Mat3 lb = block_matrix(b.lb, j);
+    const Vec3 sun_B = apply_transpose(lb, {b.lx[j], b.ly[j], b.lz[j]});
+    sun_x[j] = static_cast<float>(sun_B.x);
+    sun_y[j] = static_cast<float>(sun_B.y);
+    sun_z[j] = static_cast<float>(sun_B.z);
+    nadir_x[j] = static_cast<float>(lb.col[0].z);  // dcm_LB^T (0, 0, 1)
+    nadir_y[j] = static_cast<float>(lb.col[1].z);
+    nadir_z[j] = static_cast<float>(lb.col[2].z);
+    inv_r[j] = static_cast<float>(b.inv_r[j]);
+  }
+}
+
+STPLACE_AVX2_CLONES
+void record_moon(const GeometryBlock& b, std::size_t j0, std::size_t j1, const HistoryColumns& h,
+                 double earth_radius_m, double min_illumination) {
+  float* moon_x = h.moon_x - j0;
+  float* moon_y = h.moon_y - j0;
+  float* moon_z = h.moon_z - j0;
+  float* moon_k = h.moon_k - j0;
+#pragma GCC ivdep
+  for (std::size_t j = j0; j < j1; ++j) {
+    const double inv_r = b.inv_r[j];
+    const Vec3 r{b.rx[j], b.ry[j], b.rz[j]};
+    const Vec3 r_hat = inv_r * r;
+    const Vec3 d = Vec3{b.mx[j], b.my[j], b.mz[j]} - r;
+    const double sin_rho = earth_radius_m * inv_r;
+    const double to_nadir = -dot(d, r_hat);
+    // moon_step's test; & and | instead of && and || so that there is no branch.
+    const bool hidden =
+        (sin_rho >= 1.0) |
+        ((to_nadir > 0.0) & (to_nadir * to_nadir > (1.0 - sin_rho * sin_rho) * dot(d, d)));
+    const bool blank = hidden | (b.mk[j] < min_illumination);
+    const Vec3 d_B =
+        apply_transpose(block_matrix(b.lb, j), apply_transpose(block_matrix(b.m, j), d));
+    // Normalised in single precision: moon_step's operations, which normalise_moon repeats
+    // over a tile in the step-by-step form.
+    const auto x = static_cast<float>(d_B.x), y = static_cast<float>(d_B.y),
+               z = static_cast<float>(d_B.z);
+    const float inv = 1.0f / std::sqrt(x * x + y * y + z * z);
+    moon_x[j] = blank ? 0.0f : x * inv;
+    moon_y[j] = blank ? 0.0f : y * inv;
+    moon_z[j] = blank ? 0.0f : z * inv;
+    moon_k[j] = static_cast<float>(b.mk[j]);
+  }
+}
+
 }  // namespace
 
 Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry,
@@ -159,6 +275,8 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
   }
   if (in_blocks && !direct_trigonometry && !setup.orbit_table && orbit_.circular())
     block_ = std::make_unique<GeometryBlock>();
+  fast_ = block_ && !setup.attitude.slew && !setup.body_rate && !setup.attitude_table &&
+          setup.relays.empty();
   if (!setup.relays.empty())
     gmst_ = PhaseStepper(gmst_rad(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay),
                          360.98564736629 * kDeg * dt_days);
@@ -186,7 +304,11 @@ void Flight::fill_block(std::size_t k0) {
     alignas(64) double distance_m[GeometryBlock::n];
     for (std::size_t j = 0; j < GeometryBlock::n; ++j)
       distance_m[j] = sun_.distance_au(b.cg[j]) * kAstronomicalUnit_m;
-    decide_sun_fraction(b, distance_m, setup_.constants.earth_radius_m);
+    // Blocks wholly on the Sun's side (about half of them) are in full Sun at every step.
+    if (all_in_full_sun(b, distance_m, setup_.constants.earth_radius_m))
+      std::fill(std::begin(b.fraction), std::end(b.fraction), 1.0);
+    else
+      decide_sun_fraction(b, distance_m, setup_.constants.earth_radius_m);
     for (std::size_t j = 0; j < GeometryBlock::n; ++j)
       if (std::isnan(b.fraction[j]))
         b.fraction[j] = visible_sun_fraction({b.rx[j], b.ry[j], b.rz[j]},
@@ -277,27 +399,7 @@ void Flight::next(FlightStep& s) {
   bool drew = false;
   if (profile.imaging && dot(r_hat, s.sun_I) >= sin_min_elevation_) {
     s.mode = AttitudeMode::imaging;
-    if (!was_imaging_) {
-      entry_s_ = static_cast<double>(k);  // kept as a step index: elapsed time is exact
-      next_draw_ = 1;
-      draw_target();  // the entry draw is made even inside a slew
-      drew = true;
-    } else if (profile.retarget_interval_s > 0.0) {
-      const double elapsed_s = (static_cast<double>(k) - entry_s_) * setup_.step_s;
-      const double due_s = static_cast<double>(next_draw_) * profile.retarget_interval_s;
-      if (elapsed_s >= due_s - 1e-6) {
-        // At most one draw a step: skip every due time already passed. A draw that falls
-        // inside a slew is skipped too, and takes no random numbers (docs/model.md 14).
-        if (!in_slew) {
-          draw_target();
-          drew = true;
-        }
-        next_draw_ = static_cast<std::uint64_t>(
-                         std::floor((elapsed_s + 1e-6) / profile.retarget_interval_s)) +
-                     1;
-      }
-    }
-    was_imaging_ = true;
+    drew = imaging_step(k, in_slew);
     s.dcm_LB = dcm_imaging_;
     s.pitch_rad = pitch_;
     s.roll_rad = roll_;
@@ -338,6 +440,96 @@ void Flight::next(FlightStep& s) {
   s.nadir_B = {s.dcm_LB.col[0].z, s.dcm_LB.col[1].z, s.dcm_LB.col[2].z};  // dcm_LB^T (0, 0, 1)
   if (setup_.moon.enabled) moon_step(s, r_hat, inv_r, dcm_il, days);
   if (!setup_.relays.empty()) relay_step(s, dcm_il, days);
+}
+
+bool Flight::imaging_step(std::size_t k, bool in_slew) {
+  const AttitudeProfile& profile = setup_.attitude;
+  bool drew = false;
+  if (!was_imaging_) {
+    entry_s_ = static_cast<double>(k);  // kept as a step index: elapsed time is exact
+    next_draw_ = 1;
+    draw_target();  // the entry draw is made even inside a slew
+    drew = true;
+  } else if (profile.retarget_interval_s > 0.0) {
+    const double elapsed_s = (static_cast<double>(k) - entry_s_) * setup_.step_s;
+    const double due_s = static_cast<double>(next_draw_) * profile.retarget_interval_s;
+    if (elapsed_s >= due_s - 1e-6) {
+      // At most one draw a step: skip every due time already passed. A draw that falls
+      // inside a slew is skipped too, and takes no random numbers (docs/model.md 14).
+      if (!in_slew) {
+        draw_target();
+        drew = true;
+      }
+      next_draw_ =
+          static_cast<std::uint64_t>(std::floor((elapsed_s + 1e-6) / profile.retarget_interval_s)) +
+          1;
+    }
+  }
+  was_imaging_ = true;
+  return drew;
+}
+
+std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size_t end) {
+  if (!block_filled_ || k_ - block_k0_ >= GeometryBlock::n) fill_block(k_);
+  GeometryBlock& b = *block_;
+  const std::size_t j0 = k_ - block_k0_;
+  const std::size_t j1 = std::min(GeometryBlock::n, j0 + (end - at));
+  const AttitudeProfile& profile = setup_.attitude;
+  imaging_zone(b, j0, j1, sin_min_elevation_);
+  // The sequential part: the mode, the draws, and dcm_LB where it is not sun pointing.
+  const Mat3 identity;
+  std::size_t sun_first = j1, sun_last = j0;  // the span of the sun-pointing steps
+  for (std::size_t j = j0; j < j1; ++j) {
+    const bool eclipse = b.fraction[j] <= 0.0;
+    AttitudeMode mode = AttitudeMode::sun_pointing;
+    const Mat3* fixed = &identity;
+    if (profile.imaging && b.zone[j] != 0.0) {
+      mode = AttitudeMode::imaging;
+      imaging_step(block_k0_ + j, false);
+      fixed = &dcm_imaging_;
+    } else {
+      was_imaging_ = false;
+      if (eclipse) {
+        mode = AttitudeMode::eclipse;
+      } else if (profile.sun_pointing) {
+        fixed = nullptr;  // sun_pointing_attitudes below
+        sun_first = std::min(sun_first, j);
+        sun_last = j;
+      } else {
+        mode = AttitudeMode::nadir;
+      }
+    }
+    b.sun_pointing[j] = fixed ? 0.0 : 1.0;
+    if (fixed)
+      for (int col = 0; col < 3; ++col) {
+        b.lb[3 * col][j] = fixed->col[col].x;
+        b.lb[3 * col + 1][j] = fixed->col[col].y;
+        b.lb[3 * col + 2][j] = fixed->col[col].z;
+      }
+    const std::size_t k = at + (j - j0);
+    h.eclipse[k] = eclipse ? 1 : 0;
+    h.sun_can_blind[k] = (!eclipse || setup_.sun_blinding_in_eclipse) ? 1 : 0;
+    h.mode[k] = mode;
+  }
+  if (sun_first < j1) sun_pointing_attitudes(b, sun_first, sun_last + 1, body_triad_);
+  const bool moon = setup_.moon.enabled;
+  if (moon) moon_->at_many(b.t_s + j0, j1 - j0, b.mx + j0, b.my + j0, b.mz + j0, b.mk + j0);
+  const HistoryColumns columns{h.sun_x.data() + at,
+                               h.sun_y.data() + at,
+                               h.sun_z.data() + at,
+                               h.nadir_x.data() + at,
+                               h.nadir_y.data() + at,
+                               h.nadir_z.data() + at,
+                               h.inv_radius_per_m.data() + at,
+                               moon ? h.moon_x.data() + at : nullptr,
+                               moon ? h.moon_y.data() + at : nullptr,
+                               moon ? h.moon_z.data() + at : nullptr,
+                               moon ? h.moon_illumination.data() + at : nullptr};
+  record_block(b, j0, j1, columns);
+  if (moon)
+    record_moon(b, j0, j1, columns, setup_.constants.earth_radius_m, setup_.moon.min_illumination);
+  k_ += j1 - j0;
+  return j1 - j0;
 }
 
 void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
@@ -503,6 +695,10 @@ void normalise_moon(float* x, float* y, float* z, std::size_t n) {
 
 void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h, std::size_t begin,
               std::size_t end) {
+  if (flight.fast_) {  // the Moon comes normalised (record_moon)
+    for (std::size_t k = begin; k < end;) k += flight.fly_block_into(h, k, end);
+    return;
+  }
   FlightStep s;
   flight.unit_moon_ = false;
   for (std::size_t k = begin; k < end; ++k) {

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <memory>
 #include <mutex>
 #include <unordered_map>
 
 #include <erfa.h>
 
+#include "model/vector_clones.hpp"
 #include "stplace/model/constants.hpp"
 #include "stplace/model/sun.hpp"
 
@@ -113,6 +115,60 @@ MoonTrack::MoonTrack(double epoch_days, double t0_s, double t1_s, const SunEphem
     const Vec3 m0 = kGrid_s * samples[i].v_m_s, m1 = kGrid_s * samples[i + 1].v_m_s;
     segments_.push_back({p0, m0, 3.0 * (p1 - p0) - 2.0 * m0 - m1, 2.0 * (p0 - p1) + m0 + m1,
                          illumination[i], illumination[i + 1] - illumination[i]});
+  }
+}
+
+namespace {
+// One segment's cubic and line (c: c0, c1, c2, c3 by components, then k0 and dk) at n
+// values of u: MoonTrack::at's operations, in a loop the compiler vectorises (the
+// coefficients copied first: the outputs could otherwise overwrite them).
+STPLACE_AVX2_CLONES
+void evaluate_segment(const double (&coefficients)[14], const double* u, std::size_t n, double* x,
+                      double* y, double* z, double* k) {
+  double c[14];
+  std::copy(std::begin(coefficients), std::end(coefficients), c);
+#pragma GCC ivdep
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = c[0] + u[i] * (c[3] + u[i] * (c[6] + u[i] * c[9]));
+    y[i] = c[1] + u[i] * (c[4] + u[i] * (c[7] + u[i] * c[10]));
+    z[i] = c[2] + u[i] * (c[5] + u[i] * (c[8] + u[i] * c[11]));
+    k[i] = c[12] + u[i] * c[13];
+  }
+}
+}  // namespace
+
+namespace {
+// segment()'s look-up at n times: x = (t - t0) / 600 s, the segment min(floor(x), last)
+// (0 where x <= 0) as a double, exactly the integer segment() converts, and u = x - it.
+STPLACE_AVX2_CLONES
+void segments_at(const double* t_s, std::size_t n, double t0_s, double per_sample, double last,
+                 double* index, double* u) {
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = (t_s[i] - t0_s) * per_sample;
+    const double at = x > 0.0 ? std::min(std::floor(x), last) : 0.0;
+    index[i] = at;
+    u[i] = x - at;
+  }
+}
+}  // namespace
+
+void MoonTrack::at_many(const double* t_s, std::size_t n, double* x, double* y, double* z,
+                        double* k) const {
+  constexpr std::size_t kChunk = 64;
+  double u[kChunk], index[kChunk];
+  const auto last = static_cast<double>(segments_.size() - 1);
+  for (std::size_t j0 = 0; j0 < n; j0 += kChunk) {
+    const std::size_t m = std::min(kChunk, n - j0);
+    segments_at(t_s + j0, m, t0_s_, per_sample_, last, index, u);
+    for (std::size_t a = 0; a < m;) {  // each run of times in one segment
+      std::size_t e = a + 1;
+      while (e < m && index[e] == index[a]) ++e;
+      const Segment& s = segments_[static_cast<std::size_t>(index[a])];
+      const double c[14] = {s.c0.x, s.c0.y, s.c0.z, s.c1.x, s.c1.y, s.c1.z, s.c2.x,
+                            s.c2.y, s.c2.z, s.c3.x, s.c3.y, s.c3.z, s.k0,   s.dk};
+      evaluate_segment(c, u + a, e - a, x + j0 + a, y + j0 + a, z + j0 + a, k + j0 + a);
+      a = e;
+    }
   }
 }
 

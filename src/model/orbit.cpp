@@ -159,10 +159,7 @@ double beta_angle(const StateVector& s, Vec3 sun_I) {
 
 double visible_sun_fraction(Vec3 r, Vec3 sun, double earth_radius_m, double sun_radius_m) {
   // The sunward half first (half the steps): decided_sun_fraction says 1 there too.
-  const double r2 = dot(r, r);
-  if (dot(r, sun) >= r2 && earth_radius_m * earth_radius_m <= 0.998 * r2 &&
-      sun_radius_m * sun_radius_m <= 1e-3 * dot(sun, sun))
-    return 1.0;
+  if (in_full_sun_sunward(r, sun, earth_radius_m, sun_radius_m)) return 1.0;
   const double decided = decided_sun_fraction(r, sun, earth_radius_m, sun_radius_m);
   if (!std::isnan(decided)) return decided;
   const Vec3 to_sun = sun - r;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "stplace/model/constants.hpp"
 #include "stplace/model/sun.hpp"
@@ -89,4 +90,32 @@ TEST(Moon, InterpolatedTrackWithinFiveThousandthsOfADegreeOverAYear) {
   // matrix held for a block of 48 samples (8 h, 50" a year: 1.2e-5 deg).
   EXPECT_LT(worst, 5e-5);
   RecordProperty("worst_interpolation_error_deg", std::to_string(worst));
+}
+
+// at_many (the history build's blocks) against at() one time at a time, bit for bit:
+// times in runs across several segments (steps of 7 s, so runs of 85 or 86), a run that
+// ends inside a 64-time chunk, times before the window and after it (the first and last
+// segments' extrapolation), and a single time.
+TEST(Moon, ManyTimesAtOnceAreEachTimeAlone) {
+  const double epoch = days_at(2026, 3, 1, 0, 0);
+  const SunEphemeris sun(SunModel::almanac, Epoch{epoch, 2026});
+  const MoonTrack track(epoch, 1000.0, 5000.0, sun);
+  std::vector<double> t;
+  for (double s = -2000.0; s < 9000.0; s += 7.0) t.push_back(s);
+  const std::size_t n = t.size();
+  std::vector<double> x(n), y(n), z(n), k(n);
+  track.at_many(t.data(), n, x.data(), y.data(), z.data(), k.data());
+  for (std::size_t i = 0; i < n; ++i) {
+    Vec3 r;
+    double ki = 0;
+    track.at(t[i], r, ki);
+    ASSERT_EQ(x[i], r.x) << t[i];
+    ASSERT_EQ(y[i], r.y) << t[i];
+    ASSERT_EQ(z[i], r.z) << t[i];
+    ASSERT_EQ(k[i], ki) << t[i];
+  }
+  double x1, y1, z1, k1;
+  track.at_many(&t[400], 1, &x1, &y1, &z1, &k1);
+  EXPECT_EQ(x1, x[400]);
+  EXPECT_EQ(k1, k[400]);
 }

@@ -93,30 +93,77 @@ TEST(Phase, AFlightInBlocksIsTheFlightStepByStep) {
     }
 }
 
-// The history build normalises the Moon's body direction a tile at a time in a vector
-// pass (fly_into); recorded step by step from Flight::next it is normalised at each step.
-// Every column of the two histories, bit for bit, the Moon's included.
+// The history build flies a block's steps in passes (Flight::fly_block_into: the imaging
+// test, the mode logic and the draws, the sun-pointing attitude, the body-frame columns,
+// the Moon) and never makes a FlightStep; recorded step by step from Flight::next it goes
+// through the per-step form. Every column of the two histories, bit for bit, over the
+// profiles and models that choose different paths (sun pointing or nadir, no imaging, both
+// Sun and shadow models, a dim-Moon limit, Sun blinding in eclipse), and in tiles whose
+// edges fall inside blocks.
 TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
-  FlightSetup f = stplace::testing::circular_setup(500, 97.4, 40);
-  f.moon.enabled = true;
-  f.eclipse = EclipseModel::conical;
-  f.duration_s = 20000 * f.step_s;
-  const AttitudeHistory built = build_history(f, 2);
-  AttitudeHistory stepped = allocate_history(f.steps(), f);
-  Flight flight(f, 2);
-  for (std::size_t k = 0; k < f.steps(); ++k) record_step(stepped, k, flight.next(), f);
-  std::size_t visible = 0;
-  for (std::size_t k = 0; k < f.steps(); ++k) {
-    ASSERT_EQ(built.sun_x[k], stepped.sun_x[k]) << k;
-    ASSERT_EQ(built.nadir_z[k], stepped.nadir_z[k]) << k;
-    ASSERT_EQ(built.inv_radius_per_m[k], stepped.inv_radius_per_m[k]) << k;
-    ASSERT_EQ(built.eclipse[k], stepped.eclipse[k]) << k;
-    ASSERT_EQ(built.mode[k], stepped.mode[k]) << k;
-    ASSERT_EQ(built.moon_x[k], stepped.moon_x[k]) << k;
-    ASSERT_EQ(built.moon_y[k], stepped.moon_y[k]) << k;
-    ASSERT_EQ(built.moon_z[k], stepped.moon_z[k]) << k;
-    ASSERT_EQ(built.moon_illumination[k], stepped.moon_illumination[k]) << k;
-    visible += built.moon_x[k] != 0.0f;
+  for (int variant = 0; variant < 5; ++variant) {
+    SCOPED_TRACE(variant);
+    FlightSetup f = stplace::testing::circular_setup(500, 97.4, 40);
+    f.moon.enabled = variant != 3;
+    f.eclipse = variant % 2 == 0 ? EclipseModel::conical : EclipseModel::cylindrical;
+    f.duration_s = 20000 * f.step_s;
+    if (variant == 1) f.attitude.sun_pointing = false;
+    if (variant == 2)
+      f.attitude.imaging = false,
+      f.moon.min_illumination = 0.15;  // a waxing crescent: dim, then not
+    if (variant == 3) f.sun_model = SunModel::paper, f.sun_blinding_in_eclipse = true;
+    if (variant == 4) f.attitude.retarget_interval_s = 0, f.j2 = J2Switches{true, true, true};
+    const AttitudeHistory built = build_history(f, 2);
+    AttitudeHistory stepped = allocate_history(f.steps(), f);
+    Flight flight(f, 2);
+    for (std::size_t k = 0; k < f.steps(); ++k) record_step(stepped, k, flight.next(), f);
+    AttitudeHistory tiled = allocate_history(f.steps(), f);
+    std::size_t at = 0;
+    fly_in_tiles(f, 2, 1000, [&](const AttitudeHistory& tile) {
+      for (std::size_t k = 0; k < tile.steps; ++k, ++at) {
+        tiled.sun_x[at] = tile.sun_x[k];
+        tiled.nadir_y[at] = tile.nadir_y[k];
+        tiled.mode[at] = tile.mode[k];
+        if (f.moon.enabled) tiled.moon_z[at] = tile.moon_z[k];
+      }
+    });
+    ASSERT_EQ(at, f.steps());
+    std::size_t visible = 0, dim = 0, modes[4] = {0, 0, 0, 0};
+    for (std::size_t k = 0; k < f.steps(); ++k) {
+      ASSERT_EQ(built.sun_x[k], stepped.sun_x[k]) << k;
+      ASSERT_EQ(built.sun_y[k], stepped.sun_y[k]) << k;
+      ASSERT_EQ(built.sun_z[k], stepped.sun_z[k]) << k;
+      ASSERT_EQ(built.nadir_x[k], stepped.nadir_x[k]) << k;
+      ASSERT_EQ(built.nadir_y[k], stepped.nadir_y[k]) << k;
+      ASSERT_EQ(built.nadir_z[k], stepped.nadir_z[k]) << k;
+      ASSERT_EQ(built.inv_radius_per_m[k], stepped.inv_radius_per_m[k]) << k;
+      ASSERT_EQ(built.eclipse[k], stepped.eclipse[k]) << k;
+      ASSERT_EQ(built.sun_can_blind[k], stepped.sun_can_blind[k]) << k;
+      ASSERT_EQ(built.mode[k], stepped.mode[k]) << k;
+      ASSERT_EQ(tiled.sun_x[k], built.sun_x[k]) << k;
+      ASSERT_EQ(tiled.nadir_y[k], built.nadir_y[k]) << k;
+      ASSERT_EQ(tiled.mode[k], built.mode[k]) << k;
+      ++modes[static_cast<int>(built.mode[k])];
+      if (!f.moon.enabled) continue;
+      ASSERT_EQ(built.moon_x[k], stepped.moon_x[k]) << k;
+      ASSERT_EQ(built.moon_y[k], stepped.moon_y[k]) << k;
+      ASSERT_EQ(built.moon_z[k], stepped.moon_z[k]) << k;
+      ASSERT_EQ(built.moon_illumination[k], stepped.moon_illumination[k]) << k;
+      ASSERT_EQ(tiled.moon_z[k], built.moon_z[k]) << k;
+      visible += built.moon_x[k] != 0.0f;
+      dim += built.moon_illumination[k] < f.moon.min_illumination;
+    }
+    // Each variant flies the modes it should (imaging, eclipse, sun pointing, nadir).
+    EXPECT_EQ(modes[0] > 0, f.attitude.imaging);
+    EXPECT_GT(modes[1], 0u);
+    EXPECT_EQ(modes[2] > 0, f.attitude.sun_pointing);
+    EXPECT_EQ(modes[3] > 0, !f.attitude.sun_pointing);
+    if (f.moon.enabled) {
+      EXPECT_GT(visible, f.steps() / 20);  // the Moon is in the columns
+    }
+    if (variant == 2) {  // the dim-Moon limit blanks some steps, not all
+      EXPECT_GT(dim, f.steps() / 10);
+      EXPECT_LT(dim, f.steps() * 9 / 10);
+    }
   }
-  EXPECT_GT(visible, f.steps() / 4);  // the Moon is in the columns, not only zeros
 }

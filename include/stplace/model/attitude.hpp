@@ -61,8 +61,10 @@ Mat3 sun_pointing_body_triad(Vec3 panel_normal_B, Vec3 secondary_B);
 /// inline because it runs every sun-pointing step): triad_L(sun_L, x_L) triad_B^T.
 inline Mat3 dcm_LB_sun_pointing(Vec3 sun_L, const Mat3& body_triad) {
   const Vec3 a = normalized(sun_L);
-  Vec3 along{1, 0, 0};  // x_L, or y_L when the Sun is along x_L
-  if (norm(cross(a, along)) < 1e-9) along = {0, 1, 0};
+  // x_L, or y_L when the Sun is along x_L; a select, not a branch, so that the history
+  // build's vector pass (flight.cpp) runs this same function over many steps at once.
+  const bool along_x = !(norm(cross(a, Vec3{1, 0, 0})) < 1e-9);
+  const Vec3 along{along_x ? 1.0 : 0.0, along_x ? 0.0 : 1.0, 0.0};
   const Vec3 b = normalized(cross(a, along));
   const Vec3 c = cross(a, b);
   const Mat3& t = body_triad;

@@ -169,6 +169,19 @@ class Flight {
   std::size_t block_k0_ = 0;
   bool block_filled_ = false;
   void fill_block(std::size_t k0);
+  /// The history build's fast form, for flights whose attitude is a function of the step
+  /// alone and the imaging draws (no slews, body rate, attitude plan or relays): a block's
+  /// steps flown in three passes, a vector one (the imaging test, the sun-pointing
+  /// attitude), the sequential mode logic, and a vector one writing the history's columns
+  /// (the Sun, nadir and the Moon in body axes), without a FlightStep per step. The same
+  /// bits as next() and record_step (tests/model/test_phase.cpp).
+  bool fast_ = false;
+  /// Flies steps k_ .. into h's steps [at, end), at most to the end of k_'s block;
+  /// returns how many it flew.
+  std::size_t fly_block_into(AttitudeHistory& h, std::size_t at, std::size_t end);
+  /// The imaging mode's targets at step k (docs/model.md 6.1, 14: the entry draw, the
+  /// retargets due, none inside a slew); returns whether it drew.
+  bool imaging_step(std::size_t k, bool in_slew);
   /// False while fly_into flies: moon_B is left unnormalised (its single-precision
   /// components), and fly_into normalises a whole tile in one vector pass instead.
   bool unit_moon_ = true;

@@ -47,6 +47,10 @@ class MoonTrack {
     position_I_m = s.c0 + u * (s.c1 + u * (s.c2 + u * s.c3));
     illumination = s.k0 + u * s.dk;
   }
+  /// at() at n times t_s[i] (s after the epoch), into x, y, z (m, I) and k: the same
+  /// values, each run of times in one segment evaluated in a vector loop (the history
+  /// build's blocks).
+  void at_many(const double* t_s, std::size_t n, double* x, double* y, double* z, double* k) const;
 
  private:
   /// r(u) = c0 + u (c1 + u (c2 + u c3)), u in [0, 1) across the segment; the

@@ -157,6 +157,17 @@ inline constexpr double kSunRadius_m = 696000e3;
 double visible_sun_fraction(Vec3 r_I_m, Vec3 sun_position_I_m, double earth_radius_m,
                             double sun_radius_m = kSunRadius_m);
 
+/// Whether r (m) is on the Sun's side of the Earth, high enough and the Sun (m, same axes)
+/// far enough that the whole solar disc is visible: the first of visible_sun_fraction's
+/// decisions (1), without a root (the history build skips the rest for blocks of steps
+/// that all pass it).
+inline bool in_full_sun_sunward(Vec3 r, Vec3 sun, double earth_radius_m,
+                                double sun_radius_m = kSunRadius_m) {
+  const double r2 = dot(r, r);
+  return (dot(r, sun) >= r2) & (earth_radius_m * earth_radius_m <= 0.998 * r2) &
+         (sun_radius_m * sun_radius_m <= 1e-3 * dot(sun, sun));
+}
+
 /// visible_sun_fraction's quick decisions, with selects only (the history build runs it
 /// over blocks of steps in a vector loop): 1 in the sunward half and in full Sun, 0 deep
 /// in the umbra, NaN where the exact formula must decide (the penumbra, near its edges).
@@ -169,7 +180,6 @@ inline double decided_sun_fraction(Vec3 r, Vec3 sun, double earth_radius_m,
   // The sunward half, without a root: r . (S - r) <= 0 puts the Earth's centre and the
   // Sun 90 deg or more apart (c >= 90 deg), beyond a + b when b < 87.5 deg (above 7 km
   // altitude) and a < 2 deg (the Sun farther than 32 solar radii).
-  const double r2 = dot(r, r);
   const Vec3 to_sun = sun - r;
   const double r_norm = norm(r), to_sun_norm = norm(to_sun);
   const double sin_a = std::min(1.0, R_S / to_sun_norm);
@@ -183,9 +193,7 @@ inline double decided_sun_fraction(Vec3 r, Vec3 sun, double earth_radius_m,
   const double umbra = sin_b > sin_a ? deep : kUndecided;  // c < b - a
   const double shadowed =
       cos_c < cos_a * cos_b - sin_a * sin_b - kMargin ? 1.0 : umbra;  // c > a + b
-  const double far_sun = R_S * R_S <= 1e-3 * dot(sun, sun) ? 1.0 : shadowed;
-  const double high = R_E * R_E <= 0.998 * r2 ? far_sun : shadowed;
-  return dot(r, sun) >= r2 ? high : shadowed;
+  return in_full_sun_sunward(r, sun, R_E, R_S) ? 1.0 : shadowed;
 }
 
 /// Closed-form shadow fraction of a circular orbit of altitude h_m, cylindrical
