@@ -104,6 +104,13 @@ void fill_geometry(const BlockConstants& c, GeometryBlock& b) {
     fill_geometry_of<false>(c, b);
 }
 
+// PhaseStepper::block (inline) compiled into the clones, so that its angle sums run in
+// AVX2 vectors where the CPU has them.
+STPLACE_AVX2_CLONES
+void block_angles(const PhaseStepper& angle, std::size_t k0, double* c, double* s) {
+  angle.block(k0, c, s);
+}
+
 // decided_sun_fraction over a block (orbit.hpp): one vector pass. `distance_m`: the Sun's
 // distance at each step.
 STPLACE_AVX2_CLONES
@@ -286,15 +293,15 @@ Flight::~Flight() = default;
 
 void Flight::fill_block(std::size_t k0) {
   GeometryBlock& b = *block_;
-  sun_longitude_.block(k0, b.cL, b.sL);
+  block_angles(sun_longitude_, k0, b.cL, b.sL);
   if (sun_.model() == SunModel::almanac) {
-    sun_anomaly_.block(k0, b.cg, b.sg);
+    block_angles(sun_anomaly_, k0, b.cg, b.sg);
   } else {
     std::fill(std::begin(b.cg), std::end(b.cg), 1.0);
     std::fill(std::begin(b.sg), std::end(b.sg), 0.0);
   }
-  raan_.block(k0, b.cO, b.sO);
-  latitude_or_perigee_.block(k0, b.cu, b.su);
+  block_angles(raan_, k0, b.cO, b.sO);
+  block_angles(latitude_or_perigee_, k0, b.cu, b.su);
   fill_geometry({orbit_, sun_, t0_s_, setup_.step_s, setup_.epoch.days_since_j2000,
                  setup_.constants.earth_radius_m, k0},
                 b);
