@@ -121,18 +121,20 @@ void decide_sun_fraction(GeometryBlock& b, const double* distance_m, double eart
                              distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]}, earth_radius_m);
 }
 
-// Whether every step of the block is in_full_sun_sunward (its fraction then stays the
-// cylinder's 1, as visible_sun_fraction and decided_sun_fraction would say).
+// The conical fraction of every step of the block when none is near a shadow edge
+// (far_from_shadow_edges, orbit.hpp: six or seven blocks of an orbit's nine): into
+// b.fraction, and true; false (b.fraction untouched) when a step needs the cones.
 STPLACE_AVX2_CLONES
-bool all_in_full_sun(const GeometryBlock& b, const double* distance_m, double earth_radius_m) {
-  int in_full_sun = 0;
+bool fraction_far_from_edges(GeometryBlock& b, const double* distance_m, double earth_radius_m) {
+  alignas(64) double quick[GeometryBlock::n];
   for (std::size_t j = 0; j < GeometryBlock::n; ++j)
-    in_full_sun +=
-        in_full_sun_sunward({b.rx[j], b.ry[j], b.rz[j]},
-                            distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]}, earth_radius_m)
-            ? 1
-            : 0;
-  return in_full_sun == static_cast<int>(GeometryBlock::n);
+    quick[j] = far_from_shadow_edges({b.rx[j], b.ry[j], b.rz[j]}, {b.sx[j], b.sy[j], b.sz[j]},
+                                     distance_m[j], earth_radius_m);
+  std::int64_t undecided = 0;  // 64-bit, as the doubles' lanes: the reduction vectorises
+  for (std::size_t j = 0; j < GeometryBlock::n; ++j) undecided += std::isnan(quick[j]) ? 1 : 0;
+  if (undecided != 0) return false;
+  std::copy(std::begin(quick), std::end(quick), std::begin(b.fraction));
+  return true;
 }
 
 // The fast form's first pass over steps [j0, j1) of a block: Flight::next's imaging-zone
@@ -311,10 +313,8 @@ void Flight::fill_block(std::size_t k0) {
     alignas(64) double distance_m[GeometryBlock::n];
     for (std::size_t j = 0; j < GeometryBlock::n; ++j)
       distance_m[j] = sun_.distance_au(b.cg[j]) * kAstronomicalUnit_m;
-    // Blocks wholly on the Sun's side (about half of them) are in full Sun at every step.
-    if (all_in_full_sun(b, distance_m, setup_.constants.earth_radius_m))
-      std::fill(std::begin(b.fraction), std::end(b.fraction), 1.0);
-    else
+    // Most blocks are nowhere near a shadow edge: no cone for them.
+    if (!fraction_far_from_edges(b, distance_m, setup_.constants.earth_radius_m))
       decide_sun_fraction(b, distance_m, setup_.constants.earth_radius_m);
     for (std::size_t j = 0; j < GeometryBlock::n; ++j)
       if (std::isnan(b.fraction[j]))

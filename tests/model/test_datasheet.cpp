@@ -3,6 +3,7 @@
 // and every SIMD path against the scalar one on a flown history with all of them on.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -10,6 +11,7 @@
 #include "flight_fixture.hpp"
 #include "stplace/model/flight.hpp"
 #include "stplace/model/orbit.hpp"
+#include "stplace/model/rng.hpp"
 #include "stplace/model/tracker.hpp"
 
 using namespace stplace;
@@ -153,6 +155,42 @@ TEST(Datasheet, UmbraAndPenumbraAroundTheCylinder) {
   EXPECT_LT(penumbra_s, 2 * 14.0);
   EXPECT_NEAR(cone.umbra_fraction + cone.penumbra_fraction / 2, cylinder.eclipse_fraction, 0.0006);
   EXPECT_EQ(cylinder.penumbra_fraction, 0.0);
+}
+
+// The history build's no-cone test (far_from_shadow_edges) against the cones themselves:
+// wherever it decides, visible_sun_fraction says the same, over points from 200 km to
+// 36 000 km up, half of them drawn within 100 km of the shadow cylinder's surface, and the
+// Sun from 0.983 to 1.017 au. It decides most points, and none inside the penumbra.
+TEST(Datasheet, TheNoConeTestDecidesAsTheCones) {
+  const double R_E = Constants{}.earth_radius_m;
+  RandomStream random(7, 0);
+  const Vec3 sun{0.6, 0.0, 0.8};  // unit
+  std::size_t decided = 0, penumbra = 0;
+  const std::size_t n = 200000;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double radius = R_E + random.uniform(200e3, 36000e3);
+    double behind = random.uniform(-1.0, 1.0) * radius;  // along -S
+    double across = std::sqrt(std::max(0.0, radius * radius - behind * behind));
+    if (i % 2 == 0 && radius > R_E + 100e3)  // near the cylinder's surface
+      across = R_E + random.uniform(-100e3, 100e3),
+      behind = -std::sqrt(radius * radius - across * across);
+    const double turn = random.uniform(0.0, 2.0 * kPi);
+    const Vec3 side1{0.0, 1.0, 0.0}, side2 = cross(sun, side1);
+    const Vec3 r =
+        (-behind) * sun + (across * std::cos(turn)) * side1 + (across * std::sin(turn)) * side2;
+    const double distance_m = random.uniform(0.983, 1.017) * kAstronomicalUnit_m;
+    const double quick = far_from_shadow_edges(r, sun, distance_m, R_E);
+    const double exact = visible_sun_fraction(r, distance_m * sun, R_E);
+    if (exact > 0.0 && exact < 1.0) {
+      ++penumbra;
+      ASSERT_TRUE(std::isnan(quick)) << i;
+    }
+    if (std::isnan(quick)) continue;
+    ++decided;
+    ASSERT_EQ(quick, exact) << i << " at r = " << r.x << ", " << r.y << ", " << r.z;
+  }
+  EXPECT_GT(decided, n * 3 / 4);
+  EXPECT_GT(penumbra, 100u);
 }
 
 // Every SIMD path decides every step as the scalar one does, with the Moon, the dark

@@ -168,6 +168,28 @@ inline bool in_full_sun_sunward(Vec3 r, Vec3 sun, double earth_radius_m,
          (sun_radius_m * sun_radius_m <= 1e-3 * dot(sun, sun));
 }
 
+/// Where the conical shadow needs no cone at all (the history build's test for a whole
+/// block of steps, selects only): 1 where r (m) is farther than m = 0.01 |r|^2 / R_E + 1 km
+/// (at least 0.01 |r| + 1 km) from the cylinder of radius R_E behind the Earth or on the
+/// Sun's side (in_full_sun_sunward), 0 where it is deeper than m inside the cylinder
+/// behind the Earth, NaN elsewhere. The umbra and penumbra cones depart from the cylinder
+/// by at most R_E (1 / cos f - 1) + x tan f at a distance x <= |r| behind the Earth, with
+/// sin f = (R_S +- R_E) / D = 0.0047 at 1 au: under half of m, so visible_sun_fraction is
+/// exactly this value wherever it is not NaN (tests/model/test_datasheet.cpp).
+/// sun_I: the Sun's unit direction; sun_distance_m its distance.
+inline double far_from_shadow_edges(Vec3 r, Vec3 sun_I, double sun_distance_m,
+                                    double earth_radius_m) {
+  constexpr double kUndecided = std::numeric_limits<double>::quiet_NaN();
+  const double R_E = earth_radius_m;
+  const double p = dot(r, sun_I), r2 = dot(r, r);
+  const double d2 = r2 - p * p;                 // squared distance from the shadow's axis
+  const double m = r2 * (0.01 / R_E) + 1000.0;  // the division is loop-invariant
+  const bool lit =
+      (d2 > (R_E + m) * (R_E + m)) | in_full_sun_sunward(r, sun_distance_m * sun_I, earth_radius_m);
+  const bool deep = (p < 0.0) & (m < R_E) & (d2 < (R_E - m) * (R_E - m));
+  return lit ? 1.0 : (deep ? 0.0 : kUndecided);
+}
+
 /// visible_sun_fraction's quick decisions, with selects only (the history build runs it
 /// over blocks of steps in a vector loop): 1 in the sunward half and in full Sun, 0 deep
 /// in the umbra, NaN where the exact formula must decide (the penumbra, near its edges).
