@@ -185,36 +185,27 @@ struct HistoryColumns {
 // would need more run-time alias checks than it makes (ten) and leave the loops scalar.
 STPLACE_AVX2_CLONES
 void record_block(const GeometryBlock& b, std::size_t j0, std::size_t j1, const HistoryColumns& h) {
-  float* sun_x = h.sun_x - j0;
-  float* sun_y = h.sun_y - j0;
-  float* sun_z = h.sun_z - j0;
-  float* nadir_x = h.nadir_x - j0;
-  float* nadir_y = h.nadir_y - j0;
-  float* nadir_z = h.nadir_z - j0;
-  float* inv_r = h.inv_r - j0;
 #pragma GCC ivdep
-  for (std::size_t j = j0; j < j1; ++j) {
+  for (std::size_t i = 0; i < j1 - j0; ++i) {
+    const std::size_t j = j0 + i;
     const Mat3 lb = block_matrix(b.lb, j);
     const Vec3 sun_B = apply_transpose(lb, {b.lx[j], b.ly[j], b.lz[j]});
-    sun_x[j] = static_cast<float>(sun_B.x);
-    sun_y[j] = static_cast<float>(sun_B.y);
-    sun_z[j] = static_cast<float>(sun_B.z);
-    nadir_x[j] = static_cast<float>(lb.col[0].z);  // dcm_LB^T (0, 0, 1)
-    nadir_y[j] = static_cast<float>(lb.col[1].z);
-    nadir_z[j] = static_cast<float>(lb.col[2].z);
-    inv_r[j] = static_cast<float>(b.inv_r[j]);
+    h.sun_x[i] = static_cast<float>(sun_B.x);
+    h.sun_y[i] = static_cast<float>(sun_B.y);
+    h.sun_z[i] = static_cast<float>(sun_B.z);
+    h.nadir_x[i] = static_cast<float>(lb.col[0].z);  // dcm_LB^T (0, 0, 1)
+    h.nadir_y[i] = static_cast<float>(lb.col[1].z);
+    h.nadir_z[i] = static_cast<float>(lb.col[2].z);
+    h.inv_r[i] = static_cast<float>(b.inv_r[j]);
   }
 }
 
 STPLACE_AVX2_CLONES
 void record_moon(const GeometryBlock& b, std::size_t j0, std::size_t j1, const HistoryColumns& h,
                  double earth_radius_m, double min_illumination) {
-  float* moon_x = h.moon_x - j0;
-  float* moon_y = h.moon_y - j0;
-  float* moon_z = h.moon_z - j0;
-  float* moon_k = h.moon_k - j0;
 #pragma GCC ivdep
-  for (std::size_t j = j0; j < j1; ++j) {
+  for (std::size_t i = 0; i < j1 - j0; ++i) {
+    const std::size_t j = j0 + i;
     const double inv_r = b.inv_r[j];
     const Vec3 r{b.rx[j], b.ry[j], b.rz[j]};
     const Vec3 r_hat = inv_r * r;
@@ -233,10 +224,10 @@ void record_moon(const GeometryBlock& b, std::size_t j0, std::size_t j1, const H
     const auto x = static_cast<float>(d_B.x), y = static_cast<float>(d_B.y),
                z = static_cast<float>(d_B.z);
     const float inv = 1.0f / std::sqrt(x * x + y * y + z * z);
-    moon_x[j] = blank ? 0.0f : x * inv;
-    moon_y[j] = blank ? 0.0f : y * inv;
-    moon_z[j] = blank ? 0.0f : z * inv;
-    moon_k[j] = static_cast<float>(b.mk[j]);
+    h.moon_x[i] = blank ? 0.0f : x * inv;
+    h.moon_y[i] = blank ? 0.0f : y * inv;
+    h.moon_z[i] = blank ? 0.0f : z * inv;
+    h.moon_k[i] = static_cast<float>(b.mk[j]);
   }
 }
 
