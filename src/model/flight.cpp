@@ -47,6 +47,39 @@ struct GeometryBlock {
 
 namespace {
 
+// Column j of a block's 3x3 matrices (m or lb), and the store of one.
+[[gnu::always_inline]] inline Mat3 block_matrix(const double (&m)[9][GeometryBlock::n],
+                                                std::size_t j) {
+  Mat3 a;
+  for (int col = 0; col < 3; ++col)
+    a.col[col] = {m[3 * col][j], m[3 * col + 1][j], m[3 * col + 2][j]};
+  return a;
+}
+[[gnu::always_inline]] inline void store_block_matrix(double (&m)[9][GeometryBlock::n],
+                                                      std::size_t j, const Mat3& a) {
+  for (int col = 0; col < 3; ++col) {
+    m[3 * col][j] = a.col[col].x;
+    m[3 * col + 1][j] = a.col[col].y;
+    m[3 * col + 2][j] = a.col[col].z;
+  }
+}
+
+// The Moon behind the solid Earth (no atmosphere): angle(d, nadir) < rho, sin rho = R_E / |r|:
+// cos(angle) > cos rho, squared for angles under 90 deg, without a root. d: from the
+// satellite to the Moon (m), r_hat: the satellite's unit position. & and |, not && and ||,
+// so that the block's vector loop has no branch (the same values).
+[[gnu::always_inline]] inline bool moon_behind_earth(Vec3 d, Vec3 r_hat, double sin_rho) {
+  const double to_nadir = -dot(d, r_hat);
+  return (sin_rho >= 1.0) |
+         ((to_nadir > 0.0) & (to_nadir * to_nadir > (1.0 - sin_rho * sin_rho) * dot(d, d)));
+}
+
+// 1 / |(x, y, z)| in single precision: the kernels read the Moon in floats, so its root and
+// division are taken in floats too (the per-step form, the tile pass and the block pass).
+[[gnu::always_inline]] inline float inverse_norm(float x, float y, float z) {
+  return 1.0f / std::sqrt(x * x + y * y + z * z);
+}
+
 struct BlockConstants {
   const Orbit& orbit;
   const SunEphemeris& sun;
@@ -87,7 +120,7 @@ template <bool almanac>
     b.sx[j] = sun.x, b.sy[j] = sun.y, b.sz[j] = sun.z;
     b.inv_r[j] = inv_r;
     b.fraction[j] = fraction;
-    for (int col = 0; col < 3; ++col) {
+    for (int col = 0; col < 3; ++col) {  // not store_block_matrix: GCC then leaves it scalar
       b.m[3 * col][j] = il.col[col].x;
       b.m[3 * col + 1][j] = il.col[col].y;
       b.m[3 * col + 2][j] = il.col[col].z;
@@ -170,15 +203,6 @@ struct HistoryColumns {
   float *moon_x, *moon_y, *moon_z, *moon_k;
 };
 
-// Column j of a block's 3x3 matrices (m or lb).
-[[gnu::always_inline]] inline Mat3 block_matrix(const double (&m)[9][GeometryBlock::n],
-                                                std::size_t j) {
-  Mat3 a;
-  for (int col = 0; col < 3; ++col)
-    a.col[col] = {m[3 * col][j], m[3 * col + 1][j], m[3 * col + 2][j]};
-  return a;
-}
-
 // The fast form's last passes: Flight::next's body-frame vectors and record_step's
 // conversions over steps [j0, j1); then moon_step's Moon, in a loop of its own (one loop for both
 // spills registers). The columns alias neither each other nor the block: ivdep says so, or GCC
@@ -211,19 +235,14 @@ void record_moon(const GeometryBlock& b, std::size_t j0, std::size_t j1, const H
     const Vec3 r_hat = inv_r * r;
     const Vec3 d = Vec3{b.mx[j], b.my[j], b.mz[j]} - r;
     const double sin_rho = earth_radius_m * inv_r;
-    const double to_nadir = -dot(d, r_hat);
-    // moon_step's test; & and | instead of && and || so that there is no branch.
-    const bool hidden =
-        (sin_rho >= 1.0) |
-        ((to_nadir > 0.0) & (to_nadir * to_nadir > (1.0 - sin_rho * sin_rho) * dot(d, d)));
-    const bool blank = hidden | (b.mk[j] < min_illumination);
+    const bool blank = moon_behind_earth(d, r_hat, sin_rho) | (b.mk[j] < min_illumination);
     const Vec3 d_B =
         apply_transpose(block_matrix(b.lb, j), apply_transpose(block_matrix(b.m, j), d));
     // Normalised in single precision: moon_step's operations, which normalise_moon repeats
     // over a tile in the step-by-step form.
     const auto x = static_cast<float>(d_B.x), y = static_cast<float>(d_B.y),
                z = static_cast<float>(d_B.z);
-    const float inv = 1.0f / std::sqrt(x * x + y * y + z * z);
+    const float inv = inverse_norm(x, y, z);
     h.moon_x[i] = blank ? 0.0f : x * inv;
     h.moon_y[i] = blank ? 0.0f : y * inv;
     h.moon_z[i] = blank ? 0.0f : z * inv;
@@ -355,8 +374,7 @@ void Flight::next(FlightStep& s) {
     s.state_I = {{b.rx[j], b.ry[j], b.rz[j]}, {b.vx[j], b.vy[j], b.vz[j]}};
     s.inv_r_per_m = b.inv_r[j];
     s.sun_fraction = b.fraction[j];
-    for (int col = 0; col < 3; ++col)
-      dcm_il.col[col] = {b.m[3 * col][j], b.m[3 * col + 1][j], b.m[3 * col + 2][j]};
+    dcm_il = block_matrix(b.m, j);
     sun_L = {b.lx[j], b.ly[j], b.lz[j]};
   } else {
     s.t_s = t0_s_ + static_cast<double>(k) * setup_.step_s;
@@ -498,12 +516,7 @@ std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size
       }
     }
     b.sun_pointing[j] = fixed ? 0.0 : 1.0;
-    if (fixed)
-      for (int col = 0; col < 3; ++col) {
-        b.lb[3 * col][j] = fixed->col[col].x;
-        b.lb[3 * col + 1][j] = fixed->col[col].y;
-        b.lb[3 * col + 2][j] = fixed->col[col].z;
-      }
+    if (fixed) store_block_matrix(b.lb, j, *fixed);
     const std::size_t k = at + (j - j0);
     h.eclipse[k] = eclipse ? 1 : 0;
     h.sun_can_blind[k] = (!eclipse || setup_.sun_blinding_in_eclipse) ? 1 : 0;
@@ -590,13 +603,8 @@ void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_
     s.moon_I = moon_state_I(days).r_m;
     s.moon_illumination = moon_illumination(s.moon_I, s.sun_I);
   }
-  // Behind the solid Earth (no atmosphere): angle(d, nadir) < rho, sin rho = R_E / |r|:
-  // cos(angle) > cos rho, squared for angles under 90 deg, without a root.
   const Vec3 d = s.moon_I - s.state_I.r_m;  // from the satellite: parallax
-  const double sin_rho = setup_.constants.earth_radius_m * inv_r;
-  const double to_nadir = -dot(d, r_hat);
-  s.moon_hidden = sin_rho >= 1.0 ||
-                  (to_nadir > 0.0 && to_nadir * to_nadir > (1.0 - sin_rho * sin_rho) * dot(d, d));
+  s.moon_hidden = moon_behind_earth(d, r_hat, setup_.constants.earth_radius_m * inv_r);
   if (s.moon_hidden || s.moon_illumination < setup_.moon.min_illumination) {
     s.moon_B = {};  // it cannot blind: the history holds zero (record_step)
     return;
@@ -610,7 +618,7 @@ void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_
     s.moon_B = {x, y, z};
     return;
   }
-  const float inv = 1.0f / std::sqrt(x * x + y * y + z * z);
+  const float inv = inverse_norm(x, y, z);
   s.moon_B = {x * inv, y * inv, z * inv};
 }
 

@@ -135,9 +135,7 @@ void evaluate_segment(const double (&coefficients)[14], const double* u, std::si
     k[i] = c[12] + u[i] * c[13];
   }
 }
-}  // namespace
 
-namespace {
 // segment()'s look-up at n times: x = (t - t0) / 600 s, the segment min(floor(x), last)
 // (0 where x <= 0) as a double, exactly the integer segment() converts, and u = x - it.
 STPLACE_AVX2_CLONES

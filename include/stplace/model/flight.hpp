@@ -171,10 +171,10 @@ class Flight {
   void fill_block(std::size_t k0);
   /// The history build's fast form, for flights whose attitude is a function of the step
   /// alone and the imaging draws (no slews, body rate, attitude plan or relays): a block's
-  /// steps flown in three passes, a vector one (the imaging test, the sun-pointing
-  /// attitude), the sequential mode logic, and a vector one writing the history's columns
-  /// (the Sun, nadir and the Moon in body axes), without a FlightStep per step. The same
-  /// bits as next() and record_step (tests/model/test_phase.cpp).
+  /// steps flown in passes, vector ones (the imaging test; after the sequential mode logic
+  /// and draws, the sun-pointing attitude; the Moon; the history's columns of the Sun,
+  /// nadir and the Moon in body axes), without a FlightStep per step. The same bits as
+  /// next() and record_step (tests/model/test_phase.cpp; docs/performance.md).
   bool fast_ = false;
   /// Flies steps k_ .. into h's steps [at, end), at most to the end of k_'s block;
   /// returns how many it flew.
