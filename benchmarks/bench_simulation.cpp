@@ -313,20 +313,23 @@ BENCHMARK(BM_BuildHistoryDatasheet)->DenseRange(0, 4)->Unit(benchmark::kMillisec
 
 // The history with rest-to-rest slews (2 deg/s, 0.5 deg/s^2: an agile imager) against
 // the same flight turning instantly; docs/model.md 14 asks for 8 M steps/s a core.
+// range(0): 0 instantaneous, 1 slews, 2 slews and the body rate (a tracker's rate limit).
 void BM_BuildHistorySlews(benchmark::State& state) {
   FlightSetup f = default_flight(86400);
   if (state.range(0)) f.attitude.slew = SlewLimits{2.0 * kDeg, 0.5 * kDeg};
+  f.body_rate = state.range(0) == 2;
   AttitudeHistory h;
   std::size_t replication = 0;
   for (auto _ : state) {
     build_history_into(f, replication++ % 16, h);
     benchmark::DoNotOptimize(h.sun_x.data());
   }
-  state.SetLabel(state.range(0) ? "slews" : "instantaneous");
+  const char* labels[] = {"instantaneous", "slews", "slews, body rate"};
+  state.SetLabel(labels[state.range(0)]);
   state.counters["steps_per_s"] = benchmark::Counter(
       static_cast<double>(state.iterations() * 86400), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_BuildHistorySlews)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BuildHistorySlews)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // The same placement with and without the trackers' rate limit (1 deg/s) and
 // re-acquisition (30 s) on a cached history with slews: docs/model.md 14's delivery rule on

@@ -43,6 +43,8 @@ struct GeometryBlock {
   alignas(64) double zone[n], sun_pointing[n];
   alignas(64) double lb[9][n];
   alignas(64) double mx[n], my[n], mz[n], mk[n];
+  // With the body rate: the orbit rate |r x v| / |r|^2 (rad/s) and the body rate in B.
+  alignas(64) double orbit_rate[n], wx[n], wy[n], wz[n];
 };
 
 namespace {
@@ -197,6 +199,24 @@ void sun_pointing_attitudes(GeometryBlock& b, std::size_t j0, std::size_t j1,
   }
 }
 
+// The body rate's two roots a step, out of the sequential pass (where each would wait for
+// the step before): the orbit rate before it, |omega_B| after it (Flight::next's norms).
+STPLACE_AVX2_CLONES
+void orbit_rates(GeometryBlock& b, std::size_t j0, std::size_t j1) {
+  for (std::size_t j = j0; j < j1; ++j) {
+    const Vec3 r{b.rx[j], b.ry[j], b.rz[j]}, v{b.vx[j], b.vy[j], b.vz[j]};
+    b.orbit_rate[j] = norm(cross(r, v)) * b.inv_r[j] * b.inv_r[j];
+  }
+}
+
+STPLACE_AVX2_CLONES
+void record_rates(const GeometryBlock& b, std::size_t j0, std::size_t j1, float* rate_rad_s) {
+  for (std::size_t i = 0; i < j1 - j0; ++i) {
+    const std::size_t j = j0 + i;
+    rate_rad_s[i] = static_cast<float>(norm(Vec3{b.wx[j], b.wy[j], b.wz[j]}));
+  }
+}
+
 // Where the fast form's last pass writes step j0 of the block (history columns).
 struct HistoryColumns {
   float *sun_x, *sun_y, *sun_z, *nadir_x, *nadir_y, *nadir_z, *inv_r;
@@ -294,8 +314,7 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
   }
   if (in_blocks && !direct_trigonometry && !setup.orbit_table && orbit_.circular())
     block_ = std::make_unique<GeometryBlock>();
-  fast_ = block_ && !setup.attitude.slew && !setup.body_rate && !setup.attitude_table &&
-          setup.relays.empty();
+  fast_ = block_ && !setup.attitude_table && setup.relays.empty();
   if (!setup.relays.empty())
     gmst_ = PhaseStepper(gmst_rad(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay),
                          360.98564736629 * kDeg * dt_days);
@@ -485,23 +504,22 @@ bool Flight::imaging_step(std::size_t k, bool in_slew) {
   return drew;
 }
 
-std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size_t end) {
-  if (!block_filled_ || k_ - block_k0_ >= GeometryBlock::n) fill_block(k_);
-  GeometryBlock& b = *block_;
-  const std::size_t j0 = k_ - block_k0_;
-  const std::size_t j1 = std::min(GeometryBlock::n, j0 + (end - at));
+template <bool kMotion>
+void Flight::block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, std::size_t j0,
+                         std::size_t j1, std::size_t& sun_first, std::size_t& sun_last) {
   const AttitudeProfile& profile = setup_.attitude;
-  imaging_zone(b, j0, j1, sin_min_elevation_);
-  // The sequential part: the mode, the draws, and dcm_LB where it is not sun pointing.
   const Mat3 identity;
-  std::size_t sun_first = j1, sun_last = j0;  // the span of the sun-pointing steps
+  Mat3 slewed;
   for (std::size_t j = j0; j < j1; ++j) {
+    const std::size_t k = block_k0_ + j;
     const bool eclipse = b.fraction[j] <= 0.0;
+    const bool in_slew = kMotion && profile.slew && slew_under_way(b.t_s[j]);
     AttitudeMode mode = AttitudeMode::sun_pointing;
     const Mat3* fixed = &identity;
+    bool drew = false;
     if (profile.imaging && b.zone[j] != 0.0) {
       mode = AttitudeMode::imaging;
-      imaging_step(block_k0_ + j, false);
+      drew = imaging_step(k, in_slew);
       fixed = &dcm_imaging_;
     } else {
       was_imaging_ = false;
@@ -515,13 +533,60 @@ std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size
         mode = AttitudeMode::nadir;
       }
     }
+    bool slewing = false;
+    if (kMotion && profile.slew) {  // fly_slew's rules; a sun-pointing command worked out here
+      const Vec3 sun_L{b.lx[j], b.ly[j], b.lz[j]};
+      if (k > 0 && (drew || mode != flown_mode_))
+        start_slew(b.t_s[j], fixed ? *fixed : dcm_LB_sun_pointing(sun_L, body_triad_));
+      slewing = slew_under_way(b.t_s[j]);
+      if (slewing) {
+        slewed = slew_attitude(b.t_s[j]);
+        fixed = &slewed;
+      } else {
+        slew_active_ = false;
+      }
+      // The attitude flown, for the next slew's start: the pass below works out a sun-
+      // pointing one, so until a slew needs it only its Sun direction is kept.
+      flown_sun_pointing_ = fixed == nullptr;
+      if (fixed) flown_LB_ = *fixed;
+      flown_sun_L_ = sun_L;
+      flown_mode_ = mode;
+      h.slewing[at + (j - j0)] = slewing ? 1 : 0;
+    }
+    if (kMotion && setup_.body_rate) {  // Flight::next's; sun pointing's hold counts as zero
+      Vec3 rate_B;
+      if (slewing)
+        rate_B = body_rate_B(slewed, slew_path_.axis_B(),
+                             slew_profile_.rate_at(b.t_s[j] - slew_t0_s_), b.orbit_rate[j]);
+      else if (mode != AttitudeMode::sun_pointing)
+        rate_B = body_rate_B(*fixed, {1, 0, 0}, 0.0, b.orbit_rate[j]);
+      b.wx[j] = rate_B.x, b.wy[j] = rate_B.y, b.wz[j] = rate_B.z;
+    }
     b.sun_pointing[j] = fixed ? 0.0 : 1.0;
     if (fixed) store_block_matrix(b.lb, j, *fixed);
-    const std::size_t k = at + (j - j0);
-    h.eclipse[k] = eclipse ? 1 : 0;
-    h.sun_can_blind[k] = (!eclipse || setup_.sun_blinding_in_eclipse) ? 1 : 0;
-    h.mode[k] = mode;
+    const std::size_t at_k = at + (j - j0);
+    h.eclipse[at_k] = eclipse ? 1 : 0;
+    h.sun_can_blind[at_k] = (!eclipse || setup_.sun_blinding_in_eclipse) ? 1 : 0;
+    h.mode[at_k] = mode;
   }
+}
+
+std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size_t end) {
+  if (!block_filled_ || k_ - block_k0_ >= GeometryBlock::n) fill_block(k_);
+  GeometryBlock& b = *block_;
+  const std::size_t j0 = k_ - block_k0_;
+  const std::size_t j1 = std::min(GeometryBlock::n, j0 + (end - at));
+  imaging_zone(b, j0, j1, sin_min_elevation_);
+  // The sequential part: the mode, the draws, the slews, and dcm_LB where it is not sun
+  // pointing (or where a slew flies instead); without slews or the body rate, the code it
+  // was before they joined the fast form.
+  std::size_t sun_first = j1, sun_last = j0;  // the span of the sun-pointing steps
+  if (setup_.body_rate) orbit_rates(b, j0, j1);
+  if (setup_.attitude.slew || setup_.body_rate)
+    block_modes<true>(b, h, at, j0, j1, sun_first, sun_last);
+  else
+    block_modes<false>(b, h, at, j0, j1, sun_first, sun_last);
+  if (setup_.body_rate) record_rates(b, j0, j1, h.rate_rad_s.data() + at);
   if (sun_first < j1) sun_pointing_attitudes(b, sun_first, sun_last + 1, body_triad_);
   const bool moon = setup_.moon.enabled;
   if (moon) moon_->at_many(b.t_s + j0, j1 - j0, b.mx + j0, b.my + j0, b.mz + j0, b.mk + j0);
@@ -572,18 +637,27 @@ bool Flight::slew_under_way(double t_s) const {
   return slew_active_ && t_s - slew_t0_s_ < slew_profile_.duration_s() - kSlewTolerance_s;
 }
 
+void Flight::start_slew(double t_s, const Mat3& command_LB) {
+  // From rest, from the attitude flown at the step before.
+  if (flown_sun_pointing_) flown_LB_ = dcm_LB_sun_pointing(flown_sun_L_, body_triad_);
+  flown_sun_pointing_ = false;
+  const BodyRotation turn = rotation_between(flown_LB_, command_LB);
+  slew_path_ = EigenAxisSlew(flown_LB_, turn.axis_B);
+  slew_profile_ = SlewProfile(turn.angle_rad, *setup_.attitude.slew);
+  slew_t0_s_ = t_s;
+  slew_active_ = slew_profile_.duration_s() > 0.0;
+}
+
+Mat3 Flight::slew_attitude(double t_s) const {
+  return slew_path_.at(slew_profile_.angle_at(t_s - slew_t0_s_));
+}
+
 bool Flight::fly_slew(FlightStep& s, bool command_changed, double orbit_rate_rad_s) {
-  if (command_changed) {  // from rest, from the attitude flown at the step before
-    const BodyRotation turn = rotation_between(flown_LB_, s.dcm_LB);
-    slew_path_ = EigenAxisSlew(flown_LB_, turn.axis_B);
-    slew_profile_ = SlewProfile(turn.angle_rad, *setup_.attitude.slew);
-    slew_t0_s_ = s.t_s;
-    slew_active_ = slew_profile_.duration_s() > 0.0;
-  }
+  if (command_changed) start_slew(s.t_s, s.dcm_LB);
   s.slewing = slew_under_way(s.t_s);
   if (s.slewing) {
     const double tau = s.t_s - slew_t0_s_;
-    s.dcm_LB = slew_path_.at(slew_profile_.angle_at(tau));
+    s.dcm_LB = slew_attitude(s.t_s);
     if (setup_.body_rate)
       s.rate_B =
           body_rate_B(s.dcm_LB, slew_path_.axis_B(), slew_profile_.rate_at(tau), orbit_rate_rad_s);
@@ -591,6 +665,7 @@ bool Flight::fly_slew(FlightStep& s, bool command_changed, double orbit_rate_rad
     slew_active_ = false;
   }
   flown_LB_ = s.dcm_LB;
+  flown_sun_pointing_ = false;
   flown_mode_ = s.mode;
   return s.slewing;
 }

@@ -98,10 +98,11 @@ TEST(Phase, AFlightInBlocksIsTheFlightStepByStep) {
 // the Moon) and never makes a FlightStep; recorded step by step from Flight::next it goes
 // through the per-step form. Every column of the two histories, bit for bit, over the
 // profiles and models that choose different paths (sun pointing or nadir, no imaging, both
-// Sun and shadow models, a dim-Moon limit, Sun blinding in eclipse), and in tiles whose
-// edges fall inside blocks.
+// Sun and shadow models, a dim-Moon limit, Sun blinding in eclipse, the body rate, slews
+// quick and slow: from and to sun pointing, and long enough to skip retargets), and in
+// tiles whose edges fall inside blocks.
 TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
-  for (int variant = 0; variant < 5; ++variant) {
+  for (int variant = 0; variant < 7; ++variant) {
     SCOPED_TRACE(variant);
     FlightSetup f = stplace::testing::circular_setup(500, 97.4, 40);
     f.moon.enabled = variant != 3;
@@ -112,7 +113,12 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
       f.attitude.imaging = false,
       f.moon.min_illumination = 0.15;  // a waxing crescent: dim, then not
     if (variant == 3) f.sun_model = SunModel::paper, f.sun_blinding_in_eclipse = true;
-    if (variant == 4) f.attitude.retarget_interval_s = 0, f.j2 = J2Switches{true, true, true};
+    if (variant == 4)
+      f.attitude.retarget_interval_s = 0, f.j2 = J2Switches{true, true, true}, f.body_rate = true;
+    if (variant == 5) f.attitude.slew = SlewLimits{2.0 * kDeg, 0.5 * kDeg}, f.body_rate = true;
+    if (variant == 6)
+      f.attitude.slew = SlewLimits{0.2 * kDeg, 0.01 * kDeg}, f.attitude.sun_pointing = false,
+      f.step_s = 3;
     const AttitudeHistory built = build_history(f, 2);
     AttitudeHistory stepped = allocate_history(f.steps(), f);
     Flight flight(f, 2);
@@ -128,8 +134,15 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
       }
     });
     ASSERT_EQ(at, f.steps());
-    std::size_t visible = 0, dim = 0, modes[4] = {0, 0, 0, 0};
+    std::size_t visible = 0, dim = 0, modes[4] = {0, 0, 0, 0}, slewing = 0;
     for (std::size_t k = 0; k < f.steps(); ++k) {
+      if (f.body_rate) {
+        ASSERT_EQ(built.rate_rad_s[k], stepped.rate_rad_s[k]) << k;
+      }
+      if (f.attitude.slew) {
+        ASSERT_EQ(built.slewing[k], stepped.slewing[k]) << k;
+        slewing += built.slewing[k];
+      }
       ASSERT_EQ(built.sun_x[k], stepped.sun_x[k]) << k;
       ASSERT_EQ(built.sun_y[k], stepped.sun_y[k]) << k;
       ASSERT_EQ(built.sun_z[k], stepped.sun_z[k]) << k;
@@ -160,6 +173,10 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
     EXPECT_EQ(modes[3] > 0, !f.attitude.sun_pointing);
     if (f.moon.enabled) {
       EXPECT_GT(visible, f.steps() / 20);  // the Moon is in the columns
+    }
+    if (f.attitude.slew) {  // the slews take some of the time, not all of it
+      EXPECT_GT(slewing, f.steps() / 100);
+      EXPECT_LT(slewing, f.steps() / 2);
     }
     if (variant == 2) {  // the dim-Moon limit blanks some steps, not all
       EXPECT_GT(dim, f.steps() / 10);

@@ -155,6 +155,10 @@ class Flight {
   Mat3 dcm_imaging_;
   // The slew under way (docs/model.md 14), and what the last step flew.
   Mat3 flown_LB_;  ///< the attitude flown at the previous step
+  /// The fast form (fly_block_into) leaves a sun-pointing flown_LB_ to its vector pass:
+  /// then flown_LB_ is stale and is the sun-pointing attitude of flown_sun_L_ (start_slew).
+  bool flown_sun_pointing_ = false;
+  Vec3 flown_sun_L_;
   AttitudeMode flown_mode_ = AttitudeMode::nadir;
   bool slew_active_ = false;
   double slew_t0_s_ = 0;
@@ -169,16 +173,22 @@ class Flight {
   std::size_t block_k0_ = 0;
   bool block_filled_ = false;
   void fill_block(std::size_t k0);
-  /// The history build's fast form, for flights whose attitude is a function of the step
-  /// alone and the imaging draws (no slews, body rate, attitude plan or relays): a block's
-  /// steps flown in passes, vector ones (the imaging test; after the sequential mode logic
-  /// and draws, the sun-pointing attitude; the Moon; the history's columns of the Sun,
-  /// nadir and the Moon in body axes), without a FlightStep per step. The same bits as
-  /// next() and record_step (tests/model/test_phase.cpp; docs/performance.md).
+  /// The history build's fast form, for flights whose attitude is a function of the step,
+  /// the imaging draws and the slews (no body rate, attitude plan or relays): a block's
+  /// steps flown in passes, vector ones (the imaging test; after the sequential mode logic,
+  /// draws and slews, the sun-pointing attitude; the Moon; the history's columns of the
+  /// Sun, nadir and the Moon in body axes), without a FlightStep per step. The same bits
+  /// as next() and record_step (tests/model/test_phase.cpp; docs/performance.md).
   bool fast_ = false;
   /// Flies steps k_ .. into h's steps [at, end), at most to the end of k_'s block;
   /// returns how many it flew.
   std::size_t fly_block_into(AttitudeHistory& h, std::size_t at, std::size_t end);
+  /// fly_block_into's sequential pass over block steps [j0, j1) (history steps from at):
+  /// the modes, the draws, the slews and the body rate (kMotion: either is on), and the
+  /// attitude where it is fixed; widens [sun_first, sun_last] over the sun-pointing steps.
+  template <bool kMotion>
+  void block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, std::size_t j0,
+                   std::size_t j1, std::size_t& sun_first, std::size_t& sun_last);
   /// The imaging mode's targets at step k (docs/model.md 6.1, 14: the entry draw, the
   /// retargets due, none inside a slew); returns whether it drew.
   bool imaging_step(std::size_t k, bool in_slew);
@@ -194,6 +204,11 @@ class Flight {
   /// The slew rules on step s, whose commanded attitude is in s.dcm_LB: starts a slew on
   /// a changed command, flies the one under way (s.dcm_LB, s.rate_B); returns s.slewing.
   bool fly_slew(FlightStep& s, bool command_changed, double orbit_rate_rad_s);
+  /// Starts the slew at t (s after the epoch) from the attitude flown at the step before
+  /// to command_LB (dcm_LB), at rest at both ends (docs/model.md 14).
+  void start_slew(double t_s, const Mat3& command_LB);
+  /// dcm_LB at t along the slew last started (t within it).
+  Mat3 slew_attitude(double t_s) const;
   /// The Moon of step s; r_hat and inv_r: the satellite's unit position and 1/|r|, 1/m.
   void moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_il, double days) const;
   /// The relays of step s (FlightSetup::relays): where each is, whether the Earth hides it.
