@@ -678,6 +678,7 @@ int run(int argc, char** argv) {
     for (const std::string& a : args) {
       if (a.empty() || a[0] == '-' || std::isdigit(static_cast<unsigned char>(a[0]))) continue;
       const std::string near = closest_name(a, kCommands);
+      if (g_rank > 0) return kExitInput;  // under mpirun, rank 0 says it
       std::cerr
           << "stplace: error: unknown command \"" << a << "\""
           << (near.empty() ? "" : "; did you mean " + near + "?") << " (commands: check, "
@@ -692,7 +693,7 @@ int run(int argc, char** argv) {
   } catch (const CLI::Success& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    app.exit(e);
+    if (g_rank == 0) app.exit(e);  // under mpirun, once
     return kExitInput;
   }
   try {
@@ -706,10 +707,14 @@ int run(int argc, char** argv) {
       return c.run();
     }
   } catch (const stplace::InputError& e) {
-    std::cerr << "stplace: error: " << e.what() << "\n";
+    // Under mpirun every rank reads the same input and meets the same error: rank 0 says it.
+    if (g_rank == 0) std::cerr << "stplace: error: " << e.what() << "\n";
     return kExitInput;
   } catch (const std::exception& e) {
-    std::cerr << "stplace: failure: " << e.what() << "\n";
+    // A failure may be one rank's own: each says it, with its rank when there are several.
+    std::cerr << "stplace: failure"
+              << (g_ranks > 1 ? " (rank " + std::to_string(g_rank) + ")" : std::string()) << ": "
+              << e.what() << "\n";
     return kExitFailure;
   }
   return kExitFailure;

@@ -3,7 +3,8 @@
 # than cases as on one process, and a sweep whose rank is killed mid-run completes on the
 # rerun with the same bytes again. evaluate --mpi-replications: the same JSON as one process
 # on 1, 2, 3 and more ranks than replications; optimize --mpi-replications likewise (the wall
-# time aside). Usage: test_mpi.sh STPLACE SOURCE_DIR MPIEXEC
+# time aside); bad input gets status 2 and one message. Usage: test_mpi.sh STPLACE SOURCE_DIR
+# MPIEXEC
 set -euo pipefail
 stplace="$1" source="$2" mpiexec="$3"
 sweep="$source/tests/data/sweeps/small_optimize.json"
@@ -69,6 +70,20 @@ for problem in sso500_knowledge.json agile_imager_slews.json sso500_datasheet.js
   done
   echo "evaluate --mpi-replications $problem: the same JSON on 1, 2, 3 and 20 ranks"
 done
+
+# Bad input under mpirun: exit status 2, and the message once (rank 0's), not once a rank.
+printf '{"orbit": {"altitude_km": -5}}' > "$work/bad.json"
+for command in evaluate optimize sweep; do
+  status=0
+  extra=()
+  [[ $command != sweep ]] && extra=(--mpi-replications)
+  "$mpiexec" -n 3 "$stplace" "$command" "$work/bad.json" "${extra[@]}" > /dev/null \
+    2> "$work/bad.err" || status=$?
+  test "$status" -eq 2 || { echo "FAIL: $command on bad input under mpirun: status $status"; exit 1; }
+  said=$(grep -c "stplace: error" "$work/bad.err" || true)
+  test "$said" -eq 1 || { echo "FAIL: $command: the error said $said times"; cat "$work/bad.err"; exit 1; }
+done
+echo "bad input under mpirun: status 2, the error said once"
 
 # optimize --mpi-replications: rank 0 searches, every rank counts its block of each
 # evaluation's replications and of the validation's; the same result as one process (the
