@@ -76,6 +76,11 @@ namespace {
          ((to_nadir > 0.0) & (to_nadir * to_nadir > (1.0 - sin_rho * sin_rho) * dot(d, d)));
 }
 
+// The orbit rate |r x v| / |r|^2 (rad/s): how fast L turns; r in m, v in m/s, inv_r 1/m.
+[[gnu::always_inline]] inline double orbit_rate_rad_s(Vec3 r, Vec3 v, double inv_r) {
+  return norm(cross(r, v)) * inv_r * inv_r;
+}
+
 // 1 / |(x, y, z)| in single precision: the kernels read the Moon in floats, so its root and
 // division are taken in floats too (the per-step form, the tile pass and the block pass).
 [[gnu::always_inline]] inline float inverse_norm(float x, float y, float z) {
@@ -204,8 +209,8 @@ void sun_pointing_attitudes(GeometryBlock& b, std::size_t j0, std::size_t j1,
 STPLACE_AVX2_CLONES
 void orbit_rates(GeometryBlock& b, std::size_t j0, std::size_t j1) {
   for (std::size_t j = j0; j < j1; ++j) {
-    const Vec3 r{b.rx[j], b.ry[j], b.rz[j]}, v{b.vx[j], b.vy[j], b.vz[j]};
-    b.orbit_rate[j] = norm(cross(r, v)) * b.inv_r[j] * b.inv_r[j];
+    b.orbit_rate[j] =
+        orbit_rate_rad_s({b.rx[j], b.ry[j], b.rz[j]}, {b.vx[j], b.vy[j], b.vz[j]}, b.inv_r[j]);
   }
 }
 
@@ -453,16 +458,11 @@ void Flight::next(FlightStep& s) {
   }
   s.slewing = false;
   s.rate_B = {};
-  if (profile.slew || setup_.body_rate) {
-    // The body rate only where a tracker has a rate limit (FlightSetup::body_rate).
-    const double orbit_rate =
-        setup_.body_rate ? norm(cross(s.state_I.r_m, s.state_I.v_m_s)) * inv_r * inv_r : 0.0;
-    const bool slewing =
-        profile.slew && fly_slew(s, k > 0 && (drew || s.mode != flown_mode_), orbit_rate);
-    // Holding, the body turns with L; sun pointing's hold counts as zero (docs/model.md 14).
-    if (setup_.body_rate && !slewing && s.mode != AttitudeMode::sun_pointing)
-      s.rate_B = body_rate_B(s.dcm_LB, {1, 0, 0}, 0.0, orbit_rate);
-  }
+  if (profile.slew) s.slewing = fly_slew(s, k > 0 && (drew || s.mode != flown_mode_));
+  // The body rate only where a tracker has a rate limit (FlightSetup::body_rate).
+  if (setup_.body_rate)
+    s.rate_B = flown_rate_B(s.t_s, s.dcm_LB, s.slewing, s.mode,
+                            orbit_rate_rad_s(s.state_I.r_m, s.state_I.v_m_s, inv_r));
   if (setup_.attitude_table) {
     // The mission's plan: dcm_LB = dcm_IL^T dcm_IB; its rate is the slerp interval's.
     Vec3 rate_B;
@@ -511,7 +511,7 @@ void Flight::block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, s
   const Mat3 identity;
   Mat3 slewed;
   for (std::size_t j = j0; j < j1; ++j) {
-    const std::size_t k = block_k0_ + j;
+    const std::size_t k = block_k0_ + j, at_k = at + (j - j0);  // the flight's, the history's
     const bool eclipse = b.fraction[j] <= 0.0;
     const bool in_slew = kMotion && profile.slew && slew_under_way(b.t_s[j]);
     AttitudeMode mode = AttitudeMode::sun_pointing;
@@ -551,20 +551,15 @@ void Flight::block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, s
       if (fixed) flown_LB_ = *fixed;
       flown_sun_L_ = sun_L;
       flown_mode_ = mode;
-      h.slewing[at + (j - j0)] = slewing ? 1 : 0;
+      h.slewing[at_k] = slewing ? 1 : 0;
     }
-    if (kMotion && setup_.body_rate) {  // Flight::next's; sun pointing's hold counts as zero
-      Vec3 rate_B;
-      if (slewing)
-        rate_B = body_rate_B(slewed, slew_path_.axis_B(),
-                             slew_profile_.rate_at(b.t_s[j] - slew_t0_s_), b.orbit_rate[j]);
-      else if (mode != AttitudeMode::sun_pointing)
-        rate_B = body_rate_B(*fixed, {1, 0, 0}, 0.0, b.orbit_rate[j]);
+    if (kMotion && setup_.body_rate) {  // a sun-pointing step's rate is zero: no attitude needed
+      const Vec3 rate_B =
+          flown_rate_B(b.t_s[j], fixed ? *fixed : identity, slewing, mode, b.orbit_rate[j]);
       b.wx[j] = rate_B.x, b.wy[j] = rate_B.y, b.wz[j] = rate_B.z;
     }
     b.sun_pointing[j] = fixed ? 0.0 : 1.0;
     if (fixed) store_block_matrix(b.lb, j, *fixed);
-    const std::size_t at_k = at + (j - j0);
     h.eclipse[at_k] = eclipse ? 1 : 0;
     h.sun_can_blind[at_k] = (!eclipse || setup_.sun_blinding_in_eclipse) ? 1 : 0;
     h.mode[at_k] = mode;
@@ -652,22 +647,27 @@ Mat3 Flight::slew_attitude(double t_s) const {
   return slew_path_.at(slew_profile_.angle_at(t_s - slew_t0_s_));
 }
 
-bool Flight::fly_slew(FlightStep& s, bool command_changed, double orbit_rate_rad_s) {
+bool Flight::fly_slew(FlightStep& s, bool command_changed) {
   if (command_changed) start_slew(s.t_s, s.dcm_LB);
-  s.slewing = slew_under_way(s.t_s);
-  if (s.slewing) {
-    const double tau = s.t_s - slew_t0_s_;
+  const bool slewing = slew_under_way(s.t_s);
+  if (slewing)
     s.dcm_LB = slew_attitude(s.t_s);
-    if (setup_.body_rate)
-      s.rate_B =
-          body_rate_B(s.dcm_LB, slew_path_.axis_B(), slew_profile_.rate_at(tau), orbit_rate_rad_s);
-  } else {
+  else
     slew_active_ = false;
-  }
   flown_LB_ = s.dcm_LB;
   flown_sun_pointing_ = false;
   flown_mode_ = s.mode;
-  return s.slewing;
+  return slewing;
+}
+
+Vec3 Flight::flown_rate_B(double t_s, const Mat3& dcm_LB, bool slewing, AttitudeMode mode,
+                          double orbit_rate_rad_s) const {
+  if (slewing)
+    return body_rate_B(dcm_LB, slew_path_.axis_B(), slew_profile_.rate_at(t_s - slew_t0_s_),
+                       orbit_rate_rad_s);
+  // Holding, the body turns with L; sun pointing's hold counts as zero (docs/model.md 14).
+  if (mode == AttitudeMode::sun_pointing) return {};
+  return body_rate_B(dcm_LB, {1, 0, 0}, 0.0, orbit_rate_rad_s);
 }
 
 void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_il,

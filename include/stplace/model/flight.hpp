@@ -202,8 +202,13 @@ class Flight {
   /// Whether the slew last started still turns at t (s after the epoch).
   bool slew_under_way(double t_s) const;
   /// The slew rules on step s, whose commanded attitude is in s.dcm_LB: starts a slew on
-  /// a changed command, flies the one under way (s.dcm_LB, s.rate_B); returns s.slewing.
-  bool fly_slew(FlightStep& s, bool command_changed, double orbit_rate_rad_s);
+  /// a changed command, flies the one under way (s.dcm_LB); returns whether it slews.
+  bool fly_slew(FlightStep& s, bool command_changed);
+  /// The inertial body rate in B (rad/s) of a step at t flown at dcm_LB: the slew's when
+  /// slewing, the orbit rate's while holding, zero for sun pointing's hold (docs/model.md
+  /// 14); orbit_rate_rad_s: |r x v| / |r|^2. Both forms of the flight call it.
+  Vec3 flown_rate_B(double t_s, const Mat3& dcm_LB, bool slewing, AttitudeMode mode,
+                    double orbit_rate_rad_s) const;
   /// Starts the slew at t (s after the epoch) from the attitude flown at the step before
   /// to command_LB (dcm_LB), at rest at both ends (docs/model.md 14).
   void start_slew(double t_s, const Mat3& command_LB);
