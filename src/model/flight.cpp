@@ -842,13 +842,16 @@ OrbitSummary summarize_orbit(const FlightSetup& setup) {
       std::abs(out.rates.raan_rad_s - setup.constants.sun_synchronous_rate_rad_s()) <= tolerance;
   const double d0 = setup.epoch.days_since_j2000;
   out.beta_rad = beta_angle(orbit.state_I(0.0), sun.direction_I(d0));
-  // Fractions of the first Keplerian period in the umbra and the penumbra, sampled at 1 s
-  // or finer (docs/problem-files.md): the error is at most two samples an orbit, 0.0004 for 95 min.
+  // Fractions of the first Keplerian period P in the umbra and the penumbra, sampled every
+  // second: t_j = j s, j = 0 .. N - 1, N = ceil(P / 1 s) (docs/problem-files.md), the
+  // interface's own sampling, so that an implementation of it counts the same samples.
+  // Against the continuous fractions the error is at most two samples, 0.0004 for 95 min.
   const double period = out.keplerian_period_s;
-  const auto samples = static_cast<std::size_t>(std::ceil(period / 1.0));
+  const double dt_s = 1.0;
+  const auto samples = static_cast<std::size_t>(std::ceil(period / dt_s));
   std::size_t umbra = 0, penumbra = 0;
   for (std::size_t j = 0; j < samples; ++j) {
-    const double t = period * static_cast<double>(j) / static_cast<double>(samples);
+    const double t = dt_s * static_cast<double>(j);
     const double day = d0 + t / kSecondsPerDay;
     const double nu = sun_fraction(setup.eclipse, orbit.state_I(t).r_m, sun.direction_I(day),
                                    sun.distance_au_at(day), R);

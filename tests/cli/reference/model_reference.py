@@ -3,13 +3,23 @@
 
 Written from the spec, not from the C++: explicit rotation matrices R3 R1 R3 for
 the orbit, acos angles in degrees for the tracker tests, and Python's own random
-module for the retarget draws. It checks stplace end to end:
+module for the retarget draws. The datasheet model (docs/model.md 11-13) too: the
+Moon from ERFA's eraMoon98 and eraPmat06 called through ctypes at every step (no
+sampling, no interpolation), the limb point nearest the boresight for the lit and
+the dark limb, and the conical shadow's disc overlap. It checks stplace end to end:
 
-  * deterministic cases (no retargeting): every T_rel within 0.002;
-  * Monte Carlo cases: every T_rel within 4 combined standard errors.
+  * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked and
+    Moon-blinded fraction, and at_least, within 0.002;
+  * Monte Carlo cases: every T_rel within 4 combined standard errors;
+  * `check`: the umbra and penumbra fractions of the first orbit and the Moon's
+    illuminated fraction at the epoch;
+  * `timeline`: the Moon's direction from the satellite at every step within 0.005 deg
+    of the exact one, and its hidden flag.
 
 Usage: model_reference.py STPLACE_BINARY   (exit status 0 when everything agrees)
 """
+import ctypes
+import ctypes.util
 import json
 import math
 import random
@@ -21,6 +31,47 @@ R_E = 6378.137e3
 MU = 398600.4418e9
 J2 = 1.08262668e-3
 YEAR = 365.2422
+AU = 149597870.7e3
+R_SUN = 696000e3
+
+_erfa = ctypes.CDLL(ctypes.util.find_library("erfa") or "liberfa.so.1")
+
+
+def moon_mean_of_date(n):
+    """The Moon's geocentric position (m), mean equator and equinox of date, at n days
+    after J2000 (docs/model.md 11: eraMoon98 in GCRS, rotated by eraPmat06)."""
+    pv = (ctypes.c_double * 6)()
+    P = (ctypes.c_double * 9)()
+    _erfa.eraMoon98(ctypes.c_double(2451545.0), ctypes.c_double(n), pv)
+    _erfa.eraPmat06(ctypes.c_double(2451545.0), ctypes.c_double(n), P)
+    g = [pv[i] * AU for i in range(3)]
+    return [sum(P[3 * i + j] * g[j] for j in range(3)) for i in range(3)]
+
+
+def sun_distance_au(n, model):
+    """docs/model.md 13: the almanac's Sun distance; the paper Sun is 1 au away."""
+    if model != "almanac":
+        return 1.0
+    g = math.radians(357.528 + 0.9856003 * n)
+    return 1.00014 - 0.01671 * math.cos(g) - 0.00014 * math.cos(2 * g)
+
+
+def visible_sun_fraction(r, r_sun):
+    """The conical shadow (Montenbruck and Gill 3.4.2): the visible fraction of the disc."""
+    d = [s - x for s, x in zip(r_sun, r)]
+    a = math.asin(R_SUN / math.sqrt(dot(d, d)))
+    b = math.asin(R_E / math.sqrt(dot(r, r)))
+    c = math.radians(angle_deg([-x for x in r], d))
+    if c >= a + b:
+        return 1.0
+    if c <= b - a:
+        return 0.0
+    if c <= a - b:
+        return 1 - b * b / (a * a)
+    x = (c * c + a * a - b * b) / (2 * c)
+    y = math.sqrt(max(0.0, a * a - x * x))
+    A = a * a * math.acos(x / a) + b * b * math.acos((c - x) / b) - c * y
+    return 1 - A / (math.pi * a * a)
 
 
 def days_since_j2000(y, mo, d, h=0, mi=0, s=0.0):
@@ -158,7 +209,11 @@ class Reference:
             fov = t.get("fov_deg", 20)
             s = t.get("sun_exclusion_deg", (fov + t.get("sun_margin_deg", 50)) / 2)
             x = t.get("earth_exclusion_deg", (fov + t.get("earth_margin_deg", 20)) / 2)
-            self.trackers.append((e, s, x, t.get("atmosphere_km", 0) * 1e3))
+            self.trackers.append({"e": e, "sun": s, "lit": x, "dark": t.get("earth_dark_exclusion_deg", x),
+                                  "atm": t.get("atmosphere_km", 0) * 1e3, "moon": t.get("moon_exclusion_deg"),
+                                  "moon_min": t.get("moon_min_illumination", 0.0)})
+        self.conical = m.get("eclipse", "cylindrical") == "conical"
+        self.with_moon = any(t["moon"] is not None for t in self.trackers)
 
     def sun(self, n):
         return sun_almanac(n) if self.sun_model == "almanac" else sun_paper(n, self.year)
@@ -176,13 +231,41 @@ class Reference:
         Q = matmul(matmul(transpose(R3(O)), transpose(R1(self.i))), transpose(R3(w)))
         return matvec(Q, r_pf), matvec(Q, v_pf)
 
+    def period_s(self):
+        return 2 * math.pi / math.sqrt(MU / self.a ** 3)
+
+    def shadow(self, t, r, S):
+        """(in eclipse, visible fraction of the Sun's disc) at time t, position r (m)."""
+        if self.conical:
+            n = self.n0 + t / 86400.0
+            nu = visible_sun_fraction(r, [sun_distance_au(n, self.sun_model) * AU * s for s in S])
+            return nu == 0.0, nu
+        rs = dot(r, S)
+        perp = [ri - rs * si for ri, si in zip(r, S)]
+        eclipse = rs < 0 and dot(perp, perp) < R_E * R_E
+        return eclipse, 0.0 if eclipse else 1.0
+
+    def moon(self, t, r):
+        """(unit direction from the satellite, inertial; hidden behind the Earth;
+        illuminated fraction) at time t (docs/model.md 11)."""
+        n = self.n0 + t / 86400.0
+        moon_I = moon_mean_of_date(n)
+        m = unit([a - b for a, b in zip(moon_I, r)])
+        hidden = angle_deg(m, [-x for x in r]) < math.degrees(math.asin(R_E / math.sqrt(dot(r, r))))
+        illumination = (1 - math.cos(math.radians(angle_deg(moon_I, self.sun(n))))) / 2
+        return m, hidden, illumination
+
     def run(self, rng_seed):
-        """Per-tracker lists of per-replication T_rel."""
-        results = [[] for _ in self.trackers]
+        """Per-tracker lists of per-replication fractions: T_rel, Sun-blinded,
+        Earth-blocked, Moon-blinded; and per replication the at-least fractions."""
+        results = [{"t_rel": [], "sun": [], "earth": [], "moon": []} for _ in self.trackers]
+        at_least = []
         rng = random.Random(rng_seed)
         for rep in range(self.R):
             t0 = rep * self.spread * 86400.0 / self.R
-            sky = [0] * len(self.trackers)
+            T = len(self.trackers)
+            sky, sun_n, earth_n, moon_n = [0] * T, [0] * T, [0] * T, [0] * T
+            covered = [0] * T
             was_imaging = False
             entry_k = 0
             j = 0
@@ -192,9 +275,7 @@ class Reference:
                 S = self.sun(self.n0 + t / 86400.0)
                 r, v = self.state(t)
                 rn = math.sqrt(dot(r, r))
-                rs = dot(r, S)
-                perp = [ri - rs * si for ri, si in zip(r, S)]
-                eclipse = rs < 0 and dot(perp, perp) < R_E * R_E
+                eclipse, _ = self.shadow(t, r, S)
                 z = [-x / rn for x in r]
                 y = [-x for x in unit(cross(r, v))]
                 x = cross(y, z)
@@ -237,15 +318,54 @@ class Reference:
                         C = matmul(triad(S_L, xl), transpose(triad(self.panel, self.secondary)))
                 S_B = matvec(transpose(C), S_L)
                 N_B = matvec(transpose(C), [0, 0, 1])
-                for ti, (e, s, xtra, atm) in enumerate(self.trackers):
-                    sun_blind = angle_deg(e, S_B) <= s and (not eclipse or self.blind_in_eclipse)
-                    rho_e = math.degrees(math.asin(min(1.0, (R_E + atm) / rn)))
-                    earth = angle_deg(e, N_B) < rho_e + xtra
-                    if not sun_blind and not earth:
+                if self.with_moon:
+                    m_I, moon_hidden, moon_k = self.moon(t, r)
+                    M_B = matvec(transpose(C), [dot(x, m_I), dot(y, m_I), dot(z, m_I)])
+                c_k = 0
+                for ti, tr in enumerate(self.trackers):
+                    e = tr["e"]
+                    sun_blind = angle_deg(e, S_B) <= tr["sun"] and (not eclipse or self.blind_in_eclipse)
+                    R_a = R_E + tr["atm"]
+                    rho_e = math.degrees(math.asin(min(1.0, R_a / rn)))
+                    # The limb point nearest e: P = -R_a n + d u (docs/model.md 12).
+                    en = dot(e, N_B)
+                    across = [a - en * b for a, b in zip(e, N_B)]
+                    lit = True
+                    if math.sqrt(dot(across, across)) >= 1e-12:
+                        u = unit(across)
+                        d = math.sqrt(max(0.0, rn * rn - R_a * R_a))
+                        P = [-R_a * a + d * b for a, b in zip(N_B, u)]
+                        lit = dot(P, S_B) > 0
+                    earth = angle_deg(e, N_B) < rho_e + (tr["lit"] if lit else tr["dark"])
+                    moon_blind = (tr["moon"] is not None and not moon_hidden and moon_k >= tr["moon_min"]
+                                  and angle_deg(e, M_B) <= tr["moon"])
+                    sun_n[ti] += sun_blind
+                    earth_n[ti] += earth
+                    moon_n[ti] += moon_blind
+                    if not sun_blind and not earth and not moon_blind:
                         sky[ti] += 1
-            for ti in range(len(self.trackers)):
-                results[ti].append(sky[ti] / self.K)
-        return results
+                        c_k += 1
+                for m in range(c_k):
+                    covered[m] += 1
+            for ti in range(T):
+                results[ti]["t_rel"].append(sky[ti] / self.K)
+                results[ti]["sun"].append(sun_n[ti] / self.K)
+                results[ti]["earth"].append(earth_n[ti] / self.K)
+                results[ti]["moon"].append(moon_n[ti] / self.K)
+            at_least.append([c / self.K for c in covered])
+        return results, at_least
+
+    def first_orbit_shadow(self):
+        """Umbra and penumbra fractions of one Keplerian period from the epoch at 1 s."""
+        P = self.period_s()
+        N = math.ceil(P)
+        umbra = penumbra = 0
+        for j in range(N):
+            r, _ = self.state(float(j))
+            _, nu = self.shadow(float(j), r, self.sun(self.n0 + j / 86400.0))
+            umbra += nu == 0.0
+            penumbra += 0.0 < nu < 1.0
+        return umbra / N, penumbra / N
 
 
 def mean_se(values):
@@ -287,6 +407,52 @@ CASES = [
         "attitude": {"imaging": {"max_off_nadir_deg": 0}, "sun_pointing": {"enabled": False}},
         "trackers": [{"az_deg": 90, "el_deg": 30, "sun_exclusion_deg": 50}, {"az_deg": -90, "el_deg": 30},
                      {"az_deg": 0, "el_deg": 0}]}, True),
+    # The datasheet model (docs/model.md 11-13). Full Moons at 2026-03-03 and 2026-08-28
+    # (both total lunar eclipses), a new Moon at 2026-02-17 (an annular solar eclipse).
+    ("Moon, lit and dark limb, conical: nadir-only polar at full Moon", {
+        "epoch": "2026-03-02T12:00:00Z",
+        "orbit": {"perigee_altitude_km": 600, "inclination_deg": 90, "raan_deg": 200},
+        "models": {"eclipse": "conical"},
+        "simulation": {"duration_s": 172800, "step_s": 30, "replications": 1},
+        "attitude": {"imaging": {"enabled": False}, "sun_pointing": {"enabled": False}},
+        "trackers": [{"az_deg": 0, "el_deg": -5, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 5},
+                     {"az_deg": 90, "el_deg": 0, "moon_exclusion_deg": 30, "earth_exclusion_deg": 24,
+                      "earth_dark_exclusion_deg": 2, "atmosphere_km": 60},
+                     {"az_deg": -90, "el_deg": 10, "moon_exclusion_deg": 40, "moon_min_illumination": 0.5,
+                      "sun_exclusion_deg": 45},
+                     {"az_deg": 180, "el_deg": -8, "earth_dark_exclusion_deg": 0}]}, True),
+    ("Moon, dark limb, conical: SSO sun pointing and imaging at full Moon", {
+        "epoch": "2026-08-27T18:00:00Z",
+        "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
+        "models": {"eclipse": "conical"},
+        "simulation": {"duration_s": 86400, "step_s": 20, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0}},
+        "trackers": [{"az_deg": -90, "el_deg": 20, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 8},
+                     {"az_deg": 150, "el_deg": 10, "moon_exclusion_deg": 20, "earth_exclusion_deg": 30,
+                      "earth_dark_exclusion_deg": 10},
+                     {"az_deg": 30, "el_deg": -10, "moon_exclusion_deg": 35, "earth_exclusion_deg": 20,
+                      "earth_dark_exclusion_deg": 5, "atmosphere_km": 40}]}, True),
+    ("Moon at new Moon, dark limb, conical: elliptical, paper Sun", {
+        "preset": "paper",
+        "epoch": "2026-02-16T00:00:00Z",
+        "orbit": {"perigee_altitude_km": 400, "apogee_altitude_km": 2000, "inclination_deg": 63.4,
+                  "raan_deg": 120, "arg_perigee_deg": 270},
+        "models": {"eclipse": "conical"},
+        "simulation": {"duration_s": 172800, "step_s": 30, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0}, "sun_pointing": {"enabled": False}},
+        "trackers": [{"az_deg": 0, "el_deg": 0, "moon_exclusion_deg": 30, "earth_dark_exclusion_deg": 3},
+                     {"az_deg": 0, "el_deg": 0, "moon_exclusion_deg": 30, "moon_min_illumination": 0.02,
+                      "earth_dark_exclusion_deg": 3},
+                     {"az_deg": 200, "el_deg": 5, "moon_exclusion_deg": 15, "earth_exclusion_deg": 35,
+                      "earth_dark_exclusion_deg": 15}]}, True),
+    ("Moon and dark limb, retargeting Monte Carlo", {
+        "epoch": "2026-03-01T00:00:00Z",
+        "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
+        "simulation": {"duration_s": 21600, "step_s": 20, "replications": 12, "epoch_spread_days": 6},
+        "attitude": {"imaging": {"max_off_nadir_deg": 30, "retarget_interval_s": 60}},
+        "trackers": [{"az_deg": -90, "el_deg": 20, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 5},
+                     {"az_deg": 180, "el_deg": 15, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 5}]},
+     False),
     ("retargeting Monte Carlo, spread over a year", {
         "orbit": {"perigee_altitude_km": 420, "inclination_deg": 51.6},
         "simulation": {"duration_s": 21600, "step_s": 20, "replications": 16, "epoch_spread_days": 365},
@@ -295,28 +461,103 @@ CASES = [
 ]
 
 
+def evaluate_case(binary, name, problem, deterministic):
+    """The number of disagreements between stplace's `evaluate` and the reference."""
+    with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
+        json.dump(problem, f)
+        path = f.name
+    out = subprocess.run([binary, "evaluate", "--json", path], capture_output=True, text=True, check=True)
+    ours = json.loads(out.stdout)
+    ref, ref_at_least = Reference(problem).run(rng_seed=12345)
+    failures = 0
+    for ti, t in enumerate(ours["trackers"]):
+        if deterministic:
+            keys = [("t_rel", "t_rel"), ("sun_blinded", "sun"), ("earth_blocked", "earth")]
+            if "moon_blinded" in t:
+                keys.append(("moon_blinded", "moon"))
+            for key, rkey in keys:
+                m = ref[ti][rkey][0]
+                ok = abs(t[key] - m) <= 0.002
+                print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']} {key}: reference {m:.5f}, stplace {t[key]:.5f}")
+                failures += not ok
+        else:
+            m, se = mean_se(ref[ti]["t_rel"])
+            combined = math.hypot(se, t["t_rel_se"] or 0.0)
+            ok = abs(t["t_rel"] - m) <= 4 * combined
+            print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']}: reference {m:.5f} +- {se:.5f}, "
+                  f"stplace {t['t_rel']:.5f} +- {t['t_rel_se']:.5f}")
+            failures += not ok
+    if deterministic:
+        for m, value in enumerate(ours["joint"]["at_least"]):
+            r = ref_at_least[0][m]
+            ok = abs(value - r) <= 0.002
+            print(f"{'ok  ' if ok else 'FAIL'} {name}, at least {m + 1}: reference {r:.5f}, stplace {value:.5f}")
+            failures += not ok
+    return failures, path
+
+
+def check_case(binary, name, problem, path):
+    """`check`: the first orbit's umbra and penumbra (conical) and the Moon's illumination."""
+    out = subprocess.run([binary, "check", "--json", path], capture_output=True, text=True, check=True)
+    ours = json.loads(out.stdout)
+    ref = Reference(problem)
+    failures = 0
+    if ref.conical:
+        umbra, penumbra = ref.first_orbit_shadow()
+        # One second of the orbit is 1 / N; the fractions may differ by a sample or two.
+        tol = 2.5 / math.ceil(ref.period_s())
+        for key, r in (("umbra_fraction", umbra), ("penumbra_fraction", penumbra)):
+            ok = abs(ours[key] - r) <= tol
+            print(f"{'ok  ' if ok else 'FAIL'} {name}, check {key}: reference {r:.6f}, stplace {ours[key]:.6f}")
+            failures += not ok
+    if ref.with_moon:
+        _, _, k = ref.moon(0.0, ref.state(0.0)[0])
+        ok = abs(ours["moon_illumination"] - k) <= 1e-6
+        print(f"{'ok  ' if ok else 'FAIL'} {name}, check moon_illumination: reference {k:.6f}, "
+              f"stplace {ours['moon_illumination']:.6f}")
+        failures += not ok
+    return failures
+
+
+def timeline_case(binary, name, problem, path):
+    """`timeline`: the Moon from the satellite (inertial unit vector) at every step within
+    0.005 deg of the exact direction (stplace interpolates between exact positions), and
+    the hidden flag wherever the Moon is not within 0.01 deg of the Earth's limb."""
+    out = subprocess.run([binary, "timeline", path], capture_output=True, text=True, check=True)
+    lines = out.stdout.strip().splitlines()
+    head = lines[0].split(",")
+    col = {k: i for i, k in enumerate(head)}
+    ref = Reference(problem)
+    worst, flags_wrong = 0.0, 0
+    for line in lines[1:]:
+        v = line.split(",")
+        t = float(v[col["t_s"]])
+        r, _ = ref.state(t)
+        m, hidden, _ = ref.moon(t, r)
+        ours = [float(v[col[k]]) for k in ("moon_x", "moon_y", "moon_z")]
+        worst = max(worst, angle_deg(m, ours))
+        margin = angle_deg(m, [-x for x in r]) - math.degrees(math.asin(R_E / math.sqrt(dot(r, r))))
+        if abs(margin) > 0.01 and int(v[col["moon_hidden"]]) != int(hidden):
+            flags_wrong += 1
+    # The CSV prints nine decimals: about 1e-7 deg of rounding.
+    ok = worst <= 0.005 and flags_wrong == 0
+    print(f"{'ok  ' if ok else 'FAIL'} {name}, timeline Moon: worst {worst:.2e} deg from the exact direction "
+          f"over {len(lines) - 1} steps, {flags_wrong} hidden flags wrong")
+    return 0 if ok else 1
+
+
 def main():
     binary = sys.argv[1]
-    failures = 0
+    failures = checks = 0
     for name, problem, deterministic in CASES:
-        with tempfile.NamedTemporaryFile("w", suffix=".json", delete=False) as f:
-            json.dump(problem, f)
-            path = f.name
-        out = subprocess.run([binary, "evaluate", "--json", path], capture_output=True, text=True, check=True)
-        ours = json.loads(out.stdout)
-        ref = Reference(problem).run(rng_seed=12345)
-        for ti, t in enumerate(ours["trackers"]):
-            m, se = mean_se(ref[ti])
-            if deterministic:
-                ok = abs(t["t_rel"] - m) <= 0.002
-                detail = f"reference {m:.5f}, stplace {t['t_rel']:.5f}"
-            else:
-                combined = math.hypot(se, t["t_rel_se"] or 0.0)
-                ok = abs(t["t_rel"] - m) <= 4 * combined
-                detail = f"reference {m:.5f} +- {se:.5f}, stplace {t['t_rel']:.5f} +- {t['t_rel_se']:.5f}"
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']}: {detail}")
-            failures += not ok
-    print(f"{sum(len(c[1]['trackers']) for c in CASES) - failures} passed, {failures} failed")
+        f, path = evaluate_case(binary, name, problem, deterministic)
+        failures += f
+        checks += len(problem["trackers"]) * (5 if deterministic else 1)
+        if Reference(problem).conical or Reference(problem).with_moon:
+            failures += check_case(binary, name, problem, path)
+        if Reference(problem).with_moon:
+            failures += timeline_case(binary, name, problem, path)
+    print(f"{failures} failed")
     return 1 if failures else 0
 
 
