@@ -9,7 +9,8 @@ sampling, no interpolation), the limb point nearest the boresight for the lit an
 the dark limb, and the conical shadow's disc overlap. It checks stplace end to end:
 
   * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked and
-    Moon-blinded fraction, and at_least, within 0.002;
+    Moon-blinded fraction, and at_least, within 0.002; the outages (count, longest,
+    mean) for every m;
   * Monte Carlo cases: every T_rel within 4 combined standard errors;
   * `check`: the umbra and penumbra fractions of the first orbit and the Moon's
     illuminated fraction at the epoch;
@@ -266,6 +267,8 @@ class Reference:
             T = len(self.trackers)
             sky, sun_n, earth_n, moon_n = [0] * T, [0] * T, [0] * T, [0] * T
             covered = [0] * T
+            runs = [[] for _ in range(T)]  # per m - 1: the outage runs' lengths in steps
+            open_run = [0] * T
             was_imaging = False
             entry_k = 0
             j = 0
@@ -345,14 +348,25 @@ class Reference:
                     if not sun_blind and not earth and not moon_blind:
                         sky[ti] += 1
                         c_k += 1
-                for m in range(c_k):
-                    covered[m] += 1
+                for m in range(T):
+                    if c_k > m:
+                        covered[m] += 1
+                        if open_run[m]:
+                            runs[m].append(open_run[m])
+                        open_run[m] = 0
+                    else:
+                        open_run[m] += 1
             for ti in range(T):
                 results[ti]["t_rel"].append(sky[ti] / self.K)
                 results[ti]["sun"].append(sun_n[ti] / self.K)
                 results[ti]["earth"].append(earth_n[ti] / self.K)
                 results[ti]["moon"].append(moon_n[ti] / self.K)
+            for m in range(T):  # a run cut by the window's end counts
+                if open_run[m]:
+                    runs[m].append(open_run[m])
             at_least.append([c / self.K for c in covered])
+            self.outages = [{"m": m + 1, "count": len(r), "longest_s": max(r, default=0) * self.step,
+                             "mean_s": sum(r) * self.step / len(r) if r else 0.0} for m, r in enumerate(runs)]
         return results, at_least
 
     def first_orbit_shadow(self):
@@ -468,7 +482,8 @@ def evaluate_case(binary, name, problem, deterministic):
         path = f.name
     out = subprocess.run([binary, "evaluate", "--json", path], capture_output=True, text=True, check=True)
     ours = json.loads(out.stdout)
-    ref, ref_at_least = Reference(problem).run(rng_seed=12345)
+    reference = Reference(problem)
+    ref, ref_at_least = reference.run(rng_seed=12345)
     failures = 0
     for ti, t in enumerate(ours["trackers"]):
         if deterministic:
@@ -492,6 +507,17 @@ def evaluate_case(binary, name, problem, deterministic):
             r = ref_at_least[0][m]
             ok = abs(value - r) <= 0.002
             print(f"{'ok  ' if ok else 'FAIL'} {name}, at least {m + 1}: reference {r:.5f}, stplace {value:.5f}")
+            failures += not ok
+        # The outages of one replication: the same runs, so the same counts and lengths
+        # but for a run or two whose edge step decides differently (0.002 of the steps).
+        slack = 0.002 * reference.K
+        for o, r in zip(ours["joint"]["outages"], reference.outages):
+            ok = (abs(o["count"] - r["count"]) <= max(2, 0.02 * r["count"])
+                  and abs(o["longest_s"] - r["longest_s"]) <= slack * reference.step
+                  and abs(o["mean_s"] - r["mean_s"]) <= max(1e-9, 0.02 * r["mean_s"]))
+            print(f"{'ok  ' if ok else 'FAIL'} {name}, outages m={o['m']}: reference {r['count']} runs, longest "
+                  f"{r['longest_s']:.0f} s, mean {r['mean_s']:.1f} s; stplace {o['count']}, {o['longest_s']:.0f} s, "
+                  f"{o['mean_s']:.1f} s")
             failures += not ok
     return failures, path
 
