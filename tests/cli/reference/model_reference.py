@@ -6,11 +6,14 @@ the orbit, acos angles in degrees for the tracker tests, and Python's own random
 module for the retarget draws. The datasheet model (docs/model.md 11-13) too: the
 Moon from ERFA's eraMoon98 and eraPmat06 called through ctypes at every step (no
 sampling, no interpolation), the limb point nearest the boresight for the lit and
-the dark limb, and the conical shadow's disc overlap. It checks stplace end to end:
+the dark limb, and the conical shadow's disc overlap; and section 14: rest-to-rest
+eigen-axis slews (the axis and angle from the relative rotation's quaternion,
+Rodrigues' formula along the bang-coast-bang profile), the inertial body rate, the
+trackers' rate limit and re-acquisition. It checks stplace end to end:
 
-  * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked and
-    Moon-blinded fraction, and at_least, within 0.002; the outages (count, longest,
-    mean) for every m;
+  * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked,
+    Moon-blinded and rate-limited fraction, and at_least, within 0.002; the outages
+    (count, longest, mean) for every m;
   * Monte Carlo cases: every T_rel within 4 combined standard errors;
   * `check`: the umbra and penumbra fractions of the first orbit and the Moon's
     illuminated fraction at the epoch;
@@ -133,6 +136,39 @@ def R3(x):
     return [[c, s, 0], [-s, c, 0], [0, 0, 1]]
 
 
+def axis_angle(R):
+    """The unit axis and angle in [0, pi] of the rotation matrix R (via its quaternion)."""
+    tr = R[0][0] + R[1][1] + R[2][2]
+    cands = [tr, R[0][0], R[1][1], R[2][2]]
+    i = cands.index(max(cands))
+    if i == 0:
+        w = math.sqrt(1 + tr) / 2
+        q = [w, (R[2][1] - R[1][2]) / (4 * w), (R[0][2] - R[2][0]) / (4 * w), (R[1][0] - R[0][1]) / (4 * w)]
+    else:
+        a, b, c = i - 1, i % 3, (i + 1) % 3
+        x = math.sqrt(1 + 2 * R[a][a] - tr) / 2
+        q = [0.0] * 4
+        q[1 + a] = x
+        q[1 + b] = (R[b][a] + R[a][b]) / (4 * x)
+        q[1 + c] = (R[c][a] + R[a][c]) / (4 * x)
+        q[0] = (R[c][b] - R[b][c]) / (4 * x)
+    if q[0] < 0:
+        q = [-x for x in q]
+    vn = math.sqrt(q[1] ** 2 + q[2] ** 2 + q[3] ** 2)
+    if vn < 1e-15:
+        return [1.0, 0.0, 0.0], 0.0
+    return [x / vn for x in q[1:]], 2 * math.atan2(vn, q[0])
+
+
+def rotation(axis, theta):
+    """Rodrigues: the active rotation by theta about the unit axis."""
+    c, s_ = math.cos(theta), math.sin(theta)
+    x, y, z = axis
+    K = [[0, -z, y], [z, 0, -x], [-y, x, 0]]
+    K2 = matmul(K, K)
+    return [[(1 if i == j else 0) + s_ * K[i][j] + (1 - c) * K2[i][j] for j in range(3)] for i in range(3)]
+
+
 def angle_deg(a, b):
     return math.degrees(math.acos(max(-1.0, min(1.0, dot(unit(a), unit(b))))))
 
@@ -196,6 +232,8 @@ class Reference:
         self.hmin = math.radians(im.get("min_sun_elevation_deg", 10))
         self.rho = math.radians(im.get("max_off_nadir_deg", 30))
         self.interval = im.get("retarget_interval_s", 60)
+        slew = att.get("slew")
+        self.slew = (math.radians(slew["max_rate_deg_s"]), math.radians(slew["max_accel_deg_s2"])) if slew else None
         sp = att.get("sun_pointing", {})
         self.sun_pointing = sp.get("enabled", True)
         self.panel = unit(sp.get("panel_normal_body", [0, 0, -1]))
@@ -212,7 +250,9 @@ class Reference:
             x = t.get("earth_exclusion_deg", (fov + t.get("earth_margin_deg", 20)) / 2)
             self.trackers.append({"e": e, "sun": s, "lit": x, "dark": t.get("earth_dark_exclusion_deg", x),
                                   "atm": t.get("atmosphere_km", 0) * 1e3, "moon": t.get("moon_exclusion_deg"),
-                                  "moon_min": t.get("moon_min_illumination", 0.0)})
+                                  "moon_min": t.get("moon_min_illumination", 0.0),
+                                  "max_rate": math.radians(t["max_rate_deg_s"]) if "max_rate_deg_s" in t else None,
+                                  "reacq": t.get("reacquisition_s", 0.0)})
         self.conical = m.get("eclipse", "cylindrical") == "conical"
         self.with_moon = any(t["moon"] is not None for t in self.trackers)
 
@@ -259,7 +299,7 @@ class Reference:
     def run(self, rng_seed):
         """Per-tracker lists of per-replication fractions: T_rel, Sun-blinded,
         Earth-blocked, Moon-blinded; and per replication the at-least fractions."""
-        results = [{"t_rel": [], "sun": [], "earth": [], "moon": []} for _ in self.trackers]
+        results = [{"t_rel": [], "sun": [], "earth": [], "moon": [], "rate": []} for _ in self.trackers]
         at_least = []
         rng = random.Random(rng_seed)
         for rep in range(self.R):
@@ -269,10 +309,16 @@ class Reference:
             covered = [0] * T
             runs = [[] for _ in range(T)]  # per m - 1: the outage runs' lengths in steps
             open_run = [0] * T
+            rate_n = [0] * T
+            # Steps since each tracker last failed (sky and rate limit); the steps before
+            # the replication count as clear (docs/model.md 14).
+            clear_run = [10 ** 9] * T
             was_imaging = False
             entry_k = 0
             j = 0
-            C_LB = None
+            mode_prev = None
+            C_prev = None  # the attitude flown at the previous step
+            slew_state = None  # (t_k0, C_0, axis, phi, T)
             for k in range(self.K):
                 t = t0 + k * self.step
                 S = self.sun(self.n0 + t / 86400.0)
@@ -283,13 +329,18 @@ class Reference:
                 y = [-x for x in unit(cross(r, v))]
                 x = cross(y, z)
                 S_L = [dot(x, S), dot(y, S), dot(z, S)]
+                slewing_now = slew_state is not None and t - slew_state[0] < slew_state[4] - 1e-9
+                drew = False
                 if self.imaging and dot(unit(r), S) >= math.sin(self.hmin):
+                    mode = "imaging"
                     draw = False
                     if not was_imaging:
                         entry_k, j, draw = k, 1, True
                     elif self.interval > 0 and (k - entry_k) * self.step >= j * self.interval - 1e-6:
-                        draw = True
+                        # A periodic draw that falls inside a slew is skipped (no random numbers).
+                        draw = not slewing_now
                         j = int(math.floor(((k - entry_k) * self.step + 1e-6) / self.interval)) + 1
+                    drew = draw
                     if draw:
                         if self.rho == 0:
                             th = ga = 0.0
@@ -307,6 +358,7 @@ class Reference:
                     C = C_img
                 else:
                     was_imaging = False
+                    mode = "eclipse" if eclipse else ("sun_pointing" if self.sun_pointing else "nadir")
                     if eclipse or not self.sun_pointing:
                         C = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
                     else:
@@ -319,6 +371,23 @@ class Reference:
                             a3 = unit(cross(a1, cross(a1, w)))
                             return [[a1[i], a2[i], a3[i]] for i in range(3)]
                         C = matmul(triad(S_L, xl), transpose(triad(self.panel, self.secondary)))
+                # Section 14: C is the commanded attitude C*_k; a draw or a change of mode starts
+                # a rest-to-rest eigen-axis slew from the attitude flown at k - 1.
+                h_norm = math.sqrt(dot(cross(r, v), cross(r, v)))
+                w_LI = [0.0, -h_norm / (rn * rn), 0.0]
+                rate = None
+                if self.slew is not None:
+                    if k > 0 and (drew or mode != mode_prev):
+                        slew_state = self.start_slew(t, C_prev, C)
+                    if slew_state is not None and t - slew_state[0] < slew_state[4] - 1e-9:
+                        t0s, C0, axis, phi, Ts = slew_state
+                        theta, theta_dot = self.profile(t - t0s, phi, Ts)
+                        C = matmul(C0, rotation(axis, theta))
+                        rate = [theta_dot * a + b for a, b in zip(axis, matvec(transpose(C), w_LI))]
+                if rate is None:  # holding: the orbit rate, zero in sun pointing
+                    rate = [0.0, 0.0, 0.0] if mode == "sun_pointing" else matvec(transpose(C), w_LI)
+                rate_norm = math.sqrt(dot(rate, rate))
+                mode_prev, C_prev = mode, C
                 S_B = matvec(transpose(C), S_L)
                 N_B = matvec(transpose(C), [0, 0, 1])
                 if self.with_moon:
@@ -345,7 +414,12 @@ class Reference:
                     sun_n[ti] += sun_blind
                     earth_n[ti] += earth
                     moon_n[ti] += moon_blind
-                    if not sun_blind and not earth and not moon_blind:
+                    over = tr["max_rate"] is not None and rate_norm > tr["max_rate"]
+                    rate_n[ti] += over
+                    clear = not sun_blind and not earth and not moon_blind and not over
+                    clear_run[ti] = clear_run[ti] + 1 if clear else 0
+                    c_needed = math.ceil(tr["reacq"] / self.step - 1e-9) if tr["reacq"] > 0 else 0
+                    if clear and clear_run[ti] >= c_needed + 1:
                         sky[ti] += 1
                         c_k += 1
                 for m in range(T):
@@ -361,6 +435,7 @@ class Reference:
                 results[ti]["sun"].append(sun_n[ti] / self.K)
                 results[ti]["earth"].append(earth_n[ti] / self.K)
                 results[ti]["moon"].append(moon_n[ti] / self.K)
+                results[ti]["rate"].append(rate_n[ti] / self.K)
             for m in range(T):  # a run cut by the window's end counts
                 if open_run[m]:
                     runs[m].append(open_run[m])
@@ -368,6 +443,29 @@ class Reference:
             self.outages = [{"m": m + 1, "count": len(r), "longest_s": max(r, default=0) * self.step,
                              "mean_s": sum(r) * self.step / len(r) if r else 0.0} for m, r in enumerate(runs)]
         return results, at_least
+
+    def start_slew(self, t, C0, CT):
+        """(t_k0, C_0, unit axis in body axes, angle phi, duration T) of the slew C0 -> CT."""
+        axis, phi = axis_angle(matmul(transpose(C0), CT))
+        w, al = self.slew
+        if phi >= w * w / al:
+            Ts = phi / w + w / al
+        else:
+            Ts = 2 * math.sqrt(phi / al)
+        return (t, C0, axis, phi, Ts)
+
+    def profile(self, tau, phi, Ts):
+        """Bang-coast-bang: the angle turned after tau seconds and its rate."""
+        w, al = self.slew
+        if phi >= w * w / al:
+            ta = w / al
+            if tau < ta:
+                return 0.5 * al * tau * tau, al * tau
+            if tau < Ts - ta:
+                return 0.5 * al * ta * ta + w * (tau - ta), w
+        elif tau < Ts / 2:
+            return 0.5 * al * tau * tau, al * tau
+        return phi - 0.5 * al * (Ts - tau) ** 2, al * (Ts - tau)
 
     def first_orbit_shadow(self):
         """Umbra and penumbra fractions of one Keplerian period from the epoch at 1 s."""
@@ -467,6 +565,32 @@ CASES = [
         "trackers": [{"az_deg": -90, "el_deg": 20, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 5},
                      {"az_deg": 180, "el_deg": 15, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 5}]},
      False),
+    # Slews and the trackers' rate limit (docs/model.md 14).
+    ("slews, rate limits, re-acquisition: SSO sun pointing and imaging", {
+        "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
+        "simulation": {"duration_s": 86400, "step_s": 5, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0, "retarget_interval_s": 60},
+                     "slew": {"max_rate_deg_s": 1.0, "max_accel_deg_s2": 0.05}},
+        "trackers": [{"az_deg": -90, "el_deg": 20, "max_rate_deg_s": 0.5, "reacquisition_s": 30},
+                     {"az_deg": 150, "el_deg": 30, "max_rate_deg_s": 0.2},
+                     {"az_deg": 30, "el_deg": 50, "reacquisition_s": 62, "sun_exclusion_deg": 45}]}, True),
+    ("slews, the orbit rate against a tight limit: polar, sun pointing and eclipse", {
+        "epoch": "2026-06-21T00:00:00Z",
+        "orbit": {"perigee_altitude_km": 700, "inclination_deg": 90, "raan_deg": 80},
+        "simulation": {"duration_s": 43200, "step_s": 4, "replications": 1},
+        "attitude": {"imaging": {"enabled": False},
+                     "sun_pointing": {"panel_normal_body": [0, 1, 0], "secondary_body": [0, 0, 1]},
+                     "slew": {"max_rate_deg_s": 0.5, "max_accel_deg_s2": 0.01}},
+        "trackers": [{"az_deg": 0, "el_deg": 60, "max_rate_deg_s": 0.05, "reacquisition_s": 20},
+                     {"az_deg": 180, "el_deg": 10, "max_rate_deg_s": 0.3},
+                     {"az_deg": 90, "el_deg": 40}]}, True),
+    ("slews and a rate limit, retargeting Monte Carlo", {
+        "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
+        "simulation": {"duration_s": 21600, "step_s": 5, "replications": 12, "epoch_spread_days": 30},
+        "attitude": {"imaging": {"max_off_nadir_deg": 30, "retarget_interval_s": 90},
+                     "slew": {"max_rate_deg_s": 1.5, "max_accel_deg_s2": 0.2}},
+        "trackers": [{"az_deg": -90, "el_deg": 25, "max_rate_deg_s": 1.0, "reacquisition_s": 20},
+                     {"az_deg": 180, "el_deg": 20}]}, False),
     ("retargeting Monte Carlo, spread over a year", {
         "orbit": {"perigee_altitude_km": 420, "inclination_deg": 51.6},
         "simulation": {"duration_s": 21600, "step_s": 20, "replications": 16, "epoch_spread_days": 365},
@@ -490,6 +614,8 @@ def evaluate_case(binary, name, problem, deterministic):
             keys = [("t_rel", "t_rel"), ("sun_blinded", "sun"), ("earth_blocked", "earth")]
             if "moon_blinded" in t:
                 keys.append(("moon_blinded", "moon"))
+            if "rate_limited" in t:
+                keys.append(("rate_limited", "rate"))
             for key, rkey in keys:
                 m = ref[ti][rkey][0]
                 ok = abs(t[key] - m) <= 0.002
