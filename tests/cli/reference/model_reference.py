@@ -9,11 +9,14 @@ sampling, no interpolation), the limb point nearest the boresight for the lit an
 the dark limb, and the conical shadow's disc overlap; and section 14: rest-to-rest
 eigen-axis slews (the axis and angle from the relative rotation's quaternion,
 Rodrigues' formula along the bang-coast-bang profile), the inertial body rate, the
-trackers' rate limit and re-acquisition. It checks stplace end to end:
+trackers' rate limit and re-acquisition; and section 15: the fused attitude covariance
+of each delivering set (a 3 x 3 adjugate inverse, the symmetric cubic's roots). It
+checks stplace end to end:
 
   * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked,
     Moon-blinded and rate-limited fraction, and at_least, within 0.002; the outages
-    (count, longest, mean) for every m;
+    (count, longest, mean) for every m; `accuracy` (met within 0.002, the mean and the
+    95th percentile of the worst-direction error within 1e-6 of their value);
   * Monte Carlo cases: every T_rel within 4 combined standard errors;
   * `check`: the umbra and penumbra fractions of the first orbit and the Moon's
     illuminated fraction at the epoch;
@@ -169,6 +172,34 @@ def rotation(axis, theta):
     return [[(1 if i == j else 0) + s_ * K[i][j] + (1 - c) * K2[i][j] for j in range(3)] for i in range(3)]
 
 
+def inverse3(A):
+    """The inverse of a 3 x 3 matrix by its adjugate."""
+    (a, b, c), (d, e, f), (g, h, i) = A
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    adj = [[e * i - f * h, c * h - b * i, b * f - c * e],
+           [f * g - d * i, a * i - c * g, c * d - a * f],
+           [d * h - e * g, b * g - a * h, a * e - b * d]]
+    return [[x / det for x in row] for row in adj]
+
+
+def symmetric_eigenvalues3(A):
+    """The eigenvalues of a symmetric 3 x 3 matrix (the trigonometric solution of the
+    characteristic cubic)."""
+    p1 = A[0][1] ** 2 + A[0][2] ** 2 + A[1][2] ** 2
+    q = (A[0][0] + A[1][1] + A[2][2]) / 3
+    if p1 == 0:
+        return [A[0][0], A[1][1], A[2][2]]
+    p2 = sum((A[i][i] - q) ** 2 for i in range(3)) + 2 * p1
+    p = math.sqrt(p2 / 6)
+    B = [[(A[i][j] - (q if i == j else 0)) / p for j in range(3)] for i in range(3)]
+    detB = (B[0][0] * (B[1][1] * B[2][2] - B[1][2] * B[2][1]) - B[0][1] * (B[1][0] * B[2][2] - B[1][2] * B[2][0])
+            + B[0][2] * (B[1][0] * B[2][1] - B[1][1] * B[2][0]))
+    phi = math.acos(max(-1.0, min(1.0, detB / 2))) / 3
+    e1 = q + 2 * p * math.cos(phi)
+    e3 = q + 2 * p * math.cos(phi + 2 * math.pi / 3)
+    return [e1, 3 * q - e1 - e3, e3]
+
+
 def angle_deg(a, b):
     return math.degrees(math.acos(max(-1.0, min(1.0, dot(unit(a), unit(b))))))
 
@@ -252,7 +283,13 @@ class Reference:
                                   "atm": t.get("atmosphere_km", 0) * 1e3, "moon": t.get("moon_exclusion_deg"),
                                   "moon_min": t.get("moon_min_illumination", 0.0),
                                   "max_rate": math.radians(t["max_rate_deg_s"]) if "max_rate_deg_s" in t else None,
-                                  "reacq": t.get("reacquisition_s", 0.0)})
+                                  "reacq": t.get("reacquisition_s", 0.0),
+                                  "noise": (t["noise_cross_arcsec"], t["noise_roll_arcsec"])
+                                  if "noise_cross_arcsec" in t else None})
+        acc = p.get("accuracy")
+        self.accuracy = None
+        if acc is not None:
+            self.accuracy = (acc["requirement_arcsec"], acc.get("sigma_multiple", 3.0))
         self.conical = m.get("eclipse", "cylindrical") == "conical"
         self.with_moon = any(t["moon"] is not None for t in self.trackers)
 
@@ -300,6 +337,7 @@ class Reference:
         """Per-tracker lists of per-replication fractions: T_rel, Sun-blinded,
         Earth-blocked, Moon-blinded; and per replication the at-least fractions."""
         results = [{"t_rel": [], "sun": [], "earth": [], "moon": [], "rate": []} for _ in self.trackers]
+        self.set_steps = {}
         at_least = []
         rng = random.Random(rng_seed)
         for rep in range(self.R):
@@ -310,6 +348,7 @@ class Reference:
             runs = [[] for _ in range(T)]  # per m - 1: the outage runs' lengths in steps
             open_run = [0] * T
             rate_n = [0] * T
+            sets = {}  # the delivering set of trackers -> its steps (docs/model.md 15)
             # Steps since each tracker last failed (sky and rate limit); the steps before
             # the replication count as clear (docs/model.md 14).
             clear_run = [10 ** 9] * T
@@ -394,6 +433,7 @@ class Reference:
                     m_I, moon_hidden, moon_k = self.moon(t, r)
                     M_B = matvec(transpose(C), [dot(x, m_I), dot(y, m_I), dot(z, m_I)])
                 c_k = 0
+                delivering = []
                 for ti, tr in enumerate(self.trackers):
                     e = tr["e"]
                     sun_blind = angle_deg(e, S_B) <= tr["sun"] and (not eclipse or self.blind_in_eclipse)
@@ -422,6 +462,8 @@ class Reference:
                     if clear and clear_run[ti] >= c_needed + 1:
                         sky[ti] += 1
                         c_k += 1
+                        delivering.append(ti)
+                sets[tuple(delivering)] = sets.get(tuple(delivering), 0) + 1
                 for m in range(T):
                     if c_k > m:
                         covered[m] += 1
@@ -440,9 +482,50 @@ class Reference:
                 if open_run[m]:
                     runs[m].append(open_run[m])
             at_least.append([c / self.K for c in covered])
+            for key, n in sets.items():
+                self.set_steps[key] = self.set_steps.get(key, 0) + n
             self.outages = [{"m": m + 1, "count": len(r), "longest_s": max(r, default=0) * self.step,
                              "mean_s": sum(r) * self.step / len(r) if r else 0.0} for m, r in enumerate(runs)]
         return results, at_least
+
+    def accuracy_measures(self):
+        """docs/model.md 15 from the steps spent in each delivering set: (met fraction, mean
+        worst-direction 1-sigma error over steps with a tracker, its 95th percentile by
+        nearest rank over every step, infinite ones included), arcsec."""
+        requirement, multiple = self.accuracy
+        total = sum(self.set_steps.values())
+        met = 0
+        worst_sum = worst_n = 0
+        worst_of = []
+        for V, n in self.set_steps.items():
+            if not V:
+                worst_of.append((math.inf, n))
+                continue
+            J = [[0.0] * 3 for _ in range(3)]
+            for i in V:
+                e = self.trackers[i]["e"]
+                sc, sr = self.trackers[i]["noise"]
+                for a in range(3):
+                    for b in range(3):
+                        J[a][b] += ((1.0 if a == b else 0.0) - e[a] * e[b]) / sc ** 2 + e[a] * e[b] / sr ** 2
+            P = inverse3(J)
+            worst = math.sqrt(max(symmetric_eigenvalues3(P)))
+            if isinstance(requirement, list):
+                ok = all(multiple * math.sqrt(P[j][j]) <= requirement[j] for j in range(3))
+            else:
+                ok = multiple * worst <= requirement
+            met += n if ok else 0
+            worst_sum += worst * n
+            worst_n += n
+            worst_of.append((worst, n))
+        worst_of.sort()
+        rank, seen, p95 = math.ceil(0.95 * total), 0, math.inf
+        for w, n in worst_of:
+            seen += n
+            if seen >= rank:
+                p95 = w
+                break
+        return met / total, worst_sum / worst_n if worst_n else math.inf, p95
 
     def start_slew(self, t, C0, CT):
         """(t_k0, C_0, unit axis in body axes, angle phi, duration T) of the slew C0 -> CT."""
@@ -565,6 +648,30 @@ CASES = [
         "trackers": [{"az_deg": -90, "el_deg": 20, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 5},
                      {"az_deg": 180, "el_deg": 15, "moon_exclusion_deg": 25, "earth_dark_exclusion_deg": 5}]},
      False),
+    # Attitude knowledge (docs/model.md 15): the ASC heads' noise, a scalar requirement
+    # and a per-axis one.
+    ("attitude knowledge, worst direction: SSO sun pointing and imaging", {
+        "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
+        "simulation": {"duration_s": 86400, "step_s": 20, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0}},
+        # 3 sigma within 5.55 arcsec: the pair (0, 1), worst 1.875 arcsec 1 sigma, just fails.
+        "accuracy": {"requirement_arcsec": 5.55},
+        "trackers": [{"az_deg": -90, "el_deg": 20, "noise_cross_arcsec": 1.4, "noise_roll_arcsec": 13},
+                     {"az_deg": -20, "el_deg": 35, "noise_cross_arcsec": 1.4, "noise_roll_arcsec": 13},
+                     {"az_deg": 150, "el_deg": 30, "noise_cross_arcsec": 2, "noise_roll_arcsec": 20,
+                      "sun_exclusion_deg": 45}]}, True),
+    ("attitude knowledge per axis, slews and re-acquisition", {
+        "orbit": {"perigee_altitude_km": 600, "inclination_deg": 97.8, "raan_deg": 40},
+        "simulation": {"duration_s": 43200, "step_s": 10, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0},
+                     "slew": {"max_rate_deg_s": 1.0, "max_accel_deg_s2": 0.05}},
+        # 2 sigma within (30, 5, 15) arcsec: head 0 alone meets it about every axis (11.3, 1.4,
+        # 6.6 arcsec 1 sigma) though its worst direction is 13 arcsec; head 1 alone does not.
+        "accuracy": {"requirement_arcsec": [30, 5, 15], "sigma_multiple": 2},
+        "trackers": [{"az_deg": 0, "el_deg": 30, "noise_cross_arcsec": 1.4, "noise_roll_arcsec": 13,
+                      "reacquisition_s": 30},
+                     {"az_deg": 90, "el_deg": 30, "noise_cross_arcsec": 1.4, "noise_roll_arcsec": 13,
+                      "max_rate_deg_s": 0.3}]}, True),
     # Slews and the trackers' rate limit (docs/model.md 14).
     ("slews, rate limits, re-acquisition: SSO sun pointing and imaging", {
         "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
@@ -627,6 +734,16 @@ def evaluate_case(binary, name, problem, deterministic):
             ok = abs(t["t_rel"] - m) <= 4 * combined
             print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']}: reference {m:.5f} +- {se:.5f}, "
                   f"stplace {t['t_rel']:.5f} +- {t['t_rel_se']:.5f}")
+            failures += not ok
+    if deterministic and reference.accuracy is not None:
+        met, mean_worst, p95 = reference.accuracy_measures()
+        a = ours["accuracy"]
+        theirs_p95 = math.inf if a["p95_worst_arcsec"] == "inf" else a["p95_worst_arcsec"]
+        for key, r, o, tol in (("met", met, a["met"], 0.002),
+                               ("mean_worst_arcsec", mean_worst, a["mean_worst_arcsec"], 1e-6 * mean_worst),
+                               ("p95_worst_arcsec", p95, theirs_p95, 1e-6 * p95)):
+            ok = (o == r) if math.isinf(r) else abs(o - r) <= tol
+            print(f"{'ok  ' if ok else 'FAIL'} {name}, accuracy {key}: reference {r:.6g}, stplace {o:.6g}")
             failures += not ok
     if deterministic:
         for m, value in enumerate(ours["joint"]["at_least"]):
