@@ -10,13 +10,17 @@ the dark limb, and the conical shadow's disc overlap; and section 14: rest-to-re
 eigen-axis slews (the axis and angle from the relative rotation's quaternion,
 Rodrigues' formula along the bang-coast-bang profile), the inertial body rate, the
 trackers' rate limit and re-acquisition; and section 15: the fused attitude covariance
-of each delivering set (a 3 x 3 adjugate inverse, the symmetric cubic's roots). It
-checks stplace end to end:
+of each delivering set (a 3 x 3 adjugate inverse, the symmetric cubic's roots); and
+section 17: radiators (Sun-free, the plate-to-sphere view factor), geostationary relay
+antennas (line of sight past the grazing height, the cone, contacts and gaps) and
+solar panels. It checks stplace end to end:
 
   * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked,
     Moon-blinded and rate-limited fraction, and at_least, within 0.002; the outages
     (count, longest, mean) for every m; `accuracy` (met within 0.002, the mean and the
-    95th percentile of the worst-direction error within 1e-6 of their value);
+    95th percentile of the worst-direction error within 1e-6 of their value); every
+    device measure (fractions and means within 0.002, contacts within 2 %, the longest
+    gap within 0.002 of the duration);
   * Monte Carlo cases: every T_rel within 4 combined standard errors;
   * `check`: the umbra and penumbra fractions of the first orbit and the Moon's
     illuminated fraction at the epoch;
@@ -286,6 +290,17 @@ class Reference:
                                   "reacq": t.get("reacquisition_s", 0.0),
                                   "noise": (t["noise_cross_arcsec"], t["noise_roll_arcsec"])
                                   if "noise_cross_arcsec" in t else None})
+        self.devices = []
+        for d in p.get("devices", []):
+            if "normal_body" in d:
+                n_ = unit(d["normal_body"])
+            else:
+                az, el = math.radians(d["az_deg"]), math.radians(d["el_deg"])
+                n_ = [math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), -math.sin(el)]
+            self.devices.append({"name": d["name"], "type": d["type"], "d": n_,
+                                 "margin": d.get("sun_margin_deg", 0.0),
+                                 "relays": [math.radians(x) for x in d.get("relay_longitudes_deg", [])],
+                                 "cone": d.get("cone_half_angle_deg"), "graze": d.get("graze_km", 100.0) * 1e3})
         acc = p.get("accuracy")
         self.accuracy = None
         if acc is not None:
@@ -338,6 +353,10 @@ class Reference:
         Earth-blocked, Moon-blinded; and per replication the at-least fractions."""
         results = [{"t_rel": [], "sun": [], "earth": [], "moon": [], "rate": []} for _ in self.trackers]
         self.set_steps = {}
+        # Per device, per replication: its fractions and means; the panels' pooled means.
+        self.device_results = [{"sun_free": [], "view": [], "linked": [], "contacts": [], "gap": [],
+                                "power": [], "sunlit_sum": 0.0, "sunlit_n": 0, "mode_sum": {}, "mode_n": {}}
+                               for _ in self.devices]
         at_least = []
         rng = random.Random(rng_seed)
         for rep in range(self.R):
@@ -349,6 +368,8 @@ class Reference:
             open_run = [0] * T
             rate_n = [0] * T
             sets = {}  # the delivering set of trackers -> its steps (docs/model.md 15)
+            dev_sum = [{"sun_free": 0, "view": 0.0, "linked": 0, "contacts": 0, "gap": 0, "open_gap": 0,
+                        "was_linked": False, "power": 0.0} for _ in self.devices]
             # Steps since each tracker last failed (sky and rate limit); the steps before
             # the replication count as clear (docs/model.md 14).
             clear_run = [10 ** 9] * T
@@ -464,6 +485,9 @@ class Reference:
                         c_k += 1
                         delivering.append(ti)
                 sets[tuple(delivering)] = sets.get(tuple(delivering), 0) + 1
+                for di, dev in enumerate(self.devices):
+                    self.device_step(dev, dev_sum[di], self.device_results[di], k, t, r, rn, x, y, z, C,
+                                     S_B, N_B, eclipse, mode)
                 for m in range(T):
                     if c_k > m:
                         covered[m] += 1
@@ -484,9 +508,66 @@ class Reference:
             at_least.append([c / self.K for c in covered])
             for key, n in sets.items():
                 self.set_steps[key] = self.set_steps.get(key, 0) + n
+            orbits = self.K * self.step / self.period_s()
+            for di, dsum in enumerate(dev_sum):
+                res = self.device_results[di]
+                res["sun_free"].append(dsum["sun_free"] / self.K)
+                res["view"].append(dsum["view"] / self.K)
+                res["linked"].append(dsum["linked"] / self.K)
+                res["contacts"].append(dsum["contacts"] / orbits)
+                res["gap"].append(max(dsum["gap"], dsum["open_gap"]) * self.step)
+                res["power"].append(dsum["power"] / self.K)
             self.outages = [{"m": m + 1, "count": len(r), "longest_s": max(r, default=0) * self.step,
                              "mean_s": sum(r) * self.step / len(r) if r else 0.0} for m, r in enumerate(runs)]
         return results, at_least
+
+    def device_step(self, dev, acc, res, k, t, r, rn, x, y, z, C, S_B, N_B, eclipse, mode):
+        """One step of a device (docs/model.md 17) into its sums."""
+        d = dev["d"]
+        if dev["type"] == "radiator":
+            acc["sun_free"] += eclipse or angle_deg(d, S_B) > 90 + dev["margin"]
+            H = rn / R_E
+            phi = math.radians(angle_deg(d, N_B))
+            edge = math.asin(1 / H)
+            if phi <= math.pi / 2 - edge:
+                F = math.cos(phi) / H ** 2
+            elif phi >= math.pi / 2 + edge:
+                F = 0.0
+            else:
+                s_ = math.sqrt(H * H - 1)
+                F = (0.5 - math.asin(s_ / (H * math.sin(phi))) / math.pi
+                     + (math.cos(phi) * math.acos(-s_ / math.tan(phi))
+                        - s_ * math.sqrt(max(0.0, 1 - H * H * math.cos(phi) ** 2))) / (math.pi * H * H))
+            acc["view"] += F
+        elif dev["type"] == "relay_antenna":
+            gmst = math.radians(280.46061837 + 360.98564736629 * (self.n0 + t / 86400.0))
+            linked = False
+            for lon in dev["relays"]:
+                rel = [42164.17e3 * math.cos(lon + gmst), 42164.17e3 * math.sin(lon + gmst), 0.0]
+                seg = [a - b for a, b in zip(rel, r)]
+                # The segment's least distance from the Earth's centre.
+                u = max(0.0, min(1.0, -dot(r, seg) / dot(seg, seg)))
+                closest = [a + u * b for a, b in zip(r, seg)]
+                clear = math.sqrt(dot(closest, closest)) > R_E + dev["graze"]
+                to_rel_B = matvec(transpose(C), [dot(x, seg), dot(y, seg), dot(z, seg)])
+                linked = linked or (clear and angle_deg(d, to_rel_B) <= dev["cone"])
+            acc["linked"] += linked
+            if linked and not acc["was_linked"]:
+                acc["contacts"] += 1
+            if linked:
+                acc["gap"] = max(acc["gap"], acc["open_gap"])
+                acc["open_gap"] = 0
+            else:
+                acc["open_gap"] += 1
+            acc["was_linked"] = linked
+        else:  # solar panel
+            power = 0.0 if eclipse else max(0.0, dot(d, S_B))
+            acc["power"] += power
+            if not eclipse:
+                res["sunlit_sum"] += power
+                res["sunlit_n"] += 1
+            res["mode_sum"][mode] = res["mode_sum"].get(mode, 0.0) + power
+            res["mode_n"][mode] = res["mode_n"].get(mode, 0) + 1
 
     def accuracy_measures(self):
         """docs/model.md 15 from the steps spent in each delivering set: (met fraction, mean
@@ -672,6 +753,32 @@ CASES = [
                       "reacquisition_s": 30},
                      {"az_deg": 90, "el_deg": 30, "noise_cross_arcsec": 1.4, "noise_roll_arcsec": 13,
                       "max_rate_deg_s": 0.3}]}, True),
+    # The devices (docs/model.md 17): radiators, relay antennas, solar panels.
+    ("devices: radiators, relays, panels on SSO sun pointing and imaging", {
+        "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
+        "simulation": {"duration_s": 86400, "step_s": 20, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0}},
+        "trackers": [{"az_deg": -90, "el_deg": 20}],
+        "devices": [{"name": "RAD1", "type": "radiator", "az_deg": -90, "el_deg": 0, "sun_margin_deg": 5},
+                    {"name": "RAD2", "type": "radiator", "az_deg": 180, "el_deg": -30},
+                    {"name": "ANT1", "type": "relay_antenna", "az_deg": 0, "el_deg": 80,
+                     "relay_longitudes_deg": [9.0, 31.0], "cone_half_angle_deg": 65},
+                    {"name": "ANT2", "type": "relay_antenna", "normal_body": [1, 0, -1],
+                     "relay_longitudes_deg": [-60.0], "cone_half_angle_deg": 40, "graze_km": 300},
+                    {"name": "PAN1", "type": "solar_panel", "az_deg": 0, "el_deg": 90},
+                    {"name": "PAN2", "type": "solar_panel", "az_deg": 90, "el_deg": 10}]}, True),
+    ("devices on an elliptical orbit, conical shadow, nadir hold", {
+        "epoch": "2026-06-21T00:00:00Z",
+        "orbit": {"perigee_altitude_km": 600, "apogee_altitude_km": 8000, "inclination_deg": 63.4,
+                  "raan_deg": 120, "arg_perigee_deg": 270},
+        "models": {"eclipse": "conical"},
+        "simulation": {"duration_s": 86400, "step_s": 30, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0}, "sun_pointing": {"enabled": False}},
+        "trackers": [{"az_deg": 0, "el_deg": 60}],
+        "devices": [{"name": "RAD1", "type": "radiator", "az_deg": 45, "el_deg": -60},
+                    {"name": "ANT1", "type": "relay_antenna", "az_deg": 0, "el_deg": 0,
+                     "relay_longitudes_deg": [0.0, 120.0, -120.0], "cone_half_angle_deg": 50},
+                    {"name": "PAN1", "type": "solar_panel", "az_deg": 30, "el_deg": 30}]}, True),
     # Slews and the trackers' rate limit (docs/model.md 14).
     ("slews, rate limits, re-acquisition: SSO sun pointing and imaging", {
         "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
@@ -735,6 +842,40 @@ def evaluate_case(binary, name, problem, deterministic):
             print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']}: reference {m:.5f} +- {se:.5f}, "
                   f"stplace {t['t_rel']:.5f} +- {t['t_rel_se']:.5f}")
             failures += not ok
+    for di, dev in enumerate(reference.devices):
+        o = ours["devices"][di]
+        res = reference.device_results[di]
+        if dev["type"] == "radiator":
+            checks = [("sun_free", res["sun_free"]), ("earth_view_factor", res["view"])]
+        elif dev["type"] == "relay_antenna":
+            checks = [("linked", res["linked"]), ("contacts_per_orbit", res["contacts"])]
+        else:
+            checks = [("power_factor", res["power"])]
+        for key, values in checks:
+            m, se = mean_se(values)
+            if deterministic:
+                tol = 0.002 if key != "contacts_per_orbit" else 0.02 * max(1.0, m)
+            else:
+                tol = 4 * math.hypot(se, o.get(key + "_se") or 0.0)
+            ok = abs(o[key] - m) <= tol
+            print(f"{'ok  ' if ok else 'FAIL'} {name}, {dev['name']} {key}: reference {m:.5f}, stplace {o[key]:.5f}")
+            failures += not ok
+        if deterministic and dev["type"] == "relay_antenna":
+            gap = max(res["gap"])
+            ok = abs(o["longest_gap_s"] - gap) <= 0.002 * reference.K * reference.step
+            print(f"{'ok  ' if ok else 'FAIL'} {name}, {dev['name']} longest_gap_s: reference {gap:.0f}, "
+                  f"stplace {o['longest_gap_s']:.0f}")
+            failures += not ok
+        if deterministic and dev["type"] == "solar_panel":
+            r_sunlit = res["sunlit_sum"] / res["sunlit_n"] if res["sunlit_n"] else 0.0
+            pairs = [("power_factor_sunlit", r_sunlit, o["power_factor_sunlit"])]
+            for mode_name, v in o["power_factor_by_mode"].items():
+                n_ = res["mode_n"].get(mode_name, 0)
+                pairs.append((f"power_factor_by_mode.{mode_name}", res["mode_sum"].get(mode_name, 0.0) / n_ if n_ else 0.0, v))
+            for key, r_, v in pairs:
+                ok = abs(v - r_) <= 0.002
+                print(f"{'ok  ' if ok else 'FAIL'} {name}, {dev['name']} {key}: reference {r_:.5f}, stplace {v:.5f}")
+                failures += not ok
     if deterministic and reference.accuracy is not None:
         met, mean_worst, p95 = reference.accuracy_measures()
         a = ours["accuracy"]
