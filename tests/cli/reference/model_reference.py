@@ -13,14 +13,17 @@ trackers' rate limit and re-acquisition; and section 15: the fused attitude cova
 of each delivering set (a 3 x 3 adjugate inverse, the symmetric cubic's roots); and
 section 17: radiators (Sun-free, the plate-to-sphere view factor), geostationary relay
 antennas (line of sight past the grazing height, the cone, contacts and gaps) and
-solar panels. It checks stplace end to end:
+solar panels; and section 16: the structure's clearance from an OFF mesh (the central
+projection of every triangle: inside it, or the spherical arcs of its edges). It
+checks stplace end to end:
 
   * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked,
     Moon-blinded and rate-limited fraction, and at_least, within 0.002; the outages
     (count, longest, mean) for every m; `accuracy` (met within 0.002, the mean and the
     95th percentile of the worst-direction error within 1e-6 of their value); every
     device measure (fractions and means within 0.002, contacts within 2 %, the longest
-    gap within 0.002 of the duration);
+    gap within 0.002 of the duration); each tracker's structure clearance margin within
+    1e-6 deg (the central projection of every triangle, spherical arcs for its edges);
   * Monte Carlo cases: every T_rel within 4 combined standard errors;
   * `check`: the umbra and penumbra fractions of the first orbit and the Moon's
     illuminated fraction at the epoch;
@@ -33,6 +36,7 @@ import ctypes
 import ctypes.util
 import json
 import math
+import pathlib
 import random
 import subprocess
 import sys
@@ -176,6 +180,80 @@ def rotation(axis, theta):
     return [[(1 if i == j else 0) + s_ * K[i][j] + (1 - c) * K2[i][j] for j in range(3)] for i in range(3)]
 
 
+def read_off(path, unit_m):
+    """An OFF mesh's triangles (polygons fan-triangulated), metres."""
+    words = []
+    for line in open(path):
+        words += line.split("#")[0].split()
+    assert words[0] == "OFF"
+    nv, nf = int(words[1]), int(words[2])
+    at = 4
+    vertices = []
+    for _ in range(nv):
+        vertices.append([float(w) * unit_m for w in words[at:at + 3]])
+        at += 3
+    triangles = []
+    for _ in range(nf):
+        n = int(words[at])
+        idx = [int(w) for w in words[at + 1:at + 1 + n]]
+        at += 1 + n
+        for i in range(1, n - 1):
+            triangles.append((vertices[idx[0]], vertices[idx[i]], vertices[idx[i + 1]]))
+    return triangles
+
+
+def point_segment_distance(p, a, b):
+    ab = [y - x for x, y in zip(a, b)]
+    u = max(0.0, min(1.0, dot([y - x for x, y in zip(a, p)], ab) / dot(ab, ab))) if dot(ab, ab) > 0 else 0.0
+    q = [x + u * y for x, y in zip(a, ab)]
+    return math.sqrt(sum((x - y) ** 2 for x, y in zip(p, q)))
+
+
+def point_triangle_distance(p, tri):
+    a, b, c = tri
+    n = cross([y - x for x, y in zip(a, b)], [y - x for x, y in zip(a, c)])
+    nn = math.sqrt(dot(n, n))
+    edges = min(point_segment_distance(p, a, b), point_segment_distance(p, b, c), point_segment_distance(p, c, a))
+    if nn == 0:
+        return edges
+    n = [x / nn for x in n]
+    h = dot([y - x for x, y in zip(a, p)], n)
+    q = [x - h * y for x, y in zip(p, n)]  # p projected on the plane
+    inside = all(dot(cross([y - x for x, y in zip(u, v)], [y - x for x, y in zip(u, q)]), n) >= 0
+                 for u, v in ((a, b), (b, c), (c, a)))
+    return abs(h) if inside else edges
+
+
+def arc_distance_deg(e, a, b):
+    """The angle from unit e to the great-circle arc from unit a to unit b (< 180 deg)."""
+    n = cross(a, b)
+    if math.sqrt(dot(n, n)) < 1e-15:
+        return min(angle_deg(e, a), angle_deg(e, b))
+    n = unit(n)
+    ep = [x - dot(e, n) * y for x, y in zip(e, n)]
+    if math.sqrt(dot(ep, ep)) > 1e-15 and dot(cross(a, ep), n) >= 0 and dot(cross(ep, b), n) >= 0:
+        return math.degrees(math.asin(min(1.0, abs(dot(e, n)))))
+    return min(angle_deg(e, a), angle_deg(e, b))
+
+
+def structure_distance_deg(e, p, triangles):
+    """docs/model.md 16: the least angle from the boresight e to the triangles' central
+    projections on the unit sphere around p (180 deg when none is left), triangles within
+    0.01 m of p left out."""
+    best = 180.0
+    for tri in triangles:
+        if point_triangle_distance(p, tri) < 0.01:
+            continue
+        a, b, c = (unit([x - y for x, y in zip(v, p)]) for v in tri)
+        orientation = dot(a, cross(b, c))
+        if orientation != 0:
+            sgn = 1 if orientation > 0 else -1
+            if all(sgn * dot(e, cross(u, v)) >= 0 for u, v in ((a, b), (b, c), (c, a))):
+                return 0.0  # the boresight's ray meets the triangle
+        best = min(best, arc_distance_deg(e, a, b), arc_distance_deg(e, b, c), arc_distance_deg(e, c, a))
+    return best
+
+
 def inverse3(A):
     """The inverse of a 3 x 3 matrix by its adjugate."""
     (a, b, c), (d, e, f), (g, h, i) = A
@@ -301,6 +379,17 @@ class Reference:
                                  "margin": d.get("sun_margin_deg", 0.0),
                                  "relays": [math.radians(x) for x in d.get("relay_longitudes_deg", [])],
                                  "cone": d.get("cone_half_angle_deg"), "graze": d.get("graze_km", 100.0) * 1e3})
+        # Section 16: each tracker's clearance margin from the mesh (degrees; None without one).
+        self.structure_margin = [None] * len(self.trackers)
+        sc = p.get("spacecraft", {})
+        if "mesh" in sc:
+            unit_m = {"m": 1.0, "cm": 0.01, "mm": 0.001, "in": 0.0254}[sc.get("mesh_unit", "m")]
+            triangles = read_off(sc["mesh"], unit_m)
+            for ti, t in enumerate(p["trackers"]):
+                fov = t.get("fov_deg", 20)
+                clearance = t.get("structure_clearance_deg", fov / 2)
+                distance = structure_distance_deg(self.trackers[ti]["e"], t["position_m"], triangles)
+                self.structure_margin[ti] = distance - clearance
         acc = p.get("accuracy")
         self.accuracy = None
         if acc is not None:
@@ -477,7 +566,8 @@ class Reference:
                     moon_n[ti] += moon_blind
                     over = tr["max_rate"] is not None and rate_norm > tr["max_rate"]
                     rate_n[ti] += over
-                    clear = not sun_blind and not earth and not moon_blind and not over
+                    obstructed = self.structure_margin[ti] is not None and self.structure_margin[ti] < 0
+                    clear = not sun_blind and not earth and not moon_blind and not over and not obstructed
                     clear_run[ti] = clear_run[ti] + 1 if clear else 0
                     c_needed = math.ceil(tr["reacq"] / self.step - 1e-9) if tr["reacq"] > 0 else 0
                     if clear and clear_run[ti] >= c_needed + 1:
@@ -652,6 +742,8 @@ def mean_se(values):
     return m, math.sqrt(var / len(values))
 
 
+MESH = str(pathlib.Path(__file__).resolve().parents[3] / "problems" / "meshes" / "smallsat_bus.off")
+
 CASES = [
     # (name, problem, deterministic?)
     ("circular nadir-only polar", {
@@ -753,6 +845,24 @@ CASES = [
                       "reacquisition_s": 30},
                      {"az_deg": 90, "el_deg": 30, "noise_cross_arcsec": 1.4, "noise_roll_arcsec": 13,
                       "max_rate_deg_s": 0.3}]}, True),
+    # The spacecraft's own structure (docs/model.md 16): problems/meshes/smallsat_bus.off, a
+    # 1.0 x 1.0 x 1.2 m bus with two deployed wings and a mast, heads on its -Y face.
+    ("structure: the shipped bus mesh, heads clear, near and blocked", {
+        "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
+        "simulation": {"duration_s": 43200, "step_s": 20, "replications": 1},
+        "attitude": {"imaging": {"max_off_nadir_deg": 0}},
+        "spacecraft": {"mesh": MESH},
+        "trackers": [{"az_deg": -90, "el_deg": 30, "position_m": [0.3, -0.55, 0.2], "structure_clearance_deg": 12},
+                     {"az_deg": -90, "el_deg": -20, "position_m": [0.3, -0.55, 0.2]},
+                     {"az_deg": -60, "el_deg": 10, "position_m": [-0.3, -0.55, 0.3], "structure_clearance_deg": 5},
+                     {"az_deg": 180, "el_deg": 40, "position_m": [-0.55, 0.0, 0.0], "fov_deg": 16},
+                     # On the -Y face itself: the triangle under it (within 0.01 m) is its mount and
+                     # left out; the face's others, in the same plane, are 10 deg from the
+                     # boresight: obstructed, margin -2 deg.
+                     {"az_deg": -90, "el_deg": -80, "position_m": [0.2, -0.5, 0.1], "structure_clearance_deg": 12},
+                     # Within 12 deg of the wing's edge but not on it: obstructed, margin -8.3 deg.
+                     {"az_deg": -140, "el_deg": 45, "position_m": [0.0, -0.55, -0.3],
+                      "structure_clearance_deg": 12}]}, True),
     # The devices (docs/model.md 17): radiators, relay antennas, solar panels.
     ("devices: radiators, relays, panels on SSO sun pointing and imaging", {
         "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
@@ -826,6 +936,12 @@ def evaluate_case(binary, name, problem, deterministic):
     for ti, t in enumerate(ours["trackers"]):
         if deterministic:
             keys = [("t_rel", "t_rel"), ("sun_blinded", "sun"), ("earth_blocked", "earth")]
+            margin = reference.structure_margin[ti]
+            if margin is not None:
+                ok = abs(t["structure_clearance_deg"] - margin) <= 1e-6
+                print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']} structure_clearance_deg: reference "
+                      f"{margin:.6f}, stplace {t['structure_clearance_deg']:.6f}")
+                failures += not ok
             if "moon_blinded" in t:
                 keys.append(("moon_blinded", "moon"))
             if "rate_limited" in t:
