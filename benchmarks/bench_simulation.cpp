@@ -400,3 +400,25 @@ BENCHMARK(BM_EvaluatePlacementDatasheet)
     ->ArgsProduct({{0, 1, 2, 3}, {8640, 864000}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
+
+// The same placements evaluated in full on the cached history, where the objective above
+// counts sky alone: range(1) 0 every count (Sun, Earth, Moon, the joint measures and the
+// outages: HistoryCache::evaluate), 1 with the breakdown by attitude mode as `evaluate`
+// and the report print it (a tracker at a time, with each step's cause).
+void BM_EvaluatePlacementDatasheetFull(benchmark::State& state) {
+  const long which = state.range(0);
+  const bool breakdown = state.range(1) != 0;
+  const HistoryCache cache(datasheet_flight(8640, which == 1 || which == 2), 1);
+  const std::vector<Tracker> trackers = datasheet_trackers(which);
+  const std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
+                                                {ObjectiveTerm::Kind::at_least, 2, 1.0}};
+  for (auto _ : state) benchmark::DoNotOptimize(cache.evaluate(trackers, objective, breakdown));
+  const char* labels[] = {"plain", "Moon, dark limb", "Moon", "dark limb"};
+  state.SetLabel(std::string(labels[which]) + (breakdown ? ", by mode" : ""));
+  state.counters["tracker_steps_per_s"] = benchmark::Counter(
+      3.0 * static_cast<double>(state.iterations() * 8640 * 2), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_EvaluatePlacementDatasheetFull)
+    ->ArgsProduct({{0, 1, 2, 3}, {0, 1}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
