@@ -183,8 +183,9 @@ def rotation(axis, theta):
 def read_off(path, unit_m):
     """An OFF mesh's triangles (polygons fan-triangulated), metres."""
     words = []
-    for line in open(path):
-        words += line.split("#")[0].split()
+    with open(path) as f:
+        for line in f:
+            words += line.split("#")[0].split()
     assert words[0] == "OFF"
     nv, nf = int(words[1]), int(words[2])
     at = 4
@@ -734,6 +735,15 @@ class Reference:
         return umbra / N, penumbra / N
 
 
+CHECKS = [0]
+
+
+def mark(ok):
+    """The verdict's tag for one comparison, counted."""
+    CHECKS[0] += 1
+    return "ok  " if ok else "FAIL"
+
+
 def mean_se(values):
     m = sum(values) / len(values)
     if len(values) < 2:
@@ -939,7 +949,7 @@ def evaluate_case(binary, name, problem, deterministic):
             margin = reference.structure_margin[ti]
             if margin is not None:
                 ok = abs(t["structure_clearance_deg"] - margin) <= 1e-6
-                print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']} structure_clearance_deg: reference "
+                print(f"{mark(ok)} {name}, {t['name']} structure_clearance_deg: reference "
                       f"{margin:.6f}, stplace {t['structure_clearance_deg']:.6f}")
                 failures += not ok
             if "moon_blinded" in t:
@@ -949,13 +959,13 @@ def evaluate_case(binary, name, problem, deterministic):
             for key, rkey in keys:
                 m = ref[ti][rkey][0]
                 ok = abs(t[key] - m) <= 0.002
-                print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']} {key}: reference {m:.5f}, stplace {t[key]:.5f}")
+                print(f"{mark(ok)} {name}, {t['name']} {key}: reference {m:.5f}, stplace {t[key]:.5f}")
                 failures += not ok
         else:
             m, se = mean_se(ref[ti]["t_rel"])
             combined = math.hypot(se, t["t_rel_se"] or 0.0)
             ok = abs(t["t_rel"] - m) <= 4 * combined
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, {t['name']}: reference {m:.5f} +- {se:.5f}, "
+            print(f"{mark(ok)} {name}, {t['name']}: reference {m:.5f} +- {se:.5f}, "
                   f"stplace {t['t_rel']:.5f} +- {t['t_rel_se']:.5f}")
             failures += not ok
     for di, dev in enumerate(reference.devices):
@@ -974,12 +984,12 @@ def evaluate_case(binary, name, problem, deterministic):
             else:
                 tol = 4 * math.hypot(se, o.get(key + "_se") or 0.0)
             ok = abs(o[key] - m) <= tol
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, {dev['name']} {key}: reference {m:.5f}, stplace {o[key]:.5f}")
+            print(f"{mark(ok)} {name}, {dev['name']} {key}: reference {m:.5f}, stplace {o[key]:.5f}")
             failures += not ok
         if deterministic and dev["type"] == "relay_antenna":
             gap = max(res["gap"])
             ok = abs(o["longest_gap_s"] - gap) <= 0.002 * reference.K * reference.step
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, {dev['name']} longest_gap_s: reference {gap:.0f}, "
+            print(f"{mark(ok)} {name}, {dev['name']} longest_gap_s: reference {gap:.0f}, "
                   f"stplace {o['longest_gap_s']:.0f}")
             failures += not ok
         if deterministic and dev["type"] == "solar_panel":
@@ -990,7 +1000,7 @@ def evaluate_case(binary, name, problem, deterministic):
                 pairs.append((f"power_factor_by_mode.{mode_name}", res["mode_sum"].get(mode_name, 0.0) / n_ if n_ else 0.0, v))
             for key, r_, v in pairs:
                 ok = abs(v - r_) <= 0.002
-                print(f"{'ok  ' if ok else 'FAIL'} {name}, {dev['name']} {key}: reference {r_:.5f}, stplace {v:.5f}")
+                print(f"{mark(ok)} {name}, {dev['name']} {key}: reference {r_:.5f}, stplace {v:.5f}")
                 failures += not ok
     if deterministic and reference.accuracy is not None:
         met, mean_worst, p95 = reference.accuracy_measures()
@@ -1000,13 +1010,13 @@ def evaluate_case(binary, name, problem, deterministic):
                                ("mean_worst_arcsec", mean_worst, a["mean_worst_arcsec"], 1e-6 * mean_worst),
                                ("p95_worst_arcsec", p95, theirs_p95, 1e-6 * p95)):
             ok = (o == r) if math.isinf(r) else abs(o - r) <= tol
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, accuracy {key}: reference {r:.6g}, stplace {o:.6g}")
+            print(f"{mark(ok)} {name}, accuracy {key}: reference {r:.6g}, stplace {o:.6g}")
             failures += not ok
     if deterministic:
         for m, value in enumerate(ours["joint"]["at_least"]):
             r = ref_at_least[0][m]
             ok = abs(value - r) <= 0.002
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, at least {m + 1}: reference {r:.5f}, stplace {value:.5f}")
+            print(f"{mark(ok)} {name}, at least {m + 1}: reference {r:.5f}, stplace {value:.5f}")
             failures += not ok
         # The outages of one replication: the same runs, so the same counts and lengths
         # but for a run or two whose edge step decides differently (0.002 of the steps).
@@ -1015,7 +1025,7 @@ def evaluate_case(binary, name, problem, deterministic):
             ok = (abs(o["count"] - r["count"]) <= max(2, 0.02 * r["count"])
                   and abs(o["longest_s"] - r["longest_s"]) <= slack * reference.step
                   and abs(o["mean_s"] - r["mean_s"]) <= max(1e-9, 0.02 * r["mean_s"]))
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, outages m={o['m']}: reference {r['count']} runs, longest "
+            print(f"{mark(ok)} {name}, outages m={o['m']}: reference {r['count']} runs, longest "
                   f"{r['longest_s']:.0f} s, mean {r['mean_s']:.1f} s; stplace {o['count']}, {o['longest_s']:.0f} s, "
                   f"{o['mean_s']:.1f} s")
             failures += not ok
@@ -1034,12 +1044,12 @@ def check_case(binary, name, problem, path):
         tol = 2.5 / math.ceil(ref.period_s())
         for key, r in (("umbra_fraction", umbra), ("penumbra_fraction", penumbra)):
             ok = abs(ours[key] - r) <= tol
-            print(f"{'ok  ' if ok else 'FAIL'} {name}, check {key}: reference {r:.6f}, stplace {ours[key]:.6f}")
+            print(f"{mark(ok)} {name}, check {key}: reference {r:.6f}, stplace {ours[key]:.6f}")
             failures += not ok
     if ref.with_moon:
         _, _, k = ref.moon(0.0, ref.state(0.0)[0])
         ok = abs(ours["moon_illumination"] - k) <= 1e-6
-        print(f"{'ok  ' if ok else 'FAIL'} {name}, check moon_illumination: reference {k:.6f}, "
+        print(f"{mark(ok)} {name}, check moon_illumination: reference {k:.6f}, "
               f"stplace {ours['moon_illumination']:.6f}")
         failures += not ok
     return failures
@@ -1067,23 +1077,23 @@ def timeline_case(binary, name, problem, path):
             flags_wrong += 1
     # The CSV prints nine decimals: about 1e-7 deg of rounding.
     ok = worst <= 0.005 and flags_wrong == 0
-    print(f"{'ok  ' if ok else 'FAIL'} {name}, timeline Moon: worst {worst:.2e} deg from the exact direction "
+    print(f"{mark(ok)} {name}, timeline Moon: worst {worst:.2e} deg from the exact direction "
           f"over {len(lines) - 1} steps, {flags_wrong} hidden flags wrong")
     return 0 if ok else 1
 
 
 def main():
     binary = sys.argv[1]
-    failures = checks = 0
+    failures = 0
     for name, problem, deterministic in CASES:
         f, path = evaluate_case(binary, name, problem, deterministic)
         failures += f
-        checks += len(problem["trackers"]) * (5 if deterministic else 1)
-        if Reference(problem).conical or Reference(problem).with_moon:
+        reference = Reference(problem)
+        if reference.conical or reference.with_moon:
             failures += check_case(binary, name, problem, path)
-        if Reference(problem).with_moon:
+        if reference.with_moon:
             failures += timeline_case(binary, name, problem, path)
-    print(f"{failures} failed")
+    print(f"{CHECKS[0] - failures} of {CHECKS[0]} comparisons agree, {failures} failed")
     return 1 if failures else 0
 
 
