@@ -286,6 +286,11 @@ std::vector<Tracker> datasheet_trackers(long which) {
   return trackers;
 }
 
+// The datasheet placements' objective and labels (range(0) of the placement benchmarks).
+const std::vector<ObjectiveTerm> kDatasheetObjective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
+                                                        {ObjectiveTerm::Kind::at_least, 2, 1.0}};
+const char* const kDatasheetLabels[] = {"plain", "Moon, dark limb", "Moon", "dark limb"};
+
 // range(0): 0 neither, 1 the Moon and the conical shadow, 2 the Moon only, 3 the conical
 // shadow only, 4 the Moon and the cone cold: every build at a new epoch 40 days on, so
 // that none of the Moon's exact positions (moon.cpp caches them) was computed before.
@@ -383,16 +388,11 @@ BENCHMARK(BM_ObjectiveAccuracy)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::
 // 864000 a history far beyond the caches.
 void BM_EvaluatePlacementDatasheet(benchmark::State& state) {
   const long which = state.range(0);
-  const bool on = which != 0;
   const auto steps = static_cast<std::size_t>(state.range(1));
   const HistoryCache cache(datasheet_flight(steps, which == 1 || which == 2), 1);
   const std::vector<Tracker> trackers = datasheet_trackers(which);
-  const std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
-                                                {ObjectiveTerm::Kind::at_least, 2, 1.0}};
-  for (auto _ : state) benchmark::DoNotOptimize(cache.objective(trackers, objective));
-  const char* labels[] = {"plain", "Moon, dark limb", "Moon", "dark limb"};
-  state.SetLabel(labels[which]);
-  (void)on;
+  for (auto _ : state) benchmark::DoNotOptimize(cache.objective(trackers, kDatasheetObjective));
+  state.SetLabel(kDatasheetLabels[which]);
   state.counters["tracker_steps_per_s"] = benchmark::Counter(
       3.0 * static_cast<double>(state.iterations() * steps * 2), benchmark::Counter::kIsRate);
 }
@@ -410,11 +410,9 @@ void BM_EvaluatePlacementDatasheetFull(benchmark::State& state) {
   const bool breakdown = state.range(1) != 0;
   const HistoryCache cache(datasheet_flight(8640, which == 1 || which == 2), 1);
   const std::vector<Tracker> trackers = datasheet_trackers(which);
-  const std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
-                                                {ObjectiveTerm::Kind::at_least, 2, 1.0}};
-  for (auto _ : state) benchmark::DoNotOptimize(cache.evaluate(trackers, objective, breakdown));
-  const char* labels[] = {"plain", "Moon, dark limb", "Moon", "dark limb"};
-  state.SetLabel(std::string(labels[which]) + (breakdown ? ", by mode" : ""));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(cache.evaluate(trackers, kDatasheetObjective, breakdown));
+  state.SetLabel(std::string(kDatasheetLabels[which]) + (breakdown ? ", by mode" : ""));
   state.counters["tracker_steps_per_s"] = benchmark::Counter(
       3.0 * static_cast<double>(state.iterations() * 8640 * 2), benchmark::Counter::kIsRate);
 }

@@ -843,7 +843,7 @@ OrbitSummary summarize_orbit(const FlightSetup& setup) {
   const double d0 = setup.epoch.days_since_j2000;
   out.beta_rad = beta_angle(orbit.state_I(0.0), sun.direction_I(d0));
   // Fractions of the first Keplerian period P in the umbra and the penumbra, sampled every
-  // second: t_j = j s, j = 0 .. N - 1, N = ceil(P / 1 s) (docs/problem-files.md), the
+  // second: t_j = j s, j = 0 .. N - 1, N = ceil(P / 1 s) (docs/model.md 13), the
   // interface's own sampling, so that an implementation of it counts the same samples.
   // Against the continuous fractions the error is at most two samples, 0.0004 for 95 min.
   const double period = out.keplerian_period_s;

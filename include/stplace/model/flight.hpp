@@ -282,7 +282,7 @@ struct OrbitSummary {
   SecularRates rates;
   bool sun_synchronous = false;  ///< |dOmega/dt - 360 deg/yr| <= 0.005 deg/day
   double beta_rad = 0;           ///< at the epoch
-  double eclipse_fraction = 0;   ///< first Keplerian period from the epoch, sampled at <= 1 s
+  double eclipse_fraction = 0;   ///< first Keplerian period from the epoch, sampled every second
   double umbra_fraction = 0;     ///< the same period: in the umbra (= eclipse_fraction)
   double penumbra_fraction = 0;  ///< partly shadowed (conical model; 0 for the cylinder)
   double moon_illumination = 0;  ///< the Moon's illuminated fraction at the epoch
