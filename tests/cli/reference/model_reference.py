@@ -1,21 +1,25 @@
 #!/usr/bin/env python3
 """An independent, deliberately plain implementation of docs/model.md in pure Python.
 
-Written from the spec, not from the C++: explicit rotation matrices R3 R1 R3 for
-the orbit, acos angles in degrees for the tracker tests, and Python's own random
-module for the retarget draws. The datasheet model (docs/model.md 11-13) too: the
-Moon from ERFA's eraMoon98 and eraPmat06 called through ctypes at every step (no
-sampling, no interpolation), the limb point nearest the boresight for the lit and
-the dark limb, and the conical shadow's disc overlap; and section 14: rest-to-rest
-eigen-axis slews (the axis and angle from the relative rotation's quaternion,
-Rodrigues' formula along the bang-coast-bang profile), the inertial body rate, the
-trackers' rate limit and re-acquisition; and section 15: the fused attitude covariance
-of each delivering set (a 3 x 3 adjugate inverse, the symmetric cubic's roots); and
-section 17: radiators (Sun-free, the plate-to-sphere view factor), geostationary relay
-antennas (line of sight past the grazing height, the cone, contacts and gaps) and
-solar panels; and section 16: the structure's clearance from an OFF mesh (the central
-projection of every triangle: inside it, or the spherical arcs of its edges). It
-checks stplace end to end:
+Written from the spec, not from the C++, section by section:
+
+  * 1-10: explicit rotation matrices R3 R1 R3 for the orbit, acos angles in degrees
+    for the tracker tests, Python's own random module for the retarget draws;
+  * 11-13: the Moon from ERFA's eraMoon98 and eraPmat06 through ctypes at every step
+    (no sampling, no interpolation), the limb point nearest the boresight for the lit
+    and the dark limb, the conical shadow's disc overlap;
+  * 14: rest-to-rest eigen-axis slews (axis and angle from the relative rotation's
+    quaternion, Rodrigues' formula along the bang-coast-bang profile), the inertial
+    body rate, the trackers' rate limit and re-acquisition;
+  * 15: each delivering set's fused attitude covariance (a 3 x 3 adjugate inverse,
+    the symmetric cubic's roots);
+  * 16: the structure's clearance from an OFF mesh (the central projection of every
+    triangle: inside it, or the spherical arcs of its edges);
+  * 17: radiators (Sun-free, the plate-to-sphere view factor), geostationary relay
+    antennas (line of sight past the grazing height, the cone, contacts and gaps),
+    solar panels.
+
+It checks stplace end to end:
 
   * deterministic cases (no retargeting): every T_rel, Sun-blinded, Earth-blocked,
     Moon-blinded and rate-limited fraction, and at_least, within 0.002; the outages
@@ -287,6 +291,14 @@ def angle_deg(a, b):
     return math.degrees(math.acos(max(-1.0, min(1.0, dot(unit(a), unit(b))))))
 
 
+def body_direction(spec, key):
+    """A unit vector in body axes from spec[key] or from az_deg/el_deg (docs/model.md 5)."""
+    if key in spec:
+        return unit(spec[key])
+    az, el = math.radians(spec["az_deg"]), math.radians(spec["el_deg"])
+    return [math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), -math.sin(el)]
+
+
 def kepler(M, e):
     E = M if e < 0.8 else math.pi
     for _ in range(100):
@@ -354,11 +366,7 @@ class Reference:
         self.secondary = unit(sp.get("secondary_body", [1, 0, 0]))
         self.trackers = []
         for t in p["trackers"]:
-            if "boresight_body" in t:
-                e = unit(t["boresight_body"])
-            else:
-                az, el = math.radians(t["az_deg"]), math.radians(t["el_deg"])
-                e = [math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), -math.sin(el)]
+            e = body_direction(t, "boresight_body")
             fov = t.get("fov_deg", 20)
             s = t.get("sun_exclusion_deg", (fov + t.get("sun_margin_deg", 50)) / 2)
             x = t.get("earth_exclusion_deg", (fov + t.get("earth_margin_deg", 20)) / 2)
@@ -366,17 +374,14 @@ class Reference:
                                   "atm": t.get("atmosphere_km", 0) * 1e3, "moon": t.get("moon_exclusion_deg"),
                                   "moon_min": t.get("moon_min_illumination", 0.0),
                                   "max_rate": math.radians(t["max_rate_deg_s"]) if "max_rate_deg_s" in t else None,
-                                  "reacq": t.get("reacquisition_s", 0.0),
+                                  # c = ceil(T_a / step) (docs/model.md 14)
+                                  "reacq_steps": math.ceil(t["reacquisition_s"] / self.step - 1e-9)
+                                  if t.get("reacquisition_s", 0) > 0 else 0,
                                   "noise": (t["noise_cross_arcsec"], t["noise_roll_arcsec"])
                                   if "noise_cross_arcsec" in t else None})
         self.devices = []
         for d in p.get("devices", []):
-            if "normal_body" in d:
-                n_ = unit(d["normal_body"])
-            else:
-                az, el = math.radians(d["az_deg"]), math.radians(d["el_deg"])
-                n_ = [math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), -math.sin(el)]
-            self.devices.append({"name": d["name"], "type": d["type"], "d": n_,
+            self.devices.append({"name": d["name"], "type": d["type"], "d": body_direction(d, "normal_body"),
                                  "margin": d.get("sun_margin_deg", 0.0),
                                  "relays": [math.radians(x) for x in d.get("relay_longitudes_deg", [])],
                                  "cone": d.get("cone_half_angle_deg"), "graze": d.get("graze_km", 100.0) * 1e3})
@@ -448,6 +453,7 @@ class Reference:
                                 "power": [], "sunlit_sum": 0.0, "sunlit_n": 0, "mode_sum": {}, "mode_n": {}}
                                for _ in self.devices]
         at_least = []
+        all_runs = [[] for _ in self.trackers]  # per m - 1: every replication's outage runs, steps
         rng = random.Random(rng_seed)
         for rep in range(self.R):
             t0 = rep * self.spread * 86400.0 / self.R
@@ -525,7 +531,7 @@ class Reference:
                 # a rest-to-rest eigen-axis slew from the attitude flown at k - 1.
                 h_norm = math.sqrt(dot(cross(r, v), cross(r, v)))
                 w_LI = [0.0, -h_norm / (rn * rn), 0.0]
-                rate = None
+                turning = None  # (axis, theta') while a slew is under way
                 if self.slew is not None:
                     if k > 0 and (drew or mode != mode_prev):
                         slew_state = self.start_slew(t, C_prev, C)
@@ -533,16 +539,20 @@ class Reference:
                         t0s, C0, axis, phi, Ts = slew_state
                         theta, theta_dot = self.profile(t - t0s, phi, Ts)
                         C = matmul(C0, rotation(axis, theta))
-                        rate = [theta_dot * a + b for a, b in zip(axis, matvec(transpose(C), w_LI))]
-                if rate is None:  # holding: the orbit rate, zero in sun pointing
-                    rate = [0.0, 0.0, 0.0] if mode == "sun_pointing" else matvec(transpose(C), w_LI)
-                rate_norm = math.sqrt(dot(rate, rate))
+                        turning = (axis, theta_dot)
                 mode_prev, C_prev = mode, C
-                S_B = matvec(transpose(C), S_L)
-                N_B = matvec(transpose(C), [0, 0, 1])
+                C_BL = transpose(C)
+                with_L = matvec(C_BL, w_LI)  # the body turning with L
+                if turning is not None:
+                    rate = [turning[1] * a + b for a, b in zip(turning[0], with_L)]
+                else:  # holding: the orbit rate, zero in sun pointing
+                    rate = [0.0, 0.0, 0.0] if mode == "sun_pointing" else with_L
+                rate_norm = math.sqrt(dot(rate, rate))
+                S_B = matvec(C_BL, S_L)
+                N_B = matvec(C_BL, [0, 0, 1])
                 if self.with_moon:
                     m_I, moon_hidden, moon_k = self.moon(t, r)
-                    M_B = matvec(transpose(C), [dot(x, m_I), dot(y, m_I), dot(z, m_I)])
+                    M_B = matvec(C_BL, [dot(x, m_I), dot(y, m_I), dot(z, m_I)])
                 c_k = 0
                 delivering = []
                 for ti, tr in enumerate(self.trackers):
@@ -570,14 +580,13 @@ class Reference:
                     obstructed = self.structure_margin[ti] is not None and self.structure_margin[ti] < 0
                     clear = not sun_blind and not earth and not moon_blind and not over and not obstructed
                     clear_run[ti] = clear_run[ti] + 1 if clear else 0
-                    c_needed = math.ceil(tr["reacq"] / self.step - 1e-9) if tr["reacq"] > 0 else 0
-                    if clear and clear_run[ti] >= c_needed + 1:
+                    if clear and clear_run[ti] >= tr["reacq_steps"] + 1:
                         sky[ti] += 1
                         c_k += 1
                         delivering.append(ti)
                 sets[tuple(delivering)] = sets.get(tuple(delivering), 0) + 1
                 for di, dev in enumerate(self.devices):
-                    self.device_step(dev, dev_sum[di], self.device_results[di], k, t, r, rn, x, y, z, C,
+                    self.device_step(dev, dev_sum[di], self.device_results[di], t, r, rn, x, y, z, C_BL,
                                      S_B, N_B, eclipse, mode)
                 for m in range(T):
                     if c_k > m:
@@ -596,6 +605,7 @@ class Reference:
             for m in range(T):  # a run cut by the window's end counts
                 if open_run[m]:
                     runs[m].append(open_run[m])
+                all_runs[m] += runs[m]
             at_least.append([c / self.K for c in covered])
             for key, n in sets.items():
                 self.set_steps[key] = self.set_steps.get(key, 0) + n
@@ -608,12 +618,12 @@ class Reference:
                 res["contacts"].append(dsum["contacts"] / orbits)
                 res["gap"].append(max(dsum["gap"], dsum["open_gap"]) * self.step)
                 res["power"].append(dsum["power"] / self.K)
-            self.outages = [{"m": m + 1, "count": len(r), "longest_s": max(r, default=0) * self.step,
-                             "mean_s": sum(r) * self.step / len(r) if r else 0.0} for m, r in enumerate(runs)]
+        self.outages = [{"m": m + 1, "count": len(r), "longest_s": max(r, default=0) * self.step,
+                         "mean_s": sum(r) * self.step / len(r) if r else 0.0} for m, r in enumerate(all_runs)]
         return results, at_least
 
-    def device_step(self, dev, acc, res, k, t, r, rn, x, y, z, C, S_B, N_B, eclipse, mode):
-        """One step of a device (docs/model.md 17) into its sums."""
+    def device_step(self, dev, acc, res, t, r, rn, x, y, z, C_BL, S_B, N_B, eclipse, mode):
+        """One step of a device (docs/model.md 17) into its sums; C_BL rotates L into B."""
         d = dev["d"]
         if dev["type"] == "radiator":
             acc["sun_free"] += eclipse or angle_deg(d, S_B) > 90 + dev["margin"]
@@ -640,7 +650,7 @@ class Reference:
                 u = max(0.0, min(1.0, -dot(r, seg) / dot(seg, seg)))
                 closest = [a + u * b for a, b in zip(r, seg)]
                 clear = math.sqrt(dot(closest, closest)) > R_E + dev["graze"]
-                to_rel_B = matvec(transpose(C), [dot(x, seg), dot(y, seg), dot(z, seg)])
+                to_rel_B = matvec(C_BL, [dot(x, seg), dot(y, seg), dot(z, seg)])
                 linked = linked or (clear and angle_deg(d, to_rel_B) <= dev["cone"])
             acc["linked"] += linked
             if linked and not acc["was_linked"]:
@@ -1029,14 +1039,13 @@ def evaluate_case(binary, name, problem, deterministic):
                   f"{r['longest_s']:.0f} s, mean {r['mean_s']:.1f} s; stplace {o['count']}, {o['longest_s']:.0f} s, "
                   f"{o['mean_s']:.1f} s")
             failures += not ok
-    return failures, path
+    return failures, path, reference
 
 
-def check_case(binary, name, problem, path):
+def check_case(binary, name, ref, path):
     """`check`: the first orbit's umbra and penumbra (conical) and the Moon's illumination."""
     out = subprocess.run([binary, "check", "--json", path], capture_output=True, text=True, check=True)
     ours = json.loads(out.stdout)
-    ref = Reference(problem)
     failures = 0
     if ref.conical:
         umbra, penumbra = ref.first_orbit_shadow()
@@ -1055,7 +1064,7 @@ def check_case(binary, name, problem, path):
     return failures
 
 
-def timeline_case(binary, name, problem, path):
+def timeline_case(binary, name, ref, path):
     """`timeline`: the Moon from the satellite (inertial unit vector) at every step within
     0.005 deg of the exact direction (stplace interpolates between exact positions), and
     the hidden flag wherever the Moon is not within 0.01 deg of the Earth's limb."""
@@ -1063,7 +1072,6 @@ def timeline_case(binary, name, problem, path):
     lines = out.stdout.strip().splitlines()
     head = lines[0].split(",")
     col = {k: i for i, k in enumerate(head)}
-    ref = Reference(problem)
     worst, flags_wrong = 0.0, 0
     for line in lines[1:]:
         v = line.split(",")
@@ -1086,13 +1094,12 @@ def main():
     binary = sys.argv[1]
     failures = 0
     for name, problem, deterministic in CASES:
-        f, path = evaluate_case(binary, name, problem, deterministic)
+        f, path, reference = evaluate_case(binary, name, problem, deterministic)
         failures += f
-        reference = Reference(problem)
         if reference.conical or reference.with_moon:
-            failures += check_case(binary, name, problem, path)
+            failures += check_case(binary, name, reference, path)
         if reference.with_moon:
-            failures += timeline_case(binary, name, problem, path)
+            failures += timeline_case(binary, name, reference, path)
     print(f"{CHECKS[0] - failures} of {CHECKS[0]} comparisons agree, {failures} failed")
     return 1 if failures else 0
 
