@@ -1,16 +1,57 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test program per module, in the folder of its layer, linking only what it tests.
-function(stplace_test path)
-  get_filename_component(name ${path} NAME_WE)
-  add_executable(${name} ${path})
-  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main stplace_warnings)
-  target_compile_definitions(${name} PRIVATE
+# The heavy headers every test reads (GoogleTest, nlohmann-json, the standard library)
+# precompiled once and reused by every test program: the same flags, so one PCH serves all
+# (docs/ci.md measures what it saves). Its owner is a program like the tests (an empty
+# one), so that it has their flags: -fPIE, the warnings, the definitions.
+add_executable(stplace_test_pch pch.cpp)
+target_link_libraries(stplace_test_pch PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
+                      stplace_warnings)
+# The test programs' own code (fixtures, expectations) at -O1 whatever the build type: it
+# compiles in 60 % of -O3's time, and what the tests test, the libraries, keeps the build's
+# level. No result depends on it: no fused multiply-add, no fast-math, IEEE everywhere.
+function(stplace_test_flags target)
+  target_compile_options(${target} PRIVATE -O1)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
+  target_compile_definitions(${target} PRIVATE
     STPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STPLACE_BINARY="$<TARGET_FILE:stplace>"
     $<$<BOOL:${STPLACE_SIMD}>:STPLACE_SIMD=1>)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+stplace_test_flags(stplace_test_pch)
+if(STPLACE_PRECOMPILED_HEADERS)
+  target_precompile_headers(stplace_test_pch PRIVATE
+    <gtest/gtest.h> <nlohmann/json.hpp> <algorithm> <cmath> <cstdint> <filesystem> <fstream>
+    <functional> <map> <optional> <sstream> <stdexcept> <string> <vector>)
+endif()
+
+# One test program per module, in the folder of its layer, linking only what it tests.
+# Its tests carry the layer as a ctest label (ctest -L model), and the layer's target
+# builds its programs alone (ninja tests_model). The programs that link nothing above the
+# simulation layer, where STPLACE_SIMD changes code, also carry the label "portable" and
+# belong to tests_portable: what scripts/test --portable builds and runs.
+add_custom_target(tests_portable)
+function(stplace_test path)
+  get_filename_component(name ${path} NAME_WE)
+  get_filename_component(layer ${path} DIRECTORY)
+  add_executable(${name} ${path})
+  stplace_test_flags(${name})
+  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main stplace_warnings)
+  if(STPLACE_PRECOMPILED_HEADERS)
+    target_precompile_headers(${name} REUSE_FROM stplace_test_pch)
+  endif()
+  set(labels ${layer})
+  set(above ${ARGN})
+  list(REMOVE_ITEM above stplace_model stplace_structure stplace_region stplace_simulation)
+  if(NOT above)
+    list(APPEND labels portable)
+    add_dependencies(tests_portable ${name})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  if(NOT TARGET tests_${layer})
+    add_custom_target(tests_${layer})
+  endif()
+  add_dependencies(tests_${layer} ${name})
 endfunction()
 
 # No layer includes a layer above it (docs/architecture.md).

@@ -5,3 +5,7 @@ add_library(stplace_output STATIC commands.cpp sweep.cpp drawing.cpp report.cpp 
                                   bench_report.cpp map_report.cpp)
 target_include_directories(stplace_output PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(stplace_output PUBLIC stplace_search PRIVATE stplace_warnings)
+# Unity build (STPLACE_UNITY, as src/problem's): two batches, so that both cores have one.
+if(STPLACE_UNITY)
+  set_target_properties(stplace_output PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+endif()

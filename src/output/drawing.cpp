@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 
+#include "output/format.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
 #include "stplace/model/flight.hpp"
@@ -41,11 +42,7 @@ std::string num(double v) {
   return b;
 }
 
-std::string fmt(const char* format, double v) {
-  char b[96];
-  std::snprintf(b, sizeof b, format, v);
-  return b;
-}
+using format::fmt;
 
 // The convex hull of points (Andrew's monotone chain), counter-clockwise.
 std::vector<P2> hull(std::vector<P2> p) {

@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "output/format.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/model/accuracy.hpp"
@@ -65,11 +66,7 @@ const char* cause_colour(std::uint8_t sky, std::uint8_t cause) {
   }
 }
 
-std::string fmt(const char* format, double v) {
-  char b[64];
-  std::snprintf(b, sizeof b, format, v);
-  return b;
-}
+using format::fmt;
 
 }  // namespace
 

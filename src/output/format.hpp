@@ -21,6 +21,13 @@ inline std::string fixed(double x, int digits) {
   return text;
 }
 
+/// One number through a printf format ("%.1f deg"): the figures' and reports' labels.
+inline std::string fmt(const char* format, double v) {
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, format, v);
+  return buffer;
+}
+
 /// NaN and infinities become null in JSON.
 inline nlohmann::json number_or_null(double x) {
   return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);

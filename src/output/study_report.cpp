@@ -1,6 +1,7 @@
 // The study report: one self-contained HTML file from an `optimize --json`
 // result, and what `optimize` prints (JSON, text, the evaluation history).
 #include "stplace/output/study_report.hpp"
+#include "output/format.hpp"
 
 #include "stplace/output/drawing.hpp"
 
@@ -28,11 +29,7 @@ namespace {
 
 using nlohmann::json;
 
-std::string fmt(const char* format, double v) {
-  char buffer[64];
-  std::snprintf(buffer, sizeof buffer, format, v);
-  return buffer;
-}
+using format::fmt;
 
 std::string esc(const std::string& s) {
   return plot::xml_escape(s);

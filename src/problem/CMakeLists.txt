@@ -16,3 +16,9 @@ target_link_libraries(stplace_problem PUBLIC stplace_simulation stplace_region s
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*undefined")
   set_source_files_properties(region.cpp PROPERTIES COMPILE_OPTIONS "-fno-sanitize=vptr")
 endif()
+# Unity build (STPLACE_UNITY): each of these files reads nlohmann-json and problem.hpp and
+# instantiates much of the same JSON code; compiled in two batches they read and
+# instantiate it twice instead of seven times (docs/ci.md).
+if(STPLACE_UNITY)
+  set_target_properties(stplace_problem PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+endif()

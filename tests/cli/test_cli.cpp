@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "source_path.hpp"
 #include "stplace/model/orbit.hpp"
 #include "stplace/problem/files.hpp"
 
@@ -44,22 +45,23 @@ fs::path scratch() {
   return dir;
 }
 
-// Runs the binary with `args` (already shell-quoted where needed).
-Outcome run(const std::string& args) {
+// Runs the binary with `args` (already shell-quoted where needed), with `environment`
+// ("NAME=value ...") added to its environment.
+Outcome run(const std::string& args, const std::string& environment = "") {
   const fs::path out = scratch() / "out.txt", err = scratch() / "err.txt";
-  const std::string command = std::string(STPLACE_BINARY) + " " + args + " >" + out.string() +
-                              " 2>" + err.string() + " </dev/null";
+  const std::string command = "env " + environment + " " + std::string(STPLACE_BINARY) + " " +
+                              args + " >" + out.string() + " 2>" + err.string() + " </dev/null";
   const int status = std::system(command.c_str());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
 }
 
 std::string problem(const std::string& name) {
-  return std::string(STPLACE_SOURCE_DIR) + "/problems/" + name;
+  return stplace::testing::source_path("problems/" + name);
 }
 
 std::vector<fs::path> shipped_problems() {
   std::vector<fs::path> files;
-  for (const auto& entry : fs::directory_iterator(std::string(STPLACE_SOURCE_DIR) + "/problems"))
+  for (const auto& entry : fs::directory_iterator(stplace::testing::source_path("problems")))
     if (entry.path().extension() == ".json") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   return files;
@@ -281,6 +283,26 @@ TEST(Cli, UsageErrorsExitTwo) {
   EXPECT_EQ(run("--version").code, 0);
 }
 
+// STPLACE_KERNELS caps the tracker kernels (CI's scalar stage, docs/ci.md): the scalar path
+// prints the same bytes as the best one, and a value that names no path is refused before
+// anything runs, with status 2 and the variable named.
+TEST(Cli, TheKernelsCanBeChosenFromTheEnvironment) {
+  const std::string args = "evaluate --json --threads 2 " + problem("sso500_datasheet.json");
+  const Outcome best = run(args, "-u STPLACE_KERNELS");
+  ASSERT_EQ(best.code, 0) << best.err;
+  for (const char* path : {"scalar", "sse2", "avx2", "avx512"}) {
+    const Outcome capped = run(args, std::string("STPLACE_KERNELS=") + path);
+    ASSERT_EQ(capped.code, 0) << path << ": " << capped.err;
+    EXPECT_EQ(capped.out, best.out) << path;
+  }
+  const Outcome bad = run(args, "STPLACE_KERNELS=avx3");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_EQ(bad.out, "");
+  EXPECT_NE(bad.err.find("STPLACE_KERNELS=\"avx3\": expected scalar, sse2, avx2 or avx512"),
+            std::string::npos)
+      << bad.err;
+}
+
 namespace {
 
 std::string small_optimize_args() {
@@ -331,7 +353,7 @@ TEST(CliOptimize, DeterministicFeasibleAndReusable) {
 }
 
 TEST(Cli, ReferenceEvaluationPrintsTheSameReport) {
-  const std::string problem = std::string(STPLACE_SOURCE_DIR) + "/problems/sso500_imager.json";
+  const std::string problem = stplace::testing::source_path("problems/sso500_imager.json");
   const Outcome fast = run("evaluate " + problem), plain = run("evaluate --reference " + problem);
   ASSERT_EQ(fast.code, 0) << fast.err;
   ASSERT_EQ(plain.code, 0) << plain.err;
@@ -609,7 +631,7 @@ TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
   EXPECT_EQ(size.code, 2);
   EXPECT_NE(size.err.find("file is larger than the limit of 1048 bytes"), std::string::npos)
       << size.err;
-  const std::string deep = std::string(STPLACE_SOURCE_DIR) + "/tests/data/bad/deep_nesting.json";
+  const std::string deep = stplace::testing::source_path("tests/data/bad/deep_nesting.json");
   EXPECT_NE(run("check " + deep).err.find("--max-json-depth"), std::string::npos);
   // Raised, the same file gets past the depth check to the loader's own error.
   EXPECT_NE(run("check --max-json-depth 300 " + deep).err.find("expected an object"),
@@ -797,7 +819,7 @@ TEST(CliWarnings, WhatAFirstTimeUserTypes) {
               std::string::npos)
         << t.err;
   }
-  const Outcome dir = run("evaluate " + std::string(STPLACE_SOURCE_DIR) + "/problems");
+  const Outcome dir = run("evaluate " + stplace::testing::source_path("problems"));
   EXPECT_EQ(dir.code, 2);
   EXPECT_NE(dir.err.find("is a directory, not a file"), std::string::npos) << dir.err;
   const Outcome out = run("evaluate " + file + " --out " + (scratch() / "no/such/x.txt").string());

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <iostream>
+#include <optional>
 
 #include <cmath>
 
@@ -172,6 +174,25 @@ TEST(Tracker, AtLeastBitsFromCoverageMatchTheirDefinition) {
     }
   }
   set_simd_path(best);
+}
+
+// STPLACE_KERNELS caps the path the kernels start on (CI runs the whole suite again with
+// it at "scalar"): under it, this test fails unless the dispatch honoured it.
+TEST(Tracker, TheEnvironmentCapsTheKernels) {
+  const char* wanted = std::getenv("STPLACE_KERNELS");
+  if (wanted == nullptr || *wanted == '\0')
+    GTEST_SKIP() << "STPLACE_KERNELS is not set (CI's scalar stage sets it)";
+  std::optional<SimdPath> cap;
+  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512})
+    if (simd_path_name(path) == wanted) cap = path;
+  ASSERT_TRUE(cap) << wanted;
+  EXPECT_LE(best_simd_path(), *cap);
+  EXPECT_EQ(simd_path(), best_simd_path());
+  EXPECT_LE(set_simd_path(SimdPath::avx512), *cap) << "set_simd_path went past the cap";
+  set_simd_path(best_simd_path());
+  if (*cap == SimdPath::scalar) {
+    EXPECT_EQ(simd_path(), SimdPath::scalar);
+  }
 }
 
 // Which paths this CPU runs, said out loud: a path the CPU has is never skipped, and

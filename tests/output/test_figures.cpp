@@ -12,6 +12,7 @@
 #include <libxml/xpath.h>
 #include <nlohmann/json.hpp>
 
+#include "source_path.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
@@ -287,10 +288,10 @@ TEST(Figures, ReportIsWellFormedHtmlWithEverySection) {
 // zenith (-Z_B, +X_B up, +Y_B right) a boresight (x, y, z) points along (y, -x) on the
 // screen (SVG's y grows downwards).
 TEST(Figures, TheSpacecraftDrawingShowsTheMeshConesAndBoresights) {
-  const std::string file = std::string(STPLACE_SOURCE_DIR) + "/problems/smallsat_structure.json";
+  const std::string file = stplace::testing::source_path("problems/smallsat_structure.json");
   std::ifstream in(file);
   const Problem p =
-      load_problem(nlohmann::json::parse(in), {}, std::string(STPLACE_SOURCE_DIR) + "/problems");
+      load_problem(nlohmann::json::parse(in), {}, stplace::testing::source_path("problems"));
   const std::string svg = spacecraft_svg(p);
   const Xml xml(svg);
   ASSERT_NE(xml.doc, nullptr) << "not well-formed XML";

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "source_path.hpp"
 #include "stplace/core/error.hpp"
 
 namespace stplace {
@@ -17,7 +18,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-const std::string kProblems = std::string(STPLACE_SOURCE_DIR) + "/problems";
+const std::string kProblems = stplace::testing::source_path("problems");
 
 json sweep(json axes, json extra = json::object()) {
   json d = {{"problem", "sso500_imager.json"}, {"axes", std::move(axes)}};
@@ -164,7 +165,7 @@ TEST(Sweep, ResumesAfterACutLineToTheSameFiles) {
 }
 
 TEST(Sweep, TheShippedTestHypercubeRunsEveryCase) {
-  const std::string dir = std::string(STPLACE_SOURCE_DIR) + "/tests/data/sweeps";
+  const std::string dir = stplace::testing::source_path("tests/data/sweeps");
   std::ifstream in(dir + "/lhs_evaluate.json");
   const SweepSpec s = load_sweep(json::parse(in), dir);
   const fs::path out = fs::temp_directory_path() / "stplace_test_sweep_lhs";

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "source_path.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
 #include "stplace/output/commands.hpp"
@@ -194,7 +195,7 @@ TEST(Aem, MalformedFilesAreRefused) {
 
 // The default problem, its replications all flown from the epoch (an OEM is one orbit).
 LoadedProblem imager(const std::vector<std::string>& overrides) {
-  const std::string path = std::string(STPLACE_SOURCE_DIR) + "/problems/sso500_imager.json";
+  const std::string path = stplace::testing::source_path("problems/sso500_imager.json");
   std::vector<std::string> all = {"simulation.epoch_spread_days=0"};
   all.insert(all.end(), overrides.begin(), overrides.end());
   return load_problem_text(read_text_file(path, 1 << 20), path, all, "", {});

@@ -138,7 +138,10 @@ TEST(EdgeCases, TrackersExactlyOnTheirThresholdsAreDecidedAlikeOnEverySimdPath) 
   }
   set_simd_path(best);
 #if defined(STPLACE_SIMD)
-  EXPECT_GE(ran, 1);  // SSE2 at least, on every x86-64 with the SIMD kernels built
+  // SSE2 at least, on every x86-64 with the SIMD kernels built, unless STPLACE_KERNELS=scalar
+  if (best_simd_path() != SimdPath::scalar) {
+    EXPECT_GE(ran, 1);
+  }
 #endif
 }
 

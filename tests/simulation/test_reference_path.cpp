@@ -20,8 +20,8 @@ using namespace stplace;
 
 TEST(ReferencePath, EveryShippedProblemReportsTheSameDigits) {
   std::size_t problems = 0;
-  for (const auto& entry :
-       std::filesystem::directory_iterator(std::string(STPLACE_SOURCE_DIR) + "/problems")) {
+  for (const auto& entry : std::filesystem::directory_iterator(
+           std::filesystem::path(STPLACE_SOURCE_DIR) / "problems")) {
     if (entry.path().extension() != ".json") continue;
     ++problems;
     const Problem p =

@@ -23,10 +23,13 @@ void az_el_from_boresight(Vec3 boresight_B, double& az_rad, double& el_rad);
 
 /// The instruction set the tracker kernels run on. Every path makes the same
 /// decision at every step (same IEEE operations in the same order, no FMA);
-/// the choice changes only the speed. Default: the best the CPU has.
+/// the choice changes only the speed. Default: the best the CPU has. The
+/// environment variable STPLACE_KERNELS=scalar|sse2|avx2|avx512 caps it (an
+/// unknown value: a message and exit status 2 at start-up).
 enum class SimdPath { scalar, sse2, avx2, avx512 };
 SimdPath simd_path();
-/// The fastest path this CPU can run (what simd_path() starts as).
+/// The fastest path this CPU can run, at most STPLACE_KERNELS's (what simd_path()
+/// starts as).
 SimdPath best_simd_path();
 /// Chooses a path (tests and benchmarks compare them); one the CPU lacks falls
 /// back to the best it has. Returns the path now in use. Not for use while

@@ -1,8 +1,11 @@
-// Which instruction set runs the tracker kernels (chosen once at start-up, the
-// best the CPU has), and the public entry points of tracker.hpp over them.
+// Which instruction set runs the tracker kernels (chosen once at start-up: the best the
+// CPU has, at most the one STPLACE_KERNELS names), and the public entry points of
+// tracker.hpp over them.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -15,7 +18,9 @@ namespace stplace {
 
 using kernels::KernelTable;
 
-SimdPath best_simd_path() {
+namespace {
+
+SimdPath cpu_simd_path() {
 #if defined(STPLACE_SIMD) && (defined(__x86_64__) || defined(__i386__))
   if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
       __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("popcnt"))
@@ -24,6 +29,30 @@ SimdPath best_simd_path() {
   if (__builtin_cpu_supports("sse2")) return SimdPath::sse2;
 #endif
   return SimdPath::scalar;
+}
+
+// STPLACE_KERNELS caps the paths (CI runs the whole suite a second time with it at
+// "scalar", so that the portable kernels see every test without a build of their own). It
+// is read once, before main; a value that names no path stops the program with status 2
+// rather than run on a path the user did not ask for.
+SimdPath environment_cap() {
+  const char* value = std::getenv("STPLACE_KERNELS");
+  if (value == nullptr || *value == '\0') return SimdPath::avx512;
+  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512})
+    if (simd_path_name(path) == value) return path;
+  std::fprintf(stderr,
+               "stplace: environment variable STPLACE_KERNELS=\"%s\": expected scalar, sse2, "
+               "avx2 or avx512 (the fastest tracker kernels to use), or unset for the best "
+               "this CPU has\n",
+               value);
+  std::exit(2);
+}
+
+}  // namespace
+
+SimdPath best_simd_path() {
+  static const SimdPath best = std::min(cpu_simd_path(), environment_cap());
+  return best;
 }
 
 namespace {
