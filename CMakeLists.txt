@@ -14,6 +14,11 @@ option(STPLACE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
 option(STPLACE_BUILD_PYTHON "Build the Python module (pybind11) in build/python/ and its pytest suite" ON)
 option(STPLACE_PRECOMPILED_HEADERS "Precompile the heavy third-party headers of the tests (GoogleTest, nlohmann-json)" ON)
 option(STPLACE_UNITY "Compile the JSON-heavy layers (problem, search, output) as unity builds" ON)
+# The test programs' and fuzz replays' own code (fixtures, expectations) is compiled at
+# this level whatever the build type: -O1 compiles in 60 % of -O3's time, and what the
+# tests test, the libraries, keeps the build's level. The sanitizer build gives -O0 (half
+# of -O1's time there). No result depends on it: no fused multiply-add, no fast-math.
+set(STPLACE_TEST_OPTIMIZATION -O1 CACHE STRING "Optimisation flag of the tests' own code")
 option(STPLACE_FUZZ "Build the fuzz targets with libFuzzer (clang; scripts/fuzz)" OFF)
 if(STPLACE_FUZZ)
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined)

@@ -17,4 +17,7 @@ foreach(entry ${STPLACE_FUZZ_TARGETS})
     endif()
   endif()
   target_link_libraries(fuzz_${name} PRIVATE ${library} stplace_warnings)
+  if(NOT STPLACE_FUZZ)  # a replay of its corpus: a test program like the others
+    target_compile_options(fuzz_${name} PRIVATE ${STPLACE_TEST_OPTIMIZATION})
+  endif()
 endforeach()

@@ -8,11 +8,8 @@ include(GoogleTest)
 add_executable(stplace_test_pch pch.cpp)
 target_link_libraries(stplace_test_pch PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json
                       stplace_warnings)
-# The test programs' own code (fixtures, expectations) at -O1 whatever the build type: it
-# compiles in 60 % of -O3's time, and what the tests test, the libraries, keeps the build's
-# level. No result depends on it: no fused multiply-add, no fast-math, IEEE everywhere.
 function(stplace_test_flags target)
-  target_compile_options(${target} PRIVATE -O1)
+  target_compile_options(${target} PRIVATE ${STPLACE_TEST_OPTIMIZATION})
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(${target} PRIVATE
     STPLACE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" STPLACE_BINARY="$<TARGET_FILE:stplace>"
@@ -27,9 +24,10 @@ endif()
 
 # One test program per module, in the folder of its layer, linking only what it tests.
 # Its tests carry the layer as a ctest label (ctest -L model), and the layer's target
-# builds its programs alone (ninja tests_model). The programs that link nothing above the
-# simulation layer, where STPLACE_SIMD changes code, also carry the label "portable" and
-# belong to tests_portable: what scripts/test --portable builds and runs.
+# builds its programs alone (ninja tests_model). The programs that link the model and
+# simulation layers alone (where STPLACE_SIMD changes code; not CGAL's region and
+# structure, which it does not) belong to tests_portable, what scripts/test --portable
+# builds and runs.
 add_custom_target(tests_portable)
 function(stplace_test path)
   get_filename_component(name ${path} NAME_WE)
@@ -40,14 +38,16 @@ function(stplace_test path)
   if(STPLACE_PRECOMPILED_HEADERS)
     target_precompile_headers(${name} REUSE_FROM stplace_test_pch)
   endif()
-  set(labels ${layer})
+  # One label a test (gtest_discover_tests takes no list): the layer, or the layer and
+  # "-portable" (ctest -L model matches both, ctest -L portable the second).
+  set(label ${layer})
   set(above ${ARGN})
-  list(REMOVE_ITEM above stplace_model stplace_structure stplace_region stplace_simulation)
+  list(REMOVE_ITEM above stplace_model stplace_simulation)
   if(NOT above)
-    list(APPEND labels portable)
+    set(label ${layer}-portable)
     add_dependencies(tests_portable ${name})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${label})
   if(NOT TARGET tests_${layer})
     add_custom_target(tests_${layer})
   endif()
