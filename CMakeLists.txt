@@ -83,6 +83,13 @@ add_compile_options(-ffp-contract=off)
 add_library(stplace_warnings INTERFACE)
 target_compile_options(stplace_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
                        -Wconversion -Wno-sign-conversion -Wno-missing-field-initializers)
+# Clang (the sanitizer build's compiler, scripts/fuzz's): the vector passes combine
+# conditions with & on purpose (no branch, so the loop if-converts), and GCC's ivdep pragma
+# is GCC's alone.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+  target_compile_options(stplace_warnings INTERFACE -Wno-bitwise-instead-of-logical
+                         -Wno-unknown-pragmas)
+endif()
 
 # One folder a layer, each its own library; a layer links only those below it
 # (docs/architecture.md; tests/architecture checks the includes):

@@ -176,18 +176,18 @@ TEST(Datasheet, TheNoConeTestDecidesAsTheCones) {
       behind = -std::sqrt(radius * radius - across * across);
     const double turn = random.uniform(0.0, 2.0 * kPi);
     const Vec3 side1{0.0, 1.0, 0.0}, side2 = cross(sun, side1);
-    const Vec3 r =
+    const Vec3 r_m =
         (-behind) * sun + (across * std::cos(turn)) * side1 + (across * std::sin(turn)) * side2;
     const double distance_m = random.uniform(0.983, 1.017) * kAstronomicalUnit_m;
-    const double quick = far_from_shadow_edges(r, sun, distance_m, R_E);
-    const double exact = visible_sun_fraction(r, distance_m * sun, R_E);
+    const double quick = far_from_shadow_edges(r_m, sun, distance_m, R_E);
+    const double exact = visible_sun_fraction(r_m, distance_m * sun, R_E);
     if (exact > 0.0 && exact < 1.0) {
       ++penumbra;
       ASSERT_TRUE(std::isnan(quick)) << i;
     }
     if (std::isnan(quick)) continue;
     ++decided;
-    ASSERT_EQ(quick, exact) << i << " at r = " << r.x << ", " << r.y << ", " << r.z;
+    ASSERT_EQ(quick, exact) << i << " at r = " << r_m.x << ", " << r_m.y << ", " << r_m.z;
   }
   EXPECT_GT(decided, n * 3 / 4);
   EXPECT_GT(penumbra, 100u);
