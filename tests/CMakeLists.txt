@@ -116,6 +116,9 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME reference.model_reference
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference/model_reference.py
                    $<TARGET_FILE:stplace>)
+  # The longest test but the MPI one (15 s, 18 s under the sanitizers): started first, so that
+  # a fresh build's ctest does not end on it with one core idle (COST, seconds as measured).
+  set_tests_properties(reference.model_reference PROPERTIES COST 15)
 endif()
 
 # The report rendered by a real browser (Debian's chromium; scripts/test installs it).
@@ -125,5 +128,5 @@ if(Python3_Interpreter_FOUND AND CHROMIUM_EXECUTABLE)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/output/browser/report_screenshot.py
                    $<TARGET_FILE:stplace> ${CHROMIUM_EXECUTABLE}
                    ${PROJECT_SOURCE_DIR}/problems/sso500_imager.json ${CMAKE_CURRENT_BINARY_DIR}/browser)
-  set_tests_properties(browser.report_screenshot PROPERTIES TIMEOUT 300)
+  set_tests_properties(browser.report_screenshot PROPERTIES TIMEOUT 300 COST 5)
 endif()
