@@ -1,6 +1,7 @@
 // End to end: the stplace binary on the shipped problems and on bad files.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -594,7 +595,15 @@ TEST(CliOptimize, KilledAndResumedEndsWithTheUninterruptedResult) {
           j.c_str(), file.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  ::usleep(400 * 1000);
+  // Killed once its journal holds the header and a few evaluations (not after a fixed
+  // time: under the sanitizers on a slow day 400 ms was not always past the header, and
+  // cutting the header is another case, a journal of no known problem).
+  const auto lines_in = [](const fs::path& path) {
+    const std::string text = slurp(path);
+    return std::count(text.begin(), text.end(), '\n');
+  };
+  for (int waited_ms = 0; waited_ms < 30000 && lines_in(journal) < 6; waited_ms += 20)
+    ::usleep(20 * 1000);
   ::kill(child, SIGKILL);
   int status = 0;
   ::waitpid(child, &status, 0);
