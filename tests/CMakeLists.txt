@@ -61,6 +61,13 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
                    ${PROJECT_SOURCE_DIR})
 endif()
+# Every path of the tree that a comment, a doc or a script names exists (files that move
+# take their pointers with them).
+if(Python3_Interpreter_FOUND)
+  add_test(NAME architecture.paths
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_paths.py
+                   ${PROJECT_SOURCE_DIR})
+endif()
 
 stplace_test(model/test_time.cpp stplace_model)
 stplace_test(model/test_phase.cpp stplace_model)

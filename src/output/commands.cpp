@@ -118,16 +118,6 @@ json timeline_result_json(const LoadedProblem& l) {
   return j;
 }
 
-std::vector<double> default_map_levels(const std::string& what) {
-  if (what == "gain" || what == "moon") return {};
-  // A device's fields (docs/model.md 17), each on its own scale.
-  if (what == "sun_free") return {0.9, 0.95, 0.99};
-  if (what == "earth_view_factor") return {0.1, 0.2, 0.3};
-  if (what == "power_factor") return {0.2, 0.4, 0.6};
-  if (what == "linked" || what == "contacts_per_orbit" || what == "longest_gap_s") return {};
-  return {0.5, 0.8, 0.9};
-}
-
 MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) {
   const Problem& p = l.problem;
   MapOutcome out;

@@ -49,15 +49,11 @@ json devices_json(const Problem& p) {
   json out = json::array();
   for (const DeviceEntry& e : p.devices) {
     const Device& d = e.device;
-    double az, el;
-    az_el_from_boresight(d.axis_B, az, el);
     json j = {{"name", d.name},
               {"type", std::string(device_type_name(d.type))},
-              {"az_deg", az / kDeg},
-              {"el_deg", el / kDeg},
-              {"normal_body", {d.axis_B.x, d.axis_B.y, d.axis_B.z}},
               {"fixed", e.fixed},
               {"nearest_tracker_deg", nearest_tracker_rad(p, d) / kDeg}};
+    format::put_direction(j, d.axis_B, "normal_body");
     if (e.min_tracker_separation_rad > 0)
       j["min_tracker_separation_deg"] = e.min_tracker_separation_rad / kDeg;
     if (d.type == DeviceType::radiator) j["sun_margin_deg"] = d.sun_margin_rad / kDeg;

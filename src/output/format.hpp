@@ -7,6 +7,9 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/model/attitude.hpp"
+#include "stplace/model/constants.hpp"
+#include "stplace/model/tracker.hpp"
+#include "stplace/model/vec3.hpp"
 
 namespace stplace::format {
 
@@ -26,6 +29,17 @@ inline std::string fmt(const char* format, double v) {
   char buffer[96];
   std::snprintf(buffer, sizeof buffer, format, v);
   return buffer;
+}
+
+/// A body direction's entries of a result: its azimuth and elevation (docs/model.md 7's
+/// convention, degrees) and the unit vector itself under `vector_key` ("boresight_body",
+/// "normal_body"). Added to `j`, whose keys JSON keeps sorted.
+inline void put_direction(nlohmann::json& j, Vec3 direction_B, const char* vector_key) {
+  double az, el;
+  az_el_from_boresight(direction_B, az, el);
+  j["az_deg"] = az / kDeg;
+  j["el_deg"] = el / kDeg;
+  j[vector_key] = {direction_B.x, direction_B.y, direction_B.z};
 }
 
 /// NaN and infinities become null in JSON.

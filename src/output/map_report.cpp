@@ -86,4 +86,14 @@ nlohmann::json device_map_json(const DeviceSkyMap& map, const Device& device) {
   return j;
 }
 
+std::vector<double> default_map_levels(const std::string& what) {
+  if (what == "gain" || what == "moon") return {};
+  // A device's fields (docs/model.md 17), each on its own scale.
+  if (what == "sun_free") return {0.9, 0.95, 0.99};
+  if (what == "earth_view_factor") return {0.1, 0.2, 0.3};
+  if (what == "power_factor") return {0.2, 0.4, 0.6};
+  if (what == "linked" || what == "contacts_per_orbit" || what == "longest_gap_s") return {};
+  return {0.5, 0.8, 0.9};
+}
+
 }  // namespace stplace

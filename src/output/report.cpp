@@ -322,16 +322,12 @@ json trackers_json(const Problem& p) {
   json out = json::array();
   for (const TrackerEntry& e : p.trackers) {
     const Tracker& t = e.tracker;
-    double az, el;
-    az_el_from_boresight(t.boresight_B, az, el);
     json j = {{"name", t.name},
-              {"az_deg", az / kDeg},
-              {"el_deg", el / kDeg},
-              {"boresight_body", {t.boresight_B.x, t.boresight_B.y, t.boresight_B.z}},
               {"fixed", e.fixed},
               {"sun_exclusion_deg", t.sun_half_angle_rad / kDeg},
               {"earth_exclusion_deg", t.earth_extra_rad / kDeg},
               {"atmosphere_km", t.atmosphere_m / kKm}};
+    format::put_direction(j, t.boresight_B, "boresight_body");
     if (t.earth_dark_extra_rad) j["earth_dark_exclusion_deg"] = *t.earth_dark_extra_rad / kDeg;
     if (t.moon_exclusion_rad) j["moon_exclusion_deg"] = *t.moon_exclusion_rad / kDeg;
     if (t.max_rate_rad_s) j["max_rate_deg_s"] = *t.max_rate_rad_s / kDeg;

@@ -48,6 +48,8 @@ struct Reader {
     return false;
   }
   void back() { --at; }
+  /// The number of the last line read (1-based), comments and blank lines included.
+  std::size_t line_number() const { return at; }
 };
 
 bool key_value(const std::string& line, std::string& key, std::string& value) {
@@ -192,6 +194,68 @@ std::string require(const Reader& r, const Meta& m, const std::string& key) {
   return v;
 }
 
+// Every segment of a message, OEM or AEM: its META_START .. META_STOP block to
+// each(meta), which then reads the segment's data lines. Returns the last line's number.
+template <class Each>
+std::size_t for_each_segment(Reader& r, Each each) {
+  std::string line;
+  std::size_t n = 0;
+  while (r.next(line, n)) {
+    if (upper(line) != "META_START") r.fail(n, "expected META_START, got \"" + line + "\"");
+    r.back();
+    each(read_meta(r));
+    n = std::max(n, r.line_number());
+  }
+  return n;
+}
+
+// A data line's epoch (its first field), s from the problem's epoch on UTC, from the
+// segment's TIME_SYSTEM.
+double record_time_s(const Reader& r, std::size_t n, const std::string& field, const Epoch& epoch,
+                     const std::string& system) {
+  double t = 0;
+  if (!parse_time(field, epoch, t))
+    r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000, got \"" + field + "\"");
+  return t - utc_offset_s(system, t, epoch);
+}
+
+// An OEM segment's interpolation (INTERPOLATION, INTERPOLATION_DEGREE; absent: Hermite
+// of degree 5), with a note for each default taken.
+void read_interpolation(const Reader& r, const Meta& m, const std::string& name, OrbitSegment& seg,
+                        std::vector<std::string>& notes) {
+  const std::string method = upper(m.get("INTERPOLATION"));
+  const std::string degree = m.get("INTERPOLATION_DEGREE");
+  if (method.empty()) {
+    seg.method = Interpolation::hermite;
+    seg.degree = 5;
+    notes.push_back(name + ": segment at line " + std::to_string(m.start_line) +
+                    " names no INTERPOLATION: Hermite of degree 5 (3 records, positions "
+                    "and velocities)");
+  } else if (method == "LAGRANGE") {
+    seg.method = Interpolation::lagrange;
+  } else if (method == "HERMITE") {
+    seg.method = Interpolation::hermite;
+  } else if (method == "LINEAR") {
+    seg.method = Interpolation::linear;
+    seg.degree = 1;
+  } else {
+    r.fail(m.line_of("INTERPOLATION"),
+           "INTERPOLATION = " + method + ": expected LAGRANGE, HERMITE or LINEAR");
+  }
+  if (!degree.empty() && seg.method != Interpolation::linear) {
+    char* end = nullptr;
+    const long d = std::strtol(degree.c_str(), &end, 10);
+    if (*end != '\0' || d < 1 || d > 31)
+      r.fail(m.line_of("INTERPOLATION_DEGREE"),
+             "INTERPOLATION_DEGREE = " + degree + ": expected a whole number in [1, 31]");
+    seg.degree = static_cast<int>(d);
+  } else if (!method.empty() && seg.method != Interpolation::linear) {
+    seg.degree = 5;
+    notes.push_back(name + ": segment at line " + std::to_string(m.start_line) +
+                    " names no INTERPOLATION_DEGREE: degree 5");
+  }
+}
+
 }  // namespace
 
 OemContents parse_oem(const std::string& text, const std::string& name, const Epoch& epoch,
@@ -200,12 +264,9 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
   read_header(r, "CCSDS_OEM_VERS");
   OemContents out;
   std::vector<OrbitSegment> segments;
-  std::string line;
-  std::size_t n = 0;
-  while (r.next(line, n)) {
-    if (upper(line) != "META_START") r.fail(n, "expected META_START, got \"" + line + "\"");
-    r.back();
-    const Meta m = read_meta(r);
+  const std::size_t last = for_each_segment(r, [&](const Meta& m) {
+    std::string line;
+    std::size_t n = m.start_line;
     const std::string center = upper(require(r, m, "CENTER_NAME"));
     if (center != "EARTH")
       r.fail(m.line_of("CENTER_NAME"), "CENTER_NAME = " + center +
@@ -224,37 +285,7 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
              "REF_FRAME_EPOCH: only the frames' own epochs are "
              "supported; remove it");
     OrbitSegment seg;
-    const std::string method = upper(m.get("INTERPOLATION"));
-    const std::string degree = m.get("INTERPOLATION_DEGREE");
-    if (method.empty()) {
-      seg.method = Interpolation::hermite;
-      seg.degree = 5;
-      out.notes.push_back(name + ": segment at line " + std::to_string(m.start_line) +
-                          " names no INTERPOLATION: Hermite of degree 5 (3 records, positions "
-                          "and velocities)");
-    } else if (method == "LAGRANGE") {
-      seg.method = Interpolation::lagrange;
-    } else if (method == "HERMITE") {
-      seg.method = Interpolation::hermite;
-    } else if (method == "LINEAR") {
-      seg.method = Interpolation::linear;
-      seg.degree = 1;
-    } else {
-      r.fail(m.line_of("INTERPOLATION"),
-             "INTERPOLATION = " + method + ": expected LAGRANGE, HERMITE or LINEAR");
-    }
-    if (!degree.empty() && seg.method != Interpolation::linear) {
-      char* end = nullptr;
-      const long d = std::strtol(degree.c_str(), &end, 10);
-      if (*end != '\0' || d < 1 || d > (seg.method == Interpolation::hermite ? 31 : 31))
-        r.fail(m.line_of("INTERPOLATION_DEGREE"),
-               "INTERPOLATION_DEGREE = " + degree + ": expected a whole number in [1, 31]");
-      seg.degree = static_cast<int>(d);
-    } else if (!method.empty() && seg.method != Interpolation::linear) {
-      seg.degree = 5;
-      out.notes.push_back(name + ": segment at line " + std::to_string(m.start_line) +
-                          " names no INTERPOLATION_DEGREE: degree 5");
-    }
+    read_interpolation(r, m, name, seg, out.notes);
     // Data lines up to the next segment or covariance block (which is skipped).
     while (r.next(line, n)) {
       const std::string word = upper(line);
@@ -273,10 +304,7 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
                "expected an epoch and 6 numbers (x y z in km, x_dot y_dot z_dot in km/s; 9 "
                "with accelerations), got " +
                    std::to_string(f.size()) + " fields");
-      double t = 0;
-      if (!parse_time(f[0], epoch, t))
-        r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000, got \"" + f[0] + "\"");
-      t -= utc_offset_s(system, t, epoch);
+      const double t = record_time_s(r, n, f[0], epoch, system);
       const Vec3 p{number(r, n, f[1], "X"), number(r, n, f[2], "Y"), number(r, n, f[3], "Z")};
       const Vec3 v{number(r, n, f[4], "X_DOT"), number(r, n, f[5], "Y_DOT"),
                    number(r, n, f[6], "Z_DOT")};
@@ -302,8 +330,8 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
     out.ref_frame = frame;
     out.time_system = system;
     segments.push_back(std::move(seg));
-  }
-  if (segments.empty()) r.fail(n, "no segment");
+  });
+  if (segments.empty()) r.fail(last, "no segment");
   out.ephemeris = std::make_shared<const OrbitEphemeris>(std::move(segments));
   return out;
 }
@@ -331,12 +359,9 @@ AemContents parse_aem(const std::string& text, const std::string& name, const Ep
   read_header(r, "CCSDS_AEM_VERS");
   AemContents out;
   std::vector<AttitudeRecord> records;
-  std::string line;
-  std::size_t n = 0;
-  while (r.next(line, n)) {
-    if (upper(line) != "META_START") r.fail(n, "expected META_START, got \"" + line + "\"");
-    r.back();
-    const Meta m = read_meta(r);
+  const std::size_t last = for_each_segment(r, [&](const Meta& m) {
+    std::string line;
+    std::size_t n = m.start_line;
     const std::string a = upper(require(r, m, "REF_FRAME_A")),
                       b = upper(require(r, m, "REF_FRAME_B"));
     const bool a_inertial = inertial_frame(a), b_inertial = inertial_frame(b);
@@ -379,10 +404,7 @@ AemContents parse_aem(const std::string& text, const std::string& name, const Ep
       if (f.size() != fields)
         r.fail(n, "expected an epoch and " + std::to_string(fields - 1) + " numbers for " + type +
                       ", got " + std::to_string(f.size()) + " fields");
-      double t = 0;
-      if (!parse_time(f[0], epoch, t))
-        r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000, got \"" + f[0] + "\"");
-      t -= utc_offset_s(system, t, epoch);
+      const double t = record_time_s(r, n, f[0], epoch, system);
       double c[4];
       for (int k = 0; k < 4; ++k)
         c[k] = number(r, n, f[static_cast<std::size_t>(k + 1)], "a quaternion component");
@@ -407,8 +429,8 @@ AemContents parse_aem(const std::string& text, const std::string& name, const Ep
     out.inertial_frame = a_inertial ? a : b;
     out.body_frame = a_inertial ? b : a;
     out.time_system = system;
-  }
-  if (records.empty()) r.fail(n, "no attitude records");
+  });
+  if (records.empty()) r.fail(last, "no attitude records");
   out.records = records.size();
   out.ephemeris = std::make_shared<const AttitudeEphemeris>(std::move(records));
   return out;

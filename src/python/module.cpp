@@ -23,6 +23,7 @@
 #include "stplace/output/commands.hpp"
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
+#include "stplace/output/map_report.hpp"
 #include "stplace/output/study_report.hpp"
 #include "stplace/output/sweep.hpp"
 #include "stplace/problem/files.hpp"

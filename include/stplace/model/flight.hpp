@@ -117,7 +117,7 @@ class Flight {
  public:
   /// `direct_trigonometry`: evaluate every angle's sine and cosine directly
   /// at every step (the plain form the reference evaluation uses) instead of
-  /// stepping them (phase.hpp); the two agree to rounding (tests/test_phase.cpp).
+  /// stepping them (phase.hpp); the two agree to rounding (tests/model/test_phase.cpp).
   /// `in_blocks` (the default): the attitude-independent geometry of a circular orbit's
   /// steps computed kAnchorEvery steps at a time in a vector loop; false, one at a time.
   /// The two give the same bits (tests/model/test_phase.cpp); only tests ask for false.

@@ -78,9 +78,6 @@ struct MapOutcome {
   std::size_t device = 0;  ///< its index in the problem's devices
   std::string what;        ///< the layer the SVG draws, as resolved
 };
-/// The contour levels a map of layer `what` draws unless told: 0.5, 0.8, 0.9 of T_rel (and
-/// of the Sun and Earth fractions); none on a gain or a Moon map, whose scales differ.
-std::vector<double> default_map_levels(const std::string& what);
 /// Validates the options (InputError naming --what, --tracker, --gain-term) and computes
 /// the map with the structure's obstructed cells applied.
 MapOutcome map_loaded(const LoadedProblem& loaded, const MapOptions& options, int threads);

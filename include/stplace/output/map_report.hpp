@@ -1,12 +1,17 @@
 #pragma once
 // What `map` writes besides its picture: the grid as CSV and as JSON.
 #include <string>
+#include <vector>
 
 #include <nlohmann/json_fwd.hpp>
 
 #include "stplace/simulation/skymap.hpp"
 
 namespace stplace {
+
+/// The contour levels a map of layer `what` draws unless told: 0.5, 0.8, 0.9 of T_rel (and
+/// of the Sun and Earth fractions); none on a gain or a Moon map, whose scales differ.
+std::vector<double> default_map_levels(const std::string& what);
 
 /// `az_deg,el_deg,t_rel,sun_blinded,earth_blocked[,moon_blinded][,gain]`, one row a
 /// direction, ordered by az then el; every number in the shortest form that reads back to

@@ -1,7 +1,7 @@
 #pragma once
 // Allowed mounting regions: polygons with holes in the az/el plane, degrees
 // (azimuth on the x axis, elevation on the y axis). CGAL does the geometry;
-// it is confined to src/region.cpp, so nothing else compiles its headers.
+// it is confined to src/problem/region.cpp, so nothing else compiles its headers.
 //
 // Azimuth wraps: a polygon may use azimuths beyond +-180 deg (down to -360,
 // up to 360) to cross the seam; a direction is tested at az, az - 360 and az + 360.
