@@ -281,7 +281,7 @@ std::vector<Tracker> datasheet_trackers(long which) {
   std::vector<Tracker> trackers = three_trackers();
   for (Tracker& t : trackers) {
     if (which == 1 || which == 2) t.moon_exclusion_rad = 25 * kDeg;
-    if (which == 1 || which == 3) t.earth_dark_extra_rad = 10 * kDeg;
+    if (which == 1 || which == 3) t.earth_dark_exclusion_rad = 10 * kDeg;
   }
   return trackers;
 }

@@ -149,9 +149,10 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
   // The title names the tracker; its exclusion angles open the subtitle, which a long
   // problem name would otherwise push past the figure's edge.
   const std::string who = tr.name;
-  std::string angles = "Sun " + fmt("%.0f", tr.sun_half_angle_rad / kDeg) + " deg, Earth limb + " +
-                       fmt("%.0f", tr.earth_extra_rad / kDeg);
-  if (tr.earth_dark_extra_rad) angles += fmt(" lit / %.0f dark", *tr.earth_dark_extra_rad / kDeg);
+  std::string angles = "Sun " + fmt("%.0f", tr.sun_exclusion_rad / kDeg) + " deg, Earth limb + " +
+                       fmt("%.0f", tr.earth_exclusion_rad / kDeg);
+  if (tr.earth_dark_exclusion_rad)
+    angles += fmt(" lit / %.0f dark", *tr.earth_dark_exclusion_rad / kDeg);
   angles += " deg";
   if (tr.moon_exclusion_rad) angles += fmt(", Moon %.0f deg", *tr.moon_exclusion_rad / kDeg);
   if (what == "moon") {

@@ -38,7 +38,7 @@ double ratio(std::uint64_t a, std::uint64_t b) {
 std::string exclusions_text(const Problem& p) {
   bool dark = false, moon = false;
   for (const TrackerEntry& e : p.trackers) {
-    dark = dark || e.tracker.earth_dark_extra_rad.has_value();
+    dark = dark || e.tracker.earth_dark_exclusion_rad.has_value();
     moon = moon || e.tracker.moon_exclusion_rad.has_value();
   }
   return std::string("Sun, Earth") + (dark ? " (lit and dark limb)" : " (one limb margin)") +
@@ -49,7 +49,7 @@ std::string exclusions_text(const Problem& p) {
 json exclusions_json(const Problem& p) {
   json j = {{"sun", true}, {"earth_lit", true}, {"earth_dark", false}, {"moon", false}};
   for (const TrackerEntry& e : p.trackers) {
-    if (e.tracker.earth_dark_extra_rad) j["earth_dark"] = true;
+    if (e.tracker.earth_dark_exclusion_rad) j["earth_dark"] = true;
     if (e.tracker.moon_exclusion_rad) j["moon"] = true;
   }
   j["eclipse"] = p.flight.eclipse == EclipseModel::conical ? "conical" : "cylindrical";
@@ -255,9 +255,10 @@ std::string tracker_line(const TrackerEntry& e) {
   double az, el;
   az_el_from_boresight(t.boresight_B, az, el);
   std::string s = "az " + fixed(az / kDeg, 2) + ", el " + fixed(el / kDeg, 2) + " deg" +
-                  (e.fixed ? " (fixed)" : "") + "; Sun " + fixed(t.sun_half_angle_rad / kDeg, 1) +
-                  ", Earth +" + fixed(t.earth_extra_rad / kDeg, 1);
-  if (t.earth_dark_extra_rad) s += " (dark limb +" + fixed(*t.earth_dark_extra_rad / kDeg, 1) + ")";
+                  (e.fixed ? " (fixed)" : "") + "; Sun " + fixed(t.sun_exclusion_rad / kDeg, 1) +
+                  ", Earth +" + fixed(t.earth_exclusion_rad / kDeg, 1);
+  if (t.earth_dark_exclusion_rad)
+    s += " (dark limb +" + fixed(*t.earth_dark_exclusion_rad / kDeg, 1) + ")";
   s += " deg";
   if (t.atmosphere_m > 0) s += " (limb raised " + fixed(t.atmosphere_m / kKm, 0) + " km)";
   s += t.moon_exclusion_rad ? ", Moon " + fixed(*t.moon_exclusion_rad / kDeg, 1) + " deg"
@@ -324,11 +325,12 @@ json trackers_json(const Problem& p) {
     const Tracker& t = e.tracker;
     json j = {{"name", t.name},
               {"fixed", e.fixed},
-              {"sun_exclusion_deg", t.sun_half_angle_rad / kDeg},
-              {"earth_exclusion_deg", t.earth_extra_rad / kDeg},
+              {"sun_exclusion_deg", t.sun_exclusion_rad / kDeg},
+              {"earth_exclusion_deg", t.earth_exclusion_rad / kDeg},
               {"atmosphere_km", t.atmosphere_m / kKm}};
     format::put_direction(j, t.boresight_B, "boresight_body");
-    if (t.earth_dark_extra_rad) j["earth_dark_exclusion_deg"] = *t.earth_dark_extra_rad / kDeg;
+    if (t.earth_dark_exclusion_rad)
+      j["earth_dark_exclusion_deg"] = *t.earth_dark_exclusion_rad / kDeg;
     if (t.moon_exclusion_rad) j["moon_exclusion_deg"] = *t.moon_exclusion_rad / kDeg;
     if (t.max_rate_rad_s) j["max_rate_deg_s"] = *t.max_rate_rad_s / kDeg;
     if (t.reacquisition_s > 0) j["reacquisition_s"] = t.reacquisition_s;
@@ -440,8 +442,8 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
         {"az_deg", az / kDeg},
         {"el_deg", el / kDeg},
         {"boresight_body", {tr.boresight_B.x, tr.boresight_B.y, tr.boresight_B.z}},
-        {"sun_exclusion_deg", tr.sun_half_angle_rad / kDeg},
-        {"earth_exclusion_deg", tr.earth_extra_rad / kDeg},
+        {"sun_exclusion_deg", tr.sun_exclusion_rad / kDeg},
+        {"earth_exclusion_deg", tr.earth_exclusion_rad / kDeg},
         {"t_rel", e.t_rel.mean},
         {"t_rel_se", number_or_null(e.t_rel.se)},
         {"sun_blinded", e.sun_blinded.mean},
@@ -451,7 +453,8 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
     };
     // Both at once: what sky, Sun and Earth leave over (the Moon would blur it).
     if (!moon) jt["sun_and_earth"] = e.sun_blinded.mean + e.earth_blocked.mean - (1 - e.t_rel.mean);
-    if (tr.earth_dark_extra_rad) jt["earth_dark_exclusion_deg"] = *tr.earth_dark_extra_rad / kDeg;
+    if (tr.earth_dark_exclusion_rad)
+      jt["earth_dark_exclusion_deg"] = *tr.earth_dark_exclusion_rad / kDeg;
     if (tr.moon_exclusion_rad) {
       jt["moon_exclusion_deg"] = *tr.moon_exclusion_rad / kDeg;
       jt["moon_min_illumination"] = tr.moon_min_illumination;

@@ -126,9 +126,9 @@ void tracker_table(std::ostream& o, const Problem& p) {
   for (const TrackerEntry& e : p.trackers) {
     const Tracker& t = e.tracker;
     o << "<tr><td class=\"l\">" << esc(t.name) << "</td><td>" << (e.fixed ? "yes" : "no")
-      << "</td><td>" << fmt("%.1f", t.sun_half_angle_rad / kDeg) << "</td><td>"
-      << fmt("%.1f", t.earth_extra_rad / kDeg) << " / " << fmt("%.1f", t.dark_extra_rad() / kDeg)
-      << "</td><td>"
+      << "</td><td>" << fmt("%.1f", t.sun_exclusion_rad / kDeg) << "</td><td>"
+      << fmt("%.1f", t.earth_exclusion_rad / kDeg) << " / "
+      << fmt("%.1f", t.dark_exclusion_rad() / kDeg) << "</td><td>"
       << (t.moon_exclusion_rad ? fmt("%.1f", *t.moon_exclusion_rad / kDeg) : std::string("-"))
       << "</td><td>" << fmt("%g", t.atmosphere_m / kKm) << "</td><td>"
       << (e.region ? fmt("%.0f", e.region->solid_angle_deg2()) + " deg^2 of sky (" +
@@ -298,8 +298,8 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
   for (std::size_t t = 0; t < p.trackers.size(); ++t) {
     if (p.trackers[t].fixed) continue;
     const Tracker& tr = p.trackers[t].tracker;
-    std::string signature = fmt("%.9g", tr.sun_half_angle_rad) + fmt(" %.9g", tr.earth_extra_rad) +
-                            fmt(" %.9g", tr.atmosphere_m);
+    std::string signature = fmt("%.9g", tr.sun_exclusion_rad) +
+                            fmt(" %.9g", tr.earth_exclusion_rad) + fmt(" %.9g", tr.atmosphere_m);
     if (const auto& region = p.trackers[t].region)
       for (const PolygonWithHoles& poly : region->polygons()) {
         for (const AzElPoint& v : poly.outer) signature += fmt(" %.9g", v[0]) + fmt(",%.9g", v[1]);
@@ -315,8 +315,8 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
     std::string sharing;
     for (std::size_t u = t + 1; u < p.trackers.size(); ++u)
       if (!p.trackers[u].fixed && !p.trackers[u].structure_view &&
-          p.trackers[u].tracker.sun_half_angle_rad == tr.sun_half_angle_rad &&
-          p.trackers[u].tracker.earth_extra_rad == tr.earth_extra_rad)
+          p.trackers[u].tracker.sun_exclusion_rad == tr.sun_exclusion_rad &&
+          p.trackers[u].tracker.earth_exclusion_rad == tr.earth_exclusion_rad)
         sharing += ", " + p.trackers[u].tracker.name;
     SkyMapRequest q;
     q.tracker = t;

@@ -357,7 +357,7 @@ void read_attitude(const json* value, Problem& p, const std::string& base_direct
 // limb's extra, and the Moon's half-angle with the least illumination that blinds.
 void read_datasheet_exclusions(const ObjectReader& r, Tracker& t) {
   if (const auto x = r.optional_number("earth_dark_exclusion_deg", Range::half_open(0, 90, "deg")))
-    t.earth_dark_extra_rad = *x * kDeg;
+    t.earth_dark_exclusion_rad = *x * kDeg;
   if (const auto q = r.optional_number("moon_exclusion_deg", Range::open(0, 90, "deg")))
     t.moon_exclusion_rad = *q * kDeg;
   if (r.has("moon_min_illumination") && !t.moon_exclusion_rad)
@@ -426,7 +426,7 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
   const double fov = r.number("fov_deg", 20, Range::half_open(0, 180, "deg"));
   e.fov_rad = fov * kDeg;
   if (const auto s = r.optional_number("sun_exclusion_deg", Range::open(0, 90, "deg"))) {
-    t.sun_half_angle_rad = *s * kDeg;
+    t.sun_exclusion_rad = *s * kDeg;
   } else {
     const double margin = r.number("sun_margin_deg", 50, Range::at_least(0, "deg"));
     const double half = 0.5 * (fov + margin);
@@ -434,10 +434,10 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
       throw InputError(
           path, "the Sun half-angle (fov_deg + sun_margin_deg)/2 must be in (0, 90) deg, got " +
                     show(json(half)));
-    t.sun_half_angle_rad = half * kDeg;
+    t.sun_exclusion_rad = half * kDeg;
   }
   if (const auto x = r.optional_number("earth_exclusion_deg", Range::half_open(0, 90, "deg"))) {
-    t.earth_extra_rad = *x * kDeg;
+    t.earth_exclusion_rad = *x * kDeg;
   } else {
     const double margin = r.number("earth_margin_deg", 20, Range::at_least(0, "deg"));
     const double extra = 0.5 * (fov + margin);
@@ -446,7 +446,7 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
           path,
           "the Earth extra angle (fov_deg + earth_margin_deg)/2 must be in [0, 90) deg, got " +
               show(json(extra)));
-    t.earth_extra_rad = extra * kDeg;
+    t.earth_exclusion_rad = extra * kDeg;
   }
   t.atmosphere_m = r.number("atmosphere_km", 0, Range::closed(0, 1000, "km")) * kKm;
   read_datasheet_exclusions(r, t);
@@ -735,8 +735,8 @@ std::vector<std::string> problem_warnings(const Problem& p) {
         w.push_back(at + key + ": " + number(rad / kDeg) +
                     " deg looks like radians; exclusion angles are in deg");
     };
-    radians("sun_exclusion_deg", e.tracker.sun_half_angle_rad);
-    radians("earth_exclusion_deg", e.tracker.earth_extra_rad);
+    radians("sun_exclusion_deg", e.tracker.sun_exclusion_rad);
+    radians("earth_exclusion_deg", e.tracker.earth_exclusion_rad);
     if (e.tracker.moon_exclusion_rad) radians("moon_exclusion_deg", *e.tracker.moon_exclusion_rad);
     if (e.region) {
       double az, el;
@@ -1041,12 +1041,12 @@ json resolved_json(const Problem& p) {
     az_el_from_boresight(e.tracker.boresight_B, az, el_rad);
     json t = {{"name", e.tracker.name},
               {"fov_deg", e.fov_rad / kDeg},
-              {"sun_exclusion_deg", e.tracker.sun_half_angle_rad / kDeg},
-              {"earth_exclusion_deg", e.tracker.earth_extra_rad / kDeg},
+              {"sun_exclusion_deg", e.tracker.sun_exclusion_rad / kDeg},
+              {"earth_exclusion_deg", e.tracker.earth_exclusion_rad / kDeg},
               {"atmosphere_km", e.tracker.atmosphere_m / kKm},
               {"fixed", e.fixed}};
-    if (e.tracker.earth_dark_extra_rad)
-      t["earth_dark_exclusion_deg"] = *e.tracker.earth_dark_extra_rad / kDeg;
+    if (e.tracker.earth_dark_exclusion_rad)
+      t["earth_dark_exclusion_deg"] = *e.tracker.earth_dark_exclusion_rad / kDeg;
     if (e.tracker.moon_exclusion_rad) {
       t["moon_exclusion_deg"] = *e.tracker.moon_exclusion_rad / kDeg;
       t["moon_min_illumination"] = e.tracker.moon_min_illumination;

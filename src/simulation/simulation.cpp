@@ -269,7 +269,7 @@ Verdict reference_test(const Tracker& tr, const FlightStep& s, bool sun_can_blin
   const Vec3 e = tr.boresight_B, n = s.nadir_B;
   const double distance_m = norm(s.state_I.r_m);
   Verdict v{};
-  v.blinded = sun_can_blind && angle_between(e, s.sun_B) <= tr.sun_half_angle_rad;
+  v.blinded = sun_can_blind && angle_between(e, s.sun_B) <= tr.sun_exclusion_rad;
   const double R_a = R_E + tr.atmosphere_m;
   const double rho_E = angular_radius(R_a, distance_m);
   const Vec3 across = e - dot(e, n) * n;
@@ -279,7 +279,8 @@ Verdict reference_test(const Tracker& tr, const FlightStep& s, bool sun_can_blin
     const Vec3 P = -R_a * n + d * normalized(across);
     lit = dot(P, s.sun_B) > 0;
   }
-  v.blocked = angle_between(e, n) < rho_E + (lit ? tr.earth_extra_rad : tr.dark_extra_rad());
+  v.blocked =
+      angle_between(e, n) < rho_E + (lit ? tr.earth_exclusion_rad : tr.dark_exclusion_rad());
   v.moon = tr.moon_exclusion_rad && !s.moon_hidden &&
            s.moon_illumination >= tr.moon_min_illumination &&
            angle_between(e, s.moon_B) <= *tr.moon_exclusion_rad;

@@ -40,7 +40,7 @@ Vec3 in_xz(double angle_from_z_rad) {  // a unit vector in the x-z plane, from +
 Tracker datasheet_tracker() {
   Tracker t{"T", {1, 0, 0}, 30 * kDeg, 20 * kDeg, 0};
   t.moon_exclusion_rad = 25 * kDeg;
-  t.earth_dark_extra_rad = 5 * kDeg;
+  t.earth_dark_exclusion_rad = 5 * kDeg;
   return t;
 }
 
@@ -77,7 +77,7 @@ TEST(Datasheet, LitAndDarkLimb) {
   const Tracker t = [] {
     Tracker x = datasheet_tracker();
     x.boresight_B = in_xz(std::asin(R / r) + 10 * kDeg);
-    x.sun_half_angle_rad = 1 * kDeg;  // the Sun never blinds here
+    x.sun_exclusion_rad = 1 * kDeg;  // the Sun never blinds here
     return x;
   }();
   const Vec3 nadir{0, 0, 1};
@@ -98,7 +98,7 @@ TEST(Datasheet, LitAndDarkLimb) {
   EXPECT_EQ(evaluate_tracker(one_step({-1, 0, 0}, nadir), between, R, nullptr).earth, 0u);
   // Without a dark extra both limbs take the lit one.
   Tracker lit_only = t;
-  lit_only.earth_dark_extra_rad.reset();
+  lit_only.earth_dark_exclusion_rad.reset();
   EXPECT_EQ(evaluate_tracker(one_step({-1, 0, 0}, nadir), lit_only, R, nullptr).earth, 1u);
 }
 
@@ -208,7 +208,7 @@ TEST(Datasheet, EverySimdPathAgreesWithTheMoonAndTheDarkLimb) {
     t.name = std::string("t") + std::to_string(i);
     t.boresight_B = boresight_from_az_el((-150 + 70 * i) * kDeg, (40 - 25 * i) * kDeg);
     if (i == 1) t.moon_min_illumination = 0.5;
-    if (i == 2) t.earth_dark_extra_rad.reset();
+    if (i == 2) t.earth_dark_exclusion_rad.reset();
     if (i == 3) t.moon_exclusion_rad.reset();
     trackers.push_back(t);
   }

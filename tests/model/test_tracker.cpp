@@ -331,8 +331,8 @@ TEST(Tracker, FusedKernelHoldsUpToTheTrackerLimit) {
       tracker.name = std::string("t") + std::to_string(t);
       tracker.boresight_B =
           boresight_from_az_el((-180.0 + 360.0 * T / N) * kDeg, (-60.0 + 150.0 * mixed / N) * kDeg);
-      tracker.sun_half_angle_rad = (20.0 + static_cast<double>(t % 3) * 10) * kDeg;
-      tracker.earth_extra_rad = (10.0 + static_cast<double>(t % 2) * 10) * kDeg;
+      tracker.sun_exclusion_rad = (20.0 + static_cast<double>(t % 3) * 10) * kDeg;
+      tracker.earth_exclusion_rad = (10.0 + static_cast<double>(t % 2) * 10) * kDeg;
       trackers.push_back(tracker);
     }
     std::vector<TrackerCounts> alone;

@@ -64,9 +64,9 @@ TEST(Problem, ExampleLoadsWithItsValues) {
   EXPECT_EQ(p.trackers.size(), 3u);
   EXPECT_EQ(p.trackers[1].tracker.name, "ST2");  // default names in file order
   EXPECT_EQ(p.trackers[2].tracker.name, "ST3");
-  EXPECT_NEAR(p.trackers[0].tracker.sun_half_angle_rad / kDeg, 35, 1e-12);  // (20 + 50) / 2
-  EXPECT_NEAR(p.trackers[0].tracker.earth_extra_rad / kDeg, 20, 1e-12);     // (20 + 20) / 2
-  EXPECT_NEAR(p.trackers[2].tracker.sun_half_angle_rad / kDeg, 30, 1e-12);
+  EXPECT_NEAR(p.trackers[0].tracker.sun_exclusion_rad / kDeg, 35, 1e-12);    // (20 + 50) / 2
+  EXPECT_NEAR(p.trackers[0].tracker.earth_exclusion_rad / kDeg, 20, 1e-12);  // (20 + 20) / 2
+  EXPECT_NEAR(p.trackers[2].tracker.sun_exclusion_rad / kDeg, 30, 1e-12);
   EXPECT_NEAR(p.trackers[2].tracker.boresight_B.z, -1, 1e-15);  // normalised
   EXPECT_TRUE(p.trackers[0].region.has_value());
   EXPECT_NEAR(p.flight.elements.inclination_rad / kDeg, 97.4018, 1e-4);
@@ -119,7 +119,7 @@ TEST(Problem, ResolvedFormLoadsBackToTheSameProblem) {
   for (std::size_t t = 0; t < 3; ++t) {
     EXPECT_NEAR(norm(q.trackers[t].tracker.boresight_B - p.trackers[t].tracker.boresight_B), 0,
                 1e-12);
-    EXPECT_NEAR(q.trackers[t].tracker.sun_half_angle_rad, p.trackers[t].tracker.sun_half_angle_rad,
+    EXPECT_NEAR(q.trackers[t].tracker.sun_exclusion_rad, p.trackers[t].tracker.sun_exclusion_rad,
                 1e-12);
   }
 }
@@ -473,7 +473,7 @@ TEST(Problem, DatasheetExclusionsReachTheTrackersAndTheFlight) {
   const Tracker& t = p.trackers[0].tracker;
   EXPECT_DOUBLE_EQ(*t.moon_exclusion_rad, 25 * kDeg);
   EXPECT_DOUBLE_EQ(t.moon_min_illumination, 0.3);
-  EXPECT_DOUBLE_EQ(t.dark_extra_rad(), 5 * kDeg);
+  EXPECT_DOUBLE_EQ(t.dark_exclusion_rad(), 5 * kDeg);
   EXPECT_TRUE(p.flight.moon.enabled);
   EXPECT_DOUBLE_EQ(p.flight.moon.min_illumination, 0.3);
   const json first = doc["trackers"][0];  // a copy: push_back may move the array
@@ -487,7 +487,7 @@ TEST(Problem, DatasheetExclusionsReachTheTrackersAndTheFlight) {
   EXPECT_EQ(r["trackers"][0]["earth_dark_exclusion_deg"], 5.0);
   EXPECT_EQ(load_problem(r).flight.moon.min_illumination, 0.1);  // the resolved form reloads
   EXPECT_FALSE(r["trackers"][0].contains("bogus"));
-  EXPECT_FALSE(load_problem(example()).trackers[0].tracker.earth_dark_extra_rad.has_value());
+  EXPECT_FALSE(load_problem(example()).trackers[0].tracker.earth_dark_exclusion_rad.has_value());
 }
 
 // Inputs that are valid but almost surely not meant (issue 19): each warned about once,

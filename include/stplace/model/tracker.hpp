@@ -40,12 +40,13 @@ std::string_view simd_path_name(SimdPath path);
 
 struct Tracker {
   std::string name;
-  Vec3 boresight_B{1, 0, 0};              ///< unit
-  double sun_half_angle_rad = 35 * kDeg;  ///< s: blinded when angle(e, S_B) <= s
-  double earth_extra_rad = 20 * kDeg;     ///< blocked when angle(e, N_B) < rho_E + extra (lit limb)
-  double atmosphere_m = 0;                ///< h_a added to R_E in the Earth test only
-  /// The dark limb's extra (docs/model.md section 12); absent: earth_extra_rad.
-  std::optional<double> earth_dark_extra_rad;
+  Vec3 boresight_B{1, 0, 0};  ///< unit
+  /// Each exclusion is named after its problem-file key (trackers[i].sun_exclusion_deg, ...).
+  double sun_exclusion_rad = 35 * kDeg;    ///< s: blinded when angle(e, S_B) <= s
+  double earth_exclusion_rad = 20 * kDeg;  ///< blocked when angle(e, N_B) < rho_E + this (lit limb)
+  double atmosphere_m = 0;                 ///< h_a added to R_E in the Earth test only
+  /// The dark limb's exclusion (docs/model.md section 12); absent: earth_exclusion_rad.
+  std::optional<double> earth_dark_exclusion_rad;
   /// Moon-blinded when angle(e, m_B) <= this, the Moon above the limb and at least
   /// moon_min_illumination lit (docs/model.md section 11); absent: no Moon test.
   std::optional<double> moon_exclusion_rad;
@@ -67,7 +68,9 @@ struct Tracker {
   bool has_delivery_rule() const {
     return max_rate_rad_s.has_value() || reacquisition_s > 0 || obstructed;
   }
-  double dark_extra_rad() const { return earth_dark_extra_rad.value_or(earth_extra_rad); }
+  double dark_exclusion_rad() const {
+    return earth_dark_exclusion_rad.value_or(earth_exclusion_rad);
+  }
 };
 
 /// Counts of one tracker over one replication.
