@@ -7,17 +7,71 @@
 #include <stdexcept>
 #include <string>
 
+#include "simulation/counts.hpp"
 #include "stplace/simulation/parallel.hpp"
 
 namespace stplace {
-namespace {
+namespace detail {
 
-struct ReplicationCounts {
-  std::vector<TrackerCounts> trackers;
-  JointCounts joint;
-  std::vector<DeviceCounts> devices;  ///< [d]: the placement's devices (docs/model.md 17)
-  std::vector<ModeCounts> by_mode;    ///< only with the diagnostic breakdown
-};
+// The delivering sets are counted for the accuracy measures: in every full evaluation
+// of a problem with an accuracy requirement, and for the objective alone when it has
+// the accuracy_met term.
+bool needs_sets(const FlightSetup& setup, Detail detail,
+                const std::vector<ObjectiveTerm>& objective) {
+  return setup.accuracy &&
+         (detail != Detail::objective ||
+          std::any_of(objective.begin(), objective.end(), [](const ObjectiveTerm& t) {
+            return t.kind == ObjectiveTerm::Kind::accuracy_met;
+          }));
+}
+
+Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightSetup& setup,
+                  const std::vector<Tracker>& placement,
+                  const std::vector<ObjectiveTerm>& objective, bool sets) {
+  const bool with_devices = !per_replication.empty() && !per_replication[0].devices.empty();
+  const double period_s =
+      with_devices ? Orbit(setup.elements, setup.constants, setup.j2).keplerian_period_s() : 0.0;
+  std::vector<std::vector<DeviceCounts>> devices;
+  if (with_devices)
+    for (const auto& rc : per_replication) devices.push_back(rc.devices);
+  const std::size_t steps = setup.steps();
+  const double step_s = setup.step_s;
+  std::optional<KnowledgeModel> knowledge;
+  if (sets) knowledge.emplace(placement, *setup.accuracy);
+  const KnowledgeModel* k = knowledge ? &*knowledge : nullptr;
+  std::vector<std::vector<TrackerCounts>> trackers;
+  std::vector<JointCounts> joint;
+  for (auto& rc : per_replication) {
+    trackers.push_back(std::move(rc.trackers));
+    joint.push_back(std::move(rc.joint));
+  }
+  Evaluation ev = aggregate(trackers, joint, steps, step_s, k);
+  if (with_devices) ev.devices = aggregate_devices(devices, steps, step_s, period_s);
+  ev.objective_se = estimate(objective_per_replication(trackers, joint, steps, step_s, objective, k,
+                                                       with_devices ? &devices : nullptr, period_s))
+                        .se;
+  for (const auto& rc : per_replication)
+    for (std::size_t t = 0; t < rc.by_mode.size(); ++t)
+      for (std::size_t m = 0; m < 4; ++m) {
+        ModeCounts& total = ev.trackers[t].by_mode;
+        total.steps[m] += rc.by_mode[t].steps[m];
+        total.sky[m] += rc.by_mode[t].sky[m];
+        total.sun[m] += rc.by_mode[t].sun[m];
+        total.earth[m] += rc.by_mode[t].earth[m];
+        total.moon[m] += rc.by_mode[t].moon[m];
+        total.slewing[m] += rc.by_mode[t].slewing[m];
+      }
+  ev.objective = objective_value(ev, objective);
+  return ev;
+}
+
+}  // namespace detail
+
+using detail::finish;
+using detail::needs_sets;
+using detail::ReplicationCounts;
+
+namespace {
 
 // Whether the objective's terms need radiator d's view factor (the one sum DeviceCounter skips).
 bool device_sum_needed(const std::vector<ObjectiveTerm>& objective, std::size_t d) {
@@ -170,58 +224,6 @@ bool needs_outage_runs(Detail detail, const std::vector<ObjectiveTerm>& objectiv
          });
 }
 
-// The delivering sets are counted for the accuracy measures: in every full evaluation
-// of a problem with an accuracy requirement, and for the objective alone when it has
-// the accuracy_met term.
-bool needs_sets(const FlightSetup& setup, Detail detail,
-                const std::vector<ObjectiveTerm>& objective) {
-  return setup.accuracy &&
-         (detail != Detail::objective ||
-          std::any_of(objective.begin(), objective.end(), [](const ObjectiveTerm& t) {
-            return t.kind == ObjectiveTerm::Kind::accuracy_met;
-          }));
-}
-
-Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightSetup& setup,
-                  const std::vector<Tracker>& placement,
-                  const std::vector<ObjectiveTerm>& objective, bool sets) {
-  const bool with_devices = !per_replication.empty() && !per_replication[0].devices.empty();
-  const double period_s =
-      with_devices ? Orbit(setup.elements, setup.constants, setup.j2).keplerian_period_s() : 0.0;
-  std::vector<std::vector<DeviceCounts>> devices;
-  if (with_devices)
-    for (const auto& rc : per_replication) devices.push_back(rc.devices);
-  const std::size_t steps = setup.steps();
-  const double step_s = setup.step_s;
-  std::optional<KnowledgeModel> knowledge;
-  if (sets) knowledge.emplace(placement, *setup.accuracy);
-  const KnowledgeModel* k = knowledge ? &*knowledge : nullptr;
-  std::vector<std::vector<TrackerCounts>> trackers;
-  std::vector<JointCounts> joint;
-  for (auto& rc : per_replication) {
-    trackers.push_back(std::move(rc.trackers));
-    joint.push_back(std::move(rc.joint));
-  }
-  Evaluation ev = aggregate(trackers, joint, steps, step_s, k);
-  if (with_devices) ev.devices = aggregate_devices(devices, steps, step_s, period_s);
-  ev.objective_se = estimate(objective_per_replication(trackers, joint, steps, step_s, objective, k,
-                                                       with_devices ? &devices : nullptr, period_s))
-                        .se;
-  for (const auto& rc : per_replication)
-    for (std::size_t t = 0; t < rc.by_mode.size(); ++t)
-      for (std::size_t m = 0; m < 4; ++m) {
-        ModeCounts& total = ev.trackers[t].by_mode;
-        total.steps[m] += rc.by_mode[t].steps[m];
-        total.sky[m] += rc.by_mode[t].sky[m];
-        total.sun[m] += rc.by_mode[t].sun[m];
-        total.earth[m] += rc.by_mode[t].earth[m];
-        total.moon[m] += rc.by_mode[t].moon[m];
-        total.slewing[m] += rc.by_mode[t].slewing[m];
-      }
-  ev.objective = objective_value(ev, objective);
-  return ev;
-}
-
 // Every placement's counts of replications [first, last), replication by replication
 // (threads over replications; cached[i] holds replication first + i): each tile of each
 // replication is read once for all placements.
@@ -256,35 +258,6 @@ std::vector<std::vector<ReplicationCounts>> count_placements(
     for (std::size_t p = 0; p < placements.size(); ++p) out[p][i] = counters[p].result();
   });
   return out;
-}
-
-// The tracker test of docs/model.md sections 7, 11 and 12 as written there: angles in double
-// precision (atan2, not cosines), the limb point nearest the boresight from its
-// tangent-point formula, the Moon from the exact series (the flight's plain form).
-struct Verdict {
-  bool blinded, blocked, moon;
-};
-
-Verdict reference_test(const Tracker& tr, const FlightStep& s, bool sun_can_blind, double R_E) {
-  const Vec3 e = tr.boresight_B, n = s.nadir_B;
-  const double distance_m = norm(s.state_I.r_m);
-  Verdict v{};
-  v.blinded = sun_can_blind && angle_between(e, s.sun_B) <= tr.sun_exclusion_rad;
-  const double R_a = R_E + tr.atmosphere_m;
-  const double rho_E = angular_radius(R_a, distance_m);
-  const Vec3 across = e - dot(e, n) * n;
-  bool lit = true;  // at nadir or zenith the limb counts as lit
-  if (norm(across) >= 1e-12) {
-    const double d = std::sqrt(std::max(0.0, distance_m * distance_m - R_a * R_a));
-    const Vec3 P = -R_a * n + d * normalized(across);
-    lit = dot(P, s.sun_B) > 0;
-  }
-  v.blocked =
-      angle_between(e, n) < rho_E + (lit ? tr.earth_exclusion_rad : tr.dark_exclusion_rad());
-  v.moon = tr.moon_exclusion_rad && !s.moon_hidden &&
-           s.moon_illumination >= tr.moon_min_illumination &&
-           angle_between(e, s.moon_B) <= *tr.moon_exclusion_rad;
-  return v;
 }
 
 }  // namespace
@@ -453,69 +426,6 @@ Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
                                 " replications, expected " + std::to_string(setup.replications));
   return finish(per_replication, setup, trackers, objective,
                 needs_sets(setup, Detail::breakdown, objective));
-}
-
-Evaluation evaluate_placement_reference(const FlightSetup& setup,
-                                        const std::vector<Tracker>& trackers,
-                                        const std::vector<ObjectiveTerm>& objective, int threads,
-                                        const std::vector<Device>& devices) {
-  const std::size_t R = setup.replications, K = setup.steps(), T = trackers.size();
-  const double R_E = setup.constants.earth_radius_m;
-  const bool sets = needs_sets(setup, Detail::breakdown, objective);
-  std::vector<ReplicationCounts> per_replication(R);
-  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    ReplicationCounts out;
-    out.trackers.resize(T);
-    out.by_mode.resize(T);
-    std::vector<std::vector<std::uint8_t>> sky(T, std::vector<std::uint8_t>(K));
-    Flight flight(setup, r, /*direct_trigonometry=*/true);
-    FlightStep s;
-    // docs/model.md 14 as written: a tracker delivers at k when it saw sky within its rate
-    // limit at k and at the c steps before (those before step 0 count as good); one whose
-    // field of view the structure obstructs never does (section 16).
-    std::vector<std::uint64_t> good_run(T);
-    for (std::size_t t = 0; t < T; ++t)
-      good_run[t] = reacquisition_steps(trackers[t], setup.step_s);
-    std::vector<DeviceCounter> device_counters;
-    for (const Device& d : devices) device_counters.emplace_back(d, R_E);
-    for (std::size_t k = 0; k < K; ++k) {
-      flight.next(s);
-      for (std::size_t d = 0; d < devices.size(); ++d)
-        device_counters[d].add_step(device_step_reference(s, setup, devices[d]), s.mode);
-      const auto m = static_cast<std::size_t>(s.mode);
-      const bool sun_can_blind = !s.eclipse || setup.sun_blinding_in_eclipse;
-      for (std::size_t t = 0; t < T; ++t) {
-        const Verdict v = reference_test(trackers[t], s, sun_can_blind, R_E);
-        bool clear = !v.blinded && !v.blocked && !v.moon;
-        if (trackers[t].has_delivery_rule()) {
-          const Tracker& tr = trackers[t];
-          const bool within = !tr.max_rate_rad_s || norm(s.rate_B) <= *tr.max_rate_rad_s;
-          out.trackers[t].rate += !within;
-          const std::uint64_t c = reacquisition_steps(tr, setup.step_s);
-          good_run[t] = clear && within && !tr.obstructed ? std::min(good_run[t] + 1, c + 1) : 0;
-          clear = good_run[t] > c;
-        }
-        sky[t][k] = clear;
-        out.trackers[t].sky += clear;
-        out.trackers[t].sun += v.blinded;
-        out.trackers[t].earth += v.blocked;
-        out.trackers[t].moon += v.moon;
-        ModeCounts& mc = out.by_mode[t];
-        ++mc.steps[m];
-        mc.sky[m] += clear;
-        mc.sun[m] += v.blinded;
-        mc.earth[m] += v.blocked;
-        mc.moon[m] += v.moon;
-        mc.slewing[m] += s.slewing;
-      }
-    }
-    std::vector<const std::uint8_t*> rows;
-    for (const auto& row : sky) rows.push_back(row.data());
-    out.joint = joint_counts(rows, K, sets);
-    for (const DeviceCounter& d : device_counters) out.devices.push_back(d.result());
-    per_replication[r] = std::move(out);
-  });
-  return finish(per_replication, setup, trackers, objective, sets);
 }
 
 HistoryCache::HistoryCache(const FlightSetup& setup, int threads, std::size_t max_bytes,

@@ -51,7 +51,7 @@ Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
 /// from the exact series at every step, section 11) instead of single-precision
 /// cosines, one tracker at a time, no cached history. Several times slower than evaluate_placement;
 /// agrees with it to the last reported digit on every shipped problem
-/// (tests/simulation/test_reference_path.cpp).
+/// (tests/simulation/test_reference_path.cpp). Implemented in src/simulation/reference.cpp.
 /// The devices likewise (device_step_reference: angles, relays from GMST directly).
 Evaluation evaluate_placement_reference(const FlightSetup& setup,
                                         const std::vector<Tracker>& trackers,
