@@ -9,11 +9,11 @@
 #include <set>
 #include <sstream>
 
-#include "problem/json_reader.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/rng.hpp"
 #include "stplace/output/plot.hpp"
 #include "stplace/problem/files.hpp"
+#include "stplace/problem/json_reader.hpp"
 
 namespace stplace {
 

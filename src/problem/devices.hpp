@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "problem/json_reader.hpp"
+#include "stplace/problem/json_reader.hpp"
 #include "stplace/problem/problem.hpp"
 
 namespace stplace {

@@ -1,4 +1,4 @@
-#include "problem/json_reader.hpp"
+#include "stplace/problem/json_reader.hpp"
 
 #include <algorithm>
 #include <cmath>

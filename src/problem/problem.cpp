@@ -12,10 +12,10 @@
 #include <set>
 
 #include "problem/devices.hpp"
-#include "problem/json_reader.hpp"
 #include "problem/readers.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/optimiser/optimiser.hpp"
+#include "stplace/problem/json_reader.hpp"
 
 namespace stplace {
 namespace {

@@ -3,8 +3,8 @@
 // checked and its errors naming the key path (trackers and devices both use them).
 #include <string>
 
-#include "problem/json_reader.hpp"
 #include "stplace/model/vec3.hpp"
+#include "stplace/problem/json_reader.hpp"
 #include "stplace/problem/region.hpp"
 
 namespace stplace {

@@ -16,9 +16,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "problem/json_reader.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/problem/files.hpp"
+#include "stplace/problem/json_reader.hpp"
 #include "stplace/search/placement.hpp"
 #include "stplace/search/study.hpp"
 #include "stplace/simulation/parallel.hpp"

@@ -16,8 +16,8 @@ those it lists:
 
 Also: CGAL only in src/problem/region.cpp and src/model/structure.cpp, NLopt only in src/optimiser/,
 MPI (mpi.h) only in src/cli/mpi_sweep.cpp, pybind11 only in src/python/,
-Eigen and CGAL in no public header, and the kernels' private headers
-(src/model/kernels/) only inside src/model/.
+Eigen and CGAL in no public header, and a layer's private headers (those under
+src/<layer>/, such as the kernels' src/model/kernels/) only inside that layer.
 
 Run: check_layers.py REPOSITORY_ROOT  (exit 0: clean; 1: the violations, one a line)
 """
@@ -78,8 +78,11 @@ def violations(root: pathlib.Path):
             if rel.startswith("include/") and (included.startswith("Eigen/")
                                                or included.startswith("CGAL/")):
                 yield f"{rel}: a public header includes {included}"
-            if included.startswith("model/kernels/") and layer != "model":
-                yield f"{rel}: includes the model's private kernel header {included}"
+            private = re.match(r"([a-z_]+)/", included)
+            if private and private.group(1) in ALLOWED and private.group(1) != layer:
+                yield (f"{rel}: includes {included}, a private header of the {private.group(1)} "
+                       f"layer (src/{private.group(1)}/): make it public under "
+                       f"include/stplace/{private.group(1)}/ or keep its use inside that layer")
 
 
 def main() -> int:

@@ -7,8 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "problem/json_reader.hpp"
 #include "stplace/core/error.hpp"
+#include "stplace/problem/json_reader.hpp"
 #include "stplace/problem/overrides.hpp"
 
 using namespace stplace;
