@@ -7,7 +7,6 @@ if(STPLACE_BUILD_TESTS)
   # Smoke mode: keeps the benchmarks compiling and running; numbers come from scripts/bench.
   add_test(NAME benchmarks.smoke
            COMMAND bench_simulation --benchmark_min_time=0.01 --benchmark_filter=/8640|/17280)
-  set_tests_properties(benchmarks.smoke PROPERTIES COST 6)  # seconds: started early
 endif()
 
 add_executable(bench_study bench_study.cpp)

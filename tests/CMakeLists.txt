@@ -54,16 +54,13 @@ function(stplace_test path)
   add_dependencies(tests_${layer} ${name})
 endfunction()
 
-# No layer includes a layer above it (docs/architecture.md).
+# No layer includes a layer above it (docs/architecture.md); every path of the tree that a
+# comment, a doc or a script names exists (files that move take their pointers with them).
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME architecture.layers
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_layers.py
                    ${PROJECT_SOURCE_DIR})
-endif()
-# Every path of the tree that a comment, a doc or a script names exists (files that move
-# take their pointers with them).
-if(Python3_Interpreter_FOUND)
   add_test(NAME architecture.paths
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/architecture/check_paths.py
                    ${PROJECT_SOURCE_DIR})
@@ -123,9 +120,6 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME reference.model_reference
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli/reference/model_reference.py
                    $<TARGET_FILE:stplace>)
-  # The longest test but the MPI one (15 s, 18 s under the sanitizers): started first, so that
-  # a fresh build's ctest does not end on it with one core idle (COST, seconds as measured).
-  set_tests_properties(reference.model_reference PROPERTIES COST 15)
 endif()
 
 # The report rendered by a real browser (Debian's chromium; scripts/test installs it).
@@ -135,5 +129,5 @@ if(Python3_Interpreter_FOUND AND CHROMIUM_EXECUTABLE)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/output/browser/report_screenshot.py
                    $<TARGET_FILE:stplace> ${CHROMIUM_EXECUTABLE}
                    ${PROJECT_SOURCE_DIR}/problems/sso500_imager.json ${CMAKE_CURRENT_BINARY_DIR}/browser)
-  set_tests_properties(browser.report_screenshot PROPERTIES TIMEOUT 300 COST 5)
+  set_tests_properties(browser.report_screenshot PROPERTIES TIMEOUT 300)
 endif()

@@ -435,13 +435,8 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
   for (std::size_t t = 0; t < ev.trackers.size(); ++t) {
     const auto& e = ev.trackers[t];
     const Tracker& tr = p.trackers[t].tracker;
-    double az, el;
-    az_el_from_boresight(tr.boresight_B, az, el);
     json jt = {
         {"name", tr.name},
-        {"az_deg", az / kDeg},
-        {"el_deg", el / kDeg},
-        {"boresight_body", {tr.boresight_B.x, tr.boresight_B.y, tr.boresight_B.z}},
         {"sun_exclusion_deg", tr.sun_exclusion_rad / kDeg},
         {"earth_exclusion_deg", tr.earth_exclusion_rad / kDeg},
         {"t_rel", e.t_rel.mean},
@@ -451,6 +446,7 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
         {"earth_blocked", e.earth_blocked.mean},
         {"earth_blocked_se", number_or_null(e.earth_blocked.se)},
     };
+    format::put_direction(jt, tr.boresight_B, "boresight_body");
     // Both at once: what sky, Sun and Earth leave over (the Moon would blur it).
     if (!moon) jt["sun_and_earth"] = e.sun_blinded.mean + e.earth_blocked.mean - (1 - e.t_rel.mean);
     if (tr.earth_dark_exclusion_rad)

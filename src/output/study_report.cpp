@@ -1,7 +1,6 @@
 // The study report: one self-contained HTML file from an `optimize --json`
 // result, and what `optimize` prints (JSON, text, the evaluation history).
 #include "stplace/output/study_report.hpp"
-#include "output/format.hpp"
 
 #include "stplace/output/drawing.hpp"
 
@@ -14,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "output/format.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/model/constants.hpp"

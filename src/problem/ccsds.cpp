@@ -204,9 +204,8 @@ std::size_t for_each_segment(Reader& r, Each each) {
     if (upper(line) != "META_START") r.fail(n, "expected META_START, got \"" + line + "\"");
     r.back();
     each(read_meta(r));
-    n = std::max(n, r.line_number());
   }
-  return n;
+  return r.line_number();
 }
 
 // A data line's epoch (its first field), s from the problem's epoch on UTC, from the

@@ -20,8 +20,9 @@ struct ReplicationCounts {
 bool needs_sets(const FlightSetup& setup, Detail detail,
                 const std::vector<ObjectiveTerm>& objective);
 
-/// The Evaluation of these replications' counts (moved from): estimates, standard errors,
-/// the devices' measures, the objective. `sets`: the delivering sets were counted.
+/// The Evaluation of these replications' counts, which it moves out of per_replication:
+/// estimates, standard errors, the devices' measures, the objective. `sets`: the
+/// delivering sets were counted.
 Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightSetup& setup,
                   const std::vector<Tracker>& placement,
                   const std::vector<ObjectiveTerm>& objective, bool sets);

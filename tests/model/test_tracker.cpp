@@ -182,9 +182,7 @@ TEST(Tracker, TheEnvironmentCapsTheKernels) {
   const char* wanted = std::getenv("STPLACE_KERNELS");
   if (wanted == nullptr || *wanted == '\0')
     GTEST_SKIP() << "STPLACE_KERNELS is not set (CI's scalar stage sets it)";
-  std::optional<SimdPath> cap;
-  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512})
-    if (simd_path_name(path) == wanted) cap = path;
+  const std::optional<SimdPath> cap = simd_path_named(wanted);
   ASSERT_TRUE(cap) << wanted;
   EXPECT_LE(best_simd_path(), *cap);
   EXPECT_EQ(simd_path(), best_simd_path());

@@ -37,6 +37,8 @@ SimdPath best_simd_path();
 SimdPath set_simd_path(SimdPath wanted);
 /// "scalar", "sse2", "avx2" or "avx512" (AVX-512 F, BW and VL).
 std::string_view simd_path_name(SimdPath path);
+/// The path simd_path_name names `name`; none for any other text.
+std::optional<SimdPath> simd_path_named(std::string_view name);
 
 struct Tracker {
   std::string name;

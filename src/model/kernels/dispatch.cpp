@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -38,8 +39,7 @@ SimdPath cpu_simd_path() {
 SimdPath environment_cap() {
   const char* value = std::getenv("STPLACE_KERNELS");
   if (value == nullptr || *value == '\0') return SimdPath::avx512;
-  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512})
-    if (simd_path_name(path) == value) return path;
+  if (const std::optional<SimdPath> path = simd_path_named(value)) return *path;
   std::fprintf(stderr,
                "stplace: environment variable STPLACE_KERNELS=\"%s\": expected scalar, sse2, "
                "avx2 or avx512 (the fastest tracker kernels to use), or unset for the best "
@@ -102,6 +102,12 @@ std::string_view simd_path_name(SimdPath path) {
       return "avx512";
   }
   return "scalar";
+}
+
+std::optional<SimdPath> simd_path_named(std::string_view name) {
+  for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512})
+    if (simd_path_name(path) == name) return path;
+  return std::nullopt;
 }
 
 namespace kernels {
