@@ -5,9 +5,10 @@
 #include <cstring>
 #include <vector>
 
-#include "stplace/model/flight.hpp"
-#include "stplace/model/orbit.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 
 namespace stplace::bench {
 

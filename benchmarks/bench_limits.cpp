@@ -1,17 +1,17 @@
 // The machine's own limits, measured in the same run as stplace's kernels, so each
 // kernel can be stated as a fraction of the limit it is bound by; and a deliberately
 // naive baseline, so the gain of each technique is visible. Run: scripts/bench.
-#include <benchmark/benchmark.h>
-
 #include <cmath>
 #include <string>
 #include <vector>
 
-#include "stplace/model/flight.hpp"
-#include "stplace/model/orbit.hpp"
-#include "stplace/model/tracker.hpp"
+#include <benchmark/benchmark.h>
 
 #include "bench_common.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 
 using namespace stplace;
 

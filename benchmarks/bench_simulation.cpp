@@ -1,19 +1,19 @@
 // Speed of the two hot paths: building a replication's attitude history, and
 // evaluating a placement on a cached history. Run: scripts/bench.
-#include <benchmark/benchmark.h>
-
 #include <algorithm>
 #include <chrono>
 #include <string>
 #include <vector>
 
-#include "stplace/model/device.hpp"
-#include "stplace/model/flight.hpp"
-#include "stplace/model/orbit.hpp"
-#include "stplace/model/tracker.hpp"
-#include "stplace/simulation/simulation.hpp"
+#include <benchmark/benchmark.h>
 
 #include "bench_common.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/device.hpp"
+#include "stplace/model/sensors/tracker.hpp"
+#include "stplace/simulation/simulation.hpp"
 
 using namespace stplace;
 
@@ -23,7 +23,7 @@ using bench::default_flight;
 using bench::three_trackers;
 
 void BM_BuildHistory(benchmark::State& state) {
-  const FlightSetup f = default_flight(static_cast<std::size_t>(state.range(0)));
+  const SimulationSetup f(default_flight(static_cast<std::size_t>(state.range(0))));
   AttitudeHistory h;
   std::size_t replication = 0;
   for (auto _ : state) {
@@ -50,7 +50,7 @@ bool use_path(benchmark::State& state, int arg) {
 
 void BM_EvaluateTracker(benchmark::State& state) {
   if (!use_path(state, 1)) return;
-  const FlightSetup f = default_flight(static_cast<std::size_t>(state.range(0)));
+  const SimulationSetup f(default_flight(static_cast<std::size_t>(state.range(0))));
   const AttitudeHistory h = build_history(f, 0);
   const Tracker t = three_trackers()[0];
   std::vector<std::uint8_t> sky(h.steps);
@@ -68,7 +68,7 @@ BENCHMARK(BM_EvaluateTracker)->ArgsProduct({{8640, 864000}, {0, 1, 2, 3}});
 // for all trackers), to set against BM_StreamingRead on an array of the same size.
 void BM_EvaluatePlacement(benchmark::State& state) {
   if (!use_path(state, 2)) return;
-  const FlightSetup f = default_flight(static_cast<std::size_t>(state.range(0)));
+  const SimulationSetup f(default_flight(static_cast<std::size_t>(state.range(0))));
   const HistoryCache cache(f, static_cast<int>(state.range(1)));
   const std::vector<Tracker> trackers = three_trackers();
   const std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0}};
@@ -93,7 +93,7 @@ void BM_PlacementKernel(benchmark::State& state) {
   if (!use_path(state, 1)) return;
   const auto n = static_cast<std::size_t>(state.range(0));
   const bool sky_only = state.range(2) == 1;
-  const FlightSetup f = default_flight(n);
+  const SimulationSetup f(default_flight(n));
   const AttitudeHistory h = build_history(f, 0);
   const std::vector<Tracker> trackers = three_trackers();
   const PlacementTests tests(trackers, f.constants.earth_radius_m);
@@ -127,7 +127,7 @@ BENCHMARK(BM_PlacementKernel)
 void BM_EightPlacements(benchmark::State& state) {
   const auto steps = static_cast<std::size_t>(state.range(0));
   const bool together = state.range(1) == 1;
-  const FlightSetup f = default_flight(steps);
+  const SimulationSetup f(default_flight(steps));
   const HistoryCache cache(f, 1);
   std::vector<std::vector<Tracker>> placements;
   for (int p = 0; p < 8; ++p) {
@@ -166,7 +166,7 @@ BENCHMARK(BM_EightPlacements)
 void BM_PlacementAgainstStreaming(benchmark::State& state) {
   const auto steps = static_cast<std::size_t>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
-  const FlightSetup f = default_flight(steps);
+  const SimulationSetup f(default_flight(steps));
   const HistoryCache cache(f, threads);
   const std::vector<Tracker> trackers = three_trackers();
   const std::vector<ObjectiveTerm> objective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0}};
@@ -219,7 +219,7 @@ BENCHMARK(BM_PlacementAgainstStreaming)
 // panel (3), all three (4), and the radiator with only its sun_free term (5: the view factor
 // is then not summed). A device costs one loop over the history per evaluation.
 void BM_ObjectiveDevices(benchmark::State& state) {
-  FlightSetup f = default_flight(8640);
+  SimulationSetup f(default_flight(8640));
   f.replications = 16;
   f.relays = {{9 * kDeg, 100e3}, {31 * kDeg, 100e3}};
   const HistoryCache cache(f, 1);
@@ -268,7 +268,7 @@ BENCHMARK_MAIN();
 // same without. range(0): 0 without, 1 with. The two must be read against each other in
 // one run: history build within 1.5x, placement evaluation within 1.3x.
 FlightSetup datasheet_flight(std::size_t steps, bool on) {
-  FlightSetup f = default_flight(steps);
+  SimulationSetup f(default_flight(steps));
   if (on) {
     f.moon.enabled = true;
     f.eclipse = EclipseModel::conical;
@@ -295,7 +295,7 @@ const char* const kDatasheetLabels[] = {"plain", "Moon, dark limb", "Moon", "dar
 // shadow only, 4 the Moon and the cone cold: every build at a new epoch 40 days on, so
 // that none of the Moon's exact positions (moon.cpp caches them) was computed before.
 void BM_BuildHistoryDatasheet(benchmark::State& state) {
-  FlightSetup f = datasheet_flight(86400, state.range(0) != 0);
+  SimulationSetup f(datasheet_flight(86400, state.range(0) != 0));
   if (state.range(0) == 2) f.eclipse = EclipseModel::cylindrical;
   if (state.range(0) == 3) f.moon.enabled = false;
   const bool cold = state.range(0) == 4;
@@ -320,7 +320,7 @@ BENCHMARK(BM_BuildHistoryDatasheet)->DenseRange(0, 4)->Unit(benchmark::kMillisec
 // the same flight turning instantly; docs/model.md 14 asks for 8 M steps/s a core.
 // range(0): 0 instantaneous, 1 slews, 2 slews and the body rate (a tracker's rate limit).
 void BM_BuildHistorySlews(benchmark::State& state) {
-  FlightSetup f = default_flight(86400);
+  SimulationSetup f(default_flight(86400));
   if (state.range(0)) f.attitude.slew = SlewLimits{2.0 * kDeg, 0.5 * kDeg};
   f.body_rate = state.range(0) == 2;
   AttitudeHistory h;
@@ -340,7 +340,7 @@ BENCHMARK(BM_BuildHistorySlews)->DenseRange(0, 2)->Unit(benchmark::kMillisecond)
 // re-acquisition (30 s) on a cached history with slews: docs/model.md 14's delivery rule on
 // the fused pass's bit rows (issue 14 asks for 1.3x).
 void BM_EvaluatePlacementDelivery(benchmark::State& state) {
-  FlightSetup f = default_flight(8640);
+  SimulationSetup f(default_flight(8640));
   f.attitude.slew = SlewLimits{2.0 * kDeg, 0.5 * kDeg};
   f.body_rate = true;
   const HistoryCache cache(f, 1);
@@ -365,7 +365,7 @@ BENCHMARK(BM_EvaluatePlacementDelivery)
 // same placement with at_least_2 + mean_t_rel; issue 15 asks for at most 1.5x. The
 // default flight, a day at 10 s, 16 replications: the default problem's size.
 void BM_ObjectiveAccuracy(benchmark::State& state) {
-  FlightSetup f = default_flight(8640);
+  SimulationSetup f(default_flight(8640));
   f.replications = 16;
   AccuracyRequirement requirement;
   requirement.worst_rad = 6 * kArcsec;
@@ -389,7 +389,7 @@ BENCHMARK(BM_ObjectiveAccuracy)->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::
 void BM_EvaluatePlacementDatasheet(benchmark::State& state) {
   const long which = state.range(0);
   const auto steps = static_cast<std::size_t>(state.range(1));
-  const HistoryCache cache(datasheet_flight(steps, which == 1 || which == 2), 1);
+  const HistoryCache cache(SimulationSetup(datasheet_flight(steps, which == 1 || which == 2)), 1);
   const std::vector<Tracker> trackers = datasheet_trackers(which);
   for (auto _ : state) benchmark::DoNotOptimize(cache.objective(trackers, kDatasheetObjective));
   state.SetLabel(kDatasheetLabels[which]);
@@ -408,7 +408,7 @@ BENCHMARK(BM_EvaluatePlacementDatasheet)
 void BM_EvaluatePlacementDatasheetFull(benchmark::State& state) {
   const long which = state.range(0);
   const bool breakdown = state.range(1) != 0;
-  const HistoryCache cache(datasheet_flight(8640, which == 1 || which == 2), 1);
+  const HistoryCache cache(SimulationSetup(datasheet_flight(8640, which == 1 || which == 2)), 1);
   const std::vector<Tracker> trackers = datasheet_trackers(which);
   for (auto _ : state)
     benchmark::DoNotOptimize(cache.evaluate(trackers, kDatasheetObjective, breakdown));

@@ -1,14 +1,14 @@
 // The structure's clearance (docs/model.md section 16): a 1 deg az/el grid of
 // boresights (65 160 directions, the resolution of a mask) against a 100 800
 // triangle mesh from one aperture. Target (issue 16): under 2 s on one core.
-#include <benchmark/benchmark.h>
-
 #include <cmath>
 #include <vector>
 
+#include <benchmark/benchmark.h>
+
 #include "stplace/model/constants.hpp"
-#include "stplace/model/structure.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/sensors/tracker.hpp"
+#include "stplace/model/structure/structure.hpp"
 
 namespace {
 

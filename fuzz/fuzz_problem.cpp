@@ -8,7 +8,8 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/core/error.hpp"
-#include "stplace/model/flight.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/problem/problem.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -1,7 +1,7 @@
 #pragma once
 // A FlightSetup for tests: 500 km circular, chosen inclination, J2 off unless asked.
-#include "stplace/model/flight.hpp"
-#include "stplace/model/orbit.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
 
 namespace stplace::testing {
 

@@ -22,9 +22,12 @@
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
+#include <unistd.h>
 
+#include "cli/mpi_sweep.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/output/bench_report.hpp"
 #include "stplace/output/commands.hpp"
 #include "stplace/output/drawing.hpp"
@@ -38,10 +41,6 @@
 #include "stplace/problem/problem.hpp"
 #include "stplace/simulation/simulation.hpp"
 #include "stplace/simulation/skymap.hpp"
-
-#include <unistd.h>
-
-#include "cli/mpi_sweep.hpp"
 
 namespace {
 

@@ -1,13 +1,20 @@
-# The physics of one flight: time, Sun, orbit, attitude, the history, the trackers'
-# tests and their kernels (kernels/: one template, one file per instruction set).
-set(kernel_sources kernels/dispatch.cpp kernels/kernels_scalar.cpp)
+# The physics of one flight, by domain (docs/architecture.md): environment/ (time, Sun,
+# Moon, relays), dynamics/ (orbit, attitude, slews, the flight and its history), sensors/
+# (trackers, devices, accuracy), kernels/ (the trackers' tests on a history: one template,
+# one file per instruction set); structure/ is a library of its own (CGAL).
+set(kernel_sources kernels/dispatch.cpp kernels/kernels_scalar.cpp kernels/placement_tests.cpp
+    kernels/delivery.cpp)
 if(STPLACE_SIMD)
   list(APPEND kernel_sources kernels/kernels_sse2.cpp kernels/kernels_avx2.cpp
        kernels/kernels_avx512.cpp)
 endif()
-add_library(stplace_model STATIC time.cpp sun.cpp orbit.cpp attitude.cpp flight.cpp tracker.cpp
-                                 rng.cpp moon.cpp slew.cpp accuracy.cpp ephemeris.cpp
-                                 relay.cpp device.cpp ${kernel_sources})
+add_library(stplace_model STATIC
+  rng.cpp
+  environment/time.cpp environment/sun.cpp environment/moon.cpp environment/relay.cpp
+  dynamics/orbit.cpp dynamics/attitude.cpp dynamics/slew.cpp dynamics/ephemeris.cpp
+  dynamics/flight.cpp dynamics/history.cpp dynamics/orbit_summary.cpp
+  sensors/tracker.cpp sensors/accuracy.cpp sensors/device.cpp
+  ${kernel_sources})
 target_include_directories(stplace_model PRIVATE ${PROJECT_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(stplace_model PUBLIC stplace_core Threads::Threads
                       PRIVATE Eigen3::Eigen PkgConfig::ERFA stplace_warnings)
@@ -20,12 +27,12 @@ endif()
 # AVX2 and AVX-512 files get their instruction sets through target attributes on
 # the kernels alone, so nothing else can pick up their instructions.
 target_compile_options(stplace_model PRIVATE -fno-math-errno)
-# The flight's vector blocks (flight.cpp) and the Moon's runs (moon.cpp) choose values
+# The flight's vector blocks (dynamics/flight.cpp) and the Moon's runs (environment/moon.cpp) choose values
 # with selects; GCC if-converts a select over floating-point operations only when they may
 # not trap. stplace never reads the floating-point exception flags, and the values are the
 # same IEEE results.
-set_source_files_properties(flight.cpp moon.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+set_source_files_properties(dynamics/flight.cpp environment/moon.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 
 # The spacecraft's structure (mesh files, the AABB tree): CGAL in this one file.
-add_library(stplace_structure STATIC structure.cpp)
+add_library(stplace_structure STATIC structure/structure.cpp)
 target_link_libraries(stplace_structure PUBLIC stplace_core PRIVATE CGAL::CGAL stplace_warnings)

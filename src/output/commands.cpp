@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/core/error.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/output/device_report.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/map_report.hpp"

@@ -1,7 +1,5 @@
 #include "stplace/output/device_report.hpp"
 
-#include "output/format.hpp"
-
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -9,7 +7,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "stplace/model/tracker.hpp"
+#include "output/format.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 
 namespace stplace {
 

@@ -11,7 +11,7 @@
 #include "output/format.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
-#include "stplace/model/flight.hpp"
+#include "stplace/model/dynamics/flight.hpp"
 #include "stplace/output/plot.hpp"
 
 namespace stplace {

@@ -12,7 +12,9 @@
 #include "output/format.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
-#include "stplace/model/accuracy.hpp"
+#include "stplace/model/kernels/delivery.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/accuracy.hpp"
 #include "stplace/output/plot.hpp"
 #include "stplace/output/report.hpp"
 #include "stplace/simulation/simulation.hpp"
@@ -450,7 +452,7 @@ std::vector<std::vector<double>> outage_durations(const Problem& problem, int ma
 
 std::vector<double> knowledge_errors_arcsec(const Problem& problem, std::size_t replication,
                                             std::size_t steps) {
-  const FlightSetup& f = problem.flight;
+  const SimulationSetup& f = problem.flight;
   if (!f.accuracy) throw InputError("accuracy", "the problem has no accuracy requirement");
   const std::vector<Tracker> trackers = problem.tracker_list();
   const KnowledgeModel model(trackers, *f.accuracy);
@@ -479,7 +481,7 @@ std::vector<double> knowledge_errors_arcsec(const Problem& problem, std::size_t 
 }
 
 std::string knowledge_timeline_svg(const Problem& problem, double duration_s) {
-  const FlightSetup& f = problem.flight;
+  const SimulationSetup& f = problem.flight;
   const auto steps = static_cast<std::size_t>(std::ceil(duration_s / f.step_s));
   const std::vector<double> e = knowledge_errors_arcsec(problem, 0, steps);
   plot::LineChart c;

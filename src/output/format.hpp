@@ -6,9 +6,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "stplace/model/attitude.hpp"
 #include "stplace/model/constants.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/dynamics/attitude.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 #include "stplace/model/vec3.hpp"
 
 namespace stplace::format {

@@ -1,10 +1,5 @@
 #include "stplace/output/report.hpp"
 
-#include "output/format.hpp"
-#include "stplace/output/device_report.hpp"
-
-#include "stplace/problem/ccsds.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -15,10 +10,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "output/format.hpp"
 #include "stplace/core/version.hpp"
-#include "stplace/model/accuracy.hpp"
-#include "stplace/model/attitude.hpp"
-#include "stplace/model/orbit.hpp"
+#include "stplace/model/dynamics/attitude.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
+#include "stplace/model/kernels/delivery.hpp"
+#include "stplace/model/sensors/accuracy.hpp"
+#include "stplace/output/device_report.hpp"
+#include "stplace/problem/ccsds.hpp"
 
 namespace stplace {
 namespace {
@@ -699,7 +699,7 @@ std::string timeline_aem(const Problem& p) {
 }
 
 void write_timeline_csv(std::ostream& out, const Problem& p) {
-  FlightSetup f = p.flight;
+  SimulationSetup f = p.flight;
   f.body_rate = f.body_rate || f.attitude.slew.has_value();  // rate_deg_s: the slews' rates
   const bool moon = f.moon.enabled, conical = f.eclipse == EclipseModel::conical;
   out << "t_s,mode,eclipse,sun_x,sun_y,sun_z,r_x_km,r_y_km,r_z_km,off_nadir_deg,pitch_deg,roll_deg";

@@ -2,8 +2,6 @@
 // result, and what `optimize` prints (JSON, text, the evaluation history).
 #include "stplace/output/study_report.hpp"
 
-#include "stplace/output/drawing.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,6 +15,8 @@
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/model/constants.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
+#include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/map_report.hpp"
 #include "stplace/output/plot.hpp"

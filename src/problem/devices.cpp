@@ -5,7 +5,8 @@
 #include <set>
 
 #include "problem/readers.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 
 namespace stplace {
 namespace {

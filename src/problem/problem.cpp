@@ -1,7 +1,5 @@
 #include "stplace/problem/problem.hpp"
 
-#include "stplace/problem/ccsds.hpp"
-
 #include <cctype>
 #include <cerrno>
 #include <cmath>
@@ -14,7 +12,9 @@
 #include "problem/devices.hpp"
 #include "problem/readers.hpp"
 #include "stplace/core/error.hpp"
+#include "stplace/model/kernels/kernels.hpp"
 #include "stplace/optimiser/optimiser.hpp"
+#include "stplace/problem/ccsds.hpp"
 #include "stplace/problem/json_reader.hpp"
 
 namespace stplace {

@@ -20,6 +20,7 @@
 
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/output/commands.hpp"
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"

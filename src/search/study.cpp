@@ -128,7 +128,7 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
   const auto start = std::chrono::steady_clock::now();
   if (team && team->size() == 1) team = nullptr;
   const PlacementProblem placement(problem, threads, cache_bytes, team);
-  FlightSetup fresh = problem.flight;
+  SimulationSetup fresh = problem.flight;
   const std::uint64_t validation_seed = mix(problem.flight.seed ^ mix(problem.optimizer.seed));
   fresh.seed = validation_seed;
   if (team && !team->root()) {

@@ -17,13 +17,13 @@ struct ReplicationCounts {
 };
 
 /// Whether the delivering sets must be counted (the accuracy measures, docs/model.md 15).
-bool needs_sets(const FlightSetup& setup, Detail detail,
+bool needs_sets(const SimulationSetup& setup, Detail detail,
                 const std::vector<ObjectiveTerm>& objective);
 
 /// The Evaluation of these replications' counts, which it moves out of per_replication:
 /// estimates, standard errors, the devices' measures, the objective. `sets`: the
 /// delivering sets were counted.
-Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightSetup& setup,
+Evaluation finish(std::vector<ReplicationCounts>& per_replication, const SimulationSetup& setup,
                   const std::vector<Tracker>& placement,
                   const std::vector<ObjectiveTerm>& objective, bool sets);
 

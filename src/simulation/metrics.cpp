@@ -7,6 +7,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "stplace/model/kernels/kernels.hpp"
+
 namespace stplace {
 
 JointCounter::JointCounter(std::size_t trackers, bool outage_runs, bool count_sets)

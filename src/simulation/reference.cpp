@@ -47,7 +47,7 @@ Verdict reference_test(const Tracker& tr, const FlightStep& s, bool sun_can_blin
 
 }  // namespace
 
-Evaluation evaluate_placement_reference(const FlightSetup& setup,
+Evaluation evaluate_placement_reference(const SimulationSetup& setup,
                                         const std::vector<Tracker>& trackers,
                                         const std::vector<ObjectiveTerm>& objective, int threads,
                                         const std::vector<Device>& devices) {

@@ -8,6 +8,8 @@
 #include <string>
 
 #include "simulation/counts.hpp"
+#include "stplace/model/kernels/delivery.hpp"
+#include "stplace/model/kernels/kernels.hpp"
 #include "stplace/simulation/parallel.hpp"
 
 namespace stplace {
@@ -16,7 +18,7 @@ namespace detail {
 // The delivering sets are counted for the accuracy measures: in every full evaluation
 // of a problem with an accuracy requirement, and for the objective alone when it has
 // the accuracy_met term.
-bool needs_sets(const FlightSetup& setup, Detail detail,
+bool needs_sets(const SimulationSetup& setup, Detail detail,
                 const std::vector<ObjectiveTerm>& objective) {
   return setup.accuracy &&
          (detail != Detail::objective ||
@@ -25,7 +27,7 @@ bool needs_sets(const FlightSetup& setup, Detail detail,
           }));
 }
 
-Evaluation finish(std::vector<ReplicationCounts>& per_replication, const FlightSetup& setup,
+Evaluation finish(std::vector<ReplicationCounts>& per_replication, const SimulationSetup& setup,
                   const std::vector<Tracker>& placement,
                   const std::vector<ObjectiveTerm>& objective, bool sets) {
   const bool with_devices = !per_replication.empty() && !per_replication[0].devices.empty();
@@ -228,7 +230,7 @@ bool needs_outage_runs(Detail detail, const std::vector<ObjectiveTerm>& objectiv
 // (threads over replications; cached[i] holds replication first + i): each tile of each
 // replication is read once for all placements.
 std::vector<std::vector<ReplicationCounts>> count_placements(
-    const FlightSetup& setup, const std::vector<AttitudeHistory>& cached, std::size_t first,
+    const SimulationSetup& setup, const std::vector<AttitudeHistory>& cached, std::size_t first,
     std::size_t last, int max_threads, std::span<const std::vector<Tracker>> placements,
     std::span<const std::vector<Device>> devices, const std::vector<ObjectiveTerm>& objective,
     Detail detail) {
@@ -265,7 +267,7 @@ std::vector<std::vector<ReplicationCounts>> count_placements(
 namespace {
 
 // Replications [first, last) of evaluate_placement, counted (threads over replications).
-std::vector<ReplicationCounts> count_range(const FlightSetup& setup,
+std::vector<ReplicationCounts> count_range(const SimulationSetup& setup,
                                            const std::vector<Tracker>& trackers,
                                            const std::vector<Device>& devices,
                                            const std::vector<ObjectiveTerm>& objective,
@@ -383,7 +385,7 @@ std::vector<std::vector<ReplicationCounts>> unpack_placements(const std::vector<
 
 }  // namespace
 
-Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+Evaluation evaluate_placement(const SimulationSetup& setup, const std::vector<Tracker>& trackers,
                               const std::vector<ObjectiveTerm>& objective, int threads,
                               const std::vector<Device>& devices, ReplicationTeam* team) {
   if (team) {
@@ -399,7 +401,7 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
                 needs_sets(setup, Detail::breakdown, objective));
 }
 
-std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
+std::vector<std::uint64_t> count_replications(const SimulationSetup& setup,
                                               const std::vector<Tracker>& trackers,
                                               const std::vector<ObjectiveTerm>& objective,
                                               std::size_t first, std::size_t last, int threads,
@@ -412,7 +414,8 @@ std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
 }
 
 Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
-                                  const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                                  const SimulationSetup& setup,
+                                  const std::vector<Tracker>& trackers,
                                   const std::vector<ObjectiveTerm>& objective) {
   std::vector<ReplicationCounts> per_replication;
   std::size_t at = 0;
@@ -428,7 +431,7 @@ Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
                 needs_sets(setup, Detail::breakdown, objective));
 }
 
-HistoryCache::HistoryCache(const FlightSetup& setup, int threads, std::size_t max_bytes,
+HistoryCache::HistoryCache(const SimulationSetup& setup, int threads, std::size_t max_bytes,
                            ReplicationTeam* team)
     : setup_(setup),
       threads_(resolve_threads(threads)),

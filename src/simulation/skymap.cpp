@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
-#include "stplace/simulation/parallel.hpp"
 
 #include "stplace/core/error.hpp"
-#include "stplace/model/orbit.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/simulation/parallel.hpp"
 #include "stplace/simulation/simulation.hpp"
 
 namespace stplace {

@@ -14,10 +14,19 @@ those it lists:
     cli         everything
     python      everything (the Python module, a front end like cli)
 
-Also: CGAL only in src/problem/region.cpp and src/model/structure.cpp, NLopt only in src/optimiser/,
+Also: CGAL only in src/problem/region.cpp and src/model/structure/structure.cpp, NLopt only in src/optimiser/,
 MPI (mpi.h) only in src/cli/mpi_sweep.cpp, pybind11 only in src/python/,
 Eigen and CGAL in no public header, and a layer's private headers (those under
 src/<layer>/, such as the kernels' src/model/kernels/) only inside that layer.
+
+Inside the model layer the domains are ordered the same way (docs/architecture.md):
+
+    (model/ itself: constants, vec3, rng)   -
+    environment   time, Sun, Moon, relays
+    dynamics      orbit, attitude, slews, the flight and its history: environment
+    sensors       trackers, devices, accuracy: dynamics, environment
+    kernels       the trackers' tests on a history: sensors, dynamics, environment
+    structure     the spacecraft's mesh (CGAL): none
 
 Run: check_layers.py REPOSITORY_ROOT  (exit 0: clean; 1: the violations, one a line)
 """
@@ -36,7 +45,15 @@ ALLOWED = {
     "cli": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
     "python": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
 }
-CGAL_FILES = ("src/problem/region.cpp", "src/model/structure.cpp")
+MODEL_DOMAINS = {
+    "": set(),
+    "environment": set(),
+    "dynamics": {"environment"},
+    "sensors": {"dynamics", "environment"},
+    "kernels": {"sensors", "dynamics", "environment"},
+    "structure": set(),
+}
+CGAL_FILES = ("src/problem/region.cpp", "src/model/structure/structure.cpp")
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]', re.M)
 
 
@@ -47,6 +64,28 @@ def layer_of(path: pathlib.Path, root: pathlib.Path):
     if rel[:2] == ("include", "stplace") and len(rel) > 3:
         return rel[2]
     return None
+
+
+def model_domain(parts):
+    """The model domain of a path's parts after its layer folder ("" at the top of model/)."""
+    return parts[0] if len(parts) > 1 else ""
+
+
+def domain_violations(rel: str, included: str):
+    """A model file including a model domain above its own."""
+    parts = rel.split("/")
+    own = parts[2:] if parts[0] == "src" else parts[3:]
+    m = re.match(r"(?:stplace/)?model/(.+)", included)
+    if not m:
+        return
+    domain, target = model_domain(own), model_domain(m.group(1).split("/"))
+    if domain not in MODEL_DOMAINS:
+        yield f"{rel}: unknown model domain '{domain}' (add it to MODEL_DOMAINS)"
+    elif target not in MODEL_DOMAINS:
+        yield f"{rel}: includes {included} from an unknown model domain '{target}'"
+    elif target and target != domain and target not in MODEL_DOMAINS[domain]:
+        yield (f"{rel}: the model domain {domain or 'model/'} includes {included} from the "
+               f"{target} domain above it")
 
 
 def violations(root: pathlib.Path):
@@ -63,6 +102,8 @@ def violations(root: pathlib.Path):
             continue
         text = path.read_text(encoding="utf-8")
         for included in INCLUDE.findall(text):
+            if layer == "model":
+                yield from domain_violations(rel, included)
             m = re.match(r"stplace/([a-z_]+)/", included) or re.match(r"([a-z_]+)/", included)
             target = m.group(1) if m else None
             if target in ALLOWED and target != layer and target not in ALLOWED[layer]:

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Fails when a source file, a doc or a script names a path of the tree that is not there.
 
-A comment or a doc that says where something lives ("tests/model/test_phase.cpp",
+A comment or a doc that says where something lives ("tests/model/dynamics/test_phase.cpp",
 "src/problem/region.cpp") must stay true when files move. Every path that starts with one
 of the tree's top folders and appears in a tracked text file is checked; a path that a test
 names because it does not exist says so in its name ("no_such", "nonexistent").

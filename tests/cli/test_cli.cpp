@@ -1,5 +1,9 @@
 // End to end: the stplace binary on the shipped problems and on bad files.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -10,14 +14,8 @@
 #include <sstream>
 #include <tuple>
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <nlohmann/json.hpp>
-
 #include "source_path.hpp"
-#include "stplace/model/orbit.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
 #include "stplace/problem/files.hpp"
 
 namespace fs = std::filesystem;

@@ -1,11 +1,10 @@
-#include "stplace/problem/region.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "stplace/model/constants.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/sensors/tracker.hpp"
+#include "stplace/problem/region.hpp"
 
 using namespace stplace;
 

@@ -1,11 +1,12 @@
 // The edge cases that must work (issue: reliability), each end to end through the loader.
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 
-#include <nlohmann/json.hpp>
-
 #include "stplace/core/error.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
+#include "stplace/model/kernels/kernels.hpp"
 #include "stplace/problem/overrides.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/search/study.hpp"
@@ -126,7 +127,7 @@ TEST(EdgeCases, TrackersExactlyOnTheirThresholdsAreDecidedAlikeOnEverySimdPath) 
     EXPECT_NEAR(reference.trackers[t].t_rel.mean, scalar.trackers[t].t_rel.mean, 0.5);
   int ran = 0;
   for (SimdPath path : {SimdPath::sse2, SimdPath::avx2, SimdPath::avx512}) {
-    if (set_simd_path(path) != path) continue;  // named by Tracker.EverySimdPathTheCpuHas...
+    if (set_simd_path(path) != path) continue;  // named by Kernels.EverySimdPathTheCpuHas...
     ++ran;
     const Evaluation e = evaluate_placement(p.flight, p.tracker_list(), p.objective, 2);
     for (std::size_t t = 0; t < 2; ++t) {

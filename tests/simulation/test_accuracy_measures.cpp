@@ -9,7 +9,8 @@
 #include <vector>
 
 #include "flight_fixture.hpp"
-#include "stplace/model/accuracy.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/accuracy.hpp"
 #include "stplace/simulation/simulation.hpp"
 
 using namespace stplace;
@@ -28,8 +29,8 @@ std::vector<Tracker> heads() {
   return t;
 }
 
-FlightSetup imager() {
-  FlightSetup f = stplace::testing::circular_setup(500, 97.4, 337.9);
+SimulationSetup imager() {
+  SimulationSetup f(stplace::testing::circular_setup(500, 97.4, 337.9));
   f.replications = 5;
   f.duration_s = 43200;
   AccuracyRequirement r;
@@ -45,7 +46,7 @@ struct Naive {
   Vec3 mean_axis;
 };
 
-Naive naive(const FlightSetup& f, const std::vector<Tracker>& trackers) {
+Naive naive(const SimulationSetup& f, const std::vector<Tracker>& trackers) {
   const KnowledgeModel model(trackers, *f.accuracy);
   const std::size_t T = trackers.size(), K = f.steps();
   Naive n;
@@ -99,7 +100,7 @@ double mean(const std::vector<double>& v) {
 }  // namespace
 
 TEST(AccuracyMeasures, EqualTheNaiveStepByStepSums) {
-  const FlightSetup f = imager();
+  const SimulationSetup f(imager());
   const std::vector<Tracker> t = heads();
   const Naive n = naive(f, t);
   const std::vector<ObjectiveTerm> terms = {{ObjectiveTerm::Kind::accuracy_met, 0, 1.0}};

@@ -9,7 +9,8 @@
 #include <cstring>
 
 #include "flight_fixture.hpp"
-#include "stplace/model/device.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
+#include "stplace/model/sensors/device.hpp"
 #include "stplace/simulation/simulation.hpp"
 
 using namespace stplace;
@@ -25,8 +26,8 @@ std::vector<Tracker> one_tracker() {
 }
 
 // 500 km sun-synchronous, LTAN 10:30 at the 2026 equinox (beta about -22.3 deg).
-FlightSetup sso_nadir() {
-  FlightSetup f = circular_setup(500, 97.4018, 337.856);
+SimulationSetup sso_nadir() {
+  SimulationSetup f(circular_setup(500, 97.4018, 337.856));
   nadir_only(f);
   f.replications = 2;
   return f;
@@ -65,7 +66,7 @@ bool same_bits(double a, double b) {
 }  // namespace
 
 TEST(Devices, PolarOrbitSeesAnEquatorialRelayAsTheClosedFormSays) {
-  FlightSetup f = circular_setup(600, 90.0);
+  SimulationSetup f(circular_setup(600, 90.0));
   nadir_only(f);
   f.duration_s = 20 * 86400.0;  // the orbit and the Earth's turn decorrelate over days
   f.step_s = 30;
@@ -85,7 +86,7 @@ TEST(Devices, PolarOrbitSeesAnEquatorialRelayAsTheClosedFormSays) {
 }
 
 TEST(Devices, NadirFlightRadiatorAndPanelMatchTheGeometry) {
-  FlightSetup f = sso_nadir();
+  SimulationSetup f(sso_nadir());
   // One orbit at 1 s: the window of check's eclipse fraction.
   f.step_s = 1;
   f.duration_s = std::floor(summarize_orbit(f).keplerian_period_s);
@@ -115,7 +116,7 @@ TEST(Devices, NadirFlightRadiatorAndPanelMatchTheGeometry) {
 }
 
 TEST(Devices, SunPointingTurnsThePanelNormalToTheSun) {
-  FlightSetup f = circular_setup(500, 97.4018, 337.856);
+  SimulationSetup f(circular_setup(500, 97.4018, 337.856));
   f.replications = 2;
   const Device panel = device("SA", DeviceType::solar_panel, f.attitude.panel_normal_B);
   const Evaluation ev = evaluate_placement(f, one_tracker(), kMeanTrel, 1, {panel});
@@ -126,7 +127,7 @@ TEST(Devices, SunPointingTurnsThePanelNormalToTheSun) {
 }
 
 TEST(Devices, FastPathAgreesWithTheReferencePath) {
-  FlightSetup f = circular_setup(500, 97.4018, 337.856);
+  SimulationSetup f(circular_setup(500, 97.4018, 337.856));
   f.replications = 3;
   f.relays = {{9 * kDeg, 100e3}, {31 * kDeg, 100e3}};
   Device ant = device("ANT", DeviceType::relay_antenna, boresight_from_az_el(0, 60 * kDeg));
@@ -152,7 +153,7 @@ TEST(Devices, FastPathAgreesWithTheReferencePath) {
 }
 
 TEST(Devices, BitIdenticalOverThreadsCachesAndProcesses) {
-  FlightSetup f = circular_setup(500, 97.4018, 337.856);
+  SimulationSetup f(circular_setup(500, 97.4018, 337.856));
   f.replications = 5;
   f.relays = {{9 * kDeg, 100e3}};
   Device ant = device("ANT", DeviceType::relay_antenna, boresight_from_az_el(0, 60 * kDeg));

@@ -1,11 +1,11 @@
-#include "stplace/simulation/simulation.hpp"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 
 #include "flight_fixture.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/simulation/simulation.hpp"
 
 using namespace stplace;
 using stplace::testing::circular_setup;
@@ -22,8 +22,8 @@ std::vector<Tracker> three_trackers() {
 const std::vector<ObjectiveTerm> kObjective = {{ObjectiveTerm::Kind::mean_t_rel, 0, 1.0},
                                                {ObjectiveTerm::Kind::at_least, 2, 1.0}};
 
-FlightSetup imager() {
-  FlightSetup f = circular_setup(500, 97.4, 337.9);
+SimulationSetup imager() {
+  SimulationSetup f(circular_setup(500, 97.4, 337.9));
   f.j2 = {};
   f.replications = 8;
   return f;
@@ -53,7 +53,7 @@ void expect_identical(const Evaluation& a, const Evaluation& b) {
 }  // namespace
 
 TEST(MonteCarlo, BitIdenticalOnOneAndTwoThreads) {
-  const FlightSetup f = imager();
+  const SimulationSetup f(imager());
   const Evaluation one = evaluate_placement(f, three_trackers(), kObjective, 1);
   const Evaluation two = evaluate_placement(f, three_trackers(), kObjective, 2);
   const Evaluation five = evaluate_placement(f, three_trackers(), kObjective, 5);
@@ -65,7 +65,7 @@ TEST(MonteCarlo, BitIdenticalOnOneAndTwoThreads) {
 }
 
 TEST(MonteCarlo, ReplicationsPastTheCacheBudgetStreamWithTheSameResult) {
-  const FlightSetup f = imager();
+  const SimulationSetup f(imager());
   const HistoryCache all(f, 2);
   const std::size_t one_replication = f.steps() * kHistoryBytesPerStep;
   const HistoryCache one(f, 2, one_replication + 1);
@@ -83,7 +83,7 @@ TEST(MonteCarlo, ReplicationsPastTheCacheBudgetStreamWithTheSameResult) {
 // in order: placements of different sizes, objectives with and without an outage
 // term, with every history cached, one cached and none (flown again per tile).
 TEST(MonteCarlo, SeveralPlacementsInOnePassEqualOneByOne) {
-  const FlightSetup f = imager();
+  const SimulationSetup f(imager());
   std::vector<std::vector<Tracker>> placements;
   for (double az : {-150.0, -100.0, -20.0, 60.0, 140.0}) {
     std::vector<Tracker> t = three_trackers();
@@ -111,7 +111,7 @@ TEST(MonteCarlo, SeveralPlacementsInOnePassEqualOneByOne) {
 }
 
 TEST(MonteCarlo, ObjectiveAloneEqualsTheFullEvaluationOnEverySimdPath) {
-  const FlightSetup f = imager();
+  const SimulationSetup f(imager());
   const HistoryCache cache(f, 2);
   // With an outage term (the runs are counted) and without one (A_m alone: the
   // default problem's objective), every A_m from m = 1 to 3.
@@ -140,7 +140,7 @@ TEST(MonteCarlo, ObjectiveAloneEqualsTheFullEvaluationOnEverySimdPath) {
 }
 
 TEST(MonteCarlo, SameSeedSameResultOtherSeedOtherResult) {
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   const Evaluation a = evaluate_placement(f, three_trackers(), kObjective, 2);
   expect_identical(a, evaluate_placement(f, three_trackers(), kObjective, 2));
   f.seed = 2;
@@ -150,7 +150,7 @@ TEST(MonteCarlo, SameSeedSameResultOtherSeedOtherResult) {
 
 TEST(MonteCarlo, StandardErrorShrinksAsOneOverSqrtR) {
   // The retargeting draws are the only randomness: quadrupling R halves the standard error.
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   f.duration_s = 6 * 3600;
   f.step_s = 5;
   const std::vector<Tracker> t = {three_trackers()[2]};
@@ -167,7 +167,7 @@ TEST(MonteCarlo, StandardErrorShrinksAsOneOverSqrtR) {
 
 TEST(MonteCarlo, NadirOnlyIsDeterministic) {
   // Without retargeting every replication flies the same steps: zero standard error.
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   nadir_only(f);
   const Evaluation ev = evaluate_placement(f, three_trackers(), kObjective, 2);
   for (const auto& t : ev.trackers) EXPECT_EQ(t.t_rel.se, 0.0);
@@ -176,7 +176,7 @@ TEST(MonteCarlo, NadirOnlyIsDeterministic) {
 TEST(Flight, RetargetDrawsFollowTheRule) {
   // Draws on entry to the zone and then every retarget_interval_s; each draw inside
   // tan^2 pitch + tan^2 roll < tan^2 rho_max; nadir in eclipse.
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   f.attitude.retarget_interval_s = 60;
   f.step_s = 10;
   Flight flight(f, 0);
@@ -215,7 +215,7 @@ TEST(Flight, RetargetDrawsFollowTheRule) {
 }
 
 TEST(Flight, ZeroIntervalDrawsOnlyOnEntry) {
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   f.step_s = 7;
   f.attitude.retarget_interval_s = 0;
   Flight flight(f, 0);
@@ -235,7 +235,7 @@ TEST(Flight, ZeroIntervalDrawsOnlyOnEntry) {
 }
 
 TEST(Flight, ImagingTakesPrecedenceOverEclipseWhenTheSunIsBelowTheHorizon) {
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   f.attitude.min_sun_elevation_rad = -30 * kDeg;
   Flight flight(f, 0);
   std::size_t imaging_in_shadow = 0;
@@ -247,7 +247,7 @@ TEST(Flight, ImagingTakesPrecedenceOverEclipseWhenTheSunIsBelowTheHorizon) {
 }
 
 TEST(Flight, EpochSpreadStartsEachReplicationLaterOnTheSameTrajectory) {
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   f.replications = 4;
   f.epoch_spread_days = 100;
   Flight r2(f, 2);
@@ -259,7 +259,7 @@ TEST(Flight, EpochSpreadStartsEachReplicationLaterOnTheSameTrajectory) {
 
 TEST(Flight, HistoryEclipseFractionMatchesTheClosedForm) {
   // Beta near 0 (the node along the Sun): shadow 37.79 % at 500 km (docs/model.md (Validation)).
-  FlightSetup f = circular_setup(500, 90, 0);
+  SimulationSetup f(circular_setup(500, 90, 0));
   f.j2 = {false, false, false};
   f.duration_s = 5676.978 * 10;
   f.step_s = 1;
@@ -275,7 +275,7 @@ TEST(Flight, HistoryEclipseFractionMatchesTheClosedForm) {
 // count the same steps: every measure identical, bit for bit, on every SIMD path, with
 // the rule's runs crossing tile boundaries, on cached and on streamed replications.
 TEST(MonteCarlo, DeliveryRuleOnBitRowsEqualsTheRuleOnBytes) {
-  FlightSetup f = imager();
+  SimulationSetup f(imager());
   f.replications = 3;
   f.step_s = 2;  // c = 8 and 15 steps of re-acquisition: runs across words and tiles
   f.attitude.slew = SlewLimits{2.0 * kDeg, 0.5 * kDeg};

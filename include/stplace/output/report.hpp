@@ -7,7 +7,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "stplace/model/flight.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/simulation/metrics.hpp"
 

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "stplace/model/ephemeris.hpp"
-#include "stplace/model/time.hpp"
+#include "stplace/model/dynamics/ephemeris.hpp"
+#include "stplace/model/environment/time.hpp"
 
 namespace stplace {
 

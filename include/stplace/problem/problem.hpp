@@ -10,13 +10,14 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "stplace/model/device.hpp"
-#include "stplace/model/flight.hpp"
-#include "stplace/model/structure.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/sensors/device.hpp"
+#include "stplace/model/sensors/tracker.hpp"
+#include "stplace/model/structure/structure.hpp"
 #include "stplace/optimiser/optimiser.hpp"
 #include "stplace/problem/region.hpp"
 #include "stplace/simulation/metrics.hpp"
+#include "stplace/simulation/simulation.hpp"
 
 namespace stplace {
 
@@ -74,7 +75,7 @@ struct Problem {
   std::string description;  ///< the optional `description` / `comment` text
   std::string preset = "default";
   std::string epoch_text;
-  FlightSetup flight;
+  SimulationSetup flight;
   bool inclination_was_sso = false;
   std::optional<double> ltan_h;
   std::vector<TrackerEntry> trackers;

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
-#include "stplace/model/accuracy.hpp"
-#include "stplace/model/device.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/sensors/accuracy.hpp"
+#include "stplace/model/sensors/device.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 
 namespace stplace {
 
@@ -138,7 +138,7 @@ struct Evaluation {
   };
   std::vector<Outage> outages;  ///< [m-1]
 
-  /// Attitude knowledge (docs/model.md 15), with FlightSetup::accuracy. rad, 1 sigma.
+  /// Attitude knowledge (docs/model.md 15), with SimulationSetup::accuracy. rad, 1 sigma.
   struct Accuracy {
     Estimate met;  ///< accuracy_met: the fraction of steps the requirement holds
     /// The worst-direction error's mean over every step of every replication at which at

@@ -3,19 +3,35 @@
 // replications, each with its own stream and start, in parallel over
 // threads; the result is identical for every number of threads.
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <span>
+#include <utility>
 #include <vector>
 
-#include <cstdint>
-#include "stplace/model/device.hpp"
-#include "stplace/model/flight.hpp"
-
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/sensors/accuracy.hpp"
+#include "stplace/model/sensors/device.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 #include "stplace/simulation/metrics.hpp"
 #include "stplace/simulation/parallel.hpp"
 #include "stplace/simulation/team.hpp"
 
 namespace stplace {
+
+/// What every evaluation of a problem needs: its flight, and what the evaluation measures
+/// of it beyond each tracker's counts.
+struct SimulationSetup : FlightSetup {
+  SimulationSetup() = default;
+  /// The flight, evaluated without accuracy measures (explicit: a conversion from a
+  /// FlightSetup drops no requirement unseen).
+  explicit SimulationSetup(FlightSetup flight) : FlightSetup(std::move(flight)) {}
+
+  /// The attitude-knowledge requirement (docs/model.md 15; the problem's `accuracy`):
+  /// with it, the evaluations measure the fused knowledge of the delivering trackers.
+  /// Absent: no accuracy measures.
+  std::optional<AccuracyRequirement> accuracy;
+};
 
 /// Flies every replication once (each history built once) and evaluates
 /// `trackers` and `devices` (docs/model.md 17) on it, without keeping the histories.
@@ -23,7 +39,7 @@ namespace stplace {
 /// With `team` (every process of it calls this): this process flies its block of the
 /// replications only and process 0 returns the evaluation, bit for bit the one-process
 /// one; the other processes return an empty Evaluation.
-Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracker>& trackers,
+Evaluation evaluate_placement(const SimulationSetup& setup, const std::vector<Tracker>& trackers,
                               const std::vector<ObjectiveTerm>& objective, int threads,
                               const std::vector<Device>& devices = {},
                               ReplicationTeam* team = nullptr);
@@ -32,7 +48,7 @@ Evaluation evaluate_placement(const FlightSetup& setup, const std::vector<Tracke
 /// replications [first, last) only, packed as integers (per replication: each tracker's
 /// counts, the joint counts, the by-mode counts, each device's counts with its sums as
 /// their IEEE bits) to be sent to the process that finishes.
-std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
+std::vector<std::uint64_t> count_replications(const SimulationSetup& setup,
                                               const std::vector<Tracker>& trackers,
                                               const std::vector<ObjectiveTerm>& objective,
                                               std::size_t first, std::size_t last, int threads,
@@ -41,7 +57,8 @@ std::vector<std::uint64_t> count_replications(const FlightSetup& setup,
 /// order: bit for bit evaluate_placement's. Throws std::invalid_argument if they do not
 /// unpack into setup.replications replications of these trackers.
 Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
-                                  const FlightSetup& setup, const std::vector<Tracker>& trackers,
+                                  const SimulationSetup& setup,
+                                  const std::vector<Tracker>& trackers,
                                   const std::vector<ObjectiveTerm>& objective);
 
 /// The plain model, for checking the fast paths: every angle's trigonometry
@@ -53,7 +70,7 @@ Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
 /// agrees with it to the last reported digit on every shipped problem
 /// (tests/simulation/test_reference_path.cpp). Implemented in src/simulation/reference.cpp.
 /// The devices likewise (device_step_reference: angles, relays from GMST directly).
-Evaluation evaluate_placement_reference(const FlightSetup& setup,
+Evaluation evaluate_placement_reference(const SimulationSetup& setup,
                                         const std::vector<Tracker>& trackers,
                                         const std::vector<ObjectiveTerm>& objective, int threads,
                                         const std::vector<Device>& devices = {});
@@ -85,7 +102,7 @@ class HistoryCache {
   /// and every evaluation below is a collective of the team: each process must make the
   /// same calls in the same order (PlacementProblem::serve arranges it); process 0 gets
   /// the one-process results bit for bit, the others empty Evaluations (and objectives 0).
-  HistoryCache(const FlightSetup& setup, int threads,
+  HistoryCache(const SimulationSetup& setup, int threads,
                std::size_t max_bytes = kDefaultHistoryCacheBytes, ReplicationTeam* team = nullptr);
 
   /// `breakdown`: also count why each tracker is blind per attitude mode (slower;
@@ -121,7 +138,7 @@ class HistoryCache {
   std::size_t cached_bytes() const;
 
  private:
-  FlightSetup setup_;  ///< a copy: the cache outlives the caller's setup
+  SimulationSetup setup_;  ///< a copy: the cache outlives the caller's setup
   int threads_;
   ReplicationTeam* team_;
   std::size_t first_, last_;                ///< this process's replications [first_, last_)

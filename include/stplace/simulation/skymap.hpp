@@ -6,15 +6,14 @@
 // that boresight.
 #include <cstddef>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
-#include <span>
+#include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/sensors/device.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 #include "stplace/simulation/metrics.hpp"
-
-#include "stplace/model/device.hpp"
-#include "stplace/model/flight.hpp"
-#include "stplace/model/tracker.hpp"
 
 namespace stplace {
 

@@ -13,7 +13,8 @@
 #include <string>
 
 #include "model/kernels/kernel_args.hpp"
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/tracker.hpp"
 
 namespace stplace {
 

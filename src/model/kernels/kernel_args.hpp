@@ -1,11 +1,11 @@
 #pragma once
 // What the tracker kernels read and write, as plain arrays: the kernels are
-// compiled once per instruction set (kernels.hpp), and these types carry no
+// compiled once per instruction set (kernel_loops.hpp), and these types carry no
 // inline code that one of those files could compile for its own CPU.
 #include <cstddef>
 #include <cstdint>
 
-#include "stplace/model/tracker.hpp"
+#include "stplace/model/kernels/kernels.hpp"
 
 namespace stplace::kernels {
 

@@ -1,4 +1,4 @@
-// The tracker kernels of kernels.hpp for AVX-512 (F, BW, VL), sixteen steps a vector.
+// The tracker kernels of kernel_loops.hpp for AVX-512 (F, BW, VL), sixteen steps a vector.
 // Only this file is compiled for it (a target pragma, not a flag), so nothing
 // else in the program can pick up its instructions; dispatch.cpp calls it only
 // where the CPU reports them.
@@ -31,7 +31,7 @@ namespace stplace::kernels::avx512 {
 using Lanes = Avx512Lanes;
 constexpr SimdPath kPath = SimdPath::avx512;
 
-#include "model/kernels/kernels.hpp"
+#include "model/kernels/kernel_loops.hpp"
 
 }  // namespace stplace::kernels::avx512
 

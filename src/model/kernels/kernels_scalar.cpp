@@ -1,4 +1,4 @@
-// The tracker kernels of kernels.hpp for one step at a time (every CPU, and the tails of the
+// The tracker kernels of kernel_loops.hpp for one step at a time (every CPU, and the tails of the
 // others).
 #include <cstddef>
 #include <cstdint>
@@ -12,7 +12,7 @@ namespace stplace::kernels::scalar {
 using Lanes = ScalarLanes;
 constexpr SimdPath kPath = SimdPath::scalar;
 
-#include "model/kernels/kernels.hpp"
+#include "model/kernels/kernel_loops.hpp"
 
 }  // namespace stplace::kernels::scalar
 

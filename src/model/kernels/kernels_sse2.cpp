@@ -1,4 +1,4 @@
-// The tracker kernels of kernels.hpp for SSE2, four steps a vector.
+// The tracker kernels of kernel_loops.hpp for SSE2, four steps a vector.
 // Only this file is compiled for it (a target pragma, not a flag), so nothing
 // else in the program can pick up its instructions; dispatch.cpp calls it only
 // where the CPU reports them.
@@ -24,7 +24,7 @@ namespace stplace::kernels::sse2 {
 using Lanes = Sse2Lanes;
 constexpr SimdPath kPath = SimdPath::sse2;
 
-#include "model/kernels/kernels.hpp"
+#include "model/kernels/kernel_loops.hpp"
 
 }  // namespace stplace::kernels::sse2
 

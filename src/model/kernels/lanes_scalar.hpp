@@ -1,9 +1,9 @@
 // The lane traits of one step at a time: the reference form of every kernel,
 // the tail of every vector loop, and the whole of the portable build. Included
 // inside the namespace of the instruction set whose file includes it (see
-// kernels.hpp), so each file's copy is its own code.
+// kernel_loops.hpp), so each file's copy is its own code.
 //
-// A lane-traits type L gives the kernels of kernels.hpp their vocabulary:
+// A lane-traits type L gives the kernels of kernel_loops.hpp their vocabulary:
 //   F   kWidth single-precision lanes      M   a mask of kWidth lanes
 //   I   kWidth 32-bit integer lanes (c_k)
 //   load, load_aligned, set1, add, sub, mul, min, max, sqrt     F arithmetic
@@ -62,7 +62,7 @@ struct ScalarLanes {
   static void prefetch(const void*) {}
 };
 
-/// std::conditional without the standard library (kernels.hpp says why).
+/// std::conditional without the standard library (kernel_loops.hpp says why).
 template <bool kFirst, class A, class B>
 struct Choose {
   using type = A;

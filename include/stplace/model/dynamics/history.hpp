@@ -1,0 +1,43 @@
+#pragma once
+// The attitude history: one replication's flight reduced to what the trackers' tests read,
+// step by step (docs/model.md sections 7 and 9; docs/performance.md, "History build").
+// It does not depend on where trackers are mounted: flown once, every placement is
+// evaluated on it.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "stplace/model/dynamics/attitude.hpp"
+
+namespace stplace {
+
+/// Per-step geometry in body axes, structure of arrays, single precision:
+/// all that a tracker test needs, for every step of one replication.
+struct AttitudeHistory {
+  std::size_t steps = 0;
+  std::vector<float> sun_x, sun_y, sun_z;        ///< unit Sun direction in B
+  std::vector<float> nadir_x, nadir_y, nadir_z;  ///< unit nadir direction in B
+  std::vector<float> inv_radius_per_m;           ///< 1 / |r|, 1/m
+  /// The Moon (empty unless setup.moon.enabled): unit direction from the satellite in B,
+  /// (0, 0, 0) where it cannot blind (hidden by the Earth, or dimmer than every
+  /// tracker's moon_min_illumination), and its illuminated fraction.
+  std::vector<float> moon_x, moon_y, moon_z, moon_illumination;
+  /// The relays (FlightSetup::relays): relay j's unit direction from the satellite in B
+  /// at step k is element j * relay_stride + k of each; (0, 0, 0) where the Earth hides it.
+  std::vector<float> relay_x, relay_y, relay_z;
+  std::size_t relay_stride = 0;  ///< the steps allocated (a tile's capacity)
+  /// |omega_B|, the inertial body rate, rad/s (empty unless setup.body_rate).
+  std::vector<float> rate_rad_s;
+  /// 1 inside a slew (empty without attitude.slew).
+  std::vector<std::uint8_t> slewing;
+  std::vector<std::uint8_t>
+      sun_can_blind;                  ///< 1 unless eclipse hides the Sun (per the eclipse rule)
+  std::vector<std::uint8_t> eclipse;  ///< 1 in the physical shadow
+  std::vector<AttitudeMode> mode;
+};
+
+/// A history of `steps` steps, allocated, not yet filled.
+AttitudeHistory allocate_history(std::size_t steps, bool with_moon = false, bool with_rate = false,
+                                 bool with_slews = false, std::size_t relays = 0);
+
+}  // namespace stplace

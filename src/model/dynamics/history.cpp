@@ -1,0 +1,26 @@
+#include "stplace/model/dynamics/history.hpp"
+
+namespace stplace {
+
+AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_rate, bool with_slews,
+                                 std::size_t relays) {
+  AttitudeHistory h;
+  h.steps = steps;
+  if (relays) {
+    h.relay_stride = steps;
+    for (auto* v : {&h.relay_x, &h.relay_y, &h.relay_z}) v->resize(relays * steps);
+  }
+  for (auto* v :
+       {&h.sun_x, &h.sun_y, &h.sun_z, &h.nadir_x, &h.nadir_y, &h.nadir_z, &h.inv_radius_per_m})
+    v->resize(steps);
+  if (with_moon)
+    for (auto* v : {&h.moon_x, &h.moon_y, &h.moon_z, &h.moon_illumination}) v->resize(steps);
+  if (with_rate) h.rate_rad_s.resize(steps);
+  if (with_slews) h.slewing.resize(steps);
+  h.sun_can_blind.resize(steps);
+  h.eclipse.resize(steps);
+  h.mode.resize(steps);
+  return h;
+}
+
+}  // namespace stplace

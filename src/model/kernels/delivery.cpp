@@ -1,0 +1,128 @@
+// docs/model.md 14's delivery rule on bit rows, tile after tile, and the trackers'
+// verdicts one step at a time (the timeline's).
+#include "stplace/model/kernels/delivery.hpp"
+
+#include <bit>
+#include <cstdint>
+#include <utility>
+#include <vector>
+
+namespace stplace {
+
+namespace {
+
+// The delivery rule's recurrence (apply_delivery_rule) on one word of `bits` steps,
+// in closed form: r is the run of good steps before the word, held at c + 1. A step
+// in the word's leading run of good steps (steps 0 .. p - 1) delivers once r plus its
+// own run exceeds c; any later step delivers when the c + 1 steps ending at it, all
+// inside the word, are good: the word eroded by c (shifted ANDs, doubling the window,
+// none left when c >= 64).
+std::uint64_t deliver_word(std::uint64_t good, unsigned bits, std::uint64_t c, std::uint64_t& r) {
+  constexpr std::uint64_t kOnes = ~std::uint64_t{0};
+  const std::uint64_t all = bits == 64 ? kOnes : (std::uint64_t{1} << bits) - 1;
+  good &= all;
+  std::uint64_t eroded = 0;
+  if (c < 64) {
+    const unsigned window = static_cast<unsigned>(c) + 1;
+    unsigned len = 1;
+    eroded = good;
+    for (; 2 * len <= window; len *= 2) eroded &= eroded << len;
+    eroded &= eroded << (window - len);
+  }
+  const auto p = static_cast<unsigned>(std::countr_one(good));
+  const std::uint64_t leading = p >= 64 ? kOnes : (std::uint64_t{1} << p) - 1;
+  const std::uint64_t wait = r >= c ? 0 : c - r;
+  const std::uint64_t waited = wait >= 64 ? 0 : kOnes << wait;
+  const auto last = static_cast<std::uint64_t>(std::countl_one(good << (64 - bits)));
+  r = p >= bits ? std::min<std::uint64_t>(r + bits, c + 1) : std::min<std::uint64_t>(last, c + 1);
+  return (eroded | (leading & waited)) & all;
+}
+
+}  // namespace
+
+std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
+                                       const std::uint64_t* within, std::uint64_t* sky,
+                                       std::size_t n, std::uint64_t& run,
+                                       std::uint64_t& over_limit) {
+  if (n > kTileSteps)
+    throw std::invalid_argument("apply_delivery_rule_bits: " + std::to_string(n) +
+                                " steps, at most a tile (" + std::to_string(kTileSteps) + ")");
+  const bool limited = tracker.max_rate_rad_s.has_value();
+  if (limited && within == nullptr && n > 0)
+    throw std::invalid_argument("apply_delivery_rule_bits: tracker " + tracker.name +
+                                " has a rate limit but no steps within it were given (the "
+                                "history has no body rate? FlightSetup::body_rate)");
+  const std::uint64_t c = reacquisition_steps(tracker, step_s);
+  const std::size_t words = (n + 63) / 64;
+  std::uint64_t r = run;
+  for (std::size_t w = 0; w < words; ++w) {
+    const auto bits = static_cast<unsigned>(std::min<std::size_t>(64, n - w * 64));
+    const std::uint64_t good = tracker.obstructed ? 0 : limited ? sky[w] & within[w] : sky[w];
+    sky[w] = deliver_word(good, bits, c, r);
+  }
+  run = r;
+  if (limited) over_limit += n - count_bits(within, words);
+  return count_bits(sky, words);
+}
+
+PlacementDelivery::PlacementDelivery(std::span<const Tracker> trackers, double step_s)
+    : trackers_(trackers.begin(), trackers.end()),
+      step_s_(step_s),
+      within_(trackers.size() * kTileWords) {
+  for (const Tracker& t : trackers_) {
+    any_ = any_ || t.has_delivery_rule();
+    runs_.push_back(first_delivery_run(t, step_s));
+  }
+}
+
+void PlacementDelivery::apply(const AttitudeHistory& h, std::size_t begin, std::size_t end,
+                              std::uint64_t* rows, std::uint64_t* delivering,
+                              std::uint64_t* over_limit) {
+  const std::size_t n = end - begin, words = (n + 63) / 64;
+  for (std::size_t t = 0; t < trackers_.size(); ++t) {
+    const Tracker& tr = trackers_[t];
+    std::uint64_t* row = rows + t * kTileWords;
+    if (!tr.has_delivery_rule()) {
+      delivering[t] += count_bits(row, words);
+      continue;
+    }
+    // The rate-limit row, shared with the first earlier tracker of the same limit.
+    const std::uint64_t* within = nullptr;
+    if (tr.max_rate_rad_s && !h.rate_rad_s.empty()) {
+      std::size_t u = 0;
+      while (trackers_[u].max_rate_rad_s != tr.max_rate_rad_s) ++u;
+      if (u == t)
+        set_at_most_bits(h.rate_rad_s.data() + begin, n, *tr.max_rate_rad_s,
+                         &within_[t * kTileWords]);
+      within = &within_[u * kTileWords];
+    }
+    delivering[t] += apply_delivery_rule_bits(tr, step_s_, within, row, n, runs_[t], over_limit[t]);
+  }
+}
+
+StepVerdicts::StepVerdicts(std::vector<Tracker> trackers, const FlightSetup& setup)
+    : trackers_(std::move(trackers)),
+      setup_(setup),
+      one_(allocate_history(1, setup)),
+      verdicts_(trackers_.size()) {
+  for (const Tracker& t : trackers_) runs_.push_back(first_delivery_run(t, setup.step_s));
+}
+
+const std::vector<StepVerdicts::Verdict>& StepVerdicts::next(const FlightStep& s) {
+  record_step(one_, 0, s, setup_);
+  for (std::size_t t = 0; t < trackers_.size(); ++t) {
+    const Tracker& tr = trackers_[t];
+    Verdict& v = verdicts_[t];
+    v.sky = v.cause = 0;
+    evaluate_tracker(one_, tr, setup_.constants.earth_radius_m, &v.sky, &v.cause);
+    std::uint64_t over = 0;
+    if (tr.has_delivery_rule())
+      apply_delivery_rule(tr, setup_.step_s,
+                          one_.rate_rad_s.empty() ? nullptr : one_.rate_rad_s.data(), &v.sky, 1,
+                          runs_[t], over, &v.cause);
+    v.over_limit = over != 0;
+  }
+  return verdicts_;
+}
+
+}  // namespace stplace

@@ -1,0 +1,324 @@
+#include "stplace/model/structure/structure.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <utility>
+
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Polygon_mesh_processing/IO/polygon_mesh_io.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Side_of_triangle_mesh.h>
+#include <CGAL/Surface_mesh.h>
+#include <CGAL/boost/graph/helpers.h>
+
+#include "stplace/model/constants.hpp"
+
+namespace stplace {
+namespace {
+
+// Exact predicates: a ray exactly through an edge shared by two triangles meets them.
+using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = K::Point_3;
+using Triangle = K::Triangle_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using Primitive = CGAL::AABB_triangle_primitive<K, std::vector<Triangle>::const_iterator>;
+using Tree = CGAL::AABB_tree<CGAL::AABB_traits<K, Primitive>>;
+
+Point point(Vec3 v) {
+  return {v.x, v.y, v.z};
+}
+
+// The angle from e to the minor great-circle arc from u to v (unit vectors), rad.
+double angle_to_arc(Vec3 e, Vec3 u, Vec3 v) {
+  const Vec3 n = cross(u, v);
+  const double nn = norm(n);
+  const double to_ends = std::min(angle_between(e, u), angle_between(e, v));
+  if (nn < 1e-15) return to_ends;  // u and v coincide: a point
+  // e's foot on the great circle lies on the arc iff it is on the inner side of both
+  // planes through the ends perpendicular to the circle.
+  if (dot(cross(u, e), n) >= 0.0 && dot(cross(e, v), n) >= 0.0) {
+    const double s = std::abs(dot(e, n)) / nn;  // sine of the angle out of the plane
+    return std::min(std::asin(std::min(1.0, s)), to_ends);
+  }
+  return to_ends;
+}
+
+}  // namespace
+
+double angular_distance_to_triangle(Vec3 e, Vec3 a, Vec3 b, Vec3 c) {
+  const Vec3 ua = normalized(a), ub = normalized(b), uc = normalized(c);
+  // The directions of the triangle are the cone l1 a + l2 b + l3 c, l >= 0 (the plane
+  // through p and an edge meets the sphere in that edge's great circle). e is inside
+  // when the three barycentric triple products share the sign of det(a, b, c).
+  const double d = dot(ua, cross(ub, uc));
+  if (std::abs(d) > 1e-14) {
+    const double l1 = dot(e, cross(ub, uc)), l2 = dot(e, cross(uc, ua)), l3 = dot(e, cross(ua, ub));
+    if ((d > 0 && l1 >= 0 && l2 >= 0 && l3 >= 0) || (d < 0 && l1 <= 0 && l2 <= 0 && l3 <= 0))
+      return 0.0;
+  }
+  // Outside (or seen edge-on, when the cone is flat): the nearest edge arc.
+  return std::min({angle_to_arc(e, ua, ub), angle_to_arc(e, ub, uc), angle_to_arc(e, uc, ua)});
+}
+
+struct Structure::Impl {
+  std::vector<std::array<Vec3, 3>> triangles;
+  /// Each triangle's vertices as indices into `vertices` (equal coordinates merged).
+  std::vector<Vec3> vertices;
+  std::vector<std::array<std::uint32_t, 3>> faces;
+  /// Every edge (its two vertices) with the triangles that share it.
+  struct Edge {
+    std::uint32_t a, b;
+    std::vector<std::uint32_t> faces;
+  };
+  std::vector<Edge> edges;
+  std::vector<Triangle> cgal_triangles;
+  Tree tree;
+  Mesh mesh;  ///< for the inside test; empty when the triangles are no polygon mesh
+  bool closed = false;
+
+  void build() {
+    // The topology: which triangles meet at which edge (an edge shared by two
+    // triangles folding away from the aperture is a silhouette, docs/model.md 16).
+    std::map<std::array<double, 3>, std::uint32_t> index;
+    vertices.clear();
+    faces.clear();
+    for (const auto& t : triangles) {
+      std::array<std::uint32_t, 3> f{};
+      for (int k = 0; k < 3; ++k) {
+        const auto [it, added] = index.try_emplace({t[k].x, t[k].y, t[k].z},
+                                                   static_cast<std::uint32_t>(vertices.size()));
+        if (added) vertices.push_back(t[k]);
+        f[k] = it->second;
+      }
+      faces.push_back(f);
+    }
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::size_t> edge_of;
+    edges.clear();
+    for (std::uint32_t f = 0; f < faces.size(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t u = faces[f][k], v = faces[f][(k + 1) % 3];
+        const auto key = std::minmax(u, v);
+        const auto [it, added] = edge_of.try_emplace(key, edges.size());
+        if (added) edges.push_back({key.first, key.second, {}});
+        edges[it->second].faces.push_back(f);
+      }
+    cgal_triangles.clear();
+    for (const auto& t : triangles)
+      cgal_triangles.emplace_back(point(t[0]), point(t[1]), point(t[2]));
+    tree.clear();
+    tree.insert(cgal_triangles.begin(), cgal_triangles.end());
+    tree.build();
+    tree.accelerate_distance_queries();
+    closed = !mesh.is_empty() && CGAL::is_closed(mesh) && CGAL::is_triangle_mesh(mesh);
+  }
+};
+
+// The structure as seen from one aperture (docs/model.md 16). Outside the union of
+// the triangles' projections, the nearest point of it lies on its boundary, which is
+// made of projected edges that are not interior: an edge is interior when exactly two
+// triangles share it and they lie on opposite sides of it as seen from the aperture
+// (the surface continues across it); every other edge (a silhouette, where the
+// surface folds away, a mesh boundary, an edge of three triangles, one seen edge-on)
+// is kept. Keeping too many is safe (their points belong to the union); none that
+// matters is dropped. Inside the union the distance is 0: the ray from the aperture
+// along e meets a triangle (CGAL's AABB tree, exact predicates).
+struct Structure::View::Data {
+  struct Arc {
+    Vec3 u, v;            ///< unit directions of the edge's ends
+    Vec3 m;               ///< the centre of a cap holding the arc, unit
+    double cos_r, sin_r;  ///< the cap's radius (half the arc)
+  };
+  std::vector<Arc> arcs;
+  std::vector<char> ignored;  ///< per triangle: within kOwnMountDistance_m
+};
+
+namespace {
+
+bool finite(Vec3 v) {
+  return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+
+double area2(const std::array<Vec3, 3>& t) {
+  return norm(cross(t[1] - t[0], t[2] - t[0]));
+}
+
+}  // namespace
+
+Structure::Structure() : impl_(std::make_unique<Impl>()) {}
+Structure::~Structure() = default;
+Structure::Structure(Structure&&) noexcept = default;
+Structure& Structure::operator=(Structure&&) noexcept = default;
+
+namespace {
+// The triangles as a CGAL mesh for the inside test: the same vertex given twice (a
+// soup) is merged, and the soup becomes a mesh when it is one; else the mesh stays
+// empty (only a closed mesh has an inside).
+void mesh_from_triangles(const std::vector<std::array<Vec3, 3>>& triangles, Mesh& mesh) {
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> faces;
+  for (const auto& t : triangles) {
+    std::vector<std::size_t> face;
+    for (const Vec3& v : t) {
+      face.push_back(points.size());
+      points.push_back(point(v));
+    }
+    faces.push_back(std::move(face));
+  }
+  namespace PMP = CGAL::Polygon_mesh_processing;
+  PMP::merge_duplicate_points_in_polygon_soup(points, faces);
+  if (PMP::orient_polygon_soup(points, faces) && PMP::is_polygon_soup_a_polygon_mesh(faces))
+    PMP::polygon_soup_to_polygon_mesh(points, faces, mesh);
+}
+}  // namespace
+
+Structure::Structure(const std::vector<std::array<Vec3, 3>>& triangles) : Structure() {
+  for (const auto& t : triangles) {
+    if (!finite(t[0]) || !finite(t[1]) || !finite(t[2]))
+      throw StructureError("a triangle has a non-finite vertex");
+    if (area2(t) > 0.0) impl_->triangles.push_back(t);
+  }
+  if (impl_->triangles.empty()) throw StructureError("no triangles of non-zero area");
+  mesh_from_triangles(impl_->triangles, impl_->mesh);
+  impl_->build();
+}
+
+Structure Structure::read(const std::string& path, double unit_m) {
+  if (!std::filesystem::exists(path)) throw StructureError(path + ": no such file");
+  if (std::filesystem::is_directory(path))
+    throw StructureError(path + ": is a directory, not a mesh file");
+  const std::string ext = std::filesystem::path(path).extension().string();
+  std::string lower = ext;
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (lower != ".off" && lower != ".obj" && lower != ".stl" && lower != ".ply")
+    throw StructureError(path + ": unknown mesh format \"" + ext +
+                         "\"; expected .off, .obj, .stl or .ply");
+  Mesh mesh;
+  if (!CGAL::IO::read_polygon_mesh(path, mesh, CGAL::parameters::verbose(false)) || mesh.is_empty())
+    throw StructureError(path + ": not a readable " + lower.substr(1) +
+                         " polygon mesh (CGAL::IO::read_polygon_mesh failed)");
+  Structure s;
+  for (Mesh::Vertex_index v : mesh.vertices()) {
+    Point& q = mesh.point(v);
+    if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))
+      throw StructureError(path + ": vertex " + std::to_string(static_cast<std::size_t>(v)) +
+                           " has a non-finite coordinate");
+    q = Point(q.x() * unit_m, q.y() * unit_m, q.z() * unit_m);
+  }
+  for (Mesh::Face_index f : mesh.faces()) {
+    std::vector<Vec3> ring;
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      const Point& q = mesh.point(v);
+      ring.push_back({q.x(), q.y(), q.z()});
+    }
+    for (std::size_t k = 1; k + 1 < ring.size(); ++k) {  // a fan from the first vertex
+      const std::array<Vec3, 3> t{ring[0], ring[k], ring[k + 1]};
+      if (area2(t) > 0.0) s.impl_->triangles.push_back(t);
+    }
+  }
+  if (s.impl_->triangles.empty()) throw StructureError(path + ": the mesh has no triangles");
+  mesh_from_triangles(s.impl_->triangles, s.impl_->mesh);
+  s.impl_->build();
+  return s;
+}
+
+std::size_t Structure::triangle_count() const {
+  return impl_->triangles.size();
+}
+const std::vector<std::array<Vec3, 3>>& Structure::triangles() const {
+  return impl_->triangles;
+}
+std::array<Vec3, 2> Structure::bounds_m() const {
+  const CGAL::Bbox_3 b = impl_->tree.bbox();
+  return {Vec3{b.xmin(), b.ymin(), b.zmin()}, Vec3{b.xmax(), b.ymax(), b.zmax()}};
+}
+bool Structure::is_closed() const {
+  return impl_->closed;
+}
+bool Structure::is_inside(Vec3 p) const {
+  if (!impl_->closed) return false;
+  const CGAL::Side_of_triangle_mesh<Mesh, K> side(impl_->mesh);
+  return side(point(p)) == CGAL::ON_BOUNDED_SIDE;
+}
+double Structure::distance_m(Vec3 p) const {
+  return std::sqrt(impl_->tree.squared_distance(point(p)));
+}
+
+Structure::View Structure::seen_from(Vec3 p) const {
+  return View(*this, p);
+}
+
+Structure::View::View(const Structure& s, Vec3 p) : structure_(&s), p_(p) {
+  const Impl& im = *s.impl_;
+  auto data = std::make_shared<Data>();
+  const double own2 = kOwnMountDistance_m * kOwnMountDistance_m;
+  data->ignored.resize(im.triangles.size());
+  for (std::size_t i = 0; i < im.triangles.size(); ++i) {
+    data->ignored[i] = CGAL::squared_distance(point(p), im.cgal_triangles[i]) < own2;
+    ignored_ += data->ignored[i] != 0;
+  }
+  // The side of edge (a, b) a triangle's third vertex c is on, seen from p: the sign of
+  // det(a - p, b - p, c - p) (0: seen edge-on).
+  auto side = [&](std::uint32_t a, std::uint32_t b, std::uint32_t f) {
+    const auto& face = im.faces[f];
+    std::uint32_t c = face[0];
+    for (std::uint32_t v : face)
+      if (v != a && v != b) c = v;
+    const double d = dot(im.vertices[a] - p, cross(im.vertices[b] - p, im.vertices[c] - p));
+    return (d > 0) - (d < 0);
+  };
+  for (const Impl::Edge& edge : im.edges) {
+    std::vector<std::uint32_t> faces;
+    for (std::uint32_t f : edge.faces)
+      if (!data->ignored[f]) faces.push_back(f);
+    if (faces.empty()) continue;
+    if (faces.size() == 2) {
+      const int s0 = side(edge.a, edge.b, faces[0]), s1 = side(edge.a, edge.b, faces[1]);
+      if (s0 != 0 && s1 != 0 && s0 != s1) continue;  // interior: the surface goes on
+    }
+    Data::Arc arc;
+    arc.u = normalized(im.vertices[edge.a] - p);
+    arc.v = normalized(im.vertices[edge.b] - p);
+    const Vec3 mid = arc.u + arc.v;
+    if (norm(mid) < 1e-12) {  // ends opposite: an edge through the aperture, no cap
+      arc.m = arc.u, arc.cos_r = -1.0, arc.sin_r = 0.0;
+    } else {
+      arc.m = normalized(mid);
+      const double r = angle_between(arc.m, arc.u);
+      arc.cos_r = std::cos(r), arc.sin_r = std::sin(r);
+    }
+    data->arcs.push_back(arc);
+  }
+  data_ = std::move(data);
+}
+
+double Structure::View::angular_distance(Vec3 e) const {
+  const Impl& im = *structure_->impl_;
+  const Data& d = *data_;
+  // Inside the union: the ray along e meets a triangle that is not the aperture's mount.
+  std::vector<Primitive::Id> hits;
+  im.tree.all_intersected_primitives(K::Ray_3(point(p_), K::Vector_3(e.x, e.y, e.z)),
+                                     std::back_inserter(hits));
+  for (const Primitive::Id& id : hits)
+    if (!d.ignored[static_cast<std::size_t>(id - im.cgal_triangles.begin())]) return 0.0;
+  // Outside: the nearest kept arc. An arc whose cap is farther than the best so far is
+  // skipped without trigonometry: angle(e, m) - r >= best iff e . m <= cos(best + r).
+  double best = kPi, cos_best = -1.0, sin_best = 0.0;
+  for (const Data::Arc& arc : d.arcs) {
+    const double limit = cos_best * arc.cos_r - sin_best * arc.sin_r;          // cos(best + r)
+    const bool beyond_pi = sin_best * arc.cos_r + cos_best * arc.sin_r < 0.0;  // best + r > pi
+    if (!beyond_pi && dot(e, arc.m) <= limit) continue;
+    const double a = angle_to_arc(e, arc.u, arc.v);
+    if (a < best) best = a, cos_best = std::cos(a), sin_best = std::sin(a);
+  }
+  return best;
+}
+
+}  // namespace stplace

@@ -1,0 +1,212 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <string>
+
+#include "stplace/model/constants.hpp"
+#include "stplace/model/structure/structure.hpp"
+
+using namespace stplace;
+
+namespace {
+
+using Triangles = std::vector<std::array<Vec3, 3>>;
+
+// A rectangle as two triangles: corner o, sides u and v.
+void add_rectangle(Triangles& t, Vec3 o, Vec3 u, Vec3 v) {
+  t.push_back({o, o + u, o + u + v});
+  t.push_back({o, o + u + v, o + v});
+}
+
+Vec3 elevated_x(double theta_rad) {  // in the x-z plane, theta above it towards -z
+  return {std::cos(theta_rad), 0, -std::sin(theta_rad)};
+}
+
+// A UV sphere of radius r about c with 2 n (n - 1) triangles.
+Triangles sphere(Vec3 c, double r, int n) {
+  Triangles t;
+  auto at = [&](int i, int j) {
+    if (i == 0 || i == n) return c + Vec3{0, 0, i == 0 ? r : -r};  // one vertex per pole
+    const double th = kPi * i / n, ph = 2 * kPi * (j % n) / n;     // the seam closes exactly
+    return c + r * Vec3{std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th)};
+  };
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (i > 0) t.push_back({at(i, j), at(i + 1, j), at(i, j + 1)});
+      if (i + 1 < n) t.push_back({at(i, j + 1), at(i + 1, j), at(i + 1, j + 1)});
+    }
+  return t;
+}
+
+}  // namespace
+
+// A plate beside the boresight: the tracker at the origin looks along +x; the plate
+// x = 1, y in [0.5, 1.5], z in [-0.5, 0.5]. Its nearest point to the boresight's
+// line is (1, 0.5, 0): atan(0.5) = 26.5651 deg, by hand.
+TEST(Structure, APlateBesideTheBoresight) {
+  Triangles t;
+  add_rectangle(t, {1, 0.5, -0.5}, {0, 1, 0}, {0, 0, 1});
+  const Structure s(t);
+  const Structure::View view = s.seen_from({0, 0, 0});
+  EXPECT_NEAR(view.angular_distance({1, 0, 0}) / kDeg, std::atan(0.5) / kDeg, 1e-12);
+  // Looking straight at it: 0; looking away: the far corner behind, by hand.
+  EXPECT_EQ(view.angular_distance(normalized({1, 1, 0})), 0.0);
+  EXPECT_NEAR(view.angular_distance({-1, 0, 0}), kPi - std::atan2(std::hypot(1.5, 0.5), 1.0),
+              1e-12);
+}
+
+// The tracker's own mounting face, seen from an aperture raised 5 cm above it on a
+// bracket: the face is the square |x|, |y| <= 0.5 in z = 0 (the outside is -z); the
+// aperture is at (0.3, 0, -0.05), 0.2 m from the edge x = 0.5. A boresight up to 45 deg
+// above the face towards +x clears it by theta + atan(0.05 / 0.2) (the near edge's
+// depression; higher boresights are nearest the far corners); the zenith (-z) by 90 deg
+// + the far corners' depression atan(0.05 / hypot(0.8, 0.5)), all by hand.
+TEST(Structure, TheMountingFaceFromABracket) {
+  Triangles t;
+  add_rectangle(t, {-0.5, -0.5, 0}, {1, 0, 0}, {0, 1, 0});
+  const Structure s(t);
+  const Structure::View view = s.seen_from({0.3, 0, -0.05});
+  EXPECT_EQ(view.ignored_triangles(), 0u);
+  for (double theta_deg : {0.0, 10.0, 45.0})
+    EXPECT_NEAR(view.angular_distance(elevated_x(theta_deg * kDeg)) / kDeg,
+                theta_deg + std::atan(0.25) / kDeg, 1e-9)
+        << theta_deg;
+  EXPECT_NEAR(view.angular_distance({0, 0, -1}) / kDeg,
+              90 + std::atan(0.05 / std::hypot(0.8, 0.5)) / kDeg, 1e-9);
+  // 5 mm above the face, the triangle under the aperture is its own mount, ignored; the
+  // other half of the face (y >= x, 0.21 m away) is not: the zenith clears it by 90 deg +
+  // its far corners' depression atan(0.005 / hypot(0.8, 0.5)).
+  const Structure::View mount = s.seen_from({0.3, 0, -0.005});
+  EXPECT_EQ(mount.ignored_triangles(), 1u);
+  EXPECT_NEAR(mount.angular_distance({0, 0, -1}) / kDeg,
+              90 + std::atan(0.005 / std::hypot(0.8, 0.5)) / kDeg, 1e-9);
+  // Every triangle within 1 cm: nothing is left, pi.
+  Triangles small;
+  add_rectangle(small, {0.29, -0.01, 0}, {0.02, 0, 0}, {0, 0.02, 0});
+  const Structure bracket(small);
+  EXPECT_EQ(bracket.seen_from({0.3, 0, -0.005}).angular_distance({0, 0, -1}), kPi);
+}
+
+// A triangle seen edge-on (the aperture in its plane): its projection is an arc of the
+// horizon from az -45 to +33.7 deg; a boresight 45 deg above the horizon at az 0 is
+// 45 deg from it; one at az 90 on the horizon is 90 - 33.69 deg from its end.
+TEST(Structure, ATriangleSeenEdgeOn) {
+  const Vec3 a{1, -1, 0}, b{2, -1, 0}, c{1.5, 1, 0};
+  EXPECT_NEAR(angular_distance_to_triangle(normalized({1, 0, -1}), a, b, c) / kDeg, 45, 1e-9);
+  EXPECT_NEAR(angular_distance_to_triangle({0, 1, 0}, a, b, c) / kDeg,
+              90 - std::atan2(1, 1.5) / kDeg, 1e-9);
+  EXPECT_EQ(angular_distance_to_triangle({1, 0, 0}, a, b, c), 0.0);
+}
+
+// 100 k triangles: a sphere of radius 1 at distance 3 subtends asin(1/3) = 19.471 deg, so
+// a direction psi from its centre is psi - 19.471 deg from it (within the tessellation's
+// 0.002 deg); the tree's pruned search equals the brute-force minimum exactly.
+TEST(Structure, AHundredThousandTrianglesAgainstTheSphereAndBruteForce) {
+  const Triangles t = sphere({3, 0, 0}, 1.0, 225);
+  ASSERT_GE(t.size(), 100000u);
+  const Structure s(t);
+  EXPECT_TRUE(s.is_closed());
+  EXPECT_TRUE(s.is_inside({3, 0.2, -0.1}));
+  EXPECT_FALSE(s.is_inside({0, 0, 0}));
+  EXPECT_NEAR(s.distance_m({0, 0, 0}), 2.0, 1e-3);
+  const Structure::View view = s.seen_from({0, 0, 0});
+  const double half = std::asin(1.0 / 3.0);
+  for (double psi_deg : {0.0, 10.0, 19.0, 25.0, 60.0, 120.0, 180.0}) {
+    const Vec3 e{std::cos(psi_deg * kDeg), std::sin(psi_deg * kDeg), 0};
+    EXPECT_NEAR(view.angular_distance(e) / kDeg, std::max(0.0, psi_deg - half / kDeg), 2e-3)
+        << psi_deg;
+  }
+  std::mt19937_64 random(7);
+  std::normal_distribution<double> g;
+  for (int k = 0; k < 20; ++k) {
+    const Vec3 e = normalized({g(random), g(random), g(random)});
+    double brute = kPi;
+    for (const auto& tri : s.triangles())
+      brute = std::min(brute, angular_distance_to_triangle(e, tri[0], tri[1], tri[2]));
+    EXPECT_EQ(view.angular_distance(e), brute) << k;
+  }
+}
+
+// A bus-like scene, non-convex and in pieces (a closed box, a second box touching it,
+// an open plate for an array, a triangle seen edge-on), from apertures on and off its
+// faces: the outline search (ray, then the kept edges) equals the brute-force minimum
+// over every triangle, direction by direction.
+TEST(Structure, TheOutlineSearchEqualsBruteForceOnABusLikeScene) {
+  Triangles t;
+  auto box = [&](Vec3 lo, Vec3 size) {
+    const Vec3 x{size.x, 0, 0}, y{0, size.y, 0}, z{0, 0, size.z};
+    add_rectangle(t, lo, y, x);
+    add_rectangle(t, lo + z, x, y);
+    add_rectangle(t, lo, x, z);
+    add_rectangle(t, lo + y, z, x);
+    add_rectangle(t, lo, z, y);
+    add_rectangle(t, lo + x, y, z);
+  };
+  box({-0.5, -0.5, -0.5}, {1, 1, 1});
+  box({0.5, -0.2, -0.2}, {0.3, 0.4, 0.4});
+  add_rectangle(t, {-0.4, 0.6, -0.1}, {0.8, 0, 0}, {0, 1.5, 0.05});
+  t.push_back({Vec3{-0.5, -0.8, -0.6}, Vec3{0.5, -0.8, -0.6}, Vec3{0, -0.8, -1.2}});
+  const Structure s(t);
+  std::mt19937_64 random(11);
+  std::normal_distribution<double> g;
+  // The second aperture lies in the last triangle's plane, 0.1 m off its edge.
+  for (const Vec3 p : {Vec3{0, 0, -0.55}, Vec3{0.2, -0.8, -0.5}, Vec3{0.9, 0.3, 0.3}}) {
+    const Structure::View view = s.seen_from(p);
+    for (int k = 0; k < 400; ++k) {
+      const Vec3 e = normalized({g(random), g(random), g(random)});
+      double brute = kPi;
+      for (const auto& tri : s.triangles())
+        brute =
+            std::min(brute, angular_distance_to_triangle(e, tri[0] - p, tri[1] - p, tri[2] - p));
+      EXPECT_NEAR(view.angular_distance(e), brute, 1e-12) << k;
+    }
+  }
+}
+
+TEST(Structure, FilesUnitsAndBadMeshes) {
+  const std::string dir = ::testing::TempDir();
+  const std::string cube = dir + "stplace_cube.off";
+  {
+    std::ofstream out(cube);
+    out << "OFF\n8 6 0\n";
+    for (int i = 0; i < 8; ++i)
+      out << (i & 1 ? 1000 : -1000) << " " << (i & 2 ? 1000 : -1000) << " "
+          << (i & 4 ? 1000 : -1000) << "\n";
+    out << "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 5\n";
+  }
+  const Structure s = Structure::read(cube, 0.001);  // a millimetre export
+  EXPECT_EQ(s.triangle_count(), 12u);                // six quads, fanned
+  EXPECT_TRUE(s.is_closed());
+  EXPECT_TRUE(s.is_inside({0.5, 0.5, 0.5}));
+  EXPECT_FALSE(s.is_inside({1.5, 0, 0}));
+  EXPECT_NEAR(s.bounds_m()[1].x, 1.0, 1e-15);
+  // Looking along +x from (0, 0, -2), 1 m above the top face z = -1: the face's far edge
+  // x = 1 is the nearest, atan(1 / 1) = 45 deg below the line.
+  EXPECT_NEAR(s.seen_from({0, 0, -2}).angular_distance({1, 0, 0}) / kDeg, 45, 1e-9);
+
+  auto message = [](const std::string& path) {
+    try {
+      Structure::read(path);
+    } catch (const StructureError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(message(dir + "no_such_mesh.off").find("no such file"), std::string::npos);
+  EXPECT_NE(message(dir).find("is a directory"), std::string::npos);
+  const std::string text = dir + "stplace_not_a_mesh.off";
+  std::ofstream(text) << "hello, I am not a mesh\n";
+  EXPECT_NE(message(text).find("not a readable off polygon mesh"), std::string::npos)
+      << message(text);
+  const std::string wrong = dir + "stplace_mesh.txt";
+  std::ofstream(wrong) << "OFF\n";
+  EXPECT_NE(message(wrong).find("unknown mesh format"), std::string::npos);
+  const std::string nan = dir + "stplace_nan.off";
+  std::ofstream(nan) << "OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n";
+  EXPECT_FALSE(message(nan).empty());
+  EXPECT_THROW(Structure(Triangles{{Vec3{0, 0, 0}, Vec3{1, 0, 0}, Vec3{2, 0, 0}}}),
+               StructureError);  // no area
+}
