@@ -12,7 +12,8 @@ add_library(stplace_model STATIC
   rng.cpp
   environment/time.cpp environment/sun.cpp environment/moon.cpp environment/relay.cpp
   dynamics/orbit.cpp dynamics/attitude.cpp dynamics/slew.cpp dynamics/ephemeris.cpp
-  dynamics/flight.cpp dynamics/history.cpp dynamics/orbit_summary.cpp
+  dynamics/flight.cpp dynamics/flight_block.cpp dynamics/guidance.cpp
+  dynamics/attitude_motion.cpp dynamics/history.cpp dynamics/orbit_summary.cpp
   sensors/tracker.cpp sensors/accuracy.cpp sensors/device.cpp
   ${kernel_sources})
 target_include_directories(stplace_model PRIVATE ${PROJECT_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
@@ -27,11 +28,11 @@ endif()
 # AVX2 and AVX-512 files get their instruction sets through target attributes on
 # the kernels alone, so nothing else can pick up their instructions.
 target_compile_options(stplace_model PRIVATE -fno-math-errno)
-# The flight's vector blocks (dynamics/flight.cpp) and the Moon's runs (environment/moon.cpp) choose values
+# The flight's vector blocks (dynamics/flight_block.cpp, flight.cpp) and the Moon's runs (environment/moon.cpp) choose values
 # with selects; GCC if-converts a select over floating-point operations only when they may
 # not trap. stplace never reads the floating-point exception flags, and the values are the
 # same IEEE results.
-set_source_files_properties(dynamics/flight.cpp environment/moon.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+set_source_files_properties(dynamics/flight.cpp dynamics/flight_block.cpp environment/moon.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 
 # The spacecraft's structure (mesh files, the AABB tree): CGAL in this one file.
 add_library(stplace_structure STATIC structure/structure.cpp)

@@ -5,13 +5,12 @@
 #include <iterator>
 #include <limits>
 
+#include "model/dynamics/flight_block.hpp"
 #include "model/vector_clones.hpp"
 
 namespace stplace {
-namespace {
-constexpr double kSlewTolerance_s =
-    1e-9;  ///< docs/model.md 14: slewing while t - t_k0 < T - 1e-9 s
-}  // namespace
+
+using namespace detail;
 
 double sun_fraction(EclipseModel model, Vec3 r_I_m, Vec3 sun_I, double sun_distance_au,
                     double earth_radius_m) {
@@ -25,271 +24,15 @@ double sun_fraction(EclipseModel model, Vec3 r_I_m, Vec3 sun_I, double sun_dista
   return 1.0;
 }
 
-// The attitude-independent part of kAnchorEvery consecutive steps, structure of arrays.
-struct GeometryBlock {
-  static constexpr std::size_t n = PhaseStepper::kAnchorEvery;
-  // In: the stepped angles' cosines and sines (PhaseStepper::block).
-  alignas(64) double cL[n], sL[n], cg[n], sg[n], cO[n], sO[n], cu[n], su[n];
-  // Out: t (s after the epoch), days since J2000, r and v in I (m, m/s), the unit Sun in I,
-  // 1/|r| (1/m), the visible fraction of the Sun, dcm_IL by columns (m[3 c + i]: column c,
-  // component i) and the unit Sun in L.
-  alignas(64) double t_s[n], days[n], rx[n], ry[n], rz[n], vx[n], vy[n], vz[n];
-  alignas(64) double sx[n], sy[n], sz[n], inv_r[n], fraction[n];
-  alignas(64) double m[9][n];
-  alignas(64) double lx[n], ly[n], lz[n];
-  // The fast form's attitude (Flight::fly_block_into): 1 where the imaging test passes,
-  // 1 where the step points the Sun, dcm_LB by columns (as m), the Moon's geocentric position in I
-  // (m) and illuminated fraction.
-  alignas(64) double zone[n], sun_pointing[n];
-  alignas(64) double lb[9][n];
-  alignas(64) double mx[n], my[n], mz[n], mk[n];
-  // With the body rate: the orbit rate |r x v| / |r|^2 (rad/s) and the body rate in B.
-  alignas(64) double orbit_rate[n], wx[n], wy[n], wz[n];
-};
-
-namespace {
-
-// Column j of a block's 3x3 matrices (m or lb), and the store of one.
-[[gnu::always_inline]] inline Mat3 block_matrix(const double (&m)[9][GeometryBlock::n],
-                                                std::size_t j) {
-  Mat3 a;
-  for (int col = 0; col < 3; ++col)
-    a.col[col] = {m[3 * col][j], m[3 * col + 1][j], m[3 * col + 2][j]};
-  return a;
-}
-[[gnu::always_inline]] inline void store_block_matrix(double (&m)[9][GeometryBlock::n],
-                                                      std::size_t j, const Mat3& a) {
-  for (int col = 0; col < 3; ++col) {
-    m[3 * col][j] = a.col[col].x;
-    m[3 * col + 1][j] = a.col[col].y;
-    m[3 * col + 2][j] = a.col[col].z;
-  }
-}
-
-// The Moon behind the solid Earth (no atmosphere): angle(d, nadir) < rho, sin rho = R_E / |r|:
-// cos(angle) > cos rho, squared for angles under 90 deg, without a root. d: from the
-// satellite to the Moon (m), r_hat: the satellite's unit position. & and |, not && and ||,
-// so that the block's vector loop has no branch (the same values).
-[[gnu::always_inline]] inline bool moon_behind_earth(Vec3 d, Vec3 r_hat, double sin_rho) {
-  const double to_nadir = -dot(d, r_hat);
-  return (sin_rho >= 1.0) |
-         ((to_nadir > 0.0) & (to_nadir * to_nadir > (1.0 - sin_rho * sin_rho) * dot(d, d)));
-}
-
-// The orbit rate |r x v| / |r|^2 (rad/s): how fast L turns; r in m, v in m/s, inv_r 1/m.
-[[gnu::always_inline]] inline double orbit_rate_rad_s(Vec3 r, Vec3 v, double inv_r) {
-  return norm(cross(r, v)) * inv_r * inv_r;
-}
-
-// 1 / |(x, y, z)| in single precision: the kernels read the Moon in floats, so its root and
-// division are taken in floats too (the per-step form, the tile pass and the block pass).
-[[gnu::always_inline]] inline float inverse_norm(float x, float y, float z) {
-  return 1.0f / std::sqrt(x * x + y * y + z * z);
-}
-
-struct BlockConstants {
-  const Orbit& orbit;
-  const SunEphemeris& sun;
-  double t0_s, step_s, epoch_days, earth_radius_m;
-  std::size_t k0;
-};
-
-// The formulas of Flight::next's per-step form (the same inline functions, so the same
-// bits: tests/model/dynamics/test_phase.cpp compares them), over independent steps, without a
-// branch so that the compiler vectorises the loop.
-template <bool almanac>
-[[gnu::always_inline]] inline void fill_geometry_of(const BlockConstants& c, GeometryBlock& b) {
-  constexpr std::size_t n = GeometryBlock::n;
-  // The step indices as doubles first: x86 has no vector conversion from 64-bit integers
-  // before AVX-512 (the same exact values).
-  alignas(64) double index[n];
-  for (std::size_t j = 0; j < n; ++j) index[j] = static_cast<double>(c.k0 + j);
-  for (std::size_t j = 0; j < n; ++j) {
-    const double t = c.t0_s + index[j] * c.step_s;
-    const double days = c.epoch_days + t / kSecondsPerDay;
-    const Vec3 sun = almanac ? c.sun.almanac_direction_I(days, b.cL[j], b.sL[j], b.cg[j], b.sg[j])
-                             : c.sun.paper_direction_I(b.cL[j], b.sL[j]);
-    OrbitAngles angles;
-    angles.cos_raan = b.cO[j];
-    angles.sin_raan = b.sO[j];
-    angles.cos_u = b.cu[j];
-    angles.sin_u = b.su[j];
-    const StateVector st = c.orbit.circular_state_I(angles);
-    const double inv_r = 1.0 / norm(st.r_m);
-    // The conical model's fraction replaces it afterwards (Flight::fill_block).
-    const double fraction = cylindrical_sun_fraction(st.r_m, sun, c.earth_radius_m);
-    const Mat3 il = dcm_IL(st);
-    const Vec3 sun_L = apply_transpose(il, sun);
-    b.t_s[j] = t;
-    b.days[j] = days;
-    b.rx[j] = st.r_m.x, b.ry[j] = st.r_m.y, b.rz[j] = st.r_m.z;
-    b.vx[j] = st.v_m_s.x, b.vy[j] = st.v_m_s.y, b.vz[j] = st.v_m_s.z;
-    b.sx[j] = sun.x, b.sy[j] = sun.y, b.sz[j] = sun.z;
-    b.inv_r[j] = inv_r;
-    b.fraction[j] = fraction;
-    for (int col = 0; col < 3; ++col) {  // not store_block_matrix: GCC then leaves it scalar
-      b.m[3 * col][j] = il.col[col].x;
-      b.m[3 * col + 1][j] = il.col[col].y;
-      b.m[3 * col + 2][j] = il.col[col].z;
-    }
-    b.lx[j] = sun_L.x, b.ly[j] = sun_L.y, b.lz[j] = sun_L.z;
-  }
-}
-
-STPLACE_AVX2_CLONES
-void fill_geometry(const BlockConstants& c, GeometryBlock& b) {
-  if (c.sun.model() == SunModel::almanac)
-    fill_geometry_of<true>(c, b);
-  else
-    fill_geometry_of<false>(c, b);
-}
-
-// PhaseStepper::block (inline) compiled into the clones, so that its angle sums run in
-// AVX2 vectors where the CPU has them.
-STPLACE_AVX2_CLONES
-void block_angles(const PhaseStepper& angle, std::size_t k0, double* c, double* s) {
-  angle.block(k0, c, s);
-}
-
-// decided_sun_fraction over a block (orbit.hpp): one vector pass. `distance_m`: the Sun's
-// distance at each step.
-STPLACE_AVX2_CLONES
-void decide_sun_fraction(GeometryBlock& b, const double* distance_m, double earth_radius_m) {
-  for (std::size_t j = 0; j < GeometryBlock::n; ++j)
-    b.fraction[j] =
-        decided_sun_fraction({b.rx[j], b.ry[j], b.rz[j]},
-                             distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]}, earth_radius_m);
-}
-
-// The conical fraction of every step of the block when none is near a shadow edge
-// (far_from_shadow_edges, orbit.hpp: six or seven blocks of an orbit's nine): into
-// b.fraction, and true; false (b.fraction untouched) when a step needs the cones.
-STPLACE_AVX2_CLONES
-bool fraction_far_from_edges(GeometryBlock& b, const double* distance_m, double earth_radius_m) {
-  alignas(64) double quick[GeometryBlock::n];
-  for (std::size_t j = 0; j < GeometryBlock::n; ++j)
-    quick[j] = far_from_shadow_edges({b.rx[j], b.ry[j], b.rz[j]}, {b.sx[j], b.sy[j], b.sz[j]},
-                                     distance_m[j], earth_radius_m);
-  std::int64_t undecided = 0;  // 64-bit, as the doubles' lanes: the reduction vectorises
-  for (std::size_t j = 0; j < GeometryBlock::n; ++j) undecided += std::isnan(quick[j]) ? 1 : 0;
-  if (undecided != 0) return false;
-  std::copy(std::begin(quick), std::end(quick), std::begin(b.fraction));
-  return true;
-}
-
-// The fast form's first pass over steps [j0, j1) of a block: Flight::next's imaging-zone
-// test, dot(r_hat, S) >= sin h_min, into b.zone.
-STPLACE_AVX2_CLONES
-void imaging_zone(GeometryBlock& b, std::size_t j0, std::size_t j1, double sin_min_elevation) {
-  for (std::size_t j = j0; j < j1; ++j) {
-    const Vec3 r_hat = b.inv_r[j] * Vec3{b.rx[j], b.ry[j], b.rz[j]};
-    b.zone[j] = dot(r_hat, {b.sx[j], b.sy[j], b.sz[j]}) >= sin_min_elevation ? 1.0 : 0.0;
-  }
-}
-
-// The sun-pointing attitude into b.lb on the steps of [j0, j1) where b.sun_pointing is 1
-// (the others keep theirs): after the sequential pass, over the span of the sun-pointing
-// steps only, because its three roots and two divisions are most of the attitude's cost.
-STPLACE_AVX2_CLONES
-void sun_pointing_attitudes(GeometryBlock& b, std::size_t j0, std::size_t j1,
-                            const Mat3& body_triad) {
-  for (std::size_t j = j0; j < j1; ++j) {
-    const Mat3 lb = dcm_LB_sun_pointing({b.lx[j], b.ly[j], b.lz[j]}, body_triad);
-    const bool here = b.sun_pointing[j] != 0.0;
-    for (int col = 0; col < 3; ++col) {
-      b.lb[3 * col][j] = here ? lb.col[col].x : b.lb[3 * col][j];
-      b.lb[3 * col + 1][j] = here ? lb.col[col].y : b.lb[3 * col + 1][j];
-      b.lb[3 * col + 2][j] = here ? lb.col[col].z : b.lb[3 * col + 2][j];
-    }
-  }
-}
-
-// The body rate's two roots a step, out of the sequential pass (where each would wait for
-// the step before): the orbit rate before it, |omega_B| after it (Flight::next's norms).
-STPLACE_AVX2_CLONES
-void orbit_rates(GeometryBlock& b, std::size_t j0, std::size_t j1) {
-  for (std::size_t j = j0; j < j1; ++j) {
-    b.orbit_rate[j] =
-        orbit_rate_rad_s({b.rx[j], b.ry[j], b.rz[j]}, {b.vx[j], b.vy[j], b.vz[j]}, b.inv_r[j]);
-  }
-}
-
-STPLACE_AVX2_CLONES
-void record_rates(const GeometryBlock& b, std::size_t j0, std::size_t j1, float* rate_rad_s) {
-  for (std::size_t i = 0; i < j1 - j0; ++i) {
-    const std::size_t j = j0 + i;
-    rate_rad_s[i] = static_cast<float>(norm(Vec3{b.wx[j], b.wy[j], b.wz[j]}));
-  }
-}
-
-// Where the fast form's last pass writes step j0 of the block (history columns).
-struct HistoryColumns {
-  float *sun_x, *sun_y, *sun_z, *nadir_x, *nadir_y, *nadir_z, *inv_r;
-  float *moon_x, *moon_y, *moon_z, *moon_k;
-};
-
-// The fast form's last passes: Flight::next's body-frame vectors and record_step's
-// conversions over steps [j0, j1); then moon_step's Moon, in a loop of its own (one loop for both
-// spills registers). The columns alias neither each other nor the block: ivdep says so, or GCC
-// would need more run-time alias checks than it makes (ten) and leave the loops scalar.
-STPLACE_AVX2_CLONES
-void record_block(const GeometryBlock& b, std::size_t j0, std::size_t j1, const HistoryColumns& h) {
-#pragma GCC ivdep
-  for (std::size_t i = 0; i < j1 - j0; ++i) {
-    const std::size_t j = j0 + i;
-    const Mat3 lb = block_matrix(b.lb, j);
-    const Vec3 sun_B = apply_transpose(lb, {b.lx[j], b.ly[j], b.lz[j]});
-    h.sun_x[i] = static_cast<float>(sun_B.x);
-    h.sun_y[i] = static_cast<float>(sun_B.y);
-    h.sun_z[i] = static_cast<float>(sun_B.z);
-    h.nadir_x[i] = static_cast<float>(lb.col[0].z);  // dcm_LB^T (0, 0, 1)
-    h.nadir_y[i] = static_cast<float>(lb.col[1].z);
-    h.nadir_z[i] = static_cast<float>(lb.col[2].z);
-    h.inv_r[i] = static_cast<float>(b.inv_r[j]);
-  }
-}
-
-STPLACE_AVX2_CLONES
-void record_moon(const GeometryBlock& b, std::size_t j0, std::size_t j1, const HistoryColumns& h,
-                 double earth_radius_m, double min_illumination) {
-#pragma GCC ivdep
-  for (std::size_t i = 0; i < j1 - j0; ++i) {
-    const std::size_t j = j0 + i;
-    const double inv_r = b.inv_r[j];
-    const Vec3 r{b.rx[j], b.ry[j], b.rz[j]};
-    const Vec3 r_hat = inv_r * r;
-    const Vec3 d = Vec3{b.mx[j], b.my[j], b.mz[j]} - r;
-    const double sin_rho = earth_radius_m * inv_r;
-    const bool blank = moon_behind_earth(d, r_hat, sin_rho) | (b.mk[j] < min_illumination);
-    const Vec3 d_B =
-        apply_transpose(block_matrix(b.lb, j), apply_transpose(block_matrix(b.m, j), d));
-    // Normalised in single precision: moon_step's operations, which normalise_moon repeats
-    // over a tile in the step-by-step form.
-    const auto x = static_cast<float>(d_B.x), y = static_cast<float>(d_B.y),
-               z = static_cast<float>(d_B.z);
-    const float inv = inverse_norm(x, y, z);
-    h.moon_x[i] = blank ? 0.0f : x * inv;
-    h.moon_y[i] = blank ? 0.0f : y * inv;
-    h.moon_z[i] = blank ? 0.0f : z * inv;
-    h.moon_k[i] = static_cast<float>(b.mk[j]);
-  }
-}
-
-}  // namespace
-
 Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry,
                bool in_blocks)
     : setup_(setup),
       orbit_(setup.elements, setup.constants, setup.j2),
       sun_(setup.sun_model, setup.epoch),
-      body_triad_(
-          sun_pointing_body_triad(setup.attitude.panel_normal_B, setup.attitude.secondary_B)),
       direct_trigonometry_(direct_trigonometry),
-      random_(setup.seed, replication),
       t0_s_(setup.replication_start_s(replication)),
-      sin_min_elevation_(std::sin(setup.attitude.min_sun_elevation_rad)),
-      tan2_max_off_nadir_(std::tan(setup.attitude.max_off_nadir_rad) *
-                          std::tan(setup.attitude.max_off_nadir_rad)) {
+      guidance_(setup.attitude, setup.step_s, RandomStream(setup.seed, replication)),
+      motion_(setup.attitude.slew, guidance_.body_triad()) {
   // The Moon between exact positions 600 s apart (docs/model.md 11); the plain form (the
   // reference evaluation) takes the exact series at every step instead.
   if (setup.moon.enabled && !direct_trigonometry)
@@ -327,92 +70,39 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
 
 Flight::~Flight() = default;
 
-void Flight::fill_block(std::size_t k0) {
-  GeometryBlock& b = *block_;
-  block_angles(sun_longitude_, k0, b.cL, b.sL);
-  if (sun_.model() == SunModel::almanac) {
-    block_angles(sun_anomaly_, k0, b.cg, b.sg);
-  } else {
-    std::fill(std::begin(b.cg), std::end(b.cg), 1.0);
-    std::fill(std::begin(b.sg), std::end(b.sg), 0.0);
-  }
-  block_angles(raan_, k0, b.cO, b.sO);
-  block_angles(latitude_or_perigee_, k0, b.cu, b.su);
-  fill_geometry({orbit_, sun_, t0_s_, setup_.step_s, setup_.epoch.days_since_j2000,
-                 setup_.constants.earth_radius_m, k0},
-                b);
-  if (setup_.eclipse == EclipseModel::conical) {
-    // The cone's quick decisions for every step in one vector pass, its exact formula
-    // (inverse trigonometry, branches) only for the steps they leave open.
-    alignas(64) double distance_m[GeometryBlock::n];
-    for (std::size_t j = 0; j < GeometryBlock::n; ++j)
-      distance_m[j] = sun_.distance_au(b.cg[j]) * kAstronomicalUnit_m;
-    // Most blocks are nowhere near a shadow edge: no cone for them.
-    if (!fraction_far_from_edges(b, distance_m, setup_.constants.earth_radius_m))
-      decide_sun_fraction(b, distance_m, setup_.constants.earth_radius_m);
-    for (std::size_t j = 0; j < GeometryBlock::n; ++j)
-      if (std::isnan(b.fraction[j]))
-        b.fraction[j] = visible_sun_fraction({b.rx[j], b.ry[j], b.rz[j]},
-                                             distance_m[j] * Vec3{b.sx[j], b.sy[j], b.sz[j]},
-                                             setup_.constants.earth_radius_m);
-  }
-  block_k0_ = k0;
-  block_filled_ = true;
-}
-
-void Flight::draw_target() {
-  // The source's rule: pitch and roll uniform on [-rho, rho], redrawn until
-  // tan^2 pitch + tan^2 roll < tan^2 rho (rho in (0, 90 deg): acceptance >= pi/4).
-  const double rho = setup_.attitude.max_off_nadir_rad;
-  if (rho <= 0.0) {
-    pitch_ = roll_ = 0.0;
-  } else {
-    const double limit = tan2_max_off_nadir_;
-    do {
-      pitch_ = random_.uniform(-rho, rho);
-      roll_ = random_.uniform(-rho, rho);
-    } while (std::tan(pitch_) * std::tan(pitch_) + std::tan(roll_) * std::tan(roll_) >= limit);
-  }
-  dcm_imaging_ = dcm_LB_imaging(pitch_, roll_);
-}
-
 FlightStep Flight::next() {
   FlightStep s;
   next(s);
   return s;
 }
 
-void Flight::next(FlightStep& s) {
-  const AttitudeProfile& profile = setup_.attitude;
-  const std::size_t k = k_++;
-  double days = 0;
-  Mat3 dcm_il;
-  Vec3 sun_L;
+Flight::Frame Flight::environment_step(std::size_t k, FlightStep& s) {
+  Frame f;
   if (block_) {  // the vector form: the same numbers as the per-step one below
     if (!block_filled_ || k - block_k0_ >= GeometryBlock::n) fill_block(k);
     const GeometryBlock& b = *block_;
     const std::size_t j = k - block_k0_;
     s.t_s = b.t_s[j];
-    days = b.days[j];
+    f.days = b.days[j];
     s.sun_I = {b.sx[j], b.sy[j], b.sz[j]};
     s.state_I = {{b.rx[j], b.ry[j], b.rz[j]}, {b.vx[j], b.vy[j], b.vz[j]}};
     s.inv_r_per_m = b.inv_r[j];
     s.sun_fraction = b.fraction[j];
-    dcm_il = block_matrix(b.m, j);
-    sun_L = {b.lx[j], b.ly[j], b.lz[j]};
+    f.dcm_il = block_matrix(b.m, j);
+    f.sun_L = {b.lx[j], b.ly[j], b.lz[j]};
   } else {
     s.t_s = t0_s_ + static_cast<double>(k) * setup_.step_s;
-    days = setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay;
+    f.days = setup_.epoch.days_since_j2000 + s.t_s / kSecondsPerDay;
     double cos_g = 1;  // the Sun's mean anomaly, for its distance (conical shadow)
     if (direct_trigonometry_) {
-      s.sun_I = sun_.direction_I(days);
-      cos_g = std::cos(sun_.linear_angles(days).g_rad);
+      s.sun_I = sun_.direction_I(f.days);
+      cos_g = std::cos(sun_.linear_angles(f.days).g_rad);
       s.state_I = setup_.orbit_table ? setup_.orbit_table->state_I(s.t_s) : orbit_.state_I(s.t_s);
     } else {
       double cL, sL, cg = 1, sg = 0;
       sun_longitude_.at(k, cL, sL);
       if (sun_.model() == SunModel::almanac) sun_anomaly_.at(k, cg, sg);
-      s.sun_I = sun_.direction_I(days, cL, sL, cg, sg);
+      s.sun_I = sun_.direction_I(f.days, cL, sL, cg, sg);
       cos_g = cg;
       OrbitAngles angles;
       raan_.at(k, angles.cos_raan, angles.sin_raan);
@@ -428,179 +118,58 @@ void Flight::next(FlightStep& s) {
     s.inv_r_per_m = 1.0 / norm(s.state_I.r_m);
     s.sun_fraction = sun_fraction(setup_.eclipse, s.state_I.r_m, s.sun_I, sun_.distance_au(cos_g),
                                   setup_.constants.earth_radius_m);
-    dcm_il = dcm_IL(s.state_I);
-    sun_L = apply_transpose(dcm_il, s.sun_I);
+    f.dcm_il = dcm_IL(s.state_I);
+    f.sun_L = apply_transpose(f.dcm_il, s.sun_I);
   }
+  s.eclipse = s.sun_fraction <= 0.0;
+  return f;
+}
+
+void Flight::next(FlightStep& s) {
+  const AttitudeProfile& profile = setup_.attitude;
+  const std::size_t k = k_++;
+  const Frame f = environment_step(k, s);
   const double inv_r = s.inv_r_per_m;
   const Vec3 r_hat = inv_r * s.state_I.r_m;  // normalized(r), with 1/|r| kept for the Moon
-  s.eclipse = s.sun_fraction <= 0.0;
 
-  const bool in_slew = slew_under_way(s.t_s);
-  bool drew = false;
-  if (profile.imaging && dot(r_hat, s.sun_I) >= sin_min_elevation_) {
-    s.mode = AttitudeMode::imaging;
-    drew = imaging_step(k, in_slew);
-    s.dcm_LB = dcm_imaging_;
-    s.pitch_rad = pitch_;
-    s.roll_rad = roll_;
-  } else {
-    was_imaging_ = false;
-    s.pitch_rad = s.roll_rad = 0.0;
-    s.dcm_LB = Mat3{};
-    if (s.eclipse) {
-      s.mode = AttitudeMode::eclipse;
-    } else if (profile.sun_pointing) {
-      s.mode = AttitudeMode::sun_pointing;
-      s.dcm_LB = dcm_LB_sun_pointing(sun_L, body_triad_);
-    } else {
-      s.mode = AttitudeMode::nadir;
-    }
+  // Guidance: the mode and the attitude it commands.
+  const Guidance::Decision d = guidance_.decide(k, guidance_.in_imaging_zone(r_hat, s.sun_I),
+                                                s.eclipse, motion_.slewing_at(s.t_s));
+  s.mode = d.mode;
+  s.pitch_rad = s.roll_rad = 0.0;
+  s.dcm_LB = Mat3{};
+  if (d.mode == AttitudeMode::imaging) {
+    s.dcm_LB = guidance_.imaging_attitude();
+    s.pitch_rad = guidance_.pitch_rad();
+    s.roll_rad = guidance_.roll_rad();
+  } else if (d.mode == AttitudeMode::sun_pointing) {
+    s.dcm_LB = guidance_.sun_pointing_attitude(f.sun_L);
   }
+
+  // The motion: the slew towards a changed command, the body rate (only where a tracker
+  // has a rate limit: FlightSetup::body_rate), or the mission's attitude plan instead.
   s.slewing = false;
   s.rate_B = {};
-  if (profile.slew) s.slewing = fly_slew(s, k > 0 && (drew || s.mode != flown_mode_));
-  // The body rate only where a tracker has a rate limit (FlightSetup::body_rate).
+  if (profile.slew)
+    s.slewing =
+        motion_.fly(s.t_s, s.mode, k > 0 && (d.drew || s.mode != motion_.flown_mode()), s.dcm_LB);
   if (setup_.body_rate)
-    s.rate_B = flown_rate_B(s.t_s, s.dcm_LB, s.slewing, s.mode,
-                            orbit_rate_rad_s(s.state_I.r_m, s.state_I.v_m_s, inv_r));
+    s.rate_B = motion_.rate_B(s.t_s, s.dcm_LB, s.slewing, s.mode,
+                              orbit_rate_rad_s(s.state_I.r_m, s.state_I.v_m_s, inv_r));
   if (setup_.attitude_table) {
     // The mission's plan: dcm_LB = dcm_IL^T dcm_IB; its rate is the slerp interval's.
     Vec3 rate_B;
     const Mat3 dcm_ib = setup_.attitude_table->dcm_IB(s.t_s, &rate_B);
-    s.dcm_LB = multiply(transpose(dcm_il), dcm_ib);
+    s.dcm_LB = multiply(transpose(f.dcm_il), dcm_ib);
     s.pitch_rad = s.roll_rad = 0.0;
     if (setup_.body_rate) s.rate_B = rate_B;
   }
-  s.sun_B = apply_transpose(s.dcm_LB, sun_L);
+
+  // The directions the trackers' tests read, in body axes.
+  s.sun_B = apply_transpose(s.dcm_LB, f.sun_L);
   s.nadir_B = {s.dcm_LB.col[0].z, s.dcm_LB.col[1].z, s.dcm_LB.col[2].z};  // dcm_LB^T (0, 0, 1)
-  if (setup_.moon.enabled) moon_step(s, r_hat, inv_r, dcm_il, days);
-  if (!setup_.relays.empty()) relay_step(s, dcm_il, days);
-}
-
-bool Flight::imaging_step(std::size_t k, bool in_slew) {
-  const AttitudeProfile& profile = setup_.attitude;
-  bool drew = false;
-  if (!was_imaging_) {
-    entry_s_ = static_cast<double>(k);  // kept as a step index: elapsed time is exact
-    next_draw_ = 1;
-    draw_target();  // the entry draw is made even inside a slew
-    drew = true;
-  } else if (profile.retarget_interval_s > 0.0) {
-    const double elapsed_s = (static_cast<double>(k) - entry_s_) * setup_.step_s;
-    const double due_s = static_cast<double>(next_draw_) * profile.retarget_interval_s;
-    if (elapsed_s >= due_s - 1e-6) {
-      // At most one draw a step: skip every due time already passed. A draw that falls
-      // inside a slew is skipped too, and takes no random numbers (docs/model.md 14).
-      if (!in_slew) {
-        draw_target();
-        drew = true;
-      }
-      next_draw_ =
-          static_cast<std::uint64_t>(std::floor((elapsed_s + 1e-6) / profile.retarget_interval_s)) +
-          1;
-    }
-  }
-  was_imaging_ = true;
-  return drew;
-}
-
-template <bool kMotion>
-void Flight::block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, std::size_t j0,
-                         std::size_t j1, std::size_t& sun_first, std::size_t& sun_last) {
-  const AttitudeProfile& profile = setup_.attitude;
-  const Mat3 identity;
-  Mat3 slewed;
-  for (std::size_t j = j0; j < j1; ++j) {
-    const std::size_t k = block_k0_ + j, at_k = at + (j - j0);  // the flight's, the history's
-    const bool eclipse = b.fraction[j] <= 0.0;
-    const bool in_slew = kMotion && profile.slew && slew_under_way(b.t_s[j]);
-    AttitudeMode mode = AttitudeMode::sun_pointing;
-    const Mat3* fixed = &identity;
-    bool drew = false;
-    if (profile.imaging && b.zone[j] != 0.0) {
-      mode = AttitudeMode::imaging;
-      drew = imaging_step(k, in_slew);
-      fixed = &dcm_imaging_;
-    } else {
-      was_imaging_ = false;
-      if (eclipse) {
-        mode = AttitudeMode::eclipse;
-      } else if (profile.sun_pointing) {
-        fixed = nullptr;  // sun_pointing_attitudes below
-        sun_first = std::min(sun_first, j);
-        sun_last = j;
-      } else {
-        mode = AttitudeMode::nadir;
-      }
-    }
-    bool slewing = false;
-    if (kMotion && profile.slew) {  // fly_slew's rules; a sun-pointing command worked out here
-      const Vec3 sun_L{b.lx[j], b.ly[j], b.lz[j]};
-      if (k > 0 && (drew || mode != flown_mode_))
-        start_slew(b.t_s[j], fixed ? *fixed : dcm_LB_sun_pointing(sun_L, body_triad_));
-      slewing = slew_under_way(b.t_s[j]);
-      if (slewing) {
-        slewed = slew_attitude(b.t_s[j]);
-        fixed = &slewed;
-      } else {
-        slew_active_ = false;
-      }
-      // The attitude flown, for the next slew's start: the pass below works out a sun-
-      // pointing one, so until a slew needs it only its Sun direction is kept.
-      flown_sun_pointing_ = fixed == nullptr;
-      if (fixed) flown_LB_ = *fixed;
-      flown_sun_L_ = sun_L;
-      flown_mode_ = mode;
-      h.slewing[at_k] = slewing ? 1 : 0;
-    }
-    if (kMotion && setup_.body_rate) {  // a sun-pointing step's rate is zero: no attitude needed
-      const Vec3 rate_B =
-          flown_rate_B(b.t_s[j], fixed ? *fixed : identity, slewing, mode, b.orbit_rate[j]);
-      b.wx[j] = rate_B.x, b.wy[j] = rate_B.y, b.wz[j] = rate_B.z;
-    }
-    b.sun_pointing[j] = fixed ? 0.0 : 1.0;
-    if (fixed) store_block_matrix(b.lb, j, *fixed);
-    h.eclipse[at_k] = eclipse ? 1 : 0;
-    h.sun_can_blind[at_k] = (!eclipse || setup_.sun_blinding_in_eclipse) ? 1 : 0;
-    h.mode[at_k] = mode;
-  }
-}
-
-std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size_t end) {
-  if (!block_filled_ || k_ - block_k0_ >= GeometryBlock::n) fill_block(k_);
-  GeometryBlock& b = *block_;
-  const std::size_t j0 = k_ - block_k0_;
-  const std::size_t j1 = std::min(GeometryBlock::n, j0 + (end - at));
-  imaging_zone(b, j0, j1, sin_min_elevation_);
-  // The sequential part: the mode, the draws, the slews, and dcm_LB where it is not sun
-  // pointing (or where a slew flies instead); without slews or the body rate, the code it
-  // was before they joined the fast form.
-  std::size_t sun_first = j1, sun_last = j0;  // the span of the sun-pointing steps
-  if (setup_.body_rate) orbit_rates(b, j0, j1);
-  if (setup_.attitude.slew || setup_.body_rate)
-    block_modes<true>(b, h, at, j0, j1, sun_first, sun_last);
-  else
-    block_modes<false>(b, h, at, j0, j1, sun_first, sun_last);
-  if (setup_.body_rate) record_rates(b, j0, j1, h.rate_rad_s.data() + at);
-  if (sun_first < j1) sun_pointing_attitudes(b, sun_first, sun_last + 1, body_triad_);
-  const bool moon = setup_.moon.enabled;
-  if (moon) moon_->at_many(b.t_s + j0, j1 - j0, b.mx + j0, b.my + j0, b.mz + j0, b.mk + j0);
-  const HistoryColumns columns{h.sun_x.data() + at,
-                               h.sun_y.data() + at,
-                               h.sun_z.data() + at,
-                               h.nadir_x.data() + at,
-                               h.nadir_y.data() + at,
-                               h.nadir_z.data() + at,
-                               h.inv_radius_per_m.data() + at,
-                               moon ? h.moon_x.data() + at : nullptr,
-                               moon ? h.moon_y.data() + at : nullptr,
-                               moon ? h.moon_z.data() + at : nullptr,
-                               moon ? h.moon_illumination.data() + at : nullptr};
-  record_block(b, j0, j1, columns);
-  if (moon)
-    record_moon(b, j0, j1, columns, setup_.constants.earth_radius_m, setup_.moon.min_illumination);
-  k_ += j1 - j0;
-  return j1 - j0;
+  if (setup_.moon.enabled) moon_step(s, r_hat, inv_r, f.dcm_il, f.days);
+  if (!setup_.relays.empty()) relay_step(s, f.dcm_il, f.days);
 }
 
 void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
@@ -626,48 +195,6 @@ void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
     const Vec3 d_B = apply_transpose(s.dcm_LB, apply_transpose(dcm_il, relay_I - s.state_I.r_m));
     s.relay_B[j] = normalized(d_B);
   }
-}
-
-bool Flight::slew_under_way(double t_s) const {
-  return slew_active_ && t_s - slew_t0_s_ < slew_profile_.duration_s() - kSlewTolerance_s;
-}
-
-void Flight::start_slew(double t_s, const Mat3& command_LB) {
-  // From rest, from the attitude flown at the step before.
-  if (flown_sun_pointing_) flown_LB_ = dcm_LB_sun_pointing(flown_sun_L_, body_triad_);
-  flown_sun_pointing_ = false;
-  const BodyRotation turn = rotation_between(flown_LB_, command_LB);
-  slew_path_ = EigenAxisSlew(flown_LB_, turn.axis_B);
-  slew_profile_ = SlewProfile(turn.angle_rad, *setup_.attitude.slew);
-  slew_t0_s_ = t_s;
-  slew_active_ = slew_profile_.duration_s() > 0.0;
-}
-
-Mat3 Flight::slew_attitude(double t_s) const {
-  return slew_path_.at(slew_profile_.angle_at(t_s - slew_t0_s_));
-}
-
-bool Flight::fly_slew(FlightStep& s, bool command_changed) {
-  if (command_changed) start_slew(s.t_s, s.dcm_LB);
-  const bool slewing = slew_under_way(s.t_s);
-  if (slewing)
-    s.dcm_LB = slew_attitude(s.t_s);
-  else
-    slew_active_ = false;
-  flown_LB_ = s.dcm_LB;
-  flown_sun_pointing_ = false;
-  flown_mode_ = s.mode;
-  return slewing;
-}
-
-Vec3 Flight::flown_rate_B(double t_s, const Mat3& dcm_LB, bool slewing, AttitudeMode mode,
-                          double orbit_rate_rad_s) const {
-  if (slewing)
-    return body_rate_B(dcm_LB, slew_path_.axis_B(), slew_profile_.rate_at(t_s - slew_t0_s_),
-                       orbit_rate_rad_s);
-  // Holding, the body turns with L; sun pointing's hold counts as zero (docs/model.md 14).
-  if (mode == AttitudeMode::sun_pointing) return {};
-  return body_rate_B(dcm_LB, {1, 0, 0}, 0.0, orbit_rate_rad_s);
 }
 
 void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_il,

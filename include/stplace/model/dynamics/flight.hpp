@@ -12,7 +12,9 @@
 
 #include "stplace/model/constants.hpp"
 #include "stplace/model/dynamics/attitude.hpp"
+#include "stplace/model/dynamics/attitude_motion.hpp"
 #include "stplace/model/dynamics/ephemeris.hpp"
+#include "stplace/model/dynamics/guidance.hpp"
 #include "stplace/model/dynamics/history.hpp"
 #include "stplace/model/dynamics/orbit.hpp"
 #include "stplace/model/dynamics/phase.hpp"
@@ -110,17 +112,22 @@ struct FlightStep {
                          ///< 0 throughout unless FlightSetup::body_rate)
 };
 
-struct GeometryBlock;  // flight.cpp
+struct GeometryBlock;  // flight_block.hpp
 
-/// Flies one replication; call next() K times, in order.
+/// Flies one replication; call next() K times, in order. Each step is the environment
+/// (time, orbit, Sun, shadow, the LVLH axes: environment_step), the attitude law's
+/// command (Guidance: the mode and the imaging draws), the body's motion towards it
+/// (AttitudeMotion: slews, the body rate; or the attitude plan of attitude.aem_file), and
+/// the Sun, nadir, Moon and relays in body axes.
 class Flight {
  public:
   /// `direct_trigonometry`: evaluate every angle's sine and cosine directly
   /// at every step (the plain form the reference evaluation uses) instead of
   /// stepping them (phase.hpp); the two agree to rounding (tests/model/dynamics/test_phase.cpp).
   /// `in_blocks` (the default): the attitude-independent geometry of a circular orbit's
-  /// steps computed kAnchorEvery steps at a time in a vector loop; false, one at a time.
-  /// The two give the same bits (tests/model/dynamics/test_phase.cpp); only tests ask for false.
+  /// steps computed kAnchorEvery steps at a time in a vector loop (flight_block.cpp); false,
+  /// one at a time. The two give the same bits (tests/model/dynamics/test_phase.cpp); only
+  /// tests ask for false.
   Flight(const FlightSetup& setup, std::size_t replication, bool direct_trigonometry = false,
          bool in_blocks = true);
   ~Flight();
@@ -134,51 +141,50 @@ class Flight {
 
  private:
   const FlightSetup& setup_;
+  // The environment: the orbit, the Sun, and the angles linear in time, stepped without
+  // per-step trigonometry (phase.hpp).
   Orbit orbit_;
   SunEphemeris sun_;
-  // The angles linear in time, stepped without per-step trigonometry (phase.hpp).
   PhaseStepper raan_, latitude_or_perigee_, sun_longitude_, sun_anomaly_;
   PhaseStepper gmst_;                  ///< the Earth's rotation, for the relays (setup.relays)
   std::vector<double> relay_cos_sin_;  ///< cos and sin of each relay's longitude
-  Mat3 body_triad_;                    ///< the sun-pointing TRIAD's body half
+  std::optional<MoonTrack> moon_;      ///< the replication's window, when the Moon is on
   bool direct_trigonometry_;
-  RandomStream random_;
   double t0_s_;
-  std::optional<MoonTrack> moon_;  ///< the replication's window, when the Moon is on
-  double sin_min_elevation_;
-  double tan2_max_off_nadir_;  ///< tan^2 of attitude.max_off_nadir_rad (draw_target's bound)
   std::size_t k_ = 0;
-  bool was_imaging_ = false;
-  double entry_s_ = 0;           ///< start of the current imaging pass
-  std::uint64_t next_draw_ = 0;  ///< j of the next draw at entry + j * interval
-  double pitch_ = 0, roll_ = 0;
-  Mat3 dcm_imaging_;
-  // The slew under way (docs/model.md 14), and what the last step flew.
-  Mat3 flown_LB_;  ///< the attitude flown at the previous step
-  /// The fast form (fly_block_into) leaves a sun-pointing flown_LB_ to its vector pass:
-  /// then flown_LB_ is stale and is the sun-pointing attitude of flown_sun_L_ (start_slew).
-  bool flown_sun_pointing_ = false;
-  Vec3 flown_sun_L_;
-  AttitudeMode flown_mode_ = AttitudeMode::nadir;
-  bool slew_active_ = false;
-  double slew_t0_s_ = 0;
-  EigenAxisSlew slew_path_;  ///< the slew under way's attitudes
-  SlewProfile slew_profile_;
+  Guidance guidance_;      ///< the attitude law: the mode and the commanded attitude
+  AttitudeMotion motion_;  ///< slews towards the command, the body rate
 
+  /// What the environment gives a step besides FlightStep's fields: days since J2000,
+  /// dcm_IL (the LVLH axes in I) and the Sun's unit direction in L.
+  struct Frame {
+    double days = 0;
+    Mat3 dcm_il;
+    Vec3 sun_L;
+  };
+  /// Step k's time, state, Sun and shadow into s (t_s, state_I, inv_r_per_m, sun_I,
+  /// sun_fraction, eclipse), from the block when there is one.
+  Frame environment_step(std::size_t k, FlightStep& s);
+  /// The Moon of step s; r_hat and inv_r: the satellite's unit position and 1/|r|, 1/m.
+  void moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_il, double days) const;
+  /// The relays of step s (FlightSetup::relays): where each is, whether the Earth hides it.
+  void relay_step(FlightStep& s, const Mat3& dcm_il, double days);
+
+  // The block form (flight_block.cpp).
   /// What the steps block_k0_ .. block_k0_ + PhaseStepper::kAnchorEvery - 1 have whatever
   /// the attitude (time, orbit, Sun, shadow, LVLH axes), computed together in a loop over
-  /// independent steps that the compiler vectorises (flight.cpp). Null where the steps are
-  /// flown one at a time: the plain form, an orbit table, an elliptical orbit.
+  /// independent steps that the compiler vectorises. Null where the steps are flown one at
+  /// a time: the plain form, an orbit table, an elliptical orbit.
   std::unique_ptr<GeometryBlock> block_;
   std::size_t block_k0_ = 0;
   bool block_filled_ = false;
   void fill_block(std::size_t k0);
   /// The history build's fast form, for flights whose attitude is a function of the step,
-  /// the imaging draws and the slews (no body rate, attitude plan or relays): a block's
-  /// steps flown in passes, vector ones (the imaging test; after the sequential mode logic,
-  /// draws and slews, the sun-pointing attitude; the Moon; the history's columns of the
-  /// Sun, nadir and the Moon in body axes), without a FlightStep per step. The same bits
-  /// as next() and record_step (tests/model/dynamics/test_phase.cpp; docs/performance.md).
+  /// the imaging draws and the slews (no attitude plan or relays): a block's steps flown in
+  /// passes, vector ones (the imaging test; after the sequential mode logic, draws and
+  /// slews, the sun-pointing attitude; the Moon; the history's columns of the Sun, nadir
+  /// and the Moon in body axes), without a FlightStep per step. The same bits as next()
+  /// and record_step (tests/model/dynamics/test_phase.cpp; docs/performance.md).
   bool fast_ = false;
   /// Flies steps k_ .. into h's steps [at, end), at most to the end of k_'s block;
   /// returns how many it flew.
@@ -189,35 +195,11 @@ class Flight {
   template <bool kMotion>
   void block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, std::size_t j0,
                    std::size_t j1, std::size_t& sun_first, std::size_t& sun_last);
-  /// The imaging mode's targets at step k (docs/model.md 6.1, 14: the entry draw, the
-  /// retargets due, none inside a slew); returns whether it drew.
-  bool imaging_step(std::size_t k, bool in_slew);
   /// False while fly_into flies: moon_B is left unnormalised (its single-precision
   /// components), and fly_into normalises a whole tile in one vector pass instead.
   bool unit_moon_ = true;
   friend void fly_into(Flight& flight, const FlightSetup& setup, AttitudeHistory& h,
                        std::size_t begin, std::size_t end);
-
-  void draw_target();
-  /// Whether the slew last started still turns at t (s after the epoch).
-  bool slew_under_way(double t_s) const;
-  /// The slew rules on step s, whose commanded attitude is in s.dcm_LB: starts a slew on
-  /// a changed command, flies the one under way (s.dcm_LB); returns whether it slews.
-  bool fly_slew(FlightStep& s, bool command_changed);
-  /// The inertial body rate in B (rad/s) of a step at t flown at dcm_LB: the slew's when
-  /// slewing, the orbit rate's while holding, zero for sun pointing's hold (docs/model.md
-  /// 14); orbit_rate_rad_s: |r x v| / |r|^2. Both forms of the flight call it.
-  Vec3 flown_rate_B(double t_s, const Mat3& dcm_LB, bool slewing, AttitudeMode mode,
-                    double orbit_rate_rad_s) const;
-  /// Starts the slew at t (s after the epoch) from the attitude flown at the step before
-  /// to command_LB (dcm_LB), at rest at both ends (docs/model.md 14).
-  void start_slew(double t_s, const Mat3& command_LB);
-  /// dcm_LB at t along the slew last started (t within it).
-  Mat3 slew_attitude(double t_s) const;
-  /// The Moon of step s; r_hat and inv_r: the satellite's unit position and 1/|r|, 1/m.
-  void moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_il, double days) const;
-  /// The relays of step s (FlightSetup::relays): where each is, whether the Earth hides it.
-  void relay_step(FlightStep& s, const Mat3& dcm_il, double days);
 };
 
 /// The same with the arrays `setup` asks for.
