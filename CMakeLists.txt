@@ -102,6 +102,7 @@ add_subdirectory(src/optimiser)
 add_subdirectory(src/problem)
 add_subdirectory(src/search)
 add_subdirectory(src/output)
+add_subdirectory(src/app)
 add_subdirectory(src/cli)
 
 if(STPLACE_BUILD_TESTS)

@@ -182,8 +182,8 @@ void BM_MapKernel(benchmark::State& state) {
   std::vector<std::uint32_t> sky(D), sun(D), earth(D), masked(D);
   const Tracker t{"T", {1, 0, 0}, 35 * kDeg, 20 * kDeg, 0};
   for (auto _ : state) {
-    evaluate_directions(h, t, f.constants.earth_radius_m, x, y, z, nullptr, sky.data(), sun.data(),
-                        earth.data(), masked.data());
+    evaluate_directions(h, t, f.constants.earth_radius_m, {x, y, z}, nullptr,
+                        {sky.data(), sun.data(), earth.data(), masked.data()});
     benchmark::DoNotOptimize(sky.data());
   }
   state.counters["direction_steps_per_s"] =

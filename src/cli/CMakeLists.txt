@@ -2,7 +2,7 @@
 # ranks when CMake finds it (mpi_sweep.cpp is the only file that includes mpi.h).
 add_executable(stplace main.cpp mpi_sweep.cpp)
 target_include_directories(stplace PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(stplace PRIVATE stplace_output CLI11::CLI11 stplace_warnings)
+target_link_libraries(stplace PRIVATE stplace_app CLI11::CLI11 stplace_warnings)
 if(STPLACE_MPI)
   target_compile_definitions(stplace PRIVATE STPLACE_MPI=1)
   target_link_libraries(stplace PRIVATE MPI::MPI_CXX)

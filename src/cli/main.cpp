@@ -20,22 +20,22 @@
 #include <tuple>
 #include <vector>
 
+#include <unistd.h>
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "cli/mpi_sweep.hpp"
+#include "stplace/app/commands.hpp"
+#include "stplace/app/sweep.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/output/bench_report.hpp"
-#include "stplace/output/commands.hpp"
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/map_report.hpp"
 #include "stplace/output/report.hpp"
 #include "stplace/output/study_report.hpp"
-#include "stplace/output/sweep.hpp"
 #include "stplace/problem/files.hpp"
 #include "stplace/problem/overrides.hpp"
 #include "stplace/problem/problem.hpp"
@@ -198,9 +198,9 @@ int run_evaluate(const CommonOptions& o, bool reference, bool mpi_replications) 
   EvaluateOutcome outcome;
   if (team) {
     // Every rank counts its block of replications; rank 0 finishes and prints.
-    outcome.evaluation =
-        evaluate_placement(l.problem.flight, l.problem.tracker_list(), l.problem.objective,
-                           o.threads, l.problem.device_list(), team.get());
+    outcome.evaluation = evaluate_placement(
+        l.problem.flight, l.problem.tracker_list(), l.problem.objective,
+        ExecutionContext(o.threads).with_team(team.get()), l.problem.device_list());
     if (!team->root()) return 0;
     outcome.warnings = evaluation_warnings(l.problem, outcome.evaluation);
   } else {
@@ -360,9 +360,12 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
   for (const std::string& assignment : optimizer_overrides(opt.settings))
     o.overrides.push_back(assignment);
   const LoadedProblem l = load(o);
-  const std::size_t cache_bytes = static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0);
+  const ExecutionContext run =
+      ExecutionContext(o.threads)
+          .with_cache_bytes(static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0))
+          .with_team(team.get());
   if (team && !team->root()) {  // take part in rank 0's evaluations; it alone writes
-    optimise_placement(l.problem, o.threads, nullptr, {}, nullptr, cache_bytes, team.get());
+    optimise_placement(l.problem, run);
     return 0;
   }
 
@@ -391,9 +394,8 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(l.problem));
   if (!opt.resume_path.empty())
     journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(l.problem));
-  const StudyResult study =
-      optimise_placement(l.problem, o.threads, &g_interrupted, progress,
-                         journal ? &*journal : nullptr, cache_bytes, team.get());
+  const StudyResult study = optimise_placement(l.problem, run.with_stop(&g_interrupted), progress,
+                                               journal ? &*journal : nullptr);
   if (show_progress) std::fprintf(stderr, "\n");
 
   if (!opt.history_path.empty()) {

@@ -6,7 +6,7 @@
 #include <memory>
 #include <string>
 
-#include "stplace/output/sweep.hpp"
+#include "stplace/app/sweep.hpp"
 #include "stplace/simulation/team.hpp"
 
 namespace stplace::cli {

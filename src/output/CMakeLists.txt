@@ -1,6 +1,6 @@
 # What the commands print and draw: JSON and text results, CSV, SVG figures and
-# the HTML study report.
-add_library(stplace_output STATIC commands.cpp sweep.cpp drawing.cpp report.cpp device_report.cpp figures.cpp
+# the HTML study report (the use cases that produce them are src/app's).
+add_library(stplace_output STATIC drawing.cpp report.cpp device_report.cpp figures.cpp
                                   plot.cpp study_report.cpp
                                   bench_report.cpp map_report.cpp)
 target_include_directories(stplace_output PRIVATE ${PROJECT_SOURCE_DIR}/src)

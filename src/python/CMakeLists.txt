@@ -2,7 +2,7 @@
 # extension _stplace, importable with PYTHONPATH=build/python by the interpreter it was
 # built for (Debian's /usr/bin/python3, where python3-numpy lives).
 pybind11_add_module(_stplace NO_EXTRAS module.cpp)  # no LTO: the libraries it links are not LTO objects
-target_link_libraries(_stplace PRIVATE stplace_output stplace_warnings)
+target_link_libraries(_stplace PRIVATE stplace_app stplace_warnings)
 target_include_directories(_stplace PRIVATE ${PROJECT_SOURCE_DIR}/src)
 set(STPLACE_PYTHON_DIR ${PROJECT_BINARY_DIR}/python/stplace)
 set_target_properties(_stplace PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${STPLACE_PYTHON_DIR})

@@ -18,15 +18,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stplace/app/commands.hpp"
+#include "stplace/app/sweep.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
 #include "stplace/model/dynamics/orbit_summary.hpp"
-#include "stplace/output/commands.hpp"
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
 #include "stplace/output/map_report.hpp"
 #include "stplace/output/study_report.hpp"
-#include "stplace/output/sweep.hpp"
 #include "stplace/problem/files.hpp"
 #include "stplace/simulation/simulation.hpp"
 
@@ -263,8 +263,10 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
   {
     py::gil_scoped_release release;
     const StudyResult study =
-        optimise_placement(l.loaded.problem, threads, &stop, on_evaluation, nullptr,
-                           static_cast<std::size_t>(cache_mib * 1024.0 * 1024.0));
+        optimise_placement(l.loaded.problem,
+                           ExecutionContext(threads).with_stop(&stop).with_cache_bytes(
+                               static_cast<std::size_t>(cache_mib * 1024.0 * 1024.0)),
+                           on_evaluation);
     j = optimize_result_json(l.loaded, study);
     if (!save_problem_path.empty())
       write_file_atomically(save_problem_path,

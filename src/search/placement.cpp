@@ -14,9 +14,8 @@ namespace {
 constexpr double kRelease = 0, kObjective = 1, kCounts = 2, kBreakdown = 3;
 }  // namespace
 
-PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::size_t cache_bytes,
-                                   ReplicationTeam* team)
-    : problem_(problem), team_(team && team->size() > 1 ? team : nullptr) {
+PlacementProblem::PlacementProblem(const Problem& problem, const ExecutionContext& run)
+    : problem_(problem), team_(run.team && run.team->size() > 1 ? run.team : nullptr) {
   for (std::size_t t = 0; t < problem_.trackers.size(); ++t)
     if (!problem_.trackers[t].fixed) free_.push_back(t);
   for (std::size_t d = 0; d < problem_.devices.size(); ++d)
@@ -68,7 +67,9 @@ PlacementProblem::PlacementProblem(const Problem& problem, int threads, std::siz
     term.weight = 0;
     counted_terms_.push_back(std::move(term));
   }
-  cache_ = std::make_unique<HistoryCache>(problem_.flight, threads, cache_bytes, team_);
+  ExecutionContext cache_run = run;
+  cache_run.team = team_;
+  cache_ = std::make_unique<HistoryCache>(problem_.flight, cache_run);
 }
 
 void PlacementProblem::announce(double kind, std::span<const std::vector<double>> xs) const {

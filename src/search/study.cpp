@@ -122,12 +122,13 @@ std::vector<double> PlacementBlackBox::random_point(std::uint64_t seed, std::uin
   return p_.sample(seed, k);
 }
 
-StudyResult optimise_placement(const Problem& problem, int threads, const std::atomic<bool>* stop,
-                               const ProgressFunction& progress, EvaluationJournal* journal,
-                               std::size_t cache_bytes, ReplicationTeam* team) {
+StudyResult optimise_placement(const Problem& problem, const ExecutionContext& run,
+                               const ProgressFunction& progress, EvaluationJournal* journal) {
   const auto start = std::chrono::steady_clock::now();
-  if (team && team->size() == 1) team = nullptr;
-  const PlacementProblem placement(problem, threads, cache_bytes, team);
+  ExecutionContext alone = run;  // a team of one is no team
+  if (alone.team && alone.team->size() == 1) alone.team = nullptr;
+  ReplicationTeam* team = alone.team;
+  const PlacementProblem placement(problem, alone);
   SimulationSetup fresh = problem.flight;
   const std::uint64_t validation_seed = mix(problem.flight.seed ^ mix(problem.optimizer.seed));
   fresh.seed = validation_seed;
@@ -137,8 +138,8 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
     placement.serve();
     const std::vector<double> x = team->broadcast({});
     if (x.size() == placement.dimension())
-      evaluate_placement(fresh, placement.trackers_at(x), problem.objective, threads,
-                         placement.devices_at(x), team);
+      evaluate_placement(fresh, placement.trackers_at(x), problem.objective, alone,
+                         placement.devices_at(x));
     return {};
   }
   // Process 0 of a team: whatever ends the search (an error too) lets the others go.
@@ -157,7 +158,7 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
   PlacementBlackBox box(placement, journal);
   StudyResult out;
   try {
-    out.search = maximise(box, problem.optimizer, stop, progress);
+    out.search = maximise(box, problem.optimizer, run.stop, progress);
   } catch (const std::invalid_argument& e) {
     throw InputError("optimizer.algorithm", e.what());
   } catch (const InputError&) {
@@ -185,7 +186,7 @@ StudyResult optimise_placement(const Problem& problem, int threads, const std::a
 
   out.validation_seed = validation_seed;
   release(x);
-  out.validation = evaluate_placement(fresh, trackers, problem.objective, threads, devices, team);
+  out.validation = evaluate_placement(fresh, trackers, problem.objective, alone, devices);
   const double se =
       std::hypot(std::isfinite(out.best.objective_se) ? out.best.objective_se : 0.0,
                  std::isfinite(out.validation.objective_se) ? out.validation.objective_se : 0.0);

@@ -386,9 +386,10 @@ std::vector<std::vector<ReplicationCounts>> unpack_placements(const std::vector<
 }  // namespace
 
 Evaluation evaluate_placement(const SimulationSetup& setup, const std::vector<Tracker>& trackers,
-                              const std::vector<ObjectiveTerm>& objective, int threads,
-                              const std::vector<Device>& devices, ReplicationTeam* team) {
-  if (team) {
+                              const std::vector<ObjectiveTerm>& objective,
+                              const ExecutionContext& run, const std::vector<Device>& devices) {
+  const int threads = run.threads;
+  if (ReplicationTeam* team = run.team) {
     const std::size_t R = setup.replications;
     const std::vector<std::uint64_t> all = team->gather(count_replications(
         setup, trackers, objective, team->first(R), team->last(R), threads, devices));
@@ -431,13 +432,13 @@ Evaluation evaluation_from_counts(const std::vector<std::uint64_t>& packed,
                 needs_sets(setup, Detail::breakdown, objective));
 }
 
-HistoryCache::HistoryCache(const SimulationSetup& setup, int threads, std::size_t max_bytes,
-                           ReplicationTeam* team)
+HistoryCache::HistoryCache(const SimulationSetup& setup, const ExecutionContext& run)
     : setup_(setup),
-      threads_(resolve_threads(threads)),
-      team_(team),
-      first_(team ? team->first(setup.replications) : 0),
-      last_(team ? team->last(setup.replications) : setup.replications) {
+      threads_(resolve_threads(run.threads)),
+      team_(run.team),
+      first_(team_ ? team_->first(setup.replications) : 0),
+      last_(team_ ? team_->last(setup.replications) : setup.replications) {
+  const std::size_t max_bytes = run.cache_bytes;
   const std::size_t per_replication = setup.steps() * history_bytes_per_step(setup);
   const std::size_t mine = last_ - first_;
   const std::size_t fit = per_replication == 0 ? mine : max_bytes / per_replication;

@@ -138,9 +138,9 @@ SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
           baseline[r] += c_k[k] >= m;
         }
       }
-      evaluate_directions(tile, exclusion, f.constants.earth_radius_m, dx, dy, dz,
-                          q.gain_term ? mask.data() : nullptr, &sky[r * D], &sun[r * D],
-                          &earth[r * D], &masked[r * D], &moon[r * D]);
+      evaluate_directions(tile, exclusion, f.constants.earth_radius_m, {dx, dy, dz},
+                          q.gain_term ? mask.data() : nullptr,
+                          {&sky[r * D], &sun[r * D], &earth[r * D], &masked[r * D], &moon[r * D]});
     });
   });
 

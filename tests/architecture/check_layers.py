@@ -11,6 +11,7 @@ those it lists:
     problem     simulation, model, optimiser, core
     search      problem, simulation, model, optimiser, core
     output      search, problem, simulation, model, optimiser, core
+    app         output and below (the use cases: run, then hand to output to write)
     cli         everything
     python      everything (the Python module, a front end like cli)
 
@@ -42,8 +43,9 @@ ALLOWED = {
     "problem": {"simulation", "model", "optimiser", "core"},
     "search": {"problem", "simulation", "model", "optimiser", "core"},
     "output": {"search", "problem", "simulation", "model", "optimiser", "core"},
-    "cli": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
-    "python": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
+    "app": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
+    "cli": {"app", "output", "search", "problem", "simulation", "model", "optimiser", "core"},
+    "python": {"app", "output", "search", "problem", "simulation", "model", "optimiser", "core"},
 }
 MODEL_DOMAINS = {
     "": set(),

@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 
 #include "source_path.hpp"
+#include "stplace/app/commands.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
-#include "stplace/output/commands.hpp"
 #include "stplace/output/report.hpp"
 #include "stplace/problem/files.hpp"
 #include "stplace/simulation/simulation.hpp"

@@ -200,7 +200,7 @@ TEST(Placement, AJournalThatDivergesIsAResumeErrorNotAConstraintOne) {
   }
   EvaluationJournal journal = EvaluationJournal::resume(path, "diverging");
   try {
-    optimise_placement(problem, 1, nullptr, {}, &journal);
+    optimise_placement(problem, 1, {}, &journal);
     FAIL() << "the diverging journal was accepted";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key_path(), "--resume") << e.what();
@@ -225,7 +225,7 @@ TEST(Placement, ARequirementIsKeptByTheSearchAndReplayedFromTheJournal) {
   StudyResult study;
   {
     EvaluationJournal journal = EvaluationJournal::create(path, "requirement");
-    study = optimise_placement(required, 2, nullptr, {}, &journal);
+    study = optimise_placement(required, 2, {}, &journal);
   }
   EXPECT_TRUE(study.search.requirements_met);
   EXPECT_EQ(study.best.outages[0].longest_s, 0.0);
@@ -233,7 +233,7 @@ TEST(Placement, ARequirementIsKeptByTheSearchAndReplayedFromTheJournal) {
   EXPECT_NE(study.search.best_x, free_study.search.best_x);
   // Replayed entirely from the journal: the same search, evaluation for evaluation.
   EvaluationJournal journal = EvaluationJournal::resume(path, "requirement");
-  const StudyResult replayed = optimise_placement(required, 1, nullptr, {}, &journal);
+  const StudyResult replayed = optimise_placement(required, 1, {}, &journal);
   EXPECT_EQ(journal.replayed(), static_cast<std::size_t>(study.search.evaluations));
   EXPECT_EQ(replayed.search.best_x, study.search.best_x);
   ASSERT_EQ(replayed.search.history.size(), study.search.history.size());

@@ -153,7 +153,7 @@ TEST(ReplicationTeam, AStudyOverThreeRanksIsTheOneProcessStudy) {
   const Problem problem = load_problem(problem_document());
   const StudyResult alone = optimise_placement(problem, 1);
   const StudyResult shared = on_team<StudyResult>(3, [&](ReplicationTeam& team) {
-    return optimise_placement(problem, 1, nullptr, {}, nullptr, kDefaultHistoryCacheBytes, &team);
+    return optimise_placement(problem, ExecutionContext(1).with_team(&team));
   });
   expect_same_study(alone, shared);
 }
@@ -164,7 +164,7 @@ TEST(ReplicationTeam, MoreRanksThanReplicationsAndStreamedHistoriesChangeNothing
   // Seven ranks for five replications, and no cache: every rank flies its block again
   // at every evaluation.
   const StudyResult shared = on_team<StudyResult>(7, [&](ReplicationTeam& team) {
-    return optimise_placement(problem, 1, nullptr, {}, nullptr, 0, &team);
+    return optimise_placement(problem, ExecutionContext(1).with_cache_bytes(0).with_team(&team));
   });
   expect_same_study(alone, shared);
 }
@@ -174,8 +174,8 @@ TEST(ReplicationTeam, AnEvaluationOverRanksIsTheOneProcessOne) {
   const Evaluation alone = evaluate_placement(problem.flight, problem.tracker_list(),
                                               problem.objective, 1, problem.device_list());
   const Evaluation shared = on_team<Evaluation>(2, [&](ReplicationTeam& team) {
-    return evaluate_placement(problem.flight, problem.tracker_list(), problem.objective, 1,
-                              problem.device_list(), &team);
+    return evaluate_placement(problem.flight, problem.tracker_list(), problem.objective,
+                              ExecutionContext(1).with_team(&team), problem.device_list());
   });
   EXPECT_EQ(alone.objective, shared.objective);
   EXPECT_EQ(alone.objective_se, shared.objective_se);
@@ -191,8 +191,8 @@ TEST(ReplicationTeam, AFailingSearchReleasesTheOtherRanks) {
   // The test would hang, not fail, if the other ranks were left waiting in serve().
   EXPECT_THROW(on_team<StudyResult>(3,
                                     [&](ReplicationTeam& team) {
-                                      return optimise_placement(problem, 1, nullptr, {}, nullptr,
-                                                                kDefaultHistoryCacheBytes, &team);
+                                      return optimise_placement(
+                                          problem, ExecutionContext(1).with_team(&team));
                                     }),
                InputError);
 }

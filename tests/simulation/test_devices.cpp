@@ -169,8 +169,9 @@ TEST(Devices, BitIdenticalOverThreadsCachesAndProcesses) {
   objective.push_back(term);
   const Evaluation one = evaluate_placement(f, one_tracker(), objective, 1, devices);
   const Evaluation two = evaluate_placement(f, one_tracker(), objective, 2, devices);
-  const HistoryCache cache(f, 2,
-                           2 * f.steps() * history_bytes_per_step(f));  // 2 cached, 3 streamed
+  const HistoryCache cache(
+      f, ExecutionContext(2).with_cache_bytes(2 * f.steps() *
+                                              history_bytes_per_step(f)));  // 2 cached, 3 streamed
   const Evaluation cached = cache.evaluate(one_tracker(), objective, true, devices);
   std::vector<std::uint64_t> packed =
       count_replications(f, one_tracker(), objective, 0, 2, 1, devices);

@@ -68,8 +68,8 @@ TEST(MonteCarlo, ReplicationsPastTheCacheBudgetStreamWithTheSameResult) {
   const SimulationSetup f(imager());
   const HistoryCache all(f, 2);
   const std::size_t one_replication = f.steps() * kHistoryBytesPerStep;
-  const HistoryCache one(f, 2, one_replication + 1);
-  const HistoryCache none(f, 2, 0);
+  const HistoryCache one(f, ExecutionContext(2).with_cache_bytes(one_replication + 1));
+  const HistoryCache none(f, ExecutionContext(2).with_cache_bytes(0));
   EXPECT_EQ(all.cached_replications(), f.replications);
   EXPECT_EQ(one.cached_replications(), 1u);
   EXPECT_EQ(none.cached_replications(), 0u);
@@ -96,7 +96,7 @@ TEST(MonteCarlo, SeveralPlacementsInOnePassEqualOneByOne) {
       kObjective, {{K::min_t_rel, 0, 1.0}, {K::longest_outage, 2, -0.2}}};
   const std::size_t one_replication = f.steps() * kHistoryBytesPerStep;
   for (const std::size_t budget : {kDefaultHistoryCacheBytes, one_replication, std::size_t{0}}) {
-    const HistoryCache cache(f, 2, budget);
+    const HistoryCache cache(f, ExecutionContext(2).with_cache_bytes(budget));
     for (const auto& terms : objectives) {
       const std::vector<double> together = cache.objectives(placements, terms);
       ASSERT_EQ(together.size(), placements.size());
@@ -290,7 +290,7 @@ TEST(MonteCarlo, DeliveryRuleOnBitRowsEqualsTheRuleOnBytes) {
       {K::mean_t_rel, 0, 1.0}, {K::at_least, 2, 1.0}, {K::longest_outage, 1, -0.5}};
   const SimdPath best = simd_path();
   for (const std::size_t budget : {kDefaultHistoryCacheBytes, std::size_t{0}}) {
-    const HistoryCache cache(f, 2, budget);
+    const HistoryCache cache(f, ExecutionContext(2).with_cache_bytes(budget));
     for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512}) {
       if (set_simd_path(path) != path) continue;
       const Evaluation bits = cache.evaluate(t, terms, false);

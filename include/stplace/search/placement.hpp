@@ -21,16 +21,14 @@ class PlacementProblem {
  public:
   /// Builds every replication's attitude history once (the expensive part).
   /// Throws InputError when no tracker is free.
-  /// `cache_bytes`: memory the cached histories may take; replications beyond
+  /// run.cache_bytes: memory the cached histories may take; replications beyond
   /// it are flown again at every evaluation (HistoryCache).
-  /// With `team` (optimize --mpi-replications), every process builds its block of the
+  /// With run.team (optimize --mpi-replications), every process builds its block of the
   /// replications only; process 0 runs the search and its evaluations (objective,
   /// objectives, measures, evaluate) are collectives the others take part in through
   /// serve(), until process 0 calls release(). Process 0 gets the one-process values bit
   /// for bit.
-  PlacementProblem(const Problem& problem, int threads,
-                   std::size_t cache_bytes = kDefaultHistoryCacheBytes,
-                   ReplicationTeam* team = nullptr);
+  PlacementProblem(const Problem& problem, const ExecutionContext& run);
 
   /// A process other than 0 of the team: takes part in every evaluation process 0 makes,
   /// until process 0 calls release(). Without a team, returns at once.

@@ -49,20 +49,18 @@ class PlacementBlackBox final : public BlackBox {
   EvaluationJournal* journal_;
 };
 
-/// Runs the whole study. Throws InputError for settings or constraints that
-/// cannot work (an unknown or refused algorithm, no feasible placement).
+/// Runs the whole study on `run` (threads, the cache's budget, the stop request, the
+/// team). Throws InputError for settings or constraints that cannot work (an unknown or
+/// refused algorithm, no feasible placement). `progress` hears of every evaluation.
 /// With `journal`, every evaluation is journalled, and evaluations it already holds are
 /// replayed instead of simulated (optimize --checkpoint / --resume).
-/// With `team` (optimize --mpi-replications; every process calls this), the replications
+/// With run.team (optimize --mpi-replications; every process calls this), the replications
 /// of the search and of the validation are spread over the processes (PlacementProblem):
 /// process 0 searches and returns the one-process result bit for bit, the others return a
-/// default StudyResult. Only process 0's `stop`, `progress` and `journal` are used.
-StudyResult optimise_placement(const Problem& problem, int threads,
-                               const std::atomic<bool>* stop = nullptr,
+/// default StudyResult. Only process 0's stop request, `progress` and `journal` are used.
+StudyResult optimise_placement(const Problem& problem, const ExecutionContext& run,
                                const ProgressFunction& progress = {},
-                               EvaluationJournal* journal = nullptr,
-                               std::size_t cache_bytes = kDefaultHistoryCacheBytes,
-                               ReplicationTeam* team = nullptr);
+                               EvaluationJournal* journal = nullptr);
 
 /// What an evaluation shows the problem cannot ask for: an at_least_<m> term or a
 /// min_at_least requirement with m above the number of trackers that deliver at all

@@ -13,6 +13,7 @@
 #include "stplace/model/sensors/accuracy.hpp"
 #include "stplace/model/sensors/device.hpp"
 #include "stplace/model/sensors/tracker.hpp"
+#include "stplace/simulation/execution.hpp"
 #include "stplace/simulation/metrics.hpp"
 #include "stplace/simulation/parallel.hpp"
 #include "stplace/simulation/team.hpp"
@@ -34,15 +35,14 @@ struct SimulationSetup : FlightSetup {
 };
 
 /// Flies every replication once (each history built once) and evaluates
-/// `trackers` and `devices` (docs/model.md 17) on it, without keeping the histories.
-/// threads <= 0: every core. A relay antenna's relays index setup.relays.
-/// With `team` (every process of it calls this): this process flies its block of the
+/// `trackers` and `devices` (docs/model.md 17) on it, without keeping the histories, on
+/// run.threads threads. A relay antenna's relays index setup.relays.
+/// With run.team (every process of it calls this): this process flies its block of the
 /// replications only and process 0 returns the evaluation, bit for bit the one-process
 /// one; the other processes return an empty Evaluation.
 Evaluation evaluate_placement(const SimulationSetup& setup, const std::vector<Tracker>& trackers,
-                              const std::vector<ObjectiveTerm>& objective, int threads,
-                              const std::vector<Device>& devices = {},
-                              ReplicationTeam* team = nullptr);
+                              const std::vector<ObjectiveTerm>& objective,
+                              const ExecutionContext& run, const std::vector<Device>& devices = {});
 
 /// evaluate_placement split across processes (evaluate --mpi-replications): the counts of
 /// replications [first, last) only, packed as integers (per replication: each tracker's
@@ -88,9 +88,6 @@ inline std::size_t history_bytes_per_step(const FlightSetup& setup) {
          (setup.body_rate ? sizeof(float) : 0) + (setup.attitude.slew ? 1 : 0) +
          3 * sizeof(float) * setup.relays.size();
 }
-/// The default memory budget of a HistoryCache: 4 GiB (a year at 10 s with 16
-/// replications, 50 million steps, needs 1.6 GB).
-inline constexpr std::size_t kDefaultHistoryCacheBytes = std::size_t{4} << 30;
 
 /// The histories of every replication, kept for evaluating many placements
 /// (the optimiser, sky maps) without flying again. Replications that do not
@@ -98,12 +95,12 @@ inline constexpr std::size_t kDefaultHistoryCacheBytes = std::size_t{4} << 30;
 /// one tile at a time (slower, same numbers), so a problem of any length runs.
 class HistoryCache {
  public:
-  /// With `team`: this process keeps (or streams) its block of the replications only,
+  /// Keeps the replications that fit in run.cache_bytes, on run.threads threads.
+  /// With run.team: this process keeps (or streams) its block of the replications only,
   /// and every evaluation below is a collective of the team: each process must make the
   /// same calls in the same order (PlacementProblem::serve arranges it); process 0 gets
   /// the one-process results bit for bit, the others empty Evaluations (and objectives 0).
-  HistoryCache(const SimulationSetup& setup, int threads,
-               std::size_t max_bytes = kDefaultHistoryCacheBytes, ReplicationTeam* team = nullptr);
+  HistoryCache(const SimulationSetup& setup, const ExecutionContext& run);
 
   /// `breakdown`: also count why each tracker is blind per attitude mode (slower;
   /// for reports, not for the optimiser's inner loop).

@@ -239,22 +239,20 @@ void set_at_most_bits(const float* x, std::size_t n, double limit, std::uint64_t
 }
 
 void evaluate_directions(const AttitudeHistory& h, const Tracker& tracker, double earth_radius_m,
-                         std::span<const float> dir_x, std::span<const float> dir_y,
-                         std::span<const float> dir_z, const std::uint8_t* mask, std::uint32_t* sky,
-                         std::uint32_t* sun, std::uint32_t* earth, std::uint32_t* masked,
-                         std::uint32_t* moon) {
+                         const Directions& d, const std::uint8_t* mask,
+                         const DirectionTallies& tallies) {
   const TrackerTest c(tracker, earth_radius_m);
   kernels::require_moon(h, c.moon);
   // Steps in lanes, several directions at a time in registers: each tile of the
   // history is read from L1 once per block of directions, and the counts stay in
   // registers for the whole tile (compute-bound, not memory-bound).
   auto tile = std::make_unique<kernels::MapTile>(c);
-  const kernels::DirectionCounts out{sky, sun, earth, masked, moon};
+  const kernels::DirectionCounts out{tallies.sky, tallies.sun, tallies.earth, tallies.masked,
+                                     tallies.moon};
   for (std::size_t begin = 0; begin < h.steps; begin += kTileSteps) {
     const std::size_t end = std::min(h.steps, begin + kTileSteps);
     tile->fill(h, begin, end, mask);
-    table().directions(*tile, mask != nullptr, dir_x.data(), dir_y.data(), dir_z.data(),
-                       dir_x.size(), out);
+    table().directions(*tile, mask != nullptr, d.x.data(), d.y.data(), d.z.data(), d.x.size(), out);
   }
 }
 

@@ -145,11 +145,11 @@ TEST(Kernels, EverySimdPathMakesTheSameDecisionAtEveryStep) {
     for (std::size_t k = 0; k < h.steps; ++k) mask[k] = (k / 100) % 2;
     std::vector<std::uint32_t> sky(D), sun(D), earth(D), masked(D);
     Tracker exclusion = trackers[0];
-    evaluate_directions(h, exclusion, R, dx, dy, dz, mask.data(), sky.data(), sun.data(),
-                        earth.data(), masked.data());
+    evaluate_directions(h, exclusion, R, {dx, dy, dz}, mask.data(),
+                        {sky.data(), sun.data(), earth.data(), masked.data()});
     std::vector<std::uint32_t> sky_nm(D), sun_nm(D), earth_nm(D), masked_nm(D);  // no gain mask
-    evaluate_directions(h, exclusion, R, dx, dy, dz, nullptr, sky_nm.data(), sun_nm.data(),
-                        earth_nm.data(), masked_nm.data());
+    evaluate_directions(h, exclusion, R, {dx, dy, dz}, nullptr,
+                        {sky_nm.data(), sun_nm.data(), earth_nm.data(), masked_nm.data()});
     EXPECT_EQ(sky_nm, sky);
     EXPECT_EQ(sun_nm, sun);
     EXPECT_EQ(earth_nm, earth);

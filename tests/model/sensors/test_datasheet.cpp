@@ -250,8 +250,8 @@ TEST(Datasheet, EverySimdPathAgreesWithTheMoonAndTheDarkLimb) {
     }
     const std::size_t D = trackers.size();
     std::vector<std::uint32_t> msky(D), msun(D), mearth(D), mmasked(D), mmoon(D);
-    evaluate_directions(h, trackers[0], R, dx, dy, dz, nullptr, msky.data(), msun.data(),
-                        mearth.data(), mmasked.data(), mmoon.data());
+    evaluate_directions(h, trackers[0], R, {dx, dy, dz}, nullptr,
+                        {msky.data(), msun.data(), mearth.data(), mmasked.data(), mmoon.data()});
     for (std::size_t d = 0; d < D; ++d) {
       Tracker probe = trackers[0];
       probe.boresight_B = trackers[d].boresight_B;

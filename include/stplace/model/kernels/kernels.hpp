@@ -121,17 +121,27 @@ std::uint64_t count_bits(const std::uint64_t* words, std::size_t n);
 void set_at_least_bits(const std::uint8_t* coverage, std::size_t from, std::size_t to,
                        std::size_t T, std::uint64_t* at_least);
 
-/// The same tests for many boresights at once (the sky-map kernel): directions
-/// (dir_x, dir_y, dir_z, unit, body axes, single precision) share the
-/// tracker's exclusion angles. Adds each direction's counts over `history` to
-/// sky, sun and earth (and moon, when not null); with `mask` not null, also adds to masked the
-/// steps where the direction sees sky and mask[k] is 1. Every decision is the one evaluate_tracker
-/// makes for the same boresight, bit for bit.
+/// Many boresights: unit directions in body axes, single precision, as three columns of
+/// one length.
+struct Directions {
+  std::span<const float> x, y, z;
+};
+/// Where evaluate_directions adds each direction's counts of steps (arrays of the
+/// directions' length): seeing sky, Sun-blinded, Earth-blocked; `masked`, seeing sky where
+/// the mask is 1 (needed with a mask); `moon`, Moon-blinded (null: not counted).
+struct DirectionTallies {
+  std::uint32_t *sky = nullptr, *sun = nullptr, *earth = nullptr;
+  std::uint32_t* masked = nullptr;
+  std::uint32_t* moon = nullptr;
+};
+
+/// The same tests for many boresights at once (the sky-map kernel): the directions share
+/// the tracker's exclusion angles. Adds each direction's counts over `history` to
+/// `tallies`; with `mask` not null (one byte a step), also the steps where the direction
+/// sees sky and mask[k] is 1. Every decision is the one evaluate_tracker makes for the same
+/// boresight, bit for bit.
 void evaluate_directions(const AttitudeHistory& history, const Tracker& exclusion,
-                         double earth_radius_m, std::span<const float> dir_x,
-                         std::span<const float> dir_y, std::span<const float> dir_z,
-                         const std::uint8_t* mask, std::uint32_t* sky, std::uint32_t* sun,
-                         std::uint32_t* earth, std::uint32_t* masked,
-                         std::uint32_t* moon = nullptr);
+                         double earth_radius_m, const Directions& directions,
+                         const std::uint8_t* mask, const DirectionTallies& tallies);
 
 }  // namespace stplace

@@ -14,7 +14,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "stplace/output/commands.hpp"
+#include "stplace/app/commands.hpp"
 #include "stplace/problem/problem.hpp"
 
 namespace stplace {

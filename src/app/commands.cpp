@@ -1,5 +1,5 @@
 // Each command's work and JSON result, shared by the command line and the Python module.
-#include "stplace/output/commands.hpp"
+#include "stplace/app/commands.hpp"
 
 #include <sstream>
 

@@ -1,5 +1,5 @@
 // stplace sweep: cases of a design study, journalled, run, summarised (sweep.hpp).
-#include "stplace/output/sweep.hpp"
+#include "stplace/app/sweep.hpp"
 
 #include <algorithm>
 #include <cmath>

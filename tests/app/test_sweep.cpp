@@ -1,6 +1,6 @@
 // stplace sweep (sweep.hpp): the cases of a factorial and of a Latin hypercube, bad
 // sweep files, cases whose values are invalid, and resuming after a kill.
-#include "stplace/output/sweep.hpp"
+#include "stplace/app/sweep.hpp"
 
 #include <filesystem>
 #include <fstream>
