@@ -84,36 +84,8 @@ json evaluate_result_json(const LoadedProblem& l, const EvaluateOutcome& o) {
   return j;
 }
 
-namespace {
-
-// One CSV line -> JSON values (numbers where they parse, strings otherwise).
-json csv_row(const std::string& line) {
-  json row = json::array();
-  std::stringstream cells(line);
-  std::string cell;
-  while (std::getline(cells, cell, ',')) {
-    char* end = nullptr;
-    const double x = std::strtod(cell.c_str(), &end);
-    if (!cell.empty() && end == cell.c_str() + cell.size())
-      row.push_back(x);
-    else
-      row.push_back(cell);
-  }
-  return row;
-}
-
-}  // namespace
-
 json timeline_result_json(const LoadedProblem& l) {
-  std::ostringstream csv;
-  write_timeline_csv(csv, l.problem);
-  std::istringstream lines(csv.str());
-  std::string line;
-  std::getline(lines, line);
-  json j;
-  j["columns"] = csv_row(line);
-  j["rows"] = json::array();
-  while (std::getline(lines, line)) j["rows"].push_back(csv_row(line));
+  json j = timeline_json(l.problem);
   j["provenance"] = provenance_json(l.provenance, l.problem);
   add_problem_warnings(j, l.problem);
   return j;

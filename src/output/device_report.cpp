@@ -198,12 +198,11 @@ std::vector<std::string> device_timeline_columns(const Problem& p) {
   return out;
 }
 
-std::vector<double> device_timeline_values(const Problem& p, const AttitudeHistory& one,
-                                           double earth_radius_m) {
+std::vector<double> device_timeline_values(const Problem& p, const std::vector<DeviceStep>& steps) {
   std::vector<double> out;
-  for (const DeviceEntry& e : p.devices) {
-    const DeviceStep st = device_step(one, 0, e.device, earth_radius_m);
-    switch (e.device.type) {
+  for (std::size_t d = 0; d < p.devices.size(); ++d) {
+    const DeviceStep& st = steps[d];
+    switch (p.devices[d].device.type) {
       case DeviceType::radiator:
         out.push_back(st.good ? 1 : 0);
         out.push_back(st.value);

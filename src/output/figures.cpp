@@ -18,6 +18,7 @@
 #include "stplace/output/plot.hpp"
 #include "stplace/output/report.hpp"
 #include "stplace/simulation/simulation.hpp"
+#include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
 namespace {
@@ -302,9 +303,7 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
       rows.push_back(row);
     }
   const std::size_t first_device = first_tracker + problem.trackers.size();
-  AttitudeHistory one = allocate_history(1, f);
-  Flight flight(f, 0);
-  StepVerdicts verdicts(problem.tracker_list(), f);
+  Timeline timeline(problem.flight, problem.tracker_list(), problem.device_list());
   bool delivery = false;
   for (const TrackerEntry& e : problem.trackers)
     delivery = delivery || e.tracker.has_delivery_rule();
@@ -318,18 +317,18 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
     since[row] = t_min;
   };
   for (std::size_t k = 0; k < K; ++k) {
-    const FlightStep s = flight.next();
-    const std::vector<StepVerdicts::Verdict>& v = verdicts.next(s);
+    const TimelineStep& step = timeline.next();
+    const FlightStep& s = step.flight;
+    const std::vector<StepVerdicts::Verdict>& v = step.trackers;
     const double t_min = static_cast<double>(k) * f.step_s / 60.0;
     extend(0, mode_colour(s.mode), t_min);
     extend(1, s.eclipse ? "#2f2f2f" : "", t_min);
     if (slews) extend(2, s.slewing ? kSlewing : "", t_min);
     for (std::size_t i = 0; i < v.size(); ++i)
       extend(first_tracker + i, cause_colour(v[i].sky, v[i].cause), t_min);
-    if (!strip_devices.empty()) record_step(one, 0, s, f);
     for (std::size_t i = 0; i < strip_devices.size(); ++i) {
       const Device& d = problem.devices[strip_devices[i]].device;
-      const bool good = device_step(one, 0, d, f.constants.earth_radius_m).good;
+      const bool good = step.devices[strip_devices[i]].good;
       extend(first_device + i,
              d.type == DeviceType::radiator ? (good ? "" : kRadiatorSun) : (good ? kLinked : ""),
              t_min);

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <ostream>
 #include <sstream>
@@ -19,6 +21,7 @@
 #include "stplace/model/sensors/accuracy.hpp"
 #include "stplace/output/device_report.hpp"
 #include "stplace/problem/ccsds.hpp"
+#include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
 namespace {
@@ -666,16 +669,16 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
 
 namespace {
 
-// Replication 0 step by step: its states in I and its body-to-I attitudes.
+// Replication 0 step by step (the timeline without trackers or devices): its states in I
+// and its body-to-I attitudes.
 void fly_records(const Problem& p, std::vector<OrbitRecord>* orbit,
                  std::vector<AttitudeRecord>* attitude) {
-  Flight flight(p.flight, 0);
-  const std::size_t steps = p.flight.steps();
-  for (std::size_t k = 0; k < steps; ++k) {
-    const FlightStep s = flight.next();
+  Timeline timeline(p.flight, {}, {});
+  for (std::size_t k = 0; k < timeline.steps(); ++k) {
+    const TimelineStep& step = timeline.next();
+    const FlightStep& s = step.flight;
     if (orbit) orbit->push_back({s.t_s, s.state_I.r_m, s.state_I.v_m_s});
-    if (attitude)
-      attitude->push_back({s.t_s, quaternion_of(multiply(dcm_IL(s.state_I), s.dcm_LB))});
+    if (attitude) attitude->push_back({s.t_s, quaternion_of(step.dcm_IB)});
   }
 }
 
@@ -698,112 +701,185 @@ std::string timeline_aem(const Problem& p) {
   return aem_text(records, p.flight.epoch, "STPLACE_SATELLITE", replay_comment(p));
 }
 
-void write_timeline_csv(std::ostream& out, const Problem& p) {
-  SimulationSetup f = p.flight;
-  f.body_rate = f.body_rate || f.attitude.slew.has_value();  // rate_deg_s: the slews' rates
-  const bool moon = f.moon.enabled, conical = f.eclipse == EclipseModel::conical;
-  out << "t_s,mode,eclipse,sun_x,sun_y,sun_z,r_x_km,r_y_km,r_z_km,off_nadir_deg,pitch_deg,roll_deg";
-  if (conical) out << ",sun_fraction";
-  if (moon) out << ",moon_x,moon_y,moon_z,moon_illumination,moon_hidden";
-  const bool rates = f.body_rate;
-  if (rates) out << ",rate_deg_s,slewing";
+namespace {
+
+// Where the timeline's cells go, one row at a time: the CSV writes each as text, the JSON
+// as a value. A number comes with the printf format the timeline reports it in.
+class TimelineCells {
+ public:
+  virtual ~TimelineCells() = default;
+  virtual void number(const char* format, double x) = 0;
+  virtual void flag(bool on) = 0;
+  virtual void text(const std::string& s) = 0;
+  virtual void end_row() = 0;
+};
+
+// The timeline's CSV text: cells separated by commas, a line a row.
+class CsvCells final : public TimelineCells {
+ public:
+  explicit CsvCells(std::ostream& out) : out_(out) {}
+  void number(const char* format, double x) override {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, format, x);
+    cell(buffer);
+  }
+  void flag(bool on) override { cell(on ? "1" : "0"); }
+  void text(const std::string& s) override { cell(s.c_str()); }
+  void end_row() override {
+    out_ << '\n';
+    first_ = true;
+  }
+
+ private:
+  void cell(const char* s) {
+    if (!first_) out_ << ',';
+    out_ << s;
+    first_ = false;
+  }
+  std::ostream& out_;
+  bool first_ = true;
+};
+
+// The timeline's JSON rows: each number the value the CSV's text of it denotes (the
+// nearest double to the digits reported, so that the two files agree), flags 0 and 1,
+// texts as strings ("inf", no knowledge, as infinity: null).
+class JsonCells final : public TimelineCells {
+ public:
+  explicit JsonCells(json& rows) : rows_(rows) {}
+  void number(const char* format, double x) override {
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, format, x);
+    row_.push_back(std::strtod(buffer, nullptr));
+  }
+  void flag(bool on) override { row_.push_back(on ? 1.0 : 0.0); }
+  void text(const std::string& s) override {
+    if (s == "inf")
+      row_.push_back(std::numeric_limits<double>::infinity());
+    else
+      row_.push_back(s);
+  }
+  void end_row() override {
+    rows_.push_back(std::move(row_));
+    row_ = json::array();
+  }
+
+ private:
+  json& rows_;
+  json row_ = json::array();
+};
+
+struct TimelineLayout {
+  bool moon, conical, rates, accuracy;
+  explicit TimelineLayout(const SimulationSetup& f)
+      : moon(f.moon.enabled),
+        conical(f.eclipse == EclipseModel::conical),
+        rates(f.body_rate),
+        accuracy(f.accuracy.has_value()) {}
+};
+
+// docs/problem-files.md, `timeline`: the columns, in order.
+std::vector<std::string> timeline_columns(const Problem& p, const TimelineLayout& l) {
+  std::vector<std::string> c = {"t_s",    "mode",          "eclipse",   "sun_x",
+                                "sun_y",  "sun_z",         "r_x_km",    "r_y_km",
+                                "r_z_km", "off_nadir_deg", "pitch_deg", "roll_deg"};
+  if (l.conical) c.push_back("sun_fraction");
+  if (l.moon) c.insert(c.end(), {"moon_x", "moon_y", "moon_z", "moon_illumination", "moon_hidden"});
+  if (l.rates) c.insert(c.end(), {"rate_deg_s", "slewing"});
   for (const TrackerEntry& e : p.trackers) {
-    out << "," << e.tracker.name << "_sky," << e.tracker.name << "_sun," << e.tracker.name
-        << "_earth";
-    if (moon) out << "," << e.tracker.name << "_moon";
-    if (e.tracker.max_rate_rad_s) out << "," << e.tracker.name << "_rate";
+    const std::string& n = e.tracker.name;
+    c.insert(c.end(), {n + "_sky", n + "_sun", n + "_earth"});
+    if (l.moon) c.push_back(n + "_moon");
+    if (e.tracker.max_rate_rad_s) c.push_back(n + "_rate");
   }
   // For checking against one's own AOCS simulation: each tracker's angles to the Sun,
   // above the Earth limb (its atmosphere included; negative inside the disc) and to the
   // Moon, and the attitude as a quaternion.
   for (const TrackerEntry& e : p.trackers) {
-    out << "," << e.tracker.name << "_sun_deg," << e.tracker.name << "_limb_deg";
-    if (moon) out << "," << e.tracker.name << "_moon_deg";
+    c.insert(c.end(), {e.tracker.name + "_sun_deg", e.tracker.name + "_limb_deg"});
+    if (l.moon) c.push_back(e.tracker.name + "_moon_deg");
   }
-  out << ",q_w,q_x,q_y,q_z";
-  for (const std::string& c : device_timeline_columns(p)) out << ',' << c;  // docs/model.md 17
+  c.insert(c.end(), {"q_w", "q_x", "q_y", "q_z"});
+  for (const std::string& d : device_timeline_columns(p)) c.push_back(d);  // docs/model.md 17
   // docs/model.md 15: the fused knowledge of the delivering heads, 1 sigma ("inf": none).
-  std::optional<KnowledgeModel> knowledge;
-  if (f.accuracy) {
-    knowledge.emplace(p.tracker_list(), *f.accuracy);
-    out << ",worst_error_arcsec,accuracy_met";
+  if (l.accuracy) c.insert(c.end(), {"worst_error_arcsec", "accuracy_met"});
+  return c;
+}
+
+// One step's row, in timeline_columns' order.
+void timeline_row(TimelineCells& out, const Problem& p, const TimelineLayout& l,
+                  const TimelineStep& st) {
+  const FlightStep& s = st.flight;
+  out.number("%.3f", s.t_s);
+  out.text(std::string(mode_name(s.mode)));
+  out.flag(s.eclipse);
+  for (double x : {s.sun_I.x, s.sun_I.y, s.sun_I.z}) out.number("%.9f", x);
+  for (double x : {s.state_I.r_m.x, s.state_I.r_m.y, s.state_I.r_m.z}) out.number("%.3f", x / kKm);
+  out.number("%.4f", std::acos(std::clamp(s.nadir_B.z, -1.0, 1.0)) / kDeg);  // off nadir
+  out.number("%.4f", s.pitch_rad / kDeg);
+  out.number("%.4f", s.roll_rad / kDeg);
+  if (l.conical) out.number("%.6f", s.sun_fraction);
+  if (l.moon) {  // the inertial unit vector from the satellite (parallax included)
+    const Vec3 m = normalized(s.moon_I - s.state_I.r_m);
+    for (double x : {m.x, m.y, m.z}) out.number("%.9f", x);
+    out.number("%.4f", s.moon_illumination);
+    out.flag(s.moon_hidden);
   }
-  out << "\n";
-  // One step at a time through the same kernel as evaluate.
-  Flight flight(f, 0);
-  StepVerdicts verdicts(p.tracker_list(), f);
-  AttitudeHistory one = allocate_history(1, f);  // the devices' step, as evaluate decides it
-  const std::size_t K = f.steps();
-  char buffer[512];
-  for (std::size_t k = 0; k < K; ++k) {
-    const FlightStep s = flight.next();
-    if (!p.devices.empty()) record_step(one, 0, s, f);
-    const std::vector<StepVerdicts::Verdict>& v = verdicts.next(s);
-    const double off_nadir = std::acos(std::clamp(s.nadir_B.z, -1.0, 1.0)) / kDeg;
-    std::snprintf(buffer, sizeof buffer, "%.3f,%s,%d,%.9f,%.9f,%.9f,%.3f,%.3f,%.3f,%.4f,%.4f,%.4f",
-                  s.t_s, std::string(mode_name(s.mode)).c_str(), s.eclipse ? 1 : 0, s.sun_I.x,
-                  s.sun_I.y, s.sun_I.z, s.state_I.r_m.x / kKm, s.state_I.r_m.y / kKm,
-                  s.state_I.r_m.z / kKm, off_nadir, s.pitch_rad / kDeg, s.roll_rad / kDeg);
-    out << buffer;
-    if (conical) {
-      std::snprintf(buffer, sizeof buffer, ",%.6f", s.sun_fraction);
-      out << buffer;
-    }
-    if (moon) {  // the inertial unit vector from the satellite (parallax included)
-      const Vec3 m = normalized(s.moon_I - s.state_I.r_m);
-      std::snprintf(buffer, sizeof buffer, ",%.9f,%.9f,%.9f,%.4f,%d", m.x, m.y, m.z,
-                    s.moon_illumination, s.moon_hidden ? 1 : 0);
-      out << buffer;
-    }
-    if (rates) {
-      std::snprintf(buffer, sizeof buffer, ",%.6f,%d", norm(s.rate_B) / kDeg, s.slewing ? 1 : 0);
-      out << buffer;
-    }
-    for (std::size_t t = 0; t < p.trackers.size(); ++t) {  // _sky: delivering (docs/model.md 14)
-      out << ',' << int(v[t].sky) << ',' << int(v[t].cause & 1) << ','
-          << int((v[t].cause >> 1) & 1);
-      if (moon) out << ',' << int((v[t].cause >> 2) & 1);
-      if (p.trackers[t].tracker.max_rate_rad_s) out << ',' << int(v[t].over_limit);
-    }
-    const Mat3 dcm_IL_ = dcm_IL(s.state_I);
-    Mat3 dcm_IB;  // body to inertial: C_IL C_LB
-    for (int c = 0; c < 3; ++c) dcm_IB.col[c] = apply(dcm_IL_, s.dcm_LB.col[c]);
-    const double distance_m = norm(s.state_I.r_m);
-    const Vec3 moon_B =
-        moon ? normalized(apply_transpose(dcm_IB, s.moon_I - s.state_I.r_m)) : Vec3{};
-    for (const TrackerEntry& e : p.trackers) {
-      const Vec3 b = e.tracker.boresight_B;
-      const double rho =
-          angular_radius(f.constants.earth_radius_m + e.tracker.atmosphere_m, distance_m);
-      std::snprintf(buffer, sizeof buffer, ",%.4f,%.4f", angle_between(b, s.sun_B) / kDeg,
-                    (angle_between(b, s.nadir_B) - rho) / kDeg);
-      out << buffer;
-      if (moon) {
-        std::snprintf(buffer, sizeof buffer, ",%.4f", angle_between(b, moon_B) / kDeg);
-        out << buffer;
-      }
-    }
-    const Quaternion q = quaternion_of(dcm_IB);
-    std::snprintf(buffer, sizeof buffer, ",%.9f,%.9f,%.9f,%.9f", q.w, q.x, q.y, q.z);
-    out << buffer;
-    if (!p.devices.empty())
-      for (double value : device_timeline_values(p, one, f.constants.earth_radius_m)) {
-        std::snprintf(buffer, sizeof buffer, ",%.6g", value);
-        out << buffer;
-      }
-    if (knowledge) {
-      std::uint32_t set = 0;
-      for (std::size_t t = 0; t < v.size(); ++t) set |= std::uint32_t{v[t].sky} << t;
-      const SetKnowledge kn = knowledge->knowledge(set);
-      if (std::isinf(kn.worst_rad))
-        out << ",inf,0";
-      else {
-        std::snprintf(buffer, sizeof buffer, ",%.4f,%d", kn.worst_rad / kArcsec, kn.met ? 1 : 0);
-        out << buffer;
-      }
-    }
-    out << '\n';
+  if (l.rates) {
+    out.number("%.6f", norm(s.rate_B) / kDeg);
+    out.flag(s.slewing);
   }
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {  // _sky: delivering (docs/model.md 14)
+    const StepVerdicts::Verdict& v = st.trackers[t];
+    out.flag(v.sky != 0);
+    out.flag((v.cause & 1) != 0);
+    out.flag((v.cause & 2) != 0);
+    if (l.moon) out.flag((v.cause & 4) != 0);
+    if (p.trackers[t].tracker.max_rate_rad_s) out.flag(v.over_limit);
+  }
+  for (const TimelineStep::View& v : st.views) {
+    out.number("%.4f", v.sun_rad / kDeg);
+    out.number("%.4f", v.limb_rad / kDeg);
+    if (l.moon) out.number("%.4f", v.moon_rad / kDeg);
+  }
+  const Quaternion q = quaternion_of(st.dcm_IB);
+  for (double x : {q.w, q.x, q.y, q.z}) out.number("%.9f", x);
+  for (double x : device_timeline_values(p, st.devices)) out.number("%.6g", x);
+  if (st.knowledge) {
+    if (std::isinf(st.knowledge->worst_rad)) {
+      out.text("inf");
+      out.flag(false);
+    } else {
+      out.number("%.4f", st.knowledge->worst_rad / kArcsec);
+      out.flag(st.knowledge->met);
+    }
+  }
+  out.end_row();
+}
+
+// Every row of replication 0, in order.
+void timeline_rows(TimelineCells& out, const Problem& p) {
+  Timeline timeline(p.flight, p.tracker_list(), p.device_list());
+  const TimelineLayout layout(timeline.setup());
+  for (std::size_t k = 0; k < timeline.steps(); ++k) timeline_row(out, p, layout, timeline.next());
+}
+
+}  // namespace
+
+void write_timeline_csv(std::ostream& out, const Problem& p) {
+  CsvCells cells(out);
+  for (const std::string& c : timeline_columns(p, TimelineLayout(timeline_setup(p.flight))))
+    cells.text(c);
+  cells.end_row();
+  timeline_rows(cells, p);
+}
+
+json timeline_json(const Problem& p) {
+  json j;
+  j["columns"] = timeline_columns(p, TimelineLayout(timeline_setup(p.flight)));
+  j["rows"] = json::array();
+  JsonCells cells(j["rows"]);
+  timeline_rows(cells, p);
+  return j;
 }
 
 }  // namespace stplace

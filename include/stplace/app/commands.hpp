@@ -55,8 +55,8 @@ struct EvaluateOutcome {
 EvaluateOutcome evaluate_loaded(const LoadedProblem& loaded, bool reference, int threads);
 nlohmann::json evaluate_result_json(const LoadedProblem& loaded, const EvaluateOutcome& outcome);
 
-/// `timeline --json`: {"columns": [...], "rows": [[...], ...]} of the first replication,
-/// numbers where the CSV cell parses as one (write_timeline_csv), plus provenance.
+/// `timeline --json`: {"columns": [...], "rows": [[...], ...]} of the first replication
+/// (timeline_json: the CSV's values), plus provenance and warnings.
 nlohmann::json timeline_result_json(const LoadedProblem& loaded);
 
 /// What `map` is asked: the tracker by name ("" the first), the layer drawn, the gain

@@ -23,10 +23,10 @@ nlohmann::json devices_json(const Problem& problem);
 /// The timeline's columns for the devices: radiator <name>_sun_free, <name>_view_factor;
 /// relay antenna <name>_linked; solar panel <name>_power.
 std::vector<std::string> device_timeline_columns(const Problem& problem);
-/// Their values at one flight step, in the same order (device_step on a one-step history:
+/// Their values at one step, in the same order, from each device's step (TimelineStep::devices:
 /// evaluate's decisions).
-std::vector<double> device_timeline_values(const Problem& problem, const AttitudeHistory& one_step,
-                                           double earth_radius_m);
+std::vector<double> device_timeline_values(const Problem& problem,
+                                           const std::vector<DeviceStep>& steps);
 
 /// The angle between a device's axis and the nearest tracker boresight, rad (pi without
 /// trackers).

@@ -62,6 +62,9 @@ std::string evaluation_text(const Problem& problem, const Evaluation& evaluation
 /// One CSV row per step of replication 0 (docs/problem-files.md `timeline`), plus per
 /// tracker `<name>_sun` and `<name>_earth` (1 when blinded / blocked).
 void write_timeline_csv(std::ostream& out, const Problem& problem);
+/// The same as {"columns": [...], "rows": [[...], ...]}: each number the value the CSV's
+/// digits denote, flags 0 and 1, the mode a string, no attitude knowledge ("inf") null.
+nlohmann::json timeline_json(const Problem& problem);
 /// Replication 0's orbit as a CCSDS OEM (EME2000, UTC, km; a record every step) and its
 /// attitude as an AEM (EME2000 to SC_BODY_1, scalar-first quaternions): timeline --oem,
 /// --aem, for other tools to replay the flight stplace simulated.
