@@ -3,8 +3,12 @@
 add_library(stplace_region STATIC region.cpp)
 target_link_libraries(stplace_region PUBLIC stplace_core PRIVATE CGAL::CGAL stplace_warnings)
 
-add_library(stplace_problem STATIC problem.cpp json_reader.cpp readers.cpp devices.cpp overrides.cpp
-                                   files.cpp ccsds.cpp)
+# problem.cpp assembles the file's sections (section_*.cpp: each reads, writes back and warns
+# about its blocks; sections.hpp lists them).
+add_library(stplace_problem STATIC problem.cpp json_text.cpp section_orbit.cpp section_simulation.cpp
+                                   section_attitude.cpp section_trackers.cpp section_spacecraft.cpp
+                                   section_goals.cpp section_optimizer.cpp json_reader.cpp readers.cpp
+                                   devices.cpp overrides.cpp files.cpp ccsds.cpp)
 target_include_directories(stplace_problem PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(stplace_problem PUBLIC stplace_simulation stplace_region stplace_structure stplace_optimiser
                       nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto stplace_warnings)
@@ -18,7 +22,7 @@ if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*undefined")
 endif()
 # Unity build (STPLACE_UNITY): each of these files reads nlohmann-json and problem.hpp and
 # instantiates much of the same JSON code; compiled in two batches they read and
-# instantiate it twice instead of seven times (docs/ci.md).
+# instantiate it twice instead of fifteen times (docs/ci.md).
 if(STPLACE_UNITY)
-  set_target_properties(stplace_problem PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 4)
+  set_target_properties(stplace_problem PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
 endif()

@@ -16,7 +16,7 @@
 #include "stplace/model/structure/structure.hpp"
 #include "stplace/optimiser/optimiser.hpp"
 #include "stplace/problem/region.hpp"
-#include "stplace/simulation/metrics.hpp"
+#include "stplace/simulation/objective.hpp"
 #include "stplace/simulation/simulation.hpp"
 
 namespace stplace {

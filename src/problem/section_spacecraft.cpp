@@ -1,0 +1,65 @@
+// The problem file's `spacecraft` block (docs/problem-files.md, docs/model.md 16): the mesh and
+// each tracker's view of it.
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "problem/sections.hpp"
+#include "stplace/core/error.hpp"
+#include "stplace/model/structure/structure.hpp"
+#include "stplace/problem/json_reader.hpp"
+
+namespace stplace {
+
+// The `spacecraft` block: the mesh, read relative to the problem file's folder, and each
+// tracker's view of it from its aperture.
+void read_spacecraft(const json* value, Problem& p, const std::string& base_directory) {
+  if (!value) {
+    for (std::size_t t = 0; t < p.trackers.size(); ++t)
+      if (p.trackers[t].position_m)
+        p.warnings.push_back(join_path(join_path("trackers", t), "position_m") +
+                             ": has no effect without spacecraft.mesh");
+    return;
+  }
+  const ObjectReader r(*value, "spacecraft", {"mesh", "mesh_unit", "comment"});
+  Spacecraft sc;
+  const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
+  if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
+  sc.mesh_path = resolve_path(given, base_directory);
+  sc.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
+  sc.unit_m = sc.mesh_unit == "mm"   ? 1e-3
+              : sc.mesh_unit == "cm" ? 1e-2
+              : sc.mesh_unit == "in" ? 0.0254
+                                     : 1.0;
+  try {
+    sc.structure = std::make_shared<const Structure>(Structure::read(sc.mesh_path, sc.unit_m));
+  } catch (const StructureError& e) {
+    throw InputError(r.path_of("mesh"), e.what());
+  }
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    TrackerEntry& e = p.trackers[t];
+    const std::string at = join_path(join_path("trackers", t), "position_m");
+    if (!e.position_m)
+      throw InputError(at,
+                       "needed with spacecraft.mesh: the centre of the tracker's aperture in "
+                       "body axes, m");
+    const Vec3 q = *e.position_m;
+    if (sc.structure->is_inside(q)) {
+      char where[96];
+      std::snprintf(where, sizeof where, "[%.4g, %.4g, %.4g]", q.x, q.y, q.z);
+      throw InputError(at, std::string("the aperture ") + where +
+                               " m lies inside the spacecraft's structure (the mesh is closed "
+                               "there); put it on the outside of its face");
+    }
+    e.structure_view = std::make_shared<const Structure::View>(sc.structure->seen_from(q));
+  }
+  p.spacecraft = std::move(sc);
+}
+
+void write_spacecraft(const Problem& p, json& j) {
+  if (p.spacecraft)
+    j["spacecraft"] = {{"mesh", p.spacecraft->mesh_path}, {"mesh_unit", p.spacecraft->mesh_unit}};
+}
+
+}  // namespace stplace

@@ -1,0 +1,277 @@
+// The problem file's `trackers` list (docs/problem-files.md): each tracker read, written back and
+// warned about; the trackers as flown.
+#include <cmath>
+#include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "problem/readers.hpp"
+#include "problem/sections.hpp"
+#include "stplace/core/error.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/problem/json_reader.hpp"
+
+namespace stplace {
+
+namespace {
+
+// The datasheet's further exclusions (docs/model.md sections 11 and 12): the dark Earth
+// limb's extra, and the Moon's half-angle with the least illumination that blinds.
+void read_datasheet_exclusions(const ObjectReader& r, Tracker& t) {
+  if (const auto x = r.optional_number("earth_dark_exclusion_deg", Range::half_open(0, 90, "deg")))
+    t.earth_dark_exclusion_rad = *x * kDeg;
+  if (const auto q = r.optional_number("moon_exclusion_deg", Range::open(0, 90, "deg")))
+    t.moon_exclusion_rad = *q * kDeg;
+  if (r.has("moon_min_illumination") && !t.moon_exclusion_rad)
+    throw InputError(r.path_of("moon_min_illumination"),
+                     "needs moon_exclusion_deg: without it the tracker has no Moon test");
+  t.moon_min_illumination = r.number("moon_min_illumination", 0, Range::closed(0, 1, ""));
+  // The rate limit and the re-acquisition time (docs/model.md 14).
+  if (const auto w = r.optional_number("max_rate_deg_s", Range::above(0, "deg/s")))
+    t.max_rate_rad_s = *w * kDeg;
+  t.reacquisition_s = r.number("reacquisition_s", 0, Range::at_least(0, "s"));
+  // The measurement noise (docs/model.md 15), 1 sigma: both or neither.
+  const bool cross = r.has("noise_cross_arcsec"), roll = r.has("noise_roll_arcsec");
+  if (cross != roll)
+    throw InputError(r.path_of(cross ? "noise_roll_arcsec" : "noise_cross_arcsec"),
+                     "missing: a tracker's noise needs both noise_cross_arcsec (across the "
+                     "boresight) and noise_roll_arcsec (about it), 1 sigma");
+  if (cross)
+    t.noise = TrackerNoise{r.number("noise_cross_arcsec", 0, Range::above(0, "arcsec")) * kArcsec,
+                           r.number("noise_roll_arcsec", 0, Range::above(0, "arcsec")) * kArcsec};
+}
+
+TrackerEntry read_tracker(const json& value, const std::string& path, std::size_t index) {
+  const ObjectReader r(value, path,
+                       {"name",
+                        "az_deg",
+                        "el_deg",
+                        "boresight_body",
+                        "fov_deg",
+                        "sun_margin_deg",
+                        "earth_margin_deg",
+                        "sun_exclusion_deg",
+                        "earth_exclusion_deg",
+                        "atmosphere_km",
+                        "earth_dark_exclusion_deg",
+                        "moon_exclusion_deg",
+                        "moon_min_illumination",
+                        "max_rate_deg_s",
+                        "reacquisition_s",
+                        "noise_cross_arcsec",
+                        "noise_roll_arcsec",
+                        "position_m",
+                        "structure_clearance_deg",
+                        "region",
+                        "fixed",
+                        "comment"});
+  TrackerEntry e;
+  Tracker& t = e.tracker;
+  t.name = r.string("name", "ST" + std::to_string(index + 1));
+  if (t.name.empty()) throw InputError(r.path_of("name"), "must not be empty");
+  if (r.has("boresight_body") && (r.has("az_deg") || r.has("el_deg")))
+    throw InputError(r.path_of("boresight_body"),
+                     "give either boresight_body or az_deg/el_deg, not both");
+  const bool boresight_given = r.has("boresight_body") || r.has("az_deg") || r.has("el_deg");
+  if (const json* v = r.find("boresight_body")) {
+    t.boresight_B = read_vector(*v, r.path_of("boresight_body"));
+    e.given_as_vector = true;
+  } else if (boresight_given) {
+    const double az =
+        as_number(r.require("az_deg"), r.path_of("az_deg"), Range::closed(-360, 360, "deg"));
+    const double el =
+        as_number(r.require("el_deg"), r.path_of("el_deg"), Range::closed(-90, 90, "deg"));
+    t.boresight_B = boresight_from_az_el(az * kDeg, el * kDeg);
+  }
+  r.exclusive("sun_margin_deg", "sun_exclusion_deg");
+  r.exclusive("earth_margin_deg", "earth_exclusion_deg");
+  const double fov = r.number("fov_deg", 20, Range::half_open(0, 180, "deg"));
+  e.fov_rad = fov * kDeg;
+  if (const auto s = r.optional_number("sun_exclusion_deg", Range::open(0, 90, "deg"))) {
+    t.sun_exclusion_rad = *s * kDeg;
+  } else {
+    const double margin = r.number("sun_margin_deg", 50, Range::at_least(0, "deg"));
+    const double half = 0.5 * (fov + margin);
+    if (!(half > 0 && half < 90))
+      throw InputError(
+          path, "the Sun half-angle (fov_deg + sun_margin_deg)/2 must be in (0, 90) deg, got " +
+                    show(json(half)));
+    t.sun_exclusion_rad = half * kDeg;
+  }
+  if (const auto x = r.optional_number("earth_exclusion_deg", Range::half_open(0, 90, "deg"))) {
+    t.earth_exclusion_rad = *x * kDeg;
+  } else {
+    const double margin = r.number("earth_margin_deg", 20, Range::at_least(0, "deg"));
+    const double extra = 0.5 * (fov + margin);
+    if (!(extra >= 0 && extra < 90))
+      throw InputError(
+          path,
+          "the Earth extra angle (fov_deg + earth_margin_deg)/2 must be in [0, 90) deg, got " +
+              show(json(extra)));
+    t.earth_exclusion_rad = extra * kDeg;
+  }
+  t.atmosphere_m = r.number("atmosphere_km", 0, Range::closed(0, 1000, "km")) * kKm;
+  read_datasheet_exclusions(r, t);
+  if (const json* v = r.find("position_m"))
+    e.position_m = read_position(*v, r.path_of("position_m"));
+  e.clearance_rad =
+      r.number("structure_clearance_deg", fov / 2, Range{0.0, 90.0, true, false, "deg"}) * kDeg;
+  e.fixed = r.boolean("fixed", false);
+  if (const json* region = r.find("region")) e.region = read_region(*region, r.path_of("region"));
+  if (!boresight_given) {
+    // A tracker to be placed may come without one: it starts deepest inside its region
+    // (or at the zenith, -z_B, without a region), and load_problem notes where.
+    if (e.fixed)
+      throw InputError(path,
+                       "the boresight is missing: a fixed tracker needs az_deg and el_deg, or "
+                       "boresight_body");
+    const AzElPoint start = e.region ? e.region->deepest_point_deg() : AzElPoint{0.0, 90.0};
+    t.boresight_B = boresight_from_az_el(start[0] * kDeg, start[1] * kDeg);
+    e.boresight_defaulted = true;
+  }
+  if (r.has("comment")) as_string(*r.find("comment"), r.path_of("comment"));
+  return e;
+}
+
+}  // namespace
+
+void read_trackers(const json* value, Problem& p) {
+  if (!value) throw InputError("trackers", "required key is missing");
+  if (!value->is_array() || value->empty())
+    throw InputError("trackers", "expected a non-empty list of trackers, got " + show(*value));
+  if (value->size() > kMaxTrackers)
+    throw InputError("trackers", "at most " + std::to_string(kMaxTrackers) + " trackers, got " +
+                                     std::to_string(value->size()));
+  std::set<std::string> names;
+  for (std::size_t i = 0; i < value->size(); ++i) {
+    TrackerEntry e = read_tracker((*value)[i], join_path("trackers", i), i);
+    if (!names.insert(e.tracker.name).second)
+      throw InputError(join_path(join_path("trackers", i), "name"),
+                       "duplicate tracker name " + show(json(e.tracker.name)));
+    p.trackers.push_back(std::move(e));
+  }
+  // The history holds the Moon when some tracker tests it (docs/model.md 11); below the least
+  // of their minimum illuminations it can blind none of them.
+  MoonSetup& moon = p.flight.moon;
+  moon = {};
+  for (const TrackerEntry& e : p.trackers) {
+    if (!e.tracker.moon_exclusion_rad) continue;
+    moon.min_illumination = moon.enabled
+                                ? std::min(moon.min_illumination, e.tracker.moon_min_illumination)
+                                : e.tracker.moon_min_illumination;
+    moon.enabled = true;
+  }
+  // The body rate in the history when some tracker has a rate limit (docs/model.md 14).
+  p.flight.body_rate = false;
+  for (const TrackerEntry& e : p.trackers)
+    p.flight.body_rate = p.flight.body_rate || e.tracker.max_rate_rad_s.has_value();
+}
+
+void write_trackers(const Problem& p, json& j) {
+  j["trackers"] = json::array();
+  for (const TrackerEntry& e : p.trackers) {
+    double az, el_rad;
+    az_el_from_boresight(e.tracker.boresight_B, az, el_rad);
+    json t = {{"name", e.tracker.name},
+              {"fov_deg", e.fov_rad / kDeg},
+              {"sun_exclusion_deg", e.tracker.sun_exclusion_rad / kDeg},
+              {"earth_exclusion_deg", e.tracker.earth_exclusion_rad / kDeg},
+              {"atmosphere_km", e.tracker.atmosphere_m / kKm},
+              {"fixed", e.fixed}};
+    if (e.tracker.earth_dark_exclusion_rad)
+      t["earth_dark_exclusion_deg"] = *e.tracker.earth_dark_exclusion_rad / kDeg;
+    if (e.tracker.moon_exclusion_rad) {
+      t["moon_exclusion_deg"] = *e.tracker.moon_exclusion_rad / kDeg;
+      t["moon_min_illumination"] = e.tracker.moon_min_illumination;
+    }
+    if (e.tracker.max_rate_rad_s) t["max_rate_deg_s"] = *e.tracker.max_rate_rad_s / kDeg;
+    if (e.tracker.reacquisition_s > 0) t["reacquisition_s"] = e.tracker.reacquisition_s;
+    if (e.position_m) t["position_m"] = {e.position_m->x, e.position_m->y, e.position_m->z};
+    if (p.spacecraft) t["structure_clearance_deg"] = e.clearance_rad / kDeg;
+    if (e.tracker.noise) {
+      t["noise_cross_arcsec"] = e.tracker.noise->cross_rad / kArcsec;
+      t["noise_roll_arcsec"] = e.tracker.noise->roll_rad / kArcsec;
+    }
+    if (e.given_as_vector) {
+      t["boresight_body"] = vector_json(e.tracker.boresight_B);
+    } else {
+      t["az_deg"] = az / kDeg;
+      t["el_deg"] = el_rad / kDeg;
+    }
+    if (e.region) {
+      json polygons = json::array();
+      for (const PolygonWithHoles& poly : e.region->polygons())
+        polygons.push_back({{"outer", poly.outer}, {"holes", poly.holes}});
+      t["region"] = polygons;
+    }
+    j["trackers"].push_back(t);
+  }
+}
+
+void warn_trackers(const Problem& p, std::vector<std::string>& w) {
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    const TrackerEntry& e = p.trackers[t];
+    const std::string at = join_path("trackers", t) + ".";
+    auto radians = [&](const std::string& key, double rad) {
+      if (rad > 0.0 && rad < 2.0 * kDeg)
+        w.push_back(at + key + ": " + warning_number(rad / kDeg) +
+                    " deg looks like radians; exclusion angles are in deg");
+    };
+    radians("sun_exclusion_deg", e.tracker.sun_exclusion_rad);
+    radians("earth_exclusion_deg", e.tracker.earth_exclusion_rad);
+    if (e.tracker.moon_exclusion_rad) radians("moon_exclusion_deg", *e.tracker.moon_exclusion_rad);
+    if (e.region) {
+      double az, el;
+      az_el_from_boresight(e.tracker.boresight_B, az, el);
+      const double outside = e.region->signed_distance_deg(az / kDeg, el / kDeg);
+      if (e.fixed && outside > 1e-9)
+        w.push_back(at + "fixed: the tracker is fixed " + warning_number(outside) +
+                    " deg outside its own region (az/el plane); optimize keeps it there");
+      for (std::size_t g = 0; g < e.region->polygons().size(); ++g) {
+        const PolygonWithHoles& poly = e.region->polygons()[g];
+        std::vector<const Ring*> rings = {&poly.outer};
+        for (const Ring& h : poly.holes) rings.push_back(&h);
+        for (const Ring* ring : rings)
+          for (std::size_t k = 0; k < ring->size(); ++k) {
+            const AzElPoint& u = (*ring)[k];
+            const AzElPoint& v = (*ring)[(k + 1) % ring->size()];
+            if (std::abs(v[0] - u[0]) > 180.0) {
+              w.push_back(at + "region: an edge from az " + warning_number(u[0]) + " to az " +
+                          warning_number(v[0]) + " deg spans " +
+                          warning_number(std::abs(v[0] - u[0])) +
+                          " deg of azimuth, the long way round; to cross the +-180 seam, "
+                          "continue past it (e.g. 170 to 190)");
+              break;
+            }
+          }
+      }
+    }
+  }
+}
+
+std::optional<double> TrackerEntry::structure_margin_rad(Vec3 e) const {
+  if (!structure_view) return std::nullopt;
+  return structure_view->angular_distance(e) - clearance_rad;
+}
+
+std::vector<Tracker> Problem::tracker_list() const {
+  std::vector<Tracker> out;
+  for (const TrackerEntry& e : trackers) {
+    out.push_back(e.tracker);
+    const std::optional<double> margin = e.structure_margin_rad(e.tracker.boresight_B);
+    out.back().obstructed = margin && *margin < 0.0;
+  }
+  return out;
+}
+
+std::size_t tracker_index(const Problem& p, const std::string& name, const std::string& option) {
+  std::string names;
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    if (p.trackers[t].tracker.name == name) return t;
+    names += (t ? ", " : "") + p.trackers[t].tracker.name;
+  }
+  throw InputError(option, "no tracker named \"" + name + "\"; the problem has " + names);
+}
+
+}  // namespace stplace
