@@ -401,18 +401,24 @@ std::string case_grid_svg(const SweepSpec& s, const std::vector<json>& ok,
   return g.str();
 }
 
-}  // namespace
-
-json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::string& dir) {
-  const fs::path folder(dir);
-  fs::create_directories(folder / "plots");
-  // The journal, sorted: the same bytes whatever order the cases finished in.
-  std::string sorted;
-  for (const json& r : o.records) sorted += r.dump() + "\n";
-  write_file_atomically((folder / "cases.jsonl").string(), sorted);
-
-  // The measures' names in the order the first case with measures gives them.
+// What the sweep's files are made of: the finished cases, the measures' and the trackers'
+// names (in the order the first case with measures gives them), the cases with measures,
+// the headline measure and the measures plotted (the headline first).
+struct SweepView {
   std::vector<std::string> measures, trackers;
+  std::vector<json> ok;
+  std::string headline;
+  std::vector<std::string> plotted;
+};
+
+// A figure of the sweep: its file under DIR, and its SVG.
+using SweepFigure = std::pair<std::string, std::string>;
+
+SweepView sweep_view(const SweepSpec& s, const SweepOutcome& o) {
+  SweepView v;
+  std::vector<std::string>& measures = v.measures;
+  std::vector<std::string>& trackers = v.trackers;
+  // The measures' names in the order the first case with measures gives them.
   for (const json& r : o.records)
     if (r.contains("measures")) {
       for (auto it = r["measures"].begin(); it != r["measures"].end(); ++it)
@@ -422,11 +428,23 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
         if (std::find(trackers.begin(), trackers.end(), it.key()) == trackers.end())
           trackers.push_back(it.key());
     }
+  for (const json& r : o.records)
+    if (r.contains("measures")) v.ok.push_back(r);
+  v.headline = s.optimize ? "validation_objective" : "objective";
+  // Every numeric measure, the headline first (requirements_met is a yes/no).
+  v.plotted = {v.headline};
+  for (const std::string& m : measures)
+    if (m != v.headline && m != "requirements_met") v.plotted.push_back(m);
+  return v;
+}
+
+// cases.csv: a row a case, its axes' values, measures, placement, problem hash and error.
+std::string cases_csv(const SweepSpec& s, const SweepOutcome& o, const SweepView& v) {
   std::ostringstream csv;
   csv << "case";
   for (const SweepAxis& a : s.axes) csv << "," << a.name;
-  for (const std::string& m : measures) csv << "," << m;
-  for (const std::string& t : trackers) csv << "," << t << "_az_deg," << t << "_el_deg";
+  for (const std::string& m : v.measures) csv << "," << m;
+  for (const std::string& t : v.trackers) csv << "," << t << "_az_deg," << t << "_el_deg";
   csv << ",problem_sha256,error\n";
   const auto cell = [](const json& v) {
     if (v.is_null()) return std::string();
@@ -437,9 +455,9 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
   for (const json& r : o.records) {
     csv << r["case"].get<std::size_t>();
     for (const SweepAxis& a : s.axes) csv << "," << cell(r["values"][a.name]);
-    for (const std::string& m : measures)
+    for (const std::string& m : v.measures)
       csv << "," << (r.contains("measures") ? cell(r["measures"].value(m, json())) : "");
-    for (const std::string& t : trackers) {
+    for (const std::string& t : v.trackers) {
       const json p =
           r.contains("placement") ? r["placement"].value(t, json::object()) : json::object();
       csv << "," << cell(p.value("az_deg", json())) << "," << cell(p.value("el_deg", json()));
@@ -449,30 +467,24 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
     csv << "," << r.value("problem_sha256", "") << "," << (error.empty() ? "" : "\"" + error + "\"")
         << "\n";
   }
-  write_file_atomically((folder / "cases.csv").string(), csv.str());
+  return csv.str();
+}
 
-  // Figures: each numeric measure against each numeric axis (one line per value of the
-  // other axis when there are two), and a heat map of the first measure over two axes.
-  std::vector<std::pair<std::string, std::string>> figures;  // (file name, SVG), as drawn
-  std::vector<json> ok;
-  for (const json& r : o.records)
-    if (r.contains("measures")) ok.push_back(r);
-  const std::string headline = s.optimize ? "validation_objective" : "objective";
-  // Every numeric measure, the headline first (requirements_met is a yes/no).
-  std::vector<std::string> plotted = {headline};
-  for (const std::string& m : measures)
-    if (m != headline && m != "requirements_met") plotted.push_back(m);
-  for (std::size_t a = 0; a < s.axes.size() && !ok.empty(); ++a) {
-    if (!numeric_axis(s, a, ok)) continue;
+// Each numeric measure against each numeric axis (one line per value of the other axis when
+// there are two), and a heat map of the headline over two axes, first.
+std::vector<SweepFigure> sweep_figures(const SweepSpec& s, const SweepView& v) {
+  std::vector<SweepFigure> figures;
+  for (std::size_t a = 0; a < s.axes.size() && !v.ok.empty(); ++a) {
+    if (!numeric_axis(s, a, v.ok)) continue;
     const std::size_t other = s.axes.size() == 2 ? 1 - a : s.axes.size();
-    for (const std::string& m : plotted) {
+    for (const std::string& m : v.plotted) {
       plot::LineChart chart;
       chart.title = m + " against " + s.axes[a].name +
                     (other < s.axes.size() ? ", a line for each " + s.axes[other].name : "");
       chart.x_label = s.axes[a].name;
       chart.y_label = m;
       std::map<std::string, plot::Series> by_other;
-      for (const json& r : ok) {
+      for (const json& r : v.ok) {
         const json& v = r["measures"][m];
         if (!v.is_number()) continue;
         const std::string group =
@@ -494,34 +506,33 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
       figures.emplace_back(file, plot::line_chart_svg(chart));
     }
   }
-  if (!s.latin_hypercube && s.axes.size() == 2 && !ok.empty()) {
-    const std::string file = "plots/" + plot_name(headline) + "_grid.svg";
-    figures.emplace(figures.begin(), file, case_grid_svg(s, ok, headline));
+  if (!s.latin_hypercube && s.axes.size() == 2 && !v.ok.empty()) {
+    const std::string file = "plots/" + plot_name(v.headline) + "_grid.svg";
+    figures.emplace(figures.begin(), file, case_grid_svg(s, v.ok, v.headline));
   }
-  std::vector<std::string> figure_files;
-  for (const auto& [file, svg] : figures) {
-    write_file_atomically((folder / file).string(), svg);
-    figure_files.push_back(file);
-  }
+  return figures;
+}
 
-  // summary.json: what ran, and the best case of every numeric measure.
+// summary.json: what ran, and the best case of every numeric measure.
+json sweep_summary(const SweepSpec& s, const SweepOutcome& o, const SweepView& v,
+                   const std::vector<std::string>& figure_files) {
   json summary = {{"name", s.name},
                   {"problem", s.problem_path},
                   {"run", s.optimize ? "optimize" : "evaluate"},
                   {"design", s.latin_hypercube ? "latin_hypercube" : "factorial"},
                   {"cases_planned", o.planned},
                   {"cases_done", o.records.size()},
-                  {"cases_failed", o.records.size() - ok.size()},
+                  {"cases_failed", o.records.size() - v.ok.size()},
                   {"complete", !o.interrupted},
-                  {"measures", measures},
+                  {"measures", v.measures},
                   {"figures", figure_files}};
   json axes = json::array();
   for (const SweepAxis& a : s.axes) axes.push_back({{"name", a.name}, {"keys", a.keys}});
   summary["axes"] = axes;
   json best = json::object();
-  for (const std::string& m : measures) {
+  for (const std::string& m : v.measures) {
     const json* top = nullptr;
-    for (const json& r : ok) {
+    for (const json& r : v.ok) {
       const json& v = r["measures"][m];
       if (v.is_number() && (!top || v.get<double>() > (*top)["measures"][m].get<double>()))
         top = &r;
@@ -531,9 +542,12 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
           {"case", (*top)["case"]}, {"value", (*top)["measures"][m]}, {"values", (*top)["values"]}};
   }
   summary["highest"] = best;
-  write_file_atomically((folder / "summary.json").string(), summary.dump(2) + "\n");
+  return summary;
+}
 
-  // index.html: the table and the figures, self-contained.
+// index.html: the figures and the table of cases, self-contained.
+std::string sweep_index_html(const SweepSpec& s, const SweepOutcome& o, const SweepView& v,
+                             const std::vector<SweepFigure>& figures) {
   std::ostringstream html;
   const auto esc = plot::xml_escape;
   html << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>stplace sweep: "
@@ -558,8 +572,8 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
   html << "<h2>Cases</h2>\n<table><tr><th>case</th>";
   for (const SweepAxis& a : s.axes) html << "<th>" << esc(a.name) << "</th>";
   std::vector<std::string> columns;  // the table's: the headline, T_rel and A_m
-  for (const std::string& m : plotted)
-    if (m == headline || m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0)
+  for (const std::string& m : v.plotted)
+    if (m == v.headline || m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0)
       columns.push_back(m);
   for (const std::string& m : columns) html << "<th>" << esc(m) << "</th>";
   html << "</tr>\n";
@@ -578,7 +592,29 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
   html << "</table>\n<p>Files: <code>cases.jsonl</code> (every case: values, overrides, the "
           "resolved problem's SHA-256, measures, placement), <code>cases.csv</code>, "
           "<code>summary.json</code>, <code>plots/</code>.</p>\n</body></html>\n";
-  write_file_atomically((folder / "index.html").string(), html.str());
+  return html.str();
+}
+
+}  // namespace
+
+json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::string& dir) {
+  const fs::path folder(dir);
+  fs::create_directories(folder / "plots");
+  // The journal, sorted: the same bytes whatever order the cases finished in.
+  std::string sorted;
+  for (const json& r : o.records) sorted += r.dump() + "\n";
+  write_file_atomically((folder / "cases.jsonl").string(), sorted);
+  const SweepView v = sweep_view(s, o);
+  write_file_atomically((folder / "cases.csv").string(), cases_csv(s, o, v));
+  const std::vector<SweepFigure> figures = sweep_figures(s, v);
+  std::vector<std::string> figure_files;
+  for (const auto& [file, svg] : figures) {
+    write_file_atomically((folder / file).string(), svg);
+    figure_files.push_back(file);
+  }
+  const json summary = sweep_summary(s, o, v, figure_files);
+  write_file_atomically((folder / "summary.json").string(), summary.dump(2) + "\n");
+  write_file_atomically((folder / "index.html").string(), sweep_index_html(s, o, v, figures));
   return summary;
 }
 

@@ -5,14 +5,15 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <ostream>
 #include <sstream>
 #include <vector>
 
 #include "output/format.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
-#include "stplace/model/dynamics/flight.hpp"
 #include "stplace/output/plot.hpp"
+#include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
 namespace {
@@ -81,40 +82,214 @@ std::vector<Vec3> cone_rim(Vec3 p, Vec3 e, double a, double L, int n = 48) {
 const char* kTrackerColours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd",
                                  "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
 
+// What every panel of the drawing shows: the mesh, where the cones end and the Sun's
+// directions are drawn, and the Sun's directions in body axes.
+struct Scene {
+  const Problem& problem;
+  const Structure& structure;
+  Vec3 centre;
+  double cone_length, sun_radius;
+  std::vector<Vec3> suns;
+};
+
+// The Sun in body axes along replication 0, sunlit steps, about 150 of them.
+std::vector<Vec3> sunlit_sun_directions(const Problem& problem) {
+  SimulationSetup f = problem.flight;
+  f.moon.enabled = false;
+  Timeline timeline(f, {}, {});
+  const std::size_t K = timeline.steps(), every = std::max<std::size_t>(1, K / 150);
+  std::vector<Vec3> suns;
+  for (std::size_t k = 0; k < K; ++k) {
+    const FlightStep& st = timeline.next().flight;
+    if (k % every == 0 && !st.eclipse) suns.push_back(st.sun_B);
+  }
+  return suns;
+}
+
+constexpr double kPanelWidth = 460, kPanelHeight = 380, kTop = 66;
+
+// One panel's projection: everything drawn fitted into it, the same scale on both axes.
+struct Panel {
+  View view;
+  double ox, oy, cx, cy, scale;
+  P2 screen(Vec3 q) const {
+    const P2 p = view.project(q);
+    return {cx + scale * p.x, cy - scale * p.y};
+  }
+};
+
+Panel fit_panel(const Scene& sc, const View& view, double ox, double oy) {
+  std::vector<P2> all;
+  for (const auto& t : sc.structure.triangles())
+    for (const Vec3& q : t) all.push_back(view.project(q));
+  for (const Vec3& sun : sc.suns) all.push_back(view.project(sc.centre + sc.sun_radius * sun));
+  for (const TrackerEntry& e : sc.problem.trackers)
+    if (e.position_m)
+      for (const Vec3& q : cone_rim(*e.position_m, e.tracker.boresight_B,
+                                    std::max(e.clearance_rad, 0.5 * e.fov_rad), sc.cone_length))
+        all.push_back(view.project(q));
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const P2& q : all)
+    x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
+  const double inner_w = kPanelWidth - 40, inner_h = kPanelHeight - 60;
+  const double scale =
+      std::min(inner_w / std::max(x1 - x0, 1e-9), inner_h / std::max(y1 - y0, 1e-9));
+  return {view,
+          ox,
+          oy,
+          ox + kPanelWidth / 2 - scale * 0.5 * (x0 + x1),
+          oy + 30 + inner_h / 2 + scale * 0.5 * (y0 + y1),
+          scale};
+}
+
+std::string points(const std::vector<P2>& ring) {
+  std::string out;
+  for (const P2& q : ring) out += num(q.x) + "," + num(q.y) + " ";
+  return out;
+}
+
+// The Sun's directions in front of the spacecraft's centre, or behind it (paler).
+void draw_suns(std::ostream& o, const Scene& sc, const Panel& panel, bool behind) {
+  const double centre_depth = panel.view.depth(sc.centre);
+  for (const Vec3& sun : sc.suns) {
+    const Vec3 q = sc.centre + sc.sun_radius * sun;
+    if ((panel.view.depth(q) < centre_depth) != behind) continue;
+    const P2 p = panel.screen(q);
+    o << "<circle cx=\"" << num(p.x) << "\" cy=\"" << num(p.y)
+      << "\" r=\"3\" fill=\"#f2b705\" fill-opacity=\"" << (behind ? "0.35" : "0.8") << "\"/>\n";
+  }
+}
+
+// Hidden faces removed by painting from the farthest triangle to the nearest, each
+// shaded by how squarely it faces the viewer.
+void draw_faces(std::ostream& o, const Scene& sc, const Panel& panel) {
+  const Structure& s = sc.structure;
+  const View& view = panel.view;
+  std::vector<std::size_t> order(s.triangle_count());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::vector<double> depth(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const auto& t = s.triangles()[i];
+    depth[i] = (view.depth(t[0]) + view.depth(t[1]) + view.depth(t[2])) / 3;
+  }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
+  for (std::size_t i : order) {
+    const auto& t = s.triangles()[i];
+    const Vec3 n = normalized(cross(t[1] - t[0], t[2] - t[0]));
+    const double light = 0.45 + 0.55 * std::abs(dot(n, normalized(view.toward + 0.3 * view.up)));
+    const int g = static_cast<int>(std::lround(90 + 140 * light));
+    char colour[16];
+    std::snprintf(colour, sizeof colour, "#%02x%02x%02x", g * 9 / 10, g * 95 / 100, g);
+    o << "<polygon class=\"face\" points=\""
+      << points({panel.screen(t[0]), panel.screen(t[1]), panel.screen(t[2])}) << "\" fill=\""
+      << colour << "\" stroke=\"" << colour << "\" stroke-width=\"0.6\"/>\n";
+  }
+}
+
+// Each tracker's field of view (filled), the cone that must clear the structure (dashed)
+// and its boresight, labelled; `v` numbers the panel (data-view).
+void draw_trackers(std::ostream& o, const Scene& sc, const Panel& panel, std::size_t v) {
+  for (std::size_t t = 0; t < sc.problem.trackers.size(); ++t) {
+    const TrackerEntry& e = sc.problem.trackers[t];
+    if (!e.position_m) continue;
+    const char* colour = kTrackerColours[t % 8];
+    const Vec3 p = *e.position_m, b = e.tracker.boresight_B;
+    std::vector<P2> fov = {panel.screen(p)}, clear = {panel.screen(p)};
+    for (const Vec3& q : cone_rim(p, b, 0.5 * e.fov_rad, sc.cone_length))
+      fov.push_back(panel.screen(q));
+    for (const Vec3& q : cone_rim(p, b, e.clearance_rad, sc.cone_length))
+      clear.push_back(panel.screen(q));
+    o << "<polygon class=\"clearance\" points=\"" << points(hull(clear))
+      << "\" fill=\"none\" stroke=\"" << colour
+      << "\" stroke-width=\"1.2\" stroke-dasharray=\"5 3\"/>\n"
+      << "<polygon class=\"fov\" points=\"" << points(hull(fov)) << "\" fill=\"" << colour
+      << "\" fill-opacity=\"0.3\" stroke=\"" << colour << "\" stroke-width=\"1\"/>\n";
+    const P2 a = panel.screen(p), tip = panel.screen(p + 1.25 * sc.cone_length * b);
+    o << "<line class=\"boresight\" data-view=\"" << v << "\" x1=\"" << num(a.x) << "\" y1=\""
+      << num(a.y) << "\" x2=\"" << num(tip.x) << "\" y2=\"" << num(tip.y) << "\" stroke=\""
+      << colour << "\" stroke-width=\"2\"/>\n"
+      << "<circle cx=\"" << num(tip.x) << "\" cy=\"" << num(tip.y) << "\" r=\"3\" fill=\"" << colour
+      << "\"/>\n<circle cx=\"" << num(a.x) << "\" cy=\"" << num(a.y)
+      << "\" r=\"3\" fill=\"#ffffff\" stroke=\"" << colour << "\" stroke-width=\"1.5\"/>\n"
+      << "<text x=\"" << num(tip.x + 5) << "\" y=\"" << num(tip.y - 4) << "\" fill=\"" << colour
+      << "\" font-weight=\"bold\">" << plot::xml_escape(e.tracker.name) << "</text>\n";
+  }
+}
+
+// The body axes, from the panel's corner.
+void draw_body_axes(std::ostream& o, const Panel& panel) {
+  const View& view = panel.view;
+  const P2 base{panel.ox + 34, panel.oy + kPanelHeight - 30};
+  const std::array<std::pair<Vec3, const char*>, 3> axes = {
+      {{{1, 0, 0}, "X"}, {{0, 1, 0}, "Y"}, {{0, 0, 1}, "Z"}}};
+  for (const auto& [axis, label] : axes) {
+    const P2 d = view.project(axis);
+    if (std::hypot(d.x, d.y) < 0.2) {  // along the line of sight
+      o << "<text x=\"" << num(base.x + 3) << "\" y=\"" << num(base.y + 14)
+        << "\" font-size=\"10\" fill=\"#333\">" << label
+        << (view.depth(axis) > 0 ? " towards you" : " away") << "</text>\n";
+      continue;
+    }
+    const P2 end{base.x + 22 * d.x, base.y - 22 * d.y};
+    o << "<line x1=\"" << num(base.x) << "\" y1=\"" << num(base.y) << "\" x2=\"" << num(end.x)
+      << "\" y2=\"" << num(end.y) << "\" stroke=\"#333\" stroke-width=\"1.2\"/>\n<text x=\""
+      << num(end.x + 2 * d.x) << "\" y=\"" << num(end.y - 3 * d.y + 4)
+      << "\" font-size=\"10\" fill=\"#333\">+" << label << "</text>\n";
+  }
+}
+
+// One view: its frame and title, the Sun behind, the faces, the Sun in front, the
+// trackers and the body axes.
+void draw_panel(std::ostream& o, const Scene& sc, const View& view, std::size_t v) {
+  const double ox = 10 + static_cast<double>(v % 2) * (kPanelWidth + 10),
+               oy = kTop + static_cast<double>(v / 2) * (kPanelHeight + 10);
+  const Panel panel = fit_panel(sc, view, ox, oy);
+  o << "<rect x=\"" << num(ox) << "\" y=\"" << num(oy) << "\" width=\"" << num(kPanelWidth)
+    << "\" height=\"" << num(kPanelHeight) << "\" fill=\"#f7f9fc\" stroke=\"#ccd\"/>\n"
+    << "<text x=\"" << num(ox + 10) << "\" y=\"" << num(oy + 18) << "\" font-weight=\"bold\">"
+    << plot::xml_escape(view.name) << "</text>\n";
+  draw_suns(o, sc, panel, true);
+  draw_faces(o, sc, panel);
+  draw_suns(o, sc, panel, false);
+  draw_trackers(o, sc, panel, v);
+  draw_body_axes(o, panel);
+}
+
+// The heads' margins from the structure, under the panels.
+void draw_margins(std::ostream& o, const Problem& problem) {
+  const double y = kTop + 2 * kPanelHeight + 36;
+  for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
+    const TrackerEntry& e = problem.trackers[t];
+    const auto margin = e.structure_margin_rad(e.tracker.boresight_B);
+    if (!margin) continue;
+    o << "<text x=\"20\" y=\"" << num(y + 16 * static_cast<double>(t)) << "\" fill=\""
+      << kTrackerColours[t % 8] << "\">"
+      << plot::xml_escape(e.tracker.name + ": " +
+                          (*margin >= 0 ? fmt("clears the structure by %.1f deg", *margin / kDeg)
+                                        : fmt("OBSTRUCTED (%.1f deg)", *margin / kDeg)) +
+                          fmt(", %.0f deg cone", e.clearance_rad / kDeg))
+      << "</text>\n";
+  }
+}
+
 }  // namespace
 
 std::string spacecraft_svg(const Problem& problem) {
   if (!problem.spacecraft) throw InputError("spacecraft.mesh", "the problem has no mesh to draw");
   const Structure& s = *problem.spacecraft->structure;
   const auto box = s.bounds_m();
-  const Vec3 centre = 0.5 * (box[0] + box[1]);
   const double size = norm(box[1] - box[0]);
-  const double cone_length = 0.3 * size;
-  const double sun_radius = 0.62 * size;
-
-  // The Sun in body axes along replication 0, sunlit steps, about 150 of them.
-  std::vector<Vec3> suns;
-  {
-    FlightSetup f = problem.flight;
-    f.moon.enabled = false;
-    Flight flight(f, 0);
-    const std::size_t K = f.steps(), every = std::max<std::size_t>(1, K / 150);
-    FlightStep st;
-    for (std::size_t k = 0; k < K; ++k) {
-      flight.next(st);
-      if (k % every == 0 && !st.eclipse) suns.push_back(st.sun_B);
-    }
-  }
-
+  const Scene scene{problem,    s,           0.5 * (box[0] + box[1]),
+                    0.3 * size, 0.62 * size, sunlit_sun_directions(problem)};
   const std::vector<View> views = {
       view_from("from +X_B (the flight direction)", {1, 0, 0}, {0, 0, -1}),
       view_from("from -Y_B", {0, -1, 0}, {0, 0, -1}),
       view_from("from the zenith (-Z_B), +X_B up", {0, 0, -1}, {1, 0, 0}),
       view_from("from +X_B, -Y_B and the zenith", {1, -1, -1}, {0, 0, -1}),
   };
-  const double panel_w = 460, panel_h = 380, top = 66;
-  const double W = 2 * panel_w + 30,
-               H = top + 2 * panel_h + 40 + 16 * static_cast<double>(problem.trackers.size());
+  const double W = 2 * kPanelWidth + 30,
+               H = kTop + 2 * kPanelHeight + 40 + 16 * static_cast<double>(problem.trackers.size());
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(W) << "\" height=\"" << num(H)
     << "\" viewBox=\"0 0 " << num(W) << " " << num(H)
@@ -132,132 +307,8 @@ std::string spacecraft_svg(const Problem& problem) {
     << "</text>\n<text x=\"20\" y=\"55\" fill=\"#555\">"
     << "arrows: boresights; yellow dots: the Sun's directions over the first replication's "
        "sunlit steps (paler behind the spacecraft).</text>\n";
-
-  for (std::size_t v = 0; v < views.size(); ++v) {
-    const View& view = views[v];
-    const double ox = 10 + static_cast<double>(v % 2) * (panel_w + 10),
-                 oy = top + static_cast<double>(v / 2) * (panel_h + 10);
-    // Fit everything drawn into the panel, the same scale on both axes.
-    std::vector<P2> all;
-    for (const auto& t : s.triangles())
-      for (const Vec3& q : t) all.push_back(view.project(q));
-    for (const Vec3& sun : suns) all.push_back(view.project(centre + sun_radius * sun));
-    for (const TrackerEntry& e : problem.trackers)
-      if (e.position_m)
-        for (const Vec3& q : cone_rim(*e.position_m, e.tracker.boresight_B,
-                                      std::max(e.clearance_rad, 0.5 * e.fov_rad), cone_length))
-          all.push_back(view.project(q));
-    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-    for (const P2& q : all)
-      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x), y0 = std::min(y0, q.y),
-      y1 = std::max(y1, q.y);
-    const double inner_w = panel_w - 40, inner_h = panel_h - 60;
-    const double scale =
-        std::min(inner_w / std::max(x1 - x0, 1e-9), inner_h / std::max(y1 - y0, 1e-9));
-    const double cx = ox + panel_w / 2 - scale * 0.5 * (x0 + x1);
-    const double cy = oy + 30 + inner_h / 2 + scale * 0.5 * (y0 + y1);
-    auto screen = [&](Vec3 q) {
-      const P2 p = view.project(q);
-      return P2{cx + scale * p.x, cy - scale * p.y};
-    };
-    auto points = [&](const std::vector<P2>& ring) {
-      std::string out;
-      for (const P2& q : ring) out += num(q.x) + "," + num(q.y) + " ";
-      return out;
-    };
-    o << "<rect x=\"" << num(ox) << "\" y=\"" << num(oy) << "\" width=\"" << num(panel_w)
-      << "\" height=\"" << num(panel_h) << "\" fill=\"#f7f9fc\" stroke=\"#ccd\"/>\n"
-      << "<text x=\"" << num(ox + 10) << "\" y=\"" << num(oy + 18) << "\" font-weight=\"bold\">"
-      << plot::xml_escape(view.name) << "</text>\n";
-    const double centre_depth = view.depth(centre);
-    auto draw_suns = [&](bool behind) {
-      for (const Vec3& sun : suns) {
-        const Vec3 q = centre + sun_radius * sun;
-        if ((view.depth(q) < centre_depth) != behind) continue;
-        const P2 p = screen(q);
-        o << "<circle cx=\"" << num(p.x) << "\" cy=\"" << num(p.y)
-          << "\" r=\"3\" fill=\"#f2b705\" fill-opacity=\"" << (behind ? "0.35" : "0.8") << "\"/>\n";
-      }
-    };
-    draw_suns(true);
-    // Hidden faces removed by painting from the farthest triangle to the nearest, each
-    // shaded by how squarely it faces the viewer.
-    std::vector<std::size_t> order(s.triangle_count());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::vector<double> depth(order.size());
-    for (std::size_t i = 0; i < order.size(); ++i) {
-      const auto& t = s.triangles()[i];
-      depth[i] = (view.depth(t[0]) + view.depth(t[1]) + view.depth(t[2])) / 3;
-    }
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return depth[a] < depth[b]; });
-    for (std::size_t i : order) {
-      const auto& t = s.triangles()[i];
-      const Vec3 n = normalized(cross(t[1] - t[0], t[2] - t[0]));
-      const double light = 0.45 + 0.55 * std::abs(dot(n, normalized(view.toward + 0.3 * view.up)));
-      const int g = static_cast<int>(std::lround(90 + 140 * light));
-      char colour[16];
-      std::snprintf(colour, sizeof colour, "#%02x%02x%02x", g * 9 / 10, g * 95 / 100, g);
-      o << "<polygon class=\"face\" points=\"" << points({screen(t[0]), screen(t[1]), screen(t[2])})
-        << "\" fill=\"" << colour << "\" stroke=\"" << colour << "\" stroke-width=\"0.6\"/>\n";
-    }
-    draw_suns(false);
-    for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
-      const TrackerEntry& e = problem.trackers[t];
-      if (!e.position_m) continue;
-      const char* colour = kTrackerColours[t % 8];
-      const Vec3 p = *e.position_m, b = e.tracker.boresight_B;
-      std::vector<P2> fov = {screen(p)}, clear = {screen(p)};
-      for (const Vec3& q : cone_rim(p, b, 0.5 * e.fov_rad, cone_length)) fov.push_back(screen(q));
-      for (const Vec3& q : cone_rim(p, b, e.clearance_rad, cone_length)) clear.push_back(screen(q));
-      o << "<polygon class=\"clearance\" points=\"" << points(hull(clear))
-        << "\" fill=\"none\" stroke=\"" << colour
-        << "\" stroke-width=\"1.2\" stroke-dasharray=\"5 3\"/>\n"
-        << "<polygon class=\"fov\" points=\"" << points(hull(fov)) << "\" fill=\"" << colour
-        << "\" fill-opacity=\"0.3\" stroke=\"" << colour << "\" stroke-width=\"1\"/>\n";
-      const P2 a = screen(p), tip = screen(p + 1.25 * cone_length * b);
-      o << "<line class=\"boresight\" data-view=\"" << v << "\" x1=\"" << num(a.x) << "\" y1=\""
-        << num(a.y) << "\" x2=\"" << num(tip.x) << "\" y2=\"" << num(tip.y) << "\" stroke=\""
-        << colour << "\" stroke-width=\"2\"/>\n"
-        << "<circle cx=\"" << num(tip.x) << "\" cy=\"" << num(tip.y) << "\" r=\"3\" fill=\""
-        << colour << "\"/>\n<circle cx=\"" << num(a.x) << "\" cy=\"" << num(a.y)
-        << "\" r=\"3\" fill=\"#ffffff\" stroke=\"" << colour << "\" stroke-width=\"1.5\"/>\n"
-        << "<text x=\"" << num(tip.x + 5) << "\" y=\"" << num(tip.y - 4) << "\" fill=\"" << colour
-        << "\" font-weight=\"bold\">" << plot::xml_escape(e.tracker.name) << "</text>\n";
-    }
-    // The body axes, from the panel's corner.
-    const P2 base{ox + 34, oy + panel_h - 30};
-    const std::array<std::pair<Vec3, const char*>, 3> axes = {
-        {{{1, 0, 0}, "X"}, {{0, 1, 0}, "Y"}, {{0, 0, 1}, "Z"}}};
-    for (const auto& [axis, label] : axes) {
-      const P2 d = view.project(axis);
-      if (std::hypot(d.x, d.y) < 0.2) {  // along the line of sight
-        o << "<text x=\"" << num(base.x + 3) << "\" y=\"" << num(base.y + 14)
-          << "\" font-size=\"10\" fill=\"#333\">" << label
-          << (view.depth(axis) > 0 ? " towards you" : " away") << "</text>\n";
-        continue;
-      }
-      const P2 end{base.x + 22 * d.x, base.y - 22 * d.y};
-      o << "<line x1=\"" << num(base.x) << "\" y1=\"" << num(base.y) << "\" x2=\"" << num(end.x)
-        << "\" y2=\"" << num(end.y) << "\" stroke=\"#333\" stroke-width=\"1.2\"/>\n<text x=\""
-        << num(end.x + 2 * d.x) << "\" y=\"" << num(end.y - 3 * d.y + 4)
-        << "\" font-size=\"10\" fill=\"#333\">+" << label << "</text>\n";
-    }
-  }
-  // The heads' margins, under the panels.
-  const double y = top + 2 * panel_h + 36;
-  for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
-    const TrackerEntry& e = problem.trackers[t];
-    const auto margin = e.structure_margin_rad(e.tracker.boresight_B);
-    if (!margin) continue;
-    o << "<text x=\"20\" y=\"" << num(y + 16 * static_cast<double>(t)) << "\" fill=\""
-      << kTrackerColours[t % 8] << "\">"
-      << plot::xml_escape(e.tracker.name + ": " +
-                          (*margin >= 0 ? fmt("clears the structure by %.1f deg", *margin / kDeg)
-                                        : fmt("OBSTRUCTED (%.1f deg)", *margin / kDeg)) +
-                          fmt(", %.0f deg cone", e.clearance_rad / kDeg))
-      << "</text>\n";
-  }
+  for (std::size_t v = 0; v < views.size(); ++v) draw_panel(o, scene, views[v], v);
+  draw_margins(o, problem);
   o << "</svg>\n";
   return o.str();
 }
