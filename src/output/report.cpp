@@ -427,68 +427,72 @@ std::string accuracy_text(const Problem& p, const Evaluation::Accuracy& a) {
 
 }  // namespace
 
-json evaluation_json(const Problem& p, const Evaluation& ev) {
-  const bool moon = p.flight.moon.enabled;
-  json j;
-  j["name"] = p.name;
-  j["steps"] = ev.steps;
-  j["replications"] = ev.replications;
-  j["step_s"] = ev.step_s;
-  j["trackers"] = json::array();
-  for (std::size_t t = 0; t < ev.trackers.size(); ++t) {
-    const auto& e = ev.trackers[t];
-    const Tracker& tr = p.trackers[t].tracker;
-    json jt = {
-        {"name", tr.name},
-        {"sun_exclusion_deg", tr.sun_exclusion_rad / kDeg},
-        {"earth_exclusion_deg", tr.earth_exclusion_rad / kDeg},
-        {"t_rel", e.t_rel.mean},
-        {"t_rel_se", number_or_null(e.t_rel.se)},
-        {"sun_blinded", e.sun_blinded.mean},
-        {"sun_blinded_se", number_or_null(e.sun_blinded.se)},
-        {"earth_blocked", e.earth_blocked.mean},
-        {"earth_blocked_se", number_or_null(e.earth_blocked.se)},
-    };
-    format::put_direction(jt, tr.boresight_B, "boresight_body");
-    // Both at once: what sky, Sun and Earth leave over (the Moon would blur it).
-    if (!moon) jt["sun_and_earth"] = e.sun_blinded.mean + e.earth_blocked.mean - (1 - e.t_rel.mean);
-    if (tr.earth_dark_exclusion_rad)
-      jt["earth_dark_exclusion_deg"] = *tr.earth_dark_exclusion_rad / kDeg;
-    if (tr.moon_exclusion_rad) {
-      jt["moon_exclusion_deg"] = *tr.moon_exclusion_rad / kDeg;
-      jt["moon_min_illumination"] = tr.moon_min_illumination;
-    }
-    if (moon) {
-      jt["moon_blinded"] = e.moon_blinded.mean;
-      jt["moon_blinded_se"] = number_or_null(e.moon_blinded.se);
-    }
-    if (tr.max_rate_rad_s) {  // docs/model.md 14: steps over the limit, whatever the sky
-      jt["max_rate_deg_s"] = *tr.max_rate_rad_s / kDeg;
-      jt["rate_limited"] = e.rate_limited.mean;
-      jt["rate_limited_se"] = number_or_null(e.rate_limited.se);
-    }
-    if (tr.reacquisition_s > 0) jt["reacquisition_s"] = tr.reacquisition_s;
-    if (const auto margin = p.trackers[t].structure_margin_rad(tr.boresight_B))
-      jt["structure_clearance_deg"] = *margin / kDeg;
-    const ModeCounts& b = e.by_mode;
-    std::uint64_t total = 0;
-    for (auto s : b.steps) total += s;
-    if (total) {
-      json by_mode = json::object();
-      for (AttitudeMode m : kModes) {
-        const auto i = static_cast<std::size_t>(m);
-        if (!b.steps[i]) continue;
-        json cell = {{"time_fraction", ratio(b.steps[i], total)},
-                     {"t_rel", ratio(b.sky[i], b.steps[i])},
-                     {"sun_blinded", ratio(b.sun[i], b.steps[i])},
-                     {"earth_blocked", ratio(b.earth[i], b.steps[i])}};
-        if (moon) cell["moon_blinded"] = ratio(b.moon[i], b.steps[i]);
-        by_mode[std::string(mode_name(m))] = cell;
-      }
-      jt["by_mode"] = by_mode;
-    }
-    j["trackers"].push_back(jt);
+namespace {
+
+// Why a tracker is blind in each attitude mode it flew (fractions of the mode's time);
+// empty when it flew none (the objective-only counts).
+json mode_breakdown_json(const ModeCounts& b, bool moon) {
+  std::uint64_t total = 0;
+  for (auto s : b.steps) total += s;
+  json by_mode = json::object();
+  if (!total) return by_mode;
+  for (AttitudeMode m : kModes) {
+    const auto i = static_cast<std::size_t>(m);
+    if (!b.steps[i]) continue;
+    json cell = {{"time_fraction", ratio(b.steps[i], total)},
+                 {"t_rel", ratio(b.sky[i], b.steps[i])},
+                 {"sun_blinded", ratio(b.sun[i], b.steps[i])},
+                 {"earth_blocked", ratio(b.earth[i], b.steps[i])}};
+    if (moon) cell["moon_blinded"] = ratio(b.moon[i], b.steps[i]);
+    by_mode[std::string(mode_name(m))] = cell;
   }
+  return by_mode;
+}
+
+// One tracker of evaluate --json: its settings, its measures, why it is blind by mode.
+json tracker_evaluation_json(const Problem& p, const Evaluation& ev, std::size_t t) {
+  const bool moon = p.flight.moon.enabled;
+  const auto& e = ev.trackers[t];
+  const Tracker& tr = p.trackers[t].tracker;
+  json jt = {
+      {"name", tr.name},
+      {"sun_exclusion_deg", tr.sun_exclusion_rad / kDeg},
+      {"earth_exclusion_deg", tr.earth_exclusion_rad / kDeg},
+      {"t_rel", e.t_rel.mean},
+      {"t_rel_se", number_or_null(e.t_rel.se)},
+      {"sun_blinded", e.sun_blinded.mean},
+      {"sun_blinded_se", number_or_null(e.sun_blinded.se)},
+      {"earth_blocked", e.earth_blocked.mean},
+      {"earth_blocked_se", number_or_null(e.earth_blocked.se)},
+  };
+  format::put_direction(jt, tr.boresight_B, "boresight_body");
+  // Both at once: what sky, Sun and Earth leave over (the Moon would blur it).
+  if (!moon) jt["sun_and_earth"] = e.sun_blinded.mean + e.earth_blocked.mean - (1 - e.t_rel.mean);
+  if (tr.earth_dark_exclusion_rad)
+    jt["earth_dark_exclusion_deg"] = *tr.earth_dark_exclusion_rad / kDeg;
+  if (tr.moon_exclusion_rad) {
+    jt["moon_exclusion_deg"] = *tr.moon_exclusion_rad / kDeg;
+    jt["moon_min_illumination"] = tr.moon_min_illumination;
+  }
+  if (moon) {
+    jt["moon_blinded"] = e.moon_blinded.mean;
+    jt["moon_blinded_se"] = number_or_null(e.moon_blinded.se);
+  }
+  if (tr.max_rate_rad_s) {  // docs/model.md 14: steps over the limit, whatever the sky
+    jt["max_rate_deg_s"] = *tr.max_rate_rad_s / kDeg;
+    jt["rate_limited"] = e.rate_limited.mean;
+    jt["rate_limited_se"] = number_or_null(e.rate_limited.se);
+  }
+  if (tr.reacquisition_s > 0) jt["reacquisition_s"] = tr.reacquisition_s;
+  if (const auto margin = p.trackers[t].structure_margin_rad(tr.boresight_B))
+    jt["structure_clearance_deg"] = *margin / kDeg;
+  if (json by_mode = mode_breakdown_json(e.by_mode, moon); !by_mode.empty())
+    jt["by_mode"] = by_mode;
+  return jt;
+}
+
+// The joint measures: A_m and its standard error for every m, and the outages.
+json joint_json(const Evaluation& ev) {
   json at_least = json::array(), at_least_se = json::array(), outages = json::array();
   for (const Estimate& a : ev.at_least) {
     at_least.push_back(a.mean);
@@ -497,7 +501,21 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
   for (const auto& o : ev.outages)
     outages.push_back(
         {{"m", o.m}, {"count", o.count}, {"longest_s", o.longest_s}, {"mean_s", o.mean_s}});
-  j["joint"] = {{"at_least", at_least}, {"at_least_se", at_least_se}, {"outages", outages}};
+  return {{"at_least", at_least}, {"at_least_se", at_least_se}, {"outages", outages}};
+}
+
+}  // namespace
+
+json evaluation_json(const Problem& p, const Evaluation& ev) {
+  json j;
+  j["name"] = p.name;
+  j["steps"] = ev.steps;
+  j["replications"] = ev.replications;
+  j["step_s"] = ev.step_s;
+  j["trackers"] = json::array();
+  for (std::size_t t = 0; t < ev.trackers.size(); ++t)
+    j["trackers"].push_back(tracker_evaluation_json(p, ev, t));
+  j["joint"] = joint_json(ev);
   if (ev.accuracy) j["accuracy"] = accuracy_json(p, *ev.accuracy);
   if (!ev.devices.empty()) j["devices"] = devices_evaluation_json(p, ev);
   j["objective"] = ev.objective;
@@ -547,18 +565,25 @@ std::string requirements_text(const Problem& p, const Evaluation& ev) {
   return o.str();
 }
 
-std::string evaluation_text(const Problem& p, const Evaluation& ev) {
+namespace {
+
+// "0.9764 +- 0.0012": a mean and its standard error.
+std::string pm(const Estimate& e) {
+  return fixed(e.mean, 4) + " +- " + fixed(e.se, 4);
+}
+
+// The heading and a line a tracker: where it points, T_rel, why it is blind.
+std::string tracker_table_text(const Problem& p, const Evaluation& ev) {
   std::ostringstream o;
+  const bool moon = p.flight.moon.enabled;
+  char line[256];
   o << (p.name.empty() ? "(unnamed problem)" : p.name) << "\n"
     << ev.steps << " steps of " << ev.step_s << " s x " << ev.replications
     << (ev.replications == 1 ? " replication" : " replications")
     << " (means over replications +- standard error)\n\n";
-  const bool moon = p.flight.moon.enabled;
-  char line[256];
   std::snprintf(line, sizeof line, "%-10s %8s %8s  %-17s %-17s %-17s%s\n", "tracker", "az_deg",
                 "el_deg", "T_rel", "Sun-blinded", "Earth-blocked", moon ? " Moon-blinded" : "");
   o << line;
-  auto pm = [](const Estimate& e) { return fixed(e.mean, 4) + " +- " + fixed(e.se, 4); };
   for (std::size_t t = 0; t < ev.trackers.size(); ++t) {
     const Tracker& tr = p.trackers[t].tracker;
     double az, el;
@@ -570,6 +595,13 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
                   moon ? (std::string(" ") + pm(e.moon_blinded)).c_str() : "");
     o << line;
   }
+  return o.str();
+}
+
+// What shapes the counts: the exclusions modelled, the structure, the slews, the delivery
+// rules.
+std::string flight_notes_text(const Problem& p, const Evaluation& ev) {
+  std::ostringstream o;
   o << "exclusions modelled: " << exclusions_text(p) << "\n";
   for (std::size_t t = 0; t < ev.trackers.size(); ++t)  // the structure (docs/model.md 16)
     if (const auto margin = p.trackers[t].structure_margin_rad(p.trackers[t].tracker.boresight_B))
@@ -598,6 +630,14 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
     }
     o << "; T_rel counts the delivering steps\n";
   }
+  return o.str();
+}
+
+// Why each tracker is blind in each attitude mode, and the time in each mode.
+std::string mode_breakdown_text(const Problem& p, const Evaluation& ev) {
+  std::ostringstream o;
+  const bool moon = p.flight.moon.enabled;
+  char line[256];
   o << "\nwhy blind, by attitude mode (fraction of the mode's time: sky / Sun / Earth"
     << (moon ? " / Moon" : "") << ")\n";
   std::snprintf(line, sizeof line, "%-10s", "tracker");
@@ -636,6 +676,13 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
         << " %";
     o << "\n";
   }
+  return o.str();
+}
+
+// A_m and the outages for every m.
+std::string joint_text(const Evaluation& ev) {
+  std::ostringstream o;
+  char line[256];
   o << "\njoint (n = " << ev.trackers.size() << ")\n";
   for (std::size_t i = 0; i < ev.at_least.size(); ++i) {
     const auto& out = ev.outages[i];
@@ -645,9 +692,11 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
                   out.longest_s, out.mean_s);
     o << line;
   }
-  if (ev.accuracy) o << "\n" << accuracy_text(p, *ev.accuracy);
-  if (!ev.devices.empty()) o << "\ndevices\n" << devices_evaluation_text(p, ev);
-  if (!p.requirements.empty()) o << "\n" << requirements_text(p, ev);
+  return o.str();
+}
+
+std::string objective_text(const Problem& p, const Evaluation& ev) {
+  std::ostringstream o;
   // Each term with its sign, weight and value: "= 1 x at_least_2 (0.9764) - 50 x ...".
   o << "\nobjective " << fixed(ev.objective, 6) << " =";
   char weight[32];
@@ -664,6 +713,19 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
     o << ")";
   }
   o << "\n";
+  return o.str();
+}
+
+}  // namespace
+
+std::string evaluation_text(const Problem& p, const Evaluation& ev) {
+  std::ostringstream o;
+  o << tracker_table_text(p, ev) << flight_notes_text(p, ev) << mode_breakdown_text(p, ev)
+    << joint_text(ev);
+  if (ev.accuracy) o << "\n" << accuracy_text(p, *ev.accuracy);
+  if (!ev.devices.empty()) o << "\ndevices\n" << devices_evaluation_text(p, ev);
+  if (!p.requirements.empty()) o << "\n" << requirements_text(p, ev);
+  o << objective_text(p, ev);
   return o.str();
 }
 

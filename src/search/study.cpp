@@ -122,6 +122,69 @@ std::vector<double> PlacementBlackBox::random_point(std::uint64_t seed, std::uin
   return p_.sample(seed, k);
 }
 
+namespace {
+
+// The search itself, its errors named by the key that caused them.
+SearchResult run_search(const PlacementProblem& placement, const Problem& problem,
+                        const ExecutionContext& run, const ProgressFunction& progress,
+                        EvaluationJournal* journal) {
+  PlacementBlackBox box(placement, journal);
+  SearchResult result;
+  try {
+    result = maximise(box, problem.optimizer, run.stop, progress);
+  } catch (const std::invalid_argument& e) {
+    throw InputError("optimizer.algorithm", e.what());
+  } catch (const InputError&) {
+    throw;  // it names its own key (--resume, ...): not the constraints'
+  } catch (const std::runtime_error& e) {
+    if (!box.constraint_count()) throw;
+    throw InputError("constraints", e.what());
+  }
+  if (!result.found_feasible)
+    throw std::runtime_error("the search ended before it evaluated any feasible placement");
+  return result;
+}
+
+// What the study's result says the user should know: a validation far from the in-sample
+// objective (the search fitted its streams' noise), requirements missed, terms the problem
+// cannot ask for, an interrupted search.
+void add_study_warnings(const Problem& problem, StudyResult& out) {
+  const double se =
+      std::hypot(std::isfinite(out.best.objective_se) ? out.best.objective_se : 0.0,
+                 std::isfinite(out.validation.objective_se) ? out.validation.objective_se : 0.0);
+  const double gap = out.best.objective - out.validation.objective;
+  if (se > 0 && std::abs(gap) > 3 * se) {
+    out.warnings.push_back(
+        "the validation objective differs from the in-sample one by " + std::to_string(gap) + " (" +
+        std::to_string(gap / se) +
+        " standard errors): the search has fitted the noise of its random streams; raise "
+        "simulation.replications");
+  } else if (se == 0 && gap != 0) {
+    out.warnings.push_back("the validation objective differs from the in-sample one by " +
+                           std::to_string(gap) + " with a zero standard error");
+  }
+  // Requirements: the search may have found none that meets them all, and one met on the
+  // search's random streams may be missed on fresh ones (it sits on the bound).
+  for (const Requirement& q : problem.requirements) {
+    if (q.shortfall(out.best) > 0)
+      out.warnings.push_back(
+          "no evaluated placement meets every requirement; this one is the "
+          "closest: " +
+          q.describe(out.best));
+    else if (q.shortfall(out.validation) > 0)
+      out.warnings.push_back("met on the search's random streams but missed on fresh ones: " +
+                             q.describe(out.validation) +
+                             "; the placement sits on the bound: raise simulation.replications "
+                             "or ask for a margin");
+  }
+  for (std::string& w : evaluation_warnings(problem, out.best))
+    out.warnings.push_back(std::move(w));
+  if (out.search.interrupted)
+    out.warnings.push_back("interrupted: the best placement found so far");
+}
+
+}  // namespace
+
 StudyResult optimise_placement(const Problem& problem, const ExecutionContext& run,
                                const ProgressFunction& progress, EvaluationJournal* journal) {
   const auto start = std::chrono::steady_clock::now();
@@ -155,21 +218,8 @@ StudyResult optimise_placement(const Problem& problem, const ExecutionContext& r
     }
     ~Release() { (*this)({}); }
   } release{placement, team};
-  PlacementBlackBox box(placement, journal);
   StudyResult out;
-  try {
-    out.search = maximise(box, problem.optimizer, run.stop, progress);
-  } catch (const std::invalid_argument& e) {
-    throw InputError("optimizer.algorithm", e.what());
-  } catch (const InputError&) {
-    throw;  // it names its own key (--resume, ...): not the constraints'
-  } catch (const std::runtime_error& e) {
-    if (!box.constraint_count()) throw;
-    throw InputError("constraints", e.what());
-  }
-  if (!out.search.found_feasible)
-    throw std::runtime_error("the search ended before it evaluated any feasible placement");
-
+  out.search = run_search(placement, problem, run, progress, journal);
   const std::vector<double>& x = out.search.best_x;
   out.best_problem = problem;
   const std::vector<Tracker> trackers = placement.trackers_at(x);
@@ -187,38 +237,7 @@ StudyResult optimise_placement(const Problem& problem, const ExecutionContext& r
   out.validation_seed = validation_seed;
   release(x);
   out.validation = evaluate_placement(fresh, trackers, problem.objective, alone, devices);
-  const double se =
-      std::hypot(std::isfinite(out.best.objective_se) ? out.best.objective_se : 0.0,
-                 std::isfinite(out.validation.objective_se) ? out.validation.objective_se : 0.0);
-  const double gap = out.best.objective - out.validation.objective;
-  if (se > 0 && std::abs(gap) > 3 * se) {
-    out.warnings.push_back(
-        "the validation objective differs from the in-sample one by " + std::to_string(gap) + " (" +
-        std::to_string(gap / se) +
-        " standard errors): the search has fitted the noise of its random streams; raise "
-        "simulation.replications");
-  } else if (se == 0 && gap != 0) {
-    out.warnings.push_back("the validation objective differs from the in-sample one by " +
-                           std::to_string(gap) + " with a zero standard error");
-  }
-  // Requirements: the search may have found none that meets them all, and one met on the
-  // search's random streams may be missed on fresh ones (it sits on the bound).
-  for (const Requirement& q : problem.requirements) {
-    if (q.shortfall(out.best) > 0)
-      out.warnings.push_back(
-          "no evaluated placement meets every requirement; this one is the "
-          "closest: " +
-          q.describe(out.best));
-    else if (q.shortfall(out.validation) > 0)
-      out.warnings.push_back("met on the search's random streams but missed on fresh ones: " +
-                             q.describe(out.validation) +
-                             "; the placement sits on the bound: raise simulation.replications "
-                             "or ask for a margin");
-  }
-  for (std::string& w : evaluation_warnings(problem, out.best))
-    out.warnings.push_back(std::move(w));
-  if (out.search.interrupted)
-    out.warnings.push_back("interrupted: the best placement found so far");
+  add_study_warnings(problem, out);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
