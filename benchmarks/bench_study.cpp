@@ -46,7 +46,7 @@ BENCHMARK(BM_DefaultPlacementEvaluation)
 // The whole default optimisation (2000 evaluations), histories and validation included.
 void BM_DefaultOptimize(benchmark::State& state) {
   const Problem problem = default_problem();
-  for (auto _ : state) benchmark::DoNotOptimize(optimise_placement(problem, 0).best.objective);
+  for (auto _ : state) benchmark::DoNotOptimize(optimize_placement(problem, 0).best.objective);
 }
 BENCHMARK(BM_DefaultOptimize)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 

@@ -256,7 +256,7 @@ json run_sweep_case(const SweepSpec& s, const SweepCase& c, int threads) {
                           fs::path(s.problem_path).parent_path().string(), s.limits);
     record["problem_sha256"] = sha256_hex(resolved_json(l.problem).dump());
     if (s.optimize) {
-      const StudyResult study = optimise_placement(l.problem, threads);
+      const StudyResult study = optimize_placement(l.problem, threads);
       json result = optimize_result_json(l, study);
       record["measures"] = case_measures(result, true);
       record["placement"] = placement_of(result);

@@ -365,7 +365,7 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
           .with_cache_bytes(static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0))
           .with_team(team.get());
   if (team && !team->root()) {  // take part in rank 0's evaluations; it alone writes
-    optimise_placement(l.problem, run);
+    optimize_placement(l.problem, run);
     return 0;
   }
 
@@ -394,7 +394,7 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(l.problem));
   if (!opt.resume_path.empty())
     journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(l.problem));
-  const StudyResult study = optimise_placement(l.problem, run.with_stop(&g_interrupted), progress,
+  const StudyResult study = optimize_placement(l.problem, run.with_stop(&g_interrupted), progress,
                                                journal ? &*journal : nullptr);
   if (show_progress) std::fprintf(stderr, "\n");
 

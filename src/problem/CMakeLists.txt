@@ -10,7 +10,7 @@ add_library(stplace_problem STATIC problem.cpp json_text.cpp section_orbit.cpp s
                                    section_goals.cpp section_optimizer.cpp json_reader.cpp readers.cpp
                                    devices.cpp overrides.cpp files.cpp ccsds.cpp)
 target_include_directories(stplace_problem PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(stplace_problem PUBLIC stplace_simulation stplace_region stplace_structure stplace_optimiser
+target_link_libraries(stplace_problem PUBLIC stplace_simulation stplace_region stplace_structure stplace_optimizer
                       nlohmann_json::nlohmann_json PRIVATE OpenSSL::Crypto stplace_warnings)
 
 # CGAL's arrangements (the Boolean set operations of clear_part) keep their faces in

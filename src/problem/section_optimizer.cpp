@@ -8,7 +8,7 @@
 
 #include "problem/sections.hpp"
 #include "stplace/core/error.hpp"
-#include "stplace/optimiser/optimiser.hpp"
+#include "stplace/optimizer/optimizer.hpp"
 #include "stplace/problem/json_reader.hpp"
 
 namespace stplace {

@@ -263,7 +263,7 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
   {
     py::gil_scoped_release release;
     const StudyResult study =
-        optimise_placement(l.loaded.problem,
+        optimize_placement(l.loaded.problem,
                            ExecutionContext(threads).with_stop(&stop).with_cache_bytes(
                                static_cast<std::size_t>(cache_mib * 1024.0 * 1024.0)),
                            on_evaluation);

@@ -170,7 +170,7 @@ LongSearch long_search(const Problem& problem, int evaluations, int threads,
     } else {
       p.optimizer.starts = 32;
     }
-    const StudyResult st = optimise_placement(p, ExecutionContext(threads).with_stop(stop));
+    const StudyResult st = optimize_placement(p, ExecutionContext(threads).with_stop(stop));
     if (st.best.objective > out.best) {
       out.best = st.best.objective;
       out.x = st.search.best_x;

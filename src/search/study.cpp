@@ -185,7 +185,7 @@ void add_study_warnings(const Problem& problem, StudyResult& out) {
 
 }  // namespace
 
-StudyResult optimise_placement(const Problem& problem, const ExecutionContext& run,
+StudyResult optimize_placement(const Problem& problem, const ExecutionContext& run,
                                const ProgressFunction& progress, EvaluationJournal* journal) {
   const auto start = std::chrono::steady_clock::now();
   ExecutionContext alone = run;  // a team of one is no team

@@ -7,15 +7,15 @@ those it lists:
     core        -
     model       core
     simulation  model, core
-    optimiser   core                 (NLopt; knows no orbits)
-    problem     simulation, model, optimiser, core
-    search      problem, simulation, model, optimiser, core
-    output      search, problem, simulation, model, optimiser, core
+    optimizer   core                 (NLopt; knows no orbits)
+    problem     simulation, model, optimizer, core
+    search      problem, simulation, model, optimizer, core
+    output      search, problem, simulation, model, optimizer, core
     app         output and below (the use cases: run, then hand to output to write)
     cli         everything
     python      everything (the Python module, a front end like cli)
 
-Also: CGAL only in src/problem/region.cpp and src/model/structure/structure.cpp, NLopt only in src/optimiser/,
+Also: CGAL only in src/problem/region.cpp and src/model/structure/structure.cpp, NLopt only in src/optimizer/,
 MPI (mpi.h) only in src/cli/mpi_sweep.cpp, pybind11 only in src/python/,
 Eigen and CGAL in no public header, and a layer's private headers (those under
 src/<layer>/, such as the kernels' src/model/kernels/) only inside that layer.
@@ -39,13 +39,13 @@ ALLOWED = {
     "core": set(),
     "model": {"core"},
     "simulation": {"model", "core"},
-    "optimiser": {"core"},
-    "problem": {"simulation", "model", "optimiser", "core"},
-    "search": {"problem", "simulation", "model", "optimiser", "core"},
-    "output": {"search", "problem", "simulation", "model", "optimiser", "core"},
-    "app": {"output", "search", "problem", "simulation", "model", "optimiser", "core"},
-    "cli": {"app", "output", "search", "problem", "simulation", "model", "optimiser", "core"},
-    "python": {"app", "output", "search", "problem", "simulation", "model", "optimiser", "core"},
+    "optimizer": {"core"},
+    "problem": {"simulation", "model", "optimizer", "core"},
+    "search": {"problem", "simulation", "model", "optimizer", "core"},
+    "output": {"search", "problem", "simulation", "model", "optimizer", "core"},
+    "app": {"output", "search", "problem", "simulation", "model", "optimizer", "core"},
+    "cli": {"app", "output", "search", "problem", "simulation", "model", "optimizer", "core"},
+    "python": {"app", "output", "search", "problem", "simulation", "model", "optimizer", "core"},
 }
 MODEL_DOMAINS = {
     "": set(),
@@ -116,8 +116,8 @@ def violations(root: pathlib.Path):
                 yield f"{rel}: includes mpi.h; MPI belongs in src/cli/mpi_sweep.cpp alone"
             if included.startswith("pybind11/") and not rel.startswith("src/python/"):
                 yield f"{rel}: includes {included}; pybind11 belongs in src/python/ alone"
-            if included.startswith("nlopt") and not rel.startswith("src/optimiser/"):
-                yield f"{rel}: includes {included}; NLopt belongs in src/optimiser/ alone"
+            if included.startswith("nlopt") and not rel.startswith("src/optimizer/"):
+                yield f"{rel}: includes {included}; NLopt belongs in src/optimizer/ alone"
             if rel.startswith("include/") and (included.startswith("Eigen/")
                                                or included.startswith("CGAL/")):
                 yield f"{rel}: a public header includes {included}"

@@ -254,7 +254,7 @@ TEST(Figures, TimelineHasOneRowPerTrackerPlusModeAndEclipse) {
 
 TEST(Figures, ReportIsWellFormedHtmlWithEverySection) {
   const Problem p = load_problem(small_problem());
-  const StudyResult st = optimise_placement(p, 2);
+  const StudyResult st = optimize_placement(p, 2);
   json result = study_json(st);
   const std::string html = study_report_html(result, 2);
   const Xml doc(html, true);

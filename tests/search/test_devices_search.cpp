@@ -173,7 +173,7 @@ TEST(DeviceSearch, DecisionVectorAndConstraintsByHand) {
 
 TEST(DeviceSearch, JointPlacementKeepsEveryConstraint) {
   const Problem problem = load_problem(with_devices());
-  const StudyResult r = optimise_placement(problem, 2);
+  const StudyResult r = optimize_placement(problem, 2);
   EXPECT_LE(max_violation(r.constraint_values_deg), 0.0);
   ASSERT_EQ(r.best.devices.size(), 3u);
   EXPECT_GE(r.best.devices[0].sun_free.mean, 0.9);  // the requirement, on the search's streams

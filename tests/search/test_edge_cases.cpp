@@ -155,7 +155,7 @@ TEST(EdgeCases, RegionTouchingTheSeamAndThePoles) {
   EXPECT_TRUE(p.trackers[0].region->contains(0, 90));
   EXPECT_TRUE(p.trackers[0].region->contains(-180, -90));
   EXPECT_TRUE(p.trackers[0].region->contains(179.999, 0));
-  const StudyResult st = optimise_placement(p, 2);
+  const StudyResult st = optimize_placement(p, 2);
   for (double c : st.constraint_values_deg) EXPECT_LE(c, 0.0);
 }
 

@@ -149,7 +149,7 @@ TEST(Study, OneTrackerMatchesAnExhaustiveOneDegreeGrid) {
     for (int el = 5; el <= 70; ++el)
       grid_best =
           std::max(grid_best, p.evaluate(std::vector<double>{double(az), double(el)}).objective);
-  const StudyResult st = optimise_placement(problem, 2);
+  const StudyResult st = optimize_placement(problem, 2);
   EXPECT_GE(st.best.trackers[0].t_rel.mean, grid_best - 0.002)
       << "grid " << grid_best << ", optimiser " << st.best.trackers[0].t_rel.mean;
   EXPECT_LE(st.constraint_values_deg[0], 0.0);
@@ -158,8 +158,8 @@ TEST(Study, OneTrackerMatchesAnExhaustiveOneDegreeGrid) {
 
 TEST(Study, ResultSatisfiesEveryConstraintAndIsReproducibleOnAnyThreadCount) {
   const Problem problem = load_problem(base_problem());
-  const StudyResult one = optimise_placement(problem, 1);
-  const StudyResult two = optimise_placement(problem, 2);
+  const StudyResult one = optimize_placement(problem, 1);
+  const StudyResult two = optimize_placement(problem, 2);
   for (double c : one.constraint_values_deg) EXPECT_LE(c, 0.0);
   EXPECT_EQ(one.search.best_x, two.search.best_x);
   EXPECT_EQ(one.best.objective, two.best.objective);
@@ -180,7 +180,7 @@ TEST(Study, IncompatibleConstraintsAreAnInputError) {
   doc["constraints"]["min_separation_deg"] = 179;  // impossible inside the -Y face
   doc["constraints"].erase("max_separation_deg");
   try {
-    optimise_placement(load_problem(doc), 1);
+    optimize_placement(load_problem(doc), 1);
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.key_path(), "constraints");
@@ -200,7 +200,7 @@ TEST(Placement, AJournalThatDivergesIsAResumeErrorNotAConstraintOne) {
   }
   EvaluationJournal journal = EvaluationJournal::resume(path, "diverging");
   try {
-    optimise_placement(problem, 1, {}, &journal);
+    optimize_placement(problem, 1, {}, &journal);
     FAIL() << "the diverging journal was accepted";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key_path(), "--resume") << e.what();
@@ -214,7 +214,7 @@ TEST(Placement, AJournalThatDivergesIsAResumeErrorNotAConstraintOne) {
 // streams agree). The journal of such a search holds the margins and replays them.
 TEST(Placement, ARequirementIsKeptByTheSearchAndReplayedFromTheJournal) {
   const Problem free_problem = load_problem(base_problem());
-  const StudyResult free_study = optimise_placement(free_problem, 2);
+  const StudyResult free_study = optimize_placement(free_problem, 2);
   ASSERT_GT(free_study.best.outages[0].longest_s, 0.0) << "the test needs an outage to remove";
 
   json doc = base_problem();
@@ -225,7 +225,7 @@ TEST(Placement, ARequirementIsKeptByTheSearchAndReplayedFromTheJournal) {
   StudyResult study;
   {
     EvaluationJournal journal = EvaluationJournal::create(path, "requirement");
-    study = optimise_placement(required, 2, {}, &journal);
+    study = optimize_placement(required, 2, {}, &journal);
   }
   EXPECT_TRUE(study.search.requirements_met);
   EXPECT_EQ(study.best.outages[0].longest_s, 0.0);
@@ -233,7 +233,7 @@ TEST(Placement, ARequirementIsKeptByTheSearchAndReplayedFromTheJournal) {
   EXPECT_NE(study.search.best_x, free_study.search.best_x);
   // Replayed entirely from the journal: the same search, evaluation for evaluation.
   EvaluationJournal journal = EvaluationJournal::resume(path, "requirement");
-  const StudyResult replayed = optimise_placement(required, 1, {}, &journal);
+  const StudyResult replayed = optimize_placement(required, 1, {}, &journal);
   EXPECT_EQ(journal.replayed(), static_cast<std::size_t>(study.search.evaluations));
   EXPECT_EQ(replayed.search.best_x, study.search.best_x);
   ASSERT_EQ(replayed.search.history.size(), study.search.history.size());

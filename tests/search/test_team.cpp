@@ -151,20 +151,20 @@ TEST(ReplicationTeam, BlocksCoverTheReplicationsInOrder) {
 
 TEST(ReplicationTeam, AStudyOverThreeRanksIsTheOneProcessStudy) {
   const Problem problem = load_problem(problem_document());
-  const StudyResult alone = optimise_placement(problem, 1);
+  const StudyResult alone = optimize_placement(problem, 1);
   const StudyResult shared = on_team<StudyResult>(3, [&](ReplicationTeam& team) {
-    return optimise_placement(problem, ExecutionContext(1).with_team(&team));
+    return optimize_placement(problem, ExecutionContext(1).with_team(&team));
   });
   expect_same_study(alone, shared);
 }
 
 TEST(ReplicationTeam, MoreRanksThanReplicationsAndStreamedHistoriesChangeNothing) {
   const Problem problem = load_problem(problem_document());
-  const StudyResult alone = optimise_placement(problem, 1);
+  const StudyResult alone = optimize_placement(problem, 1);
   // Seven ranks for five replications, and no cache: every rank flies its block again
   // at every evaluation.
   const StudyResult shared = on_team<StudyResult>(7, [&](ReplicationTeam& team) {
-    return optimise_placement(problem, ExecutionContext(1).with_cache_bytes(0).with_team(&team));
+    return optimize_placement(problem, ExecutionContext(1).with_cache_bytes(0).with_team(&team));
   });
   expect_same_study(alone, shared);
 }
@@ -191,7 +191,7 @@ TEST(ReplicationTeam, AFailingSearchReleasesTheOtherRanks) {
   // The test would hang, not fail, if the other ranks were left waiting in serve().
   EXPECT_THROW(on_team<StudyResult>(3,
                                     [&](ReplicationTeam& team) {
-                                      return optimise_placement(
+                                      return optimize_placement(
                                           problem, ExecutionContext(1).with_team(&team));
                                     }),
                InputError);

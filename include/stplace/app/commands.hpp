@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "stplace/optimiser/optimiser.hpp"
+#include "stplace/optimizer/optimizer.hpp"
 #include "stplace/output/report.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/search/study.hpp"

@@ -14,7 +14,7 @@
 #include "stplace/model/sensors/device.hpp"
 #include "stplace/model/sensors/tracker.hpp"
 #include "stplace/model/structure/structure.hpp"
-#include "stplace/optimiser/optimiser.hpp"
+#include "stplace/optimizer/optimizer.hpp"
 #include "stplace/problem/region.hpp"
 #include "stplace/simulation/objective.hpp"
 #include "stplace/simulation/simulation.hpp"

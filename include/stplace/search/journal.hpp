@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "stplace/optimiser/optimiser.hpp"
+#include "stplace/optimizer/optimizer.hpp"
 
 namespace stplace {
 

@@ -1,12 +1,12 @@
 #pragma once
 // A placement study: the placement problem (placement.hpp) searched by the
-// optimiser (optimiser.hpp), then the best placement re-estimated on fresh
+// optimiser (optimizer.hpp), then the best placement re-estimated on fresh
 // random streams the search never saw (the in-sample optimum is biased upwards).
 #include <atomic>
 #include <string>
 #include <vector>
 
-#include "stplace/optimiser/optimiser.hpp"
+#include "stplace/optimizer/optimizer.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/search/journal.hpp"
 #include "stplace/search/placement.hpp"
@@ -58,7 +58,7 @@ class PlacementBlackBox final : public BlackBox {
 /// of the search and of the validation are spread over the processes (PlacementProblem):
 /// process 0 searches and returns the one-process result bit for bit, the others return a
 /// default StudyResult. Only process 0's stop request, `progress` and `journal` are used.
-StudyResult optimise_placement(const Problem& problem, const ExecutionContext& run,
+StudyResult optimize_placement(const Problem& problem, const ExecutionContext& run,
                                const ProgressFunction& progress = {},
                                EvaluationJournal* journal = nullptr);
 

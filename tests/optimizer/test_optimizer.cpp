@@ -1,4 +1,4 @@
-#include "stplace/optimiser/optimiser.hpp"
+#include "stplace/optimizer/optimizer.hpp"
 
 #include <gtest/gtest.h>
 
@@ -51,7 +51,7 @@ class BatchingDiscProblem : public DiscProblem {
 
 }  // namespace
 
-TEST(Optimiser, RandomSamplesGoToTheBoxInBatchesWithTheSameResult) {
+TEST(Optimizer, RandomSamplesGoToTheBoxInBatchesWithTheSameResult) {
   DiscProblem one_by_one;
   BatchingDiscProblem together;
   SearchSettings s;
@@ -68,7 +68,7 @@ TEST(Optimiser, RandomSamplesGoToTheBoxInBatchesWithTheSameResult) {
   EXPECT_EQ(a.best_x, b.best_x);
 }
 
-TEST(Optimiser, CobylaFindsTheConstrainedOptimum) {
+TEST(Optimizer, CobylaFindsTheConstrainedOptimum) {
   DiscProblem p;
   SearchSettings s;
   s.max_evals = 600;
@@ -88,7 +88,7 @@ TEST(Optimiser, CobylaFindsTheConstrainedOptimum) {
     }
 }
 
-TEST(Optimiser, UnconstrainedAlgorithmsRunInsideAuglag) {
+TEST(Optimizer, UnconstrainedAlgorithmsRunInsideAuglag) {
   DiscProblem p;
   SearchSettings s;
   s.algorithm = "LN_SBPLX";
@@ -102,7 +102,7 @@ TEST(Optimiser, UnconstrainedAlgorithmsRunInsideAuglag) {
   EXPECT_NEAR(r.best_x[1], kOptY, 0.02);
 }
 
-TEST(Optimiser, EveryDerivativeFreeAlgorithmRunsFeasiblyOrIsRefusedClearly) {
+TEST(Optimizer, EveryDerivativeFreeAlgorithmRunsFeasiblyOrIsRefusedClearly) {
   const std::vector<std::string> names = supported_algorithms();
   EXPECT_GE(names.size(), 20u);
   for (const std::string& name : names) {
@@ -123,7 +123,7 @@ TEST(Optimiser, EveryDerivativeFreeAlgorithmRunsFeasiblyOrIsRefusedClearly) {
   }
 }
 
-TEST(Optimiser, GradientAndUnknownAlgorithmsAreRefused) {
+TEST(Optimizer, GradientAndUnknownAlgorithmsAreRefused) {
   std::string why;
   EXPECT_FALSE(is_supported_algorithm("LD_MMA", &why));
   EXPECT_NE(why.find("gradients"), std::string::npos);
@@ -137,7 +137,7 @@ TEST(Optimiser, GradientAndUnknownAlgorithmsAreRefused) {
   EXPECT_THROW(maximise(p, s), std::invalid_argument);
 }
 
-TEST(Optimiser, AnExceptionInTheObjectiveComesBackAfterNlopt) {
+TEST(Optimizer, AnExceptionInTheObjectiveComesBackAfterNlopt) {
   DiscProblem p;
   p.throw_at = 40;  // inside the first NLopt run (after the 12 samples)
   SearchSettings s;
@@ -154,7 +154,7 @@ TEST(Optimiser, AnExceptionInTheObjectiveComesBackAfterNlopt) {
       std::domain_error);
 }
 
-TEST(Optimiser, StopFlagEndsTheSearchWithTheBestSoFar) {
+TEST(Optimizer, StopFlagEndsTheSearchWithTheBestSoFar) {
   DiscProblem p;
   SearchSettings s;
   s.max_evals = 100000;
@@ -167,7 +167,7 @@ TEST(Optimiser, StopFlagEndsTheSearchWithTheBestSoFar) {
   EXPECT_LT(r.evaluations, 60);
 }
 
-TEST(Optimiser, SameSettingsSameSequenceOfPoints) {
+TEST(Optimizer, SameSettingsSameSequenceOfPoints) {
   for (const char* name : {"LN_COBYLA", "GN_ISRES", "GN_CRS2_LM"}) {
     DiscProblem a, b;
     SearchSettings s;
@@ -180,7 +180,7 @@ TEST(Optimiser, SameSettingsSameSequenceOfPoints) {
   }
 }
 
-TEST(Optimiser, NoFeasibleSampleIsAClearError) {
+TEST(Optimizer, NoFeasibleSampleIsAClearError) {
   class Impossible : public DiscProblem {
     std::vector<double> constraints(std::span<const double>) const override { return {1.0}; }
   } p;
@@ -220,7 +220,7 @@ class RequiredDiscProblem : public DiscProblem {
 
 }  // namespace
 
-TEST(Optimiser, RequirementsAreConstraintsOfTheSearch) {
+TEST(Optimizer, RequirementsAreConstraintsOfTheSearch) {
   for (const char* algorithm : {"LN_COBYLA", "LN_SBPLX"}) {  // direct, and inside AUGLAG
     RequiredDiscProblem p(1.0);
     SearchSettings s;
@@ -248,7 +248,7 @@ TEST(Optimiser, RequirementsAreConstraintsOfTheSearch) {
   }
 }
 
-TEST(Optimiser, WithNoPointMeetingARequirementTheClosestIsReturnedAndSaidSo) {
+TEST(Optimizer, WithNoPointMeetingARequirementTheClosestIsReturnedAndSaidSo) {
   // x <= -10 is out of the disc's reach: no point meets it; the search returns the
   // evaluated point nearest to it (the smallest x among those inside the disc).
   RequiredDiscProblem p(-10.0);

@@ -1,4 +1,4 @@
-#include "stplace/optimiser/optimiser.hpp"
+#include "stplace/optimizer/optimizer.hpp"
 
 #include <algorithm>
 #include <cmath>
