@@ -273,6 +273,29 @@ std::string device_map_svg(const Problem& problem, const DeviceSkyMap& map, std:
   return plot::heat_map_svg(h);
 }
 
+// The strip's legend: the modes, the slews, the trackers' verdicts and the devices' states
+// the problem can show.
+std::vector<plot::LegendEntry> timeline_legend(const Problem& problem, bool slews, bool delivery) {
+  plot::Timeline t;
+  t.legend = {{"imaging", mode_colour(AttitudeMode::imaging)},
+              {"Sun pointing", mode_colour(AttitudeMode::sun_pointing)},
+              {"eclipse (nadir)", mode_colour(AttitudeMode::eclipse)},
+              {"nadir", mode_colour(AttitudeMode::nadir)}};
+  if (slews) t.legend.push_back({"slewing", kSlewing});
+  t.legend.insert(t.legend.end(),
+                  {{"sees sky", kSky}, {"Sun-blinded", kSun}, {"Earth-blocked", kEarth}});
+  if (problem.flight.moon.enabled) t.legend.push_back({"Moon-blinded", kMoon});
+  if (delivery) t.legend.push_back({"no measurement (rate limit, re-acquisition)", kNoMeasurement});
+  t.legend.push_back({"several", kBoth});
+  const auto has = [&](DeviceType type) {
+    return std::any_of(problem.devices.begin(), problem.devices.end(),
+                       [&](const DeviceEntry& e) { return e.device.type == type; });
+  };
+  if (has(DeviceType::radiator)) t.legend.push_back({"Sun on a radiator", kRadiatorSun});
+  if (has(DeviceType::relay_antenna)) t.legend.push_back({"relay linked", kLinked});
+  return t.legend;
+}
+
 std::string timeline_strip_svg(const Problem& problem, double duration_s) {
   const FlightSetup& f = problem.flight;
   const std::size_t K =
@@ -337,22 +360,7 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
   for (std::size_t row = 0; row < rows.size(); ++row)
     if (!current[row].empty()) rows[row].segments.push_back({since[row], t.t_max, current[row]});
   t.rows = rows;
-  t.legend = {{"imaging", mode_colour(AttitudeMode::imaging)},
-              {"Sun pointing", mode_colour(AttitudeMode::sun_pointing)},
-              {"eclipse (nadir)", mode_colour(AttitudeMode::eclipse)},
-              {"nadir", mode_colour(AttitudeMode::nadir)}};
-  if (slews) t.legend.push_back({"slewing", kSlewing});
-  t.legend.insert(t.legend.end(),
-                  {{"sees sky", kSky}, {"Sun-blinded", kSun}, {"Earth-blocked", kEarth}});
-  if (f.moon.enabled) t.legend.push_back({"Moon-blinded", kMoon});
-  if (delivery) t.legend.push_back({"no measurement (rate limit, re-acquisition)", kNoMeasurement});
-  t.legend.push_back({"several", kBoth});
-  const auto has = [&](DeviceType type) {
-    return std::any_of(problem.devices.begin(), problem.devices.end(),
-                       [&](const DeviceEntry& e) { return e.device.type == type; });
-  };
-  if (has(DeviceType::radiator)) t.legend.push_back({"Sun on a radiator", kRadiatorSun});
-  if (has(DeviceType::relay_antenna)) t.legend.push_back({"relay linked", kLinked});
+  t.legend = timeline_legend(problem, slews, delivery);
   return plot::timeline_svg(t);
 }
 

@@ -42,52 +42,53 @@ void read_datasheet_exclusions(const ObjectReader& r, Tracker& t) {
                            r.number("noise_roll_arcsec", 0, Range::above(0, "arcsec")) * kArcsec};
 }
 
-TrackerEntry read_tracker(const json& value, const std::string& path, std::size_t index) {
-  const ObjectReader r(value, path,
-                       {"name",
-                        "az_deg",
-                        "el_deg",
-                        "boresight_body",
-                        "fov_deg",
-                        "sun_margin_deg",
-                        "earth_margin_deg",
-                        "sun_exclusion_deg",
-                        "earth_exclusion_deg",
-                        "atmosphere_km",
-                        "earth_dark_exclusion_deg",
-                        "moon_exclusion_deg",
-                        "moon_min_illumination",
-                        "max_rate_deg_s",
-                        "reacquisition_s",
-                        "noise_cross_arcsec",
-                        "noise_roll_arcsec",
-                        "position_m",
-                        "structure_clearance_deg",
-                        "region",
-                        "fixed",
-                        "comment"});
-  TrackerEntry e;
+// A tracker's keys (docs/problem-files.md, "Trackers").
+const std::vector<std::string> kTrackerKeys = {"name",
+                                               "az_deg",
+                                               "el_deg",
+                                               "boresight_body",
+                                               "fov_deg",
+                                               "sun_margin_deg",
+                                               "earth_margin_deg",
+                                               "sun_exclusion_deg",
+                                               "earth_exclusion_deg",
+                                               "atmosphere_km",
+                                               "earth_dark_exclusion_deg",
+                                               "moon_exclusion_deg",
+                                               "moon_min_illumination",
+                                               "max_rate_deg_s",
+                                               "reacquisition_s",
+                                               "noise_cross_arcsec",
+                                               "noise_roll_arcsec",
+                                               "position_m",
+                                               "structure_clearance_deg",
+                                               "region",
+                                               "fixed",
+                                               "comment"};
+
+// The boresight as az_deg/el_deg or as boresight_body (not both); returns whether one is given.
+bool read_boresight(const ObjectReader& r, TrackerEntry& e) {
   Tracker& t = e.tracker;
-  t.name = r.string("name", "ST" + std::to_string(index + 1));
-  if (t.name.empty()) throw InputError(r.path_of("name"), "must not be empty");
   if (r.has("boresight_body") && (r.has("az_deg") || r.has("el_deg")))
     throw InputError(r.path_of("boresight_body"),
                      "give either boresight_body or az_deg/el_deg, not both");
-  const bool boresight_given = r.has("boresight_body") || r.has("az_deg") || r.has("el_deg");
+  const bool given = r.has("boresight_body") || r.has("az_deg") || r.has("el_deg");
   if (const json* v = r.find("boresight_body")) {
     t.boresight_B = read_vector(*v, r.path_of("boresight_body"));
     e.given_as_vector = true;
-  } else if (boresight_given) {
+  } else if (given) {
     const double az =
         as_number(r.require("az_deg"), r.path_of("az_deg"), Range::closed(-360, 360, "deg"));
     const double el =
         as_number(r.require("el_deg"), r.path_of("el_deg"), Range::closed(-90, 90, "deg"));
     t.boresight_B = boresight_from_az_el(az * kDeg, el * kDeg);
   }
-  r.exclusive("sun_margin_deg", "sun_exclusion_deg");
-  r.exclusive("earth_margin_deg", "earth_exclusion_deg");
-  const double fov = r.number("fov_deg", 20, Range::half_open(0, 180, "deg"));
-  e.fov_rad = fov * kDeg;
+  return given;
+}
+
+// The Sun exclusion and the lit limb's extra angle: given, or from the field of view and a
+// margin, (fov + margin) / 2.
+void read_exclusions(const ObjectReader& r, const std::string& path, double fov, Tracker& t) {
   if (const auto s = r.optional_number("sun_exclusion_deg", Range::open(0, 90, "deg"))) {
     t.sun_exclusion_rad = *s * kDeg;
   } else {
@@ -111,6 +112,32 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
               show(json(extra)));
     t.earth_exclusion_rad = extra * kDeg;
   }
+}
+
+// A tracker to be placed may come without a boresight: it starts deepest inside its region
+// (or at the zenith, -z_B, without a region), and load_problem notes where.
+void default_boresight(const std::string& path, TrackerEntry& e) {
+  if (e.fixed)
+    throw InputError(path,
+                     "the boresight is missing: a fixed tracker needs az_deg and el_deg, or "
+                     "boresight_body");
+  const AzElPoint start = e.region ? e.region->deepest_point_deg() : AzElPoint{0.0, 90.0};
+  e.tracker.boresight_B = boresight_from_az_el(start[0] * kDeg, start[1] * kDeg);
+  e.boresight_defaulted = true;
+}
+
+TrackerEntry read_tracker(const json& value, const std::string& path, std::size_t index) {
+  const ObjectReader r(value, path, kTrackerKeys);
+  TrackerEntry e;
+  Tracker& t = e.tracker;
+  t.name = r.string("name", "ST" + std::to_string(index + 1));
+  if (t.name.empty()) throw InputError(r.path_of("name"), "must not be empty");
+  const bool boresight_given = read_boresight(r, e);
+  r.exclusive("sun_margin_deg", "sun_exclusion_deg");
+  r.exclusive("earth_margin_deg", "earth_exclusion_deg");
+  const double fov = r.number("fov_deg", 20, Range::half_open(0, 180, "deg"));
+  e.fov_rad = fov * kDeg;
+  read_exclusions(r, path, fov, t);
   t.atmosphere_m = r.number("atmosphere_km", 0, Range::closed(0, 1000, "km")) * kKm;
   read_datasheet_exclusions(r, t);
   if (const json* v = r.find("position_m"))
@@ -119,17 +146,7 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
       r.number("structure_clearance_deg", fov / 2, Range{0.0, 90.0, true, false, "deg"}) * kDeg;
   e.fixed = r.boolean("fixed", false);
   if (const json* region = r.find("region")) e.region = read_region(*region, r.path_of("region"));
-  if (!boresight_given) {
-    // A tracker to be placed may come without one: it starts deepest inside its region
-    // (or at the zenith, -z_B, without a region), and load_problem notes where.
-    if (e.fixed)
-      throw InputError(path,
-                       "the boresight is missing: a fixed tracker needs az_deg and el_deg, or "
-                       "boresight_body");
-    const AzElPoint start = e.region ? e.region->deepest_point_deg() : AzElPoint{0.0, 90.0};
-    t.boresight_B = boresight_from_az_el(start[0] * kDeg, start[1] * kDeg);
-    e.boresight_defaulted = true;
-  }
+  if (!boresight_given) default_boresight(path, e);
   if (r.has("comment")) as_string(*r.find("comment"), r.path_of("comment"));
   return e;
 }

@@ -85,10 +85,10 @@ DeviceSkyMap compute_device_map(const FlightSetup& f, const Device& device, cons
   return map;
 }
 
-SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
-                       const SkyMapRequest& q, int threads) {
-  SkyMap map;
-  make_grid(q, 2'000'000, map.az_deg, map.el_deg);
+namespace {
+
+// What a map request may ask of these trackers.
+void check_request(std::span<const Tracker> trackers, const SkyMapRequest& q) {
   if (q.tracker >= trackers.size()) throw InputError("--tracker", "no such tracker");
   const std::size_t n_trackers = trackers.size();
   if (q.gain_term) {
@@ -98,52 +98,40 @@ SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
       throw InputError("--gain-term",
                        "expected at_least_<m> with m in 1.." + std::to_string(n_trackers));
   }
+}
 
+// The grid's boresights as single-precision columns, direction d = i_az * n_el + i_el.
+struct GridDirections {
+  std::vector<float> x, y, z;
+};
+GridDirections grid_directions(const SkyMap& map) {
   const std::size_t D = map.az_deg.size() * map.el_deg.size();
-  std::vector<float> dx(D), dy(D), dz(D);
+  GridDirections g{std::vector<float>(D), std::vector<float>(D), std::vector<float>(D)};
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
       // The same conversion as a tracker's az_deg/el_deg in a problem file.
       const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
       const std::size_t d = i * map.el_deg.size() + j;
-      dx[d] = static_cast<float>(e.x);
-      dy[d] = static_cast<float>(e.y);
-      dz[d] = static_cast<float>(e.z);
+      g.x[d] = static_cast<float>(e.x);
+      g.y[d] = static_cast<float>(e.y);
+      g.z[d] = static_cast<float>(e.z);
     }
+  return g;
+}
 
-  const std::size_t R = f.replications, K = f.steps();
-  map.steps = K;
-  map.replications = R;
-  const Tracker& exclusion = trackers[q.tracker];
-  // Per-replication counts, so that every mean is taken exactly as evaluate takes it.
-  std::vector<std::uint32_t> sky(R * D), sun(R * D), earth(R * D), masked(R * D), moon(R * D);
-  std::vector<std::uint64_t> baseline(R, 0);
-  // Each replication is flown one tile at a time (memory does not grow with the
-  // duration); the counts of every direction add up over tiles.
-  std::vector<Tracker> others;  // a gain map's fixed trackers
-  for (std::size_t t = 0; t < n_trackers; ++t)
-    if (t != q.tracker) others.push_back(trackers[t]);
-  const PlacementTests others_tests(others, f.constants.earth_radius_m);
-  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    std::vector<std::uint8_t> c_k(kTileSteps), mask(kTileSteps);
-    std::vector<TrackerCounts> unused(others.size());
-    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
-      const std::size_t n = tile.steps;
-      if (q.gain_term) {
-        // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
-        evaluate_trackers(tile, 0, n, others_tests, c_k.data(), unused.data(), true);
-        const auto m = static_cast<unsigned>(q.gain_term->m);
-        for (std::size_t k = 0; k < n; ++k) {
-          mask[k] = c_k[k] == m - 1;
-          baseline[r] += c_k[k] >= m;
-        }
-      }
-      evaluate_directions(tile, exclusion, f.constants.earth_radius_m, {dx, dy, dz},
-                          q.gain_term ? mask.data() : nullptr,
-                          {&sky[r * D], &sun[r * D], &earth[r * D], &masked[r * D], &moon[r * D]});
-    });
-  });
+// Every direction's counts, replication r's at [r * D + d]; baseline[r]: the steps the
+// other trackers alone already count for a gain map's term.
+struct GridCounts {
+  std::vector<std::uint32_t> sky, sun, earth, masked, moon;
+  std::vector<std::uint64_t> baseline;
+};
 
+// The layers from the counts, each mean taken exactly as evaluate takes it.
+void fill_layers(const GridCounts& c, const SkyMapRequest& q, std::size_t R, std::size_t D,
+                 std::size_t K, SkyMap& map) {
+  const std::vector<std::uint32_t>&sky = c.sky, &sun = c.sun, &earth = c.earth, &masked = c.masked,
+        &moon = c.moon;
+  const std::vector<std::uint64_t>& baseline = c.baseline;
   const auto Kd = static_cast<double>(K);
   auto mean_of = [&](const std::vector<std::uint32_t>& counts, std::size_t d) {
     std::vector<double> per(R);
@@ -173,6 +161,56 @@ SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
       map.gain[d] = estimate(with).mean - map.gain_baseline;
     }
   }
+}
+
+}  // namespace
+
+SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
+                       const SkyMapRequest& q, int threads) {
+  SkyMap map;
+  make_grid(q, 2'000'000, map.az_deg, map.el_deg);
+  check_request(trackers, q);
+  const GridDirections g = grid_directions(map);
+  const std::vector<float>&dx = g.x, &dy = g.y, &dz = g.z;
+  const std::size_t D = dx.size(), n_trackers = trackers.size();
+  const std::size_t R = f.replications, K = f.steps();
+  map.steps = K;
+  map.replications = R;
+  const Tracker& exclusion = trackers[q.tracker];
+  // Per-replication counts, so that every mean is taken exactly as evaluate takes it.
+  GridCounts c{std::vector<std::uint32_t>(R * D), std::vector<std::uint32_t>(R * D),
+               std::vector<std::uint32_t>(R * D), std::vector<std::uint32_t>(R * D),
+               std::vector<std::uint32_t>(R * D), std::vector<std::uint64_t>(R, 0)};
+  std::vector<std::uint32_t>&sky = c.sky, &sun = c.sun, &earth = c.earth, &masked = c.masked,
+  &moon = c.moon;
+  std::vector<std::uint64_t>& baseline = c.baseline;
+  // Each replication is flown one tile at a time (memory does not grow with the
+  // duration); the counts of every direction add up over tiles.
+  std::vector<Tracker> others;  // a gain map's fixed trackers
+  for (std::size_t t = 0; t < n_trackers; ++t)
+    if (t != q.tracker) others.push_back(trackers[t]);
+  const PlacementTests others_tests(others, f.constants.earth_radius_m);
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+    std::vector<std::uint8_t> c_k(kTileSteps), mask(kTileSteps);
+    std::vector<TrackerCounts> unused(others.size());
+    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
+      const std::size_t n = tile.steps;
+      if (q.gain_term) {
+        // c_k of the others; the candidate adds to A_m exactly where c_k = m - 1.
+        evaluate_trackers(tile, 0, n, others_tests, c_k.data(), unused.data(), true);
+        const auto m = static_cast<unsigned>(q.gain_term->m);
+        for (std::size_t k = 0; k < n; ++k) {
+          mask[k] = c_k[k] == m - 1;
+          baseline[r] += c_k[k] >= m;
+        }
+      }
+      evaluate_directions(tile, exclusion, f.constants.earth_radius_m, {dx, dy, dz},
+                          q.gain_term ? mask.data() : nullptr,
+                          {&sky[r * D], &sun[r * D], &earth[r * D], &masked[r * D], &moon[r * D]});
+    });
+  });
+
+  fill_layers(c, q, R, D, K, map);
   return map;
 }
 
