@@ -100,7 +100,7 @@ stplace_test(search/test_team.cpp stplace_search)
 stplace_test(search/test_bench.cpp stplace_output)
 stplace_test(search/test_edge_cases.cpp stplace_output)
 find_package(LibXml2 REQUIRED)
-stplace_test(output/test_figures.cpp stplace_output LibXml2::LibXml2)
+stplace_test(output/test_figures.cpp stplace_app LibXml2::LibXml2)
 stplace_test(app/test_sweep.cpp stplace_app)
 # MPI: a sweep's files the same bytes on 1, 2, 3 and 10 ranks and after a killed rank;
 # evaluate --mpi-replications the same JSON as one process.

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stplace/app/figures.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/output/device_report.hpp"
@@ -84,8 +85,33 @@ json evaluate_result_json(const LoadedProblem& l, const EvaluateOutcome& o) {
   return j;
 }
 
+namespace {
+
+Timeline timeline_of(const Problem& p, bool with_trackers) {
+  return with_trackers ? Timeline(p.flight, p.tracker_list(), p.device_list())
+                       : Timeline(p.flight, {}, {});
+}
+
+}  // namespace
+
+void timeline_csv(std::ostream& out, const Problem& p) {
+  Timeline timeline = timeline_of(p, true);
+  write_timeline_csv(out, p, timeline);
+}
+
+std::string replay_oem(const Problem& p) {
+  Timeline timeline = timeline_of(p, false);
+  return timeline_oem(p, timeline);
+}
+
+std::string replay_aem(const Problem& p) {
+  Timeline timeline = timeline_of(p, false);
+  return timeline_aem(p, timeline);
+}
+
 json timeline_result_json(const LoadedProblem& l) {
-  json j = timeline_json(l.problem);
+  Timeline timeline = timeline_of(l.problem, true);
+  json j = timeline_json(l.problem, timeline);
   j["provenance"] = provenance_json(l.provenance, l.problem);
   add_problem_warnings(j, l.problem);
   return j;

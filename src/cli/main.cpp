@@ -26,6 +26,7 @@
 
 #include "cli/mpi_sweep.hpp"
 #include "stplace/app/commands.hpp"
+#include "stplace/app/figures.hpp"
 #include "stplace/app/sweep.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
@@ -217,14 +218,14 @@ int run_evaluate(const CommonOptions& o, bool reference, bool mpi_replications) 
 int run_timeline(const CommonOptions& o, const std::string& svg_path, double orbits,
                  const std::string& oem_path, const std::string& aem_path) {
   const LoadedProblem l = load(o);
-  if (!oem_path.empty()) write_file_atomically(oem_path, timeline_oem(l.problem));
-  if (!aem_path.empty()) write_file_atomically(aem_path, timeline_aem(l.problem));
+  if (!oem_path.empty()) write_file_atomically(oem_path, replay_oem(l.problem));
+  if (!aem_path.empty()) write_file_atomically(aem_path, replay_aem(l.problem));
   const bool files_only = !oem_path.empty() || !aem_path.empty();
   if (!svg_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = svg_path;
     const double period = summarize_orbit(l.problem.flight).keplerian_period_s;
-    emit(to_file, timeline_strip_svg(l.problem, orbits * period));
+    emit(to_file, timeline_strip(l.problem, orbits * period));
     // The picture alone was asked for unless --out, --json or a redirected stdout asks
     // for the rows too (`timeline f --svg s.svg > t.csv` writes both).
     if (o.out_path.empty() && !o.json_output && isatty(STDOUT_FILENO)) return 0;
@@ -236,7 +237,7 @@ int run_timeline(const CommonOptions& o, const std::string& svg_path, double orb
     return 0;
   }
   std::ostringstream csv;
-  write_timeline_csv(csv, l.problem);
+  timeline_csv(csv, l.problem);
   emit(o, csv.str());
   return 0;
 }
@@ -326,7 +327,7 @@ int run_report(const std::string& result_path, const std::string& out_path, int 
   CommonOptions o;
   o.out_path = out_path;
   try {
-    emit(o, study_report_html(result, threads));
+    emit(o, study_report(result, threads));
   } catch (const json::exception& e) {
     throw InputError(result_path, std::string("not an `optimize --json` result: ") + e.what());
   } catch (const InputError& e) {
@@ -414,7 +415,7 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
   if (!opt.report_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = opt.report_path;
-    emit(to_file, study_report_html(j, o.threads));
+    emit(to_file, study_report(j, o.threads));
   }
   emit(o, o.json_output ? j.dump(2) + "\n" : study_text(study));
   return study.search.interrupted ? 130 : 0;
@@ -468,7 +469,7 @@ Command add_draw(CLI::App& app) {
             const LoadedProblem l = load(o->common);
             CommonOptions to = o->common;
             if (!o->svg_path.empty()) to.out_path = o->svg_path;
-            emit(to, spacecraft_svg(l.problem));
+            emit(to, draw_spacecraft(l.problem));
             return 0;
           }};
 }

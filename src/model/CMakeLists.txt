@@ -13,7 +13,7 @@ add_library(stplace_model STATIC
   environment/time.cpp environment/sun.cpp environment/moon.cpp environment/relay.cpp
   dynamics/orbit.cpp dynamics/attitude.cpp dynamics/slew.cpp dynamics/ephemeris.cpp
   dynamics/flight.cpp dynamics/flight_block.cpp dynamics/guidance.cpp
-  dynamics/attitude_motion.cpp dynamics/history.cpp dynamics/orbit_summary.cpp
+  dynamics/attitude_motion.cpp dynamics/history.cpp dynamics/orbit_summary.cpp dynamics/slew_summary.cpp
   sensors/tracker.cpp sensors/accuracy.cpp sensors/device.cpp
   ${kernel_sources})
 target_include_directories(stplace_model PRIVATE ${PROJECT_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})

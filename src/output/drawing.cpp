@@ -13,7 +13,6 @@
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
 #include "stplace/output/plot.hpp"
-#include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
 namespace {
@@ -91,20 +90,6 @@ struct Scene {
   double cone_length, sun_radius;
   std::vector<Vec3> suns;
 };
-
-// The Sun in body axes along replication 0, sunlit steps, about 150 of them.
-std::vector<Vec3> sunlit_sun_directions(const Problem& problem) {
-  SimulationSetup f = problem.flight;
-  f.moon.enabled = false;
-  Timeline timeline(f, {}, {});
-  const std::size_t K = timeline.steps(), every = std::max<std::size_t>(1, K / 150);
-  std::vector<Vec3> suns;
-  for (std::size_t k = 0; k < K; ++k) {
-    const FlightStep& st = timeline.next().flight;
-    if (k % every == 0 && !st.eclipse) suns.push_back(st.sun_B);
-  }
-  return suns;
-}
 
 constexpr double kPanelWidth = 460, kPanelHeight = 380, kTop = 66;
 
@@ -275,13 +260,12 @@ void draw_margins(std::ostream& o, const Problem& problem) {
 
 }  // namespace
 
-std::string spacecraft_svg(const Problem& problem) {
+std::string spacecraft_svg(const Problem& problem, const std::vector<Vec3>& suns) {
   if (!problem.spacecraft) throw InputError("spacecraft.mesh", "the problem has no mesh to draw");
   const Structure& s = *problem.spacecraft->structure;
   const auto box = s.bounds_m();
   const double size = norm(box[1] - box[0]);
-  const Scene scene{problem,    s,           0.5 * (box[0] + box[1]),
-                    0.3 * size, 0.62 * size, sunlit_sun_directions(problem)};
+  const Scene scene{problem, s, 0.5 * (box[0] + box[1]), 0.3 * size, 0.62 * size, suns};
   const std::vector<View> views = {
       view_from("from +X_B (the flight direction)", {1, 0, 0}, {0, 0, -1}),
       view_from("from -Y_B", {0, -1, 0}, {0, 0, -1}),

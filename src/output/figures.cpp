@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <span>
 #include "output/format.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
@@ -72,19 +73,6 @@ const char* cause_colour(std::uint8_t sky, std::uint8_t cause) {
 using format::fmt;
 
 }  // namespace
-
-void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
-  const TrackerEntry& entry = problem.trackers.at(tracker);
-  if (!entry.structure_view) return;
-  map.obstructed.assign(map.az_deg.size() * map.el_deg.size(), 0);
-  for (std::size_t i = 0; i < map.az_deg.size(); ++i)
-    for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
-      const std::size_t k = i * map.el_deg.size() + j;
-      const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
-      map.obstructed[k] = *entry.structure_margin_rad(e) < 0;
-      if (map.obstructed[k] && k < map.gain.size()) map.gain[k] = 0.0;
-    }
-}
 
 namespace {
 
@@ -192,13 +180,8 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
   add_markers(h, problem, tracker, problem.devices.size());
   // The directions this tracker's clearance cone finds obstructed by the structure.
   const TrackerEntry& entry = problem.trackers[tracker];
-  if (entry.structure_view) {
-    SkyMap marked;
-    if (map.obstructed.empty()) {  // a map apply_structure has not seen
-      marked.az_deg = map.az_deg, marked.el_deg = map.el_deg;
-      apply_structure(problem, tracker, marked);
-    }
-    h.masked = map.obstructed.empty() ? marked.obstructed : map.obstructed;
+  if (entry.structure_view && !map.obstructed.empty()) {  // apply_structure marked them
+    h.masked = map.obstructed;
     const std::size_t count =
         static_cast<std::size_t>(std::count(h.masked.begin(), h.masked.end(), 1));
     h.mask_label = "obstructed by the spacecraft's structure for " + tr.name + " (aperture at " +
@@ -296,10 +279,9 @@ std::vector<plot::LegendEntry> timeline_legend(const Problem& problem, bool slew
   return t.legend;
 }
 
-std::string timeline_strip_svg(const Problem& problem, double duration_s) {
+std::string timeline_strip_svg(const Problem& problem, std::span<const TimelineStep> steps) {
   const FlightSetup& f = problem.flight;
-  const std::size_t K =
-      std::min(f.steps(), static_cast<std::size_t>(std::ceil(duration_s / f.step_s)));
+  const std::size_t K = steps.size();
   plot::Timeline t;
   t.title = std::string(problem.devices.empty() ? "Attitude mode and sky visibility"
                                                 : "Attitude mode, sky visibility and devices") +
@@ -326,7 +308,6 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
       rows.push_back(row);
     }
   const std::size_t first_device = first_tracker + problem.trackers.size();
-  Timeline timeline(problem.flight, problem.tracker_list(), problem.device_list());
   bool delivery = false;
   for (const TrackerEntry& e : problem.trackers)
     delivery = delivery || e.tracker.has_delivery_rule();
@@ -340,7 +321,7 @@ std::string timeline_strip_svg(const Problem& problem, double duration_s) {
     since[row] = t_min;
   };
   for (std::size_t k = 0; k < K; ++k) {
-    const TimelineStep& step = timeline.next();
+    const TimelineStep& step = steps[k];
     const FlightStep& s = step.flight;
     const std::vector<StepVerdicts::Verdict>& v = step.trackers;
     const double t_min = static_cast<double>(k) * f.step_s / 60.0;
@@ -408,89 +389,8 @@ std::string outage_histogram_svg(const std::vector<std::vector<double>>& by_m, d
   return plot::histogram_svg(h);
 }
 
-std::vector<std::vector<double>> outage_durations(const Problem& problem, int max_m, int threads) {
-  const FlightSetup& f = problem.flight;
-  const std::vector<Tracker> trackers = problem.tracker_list();
-  const std::size_t R = f.replications, n = trackers.size();
-  const std::size_t M = std::min<std::size_t>(static_cast<std::size_t>(max_m), n);
-  std::vector<std::vector<std::vector<double>>> per(R, std::vector<std::vector<double>>(M));
-  const PlacementTests tests(trackers, f.constants.earth_radius_m);
-  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
-    // Streamed tile by tile; a run open at a tile's end goes on into the next.
-    std::vector<std::uint8_t> c_k(kTileSteps);
-    std::vector<TrackerCounts> unused(n);
-    std::vector<std::size_t> run(M, 0);
-    auto close = [&](std::size_t m) {
-      if (run[m - 1]) per[r][m - 1].push_back(static_cast<double>(run[m - 1]) * f.step_s);
-      run[m - 1] = 0;
-    };
-    // With a rate limit or re-acquisition, c_k counts the delivering trackers (docs/model.md
-    // 14), as evaluate does.
-    PlacementDelivery delivery(trackers, f.step_s);
-    std::vector<std::uint64_t> bits(n * kTileWords), delivering(n), over(n);
-    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
-      evaluate_trackers(tile, 0, tile.steps, tests, c_k.data(), unused.data(), true, nullptr,
-                        delivery.any() ? bits.data() : nullptr);
-      if (delivery.any()) {
-        delivery.apply(tile, 0, tile.steps, bits.data(), delivering.data(), over.data());
-        for (std::size_t k = 0; k < tile.steps; ++k) {
-          std::uint8_t c = 0;
-          for (std::size_t t = 0; t < n; ++t)
-            c = static_cast<std::uint8_t>(c + ((bits[t * kTileWords + k / 64] >> (k % 64)) & 1u));
-          c_k[k] = c;
-        }
-      }
-      for (std::size_t k = 0; k < tile.steps; ++k)
-        for (std::size_t m = 1; m <= M; ++m) {
-          if (c_k[k] < m)
-            ++run[m - 1];
-          else
-            close(m);
-        }
-    });
-    for (std::size_t m = 1; m <= M; ++m) close(m);  // runs cut by the window's end count
-  });
-  std::vector<std::vector<double>> out(M);
-  for (std::size_t r = 0; r < R; ++r)
-    for (std::size_t m = 0; m < M; ++m)
-      out[m].insert(out[m].end(), per[r][m].begin(), per[r][m].end());
-  return out;
-}
-
-std::vector<double> knowledge_errors_arcsec(const Problem& problem, std::size_t replication,
-                                            std::size_t steps) {
+std::string knowledge_timeline_svg(const Problem& problem, const std::vector<double>& e) {
   const SimulationSetup& f = problem.flight;
-  if (!f.accuracy) throw InputError("accuracy", "the problem has no accuracy requirement");
-  const std::vector<Tracker> trackers = problem.tracker_list();
-  const KnowledgeModel model(trackers, *f.accuracy);
-  FlightSetup part = f;
-  part.duration_s = std::min(f.duration_s, static_cast<double>(steps) * f.step_s);
-  const AttitudeHistory h = build_history(part, replication);
-  std::vector<std::uint32_t> sets(h.steps, 0);
-  std::vector<std::uint8_t> sky(h.steps);
-  for (std::size_t t = 0; t < trackers.size(); ++t) {
-    evaluate_tracker(h, trackers[t], f.constants.earth_radius_m, sky.data());
-    std::uint64_t run = first_delivery_run(trackers[t], f.step_s), over = 0;
-    if (trackers[t].has_delivery_rule())
-      apply_delivery_rule(trackers[t], f.step_s,
-                          h.rate_rad_s.empty() ? nullptr : h.rate_rad_s.data(), sky.data(), h.steps,
-                          run, over);
-    for (std::size_t k = 0; k < h.steps; ++k) sets[k] |= std::uint32_t{sky[k]} << t;
-  }
-  std::vector<std::optional<double>> of_set(std::size_t{1} << trackers.size());
-  std::vector<double> out(h.steps);
-  for (std::size_t k = 0; k < h.steps; ++k) {
-    std::optional<double>& e = of_set[sets[k]];
-    if (!e) e = model.knowledge(sets[k]).worst_rad / kArcsec;
-    out[k] = *e;
-  }
-  return out;
-}
-
-std::string knowledge_timeline_svg(const Problem& problem, double duration_s) {
-  const SimulationSetup& f = problem.flight;
-  const auto steps = static_cast<std::size_t>(std::ceil(duration_s / f.step_s));
-  const std::vector<double> e = knowledge_errors_arcsec(problem, 0, steps);
   plot::LineChart c;
   c.title = "Attitude knowledge: worst-direction error, 1 sigma (replication 0; gaps: no tracker)";
   c.x_label = "time from the start (min)";
@@ -512,12 +412,9 @@ std::string knowledge_timeline_svg(const Problem& problem, double duration_s) {
   return plot::line_chart_svg(c);
 }
 
-std::string knowledge_histogram_svg(const Problem& problem, int threads) {
+std::string knowledge_histogram_svg(const Problem& problem,
+                                    const std::vector<std::vector<double>>& per) {
   const FlightSetup& f = problem.flight;
-  std::vector<std::vector<double>> per(f.replications);
-  parallel_for(f.replications, threads, [&](std::size_t r, std::size_t) {
-    per[r] = knowledge_errors_arcsec(problem, r, f.steps());
-  });
   std::vector<double> all;
   std::size_t none = 0;
   for (const auto& v : per)

@@ -61,43 +61,6 @@ json exclusions_json(const Problem& p) {
 
 namespace {
 
-struct SlewSummary {
-  double retarget_rad = 0, retarget_s = 0;
-  std::optional<double> sun_turn_rad, sun_turn_s;  ///< none when no such turn is flown
-};
-
-// The turns a user sizes the attitude control by: 2 x max off-nadir about pitch (the
-// widest retarget the draw allows), and the first change into Sun pointing of
-// replication 0, flown without slews (the commanded attitudes' angle), within a day.
-SlewSummary slew_summary(const Problem& p) {
-  SlewSummary out;
-  const SlewLimits& limits = *p.flight.attitude.slew;
-  const AttitudeProfile& a = p.flight.attitude;
-  if (a.imaging) {
-    out.retarget_rad = rotation_between(dcm_LB_imaging(-a.max_off_nadir_rad, 0),
-                                        dcm_LB_imaging(a.max_off_nadir_rad, 0))
-                           .angle_rad;
-    out.retarget_s = SlewProfile(out.retarget_rad, limits).duration_s();
-  }
-  FlightSetup instant = p.flight;
-  instant.attitude.slew.reset();
-  Flight flight(instant, 0);
-  FlightStep previous = flight.next();
-  const auto steps = std::min<std::size_t>(
-      instant.steps(), static_cast<std::size_t>(kSecondsPerDay / instant.step_s) + 1);
-  for (std::size_t k = 1; k < steps; ++k) {
-    const FlightStep s = flight.next();
-    if (s.mode == AttitudeMode::sun_pointing && previous.mode != AttitudeMode::sun_pointing &&
-        previous.mode != AttitudeMode::eclipse) {
-      out.sun_turn_rad = rotation_between(previous.dcm_LB, s.dcm_LB).angle_rad;
-      out.sun_turn_s = SlewProfile(*out.sun_turn_rad, limits).duration_s();
-      break;
-    }
-    previous = s;
-  }
-  return out;
-}
-
 // The time in slews per mode, in the enum's order, for the modes flown (pooled over
 // replications; the flight's, so any tracker's breakdown has it). Empty without slews
 // or without the breakdown.
@@ -118,7 +81,7 @@ std::string slews_text(const Problem& p) {
     return "the plan of attitude.aem_file (its turns are its own; no attitude.slew)";
   if (!p.flight.attitude.slew) return "instantaneous turns (no attitude.slew)";
   const SlewLimits& limits = *p.flight.attitude.slew;
-  const SlewSummary s = slew_summary(p);
+  const SlewSummary& s = *p.slews;
   std::string text = "rest-to-rest eigen-axis slews at most " +
                      fixed(limits.max_rate_rad_s / kDeg, 3) + " deg/s, " +
                      fixed(limits.max_accel_rad_s2 / kDeg, 3) + " deg/s^2";
@@ -134,7 +97,7 @@ std::string slews_text(const Problem& p) {
 json slews_json(const Problem& p) {
   if (!p.flight.attitude.slew) return nullptr;
   const SlewLimits& limits = *p.flight.attitude.slew;
-  const SlewSummary s = slew_summary(p);
+  const SlewSummary& s = *p.slews;
   json j = {{"max_rate_deg_s", limits.max_rate_rad_s / kDeg},
             {"max_accel_deg_s2", limits.max_accel_rad_s2 / kDeg},
             {"largest_retarget_deg", s.retarget_rad / kDeg},
@@ -292,15 +255,6 @@ std::string tracker_line(const TrackerEntry& e) {
 }
 
 }  // namespace
-
-double free_of_structure_deg2(const TrackerEntry& e, double grid_deg) {
-  if (!e.structure_view) return e.region ? e.region->solid_angle_deg2() : kSphereDeg2;
-  // The region (or the sphere) less the directions the structure obstructs, as polygons.
-  const auto margin = [&](double az_deg, double el_deg) {
-    return *e.structure_margin_rad(boresight_from_az_el(az_deg * kDeg, el_deg * kDeg));
-  };
-  return solid_angle_deg2(clear_part(e.region ? &*e.region : nullptr, margin, grid_deg));
-}
 
 std::string spacecraft_text(const Spacecraft& sc) {
   const auto b = sc.structure->bounds_m();
@@ -731,11 +685,9 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
 
 namespace {
 
-// Replication 0 step by step (the timeline without trackers or devices): its states in I
-// and its body-to-I attitudes.
-void fly_records(const Problem& p, std::vector<OrbitRecord>* orbit,
+// Replication 0 step by step: its states in I and its body-to-I attitudes.
+void fly_records(Timeline& timeline, std::vector<OrbitRecord>* orbit,
                  std::vector<AttitudeRecord>* attitude) {
-  Timeline timeline(p.flight, {}, {});
   for (std::size_t k = 0; k < timeline.steps(); ++k) {
     const TimelineStep& step = timeline.next();
     const FlightStep& s = step.flight;
@@ -751,15 +703,15 @@ std::string replay_comment(const Problem& p) {
 
 }  // namespace
 
-std::string timeline_oem(const Problem& p) {
+std::string timeline_oem(const Problem& p, Timeline& timeline) {
   std::vector<OrbitRecord> records;
-  fly_records(p, &records, nullptr);
+  fly_records(timeline, &records, nullptr);
   return oem_text(records, p.flight.epoch, "STPLACE_SATELLITE", replay_comment(p));
 }
 
-std::string timeline_aem(const Problem& p) {
+std::string timeline_aem(const Problem& p, Timeline& timeline) {
   std::vector<AttitudeRecord> records;
-  fly_records(p, nullptr, &records);
+  fly_records(timeline, nullptr, &records);
   return aem_text(records, p.flight.epoch, "STPLACE_SATELLITE", replay_comment(p));
 }
 
@@ -919,28 +871,27 @@ void timeline_row(TimelineCells& out, const Problem& p, const TimelineLayout& l,
 }
 
 // Every row of replication 0, in order.
-void timeline_rows(TimelineCells& out, const Problem& p) {
-  Timeline timeline(p.flight, p.tracker_list(), p.device_list());
+void timeline_rows(TimelineCells& out, const Problem& p, Timeline& timeline) {
   const TimelineLayout layout(timeline.setup());
   for (std::size_t k = 0; k < timeline.steps(); ++k) timeline_row(out, p, layout, timeline.next());
 }
 
 }  // namespace
 
-void write_timeline_csv(std::ostream& out, const Problem& p) {
+void write_timeline_csv(std::ostream& out, const Problem& p, Timeline& timeline) {
   CsvCells cells(out);
   for (const std::string& c : timeline_columns(p, TimelineLayout(timeline_setup(p.flight))))
     cells.text(c);
   cells.end_row();
-  timeline_rows(cells, p);
+  timeline_rows(cells, p, timeline);
 }
 
-json timeline_json(const Problem& p) {
+json timeline_json(const Problem& p, Timeline& timeline) {
   json j;
   j["columns"] = timeline_columns(p, TimelineLayout(timeline_setup(p.flight)));
   j["rows"] = json::array();
   JsonCells cells(j["rows"]);
-  timeline_rows(cells, p);
+  timeline_rows(cells, p, timeline);
   return j;
 }
 

@@ -183,7 +183,8 @@ void joint_table(std::ostream& o, const json& result) {
 
 // The devices (docs/model.md 17): each one's measures in-sample and on fresh streams, and
 // for each free one the map of its first field with the placement marked.
-void device_section(std::ostream& o, const Problem& p, const json& result, int threads) {
+void device_section(std::ostream& o, const StudyReportData& data, const json& result) {
+  const Problem& p = data.problem;
   if (!result.contains("devices") || result["devices"].empty()) return;
   o << "<h2>Devices</h2>\n<table><tr><th>device</th><th>type</th><th>az (deg)</th><th>el "
        "(deg)</th><th>nearest tracker (deg)</th><th>measure</th><th>in-sample</th>"
@@ -221,12 +222,8 @@ void device_section(std::ostream& o, const Problem& p, const json& result, int t
     }
   }
   o << "</table>\n";
-  for (std::size_t d = 0; d < p.devices.size(); ++d) {
-    if (p.devices[d].fixed) continue;
+  for (const auto& [d, map] : data.device_maps) {
     const Device& dev = p.devices[d].device;
-    SkyMapRequest q;
-    q.grid_deg = 5;
-    const DeviceSkyMap map = compute_device_map(p.flight, dev, q, threads);
     const DeviceField field = device_fields(dev.type)[0];
     o << "<figure>"
       << device_map_svg(p, map, d, field, default_map_levels(std::string(device_field_name(field))))
@@ -287,7 +284,8 @@ void search_summary(std::ostream& o, const json& result) {
   }
 }
 
-void sky_map_section(std::ostream& o, const Problem& p, int threads) {
+void sky_map_section(std::ostream& o, const StudyReportData& data) {
+  const Problem& p = data.problem;
   // Figures.
   o << "<h2>Sky maps</h2>\n<p class=\"muted\">Each map is the T_rel a tracker of these exclusion "
        "angles would have at "
@@ -295,8 +293,7 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
        "allowed region; dashed "
        "red: its holes; red ring: the chosen boresight. Contours at 0.5, 0.8, 0.9 and 0.95.</p>\n";
   std::vector<std::string> drawn;  // exclusion angles and region already shown in a T_rel map
-  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
-    if (p.trackers[t].fixed) continue;
+  for (const auto& [t, map] : data.tracker_maps) {
     const Tracker& tr = p.trackers[t].tracker;
     std::string signature = fmt("%.9g", tr.sun_exclusion_rad) +
                             fmt(" %.9g", tr.earth_exclusion_rad) + fmt(" %.9g", tr.atmosphere_m);
@@ -318,12 +315,6 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
           p.trackers[u].tracker.sun_exclusion_rad == tr.sun_exclusion_rad &&
           p.trackers[u].tracker.earth_exclusion_rad == tr.earth_exclusion_rad)
         sharing += ", " + p.trackers[u].tracker.name;
-    SkyMapRequest q;
-    q.tracker = t;
-    q.grid_deg = 3;
-    if (p.trackers.size() >= 2) q.gain_term = ObjectiveTerm{ObjectiveTerm::Kind::at_least, 2, 1.0};
-    SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, threads);
-    apply_structure(p, t, map);
     if (new_map)
       o << "<figure>" << sky_map_svg(p, map, t, "t_rel", {0.5, 0.8, 0.9, 0.95})
         << "<figcaption>T_rel over the body sphere for the exclusion angles of " << esc(tr.name)
@@ -331,7 +322,7 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
                    ? std::string()
                    : " (the same for the later heads with the same angles" + sharing + ")")
         << ".</figcaption></figure>\n";
-    if (q.gain_term)
+    if (!map.gain.empty())
       o << "<figure>" << sky_map_svg(p, map, t, "gain", {})
         << "<figcaption>Gain map: how much A_2 (time with at least two trackers seeing sky) would "
            "rise with "
@@ -342,9 +333,9 @@ void sky_map_section(std::ostream& o, const Problem& p, int threads) {
   }
 }
 
-void timeline_and_outages(std::ostream& o, const Problem& p, const OrbitSummary& orbit,
-                          const json& result, int threads) {
-  o << "<h2>Timeline</h2>\n<figure>" << timeline_strip_svg(p, 3 * orbit.keplerian_period_s)
+void timeline_and_outages(std::ostream& o, const StudyReportData& data, const json& result) {
+  const Problem& p = data.problem;
+  o << "<h2>Timeline</h2>\n<figure>" << timeline_strip_svg(p, data.strip)
     << "<figcaption>The first three orbits of replication 0: the attitude mode, the shadow, and "
        "for each tracker "
        "whether it sees sky, and if not why.</figcaption></figure>\n";
@@ -353,16 +344,15 @@ void timeline_and_outages(std::ostream& o, const Problem& p, const OrbitSummary&
     for (const json& v : result["trace"]) trace.push_back(v.is_number() ? v.get<double>() : NAN);
     o << "<h2>Convergence</h2>\n<figure>" << convergence_svg(trace) << "</figure>\n";
   }
-  o << "<h2>Outages</h2>\n<figure>"
-    << outage_histogram_svg(outage_durations(p, 2, threads), p.flight.step_s)
+  o << "<h2>Outages</h2>\n<figure>" << outage_histogram_svg(data.outages, p.flight.step_s)
     << "<figcaption>Durations of the outages with fewer than one (m = 1) and fewer than two (m = "
        "2) trackers seeing "
        "sky, over every replication.</figcaption></figure>\n";
 }
 
 // docs/model.md 15: the knowledge over time, its distribution, and the N-1 table.
-void accuracy_section(std::ostream& o, const Problem& p, const OrbitSummary& orbit,
-                      const json& result, int threads) {
+void accuracy_section(std::ostream& o, const StudyReportData& data, const json& result) {
+  const Problem& p = data.problem;
   if (!p.flight.accuracy || !result.contains("accuracy")) return;
   const json& a = result["accuracy"];
   o << "<h2>Attitude knowledge</h2>\n<p>Requirement: " << esc(a.value("requirement", "")) << ". "
@@ -371,9 +361,9 @@ void accuracy_section(std::ostream& o, const Problem& p, const OrbitSummary& orb
     << "percentile "
     << (a["p95_worst_arcsec"].is_number() ? fmt("%.2f", a["p95_worst_arcsec"].get<double>())
                                           : std::string("infinite (no tracker)"))
-    << " arcsec.</p>\n<figure>" << knowledge_timeline_svg(p, 3 * orbit.keplerian_period_s)
+    << " arcsec.</p>\n<figure>" << knowledge_timeline_svg(p, data.knowledge_first)
     << "<figcaption>The first three orbits of replication 0.</figcaption></figure>\n<figure>"
-    << knowledge_histogram_svg(p, threads) << "</figure>\n";
+    << knowledge_histogram_svg(p, data.knowledge) << "</figure>\n";
   o << "<table>\n<tr><th>if this tracker fails</th><th>accuracy_met</th><th>drop</th></tr>\n";
   for (const json& n : a["n_minus_1"])
     o << "<tr><td>" << esc(n["tracker"].get<std::string>()) << "</td><td>"
@@ -384,11 +374,9 @@ void accuracy_section(std::ostream& o, const Problem& p, const OrbitSummary& orb
 
 }  // namespace
 
-std::string study_report_html(const json& result, int threads) {
-  if (!result.contains("problem") || !result.contains("trackers"))
-    throw InputError("", "not an `optimize --json` result (no \"problem\" or \"trackers\")");
-  const Problem p = load_problem(result["problem"]);
-  const OrbitSummary orbit = summarize_orbit(p.flight);
+std::string study_report_html(const json& result, const StudyReportData& data) {
+  const Problem& p = data.problem;
+  const OrbitSummary& orbit = data.orbit;
   std::ostringstream o;
   o << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>stplace study: "
     << esc(p.name) << "</title>\n<style>\n"
@@ -400,17 +388,17 @@ std::string study_report_html(const json& result, int threads) {
   tracker_table(o, p);
   placement_table(o, result);
   joint_table(o, result);
-  device_section(o, p, result, threads);
+  device_section(o, data, result);
   search_summary(o, result);
-  sky_map_section(o, p, threads);
+  sky_map_section(o, data);
   if (p.spacecraft) {  // the structure in the way (docs/model.md 16), the heads as placed
     o << "<h2>The spacecraft</h2>\n<p class=\"muted\">The mesh with each head's field of view "
          "and the cone that must clear the structure, at the best placement; the sky maps "
          "hatch the directions the structure obstructs.</p>\n<figure>"
-      << spacecraft_svg(p) << "</figure>\n";
+      << spacecraft_svg(p, data.suns) << "</figure>\n";
   }
-  timeline_and_outages(o, p, orbit, result, threads);
-  accuracy_section(o, p, orbit, result, threads);
+  timeline_and_outages(o, data, result);
+  accuracy_section(o, data, result);
   o << "<p class=\"muted\">stplace " << esc(version()) << "; input SHA-256 "
     << esc(result.value("provenance", json::object()).value("input_sha256", std::string("-")))
     << ".</p>\n";

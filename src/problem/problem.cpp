@@ -74,6 +74,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
   read_simulation(root.find("simulation"), p, limits);
   read_attitude(root.find("attitude"), p, base_directory, limits);
   check_tables_cover(p);
+  if (p.flight.attitude.slew) p.slews = summarize_slews(p.flight);
   read_trackers(root.find("trackers"), p);
   read_devices(root.find("devices"), p);
   read_spacecraft(root.find("spacecraft"), p, base_directory);

@@ -291,4 +291,13 @@ std::size_t tracker_index(const Problem& p, const std::string& name, const std::
   throw InputError(option, "no tracker named \"" + name + "\"; the problem has " + names);
 }
 
+double free_of_structure_deg2(const TrackerEntry& e, double grid_deg) {
+  if (!e.structure_view) return e.region ? e.region->solid_angle_deg2() : kSphereDeg2;
+  // The region (or the sphere) less the directions the structure obstructs, as polygons.
+  const auto margin = [&](double az_deg, double el_deg) {
+    return *e.structure_margin_rad(boresight_from_az_el(az_deg * kDeg, el_deg * kDeg));
+  };
+  return solid_angle_deg2(clear_part(e.region ? &*e.region : nullptr, margin, grid_deg));
+}
+
 }  // namespace stplace

@@ -19,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/app/commands.hpp"
+#include "stplace/app/figures.hpp"
 #include "stplace/app/sweep.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/core/version.hpp"
@@ -213,11 +214,11 @@ py::object timeline(const Loaded& l, const std::string& svg_path, double orbits,
   {
     py::gil_scoped_release release;
     j = timeline_result_json(l.loaded);
-    if (!oem_path.empty()) write_file_atomically(oem_path, timeline_oem(l.loaded.problem));
-    if (!aem_path.empty()) write_file_atomically(aem_path, timeline_aem(l.loaded.problem));
+    if (!oem_path.empty()) write_file_atomically(oem_path, replay_oem(l.loaded.problem));
+    if (!aem_path.empty()) write_file_atomically(aem_path, replay_aem(l.loaded.problem));
     if (!svg_path.empty()) {
       const double period = summarize_orbit(l.loaded.problem.flight).keplerian_period_s;
-      write_file_atomically(svg_path, timeline_strip_svg(l.loaded.problem, orbits * period));
+      write_file_atomically(svg_path, timeline_strip(l.loaded.problem, orbits * period));
     }
   }
   return timeline_to_python(j);
@@ -271,7 +272,7 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
     if (!save_problem_path.empty())
       write_file_atomically(save_problem_path,
                             with_placement(l.loaded.document, study).dump(2) + "\n");
-    if (!report_path.empty()) write_file_atomically(report_path, study_report_html(j, threads));
+    if (!report_path.empty()) write_file_atomically(report_path, study_report(j, threads));
   }
   if (callback_error) std::rethrow_exception(callback_error);
   return py::make_tuple(to_python(j), interrupted_by_signal);
@@ -359,7 +360,7 @@ PYBIND11_MODULE(_stplace, m) {
       .def("evaluate", &evaluate)
       .def("map", &map)
       .def("timeline", &timeline)
-      .def("draw", [](const Loaded& l) { return spacecraft_svg(l.loaded.problem); })
+      .def("draw", [](const Loaded& l) { return draw_spacecraft(l.loaded.problem); })
       .def("optimize", &optimize);
   m.def("load", &load);
   m.def("sweep", &sweep);

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "source_path.hpp"
+#include "stplace/app/figures.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/output/drawing.hpp"
 #include "stplace/output/figures.hpp"
@@ -243,7 +244,7 @@ TEST(Figures, SkyMapSvgIsWellFormedAndShowsTheRegionAndMarkersWhereTheyAre) {
 
 TEST(Figures, TimelineHasOneRowPerTrackerPlusModeAndEclipse) {
   const Problem p = load_problem(small_problem());
-  const Xml xml(timeline_strip_svg(p, 3 * 5677.0));
+  const Xml xml(timeline_strip(p, 3 * 5677.0));
   ASSERT_NE(xml.doc, nullptr);
   const auto rows = xml.nodes("//*[local-name()='g'][@class='row']");
   ASSERT_EQ(rows.size(), 5u);
@@ -256,7 +257,7 @@ TEST(Figures, ReportIsWellFormedHtmlWithEverySection) {
   const Problem p = load_problem(small_problem());
   const StudyResult st = optimize_placement(p, 2);
   json result = study_json(st);
-  const std::string html = study_report_html(result, 2);
+  const std::string html = study_report(result, 2);
   const Xml doc(html, true);
   ASSERT_NE(doc.doc, nullptr);
   std::vector<std::string> sections;
@@ -280,7 +281,7 @@ TEST(Figures, ReportIsWellFormedHtmlWithEverySection) {
   }
   EXPECT_GE(figures, 9);
   // From the saved JSON alone (the `report` command): the same page.
-  EXPECT_EQ(study_report_html(json::parse(result.dump()), 1), html);
+  EXPECT_EQ(study_report(json::parse(result.dump()), 1), html);
 }
 
 // The spacecraft drawing (issue 16): well-formed, every triangle in each of the four
@@ -292,7 +293,7 @@ TEST(Figures, TheSpacecraftDrawingShowsTheMeshConesAndBoresights) {
   std::ifstream in(file);
   const Problem p =
       load_problem(nlohmann::json::parse(in), {}, stplace::testing::source_path("problems"));
-  const std::string svg = spacecraft_svg(p);
+  const std::string svg = draw_spacecraft(p);
   const Xml xml(svg);
   ASSERT_NE(xml.doc, nullptr) << "not well-formed XML";
   EXPECT_EQ(xml.nodes("//*[local-name()='polygon'][@class='face']").size(),
@@ -311,5 +312,5 @@ TEST(Figures, TheSpacecraftDrawingShowsTheMeshConesAndBoresights) {
   EXPECT_NE(svg.find("ST3: OBSTRUCTED"), std::string::npos);
   Problem plain = p;
   plain.spacecraft.reset();
-  EXPECT_THROW(spacecraft_svg(plain), InputError);
+  EXPECT_THROW(draw_spacecraft(plain), InputError);
 }

@@ -210,7 +210,7 @@ std::string temporary(const std::string& name, const std::string& text) {
 TEST(CcsdsRoundTrip, AKeplerianOrbitWrittenAsAnOemGivesTheSameTrel) {
   // Written every 60 s (Hermite, degree 7), flown at 10 s: the interpolation is exercised.
   const LoadedProblem coarse = imager({"simulation.step_s=60", "simulation.duration_s=86460"});
-  const std::string file = temporary("orbit.oem", timeline_oem(coarse.problem));
+  const std::string file = temporary("orbit.oem", replay_oem(coarse.problem));
   const LoadedProblem elements = imager({});
   const LoadedProblem table = imager({"orbit={\"oem_file\": \"" + file + "\"}"});
   ASSERT_TRUE(table.problem.flight.orbit_table);
@@ -235,7 +235,7 @@ TEST(CcsdsRoundTrip, AKeplerianOrbitWrittenAsAnOemGivesTheSameTrel) {
 
 TEST(CcsdsRoundTrip, TheRandomModelsAttitudeAsAnAemGivesTheSameResults) {
   const LoadedProblem model = imager({"simulation.replications=1"});
-  const std::string file = temporary("attitude.aem", timeline_aem(model.problem));
+  const std::string file = temporary("attitude.aem", replay_aem(model.problem));
   const LoadedProblem plan =
       imager({"simulation.replications=1", "attitude.aem_file=\"" + file + "\""});
   ASSERT_TRUE(plan.problem.flight.attitude_table);
@@ -256,7 +256,7 @@ TEST(CcsdsRoundTrip, TheRandomModelsAttitudeAsAnAemGivesTheSameResults) {
 
 TEST(CcsdsRoundTrip, FilesThatDoNotCoverTheFlightAreRefused) {
   const LoadedProblem short_run = imager({"simulation.duration_s=3600"});
-  const std::string file = temporary("short.oem", timeline_oem(short_run.problem));
+  const std::string file = temporary("short.oem", replay_oem(short_run.problem));
   try {
     imager({"orbit={\"oem_file\": \"" + file + "\"}"});
     ADD_FAILURE() << "no error";

@@ -55,6 +55,12 @@ struct EvaluateOutcome {
 EvaluateOutcome evaluate_loaded(const LoadedProblem& loaded, bool reference, int threads);
 nlohmann::json evaluate_result_json(const LoadedProblem& loaded, const EvaluateOutcome& outcome);
 
+/// `timeline`: the CSV of replication 0 (write_timeline_csv) into `out`.
+void timeline_csv(std::ostream& out, const Problem& problem);
+/// `timeline --oem` / `--aem`: replication 0's orbit and attitude as CCSDS files.
+std::string replay_oem(const Problem& problem);
+std::string replay_aem(const Problem& problem);
+
 /// `timeline --json`: {"columns": [...], "rows": [[...], ...]} of the first replication
 /// (timeline_json: the CSV's values), plus provenance and warnings.
 nlohmann::json timeline_result_json(const LoadedProblem& loaded);

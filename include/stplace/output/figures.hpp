@@ -2,6 +2,7 @@
 // stplace's figures: sky maps, the timeline strip, convergence and outage
 // histograms, as SVG text, and the whole study report as one HTML file.
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -9,15 +10,12 @@
 
 #include "stplace/problem/problem.hpp"
 #include "stplace/simulation/skymap.hpp"
+#include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
 
-/// What a sky map shows: "t_rel", "sun", "earth" or "gain".
-/// The structure on a map of tracker `tracker` (docs/model.md 16): marks the directions its
-/// clearance cone finds obstructed (SkyMap::obstructed) and sets the gain there to 0 (a
-/// head put there would deliver nothing). Nothing without a mesh.
-void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map);
-
+/// A sky map of layer `what` ("t_rel", "sun", "earth", "moon" or "gain"); the directions
+/// SkyMap::obstructed marks (apply_structure, app/figures.hpp) hatched.
 std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t tracker,
                         const std::string& what, const std::vector<double>& levels);
 
@@ -26,8 +24,9 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
 std::string device_map_svg(const Problem& problem, const DeviceSkyMap& map, std::size_t device,
                            DeviceField field, const std::vector<double>& levels);
 
-/// Mode, eclipse and per-tracker sky/Sun/Earth over the first `duration_s` of replication 0.
-std::string timeline_strip_svg(const Problem& problem, double duration_s);
+/// Mode, eclipse and per-tracker sky/Sun/Earth over these first steps of replication 0
+/// (timeline_steps, app/figures.hpp).
+std::string timeline_strip_svg(const Problem& problem, std::span<const TimelineStep> steps);
 
 /// Best feasible objective against evaluations.
 std::string convergence_svg(const std::vector<double>& best_so_far);
@@ -37,17 +36,11 @@ std::string convergence_svg(const std::vector<double>& best_so_far);
 std::string outage_histogram_svg(const std::vector<std::vector<double>>& durations_by_m,
                                  double step_s);
 
-/// Every outage of the placement of `problem`, in s, for m = 1 .. max_m.
-std::vector<std::vector<double>> outage_durations(const Problem& problem, int max_m, int threads);
-
-/// The worst-direction 1-sigma attitude error of the placement of `problem` at each of
-/// the first `steps` steps of replication r (docs/model.md 15), arcsec, infinite where no
-/// tracker delivers: the delivering sets evaluate counts. Needs `accuracy`.
-std::vector<double> knowledge_errors_arcsec(const Problem& problem, std::size_t replication,
-                                            std::size_t steps);
-/// That error over the first duration_s of replication 0, with the requirement.
-std::string knowledge_timeline_svg(const Problem& problem, double duration_s);
-/// Its distribution over every step of every replication.
-std::string knowledge_histogram_svg(const Problem& problem, int threads);
+/// The worst-direction attitude error over the first steps of replication 0
+/// (knowledge_errors_arcsec, app/figures.hpp), with the requirement.
+std::string knowledge_timeline_svg(const Problem& problem, const std::vector<double>& errors);
+/// Its distribution over every step of every replication (one vector a replication).
+std::string knowledge_histogram_svg(const Problem& problem,
+                                    const std::vector<std::vector<double>>& per_replication);
 
 }  // namespace stplace

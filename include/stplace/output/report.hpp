@@ -11,6 +11,7 @@
 #include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/simulation/metrics.hpp"
+#include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
 
@@ -30,10 +31,6 @@ std::string orbit_summary_text(const Problem& problem, const OrbitSummary& summa
 /// "bus.off: 1 284 triangles (closed), 2.60 x 6.10 x 1.40 m in body x, y, z (mesh unit m)".
 std::string spacecraft_text(const Spacecraft& spacecraft);
 std::string trackers_text(const Problem& problem);
-/// The sky a tracker may point at that is inside its region and clear of the structure,
-/// deg^2: the region less the obstructed directions (clear_part, region.hpp: traced on a
-/// `grid_deg` grid, CGAL Boolean set operations); the region's sky without a mesh.
-double free_of_structure_deg2(const TrackerEntry& entry, double grid_deg = 1.0);
 nlohmann::json trackers_json(const Problem& problem);
 
 /// Which exclusions and shadow the problem models ("Sun, Earth (lit and dark limb), Moon;
@@ -59,16 +56,16 @@ bool requirements_met(const Problem& problem, const Evaluation& evaluation);
 nlohmann::json evaluation_json(const Problem& problem, const Evaluation& evaluation);
 std::string evaluation_text(const Problem& problem, const Evaluation& evaluation);
 
-/// One CSV row per step of replication 0 (docs/problem-files.md `timeline`), plus per
+/// One CSV row per step of `timeline` (replication 0; docs/problem-files.md `timeline`), plus per
 /// tracker `<name>_sun` and `<name>_earth` (1 when blinded / blocked).
-void write_timeline_csv(std::ostream& out, const Problem& problem);
+void write_timeline_csv(std::ostream& out, const Problem& problem, Timeline& timeline);
 /// The same as {"columns": [...], "rows": [[...], ...]}: each number the value the CSV's
 /// digits denote, flags 0 and 1, the mode a string, no attitude knowledge ("inf") null.
-nlohmann::json timeline_json(const Problem& problem);
+nlohmann::json timeline_json(const Problem& problem, Timeline& timeline);
 /// Replication 0's orbit as a CCSDS OEM (EME2000, UTC, km; a record every step) and its
 /// attitude as an AEM (EME2000 to SC_BODY_1, scalar-first quaternions): timeline --oem,
 /// --aem, for other tools to replay the flight stplace simulated.
-std::string timeline_oem(const Problem& problem);
-std::string timeline_aem(const Problem& problem);
+std::string timeline_oem(const Problem& problem, Timeline& timeline);
+std::string timeline_aem(const Problem& problem, Timeline& timeline);
 
 }  // namespace stplace

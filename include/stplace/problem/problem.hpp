@@ -11,6 +11,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "stplace/model/dynamics/flight.hpp"
+#include "stplace/model/dynamics/slew_summary.hpp"
 #include "stplace/model/sensors/device.hpp"
 #include "stplace/model/sensors/tracker.hpp"
 #include "stplace/model/structure/structure.hpp"
@@ -90,6 +91,9 @@ struct Problem {
   std::vector<Requirement> requirements;
   std::vector<ObjectiveTerm> objective;
   SearchSettings optimizer;  ///< the `optimizer` block (x in deg: xtol, initial_step)
+  /// With attitude.slew: the turns the slews take (summarize_slews, worked out at load:
+  /// what check and evaluate print about them).
+  std::optional<SlewSummary> slews;
   /// Inputs that are valid but almost surely not meant, each starting with its key path
   /// (problem_warnings); every command prints them, `--strict` refuses them.
   std::vector<std::string> warnings;
@@ -103,6 +107,11 @@ struct Problem {
   /// The devices as evaluated.
   std::vector<Device> device_list() const;
 };
+
+/// The sky a tracker may point at that is inside its region and clear of the structure,
+/// deg^2: the region less the obstructed directions (clear_part, region.hpp: traced on a
+/// `grid_deg` grid, CGAL Boolean set operations); the region's sky without a mesh.
+double free_of_structure_deg2(const TrackerEntry& entry, double grid_deg = 1.0);
 
 /// The warnings of a loaded problem (load_problem fills Problem::warnings with them): a
 /// step longer than 1/20 of the orbit, a window shorter than one orbit, angles that look

@@ -1,0 +1,189 @@
+#include "stplace/app/figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <optional>
+
+#include <nlohmann/json.hpp>
+
+#include "stplace/core/error.hpp"
+#include "stplace/model/dynamics/orbit_summary.hpp"
+#include "stplace/model/kernels/delivery.hpp"
+#include "stplace/model/kernels/kernels.hpp"
+#include "stplace/model/sensors/accuracy.hpp"
+#include "stplace/output/drawing.hpp"
+#include "stplace/output/figures.hpp"
+#include "stplace/output/study_report.hpp"
+#include "stplace/simulation/parallel.hpp"
+#include "stplace/simulation/simulation.hpp"
+
+namespace stplace {
+
+void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
+  const TrackerEntry& entry = problem.trackers.at(tracker);
+  if (!entry.structure_view) return;
+  map.obstructed.assign(map.az_deg.size() * map.el_deg.size(), 0);
+  for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+    for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
+      const std::size_t k = i * map.el_deg.size() + j;
+      const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
+      map.obstructed[k] = *entry.structure_margin_rad(e) < 0;
+      if (map.obstructed[k] && k < map.gain.size()) map.gain[k] = 0.0;
+    }
+}
+
+std::vector<TimelineStep> timeline_steps(const Problem& problem, double duration_s) {
+  Timeline timeline(problem.flight, problem.tracker_list(), problem.device_list());
+  const std::size_t K = std::min(
+      timeline.steps(), static_cast<std::size_t>(std::ceil(duration_s / problem.flight.step_s)));
+  std::vector<TimelineStep> steps;
+  steps.reserve(K);
+  for (std::size_t k = 0; k < K; ++k) steps.push_back(timeline.next());
+  return steps;
+}
+
+std::string timeline_strip(const Problem& problem, double duration_s) {
+  return timeline_strip_svg(problem, timeline_steps(problem, duration_s));
+}
+
+std::vector<std::vector<double>> outage_durations(const Problem& problem, int max_m, int threads) {
+  const FlightSetup& f = problem.flight;
+  const std::vector<Tracker> trackers = problem.tracker_list();
+  const std::size_t R = f.replications, n = trackers.size();
+  const std::size_t M = std::min<std::size_t>(static_cast<std::size_t>(max_m), n);
+  std::vector<std::vector<std::vector<double>>> per(R, std::vector<std::vector<double>>(M));
+  const PlacementTests tests(trackers, f.constants.earth_radius_m);
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+    // Streamed tile by tile; a run open at a tile's end goes on into the next.
+    std::vector<std::uint8_t> c_k(kTileSteps);
+    std::vector<TrackerCounts> unused(n);
+    std::vector<std::size_t> run(M, 0);
+    auto close = [&](std::size_t m) {
+      if (run[m - 1]) per[r][m - 1].push_back(static_cast<double>(run[m - 1]) * f.step_s);
+      run[m - 1] = 0;
+    };
+    // With a rate limit or re-acquisition, c_k counts the delivering trackers (docs/model.md
+    // 14), as evaluate does.
+    PlacementDelivery delivery(trackers, f.step_s);
+    std::vector<std::uint64_t> bits(n * kTileWords), delivering(n), over(n);
+    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
+      evaluate_trackers(tile, 0, tile.steps, tests, c_k.data(), unused.data(), true, nullptr,
+                        delivery.any() ? bits.data() : nullptr);
+      if (delivery.any()) {
+        delivery.apply(tile, 0, tile.steps, bits.data(), delivering.data(), over.data());
+        for (std::size_t k = 0; k < tile.steps; ++k) {
+          std::uint8_t c = 0;
+          for (std::size_t t = 0; t < n; ++t)
+            c = static_cast<std::uint8_t>(c + ((bits[t * kTileWords + k / 64] >> (k % 64)) & 1u));
+          c_k[k] = c;
+        }
+      }
+      for (std::size_t k = 0; k < tile.steps; ++k)
+        for (std::size_t m = 1; m <= M; ++m) {
+          if (c_k[k] < m)
+            ++run[m - 1];
+          else
+            close(m);
+        }
+    });
+    for (std::size_t m = 1; m <= M; ++m) close(m);  // runs cut by the window's end count
+  });
+  std::vector<std::vector<double>> out(M);
+  for (std::size_t r = 0; r < R; ++r)
+    for (std::size_t m = 0; m < M; ++m)
+      out[m].insert(out[m].end(), per[r][m].begin(), per[r][m].end());
+  return out;
+}
+
+std::vector<double> knowledge_errors_arcsec(const Problem& problem, std::size_t replication,
+                                            std::size_t steps) {
+  const SimulationSetup& f = problem.flight;
+  if (!f.accuracy) throw InputError("accuracy", "the problem has no accuracy requirement");
+  const std::vector<Tracker> trackers = problem.tracker_list();
+  const KnowledgeModel model(trackers, *f.accuracy);
+  FlightSetup part = f;
+  part.duration_s = std::min(f.duration_s, static_cast<double>(steps) * f.step_s);
+  const AttitudeHistory h = build_history(part, replication);
+  std::vector<std::uint32_t> sets(h.steps, 0);
+  std::vector<std::uint8_t> sky(h.steps);
+  for (std::size_t t = 0; t < trackers.size(); ++t) {
+    evaluate_tracker(h, trackers[t], f.constants.earth_radius_m, sky.data());
+    std::uint64_t run = first_delivery_run(trackers[t], f.step_s), over = 0;
+    if (trackers[t].has_delivery_rule())
+      apply_delivery_rule(trackers[t], f.step_s,
+                          h.rate_rad_s.empty() ? nullptr : h.rate_rad_s.data(), sky.data(), h.steps,
+                          run, over);
+    for (std::size_t k = 0; k < h.steps; ++k) sets[k] |= std::uint32_t{sky[k]} << t;
+  }
+  std::vector<std::optional<double>> of_set(std::size_t{1} << trackers.size());
+  std::vector<double> out(h.steps);
+  for (std::size_t k = 0; k < h.steps; ++k) {
+    std::optional<double>& e = of_set[sets[k]];
+    if (!e) e = model.knowledge(sets[k]).worst_rad / kArcsec;
+    out[k] = *e;
+  }
+  return out;
+}
+
+std::vector<Vec3> sunlit_sun_directions(const Problem& problem) {
+  SimulationSetup f = problem.flight;
+  f.moon.enabled = false;
+  Timeline timeline(f, {}, {});
+  const std::size_t K = timeline.steps(), every = std::max<std::size_t>(1, K / 150);
+  std::vector<Vec3> suns;
+  for (std::size_t k = 0; k < K; ++k) {
+    const FlightStep& st = timeline.next().flight;
+    if (k % every == 0 && !st.eclipse) suns.push_back(st.sun_B);
+  }
+  return suns;
+}
+
+std::string draw_spacecraft(const Problem& problem) {
+  if (!problem.spacecraft) throw InputError("spacecraft.mesh", "the problem has no mesh to draw");
+  return spacecraft_svg(problem, sunlit_sun_directions(problem));
+}
+
+StudyReportData study_report_data(const nlohmann::json& result, const ExecutionContext& run) {
+  if (!result.contains("problem") || !result.contains("trackers"))
+    throw InputError("", "not an `optimize --json` result (no \"problem\" or \"trackers\")");
+  StudyReportData data;
+  data.problem = load_problem(result["problem"]);
+  const Problem& p = data.problem;
+  data.orbit = summarize_orbit(p.flight);
+  const int threads = run.threads;
+  for (std::size_t d = 0; d < p.devices.size(); ++d) {
+    if (p.devices[d].fixed) continue;
+    SkyMapRequest q;
+    q.grid_deg = 5;
+    data.device_maps.emplace_back(d, compute_device_map(p.flight, p.devices[d].device, q, threads));
+  }
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    if (p.trackers[t].fixed) continue;
+    SkyMapRequest q;
+    q.tracker = t;
+    q.grid_deg = 3;
+    if (p.trackers.size() >= 2) q.gain_term = ObjectiveTerm{ObjectiveTerm::Kind::at_least, 2, 1.0};
+    SkyMap map = compute_sky_map(p.flight, p.tracker_list(), q, threads);
+    apply_structure(p, t, map);
+    data.tracker_maps.emplace_back(t, std::move(map));
+  }
+  const double three_orbits_s = 3 * data.orbit.keplerian_period_s;
+  data.strip = timeline_steps(p, three_orbits_s);
+  data.outages = outage_durations(p, 2, threads);
+  if (p.flight.accuracy && result.contains("accuracy")) {
+    data.knowledge_first = knowledge_errors_arcsec(
+        p, 0, static_cast<std::size_t>(std::ceil(three_orbits_s / p.flight.step_s)));
+    data.knowledge.resize(p.flight.replications);
+    parallel_for(p.flight.replications, threads, [&](std::size_t r, std::size_t) {
+      data.knowledge[r] = knowledge_errors_arcsec(p, r, p.flight.steps());
+    });
+  }
+  if (p.spacecraft) data.suns = sunlit_sun_directions(p);
+  return data;
+}
+
+std::string study_report(const nlohmann::json& result, const ExecutionContext& run) {
+  return study_report_html(result, study_report_data(result, run));
+}
+
+}  // namespace stplace
