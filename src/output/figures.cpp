@@ -412,9 +412,7 @@ std::string knowledge_timeline_svg(const Problem& problem, const std::vector<dou
   return plot::line_chart_svg(c);
 }
 
-std::string knowledge_histogram_svg(const Problem& problem,
-                                    const std::vector<std::vector<double>>& per) {
-  const FlightSetup& f = problem.flight;
+std::string knowledge_histogram_svg(const std::vector<std::vector<double>>& per) {
   std::vector<double> all;
   std::size_t none = 0;
   for (const auto& v : per)

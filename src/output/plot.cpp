@@ -455,9 +455,16 @@ std::string timeline_svg(const Timeline& t) {
   return o.str();
 }
 
-std::string line_chart_svg(const LineChart& c) {
-  Frame f = Frame::at(80, 50, 640, 300);
-  auto tx = [&](double x) { return c.log_x ? std::log10(x) : x; };
+namespace {
+
+// x as the chart draws it: its decimal logarithm on a log axis.
+double chart_x(const LineChart& c, double x) {
+  return c.log_x ? std::log10(x) : x;
+}
+
+// The frame's ranges: every drawable point inside, y padded by 5 %.
+void fit_line_chart(const LineChart& c, Frame& f) {
+  auto tx = [&](double x) { return chart_x(c, x); };
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const Series& s : c.series)
     for (const Point& p : s.points) {
@@ -474,9 +481,11 @@ std::string line_chart_svg(const LineChart& c) {
   f.x1 = x1;
   f.y0 = y0 - pad;
   f.y1 = y1 + pad;
-  std::ostringstream o;
-  o << header(f.left + f.width + 180, f.top + f.height + 60);
-  title(o, f.left, c.title, "");
+}
+
+// Each series' shaded band between band_low and band_high, under the lines.
+void draw_bands(std::ostringstream& o, const LineChart& c, const Frame& f) {
+  auto tx = [&](double x) { return chart_x(c, x); };
   for (const Series& s : c.series) {
     if (s.band_low.empty() || s.band_low.size() != s.band_high.size()) continue;
     o << "<polygon class=\"band\" fill=\"" << s.color
@@ -489,7 +498,12 @@ std::string line_chart_svg(const LineChart& c) {
         o << num(f.px(tx(p->x))) << "," << num(f.py(p->y)) << " ";
     o << "\"/>\n";
   }
-  for (const Series& s : c.series) {  // a point without a value breaks the line
+}
+
+// Each series as a polyline; a point without a value breaks it.
+void draw_lines(std::ostringstream& o, const LineChart& c, const Frame& f) {
+  auto tx = [&](double x) { return chart_x(c, x); };
+  for (const Series& s : c.series) {
     std::string points;
     auto flush = [&] {
       if (!points.empty())
@@ -507,8 +521,12 @@ std::string line_chart_svg(const LineChart& c) {
     }
     flush();
   }
+}
+
+// The axes; on a log x axis, the decades and their 2x and 5x marks, labelled with the value.
+void draw_line_chart_axes(std::ostringstream& o, const LineChart& c, const Frame& f) {
+  const double x0 = f.x0, x1 = f.x1;
   if (c.log_x) {
-    // Decades and their 2x and 5x marks, labelled with the value itself.
     axes(o, f, c.x_label, c.y_label, false, false);
     o << "<g class=\"log-ticks\" fill=\"#222\" stroke=\"#333\">";
     for (double decade = std::pow(10.0, std::floor(x0)); std::log10(decade) <= x1 + 1e-9;
@@ -525,6 +543,10 @@ std::string line_chart_svg(const LineChart& c) {
   } else {
     axes(o, f, c.x_label, c.y_label, false);
   }
+}
+
+// The legend, right of the frame: a line of each series' colour and its label.
+void draw_line_legend(std::ostringstream& o, const LineChart& c, const Frame& f) {
   double ly = f.top + 10;
   for (const Series& s : c.series) {
     o << "<line x1=\"" << num(f.left + f.width + 15) << "\" y1=\"" << num(ly) << "\" x2=\""
@@ -533,6 +555,20 @@ std::string line_chart_svg(const LineChart& c) {
       << num(ly + 4) << "\">" << xml_escape(s.label) << "</text>\n";
     ly += 18;
   }
+}
+
+}  // namespace
+
+std::string line_chart_svg(const LineChart& c) {
+  Frame f = Frame::at(80, 50, 640, 300);
+  fit_line_chart(c, f);
+  std::ostringstream o;
+  o << header(f.left + f.width + 180, f.top + f.height + 60);
+  title(o, f.left, c.title, "");
+  draw_bands(o, c, f);
+  draw_lines(o, c, f);
+  draw_line_chart_axes(o, c, f);
+  draw_line_legend(o, c, f);
   o << "</svg>\n";
   return o.str();
 }

@@ -363,7 +363,7 @@ void accuracy_section(std::ostream& o, const StudyReportData& data, const json& 
                                           : std::string("infinite (no tracker)"))
     << " arcsec.</p>\n<figure>" << knowledge_timeline_svg(p, data.knowledge_first)
     << "<figcaption>The first three orbits of replication 0.</figcaption></figure>\n<figure>"
-    << knowledge_histogram_svg(p, data.knowledge) << "</figure>\n";
+    << knowledge_histogram_svg(data.knowledge) << "</figure>\n";
   o << "<table>\n<tr><th>if this tracker fails</th><th>accuracy_met</th><th>drop</th></tr>\n";
   for (const json& n : a["n_minus_1"])
     o << "<tr><td>" << esc(n["tracker"].get<std::string>()) << "</td><td>"

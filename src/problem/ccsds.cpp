@@ -352,6 +352,94 @@ OemContents read_oem(const std::string& path, const Epoch& epoch, std::size_t ma
   return parse_oem(message_text(path, max_bytes, key_path), path, epoch, key_path);
 }
 
+// An AEM segment's metadata: one inertial and one body frame, the direction, the time
+// system, the quaternions' type and order (an interpolation other than slerp noted).
+struct AemMeta {
+  std::string a, b;  ///< REF_FRAME_A, REF_FRAME_B
+  bool a_inertial = false, b_inertial = false;
+  std::string dir, system, type, order;
+  std::size_t fields = 0;  ///< a data line's fields: the epoch and the numbers of `type`
+};
+
+AemMeta read_aem_meta(Reader& r, const Meta& m, const std::string& name,
+                      std::vector<std::string>& notes) {
+  AemMeta x;
+  x.a = upper(require(r, m, "REF_FRAME_A"));
+  x.b = upper(require(r, m, "REF_FRAME_B"));
+  const std::string &a = x.a, &b = x.b;
+  x.a_inertial = inertial_frame(a);
+  x.b_inertial = inertial_frame(b);
+  if (x.a_inertial == x.b_inertial)
+    r.fail(m.line_of("REF_FRAME_A"),
+           "REF_FRAME_A = " + a + ", REF_FRAME_B = " + b +
+               ": expected one inertial frame "
+               "(EME2000, GCRF or ICRF) and one spacecraft body frame (SC_BODY_1, ...)");
+  x.dir = upper(require(r, m, "ATTITUDE_DIR"));
+  if (x.dir != "A2B" && x.dir != "B2A")
+    r.fail(m.line_of("ATTITUDE_DIR"), "ATTITUDE_DIR = " + x.dir + ": expected A2B or B2A");
+  x.system = upper(require(r, m, "TIME_SYSTEM"));
+  check_time_system(r, m.line_of("TIME_SYSTEM"), x.system);
+  x.type = upper(require(r, m, "ATTITUDE_TYPE"));
+  if (x.type != "QUATERNION" && x.type != "QUATERNION/DERIVATIVE" && x.type != "QUATERNION/RATE")
+    r.fail(m.line_of("ATTITUDE_TYPE"), "ATTITUDE_TYPE = " + x.type +
+                                           ": stplace reads quaternions (QUATERNION, "
+                                           "QUATERNION/DERIVATIVE, QUATERNION/RATE)");
+  x.order = upper(m.get("QUATERNION_TYPE"));
+  if (x.order != "FIRST" && x.order != "LAST")
+    r.fail(m.line_of("QUATERNION_TYPE"),
+           "QUATERNION_TYPE = " + (x.order.empty() ? std::string("(missing)") : x.order) +
+               ": expected FIRST (scalar first: QC Q1 Q2 Q3) or LAST (Q1 Q2 Q3 QC)");
+  const std::string method = upper(m.get("INTERPOLATION_METHOD"));
+  if (!method.empty() && method != "LINEAR" && method != "SLERP")
+    notes.push_back(name + ": INTERPOLATION_METHOD = " + method + " at line " +
+                    std::to_string(m.line_of("INTERPOLATION_METHOD")) +
+                    ": stplace interpolates attitudes by slerp");
+  x.fields = x.type == "QUATERNION" ? 5 : x.type == "QUATERNION/RATE" ? 8 : 9;
+  return x;
+}
+
+// An AEM segment's data, DATA_START to DATA_STOP, after its metadata: each record's
+// rotation body -> I, appended to `records` (a segment's first record on its predecessor's
+// last epoch replaces it).
+void read_aem_data(Reader& r, const Meta& m, const AemMeta& x, const Epoch& epoch,
+                   std::vector<AttitudeRecord>& records) {
+  std::string line;
+  std::size_t n = m.start_line;
+  std::string l2;
+  if (!r.next(l2, n) || upper(l2) != "DATA_START") r.fail(n, "expected DATA_START after META_STOP");
+  bool stopped = false;
+  while (r.next(line, n)) {
+    if (upper(line) == "DATA_STOP") {
+      stopped = true;
+      break;
+    }
+    const std::vector<std::string> f = split(line);
+    if (f.size() != x.fields)
+      r.fail(n, "expected an epoch and " + std::to_string(x.fields - 1) + " numbers for " + x.type +
+                    ", got " + std::to_string(f.size()) + " fields");
+    const double t = record_time_s(r, n, f[0], epoch, x.system);
+    double c[4];
+    for (int k = 0; k < 4; ++k)
+      c[k] = number(r, n, f[static_cast<std::size_t>(k + 1)], "a quaternion component");
+    Quaternion q = x.order == "FIRST" ? Quaternion{c[0], c[1], c[2], c[3]}
+                                      : Quaternion{c[3], c[0], c[1], c[2]};
+    const double norm_q = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+    if (std::abs(norm_q - 1.0) > 1e-3)
+      r.fail(n, "the quaternion's norm is " + std::to_string(norm_q) + ", expected 1");
+    // A2B: q turns A's axes onto B's, R(q) holds B's axes in A; B2A the inverse.
+    if (x.dir == "B2A") q = conjugate(q);
+    if (x.b_inertial) q = conjugate(q);  // A is the body: the rotation body -> inertial is q*
+    const std::string& inertial = x.a_inertial ? x.a : x.b;
+    const Mat3 to_I = frame_to_I(inertial, epoch.days_since_j2000 + t / kSecondsPerDay);
+    const Quaternion q_ib = quaternion_of(multiply(to_I, matrix_of(q)));
+    if (!records.empty() && t < records.back().t_s)
+      r.fail(n, "epochs must not decrease; " + f[0] + " does");
+    if (!records.empty() && t == records.back().t_s) records.pop_back();  // a segment's join
+    records.push_back({t, q_ib});
+  }
+  if (!stopped) r.fail(n, "DATA_START without DATA_STOP");
+}
+
 AemContents parse_aem(const std::string& text, const std::string& name, const Epoch& epoch,
                       const std::string& key_path) {
   Reader r = reader_of(text, name, key_path);
@@ -359,75 +447,12 @@ AemContents parse_aem(const std::string& text, const std::string& name, const Ep
   AemContents out;
   std::vector<AttitudeRecord> records;
   const std::size_t last = for_each_segment(r, [&](const Meta& m) {
-    std::string line;
-    std::size_t n = m.start_line;
-    const std::string a = upper(require(r, m, "REF_FRAME_A")),
-                      b = upper(require(r, m, "REF_FRAME_B"));
-    const bool a_inertial = inertial_frame(a), b_inertial = inertial_frame(b);
-    if (a_inertial == b_inertial)
-      r.fail(m.line_of("REF_FRAME_A"),
-             "REF_FRAME_A = " + a + ", REF_FRAME_B = " + b +
-                 ": expected one inertial frame "
-                 "(EME2000, GCRF or ICRF) and one spacecraft body frame (SC_BODY_1, ...)");
-    const std::string dir = upper(require(r, m, "ATTITUDE_DIR"));
-    if (dir != "A2B" && dir != "B2A")
-      r.fail(m.line_of("ATTITUDE_DIR"), "ATTITUDE_DIR = " + dir + ": expected A2B or B2A");
-    const std::string system = upper(require(r, m, "TIME_SYSTEM"));
-    check_time_system(r, m.line_of("TIME_SYSTEM"), system);
-    const std::string type = upper(require(r, m, "ATTITUDE_TYPE"));
-    if (type != "QUATERNION" && type != "QUATERNION/DERIVATIVE" && type != "QUATERNION/RATE")
-      r.fail(m.line_of("ATTITUDE_TYPE"), "ATTITUDE_TYPE = " + type +
-                                             ": stplace reads quaternions (QUATERNION, "
-                                             "QUATERNION/DERIVATIVE, QUATERNION/RATE)");
-    const std::string order = upper(m.get("QUATERNION_TYPE"));
-    if (order != "FIRST" && order != "LAST")
-      r.fail(m.line_of("QUATERNION_TYPE"),
-             "QUATERNION_TYPE = " + (order.empty() ? std::string("(missing)") : order) +
-                 ": expected FIRST (scalar first: QC Q1 Q2 Q3) or LAST (Q1 Q2 Q3 QC)");
-    const std::string method = upper(m.get("INTERPOLATION_METHOD"));
-    if (!method.empty() && method != "LINEAR" && method != "SLERP")
-      out.notes.push_back(name + ": INTERPOLATION_METHOD = " + method + " at line " +
-                          std::to_string(m.line_of("INTERPOLATION_METHOD")) +
-                          ": stplace interpolates attitudes by slerp");
-    const std::size_t fields = type == "QUATERNION" ? 5 : type == "QUATERNION/RATE" ? 8 : 9;
-    std::string l2;
-    if (!r.next(l2, n) || upper(l2) != "DATA_START")
-      r.fail(n, "expected DATA_START after META_STOP");
-    bool stopped = false;
-    while (r.next(line, n)) {
-      if (upper(line) == "DATA_STOP") {
-        stopped = true;
-        break;
-      }
-      const std::vector<std::string> f = split(line);
-      if (f.size() != fields)
-        r.fail(n, "expected an epoch and " + std::to_string(fields - 1) + " numbers for " + type +
-                      ", got " + std::to_string(f.size()) + " fields");
-      const double t = record_time_s(r, n, f[0], epoch, system);
-      double c[4];
-      for (int k = 0; k < 4; ++k)
-        c[k] = number(r, n, f[static_cast<std::size_t>(k + 1)], "a quaternion component");
-      Quaternion q = order == "FIRST" ? Quaternion{c[0], c[1], c[2], c[3]}
-                                      : Quaternion{c[3], c[0], c[1], c[2]};
-      const double norm_q = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-      if (std::abs(norm_q - 1.0) > 1e-3)
-        r.fail(n, "the quaternion's norm is " + std::to_string(norm_q) + ", expected 1");
-      // A2B: q turns A's axes onto B's, R(q) holds B's axes in A; B2A the inverse.
-      if (dir == "B2A") q = conjugate(q);
-      if (b_inertial) q = conjugate(q);  // A is the body: the rotation body -> inertial is q*
-      const std::string& inertial = a_inertial ? a : b;
-      const Mat3 to_I = frame_to_I(inertial, epoch.days_since_j2000 + t / kSecondsPerDay);
-      const Quaternion q_ib = quaternion_of(multiply(to_I, matrix_of(q)));
-      if (!records.empty() && t < records.back().t_s)
-        r.fail(n, "epochs must not decrease; " + f[0] + " does");
-      if (!records.empty() && t == records.back().t_s) records.pop_back();  // a segment's join
-      records.push_back({t, q_ib});
-    }
-    if (!stopped) r.fail(n, "DATA_START without DATA_STOP");
+    const AemMeta x = read_aem_meta(r, m, name, out.notes);
+    read_aem_data(r, m, x, epoch, records);
     if (out.object_name.empty()) out.object_name = m.get("OBJECT_NAME");
-    out.inertial_frame = a_inertial ? a : b;
-    out.body_frame = a_inertial ? b : a;
-    out.time_system = system;
+    out.inertial_frame = x.a_inertial ? x.a : x.b;
+    out.body_frame = x.a_inertial ? x.b : x.a;
+    out.time_system = x.system;
   });
   if (records.empty()) r.fail(last, "no attitude records");
   out.records = records.size();

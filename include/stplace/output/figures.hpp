@@ -40,7 +40,6 @@ std::string outage_histogram_svg(const std::vector<std::vector<double>>& duratio
 /// (knowledge_errors_arcsec, app/figures.hpp), with the requirement.
 std::string knowledge_timeline_svg(const Problem& problem, const std::vector<double>& errors);
 /// Its distribution over every step of every replication (one vector a replication).
-std::string knowledge_histogram_svg(const Problem& problem,
-                                    const std::vector<std::vector<double>>& per_replication);
+std::string knowledge_histogram_svg(const std::vector<std::vector<double>>& per_replication);
 
 }  // namespace stplace
