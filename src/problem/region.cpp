@@ -257,24 +257,40 @@ Ring double_ring(const ExactPolygon& p) {
 
 }  // namespace
 
-std::vector<PolygonWithHoles> clear_part(const Region* region,
-                                         const std::function<double(double, double)>& margin,
-                                         double step_deg) {
-  std::array<double, 4> box{-180, 180, -90, 90};
-  if (region) box = region->bounds_deg();
-  const int na = std::max(1, static_cast<int>(std::ceil((box[1] - box[0]) / step_deg)));
-  const int ne = std::max(1, static_cast<int>(std::ceil((box[3] - box[2]) / step_deg)));
-  auto az_at = [&](int i) { return box[0] + (box[1] - box[0]) * i / na; };
-  auto el_at = [&](int j) { return box[2] + (box[3] - box[2]) * j / ne; };
-  std::vector<double> f(static_cast<std::size_t>((na + 1) * (ne + 1)));
-  auto at = [&](int i, int j) -> double& { return f[static_cast<std::size_t>(i * (ne + 1) + j)]; };
-  for (int i = 0; i <= na; ++i)
-    for (int j = 0; j <= ne; ++j) at(i, j) = margin(az_at(i), el_at(j));
+namespace {
 
-  // The blocked set (margin < 0): whole blocked cells merged into runs along azimuth,
-  // and in each cell the contour crosses, the convex polygon of its blocked corners and
-  // the edge points where the interpolated margin is 0 (all on the cell's boundary, in
-  // order: always convex, the saddle joined through the middle).
+// The margin on the corners of a grid of cells over `box` (az min, max, el min, max, deg).
+struct MarginGrid {
+  std::array<double, 4> box;
+  int na, ne;             ///< cells along az and el
+  std::vector<double> f;  ///< the margin at corner (i, j): f[i * (ne + 1) + j]
+  double az_at(int i) const { return box[0] + (box[1] - box[0]) * i / na; }
+  double el_at(int j) const { return box[2] + (box[3] - box[2]) * j / ne; }
+  double at(int i, int j) const { return f[static_cast<std::size_t>(i * (ne + 1) + j)]; }
+};
+
+MarginGrid margin_grid(const std::array<double, 4>& box,
+                       const std::function<double(double, double)>& margin, double step_deg) {
+  MarginGrid g{box,
+               std::max(1, static_cast<int>(std::ceil((box[1] - box[0]) / step_deg))),
+               std::max(1, static_cast<int>(std::ceil((box[3] - box[2]) / step_deg))),
+               {}};
+  g.f.resize(static_cast<std::size_t>((g.na + 1) * (g.ne + 1)));
+  for (int i = 0; i <= g.na; ++i)
+    for (int j = 0; j <= g.ne; ++j)
+      g.f[static_cast<std::size_t>(i * (g.ne + 1) + j)] = margin(g.az_at(i), g.el_at(j));
+  return g;
+}
+
+// The blocked set (margin < 0): whole blocked cells merged into runs along azimuth,
+// and in each cell the contour crosses, the convex polygon of its blocked corners and
+// the edge points where the interpolated margin is 0 (all on the cell's boundary, in
+// order: always convex, the saddle joined through the middle).
+std::vector<ExactPolygon> blocked_polygons(const MarginGrid& g) {
+  const int na = g.na, ne = g.ne;
+  auto az_at = [&](int i) { return g.az_at(i); };
+  auto el_at = [&](int j) { return g.el_at(j); };
+  auto at = [&](int i, int j) { return g.at(i, j); };
   std::vector<ExactPolygon> blocked;
   auto add = [&](const std::vector<std::array<double, 2>>& pts) {
     ExactPolygon p;
@@ -321,6 +337,11 @@ std::vector<PolygonWithHoles> clear_part(const Region* region,
       add(pts);
     }
   }
+  return blocked;
+}
+
+// The region (or the box, without one) as an exact polygon set.
+ExactSet region_set(const Region* region, const std::array<double, 4>& box) {
   ExactSet set;
   if (region) {
     for (const PolygonWithHoles& poly : region->polygons()) {
@@ -332,11 +353,11 @@ std::vector<PolygonWithHoles> clear_part(const Region* region,
     set.insert(exact_ring({{box[0], box[2]}, {box[1], box[2]}, {box[1], box[3]}, {box[0], box[3]}},
                           CGAL::COUNTERCLOCKWISE));
   }
-  if (!blocked.empty()) {
-    ExactSet mask;
-    mask.join(blocked.begin(), blocked.end());
-    set.difference(mask);
-  }
+  return set;
+}
+
+// A polygon set in double precision, polygon by polygon.
+std::vector<PolygonWithHoles> polygons_of(const ExactSet& set) {
   std::vector<ExactPolygonWithHoles> pieces;
   set.polygons_with_holes(std::back_inserter(pieces));
   std::vector<PolygonWithHoles> out;
@@ -346,6 +367,23 @@ std::vector<PolygonWithHoles> clear_part(const Region* region,
     out.push_back(std::move(q));
   }
   return out;
+}
+
+}  // namespace
+
+std::vector<PolygonWithHoles> clear_part(const Region* region,
+                                         const std::function<double(double, double)>& margin,
+                                         double step_deg) {
+  std::array<double, 4> box{-180, 180, -90, 90};
+  if (region) box = region->bounds_deg();
+  const std::vector<ExactPolygon> blocked = blocked_polygons(margin_grid(box, margin, step_deg));
+  ExactSet set = region_set(region, box);
+  if (!blocked.empty()) {
+    ExactSet mask;
+    mask.join(blocked.begin(), blocked.end());
+    set.difference(mask);
+  }
+  return polygons_of(set);
 }
 
 AzElPoint Region::deepest_point_deg() const {
