@@ -58,19 +58,11 @@ DeviceEntry read_device(const json& value, const std::string& path,
                      "must not contain '.': objective terms are \"<device name>.<field>\", got " +
                          show(json(d.name)));
   refuse_foreign_keys(r, d.type);
-  if (r.has("normal_body") && (r.has("az_deg") || r.has("el_deg")))
-    throw InputError(r.path_of("normal_body"),
-                     "give either normal_body or az_deg/el_deg, not both");
-  const bool axis_given = r.has("normal_body") || r.has("az_deg") || r.has("el_deg");
-  if (const json* v = r.find("normal_body")) {
-    d.axis_B = read_vector(*v, r.path_of("normal_body"));
-    e.given_as_vector = true;
-  } else if (axis_given) {
-    const double az =
-        as_number(r.require("az_deg"), r.path_of("az_deg"), Range::closed(-360, 360, "deg"));
-    const double el =
-        as_number(r.require("el_deg"), r.path_of("el_deg"), Range::closed(-90, 90, "deg"));
-    d.axis_B = boresight_from_az_el(az * kDeg, el * kDeg);
+  const std::optional<GivenDirection> axis = read_direction(r, "normal_body");
+  const bool axis_given = axis.has_value();
+  if (axis) {
+    d.axis_B = axis->direction_B;
+    e.given_as_vector = axis->as_vector;
   }
   e.fixed = r.boolean("fixed", false);
   if (const json* region = r.find("region")) e.region = read_region(*region, r.path_of("region"));

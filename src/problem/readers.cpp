@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#include "stplace/core/error.hpp"
+#include "stplace/model/constants.hpp"
+#include "stplace/model/sensors/tracker.hpp"
+
 namespace stplace {
 
 Vec3 read_vector(const json& value, const std::string& path) {
@@ -72,6 +76,20 @@ Region read_region(const json& value, const std::string& path) {
   } catch (const RegionError& e) {
     throw InputError(e.where.empty() ? path : join_path(path, e.where), e.message);
   }
+}
+
+std::optional<GivenDirection> read_direction(const ObjectReader& r, const std::string& vector_key) {
+  if (r.has(vector_key) && (r.has("az_deg") || r.has("el_deg")))
+    throw InputError(r.path_of(vector_key),
+                     "give either " + vector_key + " or az_deg/el_deg, not both");
+  if (const json* v = r.find(vector_key))
+    return GivenDirection{read_vector(*v, r.path_of(vector_key)), true};
+  if (!r.has("az_deg") && !r.has("el_deg")) return std::nullopt;
+  const double az =
+      as_number(r.require("az_deg"), r.path_of("az_deg"), Range::closed(-360, 360, "deg"));
+  const double el =
+      as_number(r.require("el_deg"), r.path_of("el_deg"), Range::closed(-90, 90, "deg"));
+  return GivenDirection{boresight_from_az_el(az * kDeg, el * kDeg), false};
 }
 
 }  // namespace stplace

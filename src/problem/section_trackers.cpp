@@ -68,22 +68,11 @@ const std::vector<std::string> kTrackerKeys = {"name",
 
 // The boresight as az_deg/el_deg or as boresight_body (not both); returns whether one is given.
 bool read_boresight(const ObjectReader& r, TrackerEntry& e) {
-  Tracker& t = e.tracker;
-  if (r.has("boresight_body") && (r.has("az_deg") || r.has("el_deg")))
-    throw InputError(r.path_of("boresight_body"),
-                     "give either boresight_body or az_deg/el_deg, not both");
-  const bool given = r.has("boresight_body") || r.has("az_deg") || r.has("el_deg");
-  if (const json* v = r.find("boresight_body")) {
-    t.boresight_B = read_vector(*v, r.path_of("boresight_body"));
-    e.given_as_vector = true;
-  } else if (given) {
-    const double az =
-        as_number(r.require("az_deg"), r.path_of("az_deg"), Range::closed(-360, 360, "deg"));
-    const double el =
-        as_number(r.require("el_deg"), r.path_of("el_deg"), Range::closed(-90, 90, "deg"));
-    t.boresight_B = boresight_from_az_el(az * kDeg, el * kDeg);
-  }
-  return given;
+  const std::optional<GivenDirection> d = read_direction(r, "boresight_body");
+  if (!d) return false;
+  e.tracker.boresight_B = d->direction_B;
+  e.given_as_vector = d->as_vector;
+  return true;
 }
 
 // The Sun exclusion and the lit limb's extra angle: given, or from the field of view and a
