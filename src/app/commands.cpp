@@ -25,7 +25,8 @@ LoadedProblem load_problem_text(const std::string& text, const std::string& sour
                                 const std::string& base_directory, const InputLimits& limits) {
   LoadedProblem l;
   json document = parse_json_text(text, source, limits);
-  for (const std::string& assignment : overrides) apply_override(document, assignment);
+  for (const std::string& assignment : overrides)
+    apply_override(document, assignment, limits.max_nesting);
   l.problem = load_problem(document, limits, base_directory);
   l.provenance = {source, sha256_hex(text), overrides};
   l.document = std::move(document);

@@ -415,9 +415,9 @@ struct SweepView {
 using SweepFigure = std::pair<std::string, std::string>;
 
 SweepView sweep_view(const SweepSpec& s, const SweepOutcome& o) {
-  SweepView v;
-  std::vector<std::string>& measures = v.measures;
-  std::vector<std::string>& trackers = v.trackers;
+  SweepView view;
+  std::vector<std::string>& measures = view.measures;
+  std::vector<std::string>& trackers = view.trackers;
   // The measures' names in the order the first case with measures gives them.
   for (const json& r : o.records)
     if (r.contains("measures")) {
@@ -429,22 +429,22 @@ SweepView sweep_view(const SweepSpec& s, const SweepOutcome& o) {
           trackers.push_back(it.key());
     }
   for (const json& r : o.records)
-    if (r.contains("measures")) v.ok.push_back(r);
-  v.headline = s.optimize ? "validation_objective" : "objective";
+    if (r.contains("measures")) view.ok.push_back(r);
+  view.headline = s.optimize ? "validation_objective" : "objective";
   // Every numeric measure, the headline first (requirements_met is a yes/no).
-  v.plotted = {v.headline};
+  view.plotted = {view.headline};
   for (const std::string& m : measures)
-    if (m != v.headline && m != "requirements_met") v.plotted.push_back(m);
-  return v;
+    if (m != view.headline && m != "requirements_met") view.plotted.push_back(m);
+  return view;
 }
 
 // cases.csv: a row a case, its axes' values, measures, placement, problem hash and error.
-std::string cases_csv(const SweepSpec& s, const SweepOutcome& o, const SweepView& v) {
+std::string cases_csv(const SweepSpec& s, const SweepOutcome& o, const SweepView& view) {
   std::ostringstream csv;
   csv << "case";
   for (const SweepAxis& a : s.axes) csv << "," << a.name;
-  for (const std::string& m : v.measures) csv << "," << m;
-  for (const std::string& t : v.trackers) csv << "," << t << "_az_deg," << t << "_el_deg";
+  for (const std::string& m : view.measures) csv << "," << m;
+  for (const std::string& t : view.trackers) csv << "," << t << "_az_deg," << t << "_el_deg";
   csv << ",problem_sha256,error\n";
   const auto cell = [](const json& v) {
     if (v.is_null()) return std::string();
@@ -455,9 +455,9 @@ std::string cases_csv(const SweepSpec& s, const SweepOutcome& o, const SweepView
   for (const json& r : o.records) {
     csv << r["case"].get<std::size_t>();
     for (const SweepAxis& a : s.axes) csv << "," << cell(r["values"][a.name]);
-    for (const std::string& m : v.measures)
+    for (const std::string& m : view.measures)
       csv << "," << (r.contains("measures") ? cell(r["measures"].value(m, json())) : "");
-    for (const std::string& t : v.trackers) {
+    for (const std::string& t : view.trackers) {
       const json p =
           r.contains("placement") ? r["placement"].value(t, json::object()) : json::object();
       csv << "," << cell(p.value("az_deg", json())) << "," << cell(p.value("el_deg", json()));
@@ -472,19 +472,19 @@ std::string cases_csv(const SweepSpec& s, const SweepOutcome& o, const SweepView
 
 // Each numeric measure against each numeric axis (one line per value of the other axis when
 // there are two), and a heat map of the headline over two axes, first.
-std::vector<SweepFigure> sweep_figures(const SweepSpec& s, const SweepView& v) {
+std::vector<SweepFigure> sweep_figures(const SweepSpec& s, const SweepView& view) {
   std::vector<SweepFigure> figures;
-  for (std::size_t a = 0; a < s.axes.size() && !v.ok.empty(); ++a) {
-    if (!numeric_axis(s, a, v.ok)) continue;
+  for (std::size_t a = 0; a < s.axes.size() && !view.ok.empty(); ++a) {
+    if (!numeric_axis(s, a, view.ok)) continue;
     const std::size_t other = s.axes.size() == 2 ? 1 - a : s.axes.size();
-    for (const std::string& m : v.plotted) {
+    for (const std::string& m : view.plotted) {
       plot::LineChart chart;
       chart.title = m + " against " + s.axes[a].name +
                     (other < s.axes.size() ? ", a line for each " + s.axes[other].name : "");
       chart.x_label = s.axes[a].name;
       chart.y_label = m;
       std::map<std::string, plot::Series> by_other;
-      for (const json& r : v.ok) {
+      for (const json& r : view.ok) {
         const json& v = r["measures"][m];
         if (!v.is_number()) continue;
         const std::string group =
@@ -506,15 +506,15 @@ std::vector<SweepFigure> sweep_figures(const SweepSpec& s, const SweepView& v) {
       figures.emplace_back(file, plot::line_chart_svg(chart));
     }
   }
-  if (!s.latin_hypercube && s.axes.size() == 2 && !v.ok.empty()) {
-    const std::string file = "plots/" + plot_name(v.headline) + "_grid.svg";
-    figures.emplace(figures.begin(), file, case_grid_svg(s, v.ok, v.headline));
+  if (!s.latin_hypercube && s.axes.size() == 2 && !view.ok.empty()) {
+    const std::string file = "plots/" + plot_name(view.headline) + "_grid.svg";
+    figures.emplace(figures.begin(), file, case_grid_svg(s, view.ok, view.headline));
   }
   return figures;
 }
 
 // summary.json: what ran, and the best case of every numeric measure.
-json sweep_summary(const SweepSpec& s, const SweepOutcome& o, const SweepView& v,
+json sweep_summary(const SweepSpec& s, const SweepOutcome& o, const SweepView& view,
                    const std::vector<std::string>& figure_files) {
   json summary = {{"name", s.name},
                   {"problem", s.problem_path},
@@ -522,17 +522,17 @@ json sweep_summary(const SweepSpec& s, const SweepOutcome& o, const SweepView& v
                   {"design", s.latin_hypercube ? "latin_hypercube" : "factorial"},
                   {"cases_planned", o.planned},
                   {"cases_done", o.records.size()},
-                  {"cases_failed", o.records.size() - v.ok.size()},
+                  {"cases_failed", o.records.size() - view.ok.size()},
                   {"complete", !o.interrupted},
-                  {"measures", v.measures},
+                  {"measures", view.measures},
                   {"figures", figure_files}};
   json axes = json::array();
   for (const SweepAxis& a : s.axes) axes.push_back({{"name", a.name}, {"keys", a.keys}});
   summary["axes"] = axes;
   json best = json::object();
-  for (const std::string& m : v.measures) {
+  for (const std::string& m : view.measures) {
     const json* top = nullptr;
-    for (const json& r : v.ok) {
+    for (const json& r : view.ok) {
       const json& v = r["measures"][m];
       if (v.is_number() && (!top || v.get<double>() > (*top)["measures"][m].get<double>()))
         top = &r;
@@ -546,7 +546,7 @@ json sweep_summary(const SweepSpec& s, const SweepOutcome& o, const SweepView& v
 }
 
 // index.html: the figures and the table of cases, self-contained.
-std::string sweep_index_html(const SweepSpec& s, const SweepOutcome& o, const SweepView& v,
+std::string sweep_index_html(const SweepSpec& s, const SweepOutcome& o, const SweepView& view,
                              const std::vector<SweepFigure>& figures) {
   std::ostringstream html;
   const auto esc = plot::xml_escape;
@@ -572,8 +572,8 @@ std::string sweep_index_html(const SweepSpec& s, const SweepOutcome& o, const Sw
   html << "<h2>Cases</h2>\n<table><tr><th>case</th>";
   for (const SweepAxis& a : s.axes) html << "<th>" << esc(a.name) << "</th>";
   std::vector<std::string> columns;  // the table's: the headline, T_rel and A_m
-  for (const std::string& m : v.plotted)
-    if (m == v.headline || m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0)
+  for (const std::string& m : view.plotted)
+    if (m == view.headline || m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0)
       columns.push_back(m);
   for (const std::string& m : columns) html << "<th>" << esc(m) << "</th>";
   html << "</tr>\n";
@@ -604,17 +604,17 @@ json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::s
   std::string sorted;
   for (const json& r : o.records) sorted += r.dump() + "\n";
   write_file_atomically((folder / "cases.jsonl").string(), sorted);
-  const SweepView v = sweep_view(s, o);
-  write_file_atomically((folder / "cases.csv").string(), cases_csv(s, o, v));
-  const std::vector<SweepFigure> figures = sweep_figures(s, v);
+  const SweepView view = sweep_view(s, o);
+  write_file_atomically((folder / "cases.csv").string(), cases_csv(s, o, view));
+  const std::vector<SweepFigure> figures = sweep_figures(s, view);
   std::vector<std::string> figure_files;
   for (const auto& [file, svg] : figures) {
     write_file_atomically((folder / file).string(), svg);
     figure_files.push_back(file);
   }
-  const json summary = sweep_summary(s, o, v, figure_files);
+  const json summary = sweep_summary(s, o, view, figure_files);
   write_file_atomically((folder / "summary.json").string(), summary.dump(2) + "\n");
-  write_file_atomically((folder / "index.html").string(), sweep_index_html(s, o, v, figures));
+  write_file_atomically((folder / "index.html").string(), sweep_index_html(s, o, view, figures));
   return summary;
 }
 

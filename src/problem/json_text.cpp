@@ -51,7 +51,9 @@ void outside_strings(const std::string& text, Each each) {
 
 // nlohmann's copy and dump recurse: refuse deep nesting before building the tree.
 // Brackets inside strings are text, not nesting.
-void check_nesting(const std::string& text, const std::string& what, int max_depth) {
+}  // namespace
+
+void check_json_nesting(const std::string& text, const std::string& what, int max_depth) {
   int depth = 0;
   outside_strings(text, [&](std::size_t i) {
     if (text[i] == '[' || text[i] == '{') {
@@ -65,6 +67,8 @@ void check_nesting(const std::string& text, const std::string& what, int max_dep
     return i + 1;
   });
 }
+
+namespace {
 
 // Where the first number outside a string lies that no double holds (1e999), and what
 // it is: the JSON library reports the number but not its place.
@@ -93,7 +97,7 @@ json parse_json_text(const std::string& text, const std::string& what, const Inp
     throw InputError("", what + ": file is larger than the " + std::to_string(kMaxBytes >> 20) +
                              " MiB limit (" + std::to_string(text.size()) +
                              " bytes; raise it with --max-input-mib N)");
-  check_nesting(text, what, limits.max_nesting);
+  check_json_nesting(text, what, limits.max_nesting);
   try {
     return json::parse(text);
   } catch (const json::out_of_range& e) {  // 1e999: nlohmann says which number, not where

@@ -6,16 +6,22 @@
 #include <nlohmann/json.hpp>
 
 #include "stplace/core/error.hpp"
+#include "stplace/problem/problem.hpp"
 
 namespace stplace {
 
-void apply_override(nlohmann::json& document, std::string_view assignment) {
+void apply_override(nlohmann::json& document, std::string_view assignment, int max_depth) {
   const std::string where = "--set " + std::string(assignment);
   const auto equals = assignment.find('=');
   if (equals == std::string_view::npos || equals == 0)
     throw InputError(where, "expected key.path=VALUE, e.g. trackers.0.az_deg=45");
   const std::string_view path = assignment.substr(0, equals);
   const std::string text(assignment.substr(equals + 1));
+  try {
+    check_json_nesting(text, "the value", max_depth);
+  } catch (const InputError& e) {
+    throw InputError("--set " + std::string(path), e.what());
+  }
   nlohmann::json value;
   try {
     value = nlohmann::json::parse(text);

@@ -124,6 +124,25 @@ TEST(Problem, ResolvedFormLoadsBackToTheSameProblem) {
   }
 }
 
+// A --set value is held to the files' JSON depth: nested 60 000 deep it overflowed the
+// stack (the JSON library recurses); at the limit it is read.
+TEST(Problem, AnOverrideNestedTooDeeplyIsRefused) {
+  json doc = example();
+  const std::string deep = std::string(60000, '[') + std::string(60000, ']');
+  try {
+    apply_override(doc, "trackers.0.name=" + deep);
+    ADD_FAILURE() << "a 60000-deep value was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key_path(), "--set trackers.0.name");
+    EXPECT_NE(std::string(e.what()).find("nested deeper than 64 levels"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_NO_THROW(apply_override(doc, "name=" + std::string(64, '[') + std::string(64, ']')));
+  EXPECT_THROW(apply_override(doc, "name=" + std::string(65, '[') + std::string(65, ']')),
+               InputError);
+  EXPECT_NO_THROW(apply_override(doc, "name=" + std::string(65, '[') + std::string(65, ']'), 100));
+}
+
 TEST(Problem, OverridesFollowPathsAndIndices) {
   json doc = example();
   apply_override(doc, "trackers.0.az_deg=45");

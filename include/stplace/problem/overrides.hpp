@@ -10,7 +10,8 @@
 namespace stplace {
 
 /// Applies one "a.b.0.c=VALUE" assignment to `document`. Throws InputError
-/// naming the assignment when the path cannot be followed.
-void apply_override(nlohmann::json& document, std::string_view assignment);
+/// naming the assignment when the path cannot be followed, or when VALUE nests deeper than
+/// max_depth (InputLimits::max_nesting; --max-json-depth), which a file is held to too.
+void apply_override(nlohmann::json& document, std::string_view assignment, int max_depth = 64);
 
 }  // namespace stplace

@@ -164,6 +164,10 @@ void tidy_numbers(nlohmann::json& j);
 
 /// Parses JSON text with a size and nesting limit; throws InputError("", ...)
 /// with the line and column of a syntax error.
+/// Throws InputError when `text`'s JSON nests arrays and objects deeper than max_depth
+/// (brackets inside strings are text), saying where: before a parser or a copy recurses
+/// into it.
+void check_json_nesting(const std::string& text, const std::string& what, int max_depth);
 nlohmann::json parse_json_text(const std::string& text, const std::string& what,
                                const InputLimits& limits = {});
 

@@ -3,15 +3,21 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <map>
+#include <sstream>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include <CGAL/AABB_traits.h>
 #include <CGAL/AABB_tree.h>
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/IO/polygon_soup_io.h>
 #include <CGAL/Polygon_mesh_processing/IO/polygon_mesh_io.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
@@ -190,6 +196,107 @@ Structure::Structure(const std::vector<std::array<Vec3, 3>>& triangles) : Struct
   impl_->build();
 }
 
+namespace {
+
+// The line of the file (1-based) that holds face `face` (0-based) of a text mesh, for the
+// message; 0 when it cannot be told (a binary file). OBJ: the face-th "f" line; OFF and
+// ASCII PLY: the face-th data line after the header and the vertices.
+std::size_t face_line(const std::string& path, const std::string& ext, std::size_t face,
+                      std::size_t vertices) {
+  std::ifstream in(path, std::ios::binary);
+  std::string line;
+  std::size_t n = 0, seen = 0;
+  if (ext == ".obj") {
+    while (std::getline(in, line)) {
+      ++n;
+      if (line.rfind("f ", 0) == 0 && seen++ == face) return n;
+    }
+    return 0;
+  }
+  bool data = false;  // past the header
+  std::size_t skip = vertices;
+  bool counts = ext != ".off";  // OFF: the counts line comes after "OFF"
+  while (std::getline(in, line)) {
+    ++n;
+    const auto first = line.find_first_not_of(" \t\r");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (!data) {
+      if (ext == ".ply") {
+        if (line.rfind("format binary", 0) == 0) return 0;
+        if (line.rfind("end_header", 0) == 0) data = true;
+      } else if (!counts) {  // "OFF", possibly with the counts on the same line
+        counts = true;
+        std::istringstream words(line.substr(first));
+        std::string word, more;
+        words >> word;
+        if (words >> more) data = true;
+      } else {
+        data = true;  // the counts line
+      }
+      continue;
+    }
+    if (skip > 0) {
+      --skip;
+      continue;
+    }
+    if (seen++ == face) return n;
+  }
+  return 0;
+}
+
+// CGAL's mesh builders take a face's vertex indices unchecked (an index past the vertex
+// table reads out of bounds): every index is checked against the vertices first, from the
+// file read as a polygon soup, and a bad one named with its file, line and value.
+void check_face_indices(const std::string& path, const std::string& ext) {
+  if (ext == ".obj") {  // OBJ counts from 1 (negative: back from the last vertex read)
+    std::size_t total = 0;
+    {
+      std::ifstream in(path, std::ios::binary);
+      std::string line;
+      while (std::getline(in, line)) total += line.rfind("v ", 0) == 0;
+    }
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    std::size_t so_far = 0;
+    for (std::size_t n = 1; std::getline(in, line); ++n) {
+      so_far += line.rfind("v ", 0) == 0;
+      if (line.rfind("f ", 0) != 0) continue;
+      std::istringstream words(line.substr(2));
+      std::string word;
+      while (words >> word) {
+        const std::string field = word.substr(0, word.find('/'));
+        char* end = nullptr;
+        const long long i = std::strtoll(field.c_str(), &end, 10);
+        if (end == field.c_str()) continue;  // not a number: the reader refuses the file
+        const std::string at = path + ":" + std::to_string(n) + ": ";
+        if (i == 0) throw StructureError(at + "face vertex index 0; OBJ indices start at 1");
+        if ((i > 0 && static_cast<unsigned long long>(i) > total) ||
+            (i < 0 && static_cast<unsigned long long>(-i) > so_far))
+          throw StructureError(at + "face vertex index " + field + ", but the file has " +
+                               std::to_string(i > 0 ? total : so_far) +
+                               (i > 0 ? " vertices" : " vertices before this line"));
+      }
+    }
+  }
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> faces;
+  if (!CGAL::IO::read_polygon_soup(path, points, faces, CGAL::parameters::verbose(false)))
+    return;  // unreadable: read_polygon_mesh says so
+  for (std::size_t f = 0; f < faces.size(); ++f)
+    for (const std::size_t i : faces[f])
+      if (i >= points.size()) {
+        const std::size_t line = face_line(path, ext, f, points.size());
+        const std::string where = line ? ":" + std::to_string(line) : "";
+        const std::string index =
+            ext == ".obj" ? std::to_string(i + 1) : std::to_string(i);  // as the file writes it
+        throw StructureError(path + where + ": face " + std::to_string(f + 1) +
+                             " refers to vertex " + index + ", but the file has " +
+                             std::to_string(points.size()) + " vertices");
+      }
+}
+
+}  // namespace
+
 Structure Structure::read(const std::string& path, double unit_m) {
   if (!std::filesystem::exists(path)) throw StructureError(path + ": no such file");
   if (std::filesystem::is_directory(path))
@@ -200,6 +307,7 @@ Structure Structure::read(const std::string& path, double unit_m) {
   if (lower != ".off" && lower != ".obj" && lower != ".stl" && lower != ".ply")
     throw StructureError(path + ": unknown mesh format \"" + ext +
                          "\"; expected .off, .obj, .stl or .ply");
+  check_face_indices(path, lower);
   Mesh mesh;
   if (!CGAL::IO::read_polygon_mesh(path, mesh, CGAL::parameters::verbose(false)) || mesh.is_empty())
     throw StructureError(path + ": not a readable " + lower.substr(1) +

@@ -210,3 +210,44 @@ TEST(Structure, FilesUnitsAndBadMeshes) {
   EXPECT_THROW(Structure(Triangles{{Vec3{0, 0, 0}, Vec3{1, 0, 0}, Vec3{2, 0, 0}}}),
                StructureError);  // no area
 }
+
+// A face index past the vertex table made CGAL's mesh builder read out of bounds (a
+// crash in PLY; in OBJ, index 0, accepted, refused or a crash by the path taken): each is
+// refused before CGAL builds anything, naming the file's line and the index.
+TEST(Structure, FaceIndicesOutsideTheVerticesAreRefusedWithTheirLine) {
+  const std::string dir = ::testing::TempDir();
+  auto message = [](const std::string& path) {
+    try {
+      Structure::read(path);
+    } catch (const StructureError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  const std::string ply = dir + "stplace_bad_index.ply";
+  {
+    std::ofstream out(ply);
+    out << "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\n"
+           "property float z\nelement face 6\nproperty list uchar int vertex_indices\n"
+           "end_header\n";
+    for (int i = 0; i < 8; ++i) out << (i & 1) << " " << ((i >> 1) & 1) << " " << (i >> 2) << "\n";
+    out << "4 0 2 3 1\n4 4 5 7 6\n4 0 1 5 4\n4 2 6 7 3\n4 0 4 6 2\n4 1 3 7 100000000\n";
+  }
+  EXPECT_NE(message(ply).find(ply + ":23: face 6 refers to vertex 100000000, but the file has 8 "
+                                    "vertices"),
+            std::string::npos)
+      << message(ply);
+  const std::string obj = dir + "stplace_zero_index.obj";
+  std::ofstream(obj) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 2 3\nf 0 2 4\nf 1 3 4\nf 2 3 4\n";
+  EXPECT_NE(message(obj).find(obj + ":6: face vertex index 0; OBJ indices start at 1"),
+            std::string::npos)
+      << message(obj);
+  const std::string far = dir + "stplace_far_index.obj";
+  std::ofstream(far) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n";
+  EXPECT_NE(message(far).find(far + ":5: face vertex index 9, but the file has 3 vertices"),
+            std::string::npos)
+      << message(far);
+  // The same files with good indices read.
+  std::ofstream(far) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  EXPECT_EQ(Structure::read(far).triangle_count(), 1u);
+}
