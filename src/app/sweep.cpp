@@ -271,6 +271,36 @@ json run_sweep_case(const SweepSpec& s, const SweepCase& c, int threads) {
   return record;
 }
 
+namespace {
+
+// Why a journal record is not case r["case"] of this sweep as it now stands ("" when it
+// is): written by another sweep, by an older one whose axes had other names, or edited.
+// A record reused must hold what the sweep's files read of it (values of every axis,
+// measures and placement, or an error).
+std::string record_mismatch(const json& r, const SweepSpec& s,
+                            const std::vector<SweepCase>& cases) {
+  if (!r["case"].is_number_unsigned()) return "its \"case\" is not a case number";
+  const auto index = r["case"].get<std::size_t>();
+  if (index >= cases.size())
+    return "case " + std::to_string(index) + ", but this sweep has " + std::to_string(cases.size());
+  if (!r.contains("overrides") || r["overrides"] != json(cases[index].overrides))
+    return "its overrides differ";
+  if (!r.contains("values") || !r["values"].is_object()) return "it has no \"values\"";
+  for (std::size_t a = 0; a < s.axes.size(); ++a) {
+    const std::string& name = s.axes[a].name;
+    if (!r["values"].contains(name))
+      return "its values name no axis \"" + name + "\" (an axis renamed?)";
+    if (r["values"][name] != cases[index].values[a]) return "its value of " + name + " differs";
+  }
+  const bool measured = r.contains("measures") && r["measures"].is_object() &&
+                        r.contains("placement") && r["placement"].is_object();
+  if (!measured && !(r.contains("error") && r["error"].is_string()))
+    return "it has neither measures and a placement nor an error";
+  return "";
+}
+
+}  // namespace
+
 SweepOutcome run_sweep(const SweepSpec& s, const std::string& dir, int threads,
                        const std::atomic<bool>* stop, const SweepExecutor& executor) {
   fs::create_directories(dir);
@@ -290,11 +320,12 @@ SweepOutcome run_sweep(const SweepSpec& s, const std::string& dir, int threads,
       json r = json::parse(line, nullptr, false);
       // A line cut by a kill does not parse: that case runs again.
       if (r.is_discarded() || !r.is_object() || !r.contains("case")) continue;
-      const auto index = r["case"].get<std::size_t>();
-      if (index >= cases.size() || r["overrides"] != json(cases[index].overrides))
+      const std::string why = record_mismatch(r, s, cases);
+      if (!why.empty())
         throw InputError(journal.string(), "line " + std::to_string(number) +
-                                               " is a case of another sweep (its overrides "
-                                               "differ); give another --out folder");
+                                               " is not a case of this sweep (" + why +
+                                               "); give another --out folder");
+      const auto index = r["case"].get<std::size_t>();  // before r is moved from
       done[index] = std::move(r);
     }
   }

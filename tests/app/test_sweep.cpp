@@ -161,6 +161,33 @@ TEST(Sweep, ResumesAfterACutLineToTheSameFiles) {
   SweepSpec other = s;
   other.axes[0].values = {7, 9, 12};
   EXPECT_THROW(run_sweep(other, cut, 2, nullptr), InputError);
+  // The same sweep with an axis renamed: its records' values name the old axis, which the
+  // sweep's files then read as missing from a const JSON (a crash before). Refused, saying
+  // why; so is a record without values.
+  SweepSpec renamed = s;
+  renamed.axes[0].name = "ltan";
+  try {
+    run_sweep(renamed, cut, 2, nullptr);
+    ADD_FAILURE() << "a journal of the axis' old name was reused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("its values name no axis \"ltan\" (an axis renamed?)"),
+              std::string::npos)
+        << e.what();
+  }
+  json record = json::parse(lines[0]);
+  record.erase("values");
+  const std::string edited = (base / "edited").string();
+  fs::create_directories(edited);
+  std::ofstream(fs::path(edited) / "cases.jsonl", std::ios::binary) << record.dump() << "\n";
+  try {
+    run_sweep(s, edited, 2, nullptr);
+    ADD_FAILURE() << "a record without values was reused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("line 1 is not a case of this sweep (it has no "
+                                         "\"values\")"),
+              std::string::npos)
+        << e.what();
+  }
   fs::remove_all(base);
 }
 
