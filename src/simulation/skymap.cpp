@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
 
 #include "stplace/core/error.hpp"
 #include "stplace/model/dynamics/orbit.hpp"
@@ -32,6 +34,16 @@ void make_grid(const SkyMapRequest& q, std::size_t max_directions, std::vector<d
     throw InputError("--az", "expected MIN,MAX with -360 <= MIN < MAX <= 360 deg");
   if (!(q.el_min_deg >= -90 && q.el_max_deg <= 90 && q.el_min_deg <= q.el_max_deg))
     throw InputError("--el", "expected MIN,MAX with -90 <= MIN <= MAX <= 90 deg");
+  // Counted before the axes are built: a grid of 1e-9 deg would take terabytes first.
+  const double most = ((q.az_max_deg - q.az_min_deg) / q.grid_deg + 2) *
+                      ((q.el_max_deg - q.el_min_deg) / q.grid_deg + 2);
+  if (most > 4.0 * static_cast<double>(max_directions)) {
+    char about[32];
+    std::snprintf(about, sizeof about, "%.3g", most);
+    throw InputError("--grid-deg", std::string("asks for about ") + about +
+                                       " directions; the limit is " +
+                                       std::to_string(max_directions));
+  }
   az = axis(q.az_min_deg, q.az_max_deg, q.grid_deg, false);
   el = axis(q.el_min_deg, q.el_max_deg, q.grid_deg, true);
   const std::size_t D = az.size() * el.size();

@@ -1,9 +1,9 @@
 // End to end: the stplace binary on the shipped problems and on bad files.
 #include <gtest/gtest.h>
-#include <nlohmann/json.hpp>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cmath>
@@ -458,6 +458,10 @@ TEST(CliMap, PicturesAndErrors) {
             std::string::npos)
       << bad_name.err;
   EXPECT_EQ(run("map --grid-deg 0 " + file).code, 2);
+  // Refused before the grid is built (it asked for 4.2 GB of axes first, then bad_alloc).
+  const Outcome fine = run("map --grid-deg 1e-9 " + file);
+  EXPECT_EQ(fine.code, 2);
+  EXPECT_NE(fine.err.find("directions; the limit is 2000000"), std::string::npos) << fine.err;
   EXPECT_EQ(run("map --az 10 " + file).code, 2);
   EXPECT_EQ(run("map --what moon " + file).code, 2);
 }

@@ -248,6 +248,27 @@ std::size_t face_line(const std::string& path, const std::string& ext, std::size
 // table reads out of bounds): every index is checked against the vertices first, from the
 // file read as a polygon soup, and a bad one named with its file, line and value.
 void check_face_indices(const std::string& path, const std::string& ext) {
+  if (ext == ".stl") {  // a binary STL (not "solid ..."): 80 bytes, a count, 50 bytes a triangle
+    std::ifstream in(path, std::ios::binary);
+    char head[84] = {};
+    in.read(head, sizeof head);
+    const std::string start(head, 5);
+    const auto size = static_cast<unsigned long long>(std::filesystem::file_size(path));
+    if (in.gcount() == 84 && start != "solid") {
+      const auto count =
+          static_cast<unsigned long long>(static_cast<unsigned char>(head[80])) |
+          static_cast<unsigned long long>(static_cast<unsigned char>(head[81])) << 8 |
+          static_cast<unsigned long long>(static_cast<unsigned char>(head[82])) << 16 |
+          static_cast<unsigned long long>(static_cast<unsigned char>(head[83])) << 24;
+      if (size != 84 + 50 * count)
+        throw StructureError(path + ": a binary STL whose header counts " + std::to_string(count) +
+                             " triangles, but its " + std::to_string(size) + " bytes hold " +
+                             std::to_string(size < 84 ? 0 : (size - 84) / 50) +
+                             (size >= 84 && (size - 84) % 50 ? " and a part of one" : "") +
+                             " (84 + 50 bytes a triangle): the file is cut or its count wrong");
+    }
+    return;  // STL has no indices
+  }
   if (ext == ".obj") {  // OBJ counts from 1 (negative: back from the last vertex read)
     std::size_t total = 0;
     {

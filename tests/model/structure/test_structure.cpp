@@ -247,6 +247,21 @@ TEST(Structure, FaceIndicesOutsideTheVerticesAreRefusedWithTheirLine) {
   EXPECT_NE(message(far).find(far + ":5: face vertex index 9, but the file has 3 vertices"),
             std::string::npos)
       << message(far);
+  // A binary STL of 12 triangles whose header says 3: read as 3 triangles ("open") before.
+  const std::string stl = dir + "stplace_bad_count.stl";
+  {
+    std::ofstream out(stl, std::ios::binary);
+    const std::string header(80, ' ');
+    out.write(header.data(), 80);
+    const unsigned char count[4] = {3, 0, 0, 0};
+    out.write(reinterpret_cast<const char*>(count), 4);
+    const std::string triangle(50, '\0');
+    for (int k = 0; k < 12; ++k) out.write(triangle.data(), 50);
+  }
+  EXPECT_NE(message(stl).find("a binary STL whose header counts 3 triangles, but its 684 bytes "
+                              "hold 12"),
+            std::string::npos)
+      << message(stl);
   // The same files with good indices read.
   std::ofstream(far) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
   EXPECT_EQ(Structure::read(far).triangle_count(), 1u);
