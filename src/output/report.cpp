@@ -880,15 +880,14 @@ void timeline_rows(TimelineCells& out, const Problem& p, Timeline& timeline) {
 
 void write_timeline_csv(std::ostream& out, const Problem& p, Timeline& timeline) {
   CsvCells cells(out);
-  for (const std::string& c : timeline_columns(p, TimelineLayout(timeline_setup(p.flight))))
-    cells.text(c);
+  for (const std::string& c : timeline_columns(p, TimelineLayout(timeline.setup()))) cells.text(c);
   cells.end_row();
   timeline_rows(cells, p, timeline);
 }
 
 json timeline_json(const Problem& p, Timeline& timeline) {
   json j;
-  j["columns"] = timeline_columns(p, TimelineLayout(timeline_setup(p.flight)));
+  j["columns"] = timeline_columns(p, TimelineLayout(timeline.setup()));
   j["rows"] = json::array();
   JsonCells cells(j["rows"]);
   timeline_rows(cells, p, timeline);

@@ -6,11 +6,16 @@
 #include "stplace/model/dynamics/orbit.hpp"
 
 namespace stplace {
+namespace {
+
+// The setup the timeline flies: `setup`, with the body rate on when it slews.
 SimulationSetup timeline_setup(const SimulationSetup& setup) {
   SimulationSetup flown = setup;
   flown.body_rate = flown.body_rate || flown.attitude.slew.has_value();
   return flown;
 }
+
+}  // namespace
 
 Timeline::Timeline(const SimulationSetup& setup, std::vector<Tracker> trackers,
                    std::vector<Device> devices)

@@ -33,9 +33,6 @@ struct TimelineStep {
   std::optional<SetKnowledge> knowledge;  ///< the delivering trackers' (with `accuracy`)
 };
 
-/// The setup the timeline flies: `setup`, with the body rate on when it slews.
-SimulationSetup timeline_setup(const SimulationSetup& setup);
-
 class Timeline {
  public:
   /// Replication 0 of `setup` with these trackers and devices. With slews, the flight's

@@ -166,6 +166,16 @@ TEST(Structure, TheOutlineSearchEqualsBruteForceOnABusLikeScene) {
   }
 }
 
+// What Structure::read says of a file it refuses ("" when it reads it).
+static std::string message(const std::string& path) {
+  try {
+    Structure::read(path);
+  } catch (const StructureError& e) {
+    return e.what();
+  }
+  return "";
+}
+
 TEST(Structure, FilesUnitsAndBadMeshes) {
   const std::string dir = ::testing::TempDir();
   const std::string cube = dir + "stplace_cube.off";
@@ -187,14 +197,6 @@ TEST(Structure, FilesUnitsAndBadMeshes) {
   // x = 1 is the nearest, atan(1 / 1) = 45 deg below the line.
   EXPECT_NEAR(s.seen_from({0, 0, -2}).angular_distance({1, 0, 0}) / kDeg, 45, 1e-9);
 
-  auto message = [](const std::string& path) {
-    try {
-      Structure::read(path);
-    } catch (const StructureError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   EXPECT_NE(message(dir + "no_such_mesh.off").find("no such file"), std::string::npos);
   EXPECT_NE(message(dir).find("is a directory"), std::string::npos);
   const std::string text = dir + "stplace_not_a_mesh.off";
@@ -216,14 +218,6 @@ TEST(Structure, FilesUnitsAndBadMeshes) {
 // refused before CGAL builds anything, naming the file's line and the index.
 TEST(Structure, FaceIndicesOutsideTheVerticesAreRefusedWithTheirLine) {
   const std::string dir = ::testing::TempDir();
-  auto message = [](const std::string& path) {
-    try {
-      Structure::read(path);
-    } catch (const StructureError& e) {
-      return std::string(e.what());
-    }
-    return std::string();
-  };
   const std::string ply = dir + "stplace_bad_index.ply";
   {
     std::ofstream out(ply);
