@@ -18,9 +18,10 @@
 #include <CGAL/AABB_triangle_primitive.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/IO/polygon_soup_io.h>
-#include <CGAL/Polygon_mesh_processing/IO/polygon_mesh_io.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/orientation.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/repair_polygon_soup.h>
 #include <CGAL/Side_of_triangle_mesh.h>
 #include <CGAL/Surface_mesh.h>
 #include <CGAL/boost/graph/helpers.h>
@@ -144,6 +145,9 @@ struct Structure::View::Data {
   };
   std::vector<Arc> arcs;
   std::vector<char> ignored;  ///< per triangle: within kOwnMountDistance_m
+  /// The unit normals (by the winding) of the mount's triangles: a boresight behind one
+  /// of them looks into the face the head sits on.
+  std::vector<Vec3> mount_normals;
 };
 
 namespace {
@@ -166,8 +170,10 @@ Structure& Structure::operator=(Structure&&) noexcept = default;
 namespace {
 // The triangles as a CGAL mesh for the inside test: the same vertex given twice (a
 // soup) is merged, and the soup becomes a mesh when it is one; else the mesh stays
-// empty (only a closed mesh has an inside).
-void mesh_from_triangles(const std::vector<std::array<Vec3, 3>>& triangles, Mesh& mesh) {
+// empty (only a closed mesh has an inside). A closed mesh's triangles are then taken
+// from it, wound outward (a positive enclosed volume), whatever the file's winding:
+// the mounting-face rule (docs/model.md 16) reads the outward normal from the winding.
+void mesh_from_triangles(std::vector<std::array<Vec3, 3>>& triangles, Mesh& mesh) {
   std::vector<Point> points;
   std::vector<std::vector<std::size_t>> faces;
   for (const auto& t : triangles) {
@@ -180,8 +186,27 @@ void mesh_from_triangles(const std::vector<std::array<Vec3, 3>>& triangles, Mesh
   }
   namespace PMP = CGAL::Polygon_mesh_processing;
   PMP::merge_duplicate_points_in_polygon_soup(points, faces);
-  if (PMP::orient_polygon_soup(points, faces) && PMP::is_polygon_soup_a_polygon_mesh(faces))
-    PMP::polygon_soup_to_polygon_mesh(points, faces, mesh);
+  if (!PMP::orient_polygon_soup(points, faces) || !PMP::is_polygon_soup_a_polygon_mesh(faces))
+    return;
+  PMP::polygon_soup_to_polygon_mesh(points, faces, mesh);
+  if (!CGAL::is_closed(mesh) || !CGAL::is_triangle_mesh(mesh)) return;
+  std::vector<std::array<Vec3, 3>> wound;
+  double volume6 = 0.0;  // six times the signed volume (the divergence theorem)
+  for (Mesh::Face_index f : mesh.faces()) {
+    std::array<Vec3, 3> t{};
+    int k = 0;
+    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
+      const Point& q = mesh.point(v);
+      t[static_cast<std::size_t>(k++)] = {q.x(), q.y(), q.z()};
+    }
+    volume6 += dot(t[0], cross(t[1], t[2]));
+    wound.push_back(t);
+  }
+  if (volume6 < 0.0) {
+    for (auto& t : wound) std::swap(t[1], t[2]);
+    CGAL::Polygon_mesh_processing::reverse_face_orientations(mesh);
+  }
+  triangles = std::move(wound);
 }
 }  // namespace
 
@@ -244,10 +269,57 @@ std::size_t face_line(const std::string& path, const std::string& ext, std::size
   return 0;
 }
 
+// The vertex and face counts an OFF or PLY header claims, refused when the file is too
+// small to hold them (three numbers a vertex, at least a byte each): a header that claims
+// 2e9 vertices would have CGAL reserve tables for them before reading one.
+void check_header_counts(const std::string& path, const std::string& ext) {
+  if (ext != ".off" && ext != ".ply") return;
+  std::ifstream in(path, std::ios::binary);
+  std::string line, word;
+  unsigned long long vertices = 0, faces = 0;
+  bool counts_next = false;
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    std::istringstream words(line);
+    if (!(words >> word) || word[0] == '#') continue;
+    if (ext == ".ply") {
+      std::string kind;
+      unsigned long long count = 0;
+      if (word == "end_header") break;
+      if (word == "element" && words >> kind >> count) {
+        if (kind == "vertex") vertices = count;
+        if (kind == "face") faces = count;
+      }
+      continue;
+    }
+    // OFF: "OFF", then "nv nf ne" (on the same line or the next one)
+    if (!counts_next && word.size() >= 3 && word.compare(word.size() - 3, 3, "OFF") == 0) {
+      counts_next = true;
+      if (!(words >> vertices)) continue;
+    } else if (counts_next) {
+      vertices = std::strtoull(word.c_str(), nullptr, 10);
+    } else {
+      break;
+    }
+    words >> faces;
+    break;
+  }
+  const auto size = static_cast<unsigned long long>(std::filesystem::file_size(path));
+  if (vertices > size / 3 || faces > size)
+    throw StructureError(path + ": its header claims " + std::to_string(vertices) +
+                         " vertices and " + std::to_string(faces) + " faces, but the file has " +
+                         std::to_string(size) + " bytes: the header is wrong or the file cut");
+}
+
+// A mesh file as a polygon soup: its points and faces (vertex indices), as CGAL reads it.
+struct Soup {
+  std::vector<Point> points;
+  std::vector<std::vector<std::size_t>> faces;
+};
+
 // CGAL's mesh builders take a face's vertex indices unchecked (an index past the vertex
 // table reads out of bounds): every index is checked against the vertices first, from the
 // file read as a polygon soup, and a bad one named with its file, line and value.
-void check_face_indices(const std::string& path, const std::string& ext) {
+Soup read_checked_soup(const std::string& path, const std::string& ext) {
   if (ext == ".stl") {  // a binary STL (not "solid ..."): 80 bytes, a count, 50 bytes a triangle
     std::ifstream in(path, std::ios::binary);
     char head[84] = {};
@@ -267,7 +339,6 @@ void check_face_indices(const std::string& path, const std::string& ext) {
                              (size >= 84 && (size - 84) % 50 ? " and a part of one" : "") +
                              " (84 + 50 bytes a triangle): the file is cut or its count wrong");
     }
-    return;  // STL has no indices
   }
   if (ext == ".obj") {  // OBJ counts from 1 (negative: back from the last vertex read)
     std::size_t total = 0;
@@ -299,10 +370,13 @@ void check_face_indices(const std::string& path, const std::string& ext) {
       }
     }
   }
-  std::vector<Point> points;
-  std::vector<std::vector<std::size_t>> faces;
-  if (!CGAL::IO::read_polygon_soup(path, points, faces, CGAL::parameters::verbose(false)))
-    return;  // unreadable: read_polygon_mesh says so
+  Soup soup;
+  std::vector<Point>& points = soup.points;
+  std::vector<std::vector<std::size_t>>& faces = soup.faces;
+  if (!CGAL::IO::read_polygon_soup(path, points, faces, CGAL::parameters::verbose(false)) ||
+      faces.empty())
+    throw StructureError(path + ": not a readable " + ext.substr(1) +
+                         " mesh (CGAL::IO::read_polygon_soup found no faces)");
   for (std::size_t f = 0; f < faces.size(); ++f)
     for (const std::size_t i : faces[f])
       if (i >= points.size()) {
@@ -314,38 +388,40 @@ void check_face_indices(const std::string& path, const std::string& ext) {
                              " refers to vertex " + index + ", but the file has " +
                              std::to_string(points.size()) + " vertices");
       }
+  return soup;
 }
 
 }  // namespace
 
 Structure Structure::read(const std::string& path, double unit_m) {
-  if (!std::filesystem::exists(path)) throw StructureError(path + ": no such file");
-  if (std::filesystem::is_directory(path))
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw StructureError(path + ": no such file");
+  if (std::filesystem::is_directory(status))
     throw StructureError(path + ": is a directory, not a mesh file");
+  if (!std::filesystem::is_regular_file(status))  // a FIFO would hang, a device never end
+    throw StructureError(path + ": is not a regular file (a device, a pipe or a socket)");
   const std::string ext = std::filesystem::path(path).extension().string();
   std::string lower = ext;
   for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   if (lower != ".off" && lower != ".obj" && lower != ".stl" && lower != ".ply")
     throw StructureError(path + ": unknown mesh format \"" + ext +
                          "\"; expected .off, .obj, .stl or .ply");
-  check_face_indices(path, lower);
-  Mesh mesh;
-  if (!CGAL::IO::read_polygon_mesh(path, mesh, CGAL::parameters::verbose(false)) || mesh.is_empty())
-    throw StructureError(path + ": not a readable " + lower.substr(1) +
-                         " polygon mesh (CGAL::IO::read_polygon_mesh failed)");
-  Structure s;
-  for (Mesh::Vertex_index v : mesh.vertices()) {
-    Point& q = mesh.point(v);
+  check_header_counts(path, lower);
+  // The soup, not a polygon mesh: the clearance test needs only triangles, so a
+  // non-manifold edge (three faces on it), which CGAL's mesh builder refuses, is read.
+  const Soup soup = read_checked_soup(path, lower);
+  for (std::size_t i = 0; i < soup.points.size(); ++i) {
+    const Point& q = soup.points[i];
     if (!std::isfinite(q.x()) || !std::isfinite(q.y()) || !std::isfinite(q.z()))
-      throw StructureError(path + ": vertex " + std::to_string(static_cast<std::size_t>(v)) +
-                           " has a non-finite coordinate");
-    q = Point(q.x() * unit_m, q.y() * unit_m, q.z() * unit_m);
+      throw StructureError(path + ": vertex " + std::to_string(i) + " has a non-finite coordinate");
   }
-  for (Mesh::Face_index f : mesh.faces()) {
+  Structure s;
+  for (const std::vector<std::size_t>& face : soup.faces) {
     std::vector<Vec3> ring;
-    for (Mesh::Vertex_index v : CGAL::vertices_around_face(mesh.halfedge(f), mesh)) {
-      const Point& q = mesh.point(v);
-      ring.push_back({q.x(), q.y(), q.z()});
+    for (const std::size_t i : face) {
+      const Point& q = soup.points[i];
+      ring.push_back({q.x() * unit_m, q.y() * unit_m, q.z() * unit_m});
     }
     for (std::size_t k = 1; k + 1 < ring.size(); ++k) {  // a fan from the first vertex
       const std::array<Vec3, 3> t{ring[0], ring[k], ring[k + 1]};
@@ -392,6 +468,8 @@ Structure::View::View(const Structure& s, Vec3 p) : structure_(&s), p_(p) {
   for (std::size_t i = 0; i < im.triangles.size(); ++i) {
     data->ignored[i] = CGAL::squared_distance(point(p), im.cgal_triangles[i]) < own2;
     ignored_ += data->ignored[i] != 0;
+    const auto& t = im.triangles[i];
+    if (data->ignored[i]) data->mount_normals.push_back(normalized(cross(t[1] - t[0], t[2] - t[0])));
   }
   // The side of edge (a, b) a triangle's third vertex c is on, seen from p: the sign of
   // det(a - p, b - p, c - p) (0: seen edge-on).
@@ -431,6 +509,8 @@ Structure::View::View(const Structure& s, Vec3 p) : structure_(&s), p_(p) {
 double Structure::View::angular_distance(Vec3 e) const {
   const Impl& im = *structure_->impl_;
   const Data& d = *data_;
+  for (const Vec3& n : d.mount_normals)
+    if (dot(e, n) < 0.0) return 0.0;  // into its own mounting face, whatever the clearance
   // Inside the union: the ray along e meets a triangle that is not the aperture's mount.
   std::vector<Primitive::Id> hits;
   im.tree.all_intersected_primitives(K::Ray_3(point(p_), K::Vector_3(e.x, e.y, e.z)),

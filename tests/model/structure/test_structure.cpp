@@ -6,6 +6,9 @@
 #include <random>
 #include <string>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include "stplace/model/constants.hpp"
 #include "stplace/model/structure/structure.hpp"
 
@@ -59,14 +62,15 @@ TEST(Structure, APlateBesideTheBoresight) {
 }
 
 // The tracker's own mounting face, seen from an aperture raised 5 cm above it on a
-// bracket: the face is the square |x|, |y| <= 0.5 in z = 0 (the outside is -z); the
+// bracket: the face is the square |x|, |y| <= 0.5 in z = 0 (the outside is -z, its
+// normal by the winding); the
 // aperture is at (0.3, 0, -0.05), 0.2 m from the edge x = 0.5. A boresight up to 45 deg
 // above the face towards +x clears it by theta + atan(0.05 / 0.2) (the near edge's
 // depression; higher boresights are nearest the far corners); the zenith (-z) by 90 deg
 // + the far corners' depression atan(0.05 / hypot(0.8, 0.5)), all by hand.
 TEST(Structure, TheMountingFaceFromABracket) {
   Triangles t;
-  add_rectangle(t, {-0.5, -0.5, 0}, {1, 0, 0}, {0, 1, 0});
+  add_rectangle(t, {-0.5, -0.5, 0}, {0, 1, 0}, {1, 0, 0});  // wound about -z
   const Structure s(t);
   const Structure::View view = s.seen_from({0.3, 0, -0.05});
   EXPECT_EQ(view.ignored_triangles(), 0u);
@@ -85,9 +89,44 @@ TEST(Structure, TheMountingFaceFromABracket) {
               90 + std::atan(0.005 / std::hypot(0.8, 0.5)) / kDeg, 1e-9);
   // Every triangle within 1 cm: nothing is left, pi.
   Triangles small;
-  add_rectangle(small, {0.29, -0.01, 0}, {0.02, 0, 0}, {0, 0.02, 0});
+  add_rectangle(small, {0.29, -0.01, 0}, {0, 0.02, 0}, {0.02, 0, 0});
   const Structure bracket(small);
   EXPECT_EQ(bracket.seen_from({0.3, 0, -0.005}).angular_distance({0, 0, -1}), kPi);
+  // A head cannot look into its own mounting face (e . n < 0, n = -z by the winding),
+  // however small the face and whatever the clearance: 1 deg into it is obstructed, and
+  // so is straight through it; along the face (e . n = 0) it is not.
+  EXPECT_EQ(bracket.seen_from({0.3, 0, -0.005}).angular_distance({0, 0, 1}), 0.0);
+  EXPECT_EQ(mount.angular_distance(elevated_x(-1 * kDeg)), 0.0);
+  EXPECT_EQ(mount.angular_distance({0, 0, 1}), 0.0);
+  EXPECT_GT(mount.angular_distance({0, 1, 0}), 0.0);
+  // The bracket 5 cm up leaves nothing out as the mount: through the face is blocked by
+  // the ray test alone, as before.
+  EXPECT_EQ(view.angular_distance({0, 0, 1}), 0.0);
+}
+
+// A closed mesh is wound outward whatever its file says: a cube whose faces all turn
+// inward gets outward normals, so a head 5 mm off the centre of its +x face (the whole
+// face its mount) looks out, clear by 90 deg + the depression of the face's corners,
+// atan(0.005 / sqrt 2), and not in.
+TEST(Structure, AClosedMeshIsWoundOutward) {
+  Triangles inward;  // the cube |x|, |y|, |z| <= 1, each face wound about the inward normal
+  add_rectangle(inward, {1, -1, -1}, {0, 0, 2}, {0, 2, 0});    // x = +1, normal -x
+  add_rectangle(inward, {-1, -1, -1}, {0, 2, 0}, {0, 0, 2});   // x = -1, normal +x
+  add_rectangle(inward, {-1, 1, -1}, {2, 0, 0}, {0, 0, 2});    // y = +1, normal -y
+  add_rectangle(inward, {-1, -1, -1}, {0, 0, 2}, {2, 0, 0});   // y = -1, normal +y
+  add_rectangle(inward, {-1, -1, 1}, {0, 2, 0}, {2, 0, 0});    // z = +1, normal -z
+  add_rectangle(inward, {-1, -1, -1}, {2, 0, 0}, {0, 2, 0});   // z = -1, normal +z
+  const Structure cube(inward);
+  ASSERT_TRUE(cube.is_closed());
+  for (const auto& t : cube.triangles()) {
+    const Vec3 n = cross(t[1] - t[0], t[2] - t[0]);
+    EXPECT_GT(dot(n, (1.0 / 3.0) * (t[0] + t[1] + t[2])), 0.0);  // outward: away from 0
+  }
+  const Structure::View head = cube.seen_from({1.005, 0, 0});
+  EXPECT_EQ(head.ignored_triangles(), 2u);
+  EXPECT_NEAR(head.angular_distance({1, 0, 0}) / kDeg,
+              90 + std::atan(0.005 / std::sqrt(2.0)) / kDeg, 1e-9);
+  EXPECT_EQ(head.angular_distance(normalized({-0.1, 1, 0})), 0.0);
 }
 
 // A triangle seen edge-on (the aperture in its plane): its projection is an arc of the
@@ -201,7 +240,7 @@ TEST(Structure, FilesUnitsAndBadMeshes) {
   EXPECT_NE(message(dir).find("is a directory"), std::string::npos);
   const std::string text = dir + "stplace_not_a_mesh.off";
   std::ofstream(text) << "hello, I am not a mesh\n";
-  EXPECT_NE(message(text).find("not a readable off polygon mesh"), std::string::npos)
+  EXPECT_NE(message(text).find("not a readable off mesh"), std::string::npos)
       << message(text);
   const std::string wrong = dir + "stplace_mesh.txt";
   std::ofstream(wrong) << "OFF\n";
@@ -259,4 +298,42 @@ TEST(Structure, FaceIndicesOutsideTheVerticesAreRefusedWithTheirLine) {
   // The same files with good indices read.
   std::ofstream(far) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
   EXPECT_EQ(Structure::read(far).triangle_count(), 1u);
+}
+
+// Files that would hang the reader, have it reserve gigabytes, or that CGAL's mesh
+// builder refuses although the clearance test needs only their triangles.
+TEST(Structure, HostileFilesAreRefusedAndNonManifoldMeshesRead) {
+  const std::string dir = ::testing::TempDir();
+  // Three triangles on one edge (a fin on a plate's edge): no polygon mesh, but triangles.
+  const std::string fin = dir + "stplace_non_manifold.off";
+  std::ofstream(fin) << "OFF\n5 3 0\n0 0 0\n1 0 0\n0.5 1 0\n0.5 -1 0\n0.5 0 1\n"
+                        "3 0 1 2\n3 1 0 3\n3 0 1 4\n";
+  const Structure s = Structure::read(fin);
+  EXPECT_EQ(s.triangle_count(), 3u);
+  EXPECT_FALSE(s.is_closed());
+  // A header claiming 2e9 vertices in a file of a hundred bytes, in OFF and in PLY.
+  const std::string off = dir + "stplace_huge_count.off";
+  std::ofstream(off) << "OFF\n2000000000 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+  EXPECT_NE(message(off).find(off + ": its header claims 2000000000 vertices and 1 faces"),
+            std::string::npos)
+      << message(off);
+  const std::string ply = dir + "stplace_huge_count.ply";
+  std::ofstream(ply) << "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n"
+                        "property float y\nproperty float z\nelement face 2000000000\n"
+                        "property list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n"
+                        "0 1 0\n3 0 1 2\n";
+  EXPECT_NE(message(ply).find("its header claims 3 vertices and 2000000000 faces"),
+            std::string::npos)
+      << message(ply);
+  // A FIFO (no writer: opening it would wait for ever) and a character device.
+  const std::string fifo = dir + "stplace_mesh_fifo.obj";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  EXPECT_NE(message(fifo).find("is not a regular file"), std::string::npos) << message(fifo);
+  std::remove(fifo.c_str());
+  const std::string device = dir + "stplace_urandom.stl";
+  std::remove(device.c_str());
+  ASSERT_EQ(symlink("/dev/urandom", device.c_str()), 0);
+  EXPECT_NE(message(device).find("is not a regular file"), std::string::npos) << message(device);
+  std::remove(device.c_str());
 }
