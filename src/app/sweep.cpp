@@ -2,7 +2,9 @@
 #include "stplace/app/sweep.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -14,6 +16,8 @@
 #include "stplace/output/plot.hpp"
 #include "stplace/problem/files.hpp"
 #include "stplace/problem/json_reader.hpp"
+
+#include <unistd.h>
 
 namespace stplace {
 
@@ -182,6 +186,15 @@ SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
     if (!s.optimize)
       throw InputError("optimize", "has no effect with run \"evaluate\" (set run: \"optimize\")");
   }
+  const json shared = {{"problem_text_sha256", sha256_hex(s.problem_text)},
+                       {"set", s.fixed_overrides},
+                       {"run", s.optimize ? "optimize" : "evaluate"},
+                       {"optimize",
+                        {{"algorithm", s.settings.algorithm},
+                         {"max_evals", s.settings.max_evals},
+                         {"starts", s.settings.starts},
+                         {"seed", s.settings.seed}}}};
+  s.fingerprint = sha256_hex(shared.dump());
   // Every case must at least parse: the first one is loaded here, so a key path that does
   // not exist fails before anything runs.
   const SweepCase first = sweep_cases(s).front();
@@ -243,7 +256,7 @@ std::vector<SweepCase> sweep_cases(const SweepSpec& s) {
 }
 
 json run_sweep_case(const SweepSpec& s, const SweepCase& c, int threads) {
-  json record = {{"case", c.index}, {"overrides", c.overrides}};
+  json record = {{"case", c.index}, {"overrides", c.overrides}, {"study_sha256", s.fingerprint}};
   json values = json::object();
   for (std::size_t a = 0; a < s.axes.size(); ++a) values[s.axes[a].name] = c.values[a];
   record["values"] = values;
@@ -254,7 +267,12 @@ json run_sweep_case(const SweepSpec& s, const SweepCase& c, int threads) {
     const LoadedProblem l =
         load_problem_text(s.problem_text, s.problem_path, overrides,
                           fs::path(s.problem_path).parent_path().string(), s.limits);
-    record["problem_sha256"] = sha256_hex(resolved_json(l.problem).dump());
+    record["problem_sha256"] = problem_fingerprint(l.problem);
+    if (!l.problem.input_files.empty()) {
+      json files = json::object();
+      for (const InputFile& f : l.problem.input_files) files[f.path] = f.sha256;
+      record["input_files"] = files;
+    }
     if (s.optimize) {
       const StudyResult study = optimize_placement(l.problem, threads);
       json result = optimize_result_json(l, study);
@@ -278,8 +296,14 @@ namespace {
 // A record reused must hold what the sweep's files read of it (values of every axis,
 // measures and placement, or an error).
 std::string record_mismatch(const json& r, const SweepSpec& s,
-                            const std::vector<SweepCase>& cases) {
+                            const std::vector<SweepCase>& cases,
+                            std::map<std::string, std::string>& file_hashes) {
   if (!r["case"].is_number_unsigned()) return "its \"case\" is not a case number";
+  if (!r.contains("study_sha256"))
+    return "it has no study_sha256 (written by an older stplace: run the sweep afresh)";
+  if (r["study_sha256"] != s.fingerprint)
+    return "it was run from another study: the base problem's text, `set`, `run` or the "
+           "optimize settings have changed since";
   const auto index = r["case"].get<std::size_t>();
   if (index >= cases.size())
     return "case " + std::to_string(index) + ", but this sweep has " + std::to_string(cases.size());
@@ -296,19 +320,52 @@ std::string record_mismatch(const json& r, const SweepSpec& s,
                         r.contains("placement") && r["placement"].is_object();
   if (!measured && !(r.contains("error") && r["error"].is_string()))
     return "it has neither measures and a placement nor an error";
+  if (r.contains("input_files")) {  // each file the case read, as it is now
+    if (!r["input_files"].is_object()) return "its input_files is not an object";
+    for (auto it = r["input_files"].begin(); it != r["input_files"].end(); ++it) {
+      auto [known, added] = file_hashes.try_emplace(it.key());
+      if (added) {
+        try {
+          known->second = sha256_hex(read_input_file(it.key(), s.limits.max_file_bytes));
+        } catch (const InputError&) {
+          known->second = "";
+        }
+      }
+      if (known->second.empty()) return it.key() + ", which it read, cannot be read now";
+      if (it.value() != known->second)
+        return it.key() + ", which it read, has changed since (its SHA-256 differs)";
+    }
+  }
   return "";
+}
+
+// The results folder, made when missing: a path that is a file, or one that cannot be
+// made (read-only, no permission), is the user's --out, named with the reason.
+void make_results_folder(const std::string& dir) {
+  if (dir.empty()) throw InputError("--out", "is empty: give the results folder");
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw InputError("--out", dir + " is a file, not a folder: give a folder for the results");
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError("--out", dir + ": cannot make the folder: " + ec.message());
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError("--out", dir + ": cannot write into the folder: " + std::strerror(errno));
 }
 
 }  // namespace
 
 SweepOutcome run_sweep(const SweepSpec& s, const std::string& dir, int threads,
                        const std::atomic<bool>* stop, const SweepExecutor& executor) {
-  fs::create_directories(dir);
+  make_results_folder(dir);
+  const FolderLock lock(dir);
   const fs::path journal = fs::path(dir) / "cases.jsonl";
   const std::vector<SweepCase> cases = sweep_cases(s);
   std::map<std::size_t, json> done;
+  std::map<std::string, std::string> file_hashes;
   bool ends_in_newline = true;
   if (fs::exists(journal)) {
+    if (!fs::is_regular_file(journal))
+      throw InputError(journal.string(), "is not a regular file; give another --out folder");
     std::ifstream in(journal, std::ios::binary);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     ends_in_newline = text.empty() || text.back() == '\n';
@@ -320,7 +377,7 @@ SweepOutcome run_sweep(const SweepSpec& s, const std::string& dir, int threads,
       json r = json::parse(line, nullptr, false);
       // A line cut by a kill does not parse: that case runs again.
       if (r.is_discarded() || !r.is_object() || !r.contains("case")) continue;
-      const std::string why = record_mismatch(r, s, cases);
+      const std::string why = record_mismatch(r, s, cases, file_hashes);
       if (!why.empty())
         throw InputError(journal.string(), "line " + std::to_string(number) +
                                                " is not a case of this sweep (" + why +
@@ -336,11 +393,10 @@ SweepOutcome run_sweep(const SweepSpec& s, const std::string& dir, int threads,
   for (const SweepCase& c : cases)
     if (!done.count(c.index)) pending.push_back(c);
   {
-    std::ofstream append(journal, std::ios::app | std::ios::binary);
-    if (!ends_in_newline) append << "\n";  // the cut line's rest stays on a line of its own
+    LineJournal append(journal.string(), false);
+    if (!ends_in_newline) append.write_line("");  // the cut line's rest on a line of its own
     const auto finished = [&](const json& record) {
-      append << record.dump() << "\n";
-      append.flush();
+      append.write_line(record.dump());
       done[record["case"].get<std::size_t>()] = record;
       ++out.run_now;
     };
@@ -472,16 +528,18 @@ SweepView sweep_view(const SweepSpec& s, const SweepOutcome& o) {
 // cases.csv: a row a case, its axes' values, measures, placement, problem hash and error.
 std::string cases_csv(const SweepSpec& s, const SweepOutcome& o, const SweepView& view) {
   std::ostringstream csv;
+  using plot::csv_field;
   csv << "case";
-  for (const SweepAxis& a : s.axes) csv << "," << a.name;
-  for (const std::string& m : view.measures) csv << "," << m;
-  for (const std::string& t : view.trackers) csv << "," << t << "_az_deg," << t << "_el_deg";
+  for (const SweepAxis& a : s.axes) csv << "," << csv_field(a.name);
+  for (const std::string& m : view.measures) csv << "," << csv_field(m);
+  for (const std::string& t : view.trackers)
+    csv << "," << csv_field(t + "_az_deg") << "," << csv_field(t + "_el_deg");
   csv << ",problem_sha256,error\n";
-  const auto cell = [](const json& v) {
+  const auto cell = [](const json& v) {  // a string quoted always, an array or object when needed
     if (v.is_null()) return std::string();
-    if (v.is_string()) return "\"" + v.get<std::string>() + "\"";
+    if (v.is_string()) return csv_field(v.get<std::string>(), true);
     if (v.is_boolean()) return std::string(v.get<bool>() ? "1" : "0");
-    return v.dump();
+    return csv_field(v.dump());
   };
   for (const json& r : o.records) {
     csv << r["case"].get<std::size_t>();
@@ -493,10 +551,9 @@ std::string cases_csv(const SweepSpec& s, const SweepOutcome& o, const SweepView
           r.contains("placement") ? r["placement"].value(t, json::object()) : json::object();
       csv << "," << cell(p.value("az_deg", json())) << "," << cell(p.value("el_deg", json()));
     }
-    std::string error = r.value("error", "");
-    std::replace(error.begin(), error.end(), '"', '\'');
-    csv << "," << r.value("problem_sha256", "") << "," << (error.empty() ? "" : "\"" + error + "\"")
-        << "\n";
+    const std::string error = r.value("error", "");
+    csv << "," << r.value("problem_sha256", "") << ","
+        << (error.empty() ? "" : csv_field(error, true)) << "\n";
   }
   return csv.str();
 }
@@ -630,6 +687,8 @@ std::string sweep_index_html(const SweepSpec& s, const SweepOutcome& o, const Sw
 
 json write_sweep_outputs(const SweepSpec& s, const SweepOutcome& o, const std::string& dir) {
   const fs::path folder(dir);
+  make_results_folder(dir);
+  const FolderLock lock(dir);
   fs::create_directories(folder / "plots");
   // The journal, sorted: the same bytes whatever order the cases finished in.
   std::string sorted;

@@ -154,6 +154,16 @@ std::string viridis(double t) {
   return b;
 }
 
+std::string csv_field(const std::string& text, bool always) {
+  if (!always && text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
 std::string xml_escape(const std::string& text) {
   std::string out;
   for (char c : text) {

@@ -108,9 +108,16 @@ json slews_json(const Problem& p) {
 }
 
 json provenance_json(const Provenance& p, const Problem& problem) {
-  return {{"program", "stplace"},     {"version", version()},
-          {"input", p.input_path},    {"input_sha256", p.input_sha256},
-          {"overrides", p.overrides}, {"seed", problem.flight.seed}};
+  json j = {{"program", "stplace"},     {"version", version()},
+            {"input", p.input_path},    {"input_sha256", p.input_sha256},
+            {"overrides", p.overrides}, {"seed", problem.flight.seed}};
+  if (!problem.input_files.empty()) {  // the mesh, OEM and AEM as read
+    json files = json::array();
+    for (const InputFile& f : problem.input_files)
+      files.push_back({{"key", f.key}, {"path", f.path}, {"sha256", f.sha256}});
+    j["input_files"] = files;
+  }
+  return j;
 }
 
 json orbit_summary_json(const OrbitSummary& s) {

@@ -340,7 +340,7 @@ namespace {
 std::string message_text(const std::string& path, std::size_t max_bytes,
                          const std::string& key_path) {
   try {
-    return read_text_file(path, max_bytes);
+    return read_input_file(path, max_bytes);
   } catch (const InputError& e) {
     throw InputError(key_path, e.what());
   }
@@ -349,7 +349,10 @@ std::string message_text(const std::string& path, std::size_t max_bytes,
 
 OemContents read_oem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,
                      const std::string& key_path) {
-  return parse_oem(message_text(path, max_bytes, key_path), path, epoch, key_path);
+  const std::string text = message_text(path, max_bytes, key_path);
+  OemContents out = parse_oem(text, path, epoch, key_path);
+  out.sha256 = sha256_hex(text);
+  return out;
 }
 
 // An AEM segment's metadata: one inertial and one body frame, the direction, the time
@@ -462,7 +465,10 @@ AemContents parse_aem(const std::string& text, const std::string& name, const Ep
 
 AemContents read_aem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,
                      const std::string& key_path) {
-  return parse_aem(message_text(path, max_bytes, key_path), path, epoch, key_path);
+  const std::string text = message_text(path, max_bytes, key_path);
+  AemContents out = parse_aem(text, path, epoch, key_path);
+  out.sha256 = sha256_hex(text);
+  return out;
 }
 
 namespace {

@@ -6,8 +6,12 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <utility>
 
+#include <fcntl.h>
 #include <openssl/evp.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include "stplace/core/error.hpp"
 
@@ -30,6 +34,16 @@ std::string read_text_file(const std::string& path, std::size_t max_bytes) {
   return text;
 }
 
+std::string read_input_file(const std::string& path, std::size_t max_bytes) {
+  std::error_code ec;
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) throw InputError(path, "no such file");
+  if (!std::filesystem::is_directory(status) &&
+      !std::filesystem::is_regular_file(status))
+    throw InputError(path, "is not a regular file (a device, a pipe or a socket)");
+  return read_text_file(path, max_bytes);
+}
+
 void write_file_atomically(const std::string& path, const std::string& text) {
   // A missing folder or a directory is the user's path, not a failure of the program.
   const std::filesystem::path target(path);
@@ -47,6 +61,61 @@ void write_file_atomically(const std::string& path, const std::string& text) {
     if (!out.flush()) throw std::runtime_error("cannot write " + temporary);
   }
   std::filesystem::rename(temporary, path);
+}
+
+LineJournal::LineJournal(const std::string& path, bool truncate)
+    : path_(path), file_(std::fopen(path.c_str(), truncate ? "wb" : "ab")) {
+  if (!file_) throw std::runtime_error("cannot open " + path + ": " + std::strerror(errno));
+}
+LineJournal::LineJournal(LineJournal&& o) noexcept
+    : path_(std::move(o.path_)), file_(std::exchange(o.file_, nullptr)) {}
+LineJournal& LineJournal::operator=(LineJournal&& o) noexcept {
+  if (this != &o) {
+    if (file_) std::fclose(file_);
+    path_ = std::move(o.path_);
+    file_ = std::exchange(o.file_, nullptr);
+  }
+  return *this;
+}
+LineJournal::~LineJournal() {
+  if (file_) std::fclose(file_);
+}
+
+void LineJournal::write_line(const std::string& line) {
+  errno = 0;
+  const bool written = std::fwrite(line.data(), 1, line.size(), file_) == line.size() &&
+                       std::fputc('\n', file_) != EOF && std::fflush(file_) == 0;
+  if (!written) {
+    const int error = errno;
+    std::clearerr(file_);
+    throw std::runtime_error("cannot write to " + path_ + ": " +
+                             (error ? std::strerror(error) : "a write error") +
+                             "; stopped there, every record before it is kept");
+  }
+}
+
+void LineJournal::sync() {
+  if (::fsync(::fileno(file_)) != 0 && errno != EINVAL)  // EINVAL: a device without sync
+    throw std::runtime_error("cannot sync " + path_ + ": " + std::strerror(errno));
+}
+
+FolderLock::FolderLock(const std::string& folder) {
+  const std::string path = (std::filesystem::path(folder) / ".stplace.lock").string();
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw InputError(folder, std::string("cannot lock the folder: ") + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (error == EWOULDBLOCK)
+      throw InputError(folder,
+                       "another stplace run is writing into this folder (it holds " + path +
+                           "); wait for it to end, or give another --out folder");
+    throw InputError(folder, std::string("cannot lock the folder: ") + std::strerror(error));
+  }
+}
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the lock
 }
 
 std::string sha256_hex(const std::string& bytes) {

@@ -14,6 +14,7 @@
 #include "problem/devices.hpp"
 #include "problem/sections.hpp"
 #include "stplace/core/error.hpp"
+#include "stplace/problem/files.hpp"
 #include "stplace/problem/json_reader.hpp"
 
 namespace stplace {
@@ -77,7 +78,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
   if (p.flight.attitude.slew) p.slews = summarize_slews(p.flight);
   read_trackers(root.find("trackers"), p);
   read_devices(root.find("devices"), p);
-  read_spacecraft(root.find("spacecraft"), p, base_directory);
+  read_spacecraft(root.find("spacecraft"), p, base_directory, limits);
   read_accuracy(root.find("accuracy"), p);
   read_constraints(root.find("constraints"), p);
   read_objective(root.find("objective"), p);
@@ -139,6 +140,12 @@ json resolved_json(const Problem& p) {
   write_spacecraft(p, j);
   tidy_numbers(j);
   return j;
+}
+
+std::string problem_fingerprint(const Problem& p) {
+  std::string text = resolved_json(p).dump();
+  for (const InputFile& f : p.input_files) text += "\n" + f.key + " sha256 " + f.sha256;
+  return sha256_hex(text);
 }
 
 double tidy_number(double x) {

@@ -30,6 +30,7 @@ void read_attitude(const json* value, Problem& p, const std::string& base_direct
     const AemContents aem =
         read_aem(p.aem_path, p.flight.epoch, limits.max_file_bytes, r.path_of("aem_file"));
     p.flight.attitude_table = aem.ephemeris;
+    p.input_files.push_back({r.path_of("aem_file"), p.aem_path, aem.sha256});
     for (const std::string& n : aem.notes) p.notes.push_back(r.path_of("aem_file") + ": " + n);
   }
   if (const json* imaging = r.find("imaging")) {

@@ -24,6 +24,7 @@ void read_orbit_file(const ObjectReader& r, Problem& p, const std::string& base_
   const OemContents oem =
       read_oem(p.oem_path, p.flight.epoch, limits.max_file_bytes, r.path_of("oem_file"));
   p.flight.orbit_table = oem.ephemeris;
+  p.input_files.push_back({r.path_of("oem_file"), p.oem_path, oem.sha256});
   for (const std::string& n : oem.notes) p.notes.push_back(r.path_of("oem_file") + ": " + n);
   const OrbitRecord& first = oem.ephemeris->segments().front().records.front();
   try {

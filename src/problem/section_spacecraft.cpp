@@ -8,13 +8,15 @@
 #include "problem/sections.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/structure/structure.hpp"
+#include "stplace/problem/files.hpp"
 #include "stplace/problem/json_reader.hpp"
 
 namespace stplace {
 
 // The `spacecraft` block: the mesh, read relative to the problem file's folder, and each
 // tracker's view of it from its aperture.
-void read_spacecraft(const json* value, Problem& p, const std::string& base_directory) {
+void read_spacecraft(const json* value, Problem& p, const std::string& base_directory,
+                     const InputLimits& limits) {
   if (!value) {
     for (std::size_t t = 0; t < p.trackers.size(); ++t)
       if (p.trackers[t].position_m)
@@ -33,8 +35,14 @@ void read_spacecraft(const json* value, Problem& p, const std::string& base_dire
               : sc.mesh_unit == "in" ? 0.0254
                                      : 1.0;
   try {
+    // Read once for its hash and the size limit (a regular file within --max-input-mib)
+    // before CGAL reads it.
+    const std::string bytes = read_input_file(sc.mesh_path, limits.max_file_bytes);
+    p.input_files.push_back({r.path_of("mesh"), sc.mesh_path, sha256_hex(bytes)});
     sc.structure = std::make_shared<const Structure>(Structure::read(sc.mesh_path, sc.unit_m));
   } catch (const StructureError& e) {
+    throw InputError(r.path_of("mesh"), e.what());
+  } catch (const InputError& e) {
     throw InputError(r.path_of("mesh"), e.what());
   }
   for (std::size_t t = 0; t < p.trackers.size(); ++t) {

@@ -45,7 +45,8 @@ void write_trackers(const Problem& p, json& j);
 void warn_trackers(const Problem& p, std::vector<std::string>& w);
 
 // section_spacecraft.cpp: `spacecraft` (after the trackers: each one's view of the mesh).
-void read_spacecraft(const json* value, Problem& p, const std::string& base_directory);
+void read_spacecraft(const json* value, Problem& p, const std::string& base_directory,
+                     const InputLimits& limits);
 void write_spacecraft(const Problem& p, json& j);
 
 // section_goals.cpp: `accuracy`, `constraints`, `objective`.

@@ -4,13 +4,12 @@
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <utility>
 
 #include "stplace/core/error.hpp"
-
-#include <unistd.h>
 
 namespace stplace {
 namespace {
@@ -23,16 +22,27 @@ std::string hex(double v) {
   return b;
 }
 
+// "<x0> <x1> ... = <objective> <requirement margins>", each an exact hex float.
+std::string line_of(std::span<const double> x, const Measurement& measured) {
+  std::string line;
+  for (double v : x) line += hex(v) + " ";
+  line += "= " + hex(measured.objective);
+  for (double v : measured.requirements) line += " " + hex(v);
+  return line;
+}
+
 }  // namespace
 
 EvaluationJournal EvaluationJournal::create(const std::string& path,
                                             const std::string& fingerprint) {
   EvaluationJournal j;
   j.path_ = path;
-  j.file_ = std::fopen(path.c_str(), "w");
-  if (!j.file_) throw InputError("--checkpoint", path + ": " + std::strerror(errno));
-  std::fprintf(j.file_, "%s%s\n", kMagic, fingerprint.c_str());
-  std::fflush(j.file_);
+  try {
+    j.file_.emplace(path, true);
+  } catch (const std::runtime_error& e) {
+    throw InputError("--checkpoint", e.what());
+  }
+  j.file_->write_line(kMagic + fingerprint);
   return j;
 }
 
@@ -41,13 +51,29 @@ EvaluationJournal EvaluationJournal::resume(const std::string& path,
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("--resume", path + ": cannot read the journal");
   std::string line;
-  if (!std::getline(in, line) || line.rfind(kMagic, 0) != 0)
+  const bool got = static_cast<bool>(std::getline(in, line));
+  if (!got || line.rfind(kMagic, 0) != 0) {
+    // A run killed as it started leaves a first line cut short: nothing was recorded.
+    const std::string magic(kMagic);
+    if (in.eof() && magic.rfind(line, 0) == 0)
+      throw InputError("--resume", path +
+                                       ": its first line is cut (the run was stopped as it "
+                                       "started, before any evaluation): start again with "
+                                       "--checkpoint");
     throw InputError("--resume", path + ": not an stplace optimize journal");
+  }
+  if (in.eof() && line.size() < std::strlen(kMagic) + fingerprint.size())
+    throw InputError("--resume", path +
+                                     ": its first line is cut (the run was stopped as it "
+                                     "started, before any evaluation): start again with "
+                                     "--checkpoint");
   if (line.substr(std::strlen(kMagic)) != fingerprint)
-    throw InputError(
-        "--resume", path +
-                        ": made from a different problem or optimizer settings "
-                        "(its fingerprint differs); resume with the same file, overrides and seed");
+    throw InputError("--resume",
+                     path +
+                         ": made from a different problem or optimizer settings (its "
+                         "fingerprint differs: the problem, an override, the seed or the "
+                         "contents of a file it reads, a mesh, an OEM or an AEM, changed); "
+                         "resume with the same inputs");
   EvaluationJournal j;
   j.path_ = path;
   std::size_t dimension = 0;
@@ -84,34 +110,20 @@ EvaluationJournal EvaluationJournal::resume(const std::string& path,
     j.entries_.push_back(std::move(e));
   }
   in.close();
-  // Rewrite the complete entries (dropping a cut last line), then append from there.
-  j.file_ = std::fopen(path.c_str(), "w");
-  if (!j.file_) throw InputError("--resume", path + ": " + std::strerror(errno));
-  std::fprintf(j.file_, "%s%s\n", kMagic, fingerprint.c_str());
-  for (const Entry& e : j.entries_) j.write(e.x, e.measured);
-  std::fflush(j.file_);
-  return j;
-}
-
-EvaluationJournal::EvaluationJournal(EvaluationJournal&& o) noexcept
-    : path_(std::move(o.path_)),
-      file_(std::exchange(o.file_, nullptr)),
-      entries_(std::move(o.entries_)),
-      next_(o.next_) {}
-
-EvaluationJournal& EvaluationJournal::operator=(EvaluationJournal&& o) noexcept {
-  if (this != &o) {
-    if (file_) std::fclose(file_);
-    path_ = std::move(o.path_);
-    file_ = std::exchange(o.file_, nullptr);
-    entries_ = std::move(o.entries_);
-    next_ = o.next_;
+  // The complete entries (less a cut last line) into a new file beside it, which then
+  // replaces it: a disk that fills during the rewrite leaves the old journal whole.
+  const std::string rewritten = path + ".partial";
+  try {
+    j.file_.emplace(rewritten, true);
+    j.file_->write_line(kMagic + fingerprint);
+    for (const Entry& e : j.entries_) j.file_->write_line(line_of(e.x, e.measured));
+    j.file_->sync();
+  } catch (const std::runtime_error& e) {
+    std::remove(rewritten.c_str());
+    throw InputError("--resume", e.what());
   }
-  return *this;
-}
-
-EvaluationJournal::~EvaluationJournal() {
-  if (file_) std::fclose(file_);
+  std::filesystem::rename(rewritten, path);  // the open file follows its inode
+  return j;
 }
 
 std::optional<Measurement> EvaluationJournal::replay(std::span<const double> x) {
@@ -125,22 +137,14 @@ std::optional<Measurement> EvaluationJournal::replay(std::span<const double> x) 
   return e.measured;
 }
 
-void EvaluationJournal::write(std::span<const double> x, const Measurement& measured) {
-  for (double v : x) std::fprintf(file_, "%s ", hex(v).c_str());
-  std::fprintf(file_, "= %s", hex(measured.objective).c_str());
-  for (double v : measured.requirements) std::fprintf(file_, " %s", hex(v).c_str());
-  std::fprintf(file_, "\n");
-}
-
 void EvaluationJournal::append(std::span<const double> x, const Measurement& measured) {
-  write(x, measured);
-  std::fflush(file_);  // a killed process loses at most the evaluation under way
+  file_->write_line(line_of(x, measured));  // a killed process loses at most this one
   // A machine that loses power: to disk at most once a second (fsync per evaluation would
   // cost as much as the evaluation itself).
   static thread_local auto last_sync = std::chrono::steady_clock::now();
   const auto now = std::chrono::steady_clock::now();
   if (now - last_sync > std::chrono::seconds(1)) {
-    ::fsync(::fileno(file_));
+    file_->sync();
     last_sync = now;
   }
   entries_.push_back({std::vector<double>(x.begin(), x.end()), measured});

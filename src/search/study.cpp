@@ -54,7 +54,7 @@ std::vector<std::string> evaluation_warnings(const Problem& p, const Evaluation&
 }
 
 std::string search_fingerprint(const Problem& problem) {
-  return sha256_hex(resolved_json(problem).dump());
+  return problem_fingerprint(problem);
 }
 
 PlacementBlackBox::PlacementBlackBox(const PlacementProblem& p, EvaluationJournal* journal)

@@ -11,6 +11,7 @@
 
 #include "source_path.hpp"
 #include "stplace/core/error.hpp"
+#include "stplace/problem/files.hpp"
 
 namespace stplace {
 namespace {
@@ -208,6 +209,104 @@ TEST(Sweep, TheShippedTestHypercubeRunsEveryCase) {
   EXPECT_FALSE(fs::exists(out / "plots" / "objective_grid.svg"));
   EXPECT_TRUE(fs::exists(out / "plots" / "objective_vs_altitude_km.svg"));
   fs::remove_all(out);
+}
+
+}  // namespace
+}  // namespace stplace
+
+namespace stplace {
+namespace {
+
+// What run_sweep says when it refuses (InputError), "" when it runs.
+std::string refusal(const SweepSpec& s, const std::string& dir) {
+  try {
+    run_sweep(s, dir, 2, nullptr);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+// A study resumed into a folder must be the same study: the base problem's text, `run`,
+// the optimize budget and the contents of a file a case read are part of it. Before,
+// records whose overrides matched were reused whatever changed, and summary.json said
+// "complete".
+TEST(Sweep, AResumeOfAChangedStudyIsRefusedSayingWhat) {
+  const fs::path base = fs::temp_directory_path() / "stplace_test_sweep_stale";
+  fs::remove_all(base);
+  fs::create_directories(base / "meshes");
+  fs::copy_file(fs::path(kProblems) / "smallsat_structure.json", base / "structure.json");
+  fs::copy_file(fs::path(kProblems) / "meshes" / "smallsat_bus.off",
+                base / "meshes" / "smallsat_bus.off");
+  const json set = {{"simulation.replications", 1}, {"simulation.duration_s", 6000}};
+  json d = {{"problem", "structure.json"},
+            {"set", set},
+            {"axes", json::array({{{"key", "orbit.ltan_h"}, {"values", {9, 12}}}})}};
+  const std::string dir = (base / "out").string();
+  const SweepOutcome first = run_sweep(load_sweep(d, base.string()), dir, 2, nullptr);
+  ASSERT_EQ(first.run_now, 2u);
+  ASSERT_FALSE(first.records[0].contains("error")) << first.records[0].dump();
+  EXPECT_EQ(first.records[0]["input_files"].size(), 1u);
+  EXPECT_EQ(run_sweep(load_sweep(d, base.string()), dir, 2, nullptr).reused, 2u);
+
+  const std::string another = "it was run from another study";
+  json optimize = d;
+  optimize["run"] = "optimize";
+  EXPECT_NE(refusal(load_sweep(optimize, base.string()), dir).find(another), std::string::npos);
+  optimize["optimize"] = {{"max_evals", 7}};
+  EXPECT_NE(refusal(load_sweep(optimize, base.string()), dir).find(another), std::string::npos);
+  {
+    std::ofstream(base / "structure.json", std::ios::app) << "\n";  // the same problem, edited
+    EXPECT_NE(refusal(load_sweep(d, base.string()), dir).find(another), std::string::npos);
+    fs::copy_file(fs::path(kProblems) / "smallsat_structure.json", base / "structure.json",
+                  fs::copy_options::overwrite_existing);
+  }
+  std::ofstream(base / "meshes" / "smallsat_bus.off", std::ios::app) << "# edited\n";
+  const std::string changed = refusal(load_sweep(d, base.string()), dir);
+  EXPECT_NE(changed.find("smallsat_bus.off, which it read, has changed since (its SHA-256 "
+                         "differs)"),
+            std::string::npos)
+      << changed;
+  fs::remove_all(base);
+}
+
+// Two runs into one folder, an --out that is a file, and a journal on a full disk.
+TEST(Sweep, AFolderInUseAFileAndAFullDiskAreSaidNotLost) {
+  const SweepSpec s = load_sweep(
+      sweep(json::array({{{"key", "name"}, {"values", {"a, b", "say \"hi\""}}}}),
+            {{"set", {{"simulation.replications", 1}, {"simulation.duration_s", 6000}}}}),
+      kProblems);
+  const fs::path base = fs::temp_directory_path() / "stplace_test_sweep_folder";
+  fs::remove_all(base);
+  const std::string dir = (base / "out").string();
+  fs::create_directories(dir);
+  {
+    const FolderLock other(dir);  // another sweep under way
+    EXPECT_NE(refusal(s, dir).find("another stplace run is writing into this folder"),
+              std::string::npos)
+        << refusal(s, dir);
+  }
+  const SweepOutcome o = run_sweep(s, dir, 2, nullptr);
+  write_sweep_outputs(s, o, dir);
+  // RFC 4180: a value with a comma or a quote is quoted, its quotes doubled.
+  const std::string csv = read(fs::path(dir) / "cases.csv");
+  EXPECT_NE(csv.find("\n0,\"a, b\","), std::string::npos) << csv;
+  EXPECT_NE(csv.find("\n1,\"say \"\"hi\"\"\","), std::string::npos) << csv;
+  std::ofstream(base / "a_file") << "x";
+  EXPECT_NE(refusal(s, (base / "a_file").string()).find("is a file, not a folder"),
+            std::string::npos);
+  EXPECT_NE(refusal(s, "").find("--out: is empty"), std::string::npos);
+  // A full disk: the write fails, is said with the file and the system's reason.
+  LineJournal full("/dev/full", false);
+  try {
+    full.write_line(std::string(100000, 'x'));
+    ADD_FAILURE() << "a write to /dev/full succeeded";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot write to /dev/full: No space left on device"),
+              std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(base);
 }
 
 }  // namespace

@@ -629,6 +629,32 @@ TEST(CliOptimize, KilledAndResumedEndsWithTheUninterruptedResult) {
       << other.err;
 }
 
+// A checkpoint is the search of one problem: its fingerprint holds the contents of the
+// files it reads, so an edited OEM is refused on resume (its path alone was hashed, and
+// the old evaluations were replayed against the new orbit). A journal whose first line
+// was cut as the run started says so, rather than "a different problem".
+TEST(CliOptimize, AResumeAfterAnInputFileChangedIsRefused) {
+  const fs::path dir = scratch() / "changed_oem";
+  fs::create_directories(dir / "ccsds");
+  for (const char* f : {"sso500_ccsds_plan.json", "ccsds/sso500_twobody.oem", "ccsds/roll_plan.aem"})
+    fs::copy_file(problem(f), dir / f, fs::copy_options::overwrite_existing);
+  const std::string file = (dir / "sso500_ccsds_plan.json").string();
+  const std::string journal = (dir / "journal.txt").string();
+  const std::string sets = " --set simulation.replications=1 --max-evals 8 --threads 1 ";
+  ASSERT_EQ(run("optimize" + sets + "--checkpoint " + journal + " " + file).code, 0);
+  ASSERT_EQ(run("optimize" + sets + "--resume " + journal + " " + file).code, 0);
+  std::string oem = slurp(dir / "ccsds/sso500_twobody.oem");
+  oem.insert(oem.find('\n') + 1, "COMMENT edited after the checkpoint\n");
+  std::ofstream(dir / "ccsds/sso500_twobody.oem", std::ios::trunc) << oem;
+  const Outcome changed = run("optimize" + sets + "--resume " + journal + " " + file);
+  EXPECT_EQ(changed.code, 2);
+  EXPECT_NE(changed.err.find("the contents of a file it reads"), std::string::npos) << changed.err;
+  std::ofstream(journal, std::ios::trunc) << "# stplace optimize journal v1 finger";
+  const Outcome cut = run("optimize" + sets + "--resume " + journal + " " + file);
+  EXPECT_EQ(cut.code, 2);
+  EXPECT_NE(cut.err.find("its first line is cut"), std::string::npos) << cut.err;
+}
+
 TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
   const std::string file = problem("sso500_imager.json");
   const Outcome steps = run("check --max-steps 1000 " + file);

@@ -42,6 +42,10 @@ struct SweepSpec {
   bool optimize = false;    ///< run: optimize (else evaluate)
   OptimizeSettings settings;
   InputLimits limits;
+  /// SHA-256 of what every case shares: the base problem's text, `set`, `run` and the
+  /// optimize settings. Each record carries it (study_sha256), and a resume reuses only
+  /// the records made under the same one.
+  std::string fingerprint;
 };
 
 /// Reads and validates a sweep file (docs/sweeps.md); `sweep_directory` anchors the
@@ -59,8 +63,10 @@ struct SweepCase {
 std::vector<SweepCase> sweep_cases(const SweepSpec& spec);
 
 /// Runs one case on `threads` threads: its record, one JSON object (case, values,
-/// overrides, problem_sha256, measures, placement), or {case, values, overrides, error}
-/// when the case's problem is invalid. Never throws for a case's own input.
+/// overrides, study_sha256, problem_sha256 (problem_fingerprint), input_files (the
+/// SHA-256 of each file the case read, by path; only when it read one), measures,
+/// placement), or {case, values, overrides, study_sha256, error} when the case's problem
+/// is invalid. Never throws for a case's own input.
 nlohmann::json run_sweep_case(const SweepSpec& spec, const SweepCase& c, int threads);
 
 /// Hands pending cases to whoever runs them and reports each record as it finishes (in
@@ -77,13 +83,16 @@ struct SweepOutcome {
 };
 
 /// Runs what DIR's journal does not hold yet (each record appended and flushed as it
-/// finishes; a line cut by a kill is run again) and returns every record. A journal of
-/// another sweep (a record whose overrides differ from its case's) is an InputError.
+/// finishes; a line cut by a kill is run again) and returns every record. DIR is locked
+/// for the run (FolderLock: a second sweep into it is an InputError). A journal of
+/// another study (a record whose study_sha256, overrides or values differ from its
+/// case's, or a file it read that has changed since) is an InputError saying which; a
+/// record that cannot be written (a full disk) stops the run with std::runtime_error.
 SweepOutcome run_sweep(const SweepSpec& spec, const std::string& dir, int threads,
                        const std::atomic<bool>* stop, const SweepExecutor& executor = {});
 
-/// DIR/cases.jsonl (sorted), cases.csv, summary.json, plots/*.svg and index.html;
-/// returns the summary.json document.
+/// DIR/cases.jsonl (sorted), cases.csv, summary.json, plots/*.svg and index.html, under
+/// the folder's lock as run_sweep; returns the summary.json document.
 nlohmann::json write_sweep_outputs(const SweepSpec& spec, const SweepOutcome& outcome,
                                    const std::string& dir);
 

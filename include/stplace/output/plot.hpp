@@ -13,6 +13,10 @@ std::string viridis(double t);
 /// Escapes text for XML (& < > " ').
 std::string xml_escape(const std::string& text);
 
+/// A CSV field by RFC 4180: enclosed in double quotes, each quote doubled, when it holds a
+/// comma, a quote, a CR or an LF (or when `always` asks); else as it is.
+std::string csv_field(const std::string& text, bool always = false);
+
 struct Point {
   double x = 0, y = 0;
 };

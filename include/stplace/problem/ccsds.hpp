@@ -19,6 +19,7 @@ struct OemContents {
   std::string object_name, ref_frame, time_system;
   std::size_t records = 0;
   std::vector<std::string> notes;  ///< choices made for the user (a default interpolation)
+  std::string sha256;              ///< of the file's bytes (read_oem; "" from parse_oem)
 };
 
 /// Reads an OEM file. Errors are InputError(key_path, "FILE line N: what is wrong"):
@@ -36,6 +37,7 @@ struct AemContents {
   std::string object_name, inertial_frame, body_frame, time_system;
   std::size_t records = 0;
   std::vector<std::string> notes;
+  std::string sha256;  ///< of the file's bytes (read_aem; "" from parse_aem)
 };
 
 AemContents read_aem(const std::string& path, const Epoch& epoch, std::size_t max_bytes,

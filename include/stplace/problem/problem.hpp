@@ -71,6 +71,13 @@ struct Spacecraft {
   std::shared_ptr<const Structure> structure;
 };
 
+/// A file the problem reads besides itself (spacecraft.mesh, orbit.oem_file,
+/// attitude.aem_file): the key that names it, its absolute path and the SHA-256 of its
+/// bytes as read at load. The fingerprint of a study holds them (problem_fingerprint).
+struct InputFile {
+  std::string key, path, sha256;
+};
+
 struct Problem {
   std::string name;
   std::string description;  ///< the optional `description` / `comment` text
@@ -85,6 +92,8 @@ struct Problem {
   /// orbit.oem_file / attitude.aem_file as absolute paths ("" when not used): the flight's
   /// orbit_table and attitude_table were read from them (docs/ccsds.md).
   std::string oem_path, aem_path;
+  /// Every file read besides the problem's own text, in the order of the keys above.
+  std::vector<InputFile> input_files;
   SeparationConstraints constraints;
   /// Requirements on measured quantities (constraints.max_outage_s, min_t_rel, ...): the
   /// search keeps them as constraints; evaluate reports each one's margin.
@@ -154,6 +163,12 @@ Problem load_problem(const nlohmann::json& document, const InputLimits& limits =
 /// The problem with every default filled in and "sso" and `ltan_h` resolved
 /// (the node and the inclination as numbers), in the file's units.
 nlohmann::json resolved_json(const Problem& problem);
+
+/// SHA-256 (hex) of what the problem computes from: its resolved form and the contents
+/// of every file it read (InputFile). A checkpoint or a sweep's record is reused only
+/// under the same fingerprint, so a changed mesh, OEM or AEM is not taken for the old
+/// one. Without files: the hash of resolved_json(problem).dump() alone.
+std::string problem_fingerprint(const Problem& problem);
 
 /// x, or the decimal of at most 12 significant digits within 4 units in the last place
 /// of it: 29.999999999999996 (30 deg through radians and back) is written 30, a number

@@ -6,13 +6,13 @@
 // random numbers give the same sequence of points), a resumed search replays
 // the journal instead of simulating and continues where it ends: a run killed
 // at any moment and resumed ends with exactly the uninterrupted result.
-#include <cstdio>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "stplace/optimizer/optimizer.hpp"
+#include "stplace/problem/files.hpp"
 
 namespace stplace {
 
@@ -25,14 +25,12 @@ class EvaluationJournal {
   /// not a journal or was made from a different problem or settings.
   static EvaluationJournal resume(const std::string& path, const std::string& fingerprint);
 
-  EvaluationJournal(EvaluationJournal&&) noexcept;
-  EvaluationJournal& operator=(EvaluationJournal&&) noexcept;
-  ~EvaluationJournal();
 
   /// The journalled value for the next evaluation when it is still being replayed;
   /// throws InputError if x differs from the journalled x (the run diverged).
   std::optional<Measurement> replay(std::span<const double> x);
-  /// Appends one evaluation and flushes it to the file.
+  /// Appends one evaluation and flushes it to the file; throws std::runtime_error (naming
+  /// the file and the reason) when the write fails: the search stops there.
   void append(std::span<const double> x, const Measurement& measured);
 
   std::size_t replayed() const { return next_; }
@@ -40,13 +38,12 @@ class EvaluationJournal {
 
  private:
   EvaluationJournal() = default;
-  void write(std::span<const double> x, const Measurement& measured);
   struct Entry {
     std::vector<double> x;
     Measurement measured;
   };
   std::string path_;
-  std::FILE* file_ = nullptr;
+  std::optional<LineJournal> file_;
   std::vector<Entry> entries_;
   std::size_t next_ = 0;
 };
