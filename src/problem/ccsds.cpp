@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <stdexcept>
 
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
+#include "stplace/model/dynamics/orbit.hpp"
 #include "stplace/problem/files.hpp"
 
 namespace stplace {
@@ -60,47 +62,84 @@ bool key_value(const std::string& line, std::string& key, std::string& value) {
   return !key.empty() && key.find(' ') == std::string::npos;
 }
 
-// A CCSDS ASCII time, "YYYY-MM-DDThh:mm:ss[.d...][Z]" or "YYYY-DDDThh:mm:ss[.d...][Z]",
-// as s after `epoch` on the file's scale (converted to UTC by the caller).
-bool parse_time(const std::string& text, const Epoch& epoch, double& t_s) {
-  int y = 0, mo = 0, d = 0, h = 0, mi = 0, n = 0;
-  double s = 0;
-  std::string t = text;
-  if (!t.empty() && (t.back() == 'Z' || t.back() == 'z')) t.pop_back();
-  int doy = 0;
-  if (std::sscanf(t.c_str(), "%4d-%2d-%2dT%2d:%2d:%lf%n", &y, &mo, &d, &h, &mi, &s, &n) == 6 &&
-      static_cast<std::size_t>(n) == t.size()) {
-  } else if (std::sscanf(t.c_str(), "%4d-%3dT%2d:%2d:%lf%n", &y, &doy, &h, &mi, &s, &n) == 5 &&
-             static_cast<std::size_t>(n) == t.size() && t[4] == '-' && t[8] == 'T') {
-    static const int kCum[] = {0, 31, 59, 90, 120, 151, 181, 212, 243, 273, 304, 334, 365};
-    const bool leap = (y % 4 == 0 && y % 100 != 0) || y % 400 == 0;
-    if (doy < 1 || doy > (leap ? 366 : 365)) return false;
-    for (mo = 1; mo <= 12; ++mo) {
-      const int end = kCum[mo] + (leap && mo >= 2 ? 1 : 0);
-      if (doy <= end) {
-        d = doy - (kCum[mo - 1] + (leap && mo > 2 ? 1 : 0));
-        break;
-      }
-    }
-  } else {
-    return false;
+// A CCSDS ASCII time's fields, "YYYY-MM-DDThh:mm:ss[.d...][Z]" or
+// "YYYY-DDDThh:mm:ss[.d...][Z]": digits where the format has digits (no sign, no
+// exponent, no hexadecimal float), a real date of the Gregorian calendar, seconds below
+// 60 or, on the last minute of a day that ends in a leap second, below 61 (checked by the
+// caller, which knows the time system).
+struct TimeLabel {
+  int year = 0, month = 0, day = 0, hour = 0, minute = 0;
+  double second = 0;
+};
+
+bool digits(const std::string& t, std::size_t at, std::size_t n, int& value) {
+  if (at + n > t.size()) return false;
+  value = 0;
+  for (std::size_t i = at; i < at + n; ++i) {
+    if (t[i] < '0' || t[i] > '9') return false;
+    value = value * 10 + (t[i] - '0');
   }
-  if (y < 1901 || y > 2099 || mo < 1 || mo > 12 || d < 1 || d > 31 || h < 0 || h > 23 || mi < 0 ||
-      mi > 59 || !(s >= 0 && s < 61))
-    return false;
-  // The day's midnight and the seconds apart: t keeps the file's sub-millisecond digits.
-  t_s = (days_since_j2000(y, mo, d, 0, 0, 0.0) - epoch.days_since_j2000) * kSecondsPerDay +
-        h * 3600.0 + mi * 60.0 + s;
   return true;
 }
 
-// UTC = file time - offset(t); the offset from the time system's name.
-double utc_offset_s(const std::string& system, double t_s, const Epoch& epoch) {
-  const double leap = tai_minus_utc_s(epoch.days_since_j2000 + t_s / kSecondsPerDay);
-  if (system == "UTC") return 0;
-  if (system == "TAI") return leap;
-  if (system == "GPS") return leap - 19.0;
-  return leap + 32.184;  // TT, and TDB within 2 ms
+int days_in_month(int year, int month) {
+  static const int kDays[] = {31, 28, 31, 30, 31, 30, 31, 31, 30, 31, 30, 31};
+  const bool leap = (year % 4 == 0 && year % 100 != 0) || year % 400 == 0;
+  return month == 2 && leap ? 29 : kDays[month - 1];
+}
+
+bool parse_label(std::string t, TimeLabel& x) {
+  if (!t.empty() && (t.back() == 'Z' || t.back() == 'z')) t.pop_back();
+  if (!digits(t, 0, 4, x.year) || t.size() < 5 || t[4] != '-') return false;
+  std::size_t at = 0;
+  if (t.size() > 10 && t[7] == '-' && t[10] == 'T') {  // calendar date
+    if (!digits(t, 5, 2, x.month) || !digits(t, 8, 2, x.day)) return false;
+    if (x.month < 1 || x.month > 12 || x.day < 1 || x.day > days_in_month(x.year, x.month))
+      return false;
+    at = 11;
+  } else if (t.size() > 8 && t[8] == 'T') {  // day of the year
+    int doy = 0;
+    if (!digits(t, 5, 3, doy)) return false;
+    const bool leap = days_in_month(x.year, 2) == 29;
+    if (doy < 1 || doy > (leap ? 366 : 365)) return false;
+    for (x.month = 1; doy > days_in_month(x.year, x.month); ++x.month)
+      doy -= days_in_month(x.year, x.month);
+    x.day = doy;
+    at = 9;
+  } else {
+    return false;
+  }
+  int sec = 0;
+  if (!digits(t, at, 2, x.hour) || t.size() < at + 8 || t[at + 2] != ':' ||
+      !digits(t, at + 3, 2, x.minute) || t[at + 5] != ':' || !digits(t, at + 6, 2, sec))
+    return false;
+  std::size_t end = at + 8;
+  double fraction = 0, scale = 0.1;
+  if (end < t.size()) {
+    if (t[end] != '.' || end + 1 == t.size()) return false;
+    for (std::size_t i = end + 1; i < t.size(); ++i, scale /= 10) {
+      if (t[i] < '0' || t[i] > '9') return false;
+      fraction += (t[i] - '0') * scale;
+    }
+  }
+  x.second = sec + fraction;
+  return x.year >= 1901 && x.year <= 2099 && x.hour <= 23 && x.minute <= 59 && sec <= 60;
+}
+
+// Whether the UTC day of `x` ends in a leap second (TAI - UTC one more the next day).
+bool ends_in_leap_second(const TimeLabel& x) {
+  const double day = days_since_j2000(x.year, x.month, x.day, 0, 0, 0.0);
+  return tai_minus_utc_s(day + 1.0) - tai_minus_utc_s(day) == 1.0;
+}
+
+// TAI - (the file's time scale), s, at a label of that scale: for UTC, TAI - UTC of the
+// label's own day (its leap second, 23:59:60, still counts with the old offset).
+double tai_minus_scale_s(const std::string& system, const TimeLabel& x) {
+  if (system == "UTC")
+    return tai_minus_utc_s(days_since_j2000(x.year, x.month, x.day, 0, 0, 0.0) + 0.5);
+  if (system == "TAI") return 0.0;
+  if (system == "GPS") return 19.0;
+  return -32.184;  // TT, and TDB within 2 ms
 }
 
 void check_time_system(const Reader& r, std::size_t line, const std::string& v) {
@@ -134,7 +173,8 @@ std::vector<std::string> split(const std::string& line) {
 
 Reader reader_of(const std::string& text, const std::string& name, const std::string& key_path) {
   Reader r{name, key_path, {}, 0};
-  std::istringstream in(text);
+  // A UTF-8 byte-order mark (some Windows tools write one) is not part of the first line.
+  std::istringstream in(text.rfind("\xEF\xBB\xBF", 0) == 0 ? text.substr(3) : text);
   std::string line;
   while (std::getline(in, line)) r.lines.push_back(line);
   return r;
@@ -208,14 +248,27 @@ std::size_t for_each_segment(Reader& r, Each each) {
   return r.line_number();
 }
 
-// A data line's epoch (its first field), s from the problem's epoch on UTC, from the
-// segment's TIME_SYSTEM.
+// A data line's epoch (its first field) as SI seconds after the problem's epoch (a UTC
+// label): the file's label on its TIME_SYSTEM brought to TAI, less TAI - UTC at the
+// epoch. Without a leap second between them this is the labels' difference; across one
+// (a UTC file over 2016-12-31T23:59:60) it counts the leap second, so epochs increase.
 double record_time_s(const Reader& r, std::size_t n, const std::string& field, const Epoch& epoch,
                      const std::string& system) {
-  double t = 0;
-  if (!parse_time(field, epoch, t))
-    r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000, got \"" + field + "\"");
-  return t - utc_offset_s(system, t, epoch);
+  TimeLabel x;
+  if (!parse_label(field, x))
+    r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000 or 2026-080T00:00:00 (a date "
+              "of the calendar, decimal seconds), got \"" +
+                  field + "\"");
+  if (x.second >= 60.0 &&
+      !(system == "UTC" && x.hour == 23 && x.minute == 59 && ends_in_leap_second(x)))
+    r.fail(n, field + ": second 60 exists only in UTC, in the last minute of a day that ends in "
+                      "a leap second (such as 2016-12-31)" +
+                  (system == "UTC" ? std::string() : "; this segment's TIME_SYSTEM is " + system));
+  const double label_s =
+      (days_since_j2000(x.year, x.month, x.day, 0, 0, 0.0) - epoch.days_since_j2000) *
+          kSecondsPerDay +
+      x.hour * 3600.0 + x.minute * 60.0 + x.second;
+  return label_s + (tai_minus_scale_s(system, x) - tai_minus_utc_s(epoch.days_since_j2000));
 }
 
 // An OEM segment's interpolation (INTERPOLATION, INTERPOLATION_DEGREE; absent: Hermite
@@ -255,6 +308,133 @@ void read_interpolation(const Reader& r, const Meta& m, const std::string& name,
   }
 }
 
+// Bounds on an OEM record, km and km/s: above the Earth's polar radius, inside the
+// Earth's sphere of influence, slower than the escape speed at its radius (stplace flies
+// bound Earth orbits).
+constexpr double kSurfaceKm = 6356.752;
+constexpr double kFarthestKm = 2.0e6;
+
+void check_record(const Reader& r, std::size_t n, Vec3 p_km, Vec3 v_km_s) {
+  const Constants earth;
+  const double radius = norm(p_km), speed = norm(v_km_s);
+  if (radius < kSurfaceKm)
+    r.fail(n, "the position is " + std::to_string(radius) +
+                  " km from the Earth's centre, inside the Earth (positions are in km; the "
+                  "surface is 6356.752 km at the poles)");
+  if (radius > kFarthestKm)
+    r.fail(n, "the position is " + std::to_string(radius) +
+                  " km from the Earth's centre, beyond 2e6 km, outside the Earth's sphere of "
+                  "influence (positions are in km)");
+  // A radial or near-radial state (a zero velocity, a lost component) is no orbit: its
+  // osculating perigee, p / (1 + e) with p = h^2 / mu, falls inside the Earth.
+  const double mu_km3_s2 = earth.mu_m3_s2 / (kKm * kKm * kKm);
+  const double h = norm(cross(p_km, v_km_s));
+  const double energy = 0.5 * speed * speed - mu_km3_s2 / radius;
+  const double e = std::sqrt(std::max(0.0, 1.0 + 2.0 * energy * h * h / (mu_km3_s2 * mu_km3_s2)));
+  const double perigee = h * h / mu_km3_s2 / (1.0 + e);
+  if (perigee < kSurfaceKm) {
+    char text[48];
+    std::snprintf(text, sizeof text, "%.6g", speed);
+    r.fail(n, std::string("the velocity (") + text +
+                  " km/s) makes no orbit about the Earth from this position: its perigee would "
+                  "be " +
+                  std::to_string(perigee) + " km from the centre, inside the Earth (a zero or "
+                                            "lost velocity component? velocities are in km/s)");
+  }
+  const double escape = std::sqrt(2.0 * earth.mu_m3_s2 / (radius * kKm)) / kKm;
+  if (!(speed < escape))
+    r.fail(n, "the speed is " + std::to_string(speed) + " km/s, at least the escape speed " +
+                  std::to_string(escape) + " km/s at " + std::to_string(radius) +
+                  " km: not a bound Earth orbit (velocities are in km/s)");
+}
+
+// A record against its predecessor in the segment: the two-body motion from the earlier
+// state over dt must reach the later one within what the forces a two-body orbit leaves
+// out can do (twice the largest J2 acceleration, at the surface, a dt^2 / 2 each), the
+// digits of a file (0.1 km, 0.01 km/s) and a velocity that is the mean elements' own
+// (a few m/s from dr/dt, as stplace writes it): tol_r = 0.1 km + 0.01 km/s dt +
+// a_max dt^2, tol_v = 0.01 km/s + 2 a_max dt. A typo in one number, a zero velocity or
+// a velocity in m/s is refused with both tolerances named.
+void check_neighbours(const Reader& r, std::size_t n, const OrbitRecord& before,
+                      const OrbitRecord& after) {
+  const Constants earth;
+  const double dt = after.t_s - before.t_s;
+  const double a_max = 3.0 * earth.j2 * earth.mu_m3_s2 / (earth.earth_radius_m * earth.earth_radius_m) / kKm;
+  const double tol_r = 0.1 + 0.01 * dt + a_max * dt * dt, tol_v = 0.01 + 2.0 * a_max * dt;
+  StateVector predicted;
+  try {
+    const OrbitElements e = elements_from_state({before.r_m, before.v_m_s}, earth.mu_m3_s2);
+    predicted = Orbit(e, earth, J2Switches{false, false, false}).state_I(dt);
+  } catch (const std::invalid_argument&) {
+    return;  // unbound: check_record refused it already
+  }
+  const double dr = norm(predicted.r_m - after.r_m) / kKm, dv = norm(predicted.v_m_s - after.v_m_s) / kKm;
+  if (dr > tol_r || dv > tol_v) {
+    char text[400];
+    std::snprintf(text, sizeof text,
+                  "the record does not follow from the one before it: two-body motion over "
+                  "%.6g s from that state reaches a position %.4g km and a velocity %.4g km/s "
+                  "from this one, beyond the tolerances %.4g km and %.4g km/s (a typo, a "
+                  "velocity in m/s, or a manoeuvre inside a segment: start a new segment there)",
+                  dt, dr, dv, tol_r, tol_v);
+    r.fail(n, text);
+  }
+}
+
+// "2026-03-21T00:00:10.000Z": an instant of the flight for a message.
+std::string instant(const Epoch& epoch, double t_s) {
+  return format_epoch(epoch, t_s);
+}
+
+// The segments together, in the file's order (each starting at line lines[k]): each
+// later than the one before; where two overlap they must be the same orbit (1 km,
+// 0.01 km/s, the earlier interpolated at the later one's records); a gap between them is
+// noted (a flight across it is refused by the coverage check). And the interpolation
+// between every two records is finite and above the surface.
+void check_segments(const Reader& r, const std::vector<OrbitSegment>& segments,
+                    const std::vector<std::size_t>& lines, const Epoch& epoch,
+                    std::vector<std::string>& notes) {
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const OrbitEphemeris alone(std::vector<OrbitSegment>{segments[k]});
+    const std::vector<OrbitRecord>& rec = segments[k].records;
+    for (std::size_t i = 0; i + 1 < rec.size(); ++i) {
+      const double t = 0.5 * (rec[i].t_s + rec[i + 1].t_s);
+      const StateVector s = alone.state_I(t);
+      const double radius = norm(s.r_m) / kKm;
+      if (!std::isfinite(radius) || !std::isfinite(norm(s.v_m_s)) || radius < kSurfaceKm)
+        r.fail(lines[k], "the segment's interpolation between its records at " +
+                             instant(epoch, rec[i].t_s) + " and " + instant(epoch, rec[i + 1].t_s) +
+                             " gives " +
+                             (std::isfinite(radius) ? std::to_string(radius) + " km from the centre"
+                                                    : std::string("a non-finite state")) +
+                             ": records too far apart for its degree");
+    }
+    if (k == 0) continue;
+    const OrbitSegment& before = segments[k - 1];
+    const double stop = before.records.back().t_s, start = rec.front().t_s;
+    if (start < before.records.front().t_s)
+      r.fail(lines[k], "the segment starts before the one at line " + std::to_string(lines[k - 1]) +
+                           ": segments must follow each other in time");
+    if (start > stop) {
+      notes.push_back(r.name + ": the segments at lines " + std::to_string(lines[k - 1]) + " and " +
+                      std::to_string(lines[k]) + " leave a gap from " + instant(epoch, stop) +
+                      " to " + instant(epoch, start) + "; a flight across it is refused");
+      continue;
+    }
+    const OrbitEphemeris earlier(std::vector<OrbitSegment>{before});
+    for (const OrbitRecord& x : rec) {
+      if (x.t_s > stop) break;
+      const StateVector s = earlier.state_I(x.t_s);
+      const double dr = norm(s.r_m - x.r_m) / kKm, dv = norm(s.v_m_s - x.v_m_s) / kKm;
+      if (dr > 1.0 || dv > 0.01)
+        r.fail(lines[k], "the segment overlaps the one at line " + std::to_string(lines[k - 1]) +
+                             " with another orbit: at " + instant(epoch, x.t_s) + " they are " +
+                             std::to_string(dr) + " km and " + std::to_string(dv) +
+                             " km/s apart (more than 1 km or 0.01 km/s)");
+    }
+  }
+}
+
 }  // namespace
 
 OemContents parse_oem(const std::string& text, const std::string& name, const Epoch& epoch,
@@ -263,7 +443,9 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
   read_header(r, "CCSDS_OEM_VERS");
   OemContents out;
   std::vector<OrbitSegment> segments;
+  std::vector<std::size_t> lines;
   const std::size_t last = for_each_segment(r, [&](const Meta& m) {
+    lines.push_back(m.start_line);
     std::string line;
     std::size_t n = m.start_line;
     const std::string center = upper(require(r, m, "CENTER_NAME"));
@@ -293,8 +475,12 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
         break;
       }
       if (word == "COVARIANCE_START") {
-        while (r.next(line, n) && upper(line) != "COVARIANCE_STOP") {
-        }
+        const std::size_t start = n;
+        bool stopped = false;
+        while (!stopped && r.next(line, n)) stopped = upper(line) == "COVARIANCE_STOP";
+        if (!stopped)
+          r.fail(start, "COVARIANCE_START without COVARIANCE_STOP: the rest of the file would "
+                        "be read as covariance");
         continue;
       }
       const std::vector<std::string> f = split(line);
@@ -309,12 +495,11 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
                    number(r, n, f[6], "Z_DOT")};
       if (!seg.records.empty() && t <= seg.records.back().t_s)
         r.fail(n, "epochs must increase within a segment; " + f[0] + " does not");
-      if (norm(p) < 6000.0)
-        r.fail(n, "the position is " + std::to_string(norm(p)) +
-                      " km from the Earth's centre, "
-                      "inside the Earth (positions are in km)");
+      check_record(r, n, p, v);
       const Mat3 to_I = frame_to_I(frame, epoch.days_since_j2000 + t / kSecondsPerDay);
       seg.records.push_back({t, apply(to_I, kKm * p), apply(to_I, kKm * v)});
+      if (seg.records.size() > 1)
+        check_neighbours(r, n, seg.records[seg.records.size() - 2], seg.records.back());
     }
     if (seg.records.empty()) r.fail(m.start_line, "the segment has no data lines");
     const std::size_t needed = seg.method == Interpolation::hermite
@@ -331,6 +516,7 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
     segments.push_back(std::move(seg));
   });
   if (segments.empty()) r.fail(last, "no segment");
+  check_segments(r, segments, lines, epoch, out.notes);
   out.ephemeris = std::make_shared<const OrbitEphemeris>(std::move(segments));
   return out;
 }
@@ -377,6 +563,12 @@ AemMeta read_aem_meta(Reader& r, const Meta& m, const std::string& name,
            "REF_FRAME_A = " + a + ", REF_FRAME_B = " + b +
                ": expected one inertial frame "
                "(EME2000, GCRF or ICRF) and one spacecraft body frame (SC_BODY_1, ...)");
+  const std::string& body = x.a_inertial ? b : a;
+  if (body.rfind("SC_BODY", 0) != 0)
+    r.fail(m.line_of(x.a_inertial ? "REF_FRAME_B" : "REF_FRAME_A"),
+           (x.a_inertial ? "REF_FRAME_B = " : "REF_FRAME_A = ") + body +
+               ": expected the spacecraft's body frame, SC_BODY_1 (stplace's body axes); an "
+               "Earth-fixed (ITRF), orbital (LVLH, RTN) or instrument frame is not the body");
   x.dir = upper(require(r, m, "ATTITUDE_DIR"));
   if (x.dir != "A2B" && x.dir != "B2A")
     r.fail(m.line_of("ATTITUDE_DIR"), "ATTITUDE_DIR = " + x.dir + ": expected A2B or B2A");
@@ -437,7 +629,15 @@ void read_aem_data(Reader& r, const Meta& m, const AemMeta& x, const Epoch& epoc
     const Quaternion q_ib = quaternion_of(multiply(to_I, matrix_of(q)));
     if (!records.empty() && t < records.back().t_s)
       r.fail(n, "epochs must not decrease; " + f[0] + " does");
-    if (!records.empty() && t == records.back().t_s) records.pop_back();  // a segment's join
+    if (!records.empty() && t == records.back().t_s) {  // a join, or a line given twice
+      const Quaternion& q0 = records.back().q_IB;
+      const double dot4 = std::abs(q0.w * q_ib.w + q0.x * q_ib.x + q0.y * q_ib.y + q0.z * q_ib.z);
+      const double angle_deg = 2.0 * std::acos(std::min(1.0, dot4)) / kDeg;
+      if (angle_deg > 1e-3)
+        r.fail(n, "a second record at " + f[0] + ", " + std::to_string(angle_deg) +
+                      " deg from the attitude the first one gives: an epoch has one attitude");
+      records.pop_back();
+    }
     records.push_back({t, q_ib});
   }
   if (!stopped) r.fail(n, "DATA_START without DATA_STOP");

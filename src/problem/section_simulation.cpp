@@ -1,12 +1,16 @@
 // The problem file's `simulation` block (docs/problem-files.md), and the check that the OEM and AEM
 // tables cover every step flown.
 #include <cmath>
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "problem/sections.hpp"
 #include "stplace/core/error.hpp"
+#include "stplace/model/dynamics/ephemeris.hpp"
 #include "stplace/model/dynamics/orbit.hpp"
 #include "stplace/problem/json_reader.hpp"
 
@@ -59,6 +63,24 @@ void read_simulation(const json* value, Problem& p, const InputLimits& limits) {
   check_work(r.has("replications") ? r.path_of("replications") : r.path_of("duration_s"));
 }
 
+namespace {
+
+// The first stretch of [t0, t1] that no OEM segment covers when it lies between two of
+// them (a gap the file has), s; none when the flight only runs past the file's ends.
+std::optional<std::pair<double, double>> gap_between_segments(const OrbitEphemeris& e, double t0,
+                                                              double t1) {
+  const std::vector<OrbitSegment>& segments = e.segments();
+  double reach = segments.front().records.back().t_s;
+  for (std::size_t k = 1; k < segments.size(); ++k) {
+    const double start = segments[k].records.front().t_s;
+    if (start > reach && reach < t1 && start > t0) return std::make_pair(reach, start);
+    reach = std::max(reach, segments[k].records.back().t_s);
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 // Every step of every replication must lie inside the OEM's and the AEM's records.
 void check_tables_cover(const Problem& p) {
   const FlightSetup& f = p.flight;
@@ -78,8 +100,16 @@ void check_tables_cover(const Problem& p) {
                               "the epoch)"
                         : ""));
     };
-    if (f.orbit_table && !f.orbit_table->covers(t0, t1))
+    if (f.orbit_table && !f.orbit_table->covers(t0, t1)) {
+      if (const auto gap = gap_between_segments(*f.orbit_table, t0, t1))
+        throw InputError("orbit.oem_file",
+                         p.oem_path + " has no records from " + format_epoch(f.epoch, gap->first) +
+                             " to " + format_epoch(f.epoch, gap->second) +
+                             " (a gap between two of its segments), where replication " +
+                             std::to_string(rep) + " flies " + format_epoch(f.epoch, t0) + " to " +
+                             format_epoch(f.epoch, t1));
       fail("orbit.oem_file", p.oem_path, f.orbit_table->start_s(), f.orbit_table->stop_s());
+    }
     if (f.attitude_table && !f.attitude_table->covers(t0, t1))
       fail("attitude.aem_file", p.aem_path, f.attitude_table->start_s(),
            f.attitude_table->stop_s());
