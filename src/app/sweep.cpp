@@ -60,6 +60,10 @@ SweepAxis read_axis(const json& value, const std::string& path, bool& any_range)
     a.hi = as_number((*range)[1], join_path(r.path_of("range"), std::size_t{1}), Range::any());
     if (!(a.hi > a.lo))
       throw InputError(r.path_of("range"), "expected low < high, got " + show(*range));
+    // A width no double holds would sample NaN, which JSON writes as null (the key gone).
+    if (!std::isfinite(a.hi - a.lo))
+      throw InputError(r.path_of("range"), "the range " + show(*range) +
+                                               " is wider than a double holds; give a narrower one");
     a.has_range = true;
     any_range = true;
   } else {
@@ -68,6 +72,10 @@ SweepAxis read_axis(const json& value, const std::string& path, bool& any_range)
                      "hypercube)");
   }
   a.integer = r.boolean("integer", false);
+  constexpr double kExactIntegers = 9007199254740992.0;  // 2^53: beyond it, not every integer
+  if (a.integer && a.has_range && (a.lo < -kExactIntegers || a.hi > kExactIntegers))
+    throw InputError(r.path_of("range"), "an integer axis' range must lie within +-2^53 "
+                                         "(9007199254740992), where every integer is a double");
   return a;
 }
 
@@ -147,6 +155,19 @@ SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
     if (!names.insert(s.axes[i].name).second)
       throw InputError(join_path(join_path("axes", i), "name"),
                        "two axes are named " + show(json(s.axes[i].name)));
+  // One key on two axes: the later axis would overwrite the earlier one in every case.
+  std::map<std::string, std::size_t> axis_of_key;
+  for (std::size_t i = 0; i < s.axes.size(); ++i)
+    for (const std::string& key : s.axes[i].keys) {
+      const auto [it, added] = axis_of_key.try_emplace(key, i);
+      if (!added && it->second != i)
+        throw InputError(join_path("axes", i),
+                         "sets " + key + ", which axes." + std::to_string(it->second) +
+                             " sets too: the later axis would overwrite the earlier one in "
+                             "every case; give each key one axis");
+      if (!added)
+        throw InputError(join_path("axes", i), "names " + key + " twice in its keys");
+    }
   const json* design = root.find("design");
   if (design && design->is_object()) {
     const ObjectReader d(*design, "design", {"latin_hypercube"});

@@ -88,6 +88,13 @@ CLI::Validator at_least(double lo) {
   return within(lo, 1e308);
 }
 
+// A file or folder to write: given, it must name something ("" is not "standard output").
+const CLI::Validator kPathToWrite(
+    [](std::string& in) -> std::string {
+      return in.empty() ? "the path is empty; give a file or folder, or leave the option out" : "";
+    },
+    "PATH");
+
 // The subcommands, and the spellings taken for them.
 const std::vector<std::string> kCommands = {"check",    "evaluate", "timeline", "map",  "draw",
                                             "optimize", "bench",    "report",   "sweep"};
@@ -124,7 +131,8 @@ void add_limit_options(CLI::App* command) {
 void add_common(CLI::App* command, CommonOptions& o) {
   command->add_option("problem", o.problem_path, "problem file (JSON)")->required();
   command->add_flag("--json", o.json_output, "machine-readable result on standard output");
-  command->add_option("--out", o.out_path, "write the result to this file instead");
+  command->add_option("--out", o.out_path, "write the result to this file instead")
+      ->check(kPathToWrite);
   command
       ->add_option("--set", o.overrides,
                    "override one key: key.path=VALUE (VALUE is JSON; repeatable)")
@@ -464,7 +472,8 @@ Command add_draw(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "draw", "the spacecraft from its mesh with each tracker's cones and the Sun (SVG)");
   add_common(c, o->common);
-  c->add_option("--svg", o->svg_path, "the SVG file to write (default: stdout, or --out)");
+  c->add_option("--svg", o->svg_path, "the SVG file to write (default: stdout, or --out)")
+      ->check(kPathToWrite);
   return {c, [o] {
             const LoadedProblem l = load(o->common);
             CommonOptions to = o->common;
@@ -485,14 +494,17 @@ Command add_timeline(CLI::App& app) {
   add_common(c, o->common);
   c->add_option("--svg", o->svg_path,
                 "write the timeline strip as an SVG image; the CSV still goes to --out, or to "
-                "stdout when it is not a terminal");
+                "stdout when it is not a terminal")
+      ->check(kPathToWrite);
   c->add_option("--orbits", o->orbits, "orbits shown in the SVG strip (default 3)")
       ->check(within(0.01, 1000));
   c->add_option("--oem", o->oem_path,
-                "write the orbit as a CCSDS OEM (EME2000, UTC; orbit.oem_file reads it back)");
+                "write the orbit as a CCSDS OEM (EME2000, UTC; orbit.oem_file reads it back)")
+      ->check(kPathToWrite);
   c->add_option("--aem", o->aem_path,
                 "write the attitude as a CCSDS AEM (EME2000 to SC_BODY_1, quaternions; "
-                "attitude.aem_file reads it back)");
+                "attitude.aem_file reads it back)")
+      ->check(kPathToWrite);
   return {
       c, [o] { return run_timeline(o->common, o->svg_path, o->orbits, o->oem_path, o->aem_path); }};
 }
@@ -521,11 +533,14 @@ Command add_optimize(CLI::App& app) {
                 "write the problem file with the best placement: your file (and --set), only the "
                 "free trackers' az_deg/el_deg changed, ready for evaluate");
   c->add_option("--checkpoint", x->checkpoint_path,
-                "journal every evaluation to FILE (flushed as it goes) for --resume");
+                "journal every evaluation to FILE (flushed as it goes) for --resume")
+      ->check(kPathToWrite);
   c->add_option("--resume", x->resume_path,
-                "replay the journal FILE of a killed run and continue it to the same result");
+                "replay the journal FILE of a killed run and continue it to the same result")
+      ->check(kPathToWrite);
   c->add_option("--report", x->report_path,
-                "write a self-contained HTML study report (maps, timeline, convergence)");
+                "write a self-contained HTML study report (maps, timeline, convergence)")
+      ->check(kPathToWrite);
   c->add_flag("--mpi-replications", x->mpi_replications,
               "under mpirun: every rank flies and counts its block of the replications at each "
               "evaluation, rank 0 searches and writes (the same result as one process)");
@@ -550,8 +565,10 @@ Command add_map(CLI::App& app) {
   c->add_option("--gain-term", m->map.gain_term,
                 "the redundancy term of a gain map (default: the objective's, else at_least_2)");
   c->add_option("--levels", m->levels, "contour levels, e.g. 0.5,0.8,0.9");
-  c->add_option("--csv", m->csv_path, "write the grid as CSV");
-  c->add_option("--svg", m->svg_path, "write the map as an SVG image");
+  c->add_option("--csv", m->csv_path, "write the grid as CSV")
+      ->check(kPathToWrite);
+  c->add_option("--svg", m->svg_path, "write the map as an SVG image")
+      ->check(kPathToWrite);
   return {c, [o, m] { return run_map(*o, *m); }};
 }
 
@@ -565,7 +582,8 @@ Command add_bench(CLI::App& app) {
   CLI::App* c =
       app.add_subcommand("bench", "benchmark optimiser settings on a suite (data profiles, ERT)");
   c->add_option("suite", o->suite, "the suite file (JSON)")->required();
-  c->add_option("--out", o->dir, "the results folder (default bench-results); rerun to resume");
+  c->add_option("--out", o->dir, "the results folder (default bench-results); rerun to resume")
+      ->check(kPathToWrite);
   c->add_option("--threads", o->threads, "parallel runs (0, the default: every core)")
       ->check(within(0, 1024, " (0: every core)"));
   c->add_flag("--json", o->json, "print summary.json on standard output");
@@ -624,7 +642,8 @@ Command add_sweep(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "sweep", "a design study: evaluate or optimize every case of a base problem's axes");
   c->add_option("sweep", o->sweep, "the sweep file (JSON)")->required();
-  c->add_option("--out", o->dir, "the results folder (default sweep-results); rerun to resume");
+  c->add_option("--out", o->dir, "the results folder (default sweep-results); rerun to resume")
+      ->check(kPathToWrite);
   c->add_option("--threads", o->threads, "threads per case (0, the default: every core)")
       ->check(within(0, 1024, " (0: every core)"));
   c->add_flag("--json", o->json, "print summary.json on standard output");
@@ -641,7 +660,8 @@ Command add_report(CLI::App& app) {
   CLI::App* c =
       app.add_subcommand("report", "an HTML study report from a saved `optimize --json` result");
   c->add_option("result", o->input, "the result file (JSON)")->required();
-  c->add_option("--out", o->out, "the HTML file (default: standard output)");
+  c->add_option("--out", o->out, "the HTML file (default: standard output)")
+      ->check(kPathToWrite);
   c->add_option("--threads", o->threads, "threads (0, the default: every core)")
       ->check(within(0, 1024, " (0: every core)"));
   add_limit_options(c);

@@ -46,6 +46,7 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes) {
 
 void write_file_atomically(const std::string& path, const std::string& text) {
   // A missing folder or a directory is the user's path, not a failure of the program.
+  if (path.empty()) throw InputError("--out", "the file name is empty; give a file to write");
   const std::filesystem::path target(path);
   std::error_code ec;
   if (std::filesystem::is_directory(target, ec))
@@ -56,9 +57,24 @@ void write_file_atomically(const std::string& path, const std::string& text) {
   const std::string temporary = path + ".partial";
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + temporary + ": " + std::strerror(errno));
+    if (!out) {
+      // A folder without write permission, a read-only mount, a path through a file: the
+      // user's path (exit 2); anything else is a failure of the machine (exit 1).
+      const int error = errno;
+      const std::string why = "cannot write it: " + std::string(std::strerror(error));
+      if (error == EACCES || error == EPERM || error == EROFS || error == ENOTDIR ||
+          error == ENAMETOOLONG || error == EISDIR || error == ENOENT)
+        throw InputError(path, why);
+      throw std::runtime_error(path + ": " + why);
+    }
     out << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + temporary);
+    if (!out.flush()) {
+      const int error = errno;
+      out.close();
+      std::remove(temporary.c_str());
+      throw std::runtime_error("cannot write " + temporary + ": " +
+                               (error ? std::strerror(error) : "a write error"));
+    }
   }
   std::filesystem::rename(temporary, path);
 }

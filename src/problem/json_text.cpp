@@ -2,6 +2,8 @@
 // builds a tree, and its errors given with where they are.
 #include <cstddef>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "stplace/core/error.hpp"
 #include "stplace/problem/json_reader.hpp"
@@ -70,6 +72,60 @@ void check_json_nesting(const std::string& text, const std::string& what, int ma
 
 namespace {
 
+// The line (1-based) of byte `offset`.
+std::size_t line_of(const std::string& text, std::size_t offset) {
+  std::size_t line = 1;
+  for (std::size_t i = 0; i < offset && i < text.size(); ++i) line += text[i] == '\n';
+  return line;
+}
+
+// Throws InputError for the first key that an object of valid JSON text gives twice,
+// with its key path and both lines: the parser keeps the last silently, so a second
+// `inclination_deg` further down would win over the first without a word.
+void check_duplicate_keys(const std::string& text, const std::string& what) {
+  struct Frame {
+    bool object = false, expecting_key = false;
+    std::size_t index = 0;                  // in an array: the element's index
+    std::string key;                        // in an object: the current key
+    std::vector<std::pair<std::string, std::size_t>> seen;  // key, its offset
+  };
+  std::vector<Frame> stack;
+  const auto path = [&] {
+    std::string p;
+    for (const Frame& f : stack)
+      p = join_path(p, f.object ? f.key : std::to_string(f.index));
+    return p;
+  };
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '{' || c == '[') {
+      stack.push_back({c == '{', c == '{', 0, "", {}});
+    } else if (c == '}' || c == ']') {
+      if (!stack.empty()) stack.pop_back();
+    } else if (c == ',' && !stack.empty()) {
+      if (stack.back().object)
+        stack.back().expecting_key = true;
+      else
+        ++stack.back().index;
+    } else if (c == '"') {
+      const std::size_t start = i;
+      for (++i; i < text.size() && text[i] != '"'; ++i)
+        if (text[i] == '\\') ++i;
+      if (stack.empty() || !stack.back().object || !stack.back().expecting_key) continue;
+      Frame& f = stack.back();
+      f.expecting_key = false;
+      f.key = text.substr(start + 1, i - start - 1);
+      for (const auto& [key, offset] : f.seen)
+        if (key == f.key)
+          throw InputError(path(), what + ": the key \"" + printable(key) + "\" is given twice, " +
+                                       "at line " + std::to_string(line_of(text, offset)) +
+                                       " and at line " + std::to_string(line_of(text, start)) +
+                                       " (JSON would keep the second without a word); keep one");
+      f.seen.emplace_back(f.key, start);
+    }
+  }
+}
+
 // Where the first number outside a string lies that no double holds (1e999), and what
 // it is: the JSON library reports the number but not its place.
 std::string overflowing_number(const std::string& text) {
@@ -99,7 +155,9 @@ json parse_json_text(const std::string& text, const std::string& what, const Inp
                              " bytes; raise it with --max-input-mib N)");
   check_json_nesting(text, what, limits.max_nesting);
   try {
-    return json::parse(text);
+    json document = json::parse(text);
+    check_duplicate_keys(text, what);
+    return document;
   } catch (const json::out_of_range& e) {  // 1e999: nlohmann says which number, not where
     throw InputError("", what + ": not valid JSON (" + overflowing_number(text) + ")");
   } catch (const json::exception& e) {

@@ -280,6 +280,24 @@ TEST(Cli, UsageErrorsExitTwo) {
       << bad_set.err;
   EXPECT_EQ(run("--help").code, 0);
   EXPECT_EQ(run("--version").code, 0);
+  // A file to write that is the user's mistake: exit 2 with the path, not 1.
+  const std::string one = " --set simulation.replications=1 " + problem("sso500_imager.json");
+  const Outcome empty = run("evaluate --out \"\"" + one);
+  EXPECT_EQ(empty.code, 2);
+  EXPECT_NE(empty.err.find("--out: the path is empty"), std::string::npos) << empty.err;
+  const Outcome through_a_file = run("evaluate --out /etc/hostname/result.json" + one);
+  EXPECT_EQ(through_a_file.code, 2);
+  EXPECT_NE(through_a_file.err.find("/etc/hostname/result.json"), std::string::npos);
+  const Outcome folder = run("evaluate --out " + scratch().string() + one);
+  EXPECT_EQ(folder.code, 2);
+  EXPECT_NE(folder.err.find("is a directory"), std::string::npos);
+  const Outcome sweep_into_a_file =
+      run("sweep " + stplace::testing::source_path("problems/sweeps/ltan_sun_exclusion.json") +
+          " --out /etc/hostname");
+  EXPECT_EQ(sweep_into_a_file.code, 2);
+  EXPECT_NE(sweep_into_a_file.err.find("--out: /etc/hostname is a file, not a folder"),
+            std::string::npos)
+      << sweep_into_a_file.err;
 }
 
 // STPLACE_KERNELS caps the tracker kernels (CI's scalar stage, docs/ci.md): the scalar path

@@ -350,6 +350,33 @@ TEST(Problem, JsonTextLimits) {
   }
 }
 
+// A key given twice: JSON keeps the second without a word, so a second inclination_deg
+// further down silently won. Refused with its key path and both lines; the same key in
+// two different objects, or inside a string, is not a duplicate.
+TEST(Problem, AKeyGivenTwiceIsRefusedWithBothLines) {
+  const std::string text =
+      "{\n  \"orbit\": {\n    \"inclination_deg\": 97.4,\n    \"ltan_h\": 10.5,\n"
+      "    \"inclination_deg\": \"sso\"\n  }\n}\n";
+  try {
+    parse_json_text(text, "f.json");
+    FAIL() << "a duplicate key passed";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key_path(), "orbit.inclination_deg");
+    EXPECT_NE(std::string(e.what()).find("f.json: the key \"inclination_deg\" is given twice, at "
+                                         "line 3 and at line 5"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    parse_json_text("{\"trackers\": [{\"name\": \"A\"}, {\"name\": \"B\", \"name\": \"C\"}]}", "g.json");
+    FAIL() << "a duplicate key in a list's object passed";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.key_path(), "trackers.1.name");
+  }
+  EXPECT_NO_THROW(parse_json_text(
+      "{\"a\": {\"x\": 1}, \"b\": {\"x\": 2}, \"c\": \"\\\"a\\\": 1, \\\"a\\\": 2\"}", "h.json"));
+}
+
 TEST(Problem, InvalidUtf8ThroughSetIsAnInputError) {
   // Found by fuzz_set (fuzz/corpus/set/regression-invalid-utf8): a --set value with
   // invalid UTF-8 once escaped the loader as a JSON library exception.
