@@ -34,12 +34,31 @@ class ProblemWarning(UserWarning):
 
 
 class Interrupted(KeyboardInterrupt):
-    """Ctrl-C stopped :meth:`Problem.optimize`; the search stopped cleanly and
-    ``result`` holds the best placement found so far (``result["interrupted"]`` is True)."""
+    """Ctrl-C stopped :meth:`Problem.optimize` or :func:`sweep`, cleanly: ``result`` holds
+    the best placement found so far (``result["interrupted"]`` is True), or the sweep's
+    cases done so far (rerun it to resume)."""
 
-    def __init__(self, result: dict):
-        super().__init__("optimisation interrupted; the best placement so far is in .result")
+    def __init__(self, result: dict,
+                 message: str = "optimisation interrupted; the best placement so far is in .result"):
+        super().__init__(message)
         self.result = result
+
+
+def _number(name: str, value, lo: float, hi: float, *, integer: bool = False, note: str = ""):
+    """value as a float (an int when ``integer``), refused like the command line's option
+    of the same name: ``cache_mib: must be in [0, 1e+07], got -5``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError(f"{name}: expected a number, got {type(value).__name__}")
+    if integer and not float(value).is_integer():
+        raise ValueError(f"{name}: expected a whole number, got {value!r}")
+    if not lo <= value <= hi:  # NaN fails both comparisons
+        span = f"at least {lo:g}" if hi == float("inf") else f"in [{lo:g}, {hi:g}]"
+        raise ValueError(f"{name}: must be {span}{note}, got {value!r}")
+    return int(value) if integer else float(value)
+
+
+def _threads(value) -> int:
+    return _number("threads", value, 0, 1024, integer=True, note=" (0: every core)")
 
 
 Source = Union[str, "_os.PathLike[str]", Mapping[str, Any]]
@@ -84,7 +103,8 @@ def load(source: Source, set=None, *, strict: bool = False,
     text, name, folder = _read_source(source, "load")
     if base_directory is not None:
         folder = _os.fspath(base_directory)
-    return Problem(text, name, _assignments(set), folder, strict, max_steps or 0.0)
+    steps = 0.0 if max_steps is None else _number("max_steps", max_steps, 1, float("inf"))
+    return Problem(text, name, _assignments(set), folder, bool(strict), steps)
 
 
 def sweep(source: Source, out: str, *, threads: int = 0) -> dict:
@@ -97,10 +117,12 @@ def sweep(source: Source, out: str, *, threads: int = 0) -> dict:
     :class:`Interrupted` with the same dict as ``result``; rerun to resume.
     """
     text, name, folder = _read_source(source, "sweep")
-    summary, cases, interrupted = _stplace.sweep(text, name, folder, _os.fspath(out), int(threads))
+    summary, cases, interrupted = _stplace.sweep(text, name, folder, _os.fspath(out),
+                                                 _threads(threads))
     result = {"summary": summary, "cases": cases}
     if interrupted:
-        raise Interrupted(result)
+        raise Interrupted(result, "sweep interrupted; the cases done so far are in .result "
+                                  "and in the folder (rerun to resume)")
     return result
 
 
@@ -114,6 +136,24 @@ class Problem:
         self._p = _stplace.load(text, source, list(overrides), base_directory, strict, max_steps)
         for w in self._p.warnings:
             _warnings.warn(w, ProblemWarning, stacklevel=3)
+
+    # A Problem is its source text and overrides: it pickles as them and is rebuilt from
+    # them (the mesh and CCSDS files are read again, from the same paths), so it can go to
+    # a process pool; a copy is the same problem loaded again.
+    def __getstate__(self):
+        return self._args
+
+    def __setstate__(self, args):
+        self._args = tuple(args)
+        self._p = _stplace.load(*self._args)
+
+    def __copy__(self) -> "Problem":
+        return self
+
+    def __deepcopy__(self, memo) -> "Problem":
+        copy = Problem.__new__(Problem)
+        copy.__setstate__(self._args)
+        return copy
 
     def with_set(self, set) -> "Problem":
         """The same problem with more overrides (applied after the ones it has)."""
@@ -155,7 +195,7 @@ class Problem:
 
     def evaluate(self, *, threads: int = 0, reference: bool = False) -> dict:
         """``evaluate --json``: T_rel and the joint measures of the file's placement."""
-        result, seen = self._p.evaluate(reference, threads)
+        result, seen = self._p.evaluate(bool(reference), _threads(threads))
         for w in seen:
             _warnings.warn(w, ProblemWarning, stacklevel=2)
         return result
@@ -172,10 +212,11 @@ class Problem:
         write the SVG map of layer ``what`` there (``map --svg``). ``device``: map that
         device's fields over its mounting directions instead (``map --device``; ``what``
         one of its fields, default the first)."""
+        grid_deg = _number("grid_deg", grid_deg, 1e-9, 180)
         return self._p.map(tracker, what, gain_term, grid_deg,
                            None if az_deg is None else tuple(map(float, az_deg)),
                            None if el_deg is None else tuple(map(float, el_deg)),
-                           threads, "" if svg is None else _os.fspath(svg),
+                           _threads(threads), "" if svg is None else _os.fspath(svg),
                            None if levels is None else [float(v) for v in levels], device)
 
     def timeline(self, *, svg: Optional[str] = None, orbits: float = 3.0,
@@ -185,7 +226,8 @@ class Problem:
         the first ``orbits`` orbits there; ``oem``, ``aem``: also write the orbit and the
         attitude as CCSDS messages (``timeline --oem``, ``--aem``)."""
         path = lambda p: "" if p is None else _os.fspath(p)
-        return self._p.timeline(path(svg), float(orbits), path(oem), path(aem))
+        return self._p.timeline(path(svg), _number("orbits", orbits, 0.01, 1000), path(oem),
+                                path(aem))
 
     def draw(self) -> str:
         """The spacecraft from its mesh with the trackers' cones (``draw``), SVG text."""
@@ -209,10 +251,18 @@ class Problem:
         Ctrl-C stops the search cleanly and raises
         :class:`Interrupted`, whose ``result`` holds the best placement so far.
         """
-        extra = _stplace.optimizer_overrides(algorithm, int(max_evals), int(starts), int(seed))
+        inf = float("inf")
+        max_evals = 0 if max_evals == 0 else _number("max_evals", max_evals, 1, inf, integer=True)
+        starts = 0 if starts == 0 else _number("starts", starts, 1, inf, integer=True)
+        seed = -1 if seed == -1 else _number("seed", seed, 0, 2.0 ** 62, integer=True)
+        interval = _number("progress_interval_s", progress_interval_s, 0, inf)
+        cache = _number("cache_mib", cache_mib, 0, 1e7)
+        if progress is not None and not callable(progress):
+            raise TypeError(f"progress: expected a callable, got {type(progress).__name__}")
+        extra = _stplace.optimizer_overrides(algorithm, max_evals, starts, seed)
         problem = self.with_set(extra) if extra else self
         result, interrupted = problem._p.optimize(
-            threads, progress, float(progress_interval_s), float(cache_mib),
+            _threads(threads), progress, interval, cache,
             "" if report is None else _os.fspath(report),
             "" if save_problem is None else _os.fspath(save_problem))
         if interrupted:

@@ -1,6 +1,7 @@
 // Each command's work and JSON result, shared by the command line and the Python module.
 #include "stplace/app/commands.hpp"
 
+#include <cstdio>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -94,6 +95,22 @@ Timeline timeline_of(const Problem& p, bool with_trackers) {
 }
 
 }  // namespace
+
+void check_timeline_memory(const Problem& p, bool json, const InputLimits& limits) {
+  const double steps = static_cast<double>(p.flight.steps());
+  const double columns = static_cast<double>(timeline_column_count(p));
+  const double bytes = steps * columns * (json ? 48.0 : 16.0);
+  if (bytes <= limits.max_memory_bytes) return;
+  char text[400];
+  std::snprintf(text, sizeof text,
+                "the timeline of %.0f steps x %.0f columns would take about %.1f GiB of memory "
+                "as %s before it is written (the limit is %.1f GiB): fly fewer steps (a "
+                "coarser simulation.step_s or a shorter duration), or raise the limit with "
+                "--max-memory-gib N",
+                steps, columns, bytes / 1073741824.0, json ? "JSON" : "CSV",
+                limits.max_memory_bytes / 1073741824.0);
+  throw InputError("simulation.duration_s", text);
+}
 
 void timeline_csv(std::ostream& out, const Problem& p) {
   Timeline timeline = timeline_of(p, true);

@@ -26,6 +26,17 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::size_t kMaxCases = 1000000;
+// What a case's record costs, bytes: held in memory (its JSON tree, in the journal's map
+// and in the outcome) and written (a line of cases.jsonl, of cases.csv, of index.html).
+// Measured on the shipped sweeps (about 0.7 kB of JSON text a record), rounded up.
+constexpr double kRecordMemoryBytes = 6000.0;
+constexpr double kRecordFileBytes = 2000.0;
+
+std::string gib(double bytes) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.2f GiB", bytes / 1073741824.0);
+  return text;
+}
 
 SweepAxis read_axis(const json& value, const std::string& path, bool& any_range) {
   const ObjectReader r(value, path, {"name", "key", "keys", "values", "range", "integer"});
@@ -197,6 +208,17 @@ SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
       throw InputError(
           "axes", "the factorial has " + std::to_string(cases) + " cases; the limit is 1000000");
   }
+  double planned = static_cast<double>(s.samples);  // the Latin hypercube's, or:
+  if (!s.latin_hypercube) {
+    planned = 1;
+    for (const SweepAxis& a : s.axes) planned *= static_cast<double>(a.values.size());
+  }
+  if (planned * kRecordMemoryBytes > limits.max_memory_bytes)
+    throw InputError("axes", "the sweep's " + std::to_string(static_cast<long long>(planned)) +
+                                 " cases would hold about " + gib(planned * kRecordMemoryBytes) +
+                                 " of records in memory (the limit is " +
+                                 gib(limits.max_memory_bytes) +
+                                 "): split the study, or raise the limit with --max-memory-gib N");
   s.optimize = root.choice("run", "evaluate", {"evaluate", "optimize"}) == "optimize";
   if (const json* o = root.find("optimize")) {
     const ObjectReader r(*o, "optimize", {"algorithm", "max_evals", "starts", "seed"});
@@ -407,6 +429,14 @@ SweepOutcome run_sweep(const SweepSpec& s, const std::string& dir, int threads,
       done[index] = std::move(r);
     }
   }
+  // The files of the cases still to run must fit on the folder's disk.
+  const double needed = static_cast<double>(cases.size() - done.size()) * kRecordFileBytes;
+  std::error_code ec;
+  const fs::space_info space = fs::space(dir, ec);
+  if (!ec && needed > static_cast<double>(space.available))
+    throw InputError("--out", dir + ": the sweep's files need about " + gib(needed) +
+                                  " and the disk has " + gib(static_cast<double>(space.available)) +
+                                  " free; free some space or give another --out folder");
   SweepOutcome out;
   out.planned = cases.size();
   out.reused = done.size();

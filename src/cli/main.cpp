@@ -126,6 +126,12 @@ void add_limit_options(CLI::App* command) {
           "--max-json-depth", [](int v) { g_limits.max_nesting = v; },
           "refuse JSON nested deeper (default 64)")
       ->check(within(2, 100000));
+  command
+      ->add_option_function<double>(
+          "--max-memory-gib",
+          [](double v) { g_limits.max_memory_bytes = v * 1024.0 * 1024.0 * 1024.0; },
+          "refuse outputs estimated to need more memory (default 8)")
+      ->check(within(0.001, 1e6));
 }
 
 void add_common(CLI::App* command, CommonOptions& o) {
@@ -226,6 +232,7 @@ int run_evaluate(const CommonOptions& o, bool reference, bool mpi_replications) 
 int run_timeline(const CommonOptions& o, const std::string& svg_path, double orbits,
                  const std::string& oem_path, const std::string& aem_path) {
   const LoadedProblem l = load(o);
+  check_timeline_memory(l.problem, o.json_output, g_limits);
   if (!oem_path.empty()) write_file_atomically(oem_path, replay_oem(l.problem));
   if (!aem_path.empty()) write_file_atomically(aem_path, replay_aem(l.problem));
   const bool files_only = !oem_path.empty() || !aem_path.empty();

@@ -885,6 +885,12 @@ void timeline_rows(TimelineCells& out, const Problem& p, Timeline& timeline) {
 
 }  // namespace
 
+std::size_t timeline_column_count(const Problem& p) {
+  SimulationSetup setup = p.flight;
+  setup.body_rate = setup.body_rate || p.slews.has_value();
+  return timeline_columns(p, TimelineLayout(setup)).size();
+}
+
 void write_timeline_csv(std::ostream& out, const Problem& p, Timeline& timeline) {
   CsvCells cells(out);
   for (const std::string& c : timeline_columns(p, TimelineLayout(timeline.setup()))) cells.text(c);

@@ -13,6 +13,7 @@
 #include <exception>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -213,6 +214,7 @@ py::object timeline(const Loaded& l, const std::string& svg_path, double orbits,
   json j;
   {
     py::gil_scoped_release release;
+    check_timeline_memory(l.loaded.problem, true, InputLimits{});
     j = timeline_result_json(l.loaded);
     if (!oem_path.empty()) write_file_atomically(oem_path, replay_oem(l.loaded.problem));
     if (!aem_path.empty()) write_file_atomically(aem_path, replay_aem(l.loaded.problem));
@@ -344,6 +346,9 @@ PYBIND11_MODULE(_stplace, m) {
   m.def(
       "read_text_file",
       [](const std::string& path, double max_mib) {
+        if (!(max_mib >= 0.001 && max_mib <= 4096))  // as --max-input-mib
+          throw std::invalid_argument("max_mib: must be in [0.001, 4096], got " +
+                                      std::to_string(max_mib));
         return read_text_file(path, static_cast<std::size_t>(max_mib * 1048576.0));
       },
       py::arg("path"), py::arg("max_mib") = 16.0);

@@ -119,6 +119,20 @@ TEST(Sweep, BadSweepFilesNameTheKey) {
                            lhs))
                 .find("within +-2^53"),
             std::string::npos);
+  // A study too large for memory is refused before it runs, saying how large.
+  InputLimits small;
+  small.max_memory_bytes = 1e6;
+  try {
+    load_sweep(sweep(json::array({{{"key", "orbit.ltan_h"}, {"range", {6, 12}}}}),
+                     {{"design", {{"latin_hypercube", {{"samples", 1000}}}}}}),
+               kProblems, small);
+    ADD_FAILURE() << "a sweep of 1000 cases passed a 1 MB limit";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the sweep's 1000 cases would hold about 0.01 GiB of "
+                                         "records in memory"),
+              std::string::npos)
+        << e.what();
+  }
   json missing = sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {6}}}}));
   missing["problem"] = "no_such_problem.json";
   EXPECT_NE(error_of(missing).find("problem"), std::string::npos);

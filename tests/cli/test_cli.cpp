@@ -695,6 +695,23 @@ TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
 }
 
 // bench took the limit options but read its problems with the defaults.
+// A timeline of 1e8 steps held about 21 GB before a row was written: estimated first,
+// refused with the estimate and the option that allows it.
+TEST(CliLimits, AnOutputTooLargeForMemoryIsRefusedBeforeTheRun) {
+  const std::string file = problem("sso500_imager.json");
+  const Outcome huge =
+      run("timeline --set simulation.duration_s=1e9 --set simulation.replications=1 " + file);
+  EXPECT_EQ(huge.code, 2);
+  EXPECT_NE(huge.err.find("simulation.duration_s: the timeline of 100000000 steps x 31 columns "
+                          "would take about 46.2 GiB of memory as CSV"),
+            std::string::npos)
+      << huge.err;
+  EXPECT_NE(huge.err.find("--max-memory-gib N"), std::string::npos);
+  const std::string day = " --set simulation.replications=1 " + file;
+  EXPECT_EQ(run("timeline --json --max-memory-gib 0.001" + day).code, 2);  // 12.9 MB of JSON
+  EXPECT_EQ(run("timeline --max-memory-gib 0.01" + day).code, 0);         // 4.3 MB of CSV
+}
+
 TEST(CliLimits, BenchReadsItsProblemsWithinTheLimitsGiven) {
   const fs::path dir = fs::path(::testing::TempDir()) / "stplace_bench_limits";
   fs::create_directories(dir);

@@ -269,3 +269,55 @@ def test_sweep_is_the_command_lines(cli, tmp_path):
     with pytest.raises(stplace.InputError) as e:
         stplace.sweep({"problem": "problems/sso500_imager.json", "axes": []}, tmp_path / "bad")
     assert e.value.key_path == "axes"
+
+
+def test_a_problem_pickles_and_copies(tmp_path):
+    """A Problem goes to a process pool: it pickles as its source and overrides, and is
+    rebuilt from them; a deep copy is the same problem loaded again."""
+    import copy
+    import pickle
+    p = stplace.load("problems/smallsat_structure.json",
+                     set={"simulation.replications": 1, "simulation.duration_s": 6000})
+    again = pickle.loads(pickle.dumps(p))
+    assert again.overrides == p.overrides and again.source == p.source
+    assert again.evaluate(threads=1) == p.evaluate(threads=1)
+    deep = copy.deepcopy(p)
+    assert deep is not p and deep.evaluate(threads=1) == p.evaluate(threads=1)
+    assert copy.copy(p) is p  # immutable: a shallow copy is itself
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda p: p.optimize(cache_mib=-5), "cache_mib: must be in [0, 1e+07], got -5"),
+    (lambda p: p.optimize(cache_mib=float("nan")), "cache_mib: must be in [0, 1e+07], got nan"),
+    (lambda p: p.optimize(max_evals=-3), "max_evals: must be at least 1, got -3"),
+    (lambda p: p.optimize(starts=2.5), "starts: expected a whole number, got 2.5"),
+    (lambda p: p.optimize(seed=-7), "seed: must be in [0, 4.61169e+18], got -7"),
+    (lambda p: p.optimize(progress_interval_s=-1), "progress_interval_s: must be at least 0"),
+    (lambda p: p.evaluate(threads=-1), "threads: must be in [0, 1024] (0: every core), got -1"),
+    (lambda p: p.evaluate(threads=5000), "threads: must be in [0, 1024]"),
+    (lambda p: p.timeline(orbits=0), "orbits: must be in [0.01, 1000], got 0"),
+    (lambda p: p.map(grid_deg=-2), "grid_deg: must be in [1e-09, 180], got -2"),
+    (lambda p: stplace.load("problems/sso500_imager.json", max_steps=0.5),
+     "max_steps: must be at least 1, got 0.5"),
+    (lambda p: stplace._stplace.read_text_file("problems/sso500_imager.json", 0),
+     "max_mib: must be in [0.001, 4096]"),
+])
+def test_numeric_arguments_are_checked_like_the_options(call, message):
+    p = stplace.load("problems/sso500_imager.json", set={"simulation.replications": 1})
+    with pytest.raises(ValueError) as e:
+        call(p)
+    assert message in str(e.value)
+
+
+def test_deep_arguments_meet_the_json_depth_limit():
+    """A 200-deep value given to load() or set= is refused by the nesting limit (64), named,
+    before any recursion in the library (a --set value 60 000 deep overflowed the stack)."""
+    deep = []
+    for _ in range(200):
+        deep = [deep]
+    with pytest.raises(stplace.InputError) as e:
+        stplace.load("problems/sso500_imager.json", set={"description": deep})
+    assert "nested deeper than 64 levels" in e.value.message
+    with pytest.raises(stplace.InputError) as e:
+        stplace.load({"name": "x", "description": deep})
+    assert "nested deeper than 64 levels" in e.value.message

@@ -55,6 +55,12 @@ struct EvaluateOutcome {
 EvaluateOutcome evaluate_loaded(const LoadedProblem& loaded, bool reference, int threads);
 nlohmann::json evaluate_result_json(const LoadedProblem& loaded, const EvaluateOutcome& outcome);
 
+/// Throws InputError (under simulation.duration_s) when the timeline asked for would
+/// hold more than limits.max_memory_bytes before it is written: steps x columns x about
+/// 16 bytes for the CSV (its text, copied once), 48 for the JSON (its tree and its text),
+/// with the estimate and the option that raises the limit.
+void check_timeline_memory(const Problem& problem, bool json, const InputLimits& limits);
+
 /// `timeline`: the CSV of replication 0 (write_timeline_csv) into `out`.
 void timeline_csv(std::ostream& out, const Problem& problem);
 /// `timeline --oem` / `--aem`: replication 0's orbit and attitude as CCSDS files.

@@ -56,6 +56,10 @@ bool requirements_met(const Problem& problem, const Evaluation& evaluation);
 nlohmann::json evaluation_json(const Problem& problem, const Evaluation& evaluation);
 std::string evaluation_text(const Problem& problem, const Evaluation& evaluation);
 
+/// The number of columns of the problem's timeline (timeline_columns): for estimating
+/// its size before it is flown.
+std::size_t timeline_column_count(const Problem& problem);
+
 /// One CSV row per step of `timeline` (replication 0; docs/problem-files.md `timeline`), plus per
 /// tracker `<name>_sun` and `<name>_earth` (1 when blinded / blocked).
 void write_timeline_csv(std::ostream& out, const Problem& problem, Timeline& timeline);

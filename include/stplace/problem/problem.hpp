@@ -141,6 +141,9 @@ struct InputLimits {
   /// steps x replications: a guard on run time (about 3 min of `evaluate` on two
   /// cores), not on memory: histories past the cache budget stream in tiles.
   double max_steps = 4e9;
+  /// What one output may hold in memory before it is written (a timeline's rows, a
+  /// sweep's records), bytes: estimated before the run, refused above it.
+  double max_memory_bytes = 8.0 * 1024 * 1024 * 1024;
 };
 
 /// The index of the tracker named `name`; an InputError under `option` lists the
