@@ -621,8 +621,23 @@ int run_sweep_command(const std::string& sweep_path, const std::string& dir, int
     }
     if (show_progress && shown) std::fprintf(stderr, "\n");
   };
-  if (g_ranks > 1) here = cli::mpi_sweep_executor(&g_interrupted, g_ranks);
-  const SweepOutcome outcome = run_sweep(spec, dir, threads, &g_interrupted, here);
+  bool handed_out = false;  // under MPI: whether the workers were given work (or a stop)
+  if (g_ranks > 1) {
+    here = [&handed_out, inner = cli::mpi_sweep_executor(&g_interrupted, g_ranks)](
+               const std::vector<SweepCase>& pending,
+               const std::function<void(const json&)>& finished) {
+      handed_out = true;
+      inner(pending, finished);
+    };
+  }
+  std::optional<SweepOutcome> ran;
+  try {
+    ran.emplace(run_sweep(spec, dir, threads, &g_interrupted, here));
+  } catch (...) {
+    if (g_ranks > 1 && !handed_out) cli::mpi_sweep_release(g_ranks);
+    throw;
+  }
+  const SweepOutcome& outcome = *ran;
   const json summary = write_sweep_outputs(spec, outcome, dir);
   std::size_t failed = 0;
   for (const json& r : outcome.records) failed += r.contains("error");

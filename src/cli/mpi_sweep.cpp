@@ -60,8 +60,8 @@ SweepExecutor mpi_sweep_executor(const std::atomic<bool>* stop, int size) {
       }
       MPI_Send(&what, 1, MPI_UINT64_T, worker, kTagWork, MPI_COMM_WORLD);
     };
-    for (int w = 1; w < size; ++w) hand_out(w);
-    while (outstanding > 0) {
+    // The next record from any worker: its text and who sent it.
+    const auto receive = [](int& from) {
       MPI_Status status;
       MPI_Probe(MPI_ANY_SOURCE, kTagRecord, MPI_COMM_WORLD, &status);
       int length = 0;
@@ -69,11 +69,35 @@ SweepExecutor mpi_sweep_executor(const std::atomic<bool>* stop, int size) {
       std::string text(static_cast<std::size_t>(length), '\0');
       MPI_Recv(text.data(), length, MPI_CHAR, status.MPI_SOURCE, kTagRecord, MPI_COMM_WORLD,
                MPI_STATUS_IGNORE);
+      from = status.MPI_SOURCE;
+      return text;
+    };
+    for (int w = 1; w < size; ++w) hand_out(w);
+    while (outstanding > 0) {
+      int from = 0;
+      const std::string text = receive(from);
       --outstanding;
-      finished(nlohmann::json::parse(text));
-      hand_out(status.MPI_SOURCE);  // the next case, or stop
+      try {
+        finished(nlohmann::json::parse(text));
+      } catch (...) {
+        // The journal cannot keep it (a full disk): stop every worker, the one that sent
+        // it and each one still running a case once it reports, then say why.
+        const std::uint64_t halt = kStop;
+        MPI_Send(&halt, 1, MPI_UINT64_T, from, kTagWork, MPI_COMM_WORLD);
+        for (; outstanding > 0; --outstanding) {
+          receive(from);
+          MPI_Send(&halt, 1, MPI_UINT64_T, from, kTagWork, MPI_COMM_WORLD);
+        }
+        throw;
+      }
+      hand_out(from);  // the next case, or stop
     }
   };
+}
+
+void mpi_sweep_release(int size) {
+  const std::uint64_t halt = kStop;
+  for (int w = 1; w < size; ++w) MPI_Send(&halt, 1, MPI_UINT64_T, w, kTagWork, MPI_COMM_WORLD);
 }
 
 void mpi_sweep_worker(const SweepSpec& spec, int threads) {
@@ -153,6 +177,7 @@ void mpi_stop() {}
 SweepExecutor mpi_sweep_executor(const std::atomic<bool>*, int) {
   return {};
 }
+void mpi_sweep_release(int) {}
 void mpi_sweep_worker(const SweepSpec&, int) {}
 
 #endif

@@ -23,6 +23,9 @@ bool mpi_built();
 /// load balancing, the next case to whichever rank reports first), hands each record to
 /// run_sweep's journal, and stops handing out once `stop` is set.
 SweepExecutor mpi_sweep_executor(const std::atomic<bool>* stop, int size);
+/// Rank 0's side when the sweep ends before any case was handed out (a locked folder, a
+/// journal of another study): tells every worker to stop, so none waits for ever.
+void mpi_sweep_release(int size);
 /// The other ranks' side: run the cases rank 0 hands out (each on `threads` threads) until
 /// told to stop.
 void mpi_sweep_worker(const SweepSpec& spec, int threads);

@@ -712,6 +712,26 @@ TEST(CliLimits, AnOutputTooLargeForMemoryIsRefusedBeforeTheRun) {
   EXPECT_EQ(run("timeline --max-memory-gib 0.01" + day).code, 0);         // 4.3 MB of CSV
 }
 
+// A mesh, like the problem, is held to --max-input-mib (a link to /dev/urandom grew
+// without end before).
+TEST(CliLimits, AMeshIsHeldToTheInputLimit) {
+  const fs::path dir = scratch() / "big_mesh";
+  fs::create_directories(dir / "meshes");
+  fs::copy_file(problem("smallsat_structure.json"), dir / "structure.json",
+                fs::copy_options::overwrite_existing);
+  std::string mesh = slurp(problem("meshes/smallsat_bus.off"));
+  for (int i = 0; i < 400; ++i) mesh += "# a comment line of some fifty characters or so ...\n";
+  std::ofstream(dir / "meshes" / "smallsat_bus.off", std::ios::trunc) << mesh;
+  const std::string file = (dir / "structure.json").string();
+  const Outcome small = run("check --max-input-mib 0.015 " + file);  // 15.4 kB: the problem fits
+  EXPECT_EQ(small.code, 2);
+  EXPECT_NE(small.err.find("spacecraft.mesh: " + (dir / "meshes" / "smallsat_bus.off").string() +
+                           ": file is larger than the limit of 15728 bytes"),
+            std::string::npos)
+      << small.err;
+  EXPECT_EQ(run("check --max-input-mib 1 " + file).code, 0);
+}
+
 TEST(CliLimits, BenchReadsItsProblemsWithinTheLimitsGiven) {
   const fs::path dir = fs::path(::testing::TempDir()) / "stplace_bench_limits";
   fs::create_directories(dir);

@@ -101,3 +101,14 @@ for problem in sso500_devices.json sso500_knowledge.json; do
   done
   echo "optimize --mpi-replications $problem: the same result on 1, 2, 3 and 20 ranks"
 done
+
+# A sweep that rank 0 refuses before handing out a case (an --out that is a file, a folder
+# another sweep holds): status 2, and the workers told to stop (they waited for ever before).
+mkdir -p "$work/held" && : > "$work/a_file"
+set +e
+timeout 60 "$mpiexec" -n 3 "$stplace" sweep "$sweep" --out "$work/a_file" > /dev/null 2> "$work/err.txt"
+status=$?
+set -e
+[[ $status -eq 2 ]] || { echo "FAIL: a refused sweep under mpirun exited $status (124: a hang)"; cat "$work/err.txt"; exit 1; }
+grep -q "is a file, not a folder" "$work/err.txt" || { echo "FAIL: no message"; exit 1; }
+echo "a sweep refused by rank 0 under mpirun: status 2, no rank left waiting"
