@@ -96,10 +96,10 @@ Timeline timeline_of(const Problem& p, bool with_trackers) {
 
 }  // namespace
 
-void check_timeline_memory(const Problem& p, bool json, const InputLimits& limits) {
+void check_timeline_memory(const Problem& p, bool as_json, const InputLimits& limits) {
   const double steps = static_cast<double>(p.flight.steps());
   const double columns = static_cast<double>(timeline_column_count(p));
-  const double bytes = steps * columns * (json ? 48.0 : 16.0);
+  const double bytes = steps * columns * (as_json ? 48.0 : 16.0);
   if (bytes <= limits.max_memory_bytes) return;
   char text[400];
   std::snprintf(text, sizeof text,
@@ -107,7 +107,7 @@ void check_timeline_memory(const Problem& p, bool json, const InputLimits& limit
                 "as %s before it is written (the limit is %.1f GiB): fly fewer steps (a "
                 "coarser simulation.step_s or a shorter duration), or raise the limit with "
                 "--max-memory-gib N",
-                steps, columns, bytes / 1073741824.0, json ? "JSON" : "CSV",
+                steps, columns, bytes / 1073741824.0, as_json ? "JSON" : "CSV",
                 limits.max_memory_bytes / 1073741824.0);
   throw InputError("simulation.duration_s", text);
 }

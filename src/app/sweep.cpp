@@ -73,8 +73,9 @@ SweepAxis read_axis(const json& value, const std::string& path, bool& any_range)
       throw InputError(r.path_of("range"), "expected low < high, got " + show(*range));
     // A width no double holds would sample NaN, which JSON writes as null (the key gone).
     if (!std::isfinite(a.hi - a.lo))
-      throw InputError(r.path_of("range"), "the range " + show(*range) +
-                                               " is wider than a double holds; give a narrower one");
+      throw InputError(
+          r.path_of("range"),
+          "the range " + show(*range) + " is wider than a double holds; give a narrower one");
     a.has_range = true;
     any_range = true;
   } else {
@@ -85,8 +86,9 @@ SweepAxis read_axis(const json& value, const std::string& path, bool& any_range)
   a.integer = r.boolean("integer", false);
   constexpr double kExactIntegers = 9007199254740992.0;  // 2^53: beyond it, not every integer
   if (a.integer && a.has_range && (a.lo < -kExactIntegers || a.hi > kExactIntegers))
-    throw InputError(r.path_of("range"), "an integer axis' range must lie within +-2^53 "
-                                         "(9007199254740992), where every integer is a double");
+    throw InputError(r.path_of("range"),
+                     "an integer axis' range must lie within +-2^53 "
+                     "(9007199254740992), where every integer is a double");
   return a;
 }
 
@@ -176,8 +178,7 @@ SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
                          "sets " + key + ", which axes." + std::to_string(it->second) +
                              " sets too: the later axis would overwrite the earlier one in "
                              "every case; give each key one axis");
-      if (!added)
-        throw InputError(join_path("axes", i), "names " + key + " twice in its keys");
+      if (!added) throw InputError(join_path("axes", i), "names " + key + " twice in its keys");
     }
   const json* design = root.find("design");
   if (design && design->is_object()) {
@@ -338,8 +339,7 @@ namespace {
 // is): written by another sweep, by an older one whose axes had other names, or edited.
 // A record reused must hold what the sweep's files read of it (values of every axis,
 // measures and placement, or an error).
-std::string record_mismatch(const json& r, const SweepSpec& s,
-                            const std::vector<SweepCase>& cases,
+std::string record_mismatch(const json& r, const SweepSpec& s, const std::vector<SweepCase>& cases,
                             std::map<std::string, std::string>& file_hashes) {
   if (!r["case"].is_number_unsigned()) return "its \"case\" is not a case number";
   if (!r.contains("study_sha256"))

@@ -572,10 +572,8 @@ Command add_map(CLI::App& app) {
   c->add_option("--gain-term", m->map.gain_term,
                 "the redundancy term of a gain map (default: the objective's, else at_least_2)");
   c->add_option("--levels", m->levels, "contour levels, e.g. 0.5,0.8,0.9");
-  c->add_option("--csv", m->csv_path, "write the grid as CSV")
-      ->check(kPathToWrite);
-  c->add_option("--svg", m->svg_path, "write the map as an SVG image")
-      ->check(kPathToWrite);
+  c->add_option("--csv", m->csv_path, "write the grid as CSV")->check(kPathToWrite);
+  c->add_option("--svg", m->svg_path, "write the map as an SVG image")->check(kPathToWrite);
   return {c, [o, m] { return run_map(*o, *m); }};
 }
 
@@ -682,8 +680,7 @@ Command add_report(CLI::App& app) {
   CLI::App* c =
       app.add_subcommand("report", "an HTML study report from a saved `optimize --json` result");
   c->add_option("result", o->input, "the result file (JSON)")->required();
-  c->add_option("--out", o->out, "the HTML file (default: standard output)")
-      ->check(kPathToWrite);
+  c->add_option("--out", o->out, "the HTML file (default: standard output)")->check(kPathToWrite);
   c->add_option("--threads", o->threads, "threads (0, the default: every core)")
       ->check(within(0, 1024, " (0: every core)"));
   add_limit_options(c);

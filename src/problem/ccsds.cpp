@@ -256,13 +256,15 @@ double record_time_s(const Reader& r, std::size_t n, const std::string& field, c
                      const std::string& system) {
   TimeLabel x;
   if (!parse_label(field, x))
-    r.fail(n, "expected an epoch like 2026-03-21T00:00:00.000 or 2026-080T00:00:00 (a date "
-              "of the calendar, decimal seconds), got \"" +
-                  field + "\"");
+    r.fail(n,
+           "expected an epoch like 2026-03-21T00:00:00.000 or 2026-080T00:00:00 (a date "
+           "of the calendar, decimal seconds), got \"" +
+               field + "\"");
   if (x.second >= 60.0 &&
       !(system == "UTC" && x.hour == 23 && x.minute == 59 && ends_in_leap_second(x)))
-    r.fail(n, field + ": second 60 exists only in UTC, in the last minute of a day that ends in "
-                      "a leap second (such as 2016-12-31)" +
+    r.fail(n, field +
+                  ": second 60 exists only in UTC, in the last minute of a day that ends in "
+                  "a leap second (such as 2016-12-31)" +
                   (system == "UTC" ? std::string() : "; this segment's TIME_SYSTEM is " + system));
   const double label_s =
       (days_since_j2000(x.year, x.month, x.day, 0, 0, 0.0) - epoch.days_since_j2000) *
@@ -338,8 +340,9 @@ void check_record(const Reader& r, std::size_t n, Vec3 p_km, Vec3 v_km_s) {
     r.fail(n, std::string("the velocity (") + text +
                   " km/s) makes no orbit about the Earth from this position: its perigee would "
                   "be " +
-                  std::to_string(perigee) + " km from the centre, inside the Earth (a zero or "
-                                            "lost velocity component? velocities are in km/s)");
+                  std::to_string(perigee) +
+                  " km from the centre, inside the Earth (a zero or "
+                  "lost velocity component? velocities are in km/s)");
   }
   const double escape = std::sqrt(2.0 * earth.mu_m3_s2 / (radius * kKm)) / kKm;
   if (!(speed < escape))
@@ -359,7 +362,8 @@ void check_neighbours(const Reader& r, std::size_t n, const OrbitRecord& before,
                       const OrbitRecord& after) {
   const Constants earth;
   const double dt = after.t_s - before.t_s;
-  const double a_max = 3.0 * earth.j2 * earth.mu_m3_s2 / (earth.earth_radius_m * earth.earth_radius_m) / kKm;
+  const double a_max =
+      3.0 * earth.j2 * earth.mu_m3_s2 / (earth.earth_radius_m * earth.earth_radius_m) / kKm;
   const double tol_r = 0.1 + 0.01 * dt + a_max * dt * dt, tol_v = 0.01 + 2.0 * a_max * dt;
   StateVector predicted;
   try {
@@ -368,7 +372,8 @@ void check_neighbours(const Reader& r, std::size_t n, const OrbitRecord& before,
   } catch (const std::invalid_argument&) {
     return;  // unbound: check_record refused it already
   }
-  const double dr = norm(predicted.r_m - after.r_m) / kKm, dv = norm(predicted.v_m_s - after.v_m_s) / kKm;
+  const double dr = norm(predicted.r_m - after.r_m) / kKm,
+               dv = norm(predicted.v_m_s - after.v_m_s) / kKm;
   if (dr > tol_r || dv > tol_v) {
     char text[400];
     std::snprintf(text, sizeof text,
@@ -479,8 +484,9 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
         bool stopped = false;
         while (!stopped && r.next(line, n)) stopped = upper(line) == "COVARIANCE_STOP";
         if (!stopped)
-          r.fail(start, "COVARIANCE_START without COVARIANCE_STOP: the rest of the file would "
-                        "be read as covariance");
+          r.fail(start,
+                 "COVARIANCE_START without COVARIANCE_STOP: the rest of the file would "
+                 "be read as covariance");
         continue;
       }
       const std::vector<std::string> f = split(line);

@@ -38,8 +38,7 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes) {
   std::error_code ec;
   const std::filesystem::file_status status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) throw InputError(path, "no such file");
-  if (!std::filesystem::is_directory(status) &&
-      !std::filesystem::is_regular_file(status))
+  if (!std::filesystem::is_directory(status) && !std::filesystem::is_regular_file(status))
     throw InputError(path, "is not a regular file (a device, a pipe or a socket)");
   return read_text_file(path, max_bytes);
 }
@@ -118,15 +117,15 @@ void LineJournal::sync() {
 FolderLock::FolderLock(const std::string& folder) {
   const std::string path = (std::filesystem::path(folder) / ".stplace.lock").string();
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-  if (fd_ < 0) throw InputError(folder, std::string("cannot lock the folder: ") + std::strerror(errno));
+  if (fd_ < 0)
+    throw InputError(folder, std::string("cannot lock the folder: ") + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
     const int error = errno;
     ::close(fd_);
     fd_ = -1;
     if (error == EWOULDBLOCK)
-      throw InputError(folder,
-                       "another stplace run is writing into this folder (it holds " + path +
-                           "); wait for it to end, or give another --out folder");
+      throw InputError(folder, "another stplace run is writing into this folder (it holds " + path +
+                                   "); wait for it to end, or give another --out folder");
     throw InputError(folder, std::string("cannot lock the folder: ") + std::strerror(error));
   }
 }

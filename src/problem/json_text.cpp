@@ -85,15 +85,14 @@ std::size_t line_of(const std::string& text, std::size_t offset) {
 void check_duplicate_keys(const std::string& text, const std::string& what) {
   struct Frame {
     bool object = false, expecting_key = false;
-    std::size_t index = 0;                  // in an array: the element's index
-    std::string key;                        // in an object: the current key
+    std::size_t index = 0;                                  // in an array: the element's index
+    std::string key;                                        // in an object: the current key
     std::vector<std::pair<std::string, std::size_t>> seen;  // key, its offset
   };
   std::vector<Frame> stack;
   const auto path = [&] {
     std::string p;
-    for (const Frame& f : stack)
-      p = join_path(p, f.object ? f.key : std::to_string(f.index));
+    for (const Frame& f : stack) p = join_path(p, f.object ? f.key : std::to_string(f.index));
     return p;
   };
   for (std::size_t i = 0; i < text.size(); ++i) {

@@ -1,7 +1,7 @@
 // The problem file's `simulation` block (docs/problem-files.md), and the check that the OEM and AEM
 // tables cover every step flown.
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 #include <string>

@@ -25,9 +25,9 @@ std::string hex(double v) {
 // "<x0> <x1> ... = <objective> <requirement margins>", each an exact hex float.
 std::string line_of(std::span<const double> x, const Measurement& measured) {
   std::string line;
-  for (double v : x) line += hex(v) + " ";
-  line += "= " + hex(measured.objective);
-  for (double v : measured.requirements) line += " " + hex(v);
+  for (double v : x) line.append(hex(v)).push_back(' ');
+  line.append("= ").append(hex(measured.objective));
+  for (double v : measured.requirements) line.append(" ").append(hex(v));
   return line;
 }
 

@@ -102,23 +102,24 @@ TEST(Sweep, BadSweepFilesNameTheKey) {
                 .find("orbit.no_such_key"),
             std::string::npos);
   // One key on two axes: the later one overwrote the earlier in every case.
-  EXPECT_NE(error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {6, 9}}},
-                                        {{"name", "again"}, {"key", "orbit.ltan_h"}, {"values", {12}}}})))
-                .find("axes.1: sets orbit.ltan_h, which axes.0 sets too"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {6, 9}}},
+                                  {{"name", "again"}, {"key", "orbit.ltan_h"}, {"values", {12}}}})))
+          .find("axes.1: sets orbit.ltan_h, which axes.0 sets too"),
+      std::string::npos);
   // A Latin hypercube over a range no double spans sampled NaN (written null: the key gone).
   const json lhs = {{"design", {{"latin_hypercube", {{"samples", 3}}}}}};
-  EXPECT_NE(error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"range", {-1e308, 1e308}}}}),
-                           lhs))
-                .find("axes.0.range: the range [-1e+308,1e+308] is wider than a double holds"),
-            std::string::npos)
+  EXPECT_NE(
+      error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"range", {-1e308, 1e308}}}}), lhs))
+          .find("axes.0.range: the range [-1e+308,1e+308] is wider than a double holds"),
+      std::string::npos)
       << error_of(sweep(json::array({{{"key", "orbit.ltan_h"}, {"range", {-1e308, 1e308}}}}), lhs));
-  EXPECT_NE(error_of(sweep(json::array({{{"key", "simulation.seed"},
-                                         {"range", {0, 1e30}},
-                                         {"integer", true}}}),
-                           lhs))
-                .find("within +-2^53"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(sweep(json::array(
+                         {{{"key", "simulation.seed"}, {"range", {0, 1e30}}, {"integer", true}}}),
+                     lhs))
+          .find("within +-2^53"),
+      std::string::npos);
   // A study too large for memory is refused before it runs, saying how large.
   InputLimits small;
   small.max_memory_bytes = 1e6;

@@ -654,7 +654,8 @@ TEST(CliOptimize, KilledAndResumedEndsWithTheUninterruptedResult) {
 TEST(CliOptimize, AResumeAfterAnInputFileChangedIsRefused) {
   const fs::path dir = scratch() / "changed_oem";
   fs::create_directories(dir / "ccsds");
-  for (const char* f : {"sso500_ccsds_plan.json", "ccsds/sso500_twobody.oem", "ccsds/roll_plan.aem"})
+  for (const char* f :
+       {"sso500_ccsds_plan.json", "ccsds/sso500_twobody.oem", "ccsds/roll_plan.aem"})
     fs::copy_file(problem(f), dir / f, fs::copy_options::overwrite_existing);
   const std::string file = (dir / "sso500_ccsds_plan.json").string();
   const std::string journal = (dir / "journal.txt").string();
@@ -709,7 +710,7 @@ TEST(CliLimits, AnOutputTooLargeForMemoryIsRefusedBeforeTheRun) {
   EXPECT_NE(huge.err.find("--max-memory-gib N"), std::string::npos);
   const std::string day = " --set simulation.replications=1 " + file;
   EXPECT_EQ(run("timeline --json --max-memory-gib 0.001" + day).code, 2);  // 12.9 MB of JSON
-  EXPECT_EQ(run("timeline --max-memory-gib 0.01" + day).code, 0);         // 4.3 MB of CSV
+  EXPECT_EQ(run("timeline --max-memory-gib 0.01" + day).code, 0);          // 4.3 MB of CSV
 }
 
 // A mesh, like the problem, is held to --max-input-mib (a link to /dev/urandom grew

@@ -116,7 +116,8 @@ TEST(Oem, MalformedFilesAreRefusedWithTheirLine) {
   EXPECT_NE(
       with(oem("",
                "2026-03-21T00:00:00 7000000 0 0 0 7500 0\n2026-03-21T00:01:00 7.0 0 0 0 7.5 0\n"))
-          .find("line 15: the position is 7000000.000000 km from the Earth's centre, beyond 2e6 km"),
+          .find(
+              "line 15: the position is 7000000.000000 km from the Earth's centre, beyond 2e6 km"),
       std::string::npos);
   EXPECT_NE(with(oem("", "2026-03-21T00:00:00 7.0 0 0 0 7.5 0\n")).find("inside the Earth"),
             std::string::npos);
@@ -153,12 +154,12 @@ TEST(Oem, EveryRecordIsCheckedAgainstTheEarthAndItsNeighbours) {
       << with(data_with(2, "2026-03-21T00:02:00.000 6941.512 903.003 0.0 -0.973444 7000 0.0"));
   const std::string still =
       "2026-03-21T00:00:00 7000 0 0 0 0 0\n2026-03-21T00:01:00 6985.363 452.448 0 0 0 0\n";
-  EXPECT_NE(with(still).find("line 16: the velocity (0 km/s) makes no orbit"),
-            std::string::npos)
+  EXPECT_NE(with(still).find("line 16: the velocity (0 km/s) makes no orbit"), std::string::npos)
       << with(still);
   // One digit wrong (6995 for 6985 km): 10 km off, beyond 0.1 + 0.6 + 0.12 km at 60 s.
-  const std::string typo = with(data_with(1, "2026-03-21T00:01:00.000 6995.363 452.448 0.0 "
-                                             "-0.487742 7.530274 0.0"));
+  const std::string typo = with(data_with(1,
+                                          "2026-03-21T00:01:00.000 6995.363 452.448 0.0 "
+                                          "-0.487742 7.530274 0.0"));
   EXPECT_NE(typo.find("line 17: the record does not follow"), std::string::npos) << typo;
   EXPECT_NE(typo.find("reaches a position 10 km"), std::string::npos) << typo;
   EXPECT_NE(typo.find("beyond the tolerances 0.8"), std::string::npos) << typo;
@@ -204,9 +205,9 @@ TEST(Oem, LeapSecondsAndImpossibleDates) {
                 .find("second 60 exists only in UTC, in the last minute of a day that ends in a "
                       "leap second"),
             std::string::npos);
-  for (const char* date : {"2026-02-31T00:01:00", "2026-03-21T00:05:0x1p2", "2026-03-21T00:01:+1",
-                           "2026-366T00:00:00", "2026-03-21T24:00:00", "2026-03-21T00:01:00.",
-                           "2026-03-21T00:01:00.5e1"})
+  for (const char* date :
+       {"2026-02-31T00:01:00", "2026-03-21T00:05:0x1p2", "2026-03-21T00:01:+1", "2026-366T00:00:00",
+        "2026-03-21T24:00:00", "2026-03-21T00:01:00.", "2026-03-21T00:01:00.5e1"})
     EXPECT_NE(with(data_with(1, std::string(date) + " 6985.363 452.448 0.0 -0.487742 7.530274 0.0"))
                   .find("expected an epoch like"),
               std::string::npos)
@@ -221,8 +222,8 @@ TEST(Oem, SegmentsCovarianceAndAByteOrderMark) {
   // A UTF-8 BOM before the first line is accepted.
   EXPECT_EQ(parse_oem("\xEF\xBB\xBF" + oem(meta, kData), "bom.oem", kEpoch).records, 4u);
   // COVARIANCE_START without its stop swallowed the rest of the file.
-  EXPECT_NE(with(oem(meta, data_with(1, "COVARIANCE_START"))).find(
-                "line 17: COVARIANCE_START without COVARIANCE_STOP"),
+  EXPECT_NE(with(oem(meta, data_with(1, "COVARIANCE_START")))
+                .find("line 17: COVARIANCE_START without COVARIANCE_STOP"),
             std::string::npos);
   // Two segments: [0, 60] s and [120, 180] s leave a gap, noted; a flight over it refused.
   const auto segment = [&](std::size_t from, std::size_t to) {

@@ -368,7 +368,8 @@ TEST(Problem, AKeyGivenTwiceIsRefusedWithBothLines) {
         << e.what();
   }
   try {
-    parse_json_text("{\"trackers\": [{\"name\": \"A\"}, {\"name\": \"B\", \"name\": \"C\"}]}", "g.json");
+    parse_json_text("{\"trackers\": [{\"name\": \"A\"}, {\"name\": \"B\", \"name\": \"C\"}]}",
+                    "g.json");
     FAIL() << "a duplicate key in a list's object passed";
   } catch (const InputError& e) {
     EXPECT_EQ(e.key_path(), "trackers.1.name");

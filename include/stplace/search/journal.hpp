@@ -25,7 +25,6 @@ class EvaluationJournal {
   /// not a journal or was made from a different problem or settings.
   static EvaluationJournal resume(const std::string& path, const std::string& fingerprint);
 
-
   /// The journalled value for the next evaluation when it is still being replayed;
   /// throws InputError if x differs from the journalled x (the run diverged).
   std::optional<Measurement> replay(std::span<const double> x);

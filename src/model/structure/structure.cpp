@@ -469,7 +469,8 @@ Structure::View::View(const Structure& s, Vec3 p) : structure_(&s), p_(p) {
     data->ignored[i] = CGAL::squared_distance(point(p), im.cgal_triangles[i]) < own2;
     ignored_ += data->ignored[i] != 0;
     const auto& t = im.triangles[i];
-    if (data->ignored[i]) data->mount_normals.push_back(normalized(cross(t[1] - t[0], t[2] - t[0])));
+    if (data->ignored[i])
+      data->mount_normals.push_back(normalized(cross(t[1] - t[0], t[2] - t[0])));
   }
   // The side of edge (a, b) a triangle's third vertex c is on, seen from p: the sign of
   // det(a - p, b - p, c - p) (0: seen edge-on).

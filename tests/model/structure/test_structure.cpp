@@ -110,12 +110,12 @@ TEST(Structure, TheMountingFaceFromABracket) {
 // atan(0.005 / sqrt 2), and not in.
 TEST(Structure, AClosedMeshIsWoundOutward) {
   Triangles inward;  // the cube |x|, |y|, |z| <= 1, each face wound about the inward normal
-  add_rectangle(inward, {1, -1, -1}, {0, 0, 2}, {0, 2, 0});    // x = +1, normal -x
-  add_rectangle(inward, {-1, -1, -1}, {0, 2, 0}, {0, 0, 2});   // x = -1, normal +x
-  add_rectangle(inward, {-1, 1, -1}, {2, 0, 0}, {0, 0, 2});    // y = +1, normal -y
-  add_rectangle(inward, {-1, -1, -1}, {0, 0, 2}, {2, 0, 0});   // y = -1, normal +y
-  add_rectangle(inward, {-1, -1, 1}, {0, 2, 0}, {2, 0, 0});    // z = +1, normal -z
-  add_rectangle(inward, {-1, -1, -1}, {2, 0, 0}, {0, 2, 0});   // z = -1, normal +z
+  add_rectangle(inward, {1, -1, -1}, {0, 0, 2}, {0, 2, 0});   // x = +1, normal -x
+  add_rectangle(inward, {-1, -1, -1}, {0, 2, 0}, {0, 0, 2});  // x = -1, normal +x
+  add_rectangle(inward, {-1, 1, -1}, {2, 0, 0}, {0, 0, 2});   // y = +1, normal -y
+  add_rectangle(inward, {-1, -1, -1}, {0, 0, 2}, {2, 0, 0});  // y = -1, normal +y
+  add_rectangle(inward, {-1, -1, 1}, {0, 2, 0}, {2, 0, 0});   // z = +1, normal -z
+  add_rectangle(inward, {-1, -1, -1}, {2, 0, 0}, {0, 2, 0});  // z = -1, normal +z
   const Structure cube(inward);
   ASSERT_TRUE(cube.is_closed());
   for (const auto& t : cube.triangles()) {
@@ -240,8 +240,7 @@ TEST(Structure, FilesUnitsAndBadMeshes) {
   EXPECT_NE(message(dir).find("is a directory"), std::string::npos);
   const std::string text = dir + "stplace_not_a_mesh.off";
   std::ofstream(text) << "hello, I am not a mesh\n";
-  EXPECT_NE(message(text).find("not a readable off mesh"), std::string::npos)
-      << message(text);
+  EXPECT_NE(message(text).find("not a readable off mesh"), std::string::npos) << message(text);
   const std::string wrong = dir + "stplace_mesh.txt";
   std::ofstream(wrong) << "OFF\n";
   EXPECT_NE(message(wrong).find("unknown mesh format"), std::string::npos);
