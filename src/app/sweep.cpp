@@ -133,30 +133,8 @@ json placement_of(const json& result) {
   return p;
 }
 
-}  // namespace
-
-SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
-                     const InputLimits& limits) {
-  const ObjectReader root(
-      document, "",
-      {"name", "comment", "description", "problem", "set", "axes", "design", "run", "optimize"});
-  SweepSpec s;
-  s.limits = limits;
-  s.name = root.string("name", "");
-  const std::string given = as_string(root.require("problem"), "problem");
-  fs::path path(given);
-  if (path.is_relative() && !sweep_directory.empty()) path = fs::path(sweep_directory) / path;
-  s.problem_path = path.lexically_normal().string();
-  try {
-    s.problem_text = read_text_file(s.problem_path, limits.max_file_bytes);
-  } catch (const InputError& e) {
-    throw InputError("problem", e.what());
-  }
-  if (const json* set = root.find("set")) {
-    if (!set->is_object()) throw InputError("set", "expected {\"key.path\": value, ...}");
-    for (auto it = set->begin(); it != set->end(); ++it)
-      s.fixed_overrides.push_back(it.key() + "=" + it.value().dump());
-  }
+// The sweep's `axes`: each read, their names and keys each given once.
+void read_axes(const ObjectReader& root, SweepSpec& s) {
   const json& axes = root.require("axes");
   if (!axes.is_array() || axes.empty())
     throw InputError("axes", "expected a non-empty list of axes, got " + show(axes));
@@ -180,6 +158,12 @@ SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
                              "every case; give each key one axis");
       if (!added) throw InputError(join_path("axes", i), "names " + key + " twice in its keys");
     }
+}
+
+// The sweep's `design` (a factorial of the axes' values, or a Latin hypercube over their
+// ranges), and its cases' cost in memory against the limit.
+void read_design(const ObjectReader& root, SweepSpec& s) {
+  const InputLimits& limits = s.limits;
   const json* design = root.find("design");
   if (design && design->is_object()) {
     const ObjectReader d(*design, "design", {"latin_hypercube"});
@@ -220,6 +204,47 @@ SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
                                  " of records in memory (the limit is " +
                                  gib(limits.max_memory_bytes) +
                                  "): split the study, or raise the limit with --max-memory-gib N");
+}
+
+// What every case shares (study_sha256): the base problem's text, set, run, optimize.
+std::string study_fingerprint(const SweepSpec& s) {
+  const json shared = {{"problem_text_sha256", sha256_hex(s.problem_text)},
+                       {"set", s.fixed_overrides},
+                       {"run", s.optimize ? "optimize" : "evaluate"},
+                       {"optimize",
+                        {{"algorithm", s.settings.algorithm},
+                         {"max_evals", s.settings.max_evals},
+                         {"starts", s.settings.starts},
+                         {"seed", s.settings.seed}}}};
+  return sha256_hex(shared.dump());
+}
+
+}  // namespace
+
+SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
+                     const InputLimits& limits) {
+  const ObjectReader root(
+      document, "",
+      {"name", "comment", "description", "problem", "set", "axes", "design", "run", "optimize"});
+  SweepSpec s;
+  s.limits = limits;
+  s.name = root.string("name", "");
+  const std::string given = as_string(root.require("problem"), "problem");
+  fs::path path(given);
+  if (path.is_relative() && !sweep_directory.empty()) path = fs::path(sweep_directory) / path;
+  s.problem_path = path.lexically_normal().string();
+  try {
+    s.problem_text = read_text_file(s.problem_path, limits.max_file_bytes);
+  } catch (const InputError& e) {
+    throw InputError("problem", e.what());
+  }
+  if (const json* set = root.find("set")) {
+    if (!set->is_object()) throw InputError("set", "expected {\"key.path\": value, ...}");
+    for (auto it = set->begin(); it != set->end(); ++it)
+      s.fixed_overrides.push_back(it.key() + "=" + it.value().dump());
+  }
+  read_axes(root, s);
+  read_design(root, s);
   s.optimize = root.choice("run", "evaluate", {"evaluate", "optimize"}) == "optimize";
   if (const json* o = root.find("optimize")) {
     const ObjectReader r(*o, "optimize", {"algorithm", "max_evals", "starts", "seed"});
@@ -230,15 +255,7 @@ SweepSpec load_sweep(const json& document, const std::string& sweep_directory,
     if (!s.optimize)
       throw InputError("optimize", "has no effect with run \"evaluate\" (set run: \"optimize\")");
   }
-  const json shared = {{"problem_text_sha256", sha256_hex(s.problem_text)},
-                       {"set", s.fixed_overrides},
-                       {"run", s.optimize ? "optimize" : "evaluate"},
-                       {"optimize",
-                        {{"algorithm", s.settings.algorithm},
-                         {"max_evals", s.settings.max_evals},
-                         {"starts", s.settings.starts},
-                         {"seed", s.settings.seed}}}};
-  s.fingerprint = sha256_hex(shared.dump());
+  s.fingerprint = study_fingerprint(s);
   // Every case must at least parse: the first one is loaded here, so a key path that does
   // not exist fails before anything runs.
   const SweepCase first = sweep_cases(s).front();

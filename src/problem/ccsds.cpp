@@ -440,6 +440,48 @@ void check_segments(const Reader& r, const std::vector<OrbitSegment>& segments,
   }
 }
 
+// An OEM segment's data lines, up to the next segment (a covariance block skipped): each
+// record read, checked (check_record, check_neighbours) and rotated into I.
+void read_oem_data(Reader& r, std::size_t& n, const std::string& frame, const std::string& system,
+                   const Epoch& epoch, OrbitSegment& seg) {
+  std::string line;
+  // Data lines up to the next segment or covariance block (which is skipped).
+  while (r.next(line, n)) {
+    const std::string word = upper(line);
+    if (word == "META_START") {
+      r.back();
+      break;
+    }
+    if (word == "COVARIANCE_START") {
+      const std::size_t start = n;
+      bool stopped = false;
+      while (!stopped && r.next(line, n)) stopped = upper(line) == "COVARIANCE_STOP";
+      if (!stopped)
+        r.fail(start,
+               "COVARIANCE_START without COVARIANCE_STOP: the rest of the file would "
+               "be read as covariance");
+      continue;
+    }
+    const std::vector<std::string> f = split(line);
+    if (f.size() != 7 && f.size() != 10)
+      r.fail(n,
+             "expected an epoch and 6 numbers (x y z in km, x_dot y_dot z_dot in km/s; 9 "
+             "with accelerations), got " +
+                 std::to_string(f.size()) + " fields");
+    const double t = record_time_s(r, n, f[0], epoch, system);
+    const Vec3 p{number(r, n, f[1], "X"), number(r, n, f[2], "Y"), number(r, n, f[3], "Z")};
+    const Vec3 v{number(r, n, f[4], "X_DOT"), number(r, n, f[5], "Y_DOT"),
+                 number(r, n, f[6], "Z_DOT")};
+    if (!seg.records.empty() && t <= seg.records.back().t_s)
+      r.fail(n, "epochs must increase within a segment; " + f[0] + " does not");
+    check_record(r, n, p, v);
+    const Mat3 to_I = frame_to_I(frame, epoch.days_since_j2000 + t / kSecondsPerDay);
+    seg.records.push_back({t, apply(to_I, kKm * p), apply(to_I, kKm * v)});
+    if (seg.records.size() > 1)
+      check_neighbours(r, n, seg.records[seg.records.size() - 2], seg.records.back());
+  }
+}
+
 }  // namespace
 
 OemContents parse_oem(const std::string& text, const std::string& name, const Epoch& epoch,
@@ -451,7 +493,6 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
   std::vector<std::size_t> lines;
   const std::size_t last = for_each_segment(r, [&](const Meta& m) {
     lines.push_back(m.start_line);
-    std::string line;
     std::size_t n = m.start_line;
     const std::string center = upper(require(r, m, "CENTER_NAME"));
     if (center != "EARTH")
@@ -472,41 +513,7 @@ OemContents parse_oem(const std::string& text, const std::string& name, const Ep
              "supported; remove it");
     OrbitSegment seg;
     read_interpolation(r, m, name, seg, out.notes);
-    // Data lines up to the next segment or covariance block (which is skipped).
-    while (r.next(line, n)) {
-      const std::string word = upper(line);
-      if (word == "META_START") {
-        r.back();
-        break;
-      }
-      if (word == "COVARIANCE_START") {
-        const std::size_t start = n;
-        bool stopped = false;
-        while (!stopped && r.next(line, n)) stopped = upper(line) == "COVARIANCE_STOP";
-        if (!stopped)
-          r.fail(start,
-                 "COVARIANCE_START without COVARIANCE_STOP: the rest of the file would "
-                 "be read as covariance");
-        continue;
-      }
-      const std::vector<std::string> f = split(line);
-      if (f.size() != 7 && f.size() != 10)
-        r.fail(n,
-               "expected an epoch and 6 numbers (x y z in km, x_dot y_dot z_dot in km/s; 9 "
-               "with accelerations), got " +
-                   std::to_string(f.size()) + " fields");
-      const double t = record_time_s(r, n, f[0], epoch, system);
-      const Vec3 p{number(r, n, f[1], "X"), number(r, n, f[2], "Y"), number(r, n, f[3], "Z")};
-      const Vec3 v{number(r, n, f[4], "X_DOT"), number(r, n, f[5], "Y_DOT"),
-                   number(r, n, f[6], "Z_DOT")};
-      if (!seg.records.empty() && t <= seg.records.back().t_s)
-        r.fail(n, "epochs must increase within a segment; " + f[0] + " does not");
-      check_record(r, n, p, v);
-      const Mat3 to_I = frame_to_I(frame, epoch.days_since_j2000 + t / kSecondsPerDay);
-      seg.records.push_back({t, apply(to_I, kKm * p), apply(to_I, kKm * v)});
-      if (seg.records.size() > 1)
-        check_neighbours(r, n, seg.records[seg.records.size() - 2], seg.records.back());
-    }
+    read_oem_data(r, n, frame, system, epoch, seg);
     if (seg.records.empty()) r.fail(m.start_line, "the segment has no data lines");
     const std::size_t needed = seg.method == Interpolation::hermite
                                    ? static_cast<std::size_t>((seg.degree + 2) / 2)
