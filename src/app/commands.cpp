@@ -14,6 +14,7 @@
 #include "stplace/output/map_report.hpp"
 #include "stplace/output/study_report.hpp"
 #include "stplace/problem/files.hpp"
+#include "stplace/problem/json_reader.hpp"
 #include "stplace/problem/overrides.hpp"
 #include "stplace/simulation/simulation.hpp"
 
@@ -51,7 +52,75 @@ void add_problem_warnings(json& j, const Problem& p) {
   if (!p.notes.empty()) j["notes"] = p.notes;
 }
 
-json check_result_json(const LoadedProblem& l, bool resolved) {
+SunSides sun_sides(const Problem& p, int threads, bool at_placement) {
+  std::vector<MountingSun> mountings;
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    const TrackerEntry& e = p.trackers[t];
+    MountingSun m{join_path("trackers", t), e.tracker.name, e.tracker.boresight_B};
+    if (!at_placement && !e.fixed && e.region) {
+      const AzElPoint c = e.region->deepest_point_deg();
+      m.direction_B = boresight_from_az_el(c[0] * kDeg, c[1] * kDeg);
+      m.region = true;
+    }
+    mountings.push_back(m);
+  }
+  for (std::size_t d = 0; d < p.devices.size(); ++d) {
+    const DeviceEntry& e = p.devices[d];
+    if (e.device.type != DeviceType::radiator) continue;  // the Sun is what it must avoid
+    MountingSun m{join_path("devices", d), e.device.name, e.device.axis_B};
+    if (!at_placement && !e.fixed && e.region) {
+      const AzElPoint c = e.region->deepest_point_deg();
+      m.direction_B = boresight_from_az_el(c[0] * kDeg, c[1] * kDeg);
+      m.region = true;
+    }
+    mountings.push_back(m);
+  }
+  // Each direction, then its mirror images across the body's YZ and XZ planes: which
+  // one is the other side is known once the Sun side is.
+  std::vector<Vec3> directions;
+  for (const MountingSun& m : mountings) {
+    const Vec3 d = m.direction_B;
+    directions.insert(directions.end(), {d, Vec3{-d.x, d.y, d.z}, Vec3{d.x, -d.y, d.z}});
+  }
+  SunSides out{sun_in_body(p.flight, threads, directions), std::move(mountings)};
+  const int sun = out.sun.side_sun_face(), cold = out.sun.cold_face();
+  const int axis = sun / 2;  // 0: the sides are +-X, 1: +-Y
+  // Sides that differ: the Sun on one 25 points of sunlit time more than on the other.
+  const bool sides_differ = out.sun.all.lit_fraction(sun) - out.sun.all.lit_fraction(cold) > 0.25;
+  for (std::size_t i = 0; i < out.mountings.size(); ++i) {
+    MountingSun& m = out.mountings[i];
+    m.sun_above_fraction = out.sun.all.above_fraction(3 * i);
+    m.mirrored_sun_above_fraction = out.sun.all.above_fraction(3 * i + (axis == 0   ? 1
+                                                                        : axis == 1 ? 2
+                                                                                    : 0));
+    // Leaning towards the Sun side by more than about 12 deg (sin 11.5 deg = 0.2).
+    m.on_sun_side = sides_differ && dot(m.direction_B, face_normal(sun)) > 0.2;
+  }
+  return out;
+}
+
+std::vector<std::string> sun_side_warnings(const SunSides& s) {
+  std::vector<std::string> w;
+  const int sun = s.sun.side_sun_face(), cold = s.sun.cold_face();
+  for (const MountingSun& m : s.mountings) {
+    if (!m.on_sun_side) continue;
+    char text[500];
+    std::snprintf(text, sizeof text,
+                  "%s (%s): %s lies on the Sun side: the Sun is above its horizon %.0f %% of "
+                  "sunlit time, %.0f %% at its mirror image towards %s; of the side faces the "
+                  "Sun is on %s's side %.0f %% of sunlit time and on %s's %.0f %%: mount it "
+                  "towards the cold side, %s",
+                  m.key.c_str(), m.name.c_str(), m.region ? "its region" : "its axis",
+                  100 * m.sun_above_fraction, 100 * m.mirrored_sun_above_fraction,
+                  std::string(face_name(cold)).c_str(), std::string(face_name(sun)).c_str(),
+                  100 * s.sun.all.lit_fraction(sun), std::string(face_name(cold)).c_str(),
+                  100 * s.sun.all.lit_fraction(cold), std::string(face_name(cold)).c_str());
+    w.push_back(text);
+  }
+  return w;
+}
+
+json check_result_json(const LoadedProblem& l, bool resolved, const SunSides* sides) {
   json j = orbit_summary_json(summarize_orbit(l.problem.flight));
   j["slews"] = slews_json(l.problem);
   j["trackers"] = trackers_json(l.problem);
@@ -62,6 +131,10 @@ json check_result_json(const LoadedProblem& l, bool resolved) {
   if (resolved) j["resolved"] = resolved_json(l.problem);
   j["provenance"] = provenance_json(l.provenance, l.problem);
   add_problem_warnings(j, l.problem);
+  if (sides) {
+    j["sun_in_body"] = sun_sides_json(*sides);
+    for (const std::string& w : sun_side_warnings(*sides)) j["warnings"].push_back(w);
+  }
   return j;
 }
 

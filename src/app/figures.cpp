@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stplace/app/commands.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/model/kernels/delivery.hpp"
@@ -151,6 +152,7 @@ StudyReportData study_report_data(const nlohmann::json& result, const ExecutionC
   const Problem& p = data.problem;
   data.orbit = summarize_orbit(p.flight);
   const int threads = run.threads;
+  data.sun = sun_sides(p, threads, true);
   for (std::size_t d = 0; d < p.devices.size(); ++d) {
     if (p.devices[d].fixed) continue;
     SkyMapRequest q;

@@ -182,11 +182,17 @@ void emit(const CommonOptions& o, const std::string& text) {
 
 int run_check(const CommonOptions& o, bool resolved) {
   const LoadedProblem l = load(o);
+  const SunSides sides = sun_sides(l.problem, o.threads);
+  for (const std::string& w : sun_side_warnings(sides)) {
+    if (o.strict) throw InputError("", w + " (--strict refuses warnings)");
+    std::cerr << "stplace: warning: " << w << "\n";
+  }
   if (o.json_output) {
-    emit(o, check_result_json(l, resolved).dump(2) + "\n");
+    emit(o, check_result_json(l, resolved, &sides).dump(2) + "\n");
   } else {
     std::string text = "valid problem file: " + o.problem_path + "\n\n" +
-                       orbit_summary_text(l.problem, summarize_orbit(l.problem.flight));
+                       orbit_summary_text(l.problem, summarize_orbit(l.problem.flight)) +
+                       sun_sides_text(sides);
     if (resolved) text += "\nresolved problem:\n" + resolved_json(l.problem).dump(2) + "\n";
     emit(o, text);
   }

@@ -86,7 +86,7 @@ const char* kTrackerColours[] = {"#d62728", "#1f77b4", "#2ca02c", "#9467bd",
 struct Scene {
   const Problem& problem;
   const Structure& structure;
-  Vec3 centre;
+  Vec3 centre;  ///< of the mesh's bounding box
   double cone_length, sun_radius;
   std::vector<Vec3> suns;
 };
@@ -107,7 +107,9 @@ Panel fit_panel(const Scene& sc, const View& view, double ox, double oy) {
   std::vector<P2> all;
   for (const auto& t : sc.structure.triangles())
     for (const Vec3& q : t) all.push_back(view.project(q));
-  for (const Vec3& sun : sc.suns) all.push_back(view.project(sc.centre + sc.sun_radius * sun));
+  // The Sun's directions about the body origin, where body axes start (not about the
+  // mesh's bounding box: a wing off to one side would shift them).
+  for (const Vec3& sun : sc.suns) all.push_back(view.project(sc.sun_radius * sun));
   for (const TrackerEntry& e : sc.problem.trackers)
     if (e.position_m)
       for (const Vec3& q : cone_rim(*e.position_m, e.tracker.boresight_B,
@@ -133,11 +135,11 @@ std::string points(const std::vector<P2>& ring) {
   return out;
 }
 
-// The Sun's directions in front of the spacecraft's centre, or behind it (paler).
+// The Sun's directions in front of the body origin, or behind it (paler).
 void draw_suns(std::ostream& o, const Scene& sc, const Panel& panel, bool behind) {
-  const double centre_depth = panel.view.depth(sc.centre);
+  const double centre_depth = panel.view.depth(Vec3{});
   for (const Vec3& sun : sc.suns) {
-    const Vec3 q = sc.centre + sc.sun_radius * sun;
+    const Vec3 q = sc.sun_radius * sun;  // about the body origin
     if ((panel.view.depth(q) < centre_depth) != behind) continue;
     const P2 p = panel.screen(q);
     o << "<circle cx=\"" << num(p.x) << "\" cy=\"" << num(p.y)

@@ -120,6 +120,115 @@ json provenance_json(const Provenance& p, const Problem& problem) {
   return j;
 }
 
+namespace {
+
+json faces_json(const SunTally& t) {
+  json f = json::object();
+  for (int face = 0; face < kFaces; ++face)
+    f[std::string(face_name(face))] = tidy_number(t.lit_fraction(face));
+  return f;
+}
+
+json direction_json(Vec3 v) {
+  return json::array({tidy_number(v.x), tidy_number(v.y), tidy_number(v.z)});
+}
+
+// A row of the faces table: each face's lit fraction in %, then the mean direction.
+std::string faces_row(const std::string& label, const SunTally& t) {
+  char cell[48];
+  std::string row = label;
+  row.resize(14, ' ');
+  for (int face = 0; face < kFaces; ++face) {
+    std::snprintf(cell, sizeof cell, "%6.0f", 100 * t.lit_fraction(face));
+    row += cell;
+  }
+  const Vec3 m = t.mean_B();
+  std::snprintf(cell, sizeof cell, "   [%6.3f %6.3f %6.3f]", m.x, m.y, m.z);
+  return row + cell + "\n";
+}
+
+}  // namespace
+
+json sun_sides_json(const SunSides& s) {
+  const int sun = s.sun.side_sun_face(), cold = s.sun.cold_face();
+  const int earth = s.sun.earth_face(), zenith = earth ^ 1;
+  json j = {{"replications", s.sun.replications},
+            {"steps", s.sun.steps},
+            {"sunlit_steps", s.sun.all.sunlit_steps},
+            {"earth_face", std::string(face_name(earth))},
+            {"zenith_face", std::string(face_name(zenith))},
+            {"zenith_face_fraction", tidy_number(s.sun.all.lit_fraction(zenith))},
+            {"sun_side", std::string(face_name(sun))},
+            {"sun_side_fraction", tidy_number(s.sun.all.lit_fraction(sun))},
+            {"cold_side", std::string(face_name(cold))},
+            {"cold_side_fraction", tidy_number(s.sun.all.lit_fraction(cold))},
+            {"faces", faces_json(s.sun.all)},
+            {"mean_direction_B", direction_json(s.sun.all.mean_B())}};
+  json modes = json::object();
+  for (std::size_t m = 0; m < s.sun.by_mode.size(); ++m) {
+    const SunTally& t = s.sun.by_mode[m];
+    if (!t.sunlit_steps) continue;
+    modes[std::string(mode_name(static_cast<AttitudeMode>(m)))] = {
+        {"sunlit_steps", t.sunlit_steps},
+        {"faces", faces_json(t)},
+        {"mean_direction_B", direction_json(t.mean_B())}};
+  }
+  j["by_mode"] = modes;
+  json mountings = json::array();
+  for (const MountingSun& m : s.mountings) {
+    double az = 0, el = 0;
+    az_el_from_boresight(m.direction_B, az, el);
+    mountings.push_back(
+        {{"key", m.key},
+         {"name", m.name},
+         {"direction", m.region ? "region centre" : "axis"},
+         {"az_deg", tidy_number(az / kDeg)},
+         {"el_deg", tidy_number(el / kDeg)},
+         {"sun_above_fraction", tidy_number(m.sun_above_fraction)},
+         {"mirrored_sun_above_fraction", tidy_number(m.mirrored_sun_above_fraction)},
+         {"on_sun_side", m.on_sun_side}});
+  }
+  j["mountings"] = mountings;
+  return j;
+}
+
+std::string sun_sides_text(const SunSides& s) {
+  const int sun = s.sun.side_sun_face(), cold = s.sun.cold_face();
+  const int earth = s.sun.earth_face(), zenith = earth ^ 1;
+  char line[500];
+  std::snprintf(line, sizeof line,
+                "\nSun in body axes (%zu replication%s, %zu steps, %zu sunlit)\n"
+                "  Sun side: %s, %.0f %% of sunlit time; cold side: %s, %.0f %% (of the side "
+                "faces; the Earth face is %s, the zenith face %s sees the Sun %.0f %%)\n",
+                s.sun.replications, s.sun.replications == 1 ? "" : "s", s.sun.steps,
+                s.sun.all.sunlit_steps, std::string(face_name(sun)).c_str(),
+                100 * s.sun.all.lit_fraction(sun), std::string(face_name(cold)).c_str(),
+                100 * s.sun.all.lit_fraction(cold), std::string(face_name(earth)).c_str(),
+                std::string(face_name(zenith)).c_str(), 100 * s.sun.all.lit_fraction(zenith));
+  std::string text = line;
+  if (s.sun.all.lit_fraction(sun) - s.sun.all.lit_fraction(cold) < 0.1)
+    text += "  (the side faces see the Sun alike over the run: neither side is colder)\n";
+  text += "  % of sunlit time on each face's side; mean Sun direction in body axes\n";
+  text += "  mode          +X_B  -X_B  +Y_B  -Y_B  +Z_B  -Z_B   mean S_B\n";
+  text += "  " + faces_row("all", s.sun.all);
+  for (std::size_t m = 0; m < s.sun.by_mode.size(); ++m)
+    if (s.sun.by_mode[m].sunlit_steps)
+      text +=
+          "  " + faces_row(std::string(mode_name(static_cast<AttitudeMode>(m))), s.sun.by_mode[m]);
+  for (const MountingSun& m : s.mountings) {
+    double az = 0, el = 0;
+    az_el_from_boresight(m.direction_B, az, el);
+    std::snprintf(line, sizeof line,
+                  "  %-10s %s az %6.1f el %5.1f deg: the Sun above its horizon %3.0f %% of "
+                  "sunlit time (%3.0f %% mirrored to the other side)%s\n",
+                  m.name.c_str(), m.region ? "region centre" : "axis         ", az / kDeg,
+                  el / kDeg, 100 * m.sun_above_fraction, 100 * m.mirrored_sun_above_fraction,
+                  m.on_sun_side ? "  SUN SIDE" : "");
+    text += line;
+  }
+  return text;
+}
+
 json orbit_summary_json(const OrbitSummary& s) {
   const double per_day = kSecondsPerDay / kDeg;  // rad/s -> deg/day
   return {{"a_km", s.semi_major_axis_m / kKm},

@@ -139,6 +139,45 @@ void tracker_table(std::ostream& o, const Problem& p) {
   o << "</table>\n";
 }
 
+// Where the Sun is in body axes: the Sun side and the cold side, each face's share of
+// sunlit time per mode, and each head's and radiator's mounting against it.
+void sun_section(std::ostream& o, const SunSides& s) {
+  if (!s.sun.all.sunlit_steps) return;
+  const int sun = s.sun.side_sun_face(), cold = s.sun.cold_face();
+  o << "<h2>The Sun in body axes</h2>\n<p><b>Sun side: " << face_name(sun) << "</b>, "
+    << fmt("%.0f", 100 * s.sun.all.lit_fraction(sun))
+    << " % of sunlit time; <b>cold side: " << face_name(cold) << "</b>, "
+    << fmt("%.0f", 100 * s.sun.all.lit_fraction(cold)) << " % (of the side faces; the zenith face "
+    << face_name(s.sun.earth_face() ^ 1) << " sees the Sun "
+    << fmt("%.0f", 100 * s.sun.all.lit_fraction(s.sun.earth_face() ^ 1)) << " %). Over "
+    << s.sun.replications << " replications, " << s.sun.all.sunlit_steps
+    << " sunlit steps.</p>\n<table><tr><th>mode</th>";
+  for (int f = 0; f < kFaces; ++f) o << "<th>" << face_name(f) << " (%)</th>";
+  o << "<th>mean Sun direction (body)</th></tr>\n";
+  const auto row = [&](const std::string& label, const SunTally& t) {
+    o << "<tr><td>" << esc(label) << "</td>";
+    for (int f = 0; f < kFaces; ++f) o << "<td>" << fmt("%.0f", 100 * t.lit_fraction(f)) << "</td>";
+    const Vec3 m = t.mean_B();
+    o << "<td>" << fmt("[%.3f, ", m.x) << fmt("%.3f, ", m.y) << fmt("%.3f]", m.z) << "</td></tr>\n";
+  };
+  row("all", s.sun.all);
+  for (std::size_t m = 0; m < s.sun.by_mode.size(); ++m)
+    if (s.sun.by_mode[m].sunlit_steps)
+      row(std::string(mode_name(static_cast<AttitudeMode>(m))), s.sun.by_mode[m]);
+  o << "</table>\n<table><tr><th>mounting</th><th>direction</th><th>Sun above its horizon "
+       "(% of sunlit time)</th><th>mirrored to the other side (%)</th><th></th></tr>\n";
+  for (const MountingSun& m : s.mountings) {
+    double az = 0, el = 0;
+    az_el_from_boresight(m.direction_B, az, el);
+    o << "<tr><td>" << esc(m.name) << "</td><td>" << (m.region ? "region centre" : "axis")
+      << fmt(" az %.1f", az / kDeg) << fmt(", el %.1f deg", el / kDeg) << "</td><td>"
+      << fmt("%.0f", 100 * m.sun_above_fraction) << "</td><td>"
+      << fmt("%.0f", 100 * m.mirrored_sun_above_fraction) << "</td><td>"
+      << (m.on_sun_side ? "<b>on the Sun side</b>" : "") << "</td></tr>\n";
+  }
+  o << "</table>\n";
+}
+
 void placement_table(std::ostream& o, const json& result) {
   // Results.
   o << "<h2>Result</h2>\n";
@@ -386,6 +425,7 @@ std::string study_report_html(const json& result, const StudyReportData& data) {
   if (!p.description.empty()) o << "<p>" << esc(p.description) << "</p>\n";
   problem_section(o, p, orbit);
   tracker_table(o, p);
+  sun_section(o, data.sun);
   placement_table(o, result);
   joint_table(o, result);
   device_section(o, data, result);

@@ -360,8 +360,16 @@ PYBIND11_MODULE(_stplace, m) {
       .def_property_readonly("document",
                              [](const Loaded& l) { return to_python(l.loaded.document); })
       .def("resolved", [](const Loaded& l) { return to_python(resolved_json(l.loaded.problem)); })
-      .def("check", [](const Loaded& l,
-                       bool resolved) { return to_python(check_result_json(l.loaded, resolved)); })
+      .def("check",
+           [](const Loaded& l, bool resolved) {
+             json j;
+             {
+               py::gil_scoped_release release;
+               const SunSides sides = sun_sides(l.loaded.problem, 0);
+               j = check_result_json(l.loaded, resolved, &sides);
+             }
+             return to_python(j);
+           })
       .def("evaluate", &evaluate)
       .def("map", &map)
       .def("timeline", &timeline)

@@ -674,6 +674,32 @@ TEST(CliOptimize, AResumeAfterAnInputFileChangedIsRefused) {
   EXPECT_NE(cut.err.find("its first line is cut"), std::string::npos) << cut.err;
 }
 
+// The fact a first mission missed (issue 35): for LTAN 10:30 the Sun lies on +Y_B's side
+// (Y_B is minus the orbit normal) and -Y_B is the cold side, where the shipped heads are;
+// for LTDN 10:30 (LTAN 22:30) it is the other way round, and check says so, warning for
+// each head whose region leans to the Sun side (refused with --strict).
+TEST(CliCheck, SaysWhichFaceIsTheSunSide) {
+  const std::string file = problem("sso500_imager.json");
+  const Outcome am = run("check --json " + file);
+  ASSERT_EQ(am.code, 0) << am.err;
+  const json a = json::parse(am.out)["sun_in_body"];
+  EXPECT_EQ(a["sun_side"], "+Y_B");
+  EXPECT_EQ(a["cold_side"], "-Y_B");
+  EXPECT_EQ(a["earth_face"], "+Z_B");
+  EXPECT_GT(a["sun_side_fraction"].get<double>(), 0.5);
+  EXPECT_LT(a["cold_side_fraction"].get<double>(), 0.25);
+  EXPECT_FALSE(a["mountings"][0]["on_sun_side"].get<bool>());
+  EXPECT_EQ(am.err.find("lies on the Sun side"), std::string::npos) << am.err;
+  const Outcome pm = run("check --set orbit.ltan_h=22.5 " + file);
+  ASSERT_EQ(pm.code, 0) << pm.err;
+  EXPECT_NE(pm.out.find("Sun side: -Y_B"), std::string::npos) << pm.out;
+  EXPECT_NE(pm.out.find("cold side: +Y_B"), std::string::npos);
+  EXPECT_NE(pm.err.find("trackers.0 (ST1): its region lies on the Sun side"), std::string::npos)
+      << pm.err;
+  EXPECT_NE(pm.err.find("mount it towards the cold side, +Y_B"), std::string::npos);
+  EXPECT_EQ(run("check --strict --set orbit.ltan_h=22.5 " + file).code, 2);
+}
+
 TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
   const std::string file = problem("sso500_imager.json");
   const Outcome steps = run("check --max-steps 1000 " + file);

@@ -262,8 +262,8 @@ TEST(Figures, ReportIsWellFormedHtmlWithEverySection) {
   ASSERT_NE(doc.doc, nullptr);
   std::vector<std::string> sections;
   for (const auto& h2 : doc.nodes("//h2")) sections.push_back(h2.at("#text"));
-  EXPECT_EQ(sections, (std::vector<std::string>{"Problem", "Result", "Sky maps", "Timeline",
-                                                "Convergence", "Outages"}));
+  EXPECT_EQ(sections, (std::vector<std::string>{"Problem", "The Sun in body axes", "Result",
+                                                "Sky maps", "Timeline", "Convergence", "Outages"}));
   // Two distinct exclusion/region sets among the free trackers (A; B and C differ) and a
   // gain map for each of the three, plus timeline, convergence, outages.
   EXPECT_GE(doc.nodes("//svg").size(), 3u + 3u + 3u);

@@ -42,9 +42,18 @@ void refuse_warnings(const Problem& problem);
 /// Appends the problem's warnings to j["warnings"] (created if missing) and its notes.
 void add_problem_warnings(nlohmann::json& j, const Problem& problem);
 
+/// Where the Sun lies in body axes over the flight (sun_in_body), and each tracker's and
+/// radiator's region centre (or fixed axis; with `at_placement`, its axis as placed: a
+/// result's) against it; on `threads` threads.
+SunSides sun_sides(const Problem& problem, int threads, bool at_placement = false);
+/// A warning for each mounting of `sides` on the Sun side, with its key path and the
+/// cold side named.
+std::vector<std::string> sun_side_warnings(const SunSides& sides);
+
 /// `check --json`: the derived orbit, slews, trackers, provenance, warnings; with
 /// `resolved` the problem with every default filled in.
-nlohmann::json check_result_json(const LoadedProblem& loaded, bool resolved);
+nlohmann::json check_result_json(const LoadedProblem& loaded, bool resolved,
+                                 const SunSides* sides = nullptr);
 
 struct EvaluateOutcome {
   Evaluation evaluation;

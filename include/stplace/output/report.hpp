@@ -11,6 +11,7 @@
 #include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/simulation/metrics.hpp"
+#include "stplace/simulation/sun_geometry.hpp"
 #include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
@@ -25,6 +26,12 @@ struct Provenance {
 nlohmann::json provenance_json(const Provenance& provenance, const Problem& problem);
 
 nlohmann::json orbit_summary_json(const OrbitSummary& summary);
+
+/// `check`'s "Sun in body axes": the Sun side and the cold side, the fraction of sunlit
+/// time the Sun lies on each face's side, overall and per attitude mode, with the mean
+/// direction; each tracker's and radiator's mounting against it.
+nlohmann::json sun_sides_json(const SunSides& sides);
+std::string sun_sides_text(const SunSides& sides);
 std::string orbit_summary_text(const Problem& problem, const OrbitSummary& summary);
 /// Every tracker's boresight, exclusions, rate limit, noise and region (its solid angle
 /// on the sphere, deg^2 of sky), one line each: what `check` lists.

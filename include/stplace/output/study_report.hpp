@@ -11,6 +11,7 @@
 #include "stplace/model/dynamics/orbit_summary.hpp"
 #include "stplace/search/study.hpp"
 #include "stplace/simulation/skymap.hpp"
+#include "stplace/simulation/sun_geometry.hpp"
 #include "stplace/simulation/timeline.hpp"
 
 namespace stplace {
@@ -37,6 +38,7 @@ struct StudyReportData {
   std::vector<double> knowledge_first;         ///< the knowledge error, the strip's steps
   std::vector<std::vector<double>> knowledge;  ///< every step of every replication
   std::vector<Vec3> suns;                      ///< the drawing's Sun directions (with a mesh)
+  SunSides sun;  ///< the Sun in body axes, the heads and radiators against it (sun_sides)
 };
 
 /// The self-contained HTML study report from an `optimize --json` result (which embeds
