@@ -278,7 +278,13 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
     << "inclination   " << fixed(s.inclination_rad / kDeg, 4) << " deg"
     << (p.inclination_was_sso ? " (from \"sso\")" : "") << "\n"
     << "node (RAAN)   " << fixed(s.raan_rad / kDeg, 3) << " deg"
-    << (p.ltan_h ? " (from LTAN " + fixed(*p.ltan_h, 2) + " h)" : "") << "\n"
+    << (p.ltan_h
+            ? " (from LTAN " + fixed(*p.ltan_h, 2) + " h = " + clock_time(*p.ltan_h) +
+                  (p.local_time_key == "orbit.ltdn_h" ? ", LTDN " + clock_time(p.local_time_given_h)
+                                                      : std::string()) +
+                  ")"
+            : "")
+    << "\n"
     << "period        " << fixed(s.keplerian_period_s, 3) << " s Keplerian ("
     << fixed(s.keplerian_period_s / 60, 2) << " min), " << fixed(s.nodal_period_s / 60, 2)
     << " min nodal\n"

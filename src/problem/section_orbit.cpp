@@ -145,9 +145,12 @@ void read_orbit(const json* value, Problem& p, const std::string& base_directory
   r.exclusive("raan_deg", "ltdn_h");
   r.exclusive("ltan_h", "ltdn_h");
   std::optional<double> ltan = r.optional_number("ltan_h", Range::half_open(0, 24, "h"));
+  if (ltan) p.local_time_key = r.path_of("ltan_h"), p.local_time_given_h = *ltan;
   // The descending node is the ascending one's opposite: 12 h of local time away.
-  if (const auto ltdn = r.optional_number("ltdn_h", Range::half_open(0, 24, "h")))
+  if (const auto ltdn = r.optional_number("ltdn_h", Range::half_open(0, 24, "h"))) {
     ltan = std::fmod(*ltdn + 12.0, 24.0);
+    p.local_time_key = r.path_of("ltdn_h"), p.local_time_given_h = *ltdn;
+  }
   if (ltan) {
     // LTAN: the node sits 15 deg per hour from the Sun's right ascension at the epoch.
     const SunEphemeris sun(f.sun_model, f.epoch);
@@ -189,8 +192,35 @@ void write_orbit(const Problem& p, json& j) {
                  {"sun_blinding_in_eclipse", f.sun_blinding_in_eclipse}};
 }
 
+std::string clock_time(double hours) {
+  const long minutes = std::lround(hours * 60.0) % (24 * 60);
+  char text[16];
+  std::snprintf(text, sizeof text, "%02ld:%02ld", minutes / 60, minutes % 60);
+  return text;
+}
+
 void warn_orbit(const Problem& p, std::vector<std::string>& w) {
   const FlightSetup& f = p.flight;
+  // 10.30 typed for 10:30 is 10:18: a fraction whose hundredths read as minutes (not a
+  // quarter, which decimal hours often are).
+  if (!p.local_time_key.empty()) {
+    const double h = p.local_time_given_h;
+    const double hundredths = (h - std::floor(h)) * 100.0;
+    const long as_minutes = std::lround(hundredths);
+    if (std::abs(hundredths - static_cast<double>(as_minutes)) < 1e-6 && as_minutes >= 10 &&
+        as_minutes < 60 && as_minutes % 25 != 0)
+      w.push_back(p.local_time_key + ": " + warning_number(h) + " h is " + clock_time(h) +
+                  " (hours as a decimal); if you meant " +
+                  clock_time(std::floor(h) + static_cast<double>(as_minutes) / 60.0) + ", write " +
+                  warning_number(std::floor(h) + static_cast<double>(as_minutes) / 60.0));
+  }
+  // Metres typed as km: no Earth orbit of interest here is beyond 100 000 km.
+  const double R = f.constants.earth_radius_m;
+  const double apogee_km = (f.elements.semi_major_axis_m * (1 + f.elements.eccentricity) - R) / kKm;
+  if (p.oem_path.empty() && apogee_km > 100000.0)
+    w.push_back("orbit.apogee_altitude_km: " + warning_number(apogee_km) +
+                " km is beyond 100 000 km (a quarter of the way to the Moon): altitudes are in "
+                "km, not m");
   const double i_deg = f.elements.inclination_rad / kDeg;
   if (!p.inclination_was_sso && i_deg > 0.0 && i_deg < 3.2)
     w.push_back("orbit.inclination_deg: " + warning_number(i_deg) + " deg looks like radians (" +

@@ -1,5 +1,7 @@
 // The problem file's `spacecraft` block (docs/problem-files.md, docs/model.md 16): the mesh and
 // each tracker's view of it.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -12,6 +14,42 @@
 #include "stplace/problem/json_reader.hpp"
 
 namespace stplace {
+
+namespace {
+
+std::string metres(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4g", x);
+  return text;
+}
+
+// The mistakes of units seen: an aperture far outside the mesh's box (millimetres typed
+// as metres), a mesh far smaller or larger than the apertures' spread (a wrong
+// mesh_unit).
+void warn_units(Problem& p, const Spacecraft& sc) {
+  const std::array<Vec3, 2> box = sc.structure->bounds_m();
+  const double size = norm(box[1] - box[0]);
+  double spread = 0;
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    const Vec3 q = *p.trackers[t].position_m;
+    const Vec3 nearest{std::clamp(q.x, box[0].x, box[1].x), std::clamp(q.y, box[0].y, box[1].y),
+                       std::clamp(q.z, box[0].z, box[1].z)};
+    const double outside = norm(q - nearest);
+    if (outside > std::max(1.0, 2.0 * size))
+      p.warnings.push_back(join_path(join_path("trackers", t), "position_m") +
+                           ": the aperture lies " + metres(outside) +
+                           " m outside the mesh's bounding box (" + metres(size) +
+                           " m across): positions are in metres (millimetres typed?)");
+    for (std::size_t u = 0; u < t; ++u)
+      spread = std::max(spread, norm(q - *p.trackers[u].position_m));
+  }
+  if (spread > 0 && (size < spread / 20.0 || size > 1000.0 * spread))
+    p.warnings.push_back("spacecraft.mesh_unit: the mesh is " + metres(size) + " m across in \"" +
+                         sc.mesh_unit + "\", but the apertures are " + metres(spread) +
+                         " m apart: a wrong mesh_unit (mm, cm, m, in)?");
+}
+
+}  // namespace
 
 // The `spacecraft` block: the mesh, read relative to the problem file's folder, and each
 // tracker's view of it from its aperture.
@@ -62,6 +100,7 @@ void read_spacecraft(const json* value, Problem& p, const std::string& base_dire
     }
     e.structure_view = std::make_shared<const Structure::View>(sc.structure->seen_from(q));
   }
+  warn_units(p, sc);
   p.spacecraft = std::move(sc);
 }
 

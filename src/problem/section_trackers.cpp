@@ -224,6 +224,22 @@ void warn_trackers(const Problem& p, std::vector<std::string>& w) {
         w.push_back(at + key + ": " + warning_number(rad / kDeg) +
                     " deg looks like radians; exclusion angles are in deg");
     };
+    // A rate limit is tested against the body rate, which only slews have: without
+    // attitude.slew the attitude jumps between targets and the rate is 0 throughout.
+    if (e.tracker.max_rate_rad_s && !p.flight.attitude.slew && !p.flight.attitude_table)
+      w.push_back(at +
+                  "max_rate_deg_s: the rate limit never applies: without attitude.slew the "
+                  "attitude turns instantaneously and the body rate is 0 at every step; add "
+                  "attitude.slew (max_rate_deg_s, max_accel_deg_s2) to fly the turns");
+    // A region smaller than the head's own field of view: degrees typed as radians?
+    if (e.region && !e.fixed) {
+      const double fov_deg2 = 2.0 * kPi * (1.0 - std::cos(e.fov_rad / 2)) / (kDeg * kDeg);
+      if (e.region->solid_angle_deg2() < fov_deg2)
+        w.push_back(at + "region: it covers " + warning_number(e.region->solid_angle_deg2()) +
+                    " deg^2 of sky, less than the tracker's own field of view (" +
+                    warning_number(fov_deg2) +
+                    " deg^2): a region's corners are az/el in deg (radians typed?)");
+    }
     radians("sun_exclusion_deg", e.tracker.sun_exclusion_rad);
     radians("earth_exclusion_deg", e.tracker.earth_exclusion_rad);
     if (e.tracker.moon_exclusion_rad) radians("moon_exclusion_deg", *e.tracker.moon_exclusion_rad);

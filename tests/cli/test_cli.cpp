@@ -949,6 +949,42 @@ TEST(CliWarnings, WhatAFirstTimeUserTypes) {
 // `check` lists every tracker's boresight and datasheet, and its region as sky: the -Y
 // face (az -170..-10, el 0..75) less its two holes is 8233.6 deg^2 of the 41 253 of the
 // sphere (the integral of cos(el), worked by hand: 2.6971 - 0.0873 - 0.1022 sr).
+// The mistakes a first mission made (issue 35, item 4), each warned with its key path and
+// the likely cause; none of them on the shipped problem itself.
+TEST(CliWarnings, TheMistakesOfAFirstMission) {
+  const std::string imager = problem("sso500_imager.json");
+  const std::string structure = problem("smallsat_structure.json");
+  const auto warned = [&](const std::string& file, const std::string& set) {
+    return run("check --set " + set + " " + file).err;
+  };
+  EXPECT_NE(warned(imager, "trackers.0.max_rate_deg_s=0.5")
+                .find("trackers.0.max_rate_deg_s: the rate limit never applies: without "
+                      "attitude.slew"),
+            std::string::npos);
+  EXPECT_NE(warned(imager, "orbit.ltan_h=10.3")
+                .find("orbit.ltan_h: 10.3 h is 10:18 (hours as a decimal); if you meant 10:30, "
+                      "write 10.5"),
+            std::string::npos);
+  EXPECT_EQ(warned(imager, "orbit.ltan_h=10.5").find("hours as a decimal"), std::string::npos);
+  EXPECT_EQ(warned(imager, "orbit.ltan_h=10.25").find("hours as a decimal"), std::string::npos);
+  EXPECT_NE(warned(imager, "orbit.apogee_altitude_km=150000 --set orbit.inclination_deg=60")
+                .find("orbit.apogee_altitude_km: 150000 km is beyond 100 000 km"),
+            std::string::npos);
+  EXPECT_NE(warned(imager, "'trackers.0.region={\"outer\":[[-1,0],[1,0],[0,0.5]]}'")
+                .find("deg^2 of sky, less than the tracker's own field of view (313.363 deg^2)"),
+            std::string::npos);
+  EXPECT_NE(warned(structure, "trackers.0.position_m=[300,-550,0]")
+                .find("trackers.0.position_m: the aperture lies"),
+            std::string::npos);
+  EXPECT_NE(warned(structure, "spacecraft.mesh_unit='\"mm\"'")
+                .find("spacecraft.mesh_unit: the mesh is 0.007092 m across in \"mm\""),
+            std::string::npos);
+  const std::string clean = run("check " + structure).err + run("check " + imager).err;
+  for (const char* w : {"never applies", "hours as a decimal", "beyond 100 000 km",
+                        "less than the tracker's own", "outside the mesh", "mesh_unit"})
+    EXPECT_EQ(clean.find(w), std::string::npos) << w;
+}
+
 TEST(CliWarnings, CheckListsTheTrackersAndTheirSky) {
   using stplace::kDeg, stplace::kPi;
   const Outcome t = run("check " + problem("sso500_imager.json"));

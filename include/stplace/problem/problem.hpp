@@ -86,6 +86,9 @@ struct Problem {
   SimulationSetup flight;
   bool inclination_was_sso = false;
   std::optional<double> ltan_h;
+  /// The local time as the file gave it: "orbit.ltan_h" or "orbit.ltdn_h" and its value, h.
+  std::string local_time_key;
+  double local_time_given_h = 0;
   std::vector<TrackerEntry> trackers;
   std::vector<DeviceEntry> devices;  ///< the `devices` list; empty: none
   std::optional<Spacecraft> spacecraft;
@@ -128,6 +131,10 @@ double free_of_structure_deg2(const TrackerEntry& entry, double grid_deg = 1.0);
 /// tracker outside its own region, a weight whose sign rewards a worse outcome, a region
 /// edge spanning more than 180 deg of azimuth.
 std::vector<std::string> problem_warnings(const Problem& problem);
+
+/// A local time of day in hours as "hh:mm" (10.5 -> "10:30", 10.3 -> "10:18"), as every
+/// echo of orbit.ltan_h / ltdn_h prints it beside the decimal.
+std::string clock_time(double hours);
 
 /// The name of `allowed` nearest to `name` (a small edit distance, or `name` a prefix of
 /// it), "" when none is near: the did-you-mean of the error messages.
