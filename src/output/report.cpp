@@ -604,6 +604,17 @@ json evaluation_json(const Problem& p, const Evaluation& ev) {
     values[term.key()] = number_or_null(objective_term_value(ev, term));
   j["objective_term_values"] = values;
   if (!p.requirements.empty()) j["requirements"] = requirements_json(p, ev);
+  const std::vector<GeometryCheck> geometry = geometry_checks(p);
+  if (!geometry.empty()) {
+    json g = json::array();
+    for (const GeometryCheck& c : geometry)
+      g.push_back({{"key", c.key},
+                   {"constraint", c.what},
+                   {"value_deg", tidy_number(c.value_deg)},
+                   {"margin_deg", tidy_number(c.margin_deg)},
+                   {"met", c.margin_deg >= 0}});
+    j["geometry"] = g;
+  }
   j["exclusions"] = exclusions_json(p);
   j["slews"] = slews_json(p);
   json by_mode = json::object();
@@ -801,6 +812,17 @@ std::string evaluation_text(const Problem& p, const Evaluation& ev) {
   if (ev.accuracy) o << "\n" << accuracy_text(p, *ev.accuracy);
   if (!ev.devices.empty()) o << "\ndevices\n" << devices_evaluation_text(p, ev);
   if (!p.requirements.empty()) o << "\n" << requirements_text(p, ev);
+  const std::vector<GeometryCheck> geometry = geometry_checks(p);
+  if (!geometry.empty()) {
+    o << "\ngeometry (constraints of the search, at this placement)\n";
+    for (const GeometryCheck& c : geometry) {
+      char line[300];
+      std::snprintf(line, sizeof line, "  %s  %s: %.2f deg %s\n",
+                    c.margin_deg >= 0 ? "met     " : "VIOLATED", c.what.c_str(),
+                    std::abs(c.margin_deg), c.margin_deg >= 0 ? "to spare" : "short");
+      o << line;
+    }
+  }
   o << objective_text(p, ev);
   return o.str();
 }

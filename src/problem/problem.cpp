@@ -40,6 +40,51 @@ std::string closest_name(std::string_view name, const std::vector<std::string>& 
   return closest_key(name, allowed);
 }
 
+namespace {
+
+// Free heads without a boresight start spread over their regions, not stacked on the
+// one deepest point two heads of the same region share: the first at its region's
+// deepest point (a head without a region at the zenith), each next one on a 1 deg grid
+// of its region at
+// the point farthest from the heads before it, up to the separation asked for plus 10
+// deg (beyond that, the deepest such point), so evaluate's first look and the search's
+// start respect the separations where the regions allow.
+void spread_default_starts(Problem& p) {
+  const double target_rad = std::max(p.constraints.min_separation_rad + 10 * kDeg, 30 * kDeg);
+  std::vector<Vec3> placed;
+  for (const TrackerEntry& e : p.trackers)
+    if (!e.boresight_defaulted) placed.push_back(e.tracker.boresight_B);
+  for (TrackerEntry& e : p.trackers) {
+    if (!e.boresight_defaulted) continue;
+    if (placed.empty() || !e.region) {          // the first, or one without a region: as it starts
+      placed.push_back(e.tracker.boresight_B);  // the deepest point (or the zenith)
+      continue;
+    }
+    double best_sep = -1, best_depth = -1e300;
+    Vec3 best = e.tracker.boresight_B;
+    for (int el = -90; el <= 90; ++el)
+      for (int az = -180; az < 180; ++az) {
+        const double depth = -e.region->signed_distance_deg(az, el);
+        if (depth < 0) continue;
+        const Vec3 d = boresight_from_az_el(az * kDeg, el * kDeg);
+        double sep = kPi;
+        for (const Vec3& q : placed) sep = std::min(sep, angle_between(d, q));
+        sep = std::min(sep, target_rad);
+        if (sep > best_sep + 1e-9 || (std::abs(sep - best_sep) <= 1e-9 && depth > best_depth)) {
+          best_sep = sep, best_depth = depth, best = d;
+        }
+        if (el == -90 || el == 90) break;  // a pole is one point
+      }
+    double sep = kPi;
+    for (const Vec3& q : placed) sep = std::min(sep, angle_between(best, q));
+    e.tracker.boresight_B = best;
+    e.start_spread = sep;
+    placed.push_back(best);
+  }
+}
+
+}  // namespace
+
 std::vector<std::string> problem_warnings(const Problem& p) {
   std::vector<std::string> w;
   warn_simulation(p, w);
@@ -83,6 +128,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
   read_constraints(root.find("constraints"), p);
   read_objective(root.find("objective"), p);
   read_optimizer(root.find("optimizer"), p);
+  spread_default_starts(p);
   for (std::string& w : problem_warnings(p)) p.warnings.push_back(std::move(w));
   // What the loader chose: where a free tracker or device without a direction starts.
   const auto note_start = [&](const std::string& path, const char* what, Vec3 axis, bool has_region,
@@ -96,10 +142,24 @@ Problem load_problem(const json& document, const InputLimits& limits,
                                   : ", the zenith (-z_B), as it has no region") +
                       "; optimize searches it, " + used_by + " use this start");
   };
-  for (std::size_t t = 0; t < p.trackers.size(); ++t)
-    if (p.trackers[t].boresight_defaulted)
-      note_start(join_path("trackers", t), "boresight", p.trackers[t].tracker.boresight_B,
-                 p.trackers[t].region.has_value(), "evaluate, map and timeline");
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    const TrackerEntry& e = p.trackers[t];
+    if (!e.boresight_defaulted) continue;
+    if (!e.start_spread) {
+      note_start(join_path("trackers", t), "boresight", e.tracker.boresight_B, e.region.has_value(),
+                 "evaluate, map and timeline");
+      continue;
+    }
+    double az, el;
+    az_el_from_boresight(e.tracker.boresight_B, az, el);
+    char where[200];
+    std::snprintf(where, sizeof where,
+                  "az %.2f, el %.2f deg, %s %.1f deg from the heads before it (spread, not "
+                  "stacked on one point)",
+                  az / kDeg, el / kDeg, "inside its region and", *e.start_spread / kDeg);
+    p.notes.push_back(join_path("trackers", t) + ": no boresight given: it starts at " + where +
+                      "; optimize searches it, evaluate, map and timeline use this start");
+  }
   for (std::size_t d = 0; d < p.devices.size(); ++d)
     if (p.devices[d].axis_defaulted)
       note_start(join_path("devices", d), "mounting direction", p.devices[d].device.axis_B,

@@ -296,6 +296,69 @@ std::size_t tracker_index(const Problem& p, const std::string& name, const std::
   throw InputError(option, "no tracker named \"" + name + "\"; the problem has " + names);
 }
 
+namespace {
+double az_el_margin_deg(const Region& region, Vec3 axis_B) {
+  double az = 0, el = 0;
+  az_el_from_boresight(axis_B, az, el);
+  return -region.signed_distance_deg(az / kDeg, el / kDeg);  // positive inside
+}
+std::string deg_text(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", std::round(x * 1000.0) / 1000.0);
+  return text;
+}
+}  // namespace
+
+std::vector<GeometryCheck> geometry_checks(const Problem& p) {
+  std::vector<GeometryCheck> out;
+  const auto& trackers = p.trackers;
+  for (std::size_t t = 0; t < trackers.size(); ++t)
+    if (trackers[t].region) {
+      const double m = az_el_margin_deg(*trackers[t].region, trackers[t].tracker.boresight_B);
+      out.push_back({join_path(join_path("trackers", t), "region"),
+                     trackers[t].tracker.name + " inside its region", m, m});
+    }
+  const SeparationConstraints& c = p.constraints;
+  for (std::size_t i = 0; i < trackers.size(); ++i)
+    for (std::size_t j = i + 1; j < trackers.size(); ++j) {
+      const double a =
+          angle_between(trackers[i].tracker.boresight_B, trackers[j].tracker.boresight_B) / kDeg;
+      const std::string pair = trackers[i].tracker.name + "-" + trackers[j].tracker.name;
+      if (c.min_separation_rad > 0)
+        out.push_back({"constraints.min_tracker_separation_deg",
+                       pair + " at least " + deg_text(c.min_separation_rad / kDeg) + " deg apart",
+                       a, a - c.min_separation_rad / kDeg});
+      if (c.max_separation_rad)
+        out.push_back({"constraints.max_tracker_separation_deg",
+                       pair + " at most " + deg_text(*c.max_separation_rad / kDeg) + " deg apart",
+                       a, *c.max_separation_rad / kDeg - a});
+    }
+  for (std::size_t t = 0; t < trackers.size(); ++t)
+    if (const auto m = trackers[t].structure_margin_rad(trackers[t].tracker.boresight_B))
+      out.push_back({join_path(join_path("trackers", t), "structure_clearance_deg"),
+                     trackers[t].tracker.name + "'s " + deg_text(trackers[t].clearance_rad / kDeg) +
+                         " deg cone clear of the structure",
+                     *m / kDeg + trackers[t].clearance_rad / kDeg, *m / kDeg});
+  for (std::size_t d = 0; d < p.devices.size(); ++d) {
+    const DeviceEntry& e = p.devices[d];
+    if (e.region) {
+      const double m = az_el_margin_deg(*e.region, e.device.axis_B);
+      out.push_back({join_path(join_path("devices", d), "region"),
+                     e.device.name + " inside its region", m, m});
+    }
+    if (e.min_tracker_separation_rad > 0 && !trackers.empty()) {
+      double least = 180;
+      for (const TrackerEntry& t : trackers)
+        least = std::min(least, angle_between(e.device.axis_B, t.tracker.boresight_B) / kDeg);
+      out.push_back({join_path(join_path("devices", d), "min_tracker_separation_deg"),
+                     e.device.name + " at least " + deg_text(e.min_tracker_separation_rad / kDeg) +
+                         " deg from every head",
+                     least, least - e.min_tracker_separation_rad / kDeg});
+    }
+  }
+  return out;
+}
+
 double free_of_structure_deg2(const TrackerEntry& e, double grid_deg) {
   if (!e.structure_view) return e.region ? e.region->solid_angle_deg2() : kSphereDeg2;
   // The region (or the sphere) less the directions the structure obstructs, as polygons.

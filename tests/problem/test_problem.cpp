@@ -620,19 +620,33 @@ TEST(Problem, AFreeTrackerWithoutABoresightStartsInsideItsRegion) {
   doc["trackers"][0]["region"] = {{"outer", {{-170, 0}, {-10, 0}, {-10, 75}, {-170, 75}}}};
   doc["trackers"][1].erase("az_deg");
   doc["trackers"][1].erase("el_deg");
-  const Problem p = load_problem(doc);
+  // Alone, the free head starts at its region's deepest point.
+  json alone = doc;
+  alone["trackers"] = json::array({doc["trackers"][0]});
+  alone["objective"] = {{"mean_t_rel", 1.0}};
+  const Problem one = load_problem(alone);
   double az, el;
-  az_el_from_boresight(p.trackers[0].tracker.boresight_B, az, el);
+  az_el_from_boresight(one.trackers[0].tracker.boresight_B, az, el);
   EXPECT_NEAR(az / kDeg, -90, 1e-3);
   EXPECT_NEAR(el / kDeg, 37.5, 1e-3);
+  EXPECT_EQ(one.notes[0].rfind("trackers.0: no boresight given: it starts at az -90.00, el 37.50 "
+                               "deg, the point deepest inside its region",
+                               0),
+            0u)
+      << one.notes[0];
+  // Beside a given head closer than the separations allow (min 40 deg, so 50 sought), it
+  // starts inside its region at least 50 deg from it, and says so.
+  const Problem p = load_problem(doc);
   EXPECT_TRUE(p.trackers[0].boresight_defaulted);
+  az_el_from_boresight(p.trackers[0].tracker.boresight_B, az, el);
+  EXPECT_TRUE(p.trackers[0].region->contains(az / kDeg, el / kDeg));
+  EXPECT_GE(angle_between(p.trackers[0].tracker.boresight_B, p.trackers[2].tracker.boresight_B),
+            50 * kDeg - 1e-9);
   EXPECT_NEAR(p.trackers[1].tracker.boresight_B.z, -1.0, 1e-15);  // the zenith, -z_B
   EXPECT_FALSE(p.trackers[2].boresight_defaulted);
   ASSERT_EQ(p.notes.size(), 2u);
-  EXPECT_EQ(p.notes[0].rfind("trackers.0: no boresight given: it starts at az -90.00, el 37.50 "
-                             "deg, the point deepest inside its region",
-                             0),
-            0u)
+  EXPECT_NE(p.notes[0].find("from the heads before it (spread, not stacked on one point)"),
+            std::string::npos)
       << p.notes[0];
   EXPECT_NE(p.notes[1].find("the zenith"), std::string::npos) << p.notes[1];
   EXPECT_TRUE(p.warnings.empty());
@@ -640,6 +654,26 @@ TEST(Problem, AFreeTrackerWithoutABoresightStartsInsideItsRegion) {
   EXPECT_EQ(error_after({}, doc),
             "trackers.1: the boresight is missing: a fixed tracker needs az_deg and el_deg, or "
             "boresight_body");
+}
+
+// Three free heads of one region started stacked on its deepest point (the same az/el),
+// separations violated before the search began: now spread, each pair as far apart as
+// the region allows up to the separation sought.
+TEST(Problem, FreeHeadsOfOneRegionStartSpreadNotStacked) {
+  json doc = example();
+  for (int t = 0; t < 3; ++t) {
+    doc["trackers"][t].erase("az_deg");
+    doc["trackers"][t].erase("el_deg");
+    doc["trackers"][t].erase("boresight_body");
+    doc["trackers"][t]["region"] = {{"outer", {{-170, 0}, {-10, 0}, {-10, 75}, {-170, 75}}}};
+  }
+  const Problem p = load_problem(doc);
+  for (int i = 0; i < 3; ++i)
+    for (int j = i + 1; j < 3; ++j)
+      EXPECT_GE(angle_between(p.trackers[i].tracker.boresight_B, p.trackers[j].tracker.boresight_B),
+                40 * kDeg)
+          << i << " " << j;
+  for (const GeometryCheck& c : geometry_checks(p)) EXPECT_GE(c.margin_deg, 0) << c.what;
 }
 
 // Numbers through unit conversions come back as the user wrote them (issue 19), and

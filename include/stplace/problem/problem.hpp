@@ -28,6 +28,9 @@ struct TrackerEntry {
   bool given_as_vector = false;  ///< `boresight_body` in the file rather than az/el
   /// No boresight in the file (a free tracker): it starts at its region's deepest point.
   bool boresight_defaulted = false;
+  /// A defaulted start moved away from the heads before it (spread_default_starts): its
+  /// least angle to them, rad; empty for the first, or one given a boresight.
+  std::optional<double> start_spread;
   /// The centre of its entrance aperture, body axes, m (`position_m`; needed with a mesh).
   std::optional<Vec3> position_m;
   /// The half-angle of the cone that must be clear of structure, rad (default fov/2).
@@ -124,6 +127,20 @@ struct Problem {
 /// deg^2: the region less the obstructed directions (clear_part, region.hpp: traced on a
 /// `grid_deg` grid, CGAL Boolean set operations); the region's sky without a mesh.
 double free_of_structure_deg2(const TrackerEntry& entry, double grid_deg = 1.0);
+
+/// One geometric constraint of the search at the problem's placement: a head or device
+/// inside its region, two heads' separation, a head's clearance of the structure, a
+/// device's separation from the heads. `evaluate` prints each like a requirement.
+struct GeometryCheck {
+  std::string key;    ///< the key that sets it: "trackers.0.region", ...
+  std::string what;   ///< "ST1 inside its region", "ST1-ST2 at least 40 deg apart"
+  double value_deg;   ///< what it measures: the separation, the clearance, ...
+  double margin_deg;  ///< by how much it is met (>= 0) or violated (< 0), deg
+};
+
+/// Every geometric constraint of the search at the problem's placement, in the order:
+/// regions, separations, structure, devices.
+std::vector<GeometryCheck> geometry_checks(const Problem& problem);
 
 /// The warnings of a loaded problem (load_problem fills Problem::warnings with them): a
 /// step longer than 1/20 of the orbit, a window shorter than one orbit, angles that look
