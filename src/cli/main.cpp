@@ -347,6 +347,11 @@ int run_report(const std::string& result_path, const std::string& out_path, int 
   const json result = parse_json_text(text, result_path, g_limits);
   CommonOptions o;
   o.out_path = out_path;
+  // An HTML page of a megabyte is no use on a terminal: ask where to write it.
+  if (out_path.empty() && isatty(STDOUT_FILENO))
+    throw InputError("--out",
+                     "the report is an HTML page: give --out report.html (or redirect "
+                     "standard output to a file)");
   try {
     emit(o, study_report(result, threads));
   } catch (const json::exception& e) {
@@ -739,6 +744,23 @@ int run(int argc, char** argv) {
     app.parse(static_cast<int>(reordered.size()), reordered.data());
   } catch (const CLI::Success& e) {
     return app.exit(e);
+  } catch (const CLI::ExtrasError& e) {
+    if (g_rank == 0) {  // an option the command does not know: the nearest one it does
+      std::vector<std::string> names;
+      const CLI::App* command = app.get_subcommands().empty() ? &app : app.get_subcommands()[0];
+      for (const CLI::Option* option : command->get_options())
+        for (const std::string& n : option->get_lnames()) names.push_back("--" + n);
+      std::string hint;
+      for (const std::string& a : args)
+        if (a.rfind("--", 0) == 0 &&
+            std::find(names.begin(), names.end(), a.substr(0, a.find('='))) == names.end()) {
+          const std::string near = closest_name(a.substr(0, a.find('=')), names);
+          if (!near.empty())
+            hint += "; " + a.substr(0, a.find('=')) + ": did you mean " + near + "?";
+        }
+      std::cerr << "stplace: error: " << e.what() << hint << " (--help for the options)\n";
+    }
+    return kExitInput;
   } catch (const CLI::ParseError& e) {
     if (g_rank == 0) app.exit(e);  // under mpirun, once
     return kExitInput;

@@ -110,8 +110,19 @@ Problem load_problem(const json& document, const InputLimits& limits,
 
   read_constants(root.find("constants"), p.flight.constants);
   p.epoch_text = root.string("epoch", "2026-03-21T00:00:00Z");
+  // A date and time without a zone ("2026-03-21T00:00:00", as CCSDS writes them) is read
+  // as UTC, and a note says so.
+  const std::string& e_text = p.epoch_text;
+  const bool zoneless = e_text.size() >= 19 && e_text[10] == 'T' &&
+                        e_text.find_first_of("Zz+", 10) == std::string::npos &&
+                        e_text.find('-', 10) == std::string::npos;
   try {
-    p.flight.epoch = parse_epoch(p.epoch_text);
+    p.flight.epoch = parse_epoch(zoneless ? e_text + "Z" : e_text);
+    if (zoneless) {
+      p.notes.push_back("epoch: " + show(json(e_text)) + " has no time zone: read as UTC (" +
+                        e_text + "Z)");
+      p.epoch_text = e_text + "Z";
+    }
   } catch (const std::invalid_argument& e) {
     throw InputError("epoch", std::string(e.what()) + ", got " + show(json(p.epoch_text)));
   }

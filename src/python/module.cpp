@@ -324,7 +324,8 @@ PYBIND11_MODULE(_stplace, m) {
   g_input_error = PyErr_NewExceptionWithDoc(
       "stplace.InputError",
       "A problem, an override or an argument that stplace refuses. `key_path` names the "
-      "key (\"trackers[1].az_deg\", \"--what\"), `message` says what is wrong and what was "
+      "key (\"trackers.1.az_deg\", or an argument: \"what=\"), `message` says what is wrong and "
+      "what was "
       "expected; str() is both, as the command line prints it.",
       PyExc_ValueError, nullptr);
   m.attr("InputError") = py::handle(g_input_error);
@@ -332,10 +333,18 @@ PYBIND11_MODULE(_stplace, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const InputError& e) {
-      const std::string what = e.what();
-      const std::string& key = e.key_path();
+      std::string what = e.what();
+      std::string key = e.key_path();
       const std::string message =
           !key.empty() && what.rfind(key + ": ", 0) == 0 ? what.substr(key.size() + 2) : what;
+      // The command line's option is a keyword argument here: --gain-term is gain_term=.
+      if (key.rfind("--", 0) == 0) {
+        key = key == "--max-input-mib" ? "max_mib" : key.substr(2);
+        for (char& c : key)
+          if (c == '-') c = '_';
+        key += "=";
+        what = key + ": " + message;
+      }
       py::object error = py::reinterpret_borrow<py::object>(g_input_error)(what);
       error.attr("key_path") = key;
       error.attr("message") = message;

@@ -280,6 +280,10 @@ TEST(Cli, UsageErrorsExitTwo) {
       << bad_set.err;
   EXPECT_EQ(run("--help").code, 0);
   EXPECT_EQ(run("--version").code, 0);
+  // An unknown option gets a did-you-mean, like an unknown command.
+  const Outcome typo = run("evaluate --treads 2 " + problem("sso500_imager.json"));
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_NE(typo.err.find("--treads: did you mean --threads?"), std::string::npos) << typo.err;
   // A file to write that is the user's mistake: exit 2 with the path, not 1.
   const std::string one = " --set simulation.replications=1 " + problem("sso500_imager.json");
   const Outcome empty = run("evaluate --out \"\"" + one);

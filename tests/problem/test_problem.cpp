@@ -378,6 +378,19 @@ TEST(Problem, AKeyGivenTwiceIsRefusedWithBothLines) {
       "{\"a\": {\"x\": 1}, \"b\": {\"x\": 2}, \"c\": \"\\\"a\\\": 1, \\\"a\\\": 2\"}", "h.json"));
 }
 
+// An epoch without a time zone (as CCSDS files write them) is read as UTC, with a note;
+// another zone is still refused.
+TEST(Problem, AnEpochWithoutAZoneIsUtcWithANote) {
+  json doc = example();
+  doc["epoch"] = "2026-03-21T00:00:00";
+  const Problem p = load_problem(doc);
+  EXPECT_EQ(p.flight.epoch.days_since_j2000, load_problem(example()).flight.epoch.days_since_j2000);
+  ASSERT_FALSE(p.notes.empty());
+  EXPECT_NE(p.notes.back().find("has no time zone: read as UTC"), std::string::npos);
+  doc["epoch"] = "2026-03-21T00:00:00+01:00";
+  EXPECT_NE(error_after({}, doc).find("the time zone must be Z"), std::string::npos);
+}
+
 TEST(Problem, InvalidUtf8ThroughSetIsAnInputError) {
   // Found by fuzz_set (fuzz/corpus/set/regression-invalid-utf8): a --set value with
   // invalid UTF-8 once escaped the loader as a JSON library exception.

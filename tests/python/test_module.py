@@ -113,7 +113,7 @@ def test_devices_evaluate_and_map_are_the_command_lines(cli, tmp_path):
     assert "Fraction of time linked" in (tmp_path / "ant.svg").read_text()
     with pytest.raises(stplace.InputError) as e:
         p.map(device="ANT1", what="sun_free")
-    assert e.value.key_path == "--what"
+    assert e.value.key_path == "what="  # the argument, not the CLI flag
 
 
 def test_timeline_columns_are_the_command_lines(cli):
@@ -170,7 +170,7 @@ def test_input_error_carries_the_key_path(cli):
     assert "200" in e.value.message and isinstance(e.value, ValueError)
     with pytest.raises(stplace.InputError) as e:
         stplace.load(path).map(what="cloud")
-    assert e.value.key_path == "--what"
+    assert e.value.key_path == "what="
     with pytest.raises(stplace.InputError):
         stplace.load("problems/no_such_file.json")
     with pytest.raises(stplace.InputError) as e:
@@ -321,3 +321,13 @@ def test_deep_arguments_meet_the_json_depth_limit():
     with pytest.raises(stplace.InputError) as e:
         stplace.load({"name": "x", "description": deep})
     assert "nested deeper than 64 levels" in e.value.message
+
+
+def test_an_input_error_names_the_argument_not_the_flag():
+    p = stplace.load("problems/sso500_imager.json", set={"simulation.replications": 1})
+    with pytest.raises(stplace.InputError) as e:
+        p.map("nope")
+    assert e.value.key_path == "tracker=" and str(e.value).startswith("tracker=: no tracker named")
+    with pytest.raises(stplace.InputError) as e:
+        p.map(gain_term="zzz")
+    assert e.value.key_path == "gain_term="
