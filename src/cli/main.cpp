@@ -700,6 +700,24 @@ Command add_report(CLI::App& app) {
 
 }  // namespace
 
+// "; --treads: did you mean --threads?" for each option of `args` that the command
+// (app's first subcommand) does not know but has one near it.
+std::string option_hints(const CLI::App& app, const std::vector<std::string>& args) {
+  std::vector<std::string> known;
+  const CLI::App* command = app.get_subcommands().empty() ? &app : app.get_subcommands()[0];
+  for (const CLI::Option* option : command->get_options())
+    for (const std::string& n : option->get_lnames()) known.push_back("--" + n);
+  std::string hint;
+  for (const std::string& a : args) {
+    const std::string flag = a.substr(0, a.find('='));
+    if (flag.rfind("--", 0) != 0 || std::find(known.begin(), known.end(), flag) != known.end())
+      continue;
+    const std::string near = closest_name(flag, known);
+    if (!near.empty()) hint += "; " + flag + ": did you mean " + near + "?";
+  }
+  return hint;
+}
+
 int run(int argc, char** argv);
 
 int main(int argc, char** argv) {
@@ -746,18 +764,7 @@ int run(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ExtrasError& e) {
     if (g_rank == 0) {  // an option the command does not know: the nearest one it does
-      std::vector<std::string> names;
-      const CLI::App* command = app.get_subcommands().empty() ? &app : app.get_subcommands()[0];
-      for (const CLI::Option* option : command->get_options())
-        for (const std::string& n : option->get_lnames()) names.push_back("--" + n);
-      std::string hint;
-      for (const std::string& a : args)
-        if (a.rfind("--", 0) == 0 &&
-            std::find(names.begin(), names.end(), a.substr(0, a.find('='))) == names.end()) {
-          const std::string near = closest_name(a.substr(0, a.find('=')), names);
-          if (!near.empty())
-            hint += "; " + a.substr(0, a.find('=')) + ": did you mean " + near + "?";
-        }
+      const std::string hint = option_hints(app, args);
       std::cerr << "stplace: error: " << e.what() << hint << " (--help for the options)\n";
     }
     return kExitInput;
