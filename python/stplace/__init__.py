@@ -229,6 +229,12 @@ class Problem:
         return self._p.timeline(path(svg), _number("orbits", orbits, 0.01, 1000), path(oem),
                                 path(aem))
 
+    def intervals(self) -> dict:
+        """``intervals --json``: every blinded and outage interval of the first replication,
+        per head, for the heads together and per radiator and relay antenna, with a summary
+        per subject and cause (count, total_s, longest_s)."""
+        return self._p.intervals()
+
     def draw(self) -> str:
         """The spacecraft from its mesh with the trackers' cones (``draw``), SVG text."""
         return self._p.draw()

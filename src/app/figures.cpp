@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -41,6 +42,68 @@ std::vector<TimelineStep> timeline_steps(const Problem& problem, double duration
   steps.reserve(K);
   for (std::size_t k = 0; k < K; ++k) steps.push_back(timeline.next());
   return steps;
+}
+
+std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
+  Timeline timeline(problem.flight, problem.tracker_list(), problem.device_list());
+  const double step = problem.flight.step_s;
+  const std::size_t n = problem.trackers.size();
+  // Each (subject, cause) watched, in the order the report lists them.
+  struct Watch {
+    std::string subject, cause;
+    std::size_t open = 0;
+    bool running = false;
+  };
+  std::vector<Watch> watches;
+  static const char* kCauses[] = {"sun", "earth", "moon", "no measurement"};
+  for (const TrackerEntry& e : problem.trackers) {
+    for (const char* c : kCauses) watches.push_back({e.tracker.name, c});
+    watches.push_back({e.tracker.name, "outage"});
+  }
+  for (std::size_t m = 1; m <= std::min<std::size_t>(n, 3); ++m)
+    watches.push_back({"heads", "fewer than " + std::to_string(m) + " seeing sky"});
+  for (const DeviceEntry& d : problem.devices) {
+    if (d.device.type == DeviceType::radiator) watches.push_back({d.device.name, "Sun on it"});
+    if (d.device.type == DeviceType::relay_antenna) watches.push_back({d.device.name, "no link"});
+  }
+  std::vector<TimelineInterval> out;
+  const auto close = [&](Watch& w, std::size_t k) {
+    if (!w.running) return;
+    out.push_back({w.subject, w.cause, w.open, k - w.open, w.open * step, k * step});
+    w.running = false;
+  };
+  const auto watch = [&](Watch& w, bool holds, std::size_t k) {
+    if (holds && !w.running) w.open = k, w.running = true;
+    if (!holds) close(w, k);
+  };
+  const std::size_t K = timeline.steps();
+  for (std::size_t k = 0; k < K; ++k) {
+    const TimelineStep& s = timeline.next();
+    std::size_t i = 0, delivering = 0;
+    for (std::size_t t = 0; t < n; ++t) {
+      const auto& v = s.trackers[t];
+      delivering += v.sky;
+      for (int c = 0; c < 4; ++c) watch(watches[i++], (v.cause >> c) & 1, k);
+      watch(watches[i++], !v.sky, k);
+    }
+    for (std::size_t m = 1; m <= std::min<std::size_t>(n, 3); ++m)
+      watch(watches[i++], delivering < m, k);
+    for (std::size_t d = 0; d < problem.devices.size(); ++d) {
+      const DeviceType type = problem.devices[d].device.type;
+      if (type == DeviceType::radiator || type == DeviceType::relay_antenna)
+        watch(watches[i++], !s.devices[d].good, k);
+    }
+  }
+  for (Watch& w : watches) close(w, K);
+  // Runs close in time order; the report lists them by watch, then by start.
+  std::map<std::pair<std::string, std::string>, std::size_t> rank;
+  for (std::size_t w = 0; w < watches.size(); ++w) rank[{watches[w].subject, watches[w].cause}] = w;
+  std::stable_sort(
+      out.begin(), out.end(), [&](const TimelineInterval& a, const TimelineInterval& b) {
+        const std::size_t ra = rank[{a.subject, a.cause}], rb = rank[{b.subject, b.cause}];
+        return ra != rb ? ra < rb : a.first_step < b.first_step;
+      });
+  return out;
 }
 
 std::string timeline_strip(const Problem& problem, double duration_s) {

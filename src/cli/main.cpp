@@ -96,8 +96,8 @@ const CLI::Validator kPathToWrite(
     "PATH");
 
 // The subcommands, and the spellings taken for them.
-const std::vector<std::string> kCommands = {"check",    "evaluate", "timeline", "map",  "draw",
-                                            "optimize", "bench",    "report",   "sweep"};
+const std::vector<std::string> kCommands = {"check", "evaluate", "timeline", "intervals", "map",
+                                            "draw",  "optimize", "bench",    "report",    "sweep"};
 
 struct CommonOptions {
   std::string problem_path;
@@ -501,15 +501,45 @@ Command add_draw(CLI::App& app) {
           }};
 }
 
+// `intervals` (and `timeline --intervals`): replication 0's intervals, as text, CSV or
+// JSON.
+int run_intervals(const CommonOptions& o, bool csv) {
+  const LoadedProblem l = load(o);
+  const std::vector<TimelineInterval> intervals = timeline_intervals(l.problem);
+  if (o.json_output) {
+    json j = intervals_json(l.problem, intervals);
+    j["provenance"] = provenance_json(l.provenance, l.problem);
+    emit(o, j.dump(2) + "\n");
+  } else {
+    emit(o, csv ? intervals_csv(l.problem, intervals) : intervals_text(l.problem, intervals));
+  }
+  return 0;
+}
+
+Command add_intervals(CLI::App& app) {
+  auto o = std::make_shared<CommonOptions>();
+  auto csv = std::make_shared<bool>(false);
+  CLI::App* c = app.add_subcommand(
+      "intervals",
+      "every blinded and outage interval of the first replication, per head and device, with "
+      "a summary per cause (an access report)");
+  add_common(c, *o);
+  c->add_flag("--csv", *csv, "one CSV row per interval instead of the text report");
+  return {c, [o, csv] { return run_intervals(*o, *csv); }};
+}
+
 Command add_timeline(CLI::App& app) {
   struct Options {
     CommonOptions common;
     std::string svg_path, oem_path, aem_path;
     double orbits = 3;
+    bool intervals = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* c = app.add_subcommand("timeline", "one CSV row per step of the first replication");
   add_common(c, o->common);
+  c->add_flag("--intervals", o->intervals,
+              "the intervals instead of the steps: `intervals --csv` (with --json, its JSON)");
   c->add_option("--svg", o->svg_path,
                 "write the timeline strip as an SVG image; the CSV still goes to --out, or to "
                 "stdout when it is not a terminal")
@@ -523,8 +553,10 @@ Command add_timeline(CLI::App& app) {
                 "write the attitude as a CCSDS AEM (EME2000 to SC_BODY_1, quaternions; "
                 "attitude.aem_file reads it back)")
       ->check(kPathToWrite);
-  return {
-      c, [o] { return run_timeline(o->common, o->svg_path, o->orbits, o->oem_path, o->aem_path); }};
+  return {c, [o] {
+            if (o->intervals) return run_intervals(o->common, true);
+            return run_timeline(o->common, o->svg_path, o->orbits, o->oem_path, o->aem_path);
+          }};
 }
 
 Command add_optimize(CLI::App& app) {
@@ -731,9 +763,9 @@ int run(int argc, char** argv) {
   CLI::App app{"stplace: where to point the star trackers of an Earth-observation satellite"};
   app.set_version_flag("--version", std::string("stplace ") + stplace::version());
   app.require_subcommand(1);
-  const std::vector<Command> commands = {add_check(app), add_evaluate(app), add_timeline(app),
-                                         add_map(app),   add_draw(app),     add_optimize(app),
-                                         add_bench(app), add_report(app),   add_sweep(app)};
+  const std::vector<Command> commands = {
+      add_check(app),    add_evaluate(app), add_timeline(app), add_map(app),   add_draw(app),
+      add_optimize(app), add_bench(app),    add_report(app),   add_sweep(app), add_intervals(app)};
   // Options given before the subcommand (`stplace --threads 1 evaluate f`) are its
   // options: the subcommand moves to the front. A misspelt subcommand gets a suggestion.
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -752,7 +784,8 @@ int run(int argc, char** argv) {
       std::cerr
           << "stplace: error: unknown command \"" << a << "\""
           << (near.empty() ? "" : "; did you mean " + near + "?") << " (commands: check, "
-          << "evaluate, timeline, map, draw, optimize, bench, report, sweep; --help for more)\n";
+          << "evaluate, timeline, intervals, map, draw, optimize, bench, report, sweep; --help "
+             "for more)\n";
       return kExitInput;
     }
   }

@@ -20,6 +20,7 @@
 #include "stplace/model/kernels/delivery.hpp"
 #include "stplace/model/sensors/accuracy.hpp"
 #include "stplace/output/device_report.hpp"
+#include "stplace/output/plot.hpp"
 #include "stplace/problem/ccsds.hpp"
 #include "stplace/simulation/timeline.hpp"
 
@@ -1021,6 +1022,95 @@ void timeline_rows(TimelineCells& out, const Problem& p, Timeline& timeline) {
 }
 
 }  // namespace
+
+namespace {
+
+// Per subject and cause, in the intervals' order: count, total and longest, s.
+struct IntervalSummary {
+  std::string subject, cause;
+  std::size_t count = 0;
+  double total_s = 0, longest_s = 0;
+};
+
+std::vector<IntervalSummary> summarize(const std::vector<TimelineInterval>& intervals) {
+  std::vector<IntervalSummary> out;
+  for (const TimelineInterval& i : intervals) {
+    if (out.empty() || out.back().subject != i.subject || out.back().cause != i.cause)
+      out.push_back({i.subject, i.cause});
+    IntervalSummary& s = out.back();
+    ++s.count;
+    s.total_s += i.duration_s();
+    s.longest_s = std::max(s.longest_s, i.duration_s());
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string intervals_csv(const Problem& p, const std::vector<TimelineInterval>& intervals) {
+  std::ostringstream o;
+  o << "subject,cause,start_utc,end_utc,start_s,end_s,duration_s\n";
+  for (const TimelineInterval& i : intervals)
+    o << plot::csv_field(i.subject) << "," << plot::csv_field(i.cause) << ","
+      << format_epoch(p.flight.epoch, i.start_s) << "," << format_epoch(p.flight.epoch, i.end_s)
+      << "," << json(i.start_s).dump() << "," << json(i.end_s).dump() << ","
+      << json(i.duration_s()).dump() << "\n";
+  return o.str();
+}
+
+json intervals_json(const Problem& p, const std::vector<TimelineInterval>& intervals) {
+  json list = json::array();
+  for (const TimelineInterval& i : intervals)
+    list.push_back({{"subject", i.subject},
+                    {"cause", i.cause},
+                    {"start_utc", format_epoch(p.flight.epoch, i.start_s)},
+                    {"end_utc", format_epoch(p.flight.epoch, i.end_s)},
+                    {"start_s", i.start_s},
+                    {"end_s", i.end_s},
+                    {"duration_s", i.duration_s()}});
+  json summary = json::array();
+  for (const IntervalSummary& s : summarize(intervals))
+    summary.push_back({{"subject", s.subject},
+                       {"cause", s.cause},
+                       {"count", s.count},
+                       {"total_s", s.total_s},
+                       {"longest_s", s.longest_s}});
+  return {{"replication", 0},
+          {"step_s", p.flight.step_s},
+          {"duration_s", static_cast<double>(p.flight.steps()) * p.flight.step_s},
+          {"intervals", list},
+          {"summary", summary}};
+}
+
+std::string intervals_text(const Problem& p, const std::vector<TimelineInterval>& intervals) {
+  std::ostringstream o;
+  char line[300];
+  const double run_s = static_cast<double>(p.flight.steps()) * p.flight.step_s;
+  std::snprintf(line, sizeof line,
+                "intervals of replication 0: %zu steps of %g s from %s (%.0f s)\n\n",
+                p.flight.steps(), p.flight.step_s, format_epoch(p.flight.epoch, 0).c_str(), run_s);
+  o << line;
+  std::snprintf(line, sizeof line, "%-10s %-24s %7s %12s %8s %12s %7s\n", "subject", "cause",
+                "count", "total_s", "% of run", "longest_s", "");
+  o << line;
+  for (const IntervalSummary& s : summarize(intervals)) {
+    std::snprintf(line, sizeof line, "%-10s %-24s %7zu %12.0f %8.2f %12.0f\n", s.subject.c_str(),
+                  s.cause.c_str(), s.count, s.total_s, 100 * s.total_s / run_s, s.longest_s);
+    o << line;
+  }
+  o << "\n(causes overlap: a head blinded by the Sun and blocked by the Earth at once counts in "
+       "both; an outage is any step without a measurement)\n\n";
+  std::snprintf(line, sizeof line, "%-10s %-24s %-24s %-24s %10s\n", "subject", "cause", "start",
+                "end", "duration_s");
+  o << line;
+  for (const TimelineInterval& i : intervals) {
+    std::snprintf(line, sizeof line, "%-10s %-24s %-24s %-24s %10.0f\n", i.subject.c_str(),
+                  i.cause.c_str(), format_epoch(p.flight.epoch, i.start_s).c_str(),
+                  format_epoch(p.flight.epoch, i.end_s).c_str(), i.duration_s());
+    o << line;
+  }
+  return o.str();
+}
 
 std::size_t timeline_column_count(const Problem& p) {
   SimulationSetup setup = p.flight;

@@ -382,6 +382,16 @@ PYBIND11_MODULE(_stplace, m) {
       .def("evaluate", &evaluate)
       .def("map", &map)
       .def("timeline", &timeline)
+      .def("intervals",
+           [](const Loaded& l) {
+             json j;
+             {
+               py::gil_scoped_release release;
+               j = intervals_json(l.loaded.problem, timeline_intervals(l.loaded.problem));
+               j["provenance"] = provenance_json(l.loaded.provenance, l.loaded.problem);
+             }
+             return to_python(j);
+           })
       .def("draw", [](const Loaded& l) { return draw_spacecraft(l.loaded.problem); })
       .def("optimize", &optimize);
   m.def("load", &load);

@@ -704,6 +704,47 @@ TEST(CliCheck, SaysWhichFaceIsTheSunSide) {
   EXPECT_EQ(run("check --strict --set orbit.ltan_h=22.5 " + file).code, 2);
 }
 
+// The intervals of replication 0 against evaluate of that replication alone, an
+// independent path (the kernels' counts, not the timeline's verdicts): each head's outage
+// total is (1 - T_rel) x the run, the heads' "fewer than m" total is (1 - A_m) x the run,
+// its count and longest are evaluate's outages' (datasheet problem: Moon, limbs, rates).
+TEST(CliIntervals, TotalsAreOneMinusTrelAndTheOutagesOfEvaluate) {
+  for (const char* name :
+       {"sso500_imager.json", "agile_imager_slews.json", "sso500_devices.json"}) {
+    const std::string file = problem(name) + " --set simulation.replications=1";
+    const Outcome iv = run("intervals --json " + file), ev = run("evaluate --json " + file);
+    ASSERT_EQ(iv.code, 0) << iv.err;
+    ASSERT_EQ(ev.code, 0) << ev.err;
+    const json i = json::parse(iv.out), e = json::parse(ev.out);
+    const double run_s = i["duration_s"].get<double>();
+    std::map<std::string, json> summary;
+    for (const json& s : i["summary"])
+      summary[s["subject"].get<std::string>() + "/" + s["cause"].get<std::string>()] = s;
+    for (const json& t : e["trackers"]) {
+      const std::string key = t["name"].get<std::string>() + "/outage";
+      const double total = summary.count(key) ? summary[key]["total_s"].get<double>() : 0.0;
+      EXPECT_NEAR(total, (1 - t["t_rel"].get<double>()) * run_s, 1e-6) << name << " " << key;
+    }
+    const json& joint = e["joint"];
+    for (std::size_t m = 0; m < joint["at_least"].size(); ++m) {
+      const std::string key = "heads/fewer than " + std::to_string(m + 1) + " seeing sky";
+      const double total = summary.count(key) ? summary[key]["total_s"].get<double>() : 0.0;
+      EXPECT_NEAR(total, (1 - joint["at_least"][m].get<double>()) * run_s, 1e-6) << name << key;
+      if (!summary.count(key)) continue;
+      EXPECT_EQ(summary[key]["count"], joint["outages"][m]["count"]) << name << key;
+      EXPECT_EQ(summary[key]["longest_s"].get<double>(),
+                joint["outages"][m]["longest_s"].get<double>())
+          << name << key;
+    }
+  }
+  // The text and the CSV of the same intervals; timeline --intervals is the CSV.
+  const std::string one = problem("sso500_imager.json") + " --set simulation.replications=1";
+  const Outcome text = run("intervals " + one), csv = run("intervals --csv " + one);
+  EXPECT_NE(text.out.find("fewer than 2 seeing sky"), std::string::npos);
+  EXPECT_EQ(csv.out.rfind("subject,cause,start_utc,end_utc,start_s,end_s,duration_s\n", 0), 0u);
+  EXPECT_EQ(run("timeline --intervals " + one).out, csv.out);
+}
+
 TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
   const std::string file = problem("sso500_imager.json");
   const Outcome steps = run("check --max-steps 1000 " + file);

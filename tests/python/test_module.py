@@ -331,3 +331,9 @@ def test_an_input_error_names_the_argument_not_the_flag():
     with pytest.raises(stplace.InputError) as e:
         p.map(gain_term="zzz")
     assert e.value.key_path == "gain_term="
+
+
+def test_intervals_are_the_command_lines(cli):
+    path = "problems/sso500_imager.json"
+    p = stplace.load(path, set={"simulation.replications": 1})
+    assert p.intervals() == cli.json("intervals", path, "--set", "simulation.replications=1")

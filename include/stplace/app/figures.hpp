@@ -27,6 +27,10 @@ void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map);
 std::vector<TimelineStep> timeline_steps(const Problem& problem, double duration_s);
 
 /// `timeline --svg`: the strip of the first `duration_s` of replication 0 (SVG).
+/// Every interval of replication 0 (TimelineInterval), by subject in the problem's order
+/// (each head, the heads together, each radiator and relay antenna), by cause, by start.
+std::vector<TimelineInterval> timeline_intervals(const Problem& problem);
+
 std::string timeline_strip(const Problem& problem, double duration_s);
 
 /// Every outage of the placement of `problem`, in s, for m = 1 .. max_m.

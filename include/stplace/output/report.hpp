@@ -67,6 +67,15 @@ std::string evaluation_text(const Problem& problem, const Evaluation& evaluation
 /// its size before it is flown.
 std::size_t timeline_column_count(const Problem& problem);
 
+/// `intervals` (and `timeline --intervals`): each interval of replication 0 as a row
+/// subject,cause,start_utc,end_utc,start_s,end_s,duration_s (CSV), as {"intervals":
+/// [...], "summary": [...]} (JSON, the summary a row per subject and cause with its
+/// count, total and longest), or as text (the summary, then the intervals).
+std::string intervals_csv(const Problem& problem, const std::vector<TimelineInterval>& intervals);
+nlohmann::json intervals_json(const Problem& problem,
+                              const std::vector<TimelineInterval>& intervals);
+std::string intervals_text(const Problem& problem, const std::vector<TimelineInterval>& intervals);
+
 /// One CSV row per step of `timeline` (replication 0; docs/problem-files.md `timeline`), plus per
 /// tracker `<name>_sun` and `<name>_earth` (1 when blinded / blocked).
 void write_timeline_csv(std::ostream& out, const Problem& problem, Timeline& timeline);

@@ -6,6 +6,7 @@
 // its strip and its CCSDS replay files are written from (src/output); nothing here formats.
 #include <cstddef>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "stplace/model/dynamics/flight.hpp"
@@ -31,6 +32,17 @@ struct TimelineStep {
   Mat3 dcm_IB;                            ///< the attitude: body axes in I (dcm_IL dcm_LB)
   std::vector<DeviceStep> devices;        ///< each device's step, as evaluate decides it
   std::optional<SetKnowledge> knowledge;  ///< the delivering trackers' (with `accuracy`)
+};
+
+/// A stretch of replication 0 during which something held, as an access report lists it:
+/// a head blinded by one cause or without a measurement at all (an outage), fewer than m
+/// heads delivering, a radiator in the Sun, a relay antenna without a link.
+struct TimelineInterval {
+  std::string subject;  ///< "ST1", "heads", "RAD1"
+  std::string cause;    ///< "sun", "earth", "moon", "no measurement", "outage", "fewer than 2", ...
+  std::size_t first_step = 0, steps = 0;
+  double start_s = 0, end_s = 0;  ///< s after the epoch; end = start + steps x step
+  double duration_s() const { return end_s - start_s; }
 };
 
 class Timeline {
