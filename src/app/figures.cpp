@@ -69,7 +69,8 @@ std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
   std::vector<TimelineInterval> out;
   const auto close = [&](Watch& w, std::size_t k) {
     if (!w.running) return;
-    out.push_back({w.subject, w.cause, w.open, k - w.open, w.open * step, k * step});
+    out.push_back({w.subject, w.cause, w.open, k - w.open, static_cast<double>(w.open) * step,
+                   static_cast<double>(k) * step});
     w.running = false;
   };
   const auto watch = [&](Watch& w, bool holds, std::size_t k) {
