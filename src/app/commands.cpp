@@ -1,6 +1,8 @@
 // Each command's work and JSON result, shared by the command line and the Python module.
 #include "stplace/app/commands.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 
@@ -291,6 +293,104 @@ std::vector<std::string> optimizer_overrides(const OptimizeSettings& s) {
   if (s.starts > 0) o.push_back("optimizer.starts=" + std::to_string(s.starts));
   if (s.seed >= 0) o.push_back("optimizer.seed=" + std::to_string(s.seed));
   return o;
+}
+
+std::vector<RequirementBound> bound_requirements(const Problem& p, int threads) {
+  std::vector<RequirementBound> out;
+  for (std::size_t q = 0; q < p.requirements.size(); ++q) {
+    const Requirement& r = p.requirements[q];
+    if (r.term.kind != ObjectiveTerm::Kind::device) continue;
+    const DeviceEntry& d = p.devices[r.term.device];
+    if (d.fixed) continue;  // not searched: evaluate says how it stands
+    SkyMapRequest grid;
+    grid.grid_deg = 10;
+    if (d.region) {  // its bounding box at 5 deg
+      grid.grid_deg = 5;
+      grid.az_min_deg = 360, grid.az_max_deg = -360, grid.el_min_deg = 90, grid.el_max_deg = -90;
+      for (const PolygonWithHoles& poly : d.region->polygons())
+        for (const AzElPoint& c : poly.outer) {
+          grid.az_min_deg = std::min(grid.az_min_deg, c[0]);
+          grid.az_max_deg = std::max(grid.az_max_deg, c[0] + 1e-9);
+          grid.el_min_deg = std::min(grid.el_min_deg, c[1]);
+          grid.el_max_deg = std::max(grid.el_max_deg, c[1]);
+        }
+    }
+    const DeviceSkyMap map = compute_device_map(p.flight, d.device, grid, threads);
+    const std::vector<double>& layer = map.layer(r.term.field);
+    RequirementBound b{q, r.key(), 0, 0, 0, grid.grid_deg, true};
+    bool any = false;
+    for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+      for (std::size_t k = 0; k < map.el_deg.size(); ++k) {
+        if (d.region && !d.region->contains(map.az_deg[i], map.el_deg[k])) continue;
+        const double v = layer[i * map.el_deg.size() + k];
+        if (!std::isfinite(v)) continue;
+        if (!any || (r.at_most() ? v < b.best : v > b.best))
+          b.best = v, b.az_deg = map.az_deg[i], b.el_deg = map.el_deg[k], any = true;
+      }
+    if (!any) continue;  // a region narrower than the grid: not bounded
+    b.reachable = r.at_most() ? b.best <= r.bound : b.best >= r.bound;
+    out.push_back(b);
+  }
+  return out;
+}
+
+std::string unreachable_text(const Problem& p, const RequirementBound& b) {
+  const Requirement& r = p.requirements[b.index];
+  char text[400];
+  std::snprintf(
+      text, sizeof text,
+      "%s: cannot be met even alone: the best that %s reaches anywhere in %s is %.4g, at az "
+      "%.0f, el %.0f deg (a bound from a %.0f deg grid), and %s %.6g is asked",
+      b.key.c_str(), r.term.key().c_str(),
+      p.devices[r.term.device].region ? "its region" : "the sky", b.best, b.az_deg, b.el_deg,
+      b.grid_deg, r.at_most() ? "at most" : "at least", r.bound);
+  return text;
+}
+
+json dropped_requirements_json(const Problem& p, const std::vector<RequirementBound>& dropped,
+                               const Evaluation& validation) {
+  json out = json::array();
+  for (const RequirementBound& b : dropped) {
+    const Requirement& r = p.requirements[b.index];
+    out.push_back({{"key", b.key},
+                   {"bound", r.bound},
+                   {"best_alone", b.best},
+                   {"best_at", {{"az_deg", b.az_deg}, {"el_deg", b.el_deg}}},
+                   {"grid_deg", b.grid_deg},
+                   {"value", r.value(validation)},
+                   {"met", r.shortfall(validation) <= 0},
+                   {"note",
+                    "cannot be met even alone (a bound from a grid): dropped from the "
+                    "search"}});
+  }
+  return out;
+}
+
+std::string dropped_requirements_text(const Problem& p,
+                                      const std::vector<RequirementBound>& dropped,
+                                      const Evaluation& validation) {
+  std::string text = "\nrequirements dropped before the search (cannot be met even alone)\n";
+  for (const RequirementBound& b : dropped) {
+    const Requirement& r = p.requirements[b.index];
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "  %s  %s; best alone %.4g at az %.0f, el %.0f deg (%.0f deg grid)\n",
+                  r.shortfall(validation) <= 0 ? "met   " : "MISSED",
+                  r.describe(validation).c_str(), b.best, b.az_deg, b.el_deg, b.grid_deg);
+    text += line;
+  }
+  return text;
+}
+
+Problem without_unreachable(const Problem& p, const std::vector<RequirementBound>& bounds) {
+  Problem out = p;
+  out.requirements.clear();
+  for (std::size_t q = 0; q < p.requirements.size(); ++q) {
+    bool dropped = false;
+    for (const RequirementBound& b : bounds) dropped = dropped || (b.index == q && !b.reachable);
+    if (!dropped) out.requirements.push_back(p.requirements[q]);
+  }
+  return out;
 }
 
 json optimize_result_json(const LoadedProblem& l, const StudyResult& study) {

@@ -387,12 +387,28 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
   for (const std::string& assignment : optimizer_overrides(opt.settings))
     o.overrides.push_back(assignment);
   const LoadedProblem l = load(o);
+  // A requirement that cannot be met even alone is said before the search, which goes on
+  // without it (--strict refuses it): every rank drops the same ones.
+  const std::vector<RequirementBound> bounds = bound_requirements(l.problem, o.threads);
+  std::vector<RequirementBound> dropped;
+  for (const RequirementBound& b : bounds) {
+    if (b.reachable) continue;
+    const std::string text = unreachable_text(l.problem, b);
+    if (o.strict)
+      throw InputError(b.key, text.substr(b.key.size() + 2) +
+                                  " (--strict refuses to search "
+                                  "without it)");
+    if (g_rank == 0)
+      std::cerr << "stplace: warning: " << text << "; the search goes on without it\n";
+    dropped.push_back(b);
+  }
+  const Problem searched = dropped.empty() ? l.problem : without_unreachable(l.problem, bounds);
   const ExecutionContext run =
       ExecutionContext(o.threads)
           .with_cache_bytes(static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0))
           .with_team(team.get());
   if (team && !team->root()) {  // take part in rank 0's evaluations; it alone writes
-    optimize_placement(l.problem, run);
+    optimize_placement(searched, run);
     return 0;
   }
 
@@ -418,10 +434,10 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     throw InputError("--resume",
                      "give either --checkpoint FILE (a new journal) or --resume FILE, not both");
   if (!opt.checkpoint_path.empty())
-    journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(l.problem));
+    journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(searched));
   if (!opt.resume_path.empty())
-    journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(l.problem));
-  const StudyResult study = optimize_placement(l.problem, run.with_stop(&g_interrupted), progress,
+    journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(searched));
+  const StudyResult study = optimize_placement(searched, run.with_stop(&g_interrupted), progress,
                                                journal ? &*journal : nullptr);
   if (show_progress) std::fprintf(stderr, "\n");
 
@@ -437,13 +453,20 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     to_file.out_path = opt.save_problem_path;
     emit(to_file, with_placement(l.document, study).dump(2) + "\n");
   }
-  const json j = optimize_result_json(l, study);
+  json j = optimize_result_json(l, study);
+  std::string dropped_text;
+  if (!dropped.empty()) {
+    j["requirements_dropped"] = dropped_requirements_json(l.problem, dropped, study.validation);
+    for (const RequirementBound& b : dropped)
+      j["warnings"].push_back(unreachable_text(l.problem, b) + "; the search went on without it");
+    dropped_text = dropped_requirements_text(l.problem, dropped, study.validation);
+  }
   if (!opt.report_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = opt.report_path;
     emit(to_file, study_report(j, o.threads));
   }
-  emit(o, o.json_output ? j.dump(2) + "\n" : study_text(study));
+  emit(o, o.json_output ? j.dump(2) + "\n" : study_text(study) + dropped_text);
   return study.search.interrupted ? 130 : 0;
 }
 

@@ -265,12 +265,27 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
   json j;
   {
     py::gil_scoped_release release;
+    // As the command line: a requirement that cannot be met even alone is dropped from
+    // the search and said (in the result's warnings and requirements_dropped).
+    const std::vector<RequirementBound> bounds = bound_requirements(l.loaded.problem, threads);
+    std::vector<RequirementBound> dropped;
+    for (const RequirementBound& b : bounds)
+      if (!b.reachable) dropped.push_back(b);
+    const Problem searched =
+        dropped.empty() ? l.loaded.problem : without_unreachable(l.loaded.problem, bounds);
     const StudyResult study =
-        optimize_placement(l.loaded.problem,
+        optimize_placement(searched,
                            ExecutionContext(threads).with_stop(&stop).with_cache_bytes(
                                static_cast<std::size_t>(cache_mib * 1024.0 * 1024.0)),
                            on_evaluation);
     j = optimize_result_json(l.loaded, study);
+    if (!dropped.empty()) {
+      j["requirements_dropped"] =
+          dropped_requirements_json(l.loaded.problem, dropped, study.validation);
+      for (const RequirementBound& b : dropped)
+        j["warnings"].push_back(unreachable_text(l.loaded.problem, b) +
+                                "; the search went on without it");
+    }
     if (!save_problem_path.empty())
       write_file_atomically(save_problem_path,
                             with_placement(l.loaded.document, study).dump(2) + "\n");

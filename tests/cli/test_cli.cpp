@@ -745,6 +745,40 @@ TEST(CliIntervals, TotalsAreOneMinusTrelAndTheOutagesOfEvaluate) {
   EXPECT_EQ(run("timeline --intervals " + one).out, csv.out);
 }
 
+// A requirement that cannot be met even alone (issue 35, item 2) is named before the
+// search with its best value and where, and the search goes on without it; the bound is
+// the device's own value there (evaluate with the radiator fixed at that direction);
+// --strict refuses it.
+TEST(CliOptimize, AnUnreachableRequirementIsNamedAndDropped) {
+  const std::string file = problem("sso500_devices.json");
+  const std::string ask = " --set constraints.device_min.RAD1.sun_free=0.999999 ";
+  const Outcome r = run("optimize --json --max-evals 60" + ask + file);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("constraints.device_min.RAD1.sun_free: cannot be met even alone: the "
+                       "best that RAD1.sun_free reaches anywhere in its region is"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.err.find("the search goes on without it"), std::string::npos);
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["requirements_dropped"].size(), 1u);
+  const json& d = j["requirements_dropped"][0];
+  EXPECT_EQ(d["key"], "constraints.device_min.RAD1.sun_free");
+  const double best = d["best_alone"].get<double>();
+  EXPECT_LT(best, 0.999999);
+  // The bound is the radiator's own Sun-free fraction at that direction.
+  const Outcome at =
+      run("evaluate --json --set devices.0.az_deg=" +
+          std::to_string(d["best_at"]["az_deg"].get<double>()) + " --set devices.0.el_deg=" +
+          std::to_string(d["best_at"]["el_deg"].get<double>()) + " " + file);
+  ASSERT_EQ(at.code, 0) << at.err;
+  for (const json& dev : json::parse(at.out)["devices"])
+    if (dev["name"] == "RAD1") EXPECT_NEAR(dev["sun_free"].get<double>(), best, 1e-12);
+  // Reachable as shipped: nothing dropped.
+  EXPECT_FALSE(json::parse(run("optimize --json --max-evals 60 " + file).out)
+                   .contains("requirements_dropped"));
+  EXPECT_EQ(run("optimize --strict --max-evals 60" + ask + file).code, 2);
+}
+
 TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
   const std::string file = problem("sso500_imager.json");
   const Outcome steps = run("check --max-steps 1000 " + file);
