@@ -771,8 +771,13 @@ TEST(CliOptimize, AnUnreachableRequirementIsNamedAndDropped) {
           std::to_string(d["best_at"]["az_deg"].get<double>()) + " --set devices.0.el_deg=" +
           std::to_string(d["best_at"]["el_deg"].get<double>()) + " " + file);
   ASSERT_EQ(at.code, 0) << at.err;
-  for (const json& dev : json::parse(at.out)["devices"])
-    if (dev["name"] == "RAD1") EXPECT_NEAR(dev["sun_free"].get<double>(), best, 1e-12);
+  bool seen = false;
+  for (const json& dev : json::parse(at.out)["devices"]) {
+    if (dev["name"] != "RAD1") continue;
+    EXPECT_NEAR(dev["sun_free"].get<double>(), best, 1e-12);
+    seen = true;
+  }
+  EXPECT_TRUE(seen);
   // Reachable as shipped: nothing dropped.
   EXPECT_FALSE(json::parse(run("optimize --json --max-evals 60 " + file).out)
                    .contains("requirements_dropped"));
