@@ -772,7 +772,8 @@ TEST(CliOptimize, AnUnreachableRequirementIsNamedAndDropped) {
           std::to_string(d["best_at"]["el_deg"].get<double>()) + " " + file);
   ASSERT_EQ(at.code, 0) << at.err;
   bool seen = false;
-  for (const json& dev : json::parse(at.out)["devices"]) {
+  const json evaluated = json::parse(at.out);  // alive through the loop
+  for (const json& dev : evaluated["devices"]) {
     if (dev["name"] != "RAD1") continue;
     EXPECT_NEAR(dev["sun_free"].get<double>(), best, 1e-12);
     seen = true;
