@@ -380,20 +380,15 @@ struct OptimizeOptions {
   bool mpi_replications = false;
 };
 
-int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
-  const std::unique_ptr<ReplicationTeam> team = replication_team(opt.mpi_replications);
-  if (!team && g_rank > 0) return 0;  // rank 0 alone optimises
-  // The command-line settings are overrides of the file's optimizer block, validated and recorded.
-  for (const std::string& assignment : optimizer_overrides(opt.settings))
-    o.overrides.push_back(assignment);
-  const LoadedProblem l = load(o);
-  // A requirement that cannot be met even alone is said before the search, which goes on
-  // without it (--strict refuses it): every rank drops the same ones.
-  const std::vector<RequirementBound> bounds = bound_requirements(l.problem, o.threads);
-  std::vector<RequirementBound> dropped;
+// The problem the search runs on: a requirement that cannot be met even alone is said
+// before the search, which goes on without it (--strict refuses it); every rank drops the
+// same ones. `dropped` gets them.
+Problem problem_to_search(const Problem& problem, const CommonOptions& o,
+                          std::vector<RequirementBound>& dropped) {
+  const std::vector<RequirementBound> bounds = bound_requirements(problem, o.threads);
   for (const RequirementBound& b : bounds) {
     if (b.reachable) continue;
-    const std::string text = unreachable_text(l.problem, b);
+    const std::string text = unreachable_text(problem, b);
     if (o.strict)
       throw InputError(b.key, text.substr(b.key.size() + 2) +
                                   " (--strict refuses to search "
@@ -402,7 +397,18 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
       std::cerr << "stplace: warning: " << text << "; the search goes on without it\n";
     dropped.push_back(b);
   }
-  const Problem searched = dropped.empty() ? l.problem : without_unreachable(l.problem, bounds);
+  return dropped.empty() ? problem : without_unreachable(problem, bounds);
+}
+
+int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
+  const std::unique_ptr<ReplicationTeam> team = replication_team(opt.mpi_replications);
+  if (!team && g_rank > 0) return 0;  // rank 0 alone optimises
+  // The command-line settings are overrides of the file's optimizer block, validated and recorded.
+  for (const std::string& assignment : optimizer_overrides(opt.settings))
+    o.overrides.push_back(assignment);
+  const LoadedProblem l = load(o);
+  std::vector<RequirementBound> dropped;
+  const Problem searched = problem_to_search(l.problem, o, dropped);
   const ExecutionContext run =
       ExecutionContext(o.threads)
           .with_cache_bytes(static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0))

@@ -253,6 +253,16 @@ json orbit_summary_json(const OrbitSummary& s) {
           {"moon_illumination", s.moon_illumination}};
 }
 
+// " (from LTAN 10.50 h = 10:30)", with the LTDN when the file gave that; "" for a node
+// given as raan_deg.
+std::string node_source(const Problem& p) {
+  if (!p.ltan_h) return "";
+  return " (from LTAN " + fixed(*p.ltan_h, 2) + " h = " + clock_time(*p.ltan_h) +
+         (p.local_time_key == "orbit.ltdn_h" ? ", LTDN " + clock_time(p.local_time_given_h)
+                                             : std::string()) +
+         ")";
+}
+
 std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
   const double per_day = kSecondsPerDay / kDeg;
   std::ostringstream o;
@@ -278,14 +288,7 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
     << " km\n"
     << "inclination   " << fixed(s.inclination_rad / kDeg, 4) << " deg"
     << (p.inclination_was_sso ? " (from \"sso\")" : "") << "\n"
-    << "node (RAAN)   " << fixed(s.raan_rad / kDeg, 3) << " deg"
-    << (p.ltan_h
-            ? " (from LTAN " + fixed(*p.ltan_h, 2) + " h = " + clock_time(*p.ltan_h) +
-                  (p.local_time_key == "orbit.ltdn_h" ? ", LTDN " + clock_time(p.local_time_given_h)
-                                                      : std::string()) +
-                  ")"
-            : "")
-    << "\n"
+    << "node (RAAN)   " << fixed(s.raan_rad / kDeg, 3) << " deg" << node_source(p) << "\n"
     << "period        " << fixed(s.keplerian_period_s, 3) << " s Keplerian ("
     << fixed(s.keplerian_period_s / 60, 2) << " min), " << fixed(s.nodal_period_s / 60, 2)
     << " min nodal\n"

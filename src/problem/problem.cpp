@@ -95,6 +95,47 @@ std::vector<std::string> problem_warnings(const Problem& p) {
   return w;
 }
 
+namespace {
+
+// What the loader chose: where a free tracker or device without a direction starts.
+void note_starts(Problem& p) {
+  const auto note_start = [&](const std::string& path, const char* what, Vec3 axis, bool has_region,
+                              const char* used_by) {
+    double az, el;
+    az_el_from_boresight(axis, az, el);
+    char where[96];
+    std::snprintf(where, sizeof where, "az %.2f, el %.2f deg", az / kDeg, el / kDeg);
+    p.notes.push_back(path + ": no " + what + " given: it starts at " + where +
+                      (has_region ? ", the point deepest inside its region"
+                                  : ", the zenith (-z_B), as it has no region") +
+                      "; optimize searches it, " + used_by + " use this start");
+  };
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    const TrackerEntry& e = p.trackers[t];
+    if (!e.boresight_defaulted) continue;
+    if (!e.start_spread) {
+      note_start(join_path("trackers", t), "boresight", e.tracker.boresight_B, e.region.has_value(),
+                 "evaluate, map and timeline");
+      continue;
+    }
+    double az, el;
+    az_el_from_boresight(e.tracker.boresight_B, az, el);
+    char where[200];
+    std::snprintf(where, sizeof where,
+                  "az %.2f, el %.2f deg, %s %.1f deg from the heads before it (spread, not "
+                  "stacked on one point)",
+                  az / kDeg, el / kDeg, "inside its region and", *e.start_spread / kDeg);
+    p.notes.push_back(join_path("trackers", t) + ": no boresight given: it starts at " + where +
+                      "; optimize searches it, evaluate, map and timeline use this start");
+  }
+  for (std::size_t d = 0; d < p.devices.size(); ++d)
+    if (p.devices[d].axis_defaulted)
+      note_start(join_path("devices", d), "mounting direction", p.devices[d].device.axis_B,
+                 p.devices[d].region.has_value(), "evaluate and timeline");
+}
+
+}  // namespace
+
 Problem load_problem(const json& document, const InputLimits& limits,
                      const std::string& base_directory) {
   const ObjectReader root(document, "",
@@ -141,40 +182,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
   read_optimizer(root.find("optimizer"), p);
   spread_default_starts(p);
   for (std::string& w : problem_warnings(p)) p.warnings.push_back(std::move(w));
-  // What the loader chose: where a free tracker or device without a direction starts.
-  const auto note_start = [&](const std::string& path, const char* what, Vec3 axis, bool has_region,
-                              const char* used_by) {
-    double az, el;
-    az_el_from_boresight(axis, az, el);
-    char where[96];
-    std::snprintf(where, sizeof where, "az %.2f, el %.2f deg", az / kDeg, el / kDeg);
-    p.notes.push_back(path + ": no " + what + " given: it starts at " + where +
-                      (has_region ? ", the point deepest inside its region"
-                                  : ", the zenith (-z_B), as it has no region") +
-                      "; optimize searches it, " + used_by + " use this start");
-  };
-  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
-    const TrackerEntry& e = p.trackers[t];
-    if (!e.boresight_defaulted) continue;
-    if (!e.start_spread) {
-      note_start(join_path("trackers", t), "boresight", e.tracker.boresight_B, e.region.has_value(),
-                 "evaluate, map and timeline");
-      continue;
-    }
-    double az, el;
-    az_el_from_boresight(e.tracker.boresight_B, az, el);
-    char where[200];
-    std::snprintf(where, sizeof where,
-                  "az %.2f, el %.2f deg, %s %.1f deg from the heads before it (spread, not "
-                  "stacked on one point)",
-                  az / kDeg, el / kDeg, "inside its region and", *e.start_spread / kDeg);
-    p.notes.push_back(join_path("trackers", t) + ": no boresight given: it starts at " + where +
-                      "; optimize searches it, evaluate, map and timeline use this start");
-  }
-  for (std::size_t d = 0; d < p.devices.size(); ++d)
-    if (p.devices[d].axis_defaulted)
-      note_start(join_path("devices", d), "mounting direction", p.devices[d].device.axis_B,
-                 p.devices[d].region.has_value(), "evaluate and timeline");
+  note_starts(p);
   return p;
 }
 

@@ -332,10 +332,11 @@ py::tuple sweep(const std::string& text, const std::string& name, const std::str
 
 }  // namespace
 
-PYBIND11_MODULE(_stplace, m) {
-  m.doc() = "stplace's library for Python; use the package `stplace`, which wraps it.";
-  m.attr("__version__") = version();
+namespace {
 
+// stplace.InputError (a ValueError with key_path and message), and the translation of
+// the library's InputError into it.
+void register_input_error(py::module_& m) {
   g_input_error = PyErr_NewExceptionWithDoc(
       "stplace.InputError",
       "A problem, an override or an argument that stplace refuses. `key_path` names the "
@@ -366,6 +367,15 @@ PYBIND11_MODULE(_stplace, m) {
       PyErr_SetObject(g_input_error, error.ptr());
     }
   });
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_stplace, m) {
+  m.doc() = "stplace's library for Python; use the package `stplace`, which wraps it.";
+  m.attr("__version__") = version();
+
+  register_input_error(m);
 
   m.def(
       "read_text_file",
