@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <sstream>
+#include <utility>
 
 #include <nlohmann/json.hpp>
 
@@ -54,28 +55,33 @@ void add_problem_warnings(json& j, const Problem& p) {
   if (!p.notes.empty()) j["notes"] = p.notes;
 }
 
+namespace {
+// A mounting as sun_sides sees it: a free one's region centre (its deepest point), or
+// its axis when fixed, without a region, or as placed.
+MountingSun mounting_of(std::string key, const std::string& name, Vec3 axis_B,
+                        const std::optional<Region>& region, bool fixed, bool at_placement) {
+  MountingSun m{std::move(key), name, axis_B};
+  if (!at_placement && !fixed && region) {
+    const AzElPoint c = region->deepest_point_deg();
+    m.direction_B = boresight_from_az_el(c[0] * kDeg, c[1] * kDeg);
+    m.region = true;
+  }
+  return m;
+}
+}  // namespace
+
 SunSides sun_sides(const Problem& p, int threads, bool at_placement) {
   std::vector<MountingSun> mountings;
   for (std::size_t t = 0; t < p.trackers.size(); ++t) {
     const TrackerEntry& e = p.trackers[t];
-    MountingSun m{join_path("trackers", t), e.tracker.name, e.tracker.boresight_B};
-    if (!at_placement && !e.fixed && e.region) {
-      const AzElPoint c = e.region->deepest_point_deg();
-      m.direction_B = boresight_from_az_el(c[0] * kDeg, c[1] * kDeg);
-      m.region = true;
-    }
-    mountings.push_back(m);
+    mountings.push_back(mounting_of(join_path("trackers", t), e.tracker.name, e.tracker.boresight_B,
+                                    e.region, e.fixed, at_placement));
   }
   for (std::size_t d = 0; d < p.devices.size(); ++d) {
     const DeviceEntry& e = p.devices[d];
     if (e.device.type != DeviceType::radiator) continue;  // the Sun is what it must avoid
-    MountingSun m{join_path("devices", d), e.device.name, e.device.axis_B};
-    if (!at_placement && !e.fixed && e.region) {
-      const AzElPoint c = e.region->deepest_point_deg();
-      m.direction_B = boresight_from_az_el(c[0] * kDeg, c[1] * kDeg);
-      m.region = true;
-    }
-    mountings.push_back(m);
+    mountings.push_back(mounting_of(join_path("devices", d), e.device.name, e.device.axis_B,
+                                    e.region, e.fixed, at_placement));
   }
   // Each direction, then its mirror images across the body's YZ and XZ planes: which
   // one is the other side is known once the Sun side is.
