@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -386,11 +387,6 @@ void check_neighbours(const Reader& r, std::size_t n, const OrbitRecord& before,
   }
 }
 
-// "2026-03-21T00:00:10.000Z": an instant of the flight for a message.
-std::string instant(const Epoch& epoch, double t_s) {
-  return format_epoch(epoch, t_s);
-}
-
 // The segments together, in the file's order (each starting at line lines[k]): each
 // later than the one before; where two overlap they must be the same orbit (1 km,
 // 0.01 km/s, the earlier interpolated at the later one's records); a gap between them is
@@ -399,17 +395,21 @@ std::string instant(const Epoch& epoch, double t_s) {
 void check_segments(const Reader& r, const std::vector<OrbitSegment>& segments,
                     const std::vector<std::size_t>& lines, const Epoch& epoch,
                     std::vector<std::string>& notes) {
+  // Each segment as an ephemeris of its own, made once: for its midpoints, then as the
+  // earlier one of the next overlap.
+  std::unique_ptr<const OrbitEphemeris> earlier, alone;
   for (std::size_t k = 0; k < segments.size(); ++k) {
-    const OrbitEphemeris alone(std::vector<OrbitSegment>{segments[k]});
+    earlier = std::move(alone);
+    alone = std::make_unique<const OrbitEphemeris>(std::vector<OrbitSegment>{segments[k]});
     const std::vector<OrbitRecord>& rec = segments[k].records;
     for (std::size_t i = 0; i + 1 < rec.size(); ++i) {
       const double t = 0.5 * (rec[i].t_s + rec[i + 1].t_s);
-      const StateVector s = alone.state_I(t);
+      const StateVector s = alone->state_I(t);
       const double radius = norm(s.r_m) / kKm;
       if (!std::isfinite(radius) || !std::isfinite(norm(s.v_m_s)) || radius < kSurfaceKm)
         r.fail(lines[k], "the segment's interpolation between its records at " +
-                             instant(epoch, rec[i].t_s) + " and " + instant(epoch, rec[i + 1].t_s) +
-                             " gives " +
+                             format_epoch(epoch, rec[i].t_s) + " and " +
+                             format_epoch(epoch, rec[i + 1].t_s) + " gives " +
                              (std::isfinite(radius) ? std::to_string(radius) + " km from the centre"
                                                     : std::string("a non-finite state")) +
                              ": records too far apart for its degree");
@@ -422,19 +422,18 @@ void check_segments(const Reader& r, const std::vector<OrbitSegment>& segments,
                            ": segments must follow each other in time");
     if (start > stop) {
       notes.push_back(r.name + ": the segments at lines " + std::to_string(lines[k - 1]) + " and " +
-                      std::to_string(lines[k]) + " leave a gap from " + instant(epoch, stop) +
-                      " to " + instant(epoch, start) + "; a flight across it is refused");
+                      std::to_string(lines[k]) + " leave a gap from " + format_epoch(epoch, stop) +
+                      " to " + format_epoch(epoch, start) + "; a flight across it is refused");
       continue;
     }
-    const OrbitEphemeris earlier(std::vector<OrbitSegment>{before});
     for (const OrbitRecord& x : rec) {
       if (x.t_s > stop) break;
-      const StateVector s = earlier.state_I(x.t_s);
+      const StateVector s = earlier->state_I(x.t_s);
       const double dr = norm(s.r_m - x.r_m) / kKm, dv = norm(s.v_m_s - x.v_m_s) / kKm;
       if (dr > 1.0 || dv > 0.01)
         r.fail(lines[k], "the segment overlaps the one at line " + std::to_string(lines[k - 1]) +
-                             " with another orbit: at " + instant(epoch, x.t_s) + " they are " +
-                             std::to_string(dr) + " km and " + std::to_string(dv) +
+                             " with another orbit: at " + format_epoch(epoch, x.t_s) +
+                             " they are " + std::to_string(dr) + " km and " + std::to_string(dv) +
                              " km/s apart (more than 1 km or 0.01 km/s)");
     }
   }
