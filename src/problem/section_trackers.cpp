@@ -215,6 +215,15 @@ void write_trackers(const Problem& p, json& j) {
   }
 }
 
+namespace {
+// How far axis_B lies inside the region (negative: outside), deg in the az/el plane.
+double az_el_margin_deg(const Region& region, Vec3 axis_B) {
+  double az = 0, el = 0;
+  az_el_from_boresight(axis_B, az, el);
+  return -region.signed_distance_deg(az / kDeg, el / kDeg);  // positive inside
+}
+}  // namespace
+
 void warn_trackers(const Problem& p, std::vector<std::string>& w) {
   for (std::size_t t = 0; t < p.trackers.size(); ++t) {
     const TrackerEntry& e = p.trackers[t];
@@ -244,9 +253,7 @@ void warn_trackers(const Problem& p, std::vector<std::string>& w) {
     radians("earth_exclusion_deg", e.tracker.earth_exclusion_rad);
     if (e.tracker.moon_exclusion_rad) radians("moon_exclusion_deg", *e.tracker.moon_exclusion_rad);
     if (e.region) {
-      double az, el;
-      az_el_from_boresight(e.tracker.boresight_B, az, el);
-      const double outside = e.region->signed_distance_deg(az / kDeg, el / kDeg);
+      const double outside = -az_el_margin_deg(*e.region, e.tracker.boresight_B);
       if (e.fixed && outside > 1e-9)
         w.push_back(at + "fixed: the tracker is fixed " + warning_number(outside) +
                     " deg outside its own region (az/el plane); optimize keeps it there");
@@ -296,19 +303,6 @@ std::size_t tracker_index(const Problem& p, const std::string& name, const std::
   throw InputError(option, "no tracker named \"" + name + "\"; the problem has " + names);
 }
 
-namespace {
-double az_el_margin_deg(const Region& region, Vec3 axis_B) {
-  double az = 0, el = 0;
-  az_el_from_boresight(axis_B, az, el);
-  return -region.signed_distance_deg(az / kDeg, el / kDeg);  // positive inside
-}
-std::string deg_text(double x) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", std::round(x * 1000.0) / 1000.0);
-  return text;
-}
-}  // namespace
-
 std::vector<GeometryCheck> geometry_checks(const Problem& p) {
   std::vector<GeometryCheck> out;
   const auto& trackers = p.trackers;
@@ -325,18 +319,21 @@ std::vector<GeometryCheck> geometry_checks(const Problem& p) {
           angle_between(trackers[i].tracker.boresight_B, trackers[j].tracker.boresight_B) / kDeg;
       const std::string pair = trackers[i].tracker.name + "-" + trackers[j].tracker.name;
       if (c.min_separation_rad > 0)
-        out.push_back({"constraints.min_tracker_separation_deg",
-                       pair + " at least " + deg_text(c.min_separation_rad / kDeg) + " deg apart",
-                       a, a - c.min_separation_rad / kDeg});
+        out.push_back(
+            {"constraints.min_tracker_separation_deg",
+             pair + " at least " + warning_number(c.min_separation_rad / kDeg) + " deg apart", a,
+             a - c.min_separation_rad / kDeg});
       if (c.max_separation_rad)
-        out.push_back({"constraints.max_tracker_separation_deg",
-                       pair + " at most " + deg_text(*c.max_separation_rad / kDeg) + " deg apart",
-                       a, *c.max_separation_rad / kDeg - a});
+        out.push_back(
+            {"constraints.max_tracker_separation_deg",
+             pair + " at most " + warning_number(*c.max_separation_rad / kDeg) + " deg apart", a,
+             *c.max_separation_rad / kDeg - a});
     }
   for (std::size_t t = 0; t < trackers.size(); ++t)
     if (const auto m = trackers[t].structure_margin_rad(trackers[t].tracker.boresight_B))
       out.push_back({join_path(join_path("trackers", t), "structure_clearance_deg"),
-                     trackers[t].tracker.name + "'s " + deg_text(trackers[t].clearance_rad / kDeg) +
+                     trackers[t].tracker.name + "'s " +
+                         warning_number(trackers[t].clearance_rad / kDeg) +
                          " deg cone clear of the structure",
                      *m / kDeg + trackers[t].clearance_rad / kDeg, *m / kDeg});
   for (std::size_t d = 0; d < p.devices.size(); ++d) {
@@ -351,7 +348,8 @@ std::vector<GeometryCheck> geometry_checks(const Problem& p) {
       for (const TrackerEntry& t : trackers)
         least = std::min(least, angle_between(e.device.axis_B, t.tracker.boresight_B) / kDeg);
       out.push_back({join_path(join_path("devices", d), "min_tracker_separation_deg"),
-                     e.device.name + " at least " + deg_text(e.min_tracker_separation_rad / kDeg) +
+                     e.device.name + " at least " +
+                         warning_number(e.min_tracker_separation_rad / kDeg) +
                          " deg from every head",
                      least, least - e.min_tracker_separation_rad / kDeg});
     }
