@@ -440,9 +440,9 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     throw InputError("--resume",
                      "give either --checkpoint FILE (a new journal) or --resume FILE, not both");
   if (!opt.checkpoint_path.empty())
-    journal = EvaluationJournal::create(opt.checkpoint_path, search_fingerprint(searched));
+    journal = EvaluationJournal::create(opt.checkpoint_path, problem_fingerprint(searched));
   if (!opt.resume_path.empty())
-    journal = EvaluationJournal::resume(opt.resume_path, search_fingerprint(searched));
+    journal = EvaluationJournal::resume(opt.resume_path, problem_fingerprint(searched));
   const StudyResult study = optimize_placement(searched, run.with_stop(&g_interrupted), progress,
                                                journal ? &*journal : nullptr);
   if (show_progress) std::fprintf(stderr, "\n");

@@ -53,10 +53,6 @@ std::vector<std::string> evaluation_warnings(const Problem& p, const Evaluation&
   return out;
 }
 
-std::string search_fingerprint(const Problem& problem) {
-  return problem_fingerprint(problem);
-}
-
 PlacementBlackBox::PlacementBlackBox(const PlacementProblem& p, EvaluationJournal* journal)
     : p_(p), journal_(journal) {}
 std::size_t PlacementBlackBox::dimension() const {

@@ -68,8 +68,4 @@ StudyResult optimize_placement(const Problem& problem, const ExecutionContext& r
 /// the placement of the rest. Each starts with its key path.
 std::vector<std::string> evaluation_warnings(const Problem& problem, const Evaluation& evaluation);
 
-/// What identifies a search for its journal: the SHA-256 of the resolved problem
-/// (orbit, models, trackers, objective, optimizer settings and seed).
-std::string search_fingerprint(const Problem& problem);
-
 }  // namespace stplace
