@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -53,6 +52,7 @@ std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
     std::string subject, cause;
     std::size_t open = 0;
     bool running = false;
+    std::vector<TimelineInterval> runs;  ///< closed, in start order
   };
   std::vector<Watch> watches;
   static const char* kCauses[] = {"sun", "earth", "moon", "no measurement"};
@@ -66,11 +66,10 @@ std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
     if (d.device.type == DeviceType::radiator) watches.push_back({d.device.name, "Sun on it"});
     if (d.device.type == DeviceType::relay_antenna) watches.push_back({d.device.name, "no link"});
   }
-  std::vector<TimelineInterval> out;
   const auto close = [&](Watch& w, std::size_t k) {
     if (!w.running) return;
-    out.push_back({w.subject, w.cause, w.open, k - w.open, static_cast<double>(w.open) * step,
-                   static_cast<double>(k) * step});
+    w.runs.push_back({w.subject, w.cause, w.open, k - w.open, static_cast<double>(w.open) * step,
+                      static_cast<double>(k) * step});
     w.running = false;
   };
   const auto watch = [&](Watch& w, bool holds, std::size_t k) {
@@ -96,14 +95,9 @@ std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
     }
   }
   for (Watch& w : watches) close(w, K);
-  // Runs close in time order; the report lists them by watch, then by start.
-  std::map<std::pair<std::string, std::string>, std::size_t> rank;
-  for (std::size_t w = 0; w < watches.size(); ++w) rank[{watches[w].subject, watches[w].cause}] = w;
-  std::stable_sort(
-      out.begin(), out.end(), [&](const TimelineInterval& a, const TimelineInterval& b) {
-        const std::size_t ra = rank[{a.subject, a.cause}], rb = rank[{b.subject, b.cause}];
-        return ra != rb ? ra < rb : a.first_step < b.first_step;
-      });
+  // By watch, each watch's runs in start order.
+  std::vector<TimelineInterval> out;
+  for (Watch& w : watches) out.insert(out.end(), w.runs.begin(), w.runs.end());
   return out;
 }
 
