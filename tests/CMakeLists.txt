@@ -133,6 +133,6 @@ if(Python3_Interpreter_FOUND AND CHROMIUM_EXECUTABLE)
   add_test(NAME browser.report_screenshot
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/output/browser/report_screenshot.py
                    $<TARGET_FILE:stplace> ${CHROMIUM_EXECUTABLE}
-                   ${PROJECT_SOURCE_DIR}/problems/sso500_imager.json ${CMAKE_CURRENT_BINARY_DIR}/browser)
+                   ${PROJECT_SOURCE_DIR}/problems ${CMAKE_CURRENT_BINARY_DIR}/browser)
   set_tests_properties(browser.report_screenshot PROPERTIES TIMEOUT 300)
 endif()

@@ -243,7 +243,8 @@ class Problem:
                  seed: int = -1, threads: int = 0,
                  progress: Optional[Callable[[int, int, Optional[float]], Any]] = None,
                  progress_interval_s: float = 0.25, cache_mib: float = 4096.0,
-                 report: Optional[str] = None, save_problem: Optional[str] = None) -> dict:
+                 report: Optional[str] = None, save_problem: Optional[str] = None,
+                 requirement_costs: bool = False) -> dict:
         """``optimize --json``: searches the free trackers' az/el.
 
         algorithm, max_evals, starts, seed: ``--algorithm`` ... ``--seed`` (they override
@@ -254,6 +255,9 @@ class Problem:
         report: also write the HTML study report there (``--report``).
         save_problem: also write your document with only the free trackers' angles
           changed to the best placement there (``--save-problem``); ``stplace.load`` it.
+        requirement_costs: after the search, run it again once per requirement with that
+          one relaxed, and give each one's cost to the objective under
+          ``result["requirement_costs"]`` (``--requirement-costs``).
         Ctrl-C stops the search cleanly and raises
         :class:`Interrupted`, whose ``result`` holds the best placement so far.
         """
@@ -265,12 +269,16 @@ class Problem:
         cache = _number("cache_mib", cache_mib, 0, 1e7)
         if progress is not None and not callable(progress):
             raise TypeError(f"progress: expected a callable, got {type(progress).__name__}")
+        if not isinstance(requirement_costs, bool):
+            raise TypeError("requirement_costs: expected True or False, got "
+                            f"{type(requirement_costs).__name__}")
         extra = _stplace.optimizer_overrides(algorithm, max_evals, starts, seed)
         problem = self.with_set(extra) if extra else self
         result, interrupted = problem._p.optimize(
             _threads(threads), progress, interval, cache,
             "" if report is None else _os.fspath(report),
-            "" if save_problem is None else _os.fspath(save_problem))
+            "" if save_problem is None else _os.fspath(save_problem),
+            bool(requirement_costs))
         if interrupted:
             raise Interrupted(result)
         return result

@@ -378,6 +378,7 @@ struct OptimizeOptions {
   std::string history_path, save_problem_path, report_path, checkpoint_path, resume_path;
   double cache_mib = static_cast<double>(kDefaultHistoryCacheBytes >> 20);
   bool mpi_replications = false;
+  bool requirement_costs = false;
 };
 
 // The problem the search runs on: a requirement that cannot be met even alone is said
@@ -414,7 +415,8 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
           .with_cache_bytes(static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0))
           .with_team(team.get());
   if (team && !team->root()) {  // take part in rank 0's evaluations; it alone writes
-    optimize_placement(searched, run);
+    const StudyResult study = optimize_placement(searched, run);
+    if (opt.requirement_costs) requirement_costs(searched, study, run);
     return 0;
   }
 
@@ -466,6 +468,13 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     for (const RequirementBound& b : dropped)
       j["warnings"].push_back(unreachable_text(l.problem, b) + "; the search went on without it");
     dropped_text = dropped_requirements_text(l.problem, dropped, study.validation);
+  }
+  if (!searched.requirements.empty()) {  // what each kept requirement cost, when asked
+    std::vector<RequirementCost> costs;
+    if (opt.requirement_costs && !study.search.interrupted)
+      costs = requirement_costs(searched, study, run.with_stop(&g_interrupted));
+    if (!costs.empty()) j["requirement_costs"] = requirement_table_json(searched, study, costs);
+    dropped_text += requirement_table_text(searched, study, costs);
   }
   if (!opt.report_path.empty()) {
     CommonOptions to_file = o;
@@ -623,6 +632,9 @@ Command add_optimize(CLI::App& app) {
   c->add_flag("--mpi-replications", x->mpi_replications,
               "under mpirun: every rank flies and counts its block of the replications at each "
               "evaluation, rank 0 searches and writes (the same result as one process)");
+  c->add_flag("--requirement-costs", x->requirement_costs,
+              "after the search, run it again once per requirement with that one relaxed, and "
+              "report what each cost the objective");
   return {c, [o, x] { return run_optimize(*o, *x); }};
 }
 

@@ -35,8 +35,9 @@ constexpr const char* kSlewing = "#76b7b2";
 // The devices' rows (docs/model.md 17): the Sun on a radiator, a relay link.
 constexpr const char* kRadiatorSun = "#ff9da7";
 constexpr const char* kLinked = "#6b4c9a";
-constexpr const char* kNoMeasurement =
-    "#ff9da7";  ///< clear, but over the rate limit or re-acquiring
+// Clear, but over the rate limit or re-acquiring: a colour of its own (it shared the
+// radiator's pink, issue 35).
+constexpr const char* kNoMeasurement = "#17becf";
 
 std::string mode_colour(AttitudeMode m) {
   switch (m) {
@@ -404,8 +405,11 @@ std::string knowledge_timeline_svg(const Problem& problem, const std::vector<dou
     plot::Series r;
     r.color = "#e15759";
     const double limit = *f.accuracy->worst_rad / kArcsec / f.accuracy->sigma_multiple;
-    r.label = "requirement " + fmt("%g", *f.accuracy->worst_rad / kArcsec) + " arcsec / " +
-              fmt("%g", f.accuracy->sigma_multiple) + " sigma";
+    // The requirement is stated at k sigma; the axis is 1 sigma, so the line is drawn at the
+    // requirement divided by k, and the label says so.
+    r.label = "requirement " + fmt("%g", *f.accuracy->worst_rad / kArcsec) + " arcsec (" +
+              fmt("%g", f.accuracy->sigma_multiple) + " sigma) = " + fmt("%.3g", limit) +
+              " arcsec at 1 sigma";
     r.points = {{0.0, limit}, {static_cast<double>(e.size()) * f.step_s / 60.0, limit}};
     c.series.push_back(r);
   }

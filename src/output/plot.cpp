@@ -22,6 +22,29 @@ std::string num(double v) {
   return s == "-0" ? "0" : s;
 }
 
+// A tick's label with as many decimals as its step needs, so that neighbouring ticks never
+// read the same (a step of 0.005 over 1.98..2.01 gives 1.985, 1.99, 1.995, not 1.99 twice).
+std::string tick_label(double v, double step) {
+  const int decimals = std::clamp(static_cast<int>(std::ceil(-std::log10(step) - 1e-9)), 0, 12);
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*f", decimals, std::abs(v) < 1e-9 * step ? 0.0 : v);
+  std::string t = b;
+  if (t.find('.') != std::string::npos) {
+    while (t.back() == '0') t.pop_back();
+    if (t.back() == '.') t.pop_back();
+  }
+  return t;
+}
+
+// The width a label takes in DejaVu Sans (the first of the figures' fonts and the widest
+// of them), in pixels, from a generous mean advance of 0.62 em per character (0.68 bold):
+// what the figures need to leave room for a legend or a title instead of cutting it off.
+double text_width(const std::string& text, double font_px, bool bold = false) {
+  std::size_t chars = 0;
+  for (unsigned char c : text) chars += (c & 0xC0) != 0x80;  // UTF-8 code points
+  return static_cast<double>(chars) * font_px * (bold ? 0.68 : 0.62);
+}
+
 // A "nice" tick step for a span (1, 2, 5 x 10^k, about 6 ticks).
 double tick_step(double span) {
   const double raw = span / 6.0;
@@ -78,10 +101,10 @@ void axes(std::ostringstream& o, const Frame& f, const std::string& x_label,
   o << "</g>\n<g class=\"tick-labels\" fill=\"#222\">\n";
   for (double x = std::ceil(f.x0 / xs - 1e-9) * xs; x_ticks && x <= f.x1 + 1e-9; x += xs)
     o << "<text x=\"" << num(f.px(x)) << "\" y=\"" << num(f.top + f.height + 18)
-      << "\" text-anchor=\"middle\">" << num(x) << "</text>\n";
+      << "\" text-anchor=\"middle\">" << tick_label(x, xs) << "</text>\n";
   for (double y = std::ceil(f.y0 / ys - 1e-9) * ys; y <= f.y1 + 1e-9; y += ys)
     o << "<text x=\"" << num(f.left - 8) << "\" y=\"" << num(f.py(y) + 4)
-      << "\" text-anchor=\"end\">" << num(y) << "</text>\n";
+      << "\" text-anchor=\"end\">" << tick_label(y, ys) << "</text>\n";
   o << "</g>\n";
   o << "<text x=\"" << num(f.left + f.width / 2) << "\" y=\"" << num(f.top + f.height + 38)
     << "\" text-anchor=\"middle\" font-size=\"13\">" << xml_escape(x_label) << "</text>\n";
@@ -353,7 +376,7 @@ void heat_map_colour_bar(std::ostream& o, const HeatMap& m, const Frame& f, doub
     const double y = f.top + (m.vmax - v) / span * f.height;
     o << "<line x1=\"" << num(bx + bw) << "\" y1=\"" << num(y) << "\" x2=\"" << num(bx + bw + 5)
       << "\" y2=\"" << num(y) << "\" stroke=\"#333\"/><text x=\"" << num(bx + bw + 8) << "\" y=\""
-      << num(y + 4) << "\">" << num(v) << "</text>\n";
+      << num(y + 4) << "\">" << tick_label(v, step) << "</text>\n";
   }
   for (double level : m.levels) {
     const double y = f.top + (m.vmax - level) / span * f.height;
@@ -377,7 +400,10 @@ void heat_map_colour_bar(std::ostream& o, const HeatMap& m, const Frame& f, doub
 
 std::string heat_map_svg(const HeatMap& m) {
   const Frame f = heat_map_frame(m);
-  const double W = f.left + f.width + 130, H = f.top + f.height + 60;
+  const double W =
+      std::ceil(std::max({f.left + f.width + 130, f.left + text_width(m.title, 15, true) + 12,
+                          f.left + text_width(m.subtitle, 12) + 12}));
+  const double H = f.top + f.height + 60;
   std::ostringstream o;
   o << header(W, H);
   title(o, f.left, m.title, m.subtitle);
@@ -410,17 +436,19 @@ std::string timeline_svg(const Timeline& t) {
   f.y0 = 0;
   f.y1 = 1;
   const double legend_y = f.top + f.height + 52;
-  // The legend in as many lines as the plot's width needs (an entry is 30 px plus 7 px
-  // a character): where each entry goes, and how many lines.
+  // The legend in as many lines as the plot's width needs (an entry is 30 px plus its
+  // label): where each entry goes, and how many lines.
   std::vector<std::pair<double, double>> legend_at;
   double lx = f.left, ly = legend_y;
   for (const LegendEntry& e : t.legend) {
-    const double w = 30 + 7.0 * static_cast<double>(e.label.size());
+    const double w = 30 + text_width(e.label, 12);
     if (lx > f.left && lx + w - 10 > f.left + f.width) lx = f.left, ly += 22;
     legend_at.emplace_back(lx, ly);
     lx += w;
   }
-  const double W = f.left + f.width + 30, H = ly + 30;
+  const double W =
+      std::ceil(std::max(f.left + f.width + 30, 10 + text_width(t.title, 15, true) + 12));
+  const double H = ly + 30;
   std::ostringstream o;
   o << header(W, H);
   title(o, 10, t.title, "");
@@ -450,7 +478,7 @@ std::string timeline_svg(const Timeline& t) {
   o << "</g>\n<g fill=\"#222\">";
   for (double x = std::ceil(t.t_min / step - 1e-9) * step; x <= t.t_max + 1e-9; x += step)
     o << "<text x=\"" << num(f.px(x)) << "\" y=\"" << num(base + 18) << "\" text-anchor=\"middle\">"
-      << num(x) << "</text>";
+      << tick_label(x, step) << "</text>";
   o << "</g>\n<text x=\"" << num(f.left + f.width / 2) << "\" y=\"" << num(base + 36)
     << "\" text-anchor=\"middle\" font-size=\"13\">" << xml_escape(t.x_label) << "</text>\n";
   o << "<g class=\"legend\">";
@@ -567,13 +595,22 @@ void draw_line_legend(std::ostringstream& o, const LineChart& c, const Frame& f)
   }
 }
 
+// The width of a chart whose legend (labels from legend_x on) and title (from the frame's
+// left edge) must both fit, and at least the frame plus min_margin.
+double chart_width(const Frame& f, double min_margin, double legend_x,
+                   const std::vector<Series>& legend, const std::string& title) {
+  double w = std::max(f.left + f.width + min_margin, f.left + text_width(title, 15, true) + 12);
+  for (const Series& s : legend) w = std::max(w, legend_x + text_width(s.label, 12) + 12);
+  return std::ceil(w);
+}
+
 }  // namespace
 
 std::string line_chart_svg(const LineChart& c) {
   Frame f = Frame::at(80, 50, 640, 300);
   fit_line_chart(c, f);
   std::ostringstream o;
-  o << header(f.left + f.width + 180, f.top + f.height + 60);
+  o << header(chart_width(f, 180, f.left + f.width + 40, c.series, c.title), f.top + f.height + 60);
   title(o, f.left, c.title, "");
   draw_bands(o, c, f);
   draw_lines(o, c, f);
@@ -593,7 +630,7 @@ std::string histogram_svg(const Histogram& h) {
   f.y0 = 0;
   f.y1 = top * 1.08;
   std::ostringstream o;
-  o << header(f.left + f.width + 170, f.top + f.height + 60);
+  o << header(chart_width(f, 170, f.left + f.width + 35, h.bars, h.title), f.top + f.height + 60);
   title(o, f.left, h.title, "");
   const double groups = static_cast<double>(std::max<std::size_t>(1, h.bars.size()));
   for (std::size_t g = 0; g < h.bars.size(); ++g) {

@@ -686,6 +686,7 @@ std::string tracker_table_text(const Problem& p, const Evaluation& ev) {
                   moon ? (std::string(" ") + pm(e.moon_blinded)).c_str() : "");
     o << line;
   }
+  o << kCausesOverlap << "\n";
   return o.str();
 }
 

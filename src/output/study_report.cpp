@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <ostream>
 #include <sstream>
 
@@ -183,9 +184,12 @@ void placement_table(std::ostream& o, const json& result) {
   o << "<h2>Result</h2>\n";
   for (const json& w : result.value("warnings", json::array()))
     o << "<p class=\"warn\">" << esc(w.get<std::string>()) << "</p>\n";
+  // The Moon's column whenever evaluate prints it (the Moon modelled).
+  const bool moon = !result["trackers"].empty() && result["trackers"][0].contains("moon_blinded");
   o << "<table><tr><th>tracker</th><th>az (deg)</th><th>el "
        "(deg)</th><th>T_rel</th><th>Sun-blinded</th>"
-       "<th>Earth-blocked</th><th>T_rel, validation</th></tr>\n";
+       "<th>Earth-blocked</th>"
+    << (moon ? "<th>Moon-blinded</th>" : "") << "<th>T_rel, validation</th></tr>\n";
   const json& val = result["validation"];
   for (std::size_t t = 0; t < result["trackers"].size(); ++t) {
     const json& tr = result["trackers"][t];
@@ -198,10 +202,11 @@ void placement_table(std::ostream& o, const json& result) {
       << fmt("%.2f", tr["az_deg"].get<double>()) << "</td><td>"
       << fmt("%.2f", tr["el_deg"].get<double>()) << "</td><td>" << pm(tr["t_rel"], tr["t_rel_se"])
       << "</td><td>" << pm(tr["sun_blinded"], tr["sun_blinded_se"]) << "</td><td>"
-      << pm(tr["earth_blocked"], tr["earth_blocked_se"]) << "</td><td>"
+      << pm(tr["earth_blocked"], tr["earth_blocked_se"]) << "</td>"
+      << (moon ? "<td>" + pm(tr["moon_blinded"], tr["moon_blinded_se"]) + "</td>" : "") << "<td>"
       << pm(val["trackers"][t]["t_rel"], val["trackers"][t]["t_rel_se"]) << "</td></tr>\n";
   }
-  o << "</table>\n";
+  o << "</table>\n<p class=\"muted\">" << kCausesOverlap << "</p>\n";
 }
 
 void joint_table(std::ostream& o, const json& result) {
@@ -272,6 +277,23 @@ void device_section(std::ostream& o, const StudyReportData& data, const json& re
   }
 }
 
+// The requirements found unreachable before the search and dropped from it.
+void dropped_section(std::ostream& o, const json& result) {
+  const json dropped = result.value("requirements_dropped", json::array());
+  if (dropped.empty()) return;
+  o << "<p class=\"warn\">Dropped before the search: no placement can meet these, even with "
+       "each head or device at its own best direction in its region (a bound from a grid). "
+       "The search went on without them.</p>\n<table><tr><th>requirement</th><th>bound</th>"
+       "<th>best alone</th><th>at the result (fresh streams)</th></tr>\n";
+  for (const json& d : dropped)
+    o << "<tr><td class=\"l\">" << esc(d["key"].get<std::string>()) << "</td><td>"
+      << fmt("%.4g", d["bound"].get<double>()) << "</td><td>"
+      << fmt("%.4g", d["best_alone"].get<double>()) << "</td><td class=\"bad\">"
+      << fmt("%.4g", d["value"].get<double>()) << (d["met"].get<bool>() ? " met" : " MISSED")
+      << "</td></tr>\n";
+  o << "</table>\n";
+}
+
 void search_summary(std::ostream& o, const json& result) {
   auto row = [&](const std::string& k, const std::string& v) {
     o << "<tr><th>" << esc(k) << "</th><td>" << esc(v) << "</td></tr>\n";
@@ -299,8 +321,14 @@ void search_summary(std::ostream& o, const json& result) {
     o << "</table>\n";
   }
   if (result.contains("requirements")) {  // each with its value in-sample and on fresh streams
+    // With optimize --requirement-costs: what each cost, the objective of the same search
+    // with it relaxed less the study's.
+    std::map<std::string, double> costs;
+    for (const json& c : result.value("requirement_costs", json::array()))
+      costs[c["key"].get<std::string>()] = c["cost"].get<double>();
     o << "<table><tr><th>requirement</th><th>bound</th><th>in-sample</th><th>fresh "
-         "streams</th></tr>\n";
+         "streams</th>"
+      << (costs.empty() ? "" : "<th>cost to the objective</th>") << "</tr>\n";
     const json& fresh = result["validation"].value("requirements", json::array());
     for (std::size_t i = 0; i < result["requirements"].size(); ++i) {
       const json& q = result["requirements"][i];
@@ -317,13 +345,30 @@ void search_summary(std::ostream& o, const json& result) {
       o << "<tr><td class=\"l\">" << esc(q.value("key", std::string())) << "</td><td>"
         << (q.contains("at_most") ? "&le; " : "&ge; ")
         << (seconds ? fmt("%.0f s", bound) : fmt("%.4f", bound)) << "</td>" << cell(q)
-        << cell(i < fresh.size() ? fresh[i] : json()) << "</tr>\n";
+        << cell(i < fresh.size() ? fresh[i] : json());
+      if (!costs.empty()) {
+        const auto c = costs.find(q.value("key", std::string()));
+        o << "<td>" << (c == costs.end() ? std::string("-") : fmt("%+.6f", c->second)) << "</td>";
+      }
+      o << "</tr>\n";
     }
     o << "</table>\n";
+    if (costs.empty())
+      o << "<p class=\"muted\">What each requirement costs the objective: optimize "
+           "--requirement-costs (one more search each, with that requirement relaxed).</p>\n";
   }
+  dropped_section(o, result);
 }
 
-void sky_map_section(std::ostream& o, const StudyReportData& data) {
+// Whether the study's best placement meets every constraint and requirement: some
+// evaluation was feasible, and the requirements are met at the reported placement.
+bool study_feasible(const json& result) {
+  const json trace = result.value("trace", json::array());
+  return std::any_of(trace.begin(), trace.end(), [](const json& v) { return v.is_number(); }) &&
+         result.value("requirements_met", true);
+}
+
+void sky_map_section(std::ostream& o, const StudyReportData& data, bool feasible) {
   const Problem& p = data.problem;
   // Figures.
   o << "<h2>Sky maps</h2>\n<p class=\"muted\">Each map is the T_rel a tracker of these exclusion "
@@ -366,9 +411,12 @@ void sky_map_section(std::ostream& o, const StudyReportData& data) {
         << "<figcaption>Gain map: how much A_2 (time with at least two trackers seeing sky) would "
            "rise with "
         << esc(p.trackers[t].tracker.name)
-        << " at each direction, the other trackers where they are. Its "
-           "chosen boresight should sit on a bright spot inside its "
-           "region.</figcaption></figure>\n";
+        << " at each direction, the other trackers where they are. "
+        << (feasible ? "Its chosen boresight should sit on a bright spot inside its region."
+                     : "The search found no placement meeting every constraint and "
+                       "requirement, so the ring marks the least-bad placement it found and "
+                       "need not sit on a bright spot.")
+        << "</figcaption></figure>\n";
   }
 }
 
@@ -381,7 +429,15 @@ void timeline_and_outages(std::ostream& o, const StudyReportData& data, const js
   if (result.contains("trace")) {
     std::vector<double> trace;
     for (const json& v : result["trace"]) trace.push_back(v.is_number() ? v.get<double>() : NAN);
-    o << "<h2>Convergence</h2>\n<figure>" << convergence_svg(trace) << "</figure>\n";
+    o << "<h2>Convergence</h2>\n";
+    // A chart of nothing would read as a rendering fault: say what happened instead.
+    if (std::none_of(trace.begin(), trace.end(), [](double v) { return std::isfinite(v); }))
+      o << "<p class=\"warn\">No feasible placement in " << trace.size()
+        << " evaluations: every one broke a constraint (a region, a separation, the structure) "
+           "or a requirement, so there is no best feasible objective to plot. The tables above "
+           "say which and by how much.</p>\n";
+    else
+      o << "<figure>" << convergence_svg(trace) << "</figure>\n";
   }
   o << "<h2>Outages</h2>\n<figure>" << outage_histogram_svg(data.outages, p.flight.step_s)
     << "<figcaption>Durations of the outages with fewer than one (m = 1) and fewer than two (m = "
@@ -430,7 +486,7 @@ std::string study_report_html(const json& result, const StudyReportData& data) {
   joint_table(o, result);
   device_section(o, data, result);
   search_summary(o, result);
-  sky_map_section(o, data);
+  sky_map_section(o, data, study_feasible(result));
   if (p.spacecraft) {  // the structure in the way (docs/model.md 16), the heads as placed
     o << "<h2>The spacecraft</h2>\n<p class=\"muted\">The mesh with each head's field of view "
          "and the cone that must clear the structure, at the best placement; the sky maps "

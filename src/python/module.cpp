@@ -228,12 +228,13 @@ py::object timeline(const Loaded& l, const std::string& svg_path, double orbits,
 
 // (result document, stopped by Ctrl-C). `save_problem`: where to write the user's
 // document with the best placement (--save-problem), `report`: the HTML report.
+// `with_costs`: each requirement's cost (--requirement-costs).
 // `progress(evaluations, max_evals, best_objective or None)` is called after every
 // evaluation, at most every `progress_interval_s` unless it is the last; its exceptions
 // stop the search and are raised here.
 py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
                    double progress_interval_s, double cache_mib, const std::string& report_path,
-                   const std::string& save_problem_path) {
+                   const std::string& save_problem_path, bool with_costs) {
   std::atomic<bool> stop{false};
   bool interrupted_by_signal = false;
   std::exception_ptr callback_error;
@@ -273,12 +274,13 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
       if (!b.reachable) dropped.push_back(b);
     const Problem searched =
         dropped.empty() ? l.loaded.problem : without_unreachable(l.loaded.problem, bounds);
-    const StudyResult study =
-        optimize_placement(searched,
-                           ExecutionContext(threads).with_stop(&stop).with_cache_bytes(
-                               static_cast<std::size_t>(cache_mib * 1024.0 * 1024.0)),
-                           on_evaluation);
+    const ExecutionContext run = ExecutionContext(threads).with_stop(&stop).with_cache_bytes(
+        static_cast<std::size_t>(cache_mib * 1024.0 * 1024.0));
+    const StudyResult study = optimize_placement(searched, run, on_evaluation);
     j = optimize_result_json(l.loaded, study);
+    if (with_costs && !searched.requirements.empty() && !study.search.interrupted)
+      j["requirement_costs"] =
+          requirement_table_json(searched, study, requirement_costs(searched, study, run));
     if (!dropped.empty()) {
       j["requirements_dropped"] =
           dropped_requirements_json(l.loaded.problem, dropped, study.validation);

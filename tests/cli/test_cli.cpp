@@ -785,6 +785,65 @@ TEST(CliOptimize, AnUnreachableRequirementIsNamedAndDropped) {
   EXPECT_EQ(run("optimize --strict --max-evals 60" + ask + file).code, 2);
 }
 
+// The heads' requirements are bounded too (issue 35, item 2): each head's best T_rel in
+// its region is its own T_rel there (evaluate at that direction), A_3 of three heads can be
+// at most the weakest head's best, and the result's A_3 stays under that bound.
+TEST(CliOptimize, HeadRequirementsAreBoundedByEachHeadAtItsBest) {
+  const std::string file = problem("sso500_imager.json") +
+                           " --set simulation.replications=2 --set simulation.duration_s=21600";
+  const std::string ask = " --set 'constraints.min_at_least={\"3\":0.999,\"2\":0.9}'";
+  const Outcome r = run("optimize --json --max-evals 60" + ask + " " + file);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("constraints.min_at_least.3: cannot be met even alone: with every head at "
+                       "its own best T_rel"),
+            std::string::npos)
+      << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["requirements_dropped"].size(), 1u);  // A_2 >= 0.9 is within its bound: kept
+  const json d = j["requirements_dropped"][0];
+  EXPECT_EQ(d["key"], "constraints.min_at_least.3");
+  ASSERT_EQ(d["alone"].size(), 3u);
+  double weakest = 1;
+  for (std::size_t t = 0; t < 3; ++t) {
+    const json& a = d["alone"][t];
+    weakest = std::min(weakest, a["best"].get<double>());
+    const std::string at = " --set trackers." + std::to_string(t) +
+                           ".az_deg=" + std::to_string(a["az_deg"].get<double>()) +
+                           " --set trackers." + std::to_string(t) +
+                           ".el_deg=" + std::to_string(a["el_deg"].get<double>());
+    const json ev = json::parse(run("evaluate --json" + at + " " + file).out);
+    EXPECT_NEAR(ev["trackers"][t]["t_rel"].get<double>(), a["best"].get<double>(), 1e-12) << t;
+  }
+  EXPECT_DOUBLE_EQ(d["best_alone"].get<double>(), weakest);
+  EXPECT_LE(j["joint"]["at_least"][2].get<double>(), weakest);
+  EXPECT_EQ(run("optimize --strict --max-evals 60" + ask + " " + file).code, 2);
+}
+
+// --requirement-costs: each requirement's cost is the objective of the same search without
+// it (run here as its own optimize) less the study's objective.
+TEST(CliOptimize, RequirementCostsAreTheObjectiveWithTheRequirementRelaxed) {
+  const std::string file = problem("sso500_imager.json") +
+                           " --set simulation.replications=2 --set simulation.duration_s=21600";
+  const std::string with = " --set constraints.min_t_rel=0.86";
+  const Outcome r = run("optimize --json --max-evals 80 --requirement-costs" + with + " " + file);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["requirement_costs"].size(), 1u);
+  const json c = j["requirement_costs"][0];
+  EXPECT_EQ(c["key"], "constraints.min_t_rel");
+  const json relaxed = json::parse(run("optimize --json --max-evals 80 " + file).out);
+  EXPECT_DOUBLE_EQ(c["objective_relaxed"].get<double>(), relaxed["objective"].get<double>());
+  EXPECT_DOUBLE_EQ(c["cost"].get<double>(),
+                   relaxed["objective"].get<double>() - j["objective"].get<double>());
+  EXPECT_EQ(c["met"].get<bool>(), c["value"].get<double>() >= 0.86);
+  // The text says it too; without the option, how to get it.
+  EXPECT_NE(run("optimize --max-evals 80 --requirement-costs" + with + " " + file)
+                .out.find("what each cost: the objective of the same search with it relaxed"),
+            std::string::npos);
+  EXPECT_NE(run("optimize --max-evals 80" + with + " " + file).out.find("--requirement-costs"),
+            std::string::npos);
+}
+
 TEST(CliLimits, DocumentedLimitsAreEnforcedAndCanBeRaised) {
   const std::string file = problem("sso500_imager.json");
   const Outcome steps = run("check --max-steps 1000 " + file);
@@ -967,7 +1026,7 @@ TEST(CliAccuracy, EvaluateReportsTheKnowledgeAndItsN1Table) {
   ASSERT_EQ(opt.code, 0) << opt.err;
   const std::string html = slurp(report);
   for (const char* part : {"<h2>Attitude knowledge</h2>", "worst-direction error, 1 sigma",
-                           "if this tracker fails", "requirement 6 arcsec / 3 sigma"})
+                           "if this tracker fails", "requirement 6 arcsec (3 sigma) = 2 arcsec at 1 sigma"})
     EXPECT_NE(html.find(part), std::string::npos) << part;
 }
 

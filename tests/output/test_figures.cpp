@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -313,4 +314,31 @@ TEST(Figures, TheSpacecraftDrawingShowsTheMeshConesAndBoresights) {
   Problem plain = p;
   plain.spacecraft.reset();
   EXPECT_THROW(draw_spacecraft(plain), InputError);
+}
+
+// Ticks read differently from their neighbours however narrow the range (issue 35: a
+// convergence chart over 1.985..1.995 labelled two ticks 1.99), and a legend or title
+// longer than the usual margin widens its figure instead of running off its edge.
+TEST(Figures, TickLabelsAreDistinctAndLongLabelsFit) {
+  const std::string svg = convergence_svg({1.99012, 1.99031, 1.99040, 1.99047, 1.99049});
+  const Xml xml(svg);
+  ASSERT_NE(xml.doc, nullptr);
+  std::vector<std::string> y_ticks;
+  for (const auto& t : xml.nodes("//*[local-name()='g'][@class='tick-labels']/"
+                                 "*[local-name()='text'][@text-anchor='end']"))
+    y_ticks.push_back(t.at("#text"));
+  ASSERT_GE(y_ticks.size(), 3u);
+  for (std::size_t i = 1; i < y_ticks.size(); ++i) EXPECT_NE(y_ticks[i], y_ticks[i - 1]) << svg;
+  EXPECT_EQ(y_ticks.front().rfind("1.990", 0), 0u) << y_ticks.front();
+
+  const Xml wide(knowledge_histogram_svg({{1.0, 2.0, std::numeric_limits<double>::infinity()}}));
+  ASSERT_NE(wide.doc, nullptr);
+  const auto root = wide.nodes("/*[local-name()='svg']");
+  ASSERT_EQ(root.size(), 1u);
+  // The title (bold 15 px) says what is not shown; the figure is as wide as it needs.
+  const auto title = wide.nodes("//*[local-name()='text'][@font-weight='bold']");
+  ASSERT_EQ(title.size(), 1u);
+  EXPECT_NE(title[0].at("#text").find("without a tracker, not shown"), std::string::npos);
+  EXPECT_GE(std::stod(root[0].at("width")),
+            70 + 0.6 * 15 * static_cast<double>(title[0].at("#text").size()));
 }

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stplace/app/requirements.hpp"
 #include "stplace/optimizer/optimizer.hpp"
 #include "stplace/output/report.hpp"
 #include "stplace/problem/problem.hpp"
@@ -116,36 +117,6 @@ struct OptimizeSettings {
   long long max_evals = 0, seed = -1, starts = 0;
 };
 std::vector<std::string> optimizer_overrides(const OptimizeSettings& settings);
-
-/// A requirement bounded on its own before the search: the best value its measure reaches
-/// anywhere in its device's region on a grid (a bound from a grid, not a proof), and where.
-struct RequirementBound {
-  std::size_t index = 0;  ///< into Problem::requirements
-  std::string key;        ///< constraints.device_min.RAD1.sun_free
-  double best = 0;        ///< the best value on the grid, the requirement's units
-  double az_deg = 0, el_deg = 0;
-  double grid_deg = 0;
-  bool reachable = true;
-};
-
-/// Bounds every requirement on a free device's field (the field depends on that device's
-/// axis alone): a map of the device over its region's bounding box (5 deg grid; 10 deg
-/// over the whole sky without a region), the best cell inside the region. Requirements on
-/// the heads (T_rel, A_m, outages, knowledge) depend on several heads and are not bounded.
-std::vector<RequirementBound> bound_requirements(const Problem& problem, int threads);
-/// "constraints.device_min.RAD1.sun_free: cannot be met even alone: its best in its region
-/// is 0.62 at az 10, el 60 deg (on a 5 deg grid), at least 0.98 asked".
-std::string unreachable_text(const Problem& problem, const RequirementBound& bound);
-/// The requirements dropped before the search, each with its bound and how the result
-/// stands against it (`validation`: the result's evaluation on fresh streams).
-nlohmann::json dropped_requirements_json(const Problem& problem,
-                                         const std::vector<RequirementBound>& dropped,
-                                         const Evaluation& validation);
-std::string dropped_requirements_text(const Problem& problem,
-                                      const std::vector<RequirementBound>& dropped,
-                                      const Evaluation& validation);
-/// The problem less the requirements that `bounds` found unreachable.
-Problem without_unreachable(const Problem& problem, const std::vector<RequirementBound>& bounds);
 
 /// `optimize --json`: the study (study_json) with provenance and warnings.
 nlohmann::json optimize_result_json(const LoadedProblem& loaded, const StudyResult& study);

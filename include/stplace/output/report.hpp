@@ -53,6 +53,12 @@ std::string slews_text(const Problem& problem);
 /// sun_pointing_turn_deg, sun_pointing_turn_s}, or null without attitude.slew.
 nlohmann::json slews_json(const Problem& problem);
 
+/// Why the per-cause columns (Sun-blinded, Earth-blocked, Moon-blinded) can add up, with
+/// T_rel, past 1: a step blinded by several causes counts in each of them.
+inline constexpr const char* kCausesOverlap =
+    "The causes overlap: a step blinded by two causes at once (the Sun and the Earth, say) "
+    "counts in both columns, so T_rel and the causes can add up past 1.";
+
 /// Each requirement (Problem::requirements) with its value at `evaluation` and
 /// whether it is met: the JSON array and the text block of evaluate and optimize.
 nlohmann::json requirements_json(const Problem& problem, const Evaluation& evaluation);
