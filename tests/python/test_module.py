@@ -149,6 +149,20 @@ def test_optimize_is_the_command_lines_json(cli, tmp_path):
     assert placed["objective"] == got["objective"]
 
 
+def test_requirement_bounds_and_costs_are_the_command_lines(cli):
+    path = "problems/sso500_imager.json"
+    asks = ["simulation.replications=2", "simulation.duration_s=21600",
+            'constraints.min_at_least={"3": 0.999}', "constraints.min_t_rel=0.86"]
+    args = [a for s in asks for a in ("--set", s)]
+    want = cli.json("optimize", path, "--max-evals", "40", "--requirement-costs", *args)
+    got = stplace.load(path, set=asks).optimize(max_evals=40, threads=2, requirement_costs=True)
+    assert without(got, "wall_s") == without(want, "wall_s")
+    assert [d["key"] for d in got["requirements_dropped"]] == ["constraints.min_at_least.3"]
+    assert [c["key"] for c in got["requirement_costs"]] == ["constraints.min_t_rel"]
+    with pytest.raises(TypeError, match="requirement_costs: expected True or False"):
+        stplace.load(path).optimize(max_evals=5, requirement_costs="yes")
+
+
 def test_progress_exception_stops_the_search_and_propagates():
     def progress(evaluations, max_evals, best):
         if evaluations == 5:
