@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <utility>
 
@@ -24,6 +25,7 @@
 namespace stplace {
 
 using nlohmann::json;
+namespace fs = std::filesystem;
 
 LoadedProblem load_problem_text(const std::string& text, const std::string& source,
                                 const std::vector<std::string>& overrides,
@@ -314,9 +316,6 @@ json with_placement(json document, const StudyResult& study) {
       if (study.variable_names[i] == name) return study.search.best_x[i];
     return std::nullopt;
   };
-  // The mesh path as resolved (absolute): the saved file may go to another folder.
-  if (study.best_problem.spacecraft && document.contains("spacecraft"))
-    document["spacecraft"]["mesh"] = study.best_problem.spacecraft->mesh_path;
   json& trackers = document["trackers"];
   for (std::size_t t = 0; t < study.best_problem.trackers.size() && t < trackers.size(); ++t) {
     const std::string& name = study.best_problem.trackers[t].tracker.name;
@@ -338,6 +337,54 @@ json with_placement(json document, const StudyResult& study) {
     }
   }
   return document;
+}
+
+namespace {
+
+using ordered = nlohmann::ordered_json;
+
+// `now` with the keys in the order `before` has them (new keys after, in their order):
+// the user's layout kept through a round trip by nlohmann::json, whose objects sort keys.
+ordered in_the_order_of(const ordered& before, const json& now) {
+  if (before.is_object() && now.is_object()) {
+    ordered out = ordered::object();
+    for (const auto& [key, value] : before.items())
+      if (now.contains(key)) out[key] = in_the_order_of(value, now[key]);
+    for (const auto& [key, value] : now.items())
+      if (!out.contains(key)) out[key] = in_the_order_of(ordered(), value);
+    return out;
+  }
+  if (before.is_array() && now.is_array()) {
+    ordered out = ordered::array();
+    for (std::size_t i = 0; i < now.size(); ++i)
+      out.push_back(in_the_order_of(i < before.size() ? before[i] : ordered(), now[i]));
+    return out;
+  }
+  if (now.is_object()) return in_the_order_of(ordered::object(), now);  // not one before
+  if (now.is_array()) return in_the_order_of(ordered::array(), now);
+  return ordered::parse(now.dump());  // a scalar: the same value, bit for bit
+}
+
+}  // namespace
+
+std::string saved_problem_text(const LoadedProblem& l, const StudyResult& study,
+                               const std::string& save_path) {
+  json placed = with_placement(l.document, study);
+  // Each file the problem reads, as the user wrote it when absolute; a relative one is
+  // made relative to the folder the problem is saved to, so that it still resolves there.
+  const fs::path folder = fs::absolute(fs::path(save_path)).parent_path();
+  for (const InputFile& f : l.problem.input_files) {
+    std::string pointer = "/" + f.key;  // spacecraft.mesh -> /spacecraft/mesh
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    const json::json_pointer where(pointer);
+    if (!placed.contains(where) || !placed[where].is_string()) continue;
+    if (fs::path(placed[where].get<std::string>()).is_absolute()) continue;
+    placed[where] = fs::path(f.path)
+                        .lexically_normal()
+                        .lexically_relative(folder.lexically_normal())
+                        .generic_string();
+  }
+  return in_the_order_of(ordered::parse(l.text), placed).dump(2) + "\n";
 }
 
 }  // namespace stplace

@@ -459,7 +459,7 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
   if (!opt.save_problem_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = opt.save_problem_path;
-    emit(to_file, with_placement(l.document, study).dump(2) + "\n");
+    emit(to_file, saved_problem_text(l, study, opt.save_problem_path));
   }
   json j = optimize_result_json(l, study);
   std::string dropped_text;
@@ -618,8 +618,9 @@ Command add_optimize(CLI::App& app) {
   c->add_option("--history", x->history_path,
                 "write every evaluation (x, objective, feasible) as CSV");
   c->add_option("--save-problem", x->save_problem_path,
-                "write the problem file with the best placement: your file (and --set), only the "
-                "free trackers' az_deg/el_deg changed, ready for evaluate");
+                "write the problem file with the best placement: your file (and --set) in your key "
+                "order, only the free trackers' az_deg/el_deg changed and relative file paths "
+                "made relative to its folder, ready for evaluate");
   c->add_option("--checkpoint", x->checkpoint_path,
                 "journal every evaluation to FILE (flushed as it goes) for --resume")
       ->check(kPathToWrite);

@@ -290,7 +290,7 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
     }
     if (!save_problem_path.empty())
       write_file_atomically(save_problem_path,
-                            with_placement(l.loaded.document, study).dump(2) + "\n");
+                            saved_problem_text(l.loaded, study, save_problem_path));
     if (!report_path.empty()) write_file_atomically(report_path, study_report(j, threads));
   }
   if (callback_error) std::rethrow_exception(callback_error);

@@ -575,6 +575,41 @@ TEST(CliDevices, EvaluateMapTimelineAndSavedPlacement) {
   EXPECT_NE(best["devices"][1]["el_deg"].get<double>(), 80.0);  // the search moved it
 }
 
+// --save-problem keeps the user's file as written (issue 35, item 7): the keys in their
+// order, every line but the free heads' angles the same, and the relative paths of the
+// files it reads (mesh, OEM, AEM) rewritten relative to where it is saved, so that it
+// evaluates from any working directory.
+TEST(CliOptimize, SaveProblemKeepsKeyOrderAndRelativePaths) {
+  const fs::path folder = scratch() / "saved" / "deeper";
+  fs::create_directories(folder);
+  for (const char* name : {"smallsat_structure.json", "sso500_ccsds_plan.json"}) {
+    const fs::path saved = folder / name;
+    const Outcome o =
+        run("optimize --max-evals 20 --set simulation.replications=1 "
+            "--save-problem " +
+            saved.string() + " " + problem(name));
+    ASSERT_EQ(o.code, 0) << o.err;
+    const nlohmann::ordered_json before = nlohmann::ordered_json::parse(slurp(problem(name)));
+    const nlohmann::ordered_json after = nlohmann::ordered_json::parse(slurp(saved));
+    std::vector<std::string> keys_before, keys_after;
+    for (const auto& [k, v] : before.items()) keys_before.push_back(k);
+    for (const auto& [k, v] : after.items()) keys_after.push_back(k);
+    EXPECT_EQ(keys_after, keys_before) << name;
+    for (const char* key : {"/spacecraft/mesh", "/orbit/oem_file", "/attitude/aem_file"}) {
+      const json::json_pointer at(key);
+      if (!before.contains(at)) continue;
+      const fs::path written = after[at].get<std::string>();
+      EXPECT_TRUE(written.is_relative()) << written;
+      EXPECT_TRUE(fs::equivalent(
+          folder / written, fs::path(problem(name)).parent_path() / before[at].get<std::string>()))
+          << written;
+    }
+    // From another working directory, the saved file evaluates to the study's placement.
+    const Outcome again = run("evaluate --json " + fs::relative(saved).string());
+    ASSERT_EQ(again.code, 0) << again.err;
+  }
+}
+
 TEST(CliReport, FromASavedResult) {
   const fs::path result = scratch() / "result.json", html = scratch() / "report.html";
   const Outcome o = run("optimize --json --max-evals 40 --out " + result.string() +
@@ -1025,8 +1060,9 @@ TEST(CliAccuracy, EvaluateReportsTheKnowledgeAndItsN1Table) {
   const Outcome opt = run("optimize " + file + " --max-evals 20 --report " + report.string());
   ASSERT_EQ(opt.code, 0) << opt.err;
   const std::string html = slurp(report);
-  for (const char* part : {"<h2>Attitude knowledge</h2>", "worst-direction error, 1 sigma",
-                           "if this tracker fails", "requirement 6 arcsec (3 sigma) = 2 arcsec at 1 sigma"})
+  for (const char* part :
+       {"<h2>Attitude knowledge</h2>", "worst-direction error, 1 sigma", "if this tracker fails",
+        "requirement 6 arcsec (3 sigma) = 2 arcsec at 1 sigma"})
     EXPECT_NE(html.find(part), std::string::npos) << part;
 }
 

@@ -126,5 +126,11 @@ nlohmann::json optimize_result_json(const LoadedProblem& loaded, const StudyResu
 /// other key stays as written, so "sso", ltan_h and the user's numbers survive and the
 /// file can be edited and overridden again. `check --resolved` gives the resolved form.
 nlohmann::json with_placement(nlohmann::json document, const StudyResult& study);
+/// `optimize --save-problem FILE`: the user's text with the overrides and the best placement
+/// applied (with_placement), its keys in the user's order, and each relative path of a file
+/// the problem reads (mesh, OEM, AEM) rewritten relative to FILE's folder, so that the
+/// saved problem finds them from there; absolute paths stay as written.
+std::string saved_problem_text(const LoadedProblem& loaded, const StudyResult& study,
+                               const std::string& save_path);
 
 }  // namespace stplace
