@@ -16,6 +16,7 @@
 #include "stplace/output/plot.hpp"
 #include "stplace/problem/files.hpp"
 #include "stplace/problem/json_reader.hpp"
+#include "stplace/problem/overrides.hpp"
 
 #include <unistd.h>
 
@@ -118,7 +119,15 @@ json case_measures(const json& result, bool optimized) {
                                 "longest_gap_s", "power_factor"})
         if (d.contains(field)) m[name + "." + field] = d[field];
     }
-  if (result.contains("requirements_met")) m["requirements_met"] = result["requirements_met"];
+  // Whether every requirement holds: the search's own verdict when optimising (in-sample,
+  // like objective), each requirement's when evaluating.
+  if (result.contains("requirements_met")) {
+    m["requirements_met"] = result["requirements_met"];
+  } else if (result.contains("requirements") && !result["requirements"].empty()) {
+    bool met = true;
+    for (const json& q : result["requirements"]) met = met && q.value("met", false);
+    m["requirements_met"] = met;
+  }
   if (optimized) m["evaluations"] = result["evaluations"];
   return m;
 }
@@ -569,11 +578,48 @@ struct SweepView {
 // A figure of the sweep: its file under DIR, and its SVG.
 using SweepFigure = std::pair<std::string, std::string>;
 
+// The heads' and devices' names in the base problem's order (its arrays keep it).
+std::vector<std::string> names_in_file_order(const SweepSpec& s) {
+  std::vector<std::string> names;
+  json base = json::parse(s.problem_text, nullptr, false);
+  if (base.is_discarded()) return names;
+  for (const std::string& assignment : s.fixed_overrides) {  // `set` may rename them
+    try {
+      apply_override(base, assignment, s.limits.max_nesting);
+    } catch (const InputError&) {  // said by every case
+    }
+  }
+  for (const char* list : {"trackers", "devices"})
+    if (base.is_object() && base.contains(list) && base[list].is_array())
+      for (const json& e : base[list])
+        if (e.is_object() && e.contains("name") && e["name"].is_string())
+          names.push_back(e["name"].get<std::string>());
+  return names;
+}
+
+// Where a measure comes in the documented order (docs/sweeps.md): the objectives, each
+// head's T_rel, A_m and the longest outages by m, the devices' fields, requirements_met,
+// evaluations; heads and devices in the problem's order.
+std::pair<int, long> measure_rank(const std::string& m, const std::vector<std::string>& names) {
+  const auto position = [&](const std::string& name) {
+    const auto at = std::find(names.begin(), names.end(), name);
+    return static_cast<long>(at - names.begin());
+  };
+  const auto number_after = [&](std::size_t from) { return std::atol(m.c_str() + from); };
+  if (m == "objective") return {0, 0};
+  if (m == "validation_objective") return {1, 0};
+  if (m.rfind("t_rel_", 0) == 0) return {2, position(m.substr(6))};
+  if (m.rfind("at_least_", 0) == 0) return {3, number_after(9)};
+  if (m.rfind("longest_outage_", 0) == 0) return {4, number_after(15)};
+  if (m == "requirements_met") return {6, 0};
+  if (m == "evaluations") return {7, 0};
+  return {5, position(m.substr(0, m.find('.')))};  // "<device>.<field>"
+}
+
 SweepView sweep_view(const SweepSpec& s, const SweepOutcome& o) {
   SweepView view;
   std::vector<std::string>& measures = view.measures;
   std::vector<std::string>& trackers = view.trackers;
-  // The measures' names in the order the first case with measures gives them.
   for (const json& r : o.records)
     if (r.contains("measures")) {
       for (auto it = r["measures"].begin(); it != r["measures"].end(); ++it)
@@ -583,6 +629,15 @@ SweepView sweep_view(const SweepSpec& s, const SweepOutcome& o) {
         if (std::find(trackers.begin(), trackers.end(), it.key()) == trackers.end())
           trackers.push_back(it.key());
     }
+  // In the documented order, heads and devices as the problem lists them (a record's
+  // objects sort their keys); ties (names the file does not give) by name.
+  const std::vector<std::string> names = names_in_file_order(s);
+  std::stable_sort(measures.begin(), measures.end(), [&](const auto& a, const auto& b) {
+    return measure_rank(a, names) < measure_rank(b, names);
+  });
+  std::stable_sort(trackers.begin(), trackers.end(), [&](const auto& a, const auto& b) {
+    return std::find(names.begin(), names.end(), a) < std::find(names.begin(), names.end(), b);
+  });
   for (const json& r : o.records)
     if (r.contains("measures")) view.ok.push_back(r);
   view.headline = s.optimize ? "validation_objective" : "objective";
@@ -643,8 +698,11 @@ std::vector<SweepFigure> sweep_figures(const SweepSpec& s, const SweepView& view
       for (const json& r : view.ok) {
         const json& v = r["measures"][m];
         if (!v.is_number()) continue;
+        // With two axes, a line for each value of the other, named with its axis.
         const std::string group =
-            other < s.axes.size() ? value_text(r["values"][s.axes[other].name]) : m;
+            other < s.axes.size()
+                ? s.axes[other].name + " = " + value_text(r["values"][s.axes[other].name])
+                : m;
         plot::Series& series = by_other[group];
         series.label = group;
         series.points.push_back({r["values"][s.axes[a].name].get<double>(), v.get<double>()});
@@ -727,10 +785,15 @@ std::string sweep_index_html(const SweepSpec& s, const SweepOutcome& o, const Sw
   }
   html << "<h2>Cases</h2>\n<table><tr><th>case</th>";
   for (const SweepAxis& a : s.axes) html << "<th>" << esc(a.name) << "</th>";
-  std::vector<std::string> columns;  // the table's: the headline, T_rel and A_m
-  for (const std::string& m : view.plotted)
-    if (m == view.headline || m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0)
+  // The table's columns: the headline, T_rel, A_m, the longest outages, whether the
+  // requirements are met.
+  std::vector<std::string> columns;
+  for (const std::string& m : view.measures)
+    if (m == view.headline || m.rfind("t_rel_", 0) == 0 || m.rfind("at_least_", 0) == 0 ||
+        m.rfind("longest_outage_", 0) == 0 || m == "requirements_met")
       columns.push_back(m);
+  std::stable_partition(columns.begin(), columns.end(),
+                        [&](const std::string& m) { return m == view.headline; });
   for (const std::string& m : columns) html << "<th>" << esc(m) << "</th>";
   html << "</tr>\n";
   for (const json& r : o.records) {
@@ -740,7 +803,12 @@ std::string sweep_index_html(const SweepSpec& s, const SweepOutcome& o, const Sw
     for (const std::string& m : columns) {
       const json v = r.contains("measures") ? r["measures"].value(m, json()) : json();
       char text[32] = "";
-      if (v.is_number()) std::snprintf(text, sizeof text, "%.4f", v.get<double>());
+      if (v.is_boolean())
+        std::snprintf(text, sizeof text, "%s", v.get<bool>() ? "yes" : "NO");
+      else if (v.is_number() && m.rfind("longest_outage_", 0) == 0)
+        std::snprintf(text, sizeof text, "%.0f", v.get<double>());
+      else if (v.is_number())
+        std::snprintf(text, sizeof text, "%.4f", v.get<double>());
       html << "<td>" << (r.contains("error") ? "error" : text) << "</td>";
     }
     html << "</tr>\n";

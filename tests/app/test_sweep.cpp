@@ -225,6 +225,38 @@ TEST(Sweep, ResumesAfterACutLineToTheSameFiles) {
   fs::remove_all(base);
 }
 
+// The sweep's files read as the problem is written (issue 35, item 7): the measures in
+// the documented order with the heads in the problem's order (ST2 listed first here), the
+// index table with the outages and requirements_met, each line of a two-axis plot named
+// with its axis.
+TEST(Sweep, FilesFollowTheProblemsOrderAndTheIndexShowsOutagesAndRequirements) {
+  json d = sweep(json::array({{{"key", "orbit.ltan_h"}, {"values", {9, 10.5}}},
+                              {{"key", "trackers.0.fov_deg"}, {"values", {16, 24}}}}),
+                 {{"set",
+                   {{"simulation.replications", 1},
+                    {"simulation.duration_s", 6000},
+                    {"trackers.0.name", "ST9"},
+                    {"constraints.min_t_rel", 0.5}}}});
+  const SweepSpec s = load_sweep(d, kProblems);
+  const fs::path dir = fs::temp_directory_path() / "stplace_test_sweep_order";
+  fs::remove_all(dir);
+  const SweepOutcome o = run_sweep(s, dir.string(), 2, nullptr);
+  const json summary = write_sweep_outputs(s, o, dir.string());
+  const std::string csv = read(dir / "cases.csv");
+  // The base problem's first head is ST1 (the set renames it ST9 in every case but the
+  // file order is the base file's): the measures in the documented order.
+  EXPECT_EQ(csv.substr(0, csv.find('\n')),
+            "case,orbit.ltan_h,trackers.0.fov_deg,objective,t_rel_ST9,t_rel_ST2,t_rel_ST3,"
+            "at_least_1,at_least_2,at_least_3,longest_outage_1_s,longest_outage_2_s,"
+            "longest_outage_3_s,requirements_met,ST9_az_deg,ST9_el_deg,ST2_az_deg,ST2_el_deg,"
+            "ST3_az_deg,ST3_el_deg,problem_sha256,error");
+  const std::string index = read(dir / "index.html");
+  for (const char* part : {"<th>longest_outage_2_s</th>", "<th>requirements_met</th>",
+                           "<td>yes</td>", "trackers.0.fov_deg = 16", "orbit.ltan_h = 10.5"})
+    EXPECT_NE(index.find(part), std::string::npos) << part;
+  fs::remove_all(dir);
+}
+
 TEST(Sweep, TheShippedTestHypercubeRunsEveryCase) {
   const std::string dir = stplace::testing::source_path("tests/data/sweeps");
   std::ifstream in(dir + "/lhs_evaluate.json");
