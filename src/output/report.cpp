@@ -232,25 +232,30 @@ std::string sun_sides_text(const SunSides& s) {
 
 json orbit_summary_json(const OrbitSummary& s) {
   const double per_day = kSecondsPerDay / kDeg;  // rad/s -> deg/day
-  return {{"a_km", s.semi_major_axis_m / kKm},
-          {"e", s.eccentricity},
-          {"inclination_deg", s.inclination_rad / kDeg},
-          {"raan_deg", s.raan_rad / kDeg},
-          {"perigee_altitude_km", s.perigee_altitude_m / kKm},
-          {"apogee_altitude_km", s.apogee_altitude_m / kKm},
-          {"period_s", s.keplerian_period_s},
-          {"nodal_period_s", s.nodal_period_s},
-          {"raan_rate_deg_per_day", s.rates.raan_rad_s * per_day},
-          {"argp_rate_deg_per_day", s.rates.arg_perigee_rad_s * per_day},
-          {"mean_anomaly_rate_deg_per_day", s.rates.mean_anomaly_rad_s * per_day},
-          {"sun_synchronous", s.sun_synchronous},
-          {"beta_angle_deg", s.beta_rad / kDeg},
-          {"eclipse_fraction", s.eclipse_fraction},
-          {"umbra_fraction", s.umbra_fraction},
-          {"umbra_s", s.umbra_fraction * s.keplerian_period_s},
-          {"penumbra_fraction", s.penumbra_fraction},
-          {"penumbra_s", s.penumbra_fraction * s.keplerian_period_s},
-          {"moon_illumination", s.moon_illumination}};
+  json j = {{"a_km", s.semi_major_axis_m / kKm},
+            {"e", s.eccentricity},
+            {"inclination_deg", s.inclination_rad / kDeg},
+            {"raan_deg", s.raan_rad / kDeg},
+            {"perigee_altitude_km", s.perigee_altitude_m / kKm},
+            {"apogee_altitude_km", s.apogee_altitude_m / kKm},
+            {"period_s", s.keplerian_period_s},
+            {"nodal_period_s", s.nodal_period_s},
+            {"raan_rate_deg_per_day", s.rates.raan_rad_s * per_day},
+            {"argp_rate_deg_per_day", s.rates.arg_perigee_rad_s * per_day},
+            {"mean_anomaly_rate_deg_per_day", s.rates.mean_anomaly_rad_s * per_day},
+            {"sun_synchronous", s.sun_synchronous},
+            {"beta_angle_deg", s.beta_rad / kDeg},
+            {"eclipse_fraction", s.eclipse_fraction},
+            {"umbra_fraction", s.umbra_fraction},
+            {"umbra_s", s.umbra_fraction * s.keplerian_period_s},
+            {"penumbra_fraction", s.penumbra_fraction},
+            {"penumbra_s", s.penumbra_fraction * s.keplerian_period_s},
+            {"moon_illumination", s.moon_illumination}};
+  if (s.largest_yaw_rad) {  // docs/model.md 19
+    j["largest_yaw_deg"] = *s.largest_yaw_rad / kDeg;
+    j["largest_yaw_at_s"] = s.largest_yaw_at_s;
+  }
+  return j;
 }
 
 // " (from LTAN 10.50 h = 10:30)", with the LTDN when the file gave that; "" for a node
@@ -303,6 +308,11 @@ std::string orbit_summary_text(const Problem& p, const OrbitSummary& s) {
   if (p.flight.eclipse == EclipseModel::conical)
     o << "penumbra      " << fixed(100 * s.penumbra_fraction, 3) << " % of the first orbit ("
       << fixed(s.penumbra_fraction * s.keplerian_period_s, 1) << " s, the Sun partly hidden)\n";
+  if (s.largest_yaw_rad)  // docs/model.md 19
+    o << "yaw steering  largest yaw " << fixed(*s.largest_yaw_rad / kDeg, 4)
+      << " deg in the first orbit, at t = " << fixed(s.largest_yaw_at_s, 0)
+      << " s (the nodes; near 0 at the highest latitudes): imaging, eclipse and nadir follow "
+         "the ground track\n";
   o << "Moon          " << fixed(100 * s.moon_illumination, 1) << " % illuminated at the epoch\n"
     << "exclusions    " << exclusions_text(p) << "\n"
     << "attitude      " << slews_text(p) << "\n"
@@ -932,12 +942,13 @@ class JsonCells final : public TimelineCells {
 };
 
 struct TimelineLayout {
-  bool moon, conical, rates, accuracy;
+  bool moon, conical, rates, accuracy, yaw;
   explicit TimelineLayout(const SimulationSetup& f)
       : moon(f.moon.enabled),
         conical(f.eclipse == EclipseModel::conical),
         rates(f.body_rate),
-        accuracy(f.accuracy.has_value()) {}
+        accuracy(f.accuracy.has_value()),
+        yaw(f.attitude.yaw_steering) {}
 };
 
 // docs/problem-files.md, `timeline`: the columns, in order.
@@ -945,6 +956,7 @@ std::vector<std::string> timeline_columns(const Problem& p, const TimelineLayout
   std::vector<std::string> c = {"t_s",    "mode",          "eclipse",   "sun_x",
                                 "sun_y",  "sun_z",         "r_x_km",    "r_y_km",
                                 "r_z_km", "off_nadir_deg", "pitch_deg", "roll_deg"};
+  if (l.yaw) c.push_back("yaw_deg");  // docs/model.md 19
   if (l.conical) c.push_back("sun_fraction");
   if (l.moon) c.insert(c.end(), {"moon_x", "moon_y", "moon_z", "moon_illumination", "moon_hidden"});
   if (l.rates) c.insert(c.end(), {"rate_deg_s", "slewing"});
@@ -980,6 +992,7 @@ void timeline_row(TimelineCells& out, const Problem& p, const TimelineLayout& l,
   out.number("%.4f", std::acos(std::clamp(s.nadir_B.z, -1.0, 1.0)) / kDeg);  // off nadir
   out.number("%.4f", s.pitch_rad / kDeg);
   out.number("%.4f", s.roll_rad / kDeg);
+  if (l.yaw) out.number("%.6f", s.yaw_rad / kDeg);
   if (l.conical) out.number("%.6f", s.sun_fraction);
   if (l.moon) {  // the inertial unit vector from the satellite (parallax included)
     const Vec3 m = normalized(s.moon_I - s.state_I.r_m);

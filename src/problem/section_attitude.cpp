@@ -16,8 +16,15 @@ namespace stplace {
 void read_attitude(const json* value, Problem& p, const std::string& base_directory,
                    const InputLimits& limits) {
   AttitudeProfile& a = p.flight.attitude;
+  a.earth_rotation_rad_s = p.flight.constants.earth_rotation_rad_s;
   if (!value) return;
-  const ObjectReader r(*value, "attitude", {"imaging", "sun_pointing", "slew", "aem_file"});
+  const ObjectReader r(*value, "attitude",
+                       {"imaging", "sun_pointing", "slew", "aem_file", "yaw_steering"});
+  a.yaw_steering = r.boolean("yaw_steering", false);  // docs/model.md 19
+  if (a.yaw_steering && r.has("aem_file"))
+    throw InputError(r.path_of("yaw_steering"),
+                     "not with aem_file: the plan gives every attitude, so there is nothing to "
+                     "steer; put the yaw in the AEM file, or remove one of the two");
   if (const json* file = r.find("aem_file")) {
     // The mission's plan flies the attitude; the modes only label the steps.
     const std::string given = as_string(*file, r.path_of("aem_file"));
@@ -81,6 +88,8 @@ void write_attitude(const Problem& p, json& j) {
                      {"panel_normal_body", vector_json(a.panel_normal_B)},
                      {"secondary_body", vector_json(a.secondary_B)}}}};
   if (!p.aem_path.empty()) j["attitude"]["aem_file"] = p.aem_path;
+  if (a.yaw_steering)
+    j["attitude"]["yaw_steering"] = true;  // absent: the same fingerprint as before
   if (a.slew)
     j["attitude"]["slew"] = {{"max_rate_deg_s", a.slew->max_rate_rad_s / kDeg},
                              {"max_accel_deg_s2", a.slew->max_accel_rad_s2 / kDeg}};

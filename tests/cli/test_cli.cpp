@@ -242,6 +242,31 @@ TEST(Cli, TimelineAgreesWithEvaluate) {
                    json::parse(e.out)["trackers"][0]["t_rel"].get<double>());
 }
 
+// Yaw steering from the command line (docs/model.md 19): the timeline's yaw_deg, check's
+// largest yaw of the first orbit (the closed form at the node of a 786 km SSO: 3.9213
+// deg), and the fast evaluation equal to the reference one.
+TEST(Cli, YawSteeringIsInTheTimelineCheckAndEvaluate) {
+  const std::string file =
+      problem("sso500_imager.json") +
+      " --set attitude.yaw_steering=true --set orbit.perigee_altitude_km=786 --set "
+      "orbit.apogee_altitude_km=786 "
+      "--set simulation.replications=2 --set simulation.duration_s=21600";
+  const Outcome t = run("timeline " + file);
+  ASSERT_EQ(t.code, 0) << t.err;
+  const std::string header = t.out.substr(0, t.out.find('\n'));
+  EXPECT_NE(header.find(",roll_deg,yaw_deg,"), std::string::npos) << header;
+  EXPECT_EQ(run("timeline " + problem("sso500_imager.json")).out.find("yaw_deg"),
+            std::string::npos);
+  const Outcome c = run("check --json " + file);
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NEAR(json::parse(c.out)["largest_yaw_deg"].get<double>(), 3.9213, 2e-4);
+  EXPECT_NE(run("check " + file).out.find("yaw steering  largest yaw 3.92"), std::string::npos);
+  json fast = json::parse(run("evaluate --json " + file).out),
+       reference = json::parse(run("evaluate --json --reference " + file).out);
+  for (std::size_t i = 0; i < fast["trackers"].size(); ++i)
+    EXPECT_EQ(fast["trackers"][i]["t_rel"], reference["trackers"][i]["t_rel"]) << i;
+}
+
 TEST(Cli, BadFilesExitTwoAndNameTheKey) {
   const fs::path dir = fs::path(STPLACE_SOURCE_DIR) / "tests/data/bad";
   std::ifstream manifest(dir / "MANIFEST.txt");

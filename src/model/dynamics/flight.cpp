@@ -145,6 +145,12 @@ void Flight::next(FlightStep& s) {
   } else if (d.mode == AttitudeMode::sun_pointing) {
     s.dcm_LB = guidance_.sun_pointing_attitude(f.sun_L);
   }
+  if (profile.yaw_steering) {  // docs/model.md 19: imaging, eclipse and nadir refer to Y
+    const std::array<double, 2> cs =
+        yaw_steering_cs(s.state_I, f.dcm_il, profile.earth_rotation_rad_s);
+    s.yaw_rad = std::atan2(cs[1], cs[0]);
+    if (d.mode != AttitudeMode::sun_pointing) s.dcm_LB = multiply(dcm_LY(cs), s.dcm_LB);
+  }
 
   // The motion: the slew towards a changed command, the body rate (only where a tracker
   // has a rate limit: FlightSetup::body_rate), or the mission's attitude plan instead.

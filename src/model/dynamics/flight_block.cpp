@@ -142,6 +142,18 @@ void orbit_rates(GeometryBlock& b, std::size_t j0, std::size_t j1) {
   }
 }
 
+// The yaw-steered frame of every step of [j0, j1) (docs/model.md 19), as Flight::next's.
+STPLACE_AVX2_CLONES
+void yaw_angles(GeometryBlock& b, std::size_t j0, std::size_t j1, double earth_rotation_rad_s) {
+  for (std::size_t j = j0; j < j1; ++j) {
+    const StateVector st{{b.rx[j], b.ry[j], b.rz[j]}, {b.vx[j], b.vy[j], b.vz[j]}};
+    const std::array<double, 2> cs =
+        yaw_steering_cs(st, block_matrix(b.m, j), earth_rotation_rad_s);
+    b.yc[j] = cs[0];
+    b.ys[j] = cs[1];
+  }
+}
+
 STPLACE_AVX2_CLONES
 void record_rates(const GeometryBlock& b, std::size_t j0, std::size_t j1, float* rate_rad_s) {
   for (std::size_t i = 0; i < j1 - j0; ++i) {
@@ -243,7 +255,7 @@ void Flight::block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, s
                          std::size_t j1, std::size_t& sun_first, std::size_t& sun_last) {
   const AttitudeProfile& profile = setup_.attitude;
   const Mat3 identity;
-  Mat3 slewed;
+  Mat3 slewed, steered;
   for (std::size_t j = j0; j < j1; ++j) {
     const std::size_t k = block_k0_ + j, at_k = at + (j - j0);  // the flight's, the history's
     const bool eclipse = b.fraction[j] <= 0.0;
@@ -257,6 +269,10 @@ void Flight::block_modes(GeometryBlock& b, AttitudeHistory& h, std::size_t at, s
       fixed = nullptr;  // sun_pointing_attitudes below
       sun_first = std::min(sun_first, j);
       sun_last = j;
+    }
+    if (fixed && profile.yaw_steering) {  // imaging, eclipse and nadir refer to Y (model.md 19)
+      steered = multiply(dcm_LY({b.yc[j], b.ys[j]}), *fixed);
+      fixed = &steered;
     }
     bool slewing = false;
     if (kMotion && profile.slew) {
@@ -290,6 +306,7 @@ std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size
   // was before they joined the fast form.
   std::size_t sun_first = j1, sun_last = j0;  // the span of the sun-pointing steps
   if (setup_.body_rate) orbit_rates(b, j0, j1);
+  if (setup_.attitude.yaw_steering) yaw_angles(b, j0, j1, setup_.attitude.earth_rotation_rad_s);
   if (setup_.attitude.slew || setup_.body_rate)
     block_modes<true>(b, h, at, j0, j1, sun_first, sun_last);
   else

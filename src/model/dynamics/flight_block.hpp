@@ -32,6 +32,8 @@ struct GeometryBlock {
   alignas(64) double mx[n], my[n], mz[n], mk[n];
   // With the body rate: the orbit rate |r x v| / |r|^2 (rad/s) and the body rate in B.
   alignas(64) double orbit_rate[n], wx[n], wy[n], wz[n];
+  // With yaw steering: cos and sin of the yaw-steered frame's angle (yaw_steering_cs).
+  alignas(64) double yc[n], ys[n];
 };
 
 namespace detail {

@@ -34,13 +34,20 @@ OrbitSummary summarize_orbit(const FlightSetup& setup) {
   const double dt_s = 1.0;
   const auto samples = static_cast<std::size_t>(std::ceil(period / dt_s));
   std::size_t umbra = 0, penumbra = 0;
+  const bool yaw = setup.attitude.yaw_steering;
+  if (yaw) out.largest_yaw_rad = 0.0;
   for (std::size_t j = 0; j < samples; ++j) {
     const double t = dt_s * static_cast<double>(j);
     const double day = d0 + t / kSecondsPerDay;
-    const double nu = sun_fraction(setup.eclipse, orbit.state_I(t).r_m, sun.direction_I(day),
-                                   sun.distance_au_at(day), R);
+    const StateVector st = orbit.state_I(t);
+    const double nu =
+        sun_fraction(setup.eclipse, st.r_m, sun.direction_I(day), sun.distance_au_at(day), R);
     umbra += nu <= 0.0;
     penumbra += nu > 0.0 && nu < 1.0;
+    if (!yaw) continue;
+    const auto cs = yaw_steering_cs(st, dcm_IL(st), setup.attitude.earth_rotation_rad_s);
+    const double psi = std::abs(std::atan2(cs[1], cs[0]));
+    if (psi > *out.largest_yaw_rad) out.largest_yaw_rad = psi, out.largest_yaw_at_s = t;
   }
   out.eclipse_fraction = out.umbra_fraction =
       static_cast<double>(umbra) / static_cast<double>(samples);

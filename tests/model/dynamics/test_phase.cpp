@@ -98,10 +98,11 @@ TEST(Phase, AFlightInBlocksIsTheFlightStepByStep) {
 // through the per-step form. Every column of the two histories, bit for bit, over the
 // profiles and models that choose different paths (sun pointing or nadir, no imaging, both
 // Sun and shadow models, a dim-Moon limit, Sun blinding in eclipse, the body rate, slews
-// quick and slow: from and to sun pointing, and long enough to skip retargets), and in
+// quick and slow: from and to sun pointing, and long enough to skip retargets; yaw steering
+// with and without slews), and in
 // tiles whose edges fall inside blocks.
 TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
-  for (int variant = 0; variant < 7; ++variant) {
+  for (int variant = 0; variant < 9; ++variant) {
     SCOPED_TRACE(variant);
     FlightSetup f = stplace::testing::circular_setup(500, 97.4, 40);
     f.moon.enabled = variant != 3;
@@ -118,6 +119,10 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
     if (variant == 6)
       f.attitude.slew = SlewLimits{0.2 * kDeg, 0.01 * kDeg}, f.attitude.sun_pointing = false,
       f.step_s = 3;
+    if (variant == 7) f.attitude.yaw_steering = true, f.body_rate = true;  // docs/model.md 19
+    if (variant == 8)
+      f.attitude.yaw_steering = true, f.attitude.slew = SlewLimits{1.0 * kDeg, 0.2 * kDeg},
+      f.body_rate = true;
     const AttitudeHistory built = build_history(f, 2);
     AttitudeHistory stepped = allocate_history(f.steps(), f);
     Flight flight(f, 2);

@@ -6,6 +6,8 @@
 // B body, equal to L in the reference attitude (+Z_B the telescope boresight
 // at nadir). dcm_LB's columns are the body axes written in L, so
 // v_L = dcm_LB v_B and v_B = dcm_LB^T v_L.
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string_view>
@@ -33,6 +35,10 @@ struct AttitudeProfile {
   /// Finite rest-to-rest slews between commanded attitudes (docs/model.md 14); absent: every
   /// change of command is instantaneous, as before.
   std::optional<SlewLimits> slew;
+  /// Yaw steering (docs/model.md 19): imaging, eclipse and nadir refer to the yaw-steered
+  /// frame Y instead of L; `earth_rotation_rad_s` is the Earth's rate about z_I.
+  bool yaw_steering = false;
+  double earth_rotation_rad_s = 7.2921150e-5;
 };
 
 /// The L frame's axes written in I, from the inertial state.
@@ -44,6 +50,32 @@ inline Mat3 dcm_IL(const StateVector& state_I) {
   m.col[0] = cross(y, z);
   m.col[1] = y;
   m.col[2] = z;
+  return m;
+}
+
+/// The yaw-steered frame Y (docs/model.md 19) as {cos psi, sin psi}, psi the angle from x_L
+/// to x_Y about z_L (nadir): x_Y is the direction of w = v - omega_E z_I x r (the velocity
+/// over the Earth turning at omega_E rad/s about z_I) in L's horizontal plane, so that the
+/// along-track body axis follows the ground track. {1, 0} (x_Y = x_L) where that projection
+/// vanishes. dcm_il: L's axes in I (dcm_IL). Inline: every step of a yaw-steered flight,
+/// in the step form and the block form alike (the same bits).
+inline std::array<double, 2> yaw_steering_cs(const StateVector& state_I, const Mat3& dcm_il,
+                                             double earth_rotation_rad_s) {
+  const Vec3 r = state_I.r_m;
+  const Vec3 w = state_I.v_m_s - Vec3{-earth_rotation_rad_s * r.y, earth_rotation_rad_s * r.x, 0};
+  const double x = dot(dcm_il.col[0], w), y = dot(dcm_il.col[1], w);
+  const double h = std::sqrt(x * x + y * y);
+  const bool along = h > 0.0;
+  return {along ? x / h : 1.0, along ? y / h : 0.0};
+}
+
+/// dcm_LY of the yaw-steered frame, {cos psi, sin psi} from yaw_steering_cs: a turn about
+/// z_L, columns x_Y = (c, s, 0), y_Y = z_L x x_Y = (-s, c, 0), z_Y = z_L.
+inline Mat3 dcm_LY(const std::array<double, 2>& cs) {
+  Mat3 m;
+  m.col[0] = {cs[0], cs[1], 0.0};
+  m.col[1] = {-cs[1], cs[0], 0.0};
+  m.col[2] = {0.0, 0.0, 1.0};
   return m;
 }
 

@@ -94,6 +94,9 @@ struct FlightStep {
   bool eclipse = false;                ///< physical shadow (the umbra), whatever the mode
   double sun_fraction = 1;             ///< visible fraction of the solar disc (penumbra: 0 < . < 1)
   double pitch_rad = 0, roll_rad = 0;  ///< the current imaging target (imaging steps)
+  /// The yaw-steered frame's angle psi from x_L about nadir (attitude.yaw_steering only;
+  /// every step, whatever the mode: imaging, eclipse and nadir follow it), rad.
+  double yaw_rad = 0;
   Mat3 dcm_LB;
   Vec3 sun_B;    ///< unit Sun direction in body axes
   Vec3 nadir_B;  ///< unit nadir direction in body axes

@@ -1,6 +1,9 @@
 #pragma once
 // The orbit's derived figures that `check` prints (docs/model.md sections 4, 6 and 13):
-// periods, secular J2 rates, the beta angle and the shadow fractions at the epoch.
+// periods, secular J2 rates, the beta angle and the shadow fractions at the epoch, and
+// the largest yaw of a yaw-steered flight (section 19).
+#include <optional>
+
 #include "stplace/model/dynamics/flight.hpp"
 
 namespace stplace {
@@ -17,6 +20,10 @@ struct OrbitSummary {
   double umbra_fraction = 0;     ///< the same period: in the umbra (= eclipse_fraction)
   double penumbra_fraction = 0;  ///< partly shadowed (conical model; 0 for the cylinder)
   double moon_illumination = 0;  ///< the Moon's illuminated fraction at the epoch
+  /// With yaw steering (docs/model.md 19): the largest |psi| of the first Keplerian period,
+  /// sampled every second as the eclipse is, rad, and when (s after the epoch).
+  std::optional<double> largest_yaw_rad;
+  double largest_yaw_at_s = 0;
 };
 
 OrbitSummary summarize_orbit(const FlightSetup& setup);
