@@ -124,12 +124,13 @@ std::vector<std::vector<double>> outage_durations(const Problem& problem, int ma
     // With a rate limit or re-acquisition, c_k counts the delivering trackers (docs/model.md
     // 14), as evaluate does.
     PlacementDelivery delivery(trackers, f.step_s);
-    std::vector<std::uint64_t> bits(n * kTileWords), delivering(n), over(n);
+    std::vector<std::uint64_t> bits(n * kTileWords), delivering(n), over(n), structure(n);
     fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
       evaluate_trackers(tile, 0, tile.steps, tests, c_k.data(), unused.data(), true, nullptr,
                         delivery.any() ? bits.data() : nullptr);
       if (delivery.any()) {
-        delivery.apply(tile, 0, tile.steps, bits.data(), delivering.data(), over.data());
+        delivery.apply(tile, 0, tile.steps, bits.data(), delivering.data(), over.data(),
+                       structure.data());
         for (std::size_t k = 0; k < tile.steps; ++k) {
           std::uint8_t c = 0;
           for (std::size_t t = 0; t < n; ++t)

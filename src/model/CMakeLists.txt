@@ -13,7 +13,7 @@ add_library(stplace_model STATIC
   environment/time.cpp environment/sun.cpp environment/moon.cpp environment/relay.cpp
   dynamics/orbit.cpp dynamics/attitude.cpp dynamics/slew.cpp dynamics/ephemeris.cpp
   dynamics/flight.cpp dynamics/flight_block.cpp dynamics/guidance.cpp
-  dynamics/attitude_motion.cpp dynamics/history.cpp dynamics/orbit_summary.cpp dynamics/slew_summary.cpp
+  dynamics/attitude_motion.cpp dynamics/drive.cpp dynamics/history.cpp dynamics/orbit_summary.cpp dynamics/slew_summary.cpp
   sensors/tracker.cpp sensors/accuracy.cpp sensors/device.cpp
   ${kernel_sources})
 target_include_directories(stplace_model PRIVATE ${PROJECT_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
@@ -35,5 +35,5 @@ target_compile_options(stplace_model PRIVATE -fno-math-errno)
 set_source_files_properties(dynamics/flight.cpp dynamics/flight_block.cpp environment/moon.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
 
 # The spacecraft's structure (mesh files, the AABB tree): CGAL in this one file.
-add_library(stplace_structure STATIC structure/structure.cpp)
+add_library(stplace_structure STATIC structure/structure.cpp structure/parts.cpp)
 target_link_libraries(stplace_structure PUBLIC stplace_core PRIVATE CGAL::CGAL stplace_warnings)

@@ -262,9 +262,21 @@ void draw_margins(std::ostream& o, const Problem& problem) {
 
 }  // namespace
 
+// What the drawing shows: the fixed mesh and each moving part at drive angle 0
+// (docs/model.md 20), one set of triangles.
+Structure drawn_structure(const Problem& problem) {
+  const Spacecraft& sc = *problem.spacecraft;
+  std::vector<std::array<Vec3, 3>> triangles;
+  if (sc.structure) triangles = sc.structure->triangles();
+  for (const SpacecraftPart& part : sc.parts)
+    for (const auto& t : part.structure->triangles()) triangles.push_back(t);
+  return Structure(triangles);
+}
+
 std::string spacecraft_svg(const Problem& problem, const std::vector<Vec3>& suns) {
   if (!problem.spacecraft) throw InputError("spacecraft.mesh", "the problem has no mesh to draw");
-  const Structure& s = *problem.spacecraft->structure;
+  const Structure drawn = drawn_structure(problem);
+  const Structure& s = drawn;
   const auto box = s.bounds_m();
   const double size = norm(box[1] - box[0]);
   const Scene scene{problem, s, 0.5 * (box[0] + box[1]), 0.3 * size, 0.62 * size, suns};
@@ -286,10 +298,14 @@ std::string spacecraft_svg(const Problem& problem, const std::vector<Vec3>& suns
   o << "<text x=\"20\" y=\"22\" font-size=\"16\" font-weight=\"bold\">"
     << plot::xml_escape("The spacecraft and its star trackers" + (name.empty() ? "" : ": " + name))
     << "</text>\n<text x=\"20\" y=\"40\" fill=\"#555\">"
-    << plot::xml_escape(std::filesystem::path(problem.spacecraft->mesh_path).filename().string() +
-                        ", " + std::to_string(s.triangle_count()) +
-                        " triangles, body axes (+Z_B nadir, -Z_B zenith). Filled cones: fields "
-                        "of view; dashed: the cones that must clear the structure;")
+    << plot::xml_escape(
+           (problem.spacecraft->structure
+                ? std::filesystem::path(problem.spacecraft->mesh_path).filename().string()
+                : std::string("the moving parts")) +
+           (problem.spacecraft->parts.empty() ? "" : " (parts at drive angle 0)") + ", " +
+           std::to_string(s.triangle_count()) +
+           " triangles, body axes (+Z_B nadir, -Z_B zenith). Filled cones: fields "
+           "of view; dashed: the cones that must clear the structure;")
     << "</text>\n<text x=\"20\" y=\"55\" fill=\"#555\">"
     << "arrows: boresights; yellow dots: the Sun's directions over the first replication's "
        "sunlit steps (paler behind the spacecraft).</text>\n";

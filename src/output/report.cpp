@@ -393,12 +393,19 @@ std::string tracker_line(const TrackerEntry& e) {
 }  // namespace
 
 std::string spacecraft_text(const Spacecraft& sc) {
-  const auto b = sc.structure->bounds_m();
-  return std::filesystem::path(sc.mesh_path).filename().string() + ": " +
-         std::to_string(sc.structure->triangle_count()) + " triangles (" +
-         (sc.structure->is_closed() ? "closed" : "open") + "), " + fixed(b[1].x - b[0].x, 2) +
-         " x " + fixed(b[1].y - b[0].y, 2) + " x " + fixed(b[1].z - b[0].z, 2) +
-         " m in body x, y, z (mesh unit " + sc.mesh_unit + ")";
+  std::string text = "no fixed mesh";
+  if (sc.structure) {
+    const auto b = sc.structure->bounds_m();
+    text = std::filesystem::path(sc.mesh_path).filename().string() + ": " +
+           std::to_string(sc.structure->triangle_count()) + " triangles (" +
+           (sc.structure->is_closed() ? "closed" : "open") + "), " + fixed(b[1].x - b[0].x, 2) +
+           " x " + fixed(b[1].y - b[0].y, 2) + " x " + fixed(b[1].z - b[0].z, 2) +
+           " m in body x, y, z (mesh unit " + sc.mesh_unit + ")";
+  }
+  for (const SpacecraftPart& part : sc.parts)  // docs/model.md 20
+    text += "; a moving part: " + std::filesystem::path(part.mesh_path).filename().string() + ", " +
+            std::to_string(part.structure->triangle_count()) + " triangles";
+  return text;
 }
 
 std::string trackers_text(const Problem& p) {
@@ -521,7 +528,7 @@ namespace {
 
 // Why a tracker is blind in each attitude mode it flew (fractions of the mode's time);
 // empty when it flew none (the objective-only counts).
-json mode_breakdown_json(const ModeCounts& b, bool moon) {
+json mode_breakdown_json(const ModeCounts& b, bool moon, bool parts) {
   std::uint64_t total = 0;
   for (auto s : b.steps) total += s;
   json by_mode = json::object();
@@ -534,6 +541,7 @@ json mode_breakdown_json(const ModeCounts& b, bool moon) {
                  {"sun_blinded", ratio(b.sun[i], b.steps[i])},
                  {"earth_blocked", ratio(b.earth[i], b.steps[i])}};
     if (moon) cell["moon_blinded"] = ratio(b.moon[i], b.steps[i]);
+    if (parts) cell["structure_blinded"] = ratio(b.structure[i], b.steps[i]);  // model.md 20
     by_mode[std::string(mode_name(m))] = cell;
   }
   return by_mode;
@@ -576,7 +584,12 @@ json tracker_evaluation_json(const Problem& p, const Evaluation& ev, std::size_t
   if (tr.reacquisition_s > 0) jt["reacquisition_s"] = tr.reacquisition_s;
   if (const auto margin = p.trackers[t].structure_margin_rad(tr.boresight_B))
     jt["structure_clearance_deg"] = *margin / kDeg;
-  if (json by_mode = mode_breakdown_json(e.by_mode, moon); !by_mode.empty())
+  const bool parts = !p.flight.parts.empty();
+  if (parts) {  // docs/model.md 20: the fixed mesh or a moving part in its field
+    jt["structure_blinded"] = e.structure_blinded.mean;
+    jt["structure_blinded_se"] = number_or_null(e.structure_blinded.se);
+  }
+  if (json by_mode = mode_breakdown_json(e.by_mode, moon, parts); !by_mode.empty())
     jt["by_mode"] = by_mode;
   return jt;
 }
@@ -682,18 +695,22 @@ std::string tracker_table_text(const Problem& p, const Evaluation& ev) {
     << ev.steps << " steps of " << ev.step_s << " s x " << ev.replications
     << (ev.replications == 1 ? " replication" : " replications")
     << " (means over replications +- standard error)\n\n";
-  std::snprintf(line, sizeof line, "%-10s %8s %8s  %-17s %-17s %-17s%s\n", "tracker", "az_deg",
-                "el_deg", "T_rel", "Sun-blinded", "Earth-blocked", moon ? " Moon-blinded" : "");
+  const bool parts = !p.flight.parts.empty();  // docs/model.md 20
+  std::snprintf(line, sizeof line, "%-10s %8s %8s  %-17s %-17s %-17s%s%s\n", "tracker", "az_deg",
+                "el_deg", "T_rel", "Sun-blinded", "Earth-blocked",
+                moon ? (parts ? " Moon-blinded     " : " Moon-blinded") : "",
+                parts ? " structure" : "");
   o << line;
   for (std::size_t t = 0; t < ev.trackers.size(); ++t) {
     const Tracker& tr = p.trackers[t].tracker;
     double az, el;
     az_el_from_boresight(tr.boresight_B, az, el);
     const auto& e = ev.trackers[t];
-    std::snprintf(line, sizeof line, "%-10s %8.2f %8.2f  %-17s %-17s %-17s%s\n", tr.name.c_str(),
+    const std::string moon_cell = moon ? " " + pm(e.moon_blinded) : "";
+    const std::string structure_cell = parts ? " " + pm(e.structure_blinded) : "";
+    std::snprintf(line, sizeof line, "%-10s %8.2f %8.2f  %-17s %-17s %-17s%s%s\n", tr.name.c_str(),
                   az / kDeg, el / kDeg, pm(e.t_rel).c_str(), pm(e.sun_blinded).c_str(),
-                  pm(e.earth_blocked).c_str(),
-                  moon ? (std::string(" ") + pm(e.moon_blinded)).c_str() : "");
+                  pm(e.earth_blocked).c_str(), moon_cell.c_str(), structure_cell.c_str());
     o << line;
   }
   o << kCausesOverlap << "\n";
@@ -740,11 +757,12 @@ std::string mode_breakdown_text(const Problem& p, const Evaluation& ev) {
   std::ostringstream o;
   const bool moon = p.flight.moon.enabled;
   char line[256];
+  const bool parts = !p.flight.parts.empty();
   o << "\nwhy blind, by attitude mode (fraction of the mode's time: sky / Sun / Earth"
-    << (moon ? " / Moon" : "") << ")\n";
+    << (moon ? " / Moon" : "") << (parts ? " / structure" : "") << ")\n";
   std::snprintf(line, sizeof line, "%-10s", "tracker");
   o << line;
-  const int width = moon ? 31 : 23;
+  const int width = 23 + (moon ? 8 : 0) + (parts ? 8 : 0);
   for (AttitudeMode m : kModes) {
     std::snprintf(line, sizeof line, " %-*s", width, std::string(mode_name(m)).c_str());
     o << line;
@@ -762,6 +780,7 @@ std::string mode_breakdown_text(const Problem& p, const Evaluation& ev) {
                fixed(ratio(b.sun[i], b.steps[i]), 3) + " / " +
                fixed(ratio(b.earth[i], b.steps[i]), 3);
         if (moon) cell += " / " + fixed(ratio(b.moon[i], b.steps[i]), 3);
+        if (parts) cell += " / " + fixed(ratio(b.structure[i], b.steps[i]), 3);
       }
       std::snprintf(line, sizeof line, " %-*s", width, cell.c_str());
       o << line;
@@ -957,6 +976,7 @@ std::vector<std::string> timeline_columns(const Problem& p, const TimelineLayout
                                 "sun_y",  "sun_z",         "r_x_km",    "r_y_km",
                                 "r_z_km", "off_nadir_deg", "pitch_deg", "roll_deg"};
   if (l.yaw) c.push_back("yaw_deg");  // docs/model.md 19
+  for (const PartDrive& d : p.flight.parts) c.push_back(d.name + "_angle_deg");  // 20
   if (l.conical) c.push_back("sun_fraction");
   if (l.moon) c.insert(c.end(), {"moon_x", "moon_y", "moon_z", "moon_illumination", "moon_hidden"});
   if (l.rates) c.insert(c.end(), {"rate_deg_s", "slewing"});
@@ -965,6 +985,7 @@ std::vector<std::string> timeline_columns(const Problem& p, const TimelineLayout
     c.insert(c.end(), {n + "_sky", n + "_sun", n + "_earth"});
     if (l.moon) c.push_back(n + "_moon");
     if (e.tracker.max_rate_rad_s) c.push_back(n + "_rate");
+    if (!p.flight.parts.empty()) c.push_back(n + "_structure");  // docs/model.md 20
   }
   // For checking against one's own AOCS simulation: each tracker's angles to the Sun,
   // above the Earth limb (its atmosphere included; negative inside the disc) and to the
@@ -993,6 +1014,7 @@ void timeline_row(TimelineCells& out, const Problem& p, const TimelineLayout& l,
   out.number("%.4f", s.pitch_rad / kDeg);
   out.number("%.4f", s.roll_rad / kDeg);
   if (l.yaw) out.number("%.6f", s.yaw_rad / kDeg);
+  for (double phi : s.part_angle_rad) out.number("%.4f", phi / kDeg);
   if (l.conical) out.number("%.6f", s.sun_fraction);
   if (l.moon) {  // the inertial unit vector from the satellite (parallax included)
     const Vec3 m = normalized(s.moon_I - s.state_I.r_m);
@@ -1011,6 +1033,7 @@ void timeline_row(TimelineCells& out, const Problem& p, const TimelineLayout& l,
     out.flag((v.cause & 2) != 0);
     if (l.moon) out.flag((v.cause & 4) != 0);
     if (p.trackers[t].tracker.max_rate_rad_s) out.flag(v.over_limit);
+    if (!p.flight.parts.empty()) out.flag((v.cause & 16) != 0);
   }
   for (const TimelineStep::View& v : st.views) {
     out.number("%.4f", v.sun_rad / kDeg);

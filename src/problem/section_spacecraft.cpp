@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "problem/readers.hpp"
 #include "problem/sections.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/structure/structure.hpp"
@@ -51,8 +52,125 @@ void warn_units(Problem& p, const Spacecraft& sc) {
 
 }  // namespace
 
-// The `spacecraft` block: the mesh, read relative to the problem file's folder, and each
-// tracker's view of it from its aperture.
+namespace {
+
+// A mesh file of the spacecraft (the body's or a part's): hashed for the fingerprint and
+// read once with CGAL; errors name `key`.
+std::shared_ptr<const Structure> read_mesh(const std::string& path, double unit_m,
+                                           const std::string& key, Problem& p,
+                                           const InputLimits& limits) {
+  try {
+    // Read once for its hash and the size limit (a regular file within --max-input-mib)
+    // before CGAL reads it.
+    const std::string bytes = read_input_file(path, limits.max_file_bytes);
+    p.input_files.push_back({key, path, sha256_hex(bytes)});
+    return std::make_shared<const Structure>(Structure::read(path, unit_m));
+  } catch (const StructureError& e) {
+    throw InputError(key, e.what());
+  } catch (const InputError& e) {
+    throw InputError(key, e.what());
+  }
+}
+
+double unit_of(const std::string& unit) {
+  return unit == "mm" ? 1e-3 : unit == "cm" ? 1e-2 : unit == "in" ? 0.0254 : 1.0;
+}
+
+// A unit body vector of a part (its axis, its normal at angle 0): length zero refused.
+Vec3 unit_vector(const ObjectReader& r, const std::string& key, Vec3 fallback) {
+  const json* v = r.find(key);
+  if (!v) return fallback;
+  const Vec3 x = read_vector(*v, r.path_of(key));
+  if (!(norm(x) > 1e-12))
+    throw InputError(r.path_of(key), "must not be of length zero (a direction in body axes)");
+  return normalized(x);
+}
+
+// The name of part `i` (default P1, P2, ...), unique among the trackers, devices and parts.
+std::string part_name(const ObjectReader& r, std::size_t i, const Problem& p,
+                      const std::vector<PartDrive>& before) {
+  const std::string name = r.string("name", "P" + std::to_string(i + 1));
+  if (name.empty()) throw InputError(r.path_of("name"), "must not be empty");
+  bool clash = false;
+  for (const TrackerEntry& t : p.trackers) clash = clash || t.tracker.name == name;
+  for (const DeviceEntry& d : p.devices) clash = clash || d.device.name == name;
+  for (const PartDrive& d : before) clash = clash || d.name == name;
+  if (clash)
+    throw InputError(r.path_of("name"), "\"" + name +
+                                            "\" is already the name of a tracker, a device or "
+                                            "another part: names must be unique");
+  return name;
+}
+
+// One entry of spacecraft.parts (docs/model.md 20): its mesh, axis, pivot, normal and law.
+void read_part(const json& value, std::size_t i, Problem& p, const std::string& base_directory,
+               const InputLimits& limits, Spacecraft& sc) {
+  const ObjectReader r(
+      value, join_path("spacecraft.parts", i),
+      {"name", "mesh", "mesh_unit", "axis_body", "pivot_m", "normal_body", "law", "comment"});
+  PartDrive drive;
+  drive.name = part_name(r, i, p, p.flight.parts);
+  SpacecraftPart part;
+  const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
+  if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
+  part.mesh_path = resolve_path(given, base_directory);
+  part.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
+  drive.axis_B = unit_vector(r, "axis_body", {0, 1, 0});
+  drive.normal0_B = unit_vector(r, "normal_body", {0, 0, -1});
+  if (std::abs(dot(drive.axis_B, drive.normal0_B)) > 1e-6)
+    throw InputError(r.path_of("normal_body"),
+                     "must be perpendicular to axis_body (within 1e-6): the cells' normal "
+                     "turns about the axis, so it cannot have a component along it");
+  if (const json* v = r.find("pivot_m")) part.pivot_m = read_vector(*v, r.path_of("pivot_m"));
+  if (const json* law = r.find("law")) {
+    if (law->is_object()) {
+      const ObjectReader lr(*law, r.path_of("law"), {"fixed_deg"});
+      drive.fixed_rad = lr.number("fixed_deg", 0, Range::closed(-360, 360, "deg")) * kDeg;
+      if (!lr.has("fixed_deg"))
+        throw InputError(lr.path_of("fixed_deg"), "required key is missing");
+    } else if (!law->is_string() || law->get<std::string>() != "sun_tracking") {
+      throw InputError(r.path_of("law"),
+                       "expected \"sun_tracking\" or {\"fixed_deg\": angle}, got " + show(*law));
+    }
+  }
+  part.structure = read_mesh(part.mesh_path, unit_of(part.mesh_unit), r.path_of("mesh"), p, limits);
+  sc.parts.push_back(std::move(part));
+  p.flight.parts.push_back(std::move(drive));
+}
+
+// Each tracker's view of the fixed mesh and of every part, from its aperture.
+void trackers_see(Problem& p, const Spacecraft& sc) {
+  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
+    TrackerEntry& e = p.trackers[t];
+    const std::string at = join_path(join_path("trackers", t), "position_m");
+    if (!e.position_m)
+      throw InputError(at, std::string("needed with ") +
+                               (sc.structure ? "spacecraft.mesh" : "spacecraft.parts") +
+                               ": the centre of the tracker's aperture in body axes, m");
+    const Vec3 q = *e.position_m;
+    if (sc.structure && sc.structure->is_inside(q)) {
+      char where[96];
+      std::snprintf(where, sizeof where, "[%.4g, %.4g, %.4g]", q.x, q.y, q.z);
+      throw InputError(at, std::string("the aperture ") + where +
+                               " m lies inside the spacecraft's structure (the mesh is closed "
+                               "there); put it on the outside of its face");
+    }
+    if (sc.structure)
+      e.structure_view = std::make_shared<const Structure::View>(sc.structure->seen_from(q));
+    for (std::size_t k = 0; k < sc.parts.size(); ++k) {
+      const PartDrive& d = p.flight.parts[k];
+      std::vector<double> angles;
+      for (std::size_t i = 0; i < d.table_size(); ++i) angles.push_back(d.table_angle_rad(i));
+      e.part_views.push_back(std::make_shared<const PartView>(sc.parts[k].structure, d.axis_B,
+                                                              sc.parts[k].pivot_m, angles, q));
+    }
+  }
+}
+
+}  // namespace
+
+// The `spacecraft` block: the mesh and the moving parts, read relative to the problem
+// file's folder, and each tracker's view of them from its aperture.
 void read_spacecraft(const json* value, Problem& p, const std::string& base_directory,
                      const InputLimits& limits) {
   if (!value) {
@@ -62,51 +180,52 @@ void read_spacecraft(const json* value, Problem& p, const std::string& base_dire
                              ": has no effect without spacecraft.mesh");
     return;
   }
-  const ObjectReader r(*value, "spacecraft", {"mesh", "mesh_unit", "comment"});
+  const ObjectReader r(*value, "spacecraft", {"mesh", "mesh_unit", "parts", "comment"});
   Spacecraft sc;
-  const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
-  if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
-  sc.mesh_path = resolve_path(given, base_directory);
-  sc.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
-  sc.unit_m = sc.mesh_unit == "mm"   ? 1e-3
-              : sc.mesh_unit == "cm" ? 1e-2
-              : sc.mesh_unit == "in" ? 0.0254
-                                     : 1.0;
-  try {
-    // Read once for its hash and the size limit (a regular file within --max-input-mib)
-    // before CGAL reads it.
-    const std::string bytes = read_input_file(sc.mesh_path, limits.max_file_bytes);
-    p.input_files.push_back({r.path_of("mesh"), sc.mesh_path, sha256_hex(bytes)});
-    sc.structure = std::make_shared<const Structure>(Structure::read(sc.mesh_path, sc.unit_m));
-  } catch (const StructureError& e) {
-    throw InputError(r.path_of("mesh"), e.what());
-  } catch (const InputError& e) {
-    throw InputError(r.path_of("mesh"), e.what());
+  if (!r.has("mesh") && !r.has("parts"))
+    throw InputError(r.path_of("mesh"),
+                     "required key is missing (a spacecraft needs a mesh, its moving parts, or "
+                     "both)");
+  if (r.has("mesh")) {
+    const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
+    if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
+    sc.mesh_path = resolve_path(given, base_directory);
+    sc.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
+    sc.unit_m = unit_of(sc.mesh_unit);
+    sc.structure = read_mesh(sc.mesh_path, sc.unit_m, r.path_of("mesh"), p, limits);
   }
-  for (std::size_t t = 0; t < p.trackers.size(); ++t) {
-    TrackerEntry& e = p.trackers[t];
-    const std::string at = join_path(join_path("trackers", t), "position_m");
-    if (!e.position_m)
-      throw InputError(at,
-                       "needed with spacecraft.mesh: the centre of the tracker's aperture in "
-                       "body axes, m");
-    const Vec3 q = *e.position_m;
-    if (sc.structure->is_inside(q)) {
-      char where[96];
-      std::snprintf(where, sizeof where, "[%.4g, %.4g, %.4g]", q.x, q.y, q.z);
-      throw InputError(at, std::string("the aperture ") + where +
-                               " m lies inside the spacecraft's structure (the mesh is closed "
-                               "there); put it on the outside of its face");
-    }
-    e.structure_view = std::make_shared<const Structure::View>(sc.structure->seen_from(q));
+  if (const json* parts = r.find("parts")) {  // docs/model.md 20
+    if (!parts->is_array() || parts->empty())
+      throw InputError(r.path_of("parts"),
+                       "expected a list of parts, such as [{\"name\": "
+                       "\"WING\", \"mesh\": \"wing.off\", ...}]");
+    for (std::size_t i = 0; i < parts->size(); ++i)
+      read_part((*parts)[i], i, p, base_directory, limits, sc);
   }
-  warn_units(p, sc);
+  trackers_see(p, sc);
+  if (sc.structure) warn_units(p, sc);
   p.spacecraft = std::move(sc);
 }
 
 void write_spacecraft(const Problem& p, json& j) {
-  if (p.spacecraft)
-    j["spacecraft"] = {{"mesh", p.spacecraft->mesh_path}, {"mesh_unit", p.spacecraft->mesh_unit}};
+  if (!p.spacecraft) return;
+  const Spacecraft& sc = *p.spacecraft;
+  j["spacecraft"] = json::object();
+  if (sc.structure) j["spacecraft"] = {{"mesh", sc.mesh_path}, {"mesh_unit", sc.mesh_unit}};
+  if (sc.parts.empty()) return;
+  json parts = json::array();
+  for (std::size_t k = 0; k < sc.parts.size(); ++k) {
+    const PartDrive& d = p.flight.parts[k];
+    parts.push_back(
+        {{"name", d.name},
+         {"mesh", sc.parts[k].mesh_path},
+         {"mesh_unit", sc.parts[k].mesh_unit},
+         {"axis_body", vector_json(d.axis_B)},
+         {"pivot_m", vector_json(sc.parts[k].pivot_m)},
+         {"normal_body", vector_json(d.normal0_B)},
+         {"law", d.fixed_rad ? json{{"fixed_deg", *d.fixed_rad / kDeg}} : json("sun_tracking")}});
+  }
+  j["spacecraft"]["parts"] = parts;
 }
 
 }  // namespace stplace

@@ -284,12 +284,26 @@ std::optional<double> TrackerEntry::structure_margin_rad(Vec3 e) const {
   return structure_view->angular_distance(e) - clearance_rad;
 }
 
+std::shared_ptr<const std::vector<std::vector<std::uint8_t>>> TrackerEntry::part_blocked(
+    Vec3 e) const {
+  if (part_views.empty()) return nullptr;
+  auto table = std::make_shared<std::vector<std::vector<std::uint8_t>>>();
+  bool any = false;
+  for (const auto& view : part_views) {
+    table->push_back(view->blocked(e, clearance_rad));
+    for (std::uint8_t b : table->back()) any = any || b != 0;
+  }
+  if (!any) return nullptr;  // never in the way: the fast path stays open
+  return table;
+}
+
 std::vector<Tracker> Problem::tracker_list() const {
   std::vector<Tracker> out;
   for (const TrackerEntry& e : trackers) {
     out.push_back(e.tracker);
     const std::optional<double> margin = e.structure_margin_rad(e.tracker.boresight_B);
     out.back().obstructed = margin && *margin < 0.0;
+    out.back().part_blocked = e.part_blocked(e.tracker.boresight_B);
   }
   return out;
 }

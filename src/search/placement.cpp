@@ -116,6 +116,7 @@ std::vector<Tracker> PlacementProblem::trackers_at(std::span<const double> x) co
     const std::optional<double> margin =
         problem_.trackers[free_[k]].structure_margin_rad(t.boresight_B);
     t.obstructed = margin && *margin < 0.0;
+    t.part_blocked = problem_.trackers[free_[k]].part_blocked(t.boresight_B);  // docs/model.md 20
   }
   return trackers;
 }

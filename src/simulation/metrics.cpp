@@ -251,6 +251,7 @@ void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::siz
     out.sun[m] += c & 1u;
     out.earth[m] += (c >> 1) & 1u;
     out.moon[m] += (c >> 2) & 1u;
+    out.structure[m] += (c >> 4) & 1u;
     out.sky[m] += c == 0;
     if (!history.slewing.empty()) out.slewing[m] += history.slewing[k];
   }
@@ -354,7 +355,7 @@ Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_coun
   ev.replications = R;
   ev.step_s = step_s;
   const auto K = static_cast<double>(steps);
-  std::vector<double> sky(R), sun(R), earth(R), moon(R), rate(R);
+  std::vector<double> sky(R), sun(R), earth(R), moon(R), rate(R), structure(R);
   for (std::size_t t = 0; t < n; ++t) {
     for (std::size_t r = 0; r < R; ++r) {
       sky[r] = static_cast<double>(tracker_counts[r][t].sky) / K;
@@ -362,11 +363,13 @@ Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_coun
       earth[r] = static_cast<double>(tracker_counts[r][t].earth) / K;
       moon[r] = static_cast<double>(tracker_counts[r][t].moon) / K;
       rate[r] = static_cast<double>(tracker_counts[r][t].rate) / K;
+      structure[r] = static_cast<double>(tracker_counts[r][t].structure) / K;
     }
     Evaluation::PerTracker pt;
     pt.t_rel = estimate(sky), pt.sun_blinded = estimate(sun), pt.earth_blocked = estimate(earth);
     pt.moon_blinded = estimate(moon);
     pt.rate_limited = estimate(rate);
+    pt.structure_blinded = estimate(structure);
     ev.trackers.push_back(pt);
   }
   for (std::size_t i = 0; i < n; ++i) {

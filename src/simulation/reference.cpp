@@ -45,6 +45,16 @@ Verdict reference_test(const Tracker& tr, const FlightStep& s, bool sun_can_blin
   return v;
 }
 
+// The structure in the tracker's field at step s: the fixed mesh at every step, or a part
+// at the tabulated angle nearest its drive angle (docs/model.md 20 allows the table).
+bool obstructed_by_structure(const Tracker& tr, const SimulationSetup& setup, const FlightStep& s) {
+  if (tr.obstructed) return true;
+  if (!tr.part_blocked) return false;
+  for (std::size_t p = 0; p < setup.parts.size(); ++p)
+    if ((*tr.part_blocked)[p][setup.parts[p].table_index(s.part_angle_rad[p])]) return true;
+  return false;
+}
+
 }  // namespace
 
 Evaluation evaluate_placement_reference(const SimulationSetup& setup,
@@ -79,12 +89,15 @@ Evaluation evaluate_placement_reference(const SimulationSetup& setup,
       for (std::size_t t = 0; t < T; ++t) {
         const Verdict v = reference_test(trackers[t], s, sun_can_blind, R_E);
         bool clear = !v.blinded && !v.blocked && !v.moon;
+        // docs/model.md 16 and 20: the fixed mesh, or a moving part at its drive angle.
+        const bool structure = obstructed_by_structure(trackers[t], setup, s);
+        out.trackers[t].structure += structure;
         if (trackers[t].has_delivery_rule()) {
           const Tracker& tr = trackers[t];
           const bool within = !tr.max_rate_rad_s || norm(s.rate_B) <= *tr.max_rate_rad_s;
           out.trackers[t].rate += !within;
           const std::uint64_t c = reacquisition_steps(tr, setup.step_s);
-          good_run[t] = clear && within && !tr.obstructed ? std::min(good_run[t] + 1, c + 1) : 0;
+          good_run[t] = clear && within && !structure ? std::min(good_run[t] + 1, c + 1) : 0;
           clear = good_run[t] > c;
         }
         sky[t][k] = clear;
@@ -99,6 +112,7 @@ Evaluation evaluate_placement_reference(const SimulationSetup& setup,
         mc.earth[m] += v.blocked;
         mc.moon[m] += v.moon;
         mc.slewing[m] += s.slewing;
+        mc.structure[m] += structure;
       }
     }
     std::vector<const std::uint8_t*> rows;

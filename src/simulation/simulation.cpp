@@ -62,6 +62,7 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, const Simulat
         total.earth[m] += rc.by_mode[t].earth[m];
         total.moon[m] += rc.by_mode[t].moon[m];
         total.slewing[m] += rc.by_mode[t].slewing[m];
+        total.structure[m] += rc.by_mode[t].structure[m];
       }
   ev.objective = objective_value(ev, objective);
   return ev;
@@ -107,6 +108,8 @@ class ReplicationCounter {
         counts_tile_(trackers.size()),
         delivering_(trackers.size()),
         over_limit_(trackers.size()),
+        structure_(trackers.size()),
+        clear_(breakdown_ ? kTileSteps : 0),
         delivery_(trackers, step_s),
         joint_(trackers.size(), outage_runs, count_sets) {
     if (breakdown_)
@@ -139,12 +142,15 @@ class ReplicationCounter {
       // docs/model.md 14: what counts is the delivering steps.
       std::fill(delivering_.begin(), delivering_.end(), 0);
       std::fill(over_limit_.begin(), over_limit_.end(), 0);
-      delivery_.apply(h, begin, end, sky_bits_.data(), delivering_.data(), over_limit_.data());
+      std::fill(structure_.begin(), structure_.end(), 0);
+      delivery_.apply(h, begin, end, sky_bits_.data(), delivering_.data(), over_limit_.data(),
+                      structure_.data());
       for (std::size_t t = 0; t < trackers_.size(); ++t) {
         const TrackerCounts& c = counts_tile_[t];
         TrackerCounts& total = counts_.trackers[t];
         total.sky += delivering_[t];
         total.rate += over_limit_[t];
+        total.structure += structure_[t];
         total.sun += c.sun;
         total.earth += c.earth;
         total.moon += c.moon;
@@ -158,13 +164,17 @@ class ReplicationCounter {
                                                &sky_[t * kTileSteps], causes_.data());
       TrackerCounts& total = counts_.trackers[t];
       const Tracker& tr = trackers_[t];
+      // docs/model.md 20: the moving parts in its field; 16: the fixed mesh.
+      total.structure +=
+          tr.obstructed ? end - begin : parts_clear(tr, h, begin, end, clear_.data());
       // docs/model.md 14: with a rate limit or re-acquisition, what counts is the delivering
       // steps (sky becomes them); the run of good steps carries across tiles.
       total.sky +=
           tr.has_delivery_rule()
-              ? apply_delivery_rule(
-                    tr, step_s_, h.rate_rad_s.empty() ? nullptr : h.rate_rad_s.data() + begin,
-                    &sky_[t * kTileSteps], end - begin, runs_[t], total.rate, causes_.data())
+              ? apply_delivery_rule(tr, step_s_,
+                                    h.rate_rad_s.empty() ? nullptr : h.rate_rad_s.data() + begin,
+                                    &sky_[t * kTileSteps], end - begin, runs_[t], total.rate,
+                                    causes_.data(), tr.part_blocked ? clear_.data() : nullptr)
               : c.sky;
       total.sun += c.sun;
       total.earth += c.earth;
@@ -194,8 +204,9 @@ class ReplicationCounter {
   std::vector<std::uint64_t> at_least_;     ///< c_k of a tile as bit rows (evaluate_trackers)
   std::vector<std::uint64_t> sky_bits_;     ///< each tracker's sky of a tile as a bit row
   std::vector<TrackerCounts> counts_tile_;  ///< the fused pass's counts of one tile
-  std::vector<std::uint64_t> delivering_, over_limit_;  ///< PlacementDelivery's, a tile
-  PlacementDelivery delivery_;  ///< the bit-row path's delivery rule (docs/model.md 14)
+  std::vector<std::uint64_t> delivering_, over_limit_, structure_;  ///< PlacementDelivery's
+  std::vector<std::uint8_t> clear_;  ///< the report's path: a tracker's clear-of-parts steps
+  PlacementDelivery delivery_;       ///< the bit-row path's delivery rule (docs/model.md 14)
   JointCounter joint_;
   std::vector<DeviceCounter> devices_;
   ReplicationCounts counts_;

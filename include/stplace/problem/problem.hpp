@@ -14,6 +14,7 @@
 #include "stplace/model/dynamics/slew_summary.hpp"
 #include "stplace/model/sensors/device.hpp"
 #include "stplace/model/sensors/tracker.hpp"
+#include "stplace/model/structure/parts.hpp"
 #include "stplace/model/structure/structure.hpp"
 #include "stplace/optimizer/optimizer.hpp"
 #include "stplace/problem/region.hpp"
@@ -37,6 +38,12 @@ struct TrackerEntry {
   double clearance_rad = 10 * kDeg;
   /// The structure seen from the aperture (with `spacecraft.mesh`), shared by copies.
   std::shared_ptr<const Structure::View> structure_view;
+  /// Each moving part seen from the aperture (`spacecraft.parts`, docs/model.md 20), in
+  /// the parts' order; empty without parts.
+  std::vector<std::shared_ptr<const PartView>> part_views;
+  /// Tracker::part_blocked at boresight e (body, unit) with this clearance: null when no
+  /// part obstructs it at any drive angle.
+  std::shared_ptr<const std::vector<std::vector<std::uint8_t>>> part_blocked(Vec3 e) const;
 
   /// angular distance to the structure - clearance at boresight e (body, unit), rad:
   /// negative when obstructed; nothing without a mesh.
@@ -67,11 +74,22 @@ struct SeparationConstraints {
 };
 
 /// The spacecraft's structure (`spacecraft` block, docs/model.md section 16).
-struct Spacecraft {
+/// A part of `spacecraft.parts` (docs/model.md 20): its mesh at drive angle 0 and the point
+/// of its axis; the drive itself (axis, normal, law) is FlightSetup::parts' entry of the
+/// same index.
+struct SpacecraftPart {
   std::string mesh_path;  ///< as resolved: absolute
   std::string mesh_unit = "m";
-  double unit_m = 1.0;
   std::shared_ptr<const Structure> structure;
+  Vec3 pivot_m;
+};
+
+struct Spacecraft {
+  std::string mesh_path;  ///< as resolved: absolute; empty: no fixed mesh (parts only)
+  std::string mesh_unit = "m";
+  double unit_m = 1.0;
+  std::shared_ptr<const Structure> structure;  ///< null without spacecraft.mesh
+  std::vector<SpacecraftPart> parts;
 };
 
 /// A file the problem reads besides itself (spacecraft.mesh, orbit.oem_file,

@@ -83,9 +83,11 @@ struct ModeCounts {
   std::uint64_t earth[4] = {};
   std::uint64_t moon[4] = {};
   std::uint64_t slewing[4] = {};  ///< steps inside a slew (the flight's, whatever the tracker)
+  std::uint64_t structure[4] = {};  ///< steps the structure obstructs (docs/model.md 16, 20)
 };
 
-/// Mode breakdown of one tracker from its per-step causes (1 Sun | 2 Earth | 4 Moon): adds
+/// Mode breakdown of one tracker from its per-step causes (1 Sun | 2 Earth | 4 Moon |
+/// 16 structure): adds
 /// steps [begin, end) to `out`; causes[0 .. end - begin) are those steps' causes.
 void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::size_t end,
                      const std::uint8_t* causes, ModeCounts& out);
@@ -108,6 +110,8 @@ struct Evaluation {
     Estimate t_rel, sun_blinded, earth_blocked;
     Estimate moon_blinded;  ///< 0 without a Moon test
     Estimate rate_limited;  ///< steps over the rate limit (docs/model.md 14), 0 without one
+    /// Steps the structure obstructs (the fixed mesh: 1; the moving parts, docs/model.md 20).
+    Estimate structure_blinded;
     ModeCounts by_mode;     ///< pooled over replications (filled by evaluate_placement only)
   };
   std::vector<PerTracker> trackers;

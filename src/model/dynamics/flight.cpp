@@ -33,6 +33,7 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
       t0_s_(setup.replication_start_s(replication)),
       guidance_(setup.attitude, setup.step_s, RandomStream(setup.seed, replication)),
       motion_(setup.attitude.slew, guidance_.body_triad()) {
+  for (const PartDrive& d : setup.parts) drives_.emplace_back(d);
   // The Moon between exact positions 600 s apart (docs/model.md 11); the plain form (the
   // reference evaluation) takes the exact series at every step instead.
   if (setup.moon.enabled && !direct_trigonometry)
@@ -176,6 +177,9 @@ void Flight::next(FlightStep& s) {
   s.nadir_B = {s.dcm_LB.col[0].z, s.dcm_LB.col[1].z, s.dcm_LB.col[2].z};  // dcm_LB^T (0, 0, 1)
   if (setup_.moon.enabled) moon_step(s, r_hat, inv_r, f.dcm_il, f.days);
   if (!setup_.relays.empty()) relay_step(s, f.dcm_il, f.days);
+  s.part_angle_rad.resize(drives_.size());
+  for (std::size_t p = 0; p < drives_.size(); ++p)  // docs/model.md 20
+    s.part_angle_rad[p] = drives_[p].next(s.sun_B, s.eclipse);
 }
 
 void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
@@ -232,7 +236,7 @@ void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_
 
 AttitudeHistory allocate_history(std::size_t steps, const FlightSetup& setup) {
   return allocate_history(steps, setup.moon.enabled, setup.body_rate,
-                          setup.attitude.slew.has_value(), setup.relays.size());
+                          setup.attitude.slew.has_value(), setup.relays.size(), setup.parts.size());
 }
 
 namespace {
@@ -257,6 +261,8 @@ namespace {
     h.moon_z[k] = static_cast<float>(s.moon_B.z);
     h.moon_illumination[k] = static_cast<float>(s.moon_illumination);
   }
+  for (std::size_t p = 0; p < setup.parts.size(); ++p)
+    h.part_index[p * h.part_stride + k] = setup.parts[p].table_index(s.part_angle_rad[p]);
   for (std::size_t j = 0; j < setup.relays.size(); ++j) {
     const std::size_t at = j * h.relay_stride + k;
     h.relay_x[at] = static_cast<float>(s.relay_B[j].x);
@@ -321,7 +327,8 @@ void build_history_into(const FlightSetup& setup, std::size_t replication, Attit
       h.moon_x.size() != (setup.moon.enabled ? setup.steps() : 0) ||
       h.rate_rad_s.size() != (setup.body_rate ? setup.steps() : 0) ||
       h.slewing.size() != (setup.attitude.slew ? setup.steps() : 0) ||
-      h.relay_x.size() != setup.relays.size() * setup.steps())
+      h.relay_x.size() != setup.relays.size() * setup.steps() ||
+      h.part_index.size() != setup.parts.size() * setup.steps())
     h = allocate_history(setup.steps(), setup);
   Flight flight(setup, replication);
   fly_into(flight, setup, h, 0, h.steps);

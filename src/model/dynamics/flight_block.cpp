@@ -327,6 +327,13 @@ std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size
                                moon ? h.moon_z.data() + at : nullptr,
                                moon ? h.moon_illumination.data() + at : nullptr};
   record_block(b, j0, j1, columns);
+  // The parts' drives (docs/model.md 20), step after step: each holds its angle in eclipse.
+  for (std::size_t p = 0; p < drives_.size(); ++p)
+    for (std::size_t j = j0; j < j1; ++j) {
+      const Vec3 sun_B = apply_transpose(block_matrix(b.lb, j), {b.lx[j], b.ly[j], b.lz[j]});
+      h.part_index[p * h.part_stride + at + (j - j0)] =
+          setup_.parts[p].table_index(drives_[p].next(sun_B, b.fraction[j] <= 0.0));
+    }
   if (moon)
     record_moon(b, j0, j1, columns, setup_.constants.earth_radius_m, setup_.moon.min_illumination);
   k_ += j1 - j0;

@@ -3,9 +3,13 @@
 namespace stplace {
 
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_rate, bool with_slews,
-                                 std::size_t relays) {
+                                 std::size_t relays, std::size_t parts) {
   AttitudeHistory h;
   h.steps = steps;
+  if (parts) {
+    h.part_stride = steps;
+    h.part_index.resize(parts * steps);
+  }
   if (relays) {
     h.relay_stride = steps;
     for (auto* v : {&h.relay_x, &h.relay_y, &h.relay_z}) v->resize(relays * steps);

@@ -2,6 +2,7 @@
 // verdicts one step at a time (the timeline's).
 #include "stplace/model/kernels/delivery.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cstdint>
 #include <utility>
@@ -42,8 +43,8 @@ std::uint64_t deliver_word(std::uint64_t good, unsigned bits, std::uint64_t c, s
 
 std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
                                        const std::uint64_t* within, std::uint64_t* sky,
-                                       std::size_t n, std::uint64_t& run,
-                                       std::uint64_t& over_limit) {
+                                       std::size_t n, std::uint64_t& run, std::uint64_t& over_limit,
+                                       const std::uint64_t* clear) {
   if (n > kTileSteps)
     throw std::invalid_argument("apply_delivery_rule_bits: " + std::to_string(n) +
                                 " steps, at most a tile (" + std::to_string(kTileSteps) + ")");
@@ -57,7 +58,8 @@ std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
   std::uint64_t r = run;
   for (std::size_t w = 0; w < words; ++w) {
     const auto bits = static_cast<unsigned>(std::min<std::size_t>(64, n - w * 64));
-    const std::uint64_t good = tracker.obstructed ? 0 : limited ? sky[w] & within[w] : sky[w];
+    std::uint64_t good = tracker.obstructed ? 0 : limited ? sky[w] & within[w] : sky[w];
+    if (clear) good &= clear[w];
     sky[w] = deliver_word(good, bits, c, r);
   }
   run = r;
@@ -68,7 +70,9 @@ std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
 PlacementDelivery::PlacementDelivery(std::span<const Tracker> trackers, double step_s)
     : trackers_(trackers.begin(), trackers.end()),
       step_s_(step_s),
-      within_(trackers.size() * kTileWords) {
+      within_(trackers.size() * kTileWords),
+      clear_(kTileWords),
+      clear_bytes_(kTileSteps) {
   for (const Tracker& t : trackers_) {
     any_ = any_ || t.has_delivery_rule();
     runs_.push_back(first_delivery_run(t, step_s));
@@ -77,7 +81,7 @@ PlacementDelivery::PlacementDelivery(std::span<const Tracker> trackers, double s
 
 void PlacementDelivery::apply(const AttitudeHistory& h, std::size_t begin, std::size_t end,
                               std::uint64_t* rows, std::uint64_t* delivering,
-                              std::uint64_t* over_limit) {
+                              std::uint64_t* over_limit, std::uint64_t* structure) {
   const std::size_t n = end - begin, words = (n + 63) / 64;
   for (std::size_t t = 0; t < trackers_.size(); ++t) {
     const Tracker& tr = trackers_[t];
@@ -96,7 +100,18 @@ void PlacementDelivery::apply(const AttitudeHistory& h, std::size_t begin, std::
                          &within_[t * kTileWords]);
       within = &within_[u * kTileWords];
     }
-    delivering[t] += apply_delivery_rule_bits(tr, step_s_, within, row, n, runs_[t], over_limit[t]);
+    // The moving parts (docs/model.md 20): a table look-up a step, as a bit row.
+    const std::uint64_t* clear = nullptr;
+    if (tr.part_blocked) {
+      structure[t] += parts_clear(tr, h, begin, end, clear_bytes_.data());
+      std::fill(clear_.begin(), clear_.end(), 0);
+      for (std::size_t j = 0; j < n; ++j)
+        clear_[j / 64] |= std::uint64_t{clear_bytes_[j]} << (j % 64);
+      clear = clear_.data();
+    }
+    if (tr.obstructed) structure[t] += n;
+    delivering[t] +=
+        apply_delivery_rule_bits(tr, step_s_, within, row, n, runs_[t], over_limit[t], clear);
   }
 }
 
@@ -116,10 +131,12 @@ const std::vector<StepVerdicts::Verdict>& StepVerdicts::next(const FlightStep& s
     v.sky = v.cause = 0;
     evaluate_tracker(one_, tr, setup_.constants.earth_radius_m, &v.sky, &v.cause);
     std::uint64_t over = 0;
+    std::uint8_t clear = 1;
+    parts_clear(tr, one_, 0, 1, &clear);
     if (tr.has_delivery_rule())
       apply_delivery_rule(tr, setup_.step_s,
                           one_.rate_rad_s.empty() ? nullptr : one_.rate_rad_s.data(), &v.sky, 1,
-                          runs_[t], over, &v.cause);
+                          runs_[t], over, &v.cause, &clear);
     v.over_limit = over != 0;
   }
   return verdicts_;

@@ -25,9 +25,27 @@ std::uint64_t reacquisition_steps(const Tracker& tracker, double step_s) {
   return static_cast<std::uint64_t>(std::ceil(tracker.reacquisition_s / step_s - 1e-9));
 }
 
+std::uint64_t parts_clear(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
+                          std::size_t end, std::uint8_t* clear) {
+  const std::size_t n = end - begin;
+  std::fill(clear, clear + n, std::uint8_t{1});
+  if (!tracker.part_blocked) return 0;
+  const std::vector<std::vector<std::uint8_t>>& table = *tracker.part_blocked;
+  for (std::size_t p = 0; p < table.size(); ++p) {
+    const std::uint8_t* blocked = table[p].data();
+    const std::uint16_t* index = h.part_index.data() + p * h.part_stride + begin;
+    for (std::size_t j = 0; j < n; ++j)
+      clear[j] &= static_cast<std::uint8_t>(1u - blocked[index[j]]);
+  }
+  std::uint64_t obstructed = 0;
+  for (std::size_t j = 0; j < n; ++j) obstructed += 1u - clear[j];
+  return obstructed;
+}
+
 std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const float* rate_rad_s,
                                   std::uint8_t* sky, std::size_t n, std::uint64_t& run,
-                                  std::uint64_t& over_limit, std::uint8_t* causes) {
+                                  std::uint64_t& over_limit, std::uint8_t* causes,
+                                  const std::uint8_t* clear) {
   if (tracker.max_rate_rad_s && rate_rad_s == nullptr && n > 0)
     throw std::invalid_argument("apply_delivery_rule: tracker " + tracker.name +
                                 " has a rate limit but the history has no body rate "
@@ -38,11 +56,14 @@ std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const f
   std::uint64_t r = run, delivering = 0, over = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint64_t within = limited ? static_cast<double>(rate_rad_s[k]) <= limit : 1u;
-    const std::uint64_t good = (sky[k] != 0) & within & !tracker.obstructed;
+    const std::uint64_t free = !tracker.obstructed & (clear ? clear[k] : 1u);  // of structure
+    const std::uint64_t good = (sky[k] != 0) & within & free;
     over += 1u - within;
     r = std::min(r + 1, c + 1) * good;  // consecutive good steps, held at c + 1
     const std::uint8_t deliver = r > c;
-    if (causes) causes[k] |= static_cast<std::uint8_t>((sky[k] & (1u - deliver)) << 3);
+    if (causes)
+      causes[k] |=
+          static_cast<std::uint8_t>(((1u - free) << 4) | ((sky[k] & free & (1u - deliver)) << 3));
     sky[k] = deliver;
     delivering += deliver;
   }

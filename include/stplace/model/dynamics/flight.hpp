@@ -13,6 +13,7 @@
 #include "stplace/model/constants.hpp"
 #include "stplace/model/dynamics/attitude.hpp"
 #include "stplace/model/dynamics/attitude_motion.hpp"
+#include "stplace/model/dynamics/drive.hpp"
 #include "stplace/model/dynamics/ephemeris.hpp"
 #include "stplace/model/dynamics/guidance.hpp"
 #include "stplace/model/dynamics/history.hpp"
@@ -70,6 +71,9 @@ struct FlightSetup {
   /// attitude.aem_file: the attitude at every step from this plan; the modes are still
   /// decided (they label the steps) but no longer choose the attitude.
   std::shared_ptr<const AttitudeEphemeris> attitude_table;
+  /// The parts on drives (docs/model.md 20): the history holds each one's angle at every
+  /// step, as the index of its nearest tabulated angle (PartDrive::table_index).
+  std::vector<PartDrive> parts;
   double duration_s = 86400;
   double step_s = 10;
   std::size_t replications = 16;
@@ -97,6 +101,8 @@ struct FlightStep {
   /// The yaw-steered frame's angle psi from x_L about nadir (attitude.yaw_steering only;
   /// every step, whatever the mode: imaging, eclipse and nadir follow it), rad.
   double yaw_rad = 0;
+  /// Each part's drive angle (FlightSetup::parts; docs/model.md 20), rad.
+  std::vector<double> part_angle_rad;
   Mat3 dcm_LB;
   Vec3 sun_B;    ///< unit Sun direction in body axes
   Vec3 nadir_B;  ///< unit nadir direction in body axes
@@ -155,8 +161,9 @@ class Flight {
   bool direct_trigonometry_;
   double t0_s_;
   std::size_t k_ = 0;
-  Guidance guidance_;      ///< the attitude law: the mode and the commanded attitude
-  AttitudeMotion motion_;  ///< slews towards the command, the body rate
+  Guidance guidance_;               ///< the attitude law: the mode and the commanded attitude
+  AttitudeMotion motion_;           ///< slews towards the command, the body rate
+  std::vector<DriveState> drives_;  ///< the parts' drive angles (setup.parts)
 
   /// What the environment gives a step besides FlightStep's fields: days since J2000,
   /// dcm_IL (the LVLH axes in I) and the Sun's unit direction in L.

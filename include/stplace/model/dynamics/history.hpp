@@ -26,6 +26,10 @@ struct AttitudeHistory {
   /// at step k is element j * relay_stride + k of each; (0, 0, 0) where the Earth hides it.
   std::vector<float> relay_x, relay_y, relay_z;
   std::size_t relay_stride = 0;  ///< the steps allocated (a tile's capacity)
+  /// The parts on drives (FlightSetup::parts): part p's tabulated angle index at step k is
+  /// element p * part_stride + k (PartDrive::table_index). Empty without parts.
+  std::vector<std::uint16_t> part_index;
+  std::size_t part_stride = 0;  ///< the steps allocated (a tile's capacity)
   /// |omega_B|, the inertial body rate, rad/s (empty unless setup.body_rate).
   std::vector<float> rate_rad_s;
   /// 1 inside a slew (empty without attitude.slew).
@@ -38,6 +42,7 @@ struct AttitudeHistory {
 
 /// A history of `steps` steps, allocated, not yet filled.
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon = false, bool with_rate = false,
-                                 bool with_slews = false, std::size_t relays = 0);
+                                 bool with_slews = false, std::size_t relays = 0,
+                                 std::size_t parts = 0);
 
 }  // namespace stplace

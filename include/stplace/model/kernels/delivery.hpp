@@ -18,10 +18,11 @@ namespace stplace {
 /// body rate is within the tracker's limit (set_at_most_bits(rate, n,
 /// *max_rate_rad_s, within): trackers with the same limit share it); null without a
 /// limit. Re-acquisition works word by word in closed form (no per-step loop).
+/// `clear`: the steps no moving part obstructs, as a bit row (parts_clear's); null: no part.
 std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
                                        const std::uint64_t* within, std::uint64_t* sky,
-                                       std::size_t n, std::uint64_t& run,
-                                       std::uint64_t& over_limit);
+                                       std::size_t n, std::uint64_t& run, std::uint64_t& over_limit,
+                                       const std::uint64_t* clear = nullptr);
 /// docs/model.md 14's delivery rule for a whole placement, tile after tile, on the bit rows
 /// evaluate_trackers writes to `sky_bits`: each tracker's runs carried across tiles, the
 /// rate-limit rows computed once a tile for each distinct limit. The one form the
@@ -32,17 +33,20 @@ class PlacementDelivery {
   /// Whether some tracker has a rate limit or re-acquisition (else apply changes nothing).
   bool any() const { return any_; }
   /// Tile steps [begin, end) of h: rows (kTileWords words a tracker) become the
-  /// delivering steps; adds each tracker's delivering steps to delivering[t] and its
-  /// steps over the rate limit to over_limit[t].
+  /// delivering steps; adds each tracker's delivering steps to delivering[t], its steps
+  /// over the rate limit to over_limit[t] and the steps the structure obstructs to
+  /// structure[t] (docs/model.md 16, 20).
   void apply(const AttitudeHistory& h, std::size_t begin, std::size_t end, std::uint64_t* rows,
-             std::uint64_t* delivering, std::uint64_t* over_limit);
+             std::uint64_t* delivering, std::uint64_t* over_limit, std::uint64_t* structure);
 
  private:
   std::vector<Tracker> trackers_;
   double step_s_;
   bool any_ = false;
-  std::vector<std::uint64_t> runs_;    ///< apply_delivery_rule_bits' carried runs
-  std::vector<std::uint64_t> within_;  ///< each tracker's rate-limit row of the tile
+  std::vector<std::uint64_t> runs_;        ///< apply_delivery_rule_bits' carried runs
+  std::vector<std::uint64_t> within_;      ///< each tracker's rate-limit row of the tile
+  std::vector<std::uint64_t> clear_;       ///< a tracker's clear-of-parts row of the tile
+  std::vector<std::uint8_t> clear_bytes_;  ///< the same as bytes (parts_clear)
 };
 
 /// The trackers' verdicts one step at a time, as evaluate decides them (the timeline and
@@ -53,7 +57,8 @@ class StepVerdicts {
   struct Verdict {
     std::uint8_t sky = 0;     ///< 1: delivers (sees sky; within its rate limit; re-acquired)
     std::uint8_t cause = 0;   ///< 1 Sun-blinded | 2 Earth-blocked | 4 Moon-blinded | 8 clear,
-                              ///< but no measurement (rate limit, re-acquisition)
+                              ///< but no measurement (rate limit, re-acquisition) | 16 the
+                              ///< structure in the field (the fixed mesh, a moving part)
     bool over_limit = false;  ///< over its rate limit
   };
   StepVerdicts(std::vector<Tracker> trackers, const FlightSetup& setup);

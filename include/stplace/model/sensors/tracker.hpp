@@ -8,10 +8,13 @@
 // positive towards the zenith side -Z_B: e = (cos el cos az, cos el sin az, -sin el).
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "stplace/model/constants.hpp"
+#include "stplace/model/dynamics/history.hpp"
 #include "stplace/model/sensors/accuracy.hpp"
 #include "stplace/model/vec3.hpp"
 
@@ -47,10 +50,14 @@ struct Tracker {
   /// Its field of view is not clear of the spacecraft's structure (docs/model.md 16): it
   /// delivers at no step, whatever the sky.
   bool obstructed = false;
+  /// The moving parts in its clearance cone (docs/model.md 20): part_blocked->at(p)[i] is 1
+  /// where part p at its tabulated angle i (PartDrive::table_angle_rad) obstructs it. Null
+  /// when no part obstructs it at any angle (or there are none).
+  std::shared_ptr<const std::vector<std::vector<std::uint8_t>>> part_blocked;
 
-  /// Whether the delivering steps differ from the clear ones (docs/model.md 14, 16).
+  /// Whether the delivering steps differ from the clear ones (docs/model.md 14, 16, 20).
   bool has_delivery_rule() const {
-    return max_rate_rad_s.has_value() || reacquisition_s > 0 || obstructed;
+    return max_rate_rad_s.has_value() || reacquisition_s > 0 || obstructed || part_blocked;
   }
   double dark_exclusion_rad() const {
     return earth_dark_exclusion_rad.value_or(earth_exclusion_rad);
@@ -64,7 +71,16 @@ struct TrackerCounts {
   std::uint64_t earth = 0;  ///< steps Earth-blocked (a step can count in several)
   std::uint64_t moon = 0;   ///< steps Moon-blinded
   std::uint64_t rate = 0;   ///< steps over the rate limit, whatever the sky (docs/model.md 14)
+  /// Steps the structure obstructs: every step of a head the fixed mesh obstructs, else
+  /// those a moving part does (docs/model.md 16, 20), whatever the sky.
+  std::uint64_t structure = 0;
 };
+
+/// 1 where no moving part obstructs the tracker at steps [begin, end) of h (clear[0 ..
+/// end - begin)), 0 where one does (docs/model.md 20): a table look-up a step. Returns the
+/// obstructed steps. All 1 (and 0) without Tracker::part_blocked.
+std::uint64_t parts_clear(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
+                          std::size_t end, std::uint8_t* clear);
 
 /// docs/model.md 14's delivery rule on steps [0, n) of one tracker: sky[k] (1 clear,
 /// in) becomes 1 only where the tracker delivers: clear and its body rate
@@ -72,11 +88,14 @@ struct TrackerCounts {
 /// c = ceil(T_a / step_s) steps before it (T_a = reacquisition_s). `run` carries the
 /// count of such good steps across tiles: start a replication with
 /// first_delivery_run(tracker, step_s) (the steps before the first count as clear).
-/// Adds the steps over the limit to `over_limit`; with `causes`, sets its bit 8 where a
-/// clear step does not deliver. Returns the delivering steps. Branch-free per step.
+/// Adds the steps over the limit to `over_limit`; with `causes`, sets its bit 16 where the
+/// structure obstructs the step (the fixed mesh at every step, a moving part where `clear`,
+/// from parts_clear, is 0; null: no part) and bit 8 where another clear step does not
+/// deliver. Returns the delivering steps. Branch-free per step.
 std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const float* rate_rad_s,
                                   std::uint8_t* sky, std::size_t n, std::uint64_t& run,
-                                  std::uint64_t& over_limit, std::uint8_t* causes = nullptr);
+                                  std::uint64_t& over_limit, std::uint8_t* causes = nullptr,
+                                  const std::uint8_t* clear = nullptr);
 /// c = ceil(T_a / step_s) (1e-9 tolerance): the clear steps lost after each outage.
 std::uint64_t reacquisition_steps(const Tracker& tracker, double step_s);
 inline std::uint64_t first_delivery_run(const Tracker& tracker, double step_s) {
