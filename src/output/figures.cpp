@@ -38,6 +38,8 @@ constexpr const char* kLinked = "#6b4c9a";
 // Clear, but over the rate limit or re-acquiring: a colour of its own (it shared the
 // radiator's pink, issue 35).
 constexpr const char* kNoMeasurement = "#17becf";
+// The structure in the field of view (the fixed mesh, a moving part; docs/model.md 16, 20).
+constexpr const char* kStructure = "#bcbd22";
 
 std::string mode_colour(AttitudeMode m) {
   switch (m) {
@@ -54,9 +56,11 @@ std::string mode_colour(AttitudeMode m) {
 }
 
 // A tracker's step by its causes (1 Sun | 2 Earth | 4 Moon | 8 clear but delivering no
-// measurement): one cause has its colour, several share one.
+// measurement | 16 the structure in the field): one cause has its colour, several share
+// one; the structure wins (no sky gets past it).
 const char* cause_colour(std::uint8_t sky, std::uint8_t cause) {
   if (sky) return kSky;
+  if (cause & 16) return kStructure;  // whatever the sky: the head cannot see it
   switch (cause) {
     case 1:
       return kSun;
@@ -270,6 +274,7 @@ std::vector<plot::LegendEntry> timeline_legend(const Problem& problem, bool slew
                   {{"sees sky", kSky}, {"Sun-blinded", kSun}, {"Earth-blocked", kEarth}});
   if (problem.flight.moon.enabled) t.legend.push_back({"Moon-blinded", kMoon});
   if (delivery) t.legend.push_back({"no measurement (rate limit, re-acquisition)", kNoMeasurement});
+  if (problem.spacecraft) t.legend.push_back({"structure in the field", kStructure});
   t.legend.push_back({"several", kBoth});
   const auto has = [&](DeviceType type) {
     return std::any_of(problem.devices.begin(), problem.devices.end(),
@@ -311,7 +316,7 @@ std::string timeline_strip_svg(const Problem& problem, std::span<const TimelineS
   const std::size_t first_device = first_tracker + problem.trackers.size();
   bool delivery = false;
   for (const TrackerEntry& e : problem.trackers)
-    delivery = delivery || e.tracker.has_delivery_rule();
+    delivery = delivery || e.tracker.max_rate_rad_s || e.tracker.reacquisition_s > 0;
   // Merge consecutive steps of the same colour into one segment per row.
   std::vector<std::string> current(rows.size());
   std::vector<double> since(rows.size(), 0);

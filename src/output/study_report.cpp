@@ -186,10 +186,13 @@ void placement_table(std::ostream& o, const json& result) {
     o << "<p class=\"warn\">" << esc(w.get<std::string>()) << "</p>\n";
   // The Moon's column whenever evaluate prints it (the Moon modelled).
   const bool moon = !result["trackers"].empty() && result["trackers"][0].contains("moon_blinded");
+  const bool parts =  // docs/model.md 20: the moving parts in the field
+      !result["trackers"].empty() && result["trackers"][0].contains("structure_blinded");
   o << "<table><tr><th>tracker</th><th>az (deg)</th><th>el "
        "(deg)</th><th>T_rel</th><th>Sun-blinded</th>"
        "<th>Earth-blocked</th>"
-    << (moon ? "<th>Moon-blinded</th>" : "") << "<th>T_rel, validation</th></tr>\n";
+    << (moon ? "<th>Moon-blinded</th>" : "") << (parts ? "<th>structure in the field</th>" : "")
+    << "<th>T_rel, validation</th></tr>\n";
   const json& val = result["validation"];
   for (std::size_t t = 0; t < result["trackers"].size(); ++t) {
     const json& tr = result["trackers"][t];
@@ -203,8 +206,10 @@ void placement_table(std::ostream& o, const json& result) {
       << fmt("%.2f", tr["el_deg"].get<double>()) << "</td><td>" << pm(tr["t_rel"], tr["t_rel_se"])
       << "</td><td>" << pm(tr["sun_blinded"], tr["sun_blinded_se"]) << "</td><td>"
       << pm(tr["earth_blocked"], tr["earth_blocked_se"]) << "</td>"
-      << (moon ? "<td>" + pm(tr["moon_blinded"], tr["moon_blinded_se"]) + "</td>" : "") << "<td>"
-      << pm(val["trackers"][t]["t_rel"], val["trackers"][t]["t_rel_se"]) << "</td></tr>\n";
+      << (moon ? "<td>" + pm(tr["moon_blinded"], tr["moon_blinded_se"]) + "</td>" : "")
+      << (parts ? "<td>" + pm(tr["structure_blinded"], tr["structure_blinded_se"]) + "</td>" : "")
+      << "<td>" << pm(val["trackers"][t]["t_rel"], val["trackers"][t]["t_rel_se"])
+      << "</td></tr>\n";
   }
   o << "</table>\n<p class=\"muted\">" << kCausesOverlap << "</p>\n";
 }

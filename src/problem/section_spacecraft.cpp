@@ -161,8 +161,8 @@ void trackers_see(Problem& p, const Spacecraft& sc) {
       const PartDrive& d = p.flight.parts[k];
       std::vector<double> angles;
       for (std::size_t i = 0; i < d.table_size(); ++i) angles.push_back(d.table_angle_rad(i));
-      e.part_views.push_back(std::make_shared<const PartView>(sc.parts[k].structure, d.axis_B,
-                                                              sc.parts[k].pivot_m, angles, q));
+      e.part_views.push_back(std::make_shared<const PartView>(
+          sc.parts[k].structure, d.axis_B, sc.parts[k].pivot_m, angles, q, e.clearance_rad));
     }
   }
 }

@@ -290,7 +290,7 @@ std::shared_ptr<const std::vector<std::vector<std::uint8_t>>> TrackerEntry::part
   auto table = std::make_shared<std::vector<std::vector<std::uint8_t>>>();
   bool any = false;
   for (const auto& view : part_views) {
-    table->push_back(view->blocked(e, clearance_rad));
+    table->push_back(view->blocked(e));
     for (std::uint8_t b : table->back()) any = any || b != 0;
   }
   if (!any) return nullptr;  // never in the way: the fast path stays open

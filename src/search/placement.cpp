@@ -108,11 +108,13 @@ std::size_t PlacementProblem::cached_replications() const {
   return cache_->cached_replications();
 }
 
-std::vector<Tracker> PlacementProblem::trackers_at(std::span<const double> x) const {
+std::vector<Tracker> PlacementProblem::trackers_at(std::span<const double> x,
+                                                   bool with_structure) const {
   std::vector<Tracker> trackers = flown_;  // the fixed ones' obstruction is already known
   for (std::size_t k = 0; k < free_.size(); ++k) {
     Tracker& t = trackers[free_[k]];
     t.boresight_B = boresight_from_az_el(x[2 * k] * kDeg, x[2 * k + 1] * kDeg);
+    if (!with_structure) continue;
     const std::optional<double> margin =
         problem_.trackers[free_[k]].structure_margin_rad(t.boresight_B);
     t.obstructed = margin && *margin < 0.0;
@@ -154,7 +156,7 @@ std::vector<double> PlacementProblem::constraints(std::span<const double> x) con
             e.structure_margin_rad(boresight_from_az_el(x[2 * k] * kDeg, x[2 * k + 1] * kDeg)))
       c.push_back(-*margin / kDeg);
   }
-  const std::vector<Tracker> trackers = trackers_at(x);
+  const std::vector<Tracker> trackers = trackers_at(x, false);
   const auto& sep = problem_.constraints;
   for (std::size_t i = 0; i < trackers.size(); ++i)
     for (std::size_t j = i + 1; j < trackers.size(); ++j) {

@@ -72,7 +72,9 @@ class PlacementProblem {
   std::vector<Measurement> measures(std::span<const std::vector<double>> xs) const;
 
   /// Every tracker of the problem (fixed ones as in the file), free ones at x.
-  std::vector<Tracker> trackers_at(std::span<const double> x) const;
+  /// `with_structure` false: the boresights alone, without the structure's verdicts (the
+  /// fixed mesh's obstruction, the moving parts' tables), for the constraints.
+  std::vector<Tracker> trackers_at(std::span<const double> x, bool with_structure = true) const;
   /// Every device of the problem (fixed ones as in the file), free ones at x.
   std::vector<Device> devices_at(std::span<const double> x) const;
 

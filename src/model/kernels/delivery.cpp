@@ -39,6 +39,27 @@ std::uint64_t deliver_word(std::uint64_t good, unsigned bits, std::uint64_t c, s
   return (eroded | (leading & waited)) & all;
 }
 
+// The steps [begin, begin + n) of h that no moving part obstructs (docs/model.md 20), as
+// a bit row built word by word from the tracker's table; returns the obstructed steps.
+std::uint64_t clear_of_parts(const Tracker& tr, const AttitudeHistory& h, std::size_t begin,
+                             std::size_t n, std::uint64_t* clear) {
+  const std::size_t words = (n + 63) / 64;
+  for (std::size_t w = 0; w < words; ++w) clear[w] = ~std::uint64_t{0};
+  const std::vector<std::vector<std::uint8_t>>& table = *tr.part_blocked;
+  for (std::size_t p = 0; p < table.size(); ++p) {
+    const std::uint8_t* blocked = table[p].data();
+    const std::uint16_t* index = h.part_index.data() + p * h.part_stride + begin;
+    for (std::size_t w = 0; w < words; ++w) {
+      const std::size_t m = std::min<std::size_t>(64, n - 64 * w);
+      std::uint64_t word = 0;
+      for (std::size_t j = 0; j < m; ++j) word |= std::uint64_t{blocked[index[64 * w + j]]} << j;
+      clear[w] &= ~word;
+    }
+  }
+  if (n % 64) clear[words - 1] &= (std::uint64_t{1} << (n % 64)) - 1;
+  return n - count_bits(clear, words);
+}
+
 }  // namespace
 
 std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
@@ -71,8 +92,7 @@ PlacementDelivery::PlacementDelivery(std::span<const Tracker> trackers, double s
     : trackers_(trackers.begin(), trackers.end()),
       step_s_(step_s),
       within_(trackers.size() * kTileWords),
-      clear_(kTileWords),
-      clear_bytes_(kTileSteps) {
+      clear_(kTileWords) {
   for (const Tracker& t : trackers_) {
     any_ = any_ || t.has_delivery_rule();
     runs_.push_back(first_delivery_run(t, step_s));
@@ -103,10 +123,7 @@ void PlacementDelivery::apply(const AttitudeHistory& h, std::size_t begin, std::
     // The moving parts (docs/model.md 20): a table look-up a step, as a bit row.
     const std::uint64_t* clear = nullptr;
     if (tr.part_blocked) {
-      structure[t] += parts_clear(tr, h, begin, end, clear_bytes_.data());
-      std::fill(clear_.begin(), clear_.end(), 0);
-      for (std::size_t j = 0; j < n; ++j)
-        clear_[j / 64] |= std::uint64_t{clear_bytes_[j]} << (j % 64);
+      structure[t] += clear_of_parts(tr, h, begin, n, clear_.data());
       clear = clear_.data();
     }
     if (tr.obstructed) structure[t] += n;

@@ -7,6 +7,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
+#include <unordered_map>
 #include <vector>
 
 #include "stplace/model/structure/structure.hpp"
@@ -18,28 +20,50 @@ class PartView {
  public:
   /// `part`: its triangles at drive angle 0, body axes, m; it turns by each of `angles_rad`
   /// about the unit `axis` through `pivot_m`: X' = pivot + R(axis, phi) (X - pivot).
-  /// `aperture_m`: the tracker's aperture (body, m). Triangles within kOwnMountDistance_m of
-  /// the aperture at an angle are its mount and ignored there.
+  /// `aperture_m`: the tracker's aperture (body, m), `clearance_rad` its clearance cone's
+  /// half-angle. Triangles within kOwnMountDistance_m of the aperture at an angle are its
+  /// mount and ignored there. Every angle's triangles are turned and culled here, once per
+  /// aperture, so that a placement's table costs a dot product per triangle and angle.
   PartView(std::shared_ptr<const Structure> part, Vec3 axis, Vec3 pivot_m,
-           std::vector<double> angles_rad, Vec3 aperture_m);
+           const std::vector<double>& angles_rad, Vec3 aperture_m, double clearance_rad);
 
-  /// For each tabulated angle, 1 where the part comes within `clearance_rad` of the unit
-  /// boresight e (angular distance from e to a triangle, seen from the aperture, below
-  /// clearance_rad), else 0.
-  std::vector<std::uint8_t> blocked(Vec3 e, double clearance_rad) const;
+  /// For each tabulated angle, 1 where the part comes within the clearance cone of the unit
+  /// boresight e (an angular distance from e to a triangle, seen from the aperture, below
+  /// the clearance), else 0.
+  std::vector<std::uint8_t> blocked(Vec3 e) const;
   /// The smallest angular distance from e to the part at tabulated angle `index`, rad (pi
-  /// when every triangle is the mount).
+  /// when every triangle is the mount); exact, without the culling.
   double angular_distance(Vec3 e, std::size_t index) const;
-  std::size_t angle_count() const { return angles_.size(); }
+  std::size_t angle_count() const { return first_.size() - 1; }
 
  private:
-  std::shared_ptr<const Structure> part_;
-  Vec3 axis_, pivot_, aperture_;
-  std::vector<double> angles_;
-  /// Per angle: the unit direction from the aperture to the part's bounding sphere's
-  /// centre and the sphere's angular radius seen from there (pi when the aperture is in it).
-  std::vector<Vec3> cap_centre_;
-  std::vector<double> cap_radius_;
+  struct Seen {              ///< a triangle at one angle, relative to the aperture
+    Vec3 a, b, c;            ///< m
+    Vec3 centre;             ///< unit: its vertices' mean direction
+    double cos_reach = 0;    ///< cos(angular radius + clearance), -2 when it reaches everywhere
+    Vec3 u[3];               ///< the unit vertex directions
+    Vec3 n[3];               ///< edge k's great circle (u[k], u[k+1]): unit u[k] x u[k+1]
+    Vec3 from[3], to[3];     ///< n[k] x u[k] and u[k+1] x n[k]: e between the edge's ends
+    double orientation = 0;  ///< sign of det(u): which side of the edges is inside
+  };
+  /// Whether the cone of half-angle r (cos r, sin r; r under 90 deg) about e reaches the
+  /// triangle: e inside it, within r of an edge's arc or of a vertex. No arc tangent.
+  static bool reaches(const Seen& x, Vec3 e, double cos_r, double sin_r);
+  /// Whether the part at angle i comes within r of e (the triangles' caps culled first;
+  /// `cull` false: every triangle tested).
+  bool angle_reaches(std::size_t i, Vec3 e, double r) const;
+  /// A cell of directions 0.5 deg square in azimuth and elevation: for each angle, 0 when
+  /// no boresight in the cell is reached, 1 when every one is, 2 when it depends on where
+  /// in the cell (decided then for the boresight itself). Worked out the first time a
+  /// boresight falls in the cell, kept for the next ones (the search returns to the same
+  /// directions over and over); the same verdicts either way.
+  const std::vector<std::uint8_t>& cell_states(Vec3 e) const;
+  std::vector<Seen> seen_;          ///< every angle's kept triangles, angle after angle
+  std::vector<std::size_t> first_;  ///< angle i's triangles: seen_[first_[i] .. first_[i + 1])
+  double clearance_rad_ = 0;
+  mutable std::mutex mutex_;  ///< guards cells_ (placements are tabled from any thread)
+  mutable std::unordered_map<std::uint32_t, std::shared_ptr<const std::vector<std::uint8_t>>>
+      cells_;
 };
 
 /// The distance from p to the triangle (a, b, c), m (the closest point on it).
