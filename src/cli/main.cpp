@@ -401,6 +401,30 @@ Problem problem_to_search(const Problem& problem, const CommonOptions& o,
   return dropped.empty() ? problem : without_unreachable(problem, bounds);
 }
 
+// After the search: the requirements dropped before it and, when asked, what each kept one
+// cost (one more search each); into the result `j`, and as the text's closing tables.
+std::string requirements_after_search(const Problem& problem, const Problem& searched,
+                                      const StudyResult& study,
+                                      const std::vector<RequirementBound>& dropped,
+                                      const OptimizeOptions& opt, const ExecutionContext& run,
+                                      json& j) {
+  std::string text;
+  if (!dropped.empty()) {
+    j["requirements_dropped"] = dropped_requirements_json(problem, dropped, study.validation);
+    for (const RequirementBound& b : dropped)
+      j["warnings"].push_back(unreachable_text(problem, b) + "; the search went on without it");
+    text = dropped_requirements_text(problem, dropped, study.validation);
+  }
+  if (!searched.requirements.empty()) {
+    std::vector<RequirementCost> costs;
+    if (opt.requirement_costs && !study.search.interrupted)
+      costs = requirement_costs(searched, study, run.with_stop(&g_interrupted));
+    if (!costs.empty()) j["requirement_costs"] = requirement_table_json(searched, study, costs);
+    text += requirement_table_text(searched, study, costs);
+  }
+  return text;
+}
+
 int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
   const std::unique_ptr<ReplicationTeam> team = replication_team(opt.mpi_replications);
   if (!team && g_rank > 0) return 0;  // rank 0 alone optimises
@@ -462,26 +486,14 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
     emit(to_file, saved_problem_text(l, study, opt.save_problem_path));
   }
   json j = optimize_result_json(l, study);
-  std::string dropped_text;
-  if (!dropped.empty()) {
-    j["requirements_dropped"] = dropped_requirements_json(l.problem, dropped, study.validation);
-    for (const RequirementBound& b : dropped)
-      j["warnings"].push_back(unreachable_text(l.problem, b) + "; the search went on without it");
-    dropped_text = dropped_requirements_text(l.problem, dropped, study.validation);
-  }
-  if (!searched.requirements.empty()) {  // what each kept requirement cost, when asked
-    std::vector<RequirementCost> costs;
-    if (opt.requirement_costs && !study.search.interrupted)
-      costs = requirement_costs(searched, study, run.with_stop(&g_interrupted));
-    if (!costs.empty()) j["requirement_costs"] = requirement_table_json(searched, study, costs);
-    dropped_text += requirement_table_text(searched, study, costs);
-  }
+  const std::string requirements_text =
+      requirements_after_search(l.problem, searched, study, dropped, opt, run, j);
   if (!opt.report_path.empty()) {
     CommonOptions to_file = o;
     to_file.out_path = opt.report_path;
     emit(to_file, study_report(j, o.threads));
   }
-  emit(o, o.json_output ? j.dump(2) + "\n" : study_text(study) + dropped_text);
+  emit(o, o.json_output ? j.dump(2) + "\n" : study_text(study) + requirements_text);
   return study.search.interrupted ? 130 : 0;
 }
 

@@ -1379,3 +1379,172 @@ TEST(CliStructure, DrawWritesTheSpacecraftAndRefusesAProblemWithoutAMesh) {
   EXPECT_NE(none.err.find("spacecraft.mesh: the problem has no mesh to draw"), std::string::npos)
       << none.err;
 }
+
+namespace {
+
+// A 2.4 x 2 m wing along -Y from y = -0.6, 2 cm thick, turned by `deg` about +Y_B through
+// (0, -0.6, 0) (as a drive at that angle turns it), written as an OFF file.
+fs::path write_wing(const std::string& name, double deg) {
+  const double c = std::cos(deg * stplace::kDeg), s = std::sin(deg * stplace::kDeg);
+  std::ostringstream off;
+  off << "OFF\n8 12 0\n";
+  for (double z : {-0.01, 0.01})
+    for (const auto& [x, y] : {std::pair{-1.2, -0.6}, {1.2, -0.6}, {1.2, -2.6}, {-1.2, -2.6}})
+      off << x * c + z * s << " " << y << " " << -x * s + z * c
+          << "\n";  // R_y(deg) about the pivot
+  for (const char* f : {"3 0 2 1", "3 0 3 2", "3 4 5 6", "3 4 6 7", "3 0 1 5", "3 0 5 4", "3 1 2 6",
+                        "3 1 6 5", "3 2 3 7", "3 2 7 6", "3 3 0 4", "3 3 4 7"})
+    off << f << "\n";
+  const fs::path path = scratch() / name;
+  std::ofstream(path) << off.str();
+  return path;
+}
+
+// The default imager with its heads' apertures on a -Y bracket near the wing, 2 replications
+// of 6 h, and `spacecraft` as given.
+fs::path wing_problem(const std::string& name, const json& spacecraft, const json& extra = {}) {
+  json doc = json::parse(slurp(problem("sso500_imager.json")));
+  doc["simulation"]["replications"] = 2;
+  doc["simulation"]["duration_s"] = 21600;
+  const double positions[3][3] = {{0.4, -0.5, -0.3}, {0, -0.5, -0.5}, {-0.4, -0.5, -0.3}};
+  for (std::size_t t = 0; t < 3; ++t)
+    doc["trackers"][t]["position_m"] = {positions[t][0], positions[t][1], positions[t][2]};
+  doc["spacecraft"] = spacecraft;
+  for (auto it = extra.begin(); it != extra.end(); ++it) doc[it.key()] = it.value();
+  const fs::path path = scratch() / name;
+  std::ofstream(path) << doc.dump(2);
+  return path;
+}
+
+json wing_part(const fs::path& mesh, const json& law) {
+  return {{"name", "WING"},          {"mesh", mesh.string()},     {"axis_body", {0, 1, 0}},
+          {"pivot_m", {0, -0.6, 0}}, {"normal_body", {0, 0, -1}}, {"law", law}};
+}
+
+}  // namespace
+
+// docs/model.md 20: a part held at a fixed angle is the same wing built into the rigid mesh
+// at that angle: a head the rigid wing obstructs never delivers (structure_blinded 1, T_rel
+// 0), one it clears has the T_rel of the mesh-free flight; at several placements.
+TEST(CliParts, AFixedPartIsTheSameWingBuiltIntoTheMesh) {
+  const fs::path flat = write_wing("wing0.off", 0), upright = write_wing("wing75.off", 75);
+  const fs::path parts =
+      wing_problem("fixed_part.json", {{"parts", {wing_part(flat, {{"fixed_deg", 75}})}}});
+  const fs::path rigid = wing_problem("rigid_wing.json", {{"mesh", upright.string()}});
+  std::size_t obstructed = 0, clear = 0;
+  for (const char* at : {"", " --set trackers.0.el_deg=10 --set trackers.1.az_deg=-80",
+                         " --set trackers.2.el_deg=70 --set trackers.0.az_deg=-60"}) {
+    const json a = json::parse(run("evaluate --json" + std::string(at) + " " + parts.string()).out);
+    const json b = json::parse(run("evaluate --json" + std::string(at) + " " + rigid.string()).out);
+    for (std::size_t t = 0; t < 3; ++t) {
+      const bool blocked = b["trackers"][t]["structure_clearance_deg"].get<double>() < 0;
+      EXPECT_EQ(a["trackers"][t]["structure_blinded"].get<double>(), blocked ? 1.0 : 0.0)
+          << at << t;
+      EXPECT_EQ(a["trackers"][t]["t_rel"], b["trackers"][t]["t_rel"]) << at << t;
+      (blocked ? obstructed : clear) += 1;
+    }
+  }
+  EXPECT_GT(obstructed, 0u);
+  EXPECT_GT(clear, 0u);
+}
+
+// A sun-tracking wing: the fast evaluation equals the reference one (every T_rel, every
+// structure fraction), the timeline's <head>_structure averages to evaluate's fraction, its
+// WING_angle_deg holds through eclipses, and the intervals name the cause.
+TEST(CliParts, ASunTrackingWingEvaluatesAsTheReference) {
+  const fs::path flat = write_wing("wing_track.off", 0);
+  const fs::path file =
+      wing_problem("tracking_wing.json", {{"parts", {wing_part(flat, "sun_tracking")}}});
+  const json fast = json::parse(run("evaluate --json " + file.string()).out);
+  const json reference = json::parse(run("evaluate --json --reference " + file.string()).out);
+  double structure = 0;
+  for (std::size_t t = 0; t < 3; ++t) {
+    EXPECT_EQ(fast["trackers"][t]["t_rel"], reference["trackers"][t]["t_rel"]) << t;
+    EXPECT_EQ(fast["trackers"][t]["structure_blinded"],
+              reference["trackers"][t]["structure_blinded"])
+        << t;
+    structure += fast["trackers"][t]["structure_blinded"].get<double>();
+    EXPECT_TRUE(fast["trackers"][t]["by_mode"]["imaging"].contains("structure_blinded"));
+  }
+  EXPECT_GT(structure, 0.05);  // the wing does get in the way
+  const Outcome tl = run("timeline --set simulation.replications=1 " + file.string());
+  ASSERT_EQ(tl.code, 0) << tl.err;
+  std::istringstream rows(tl.out);
+  std::string header;
+  std::getline(rows, header);
+  std::vector<std::string> names;
+  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {
+  }
+  const auto column = [&](const std::string& n) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const std::size_t st1 = column("ST1_structure"), angle = column("WING_angle_deg"),
+                    eclipse = column("eclipse");
+  ASSERT_LT(st1, names.size());
+  ASSERT_LT(angle, names.size());
+  double blocked = 0, steps = 0, held = 0, previous = 0;
+  for (std::string line; std::getline(rows, line); ++steps) {
+    std::vector<std::string> cells;
+    for (std::stringstream s(line); std::getline(s, cells.emplace_back(), ',');) {
+    }
+    blocked += std::stod(cells[st1]);
+    const double phi = std::stod(cells[angle]);
+    if (cells[eclipse] == "1") {
+      EXPECT_EQ(phi, previous) << steps;
+      ++held;
+    }
+    previous = phi;
+  }
+  const json one =
+      json::parse(run("evaluate --json --set simulation.replications=1 " + file.string()).out);
+  EXPECT_NEAR(blocked / steps, one["trackers"][0]["structure_blinded"].get<double>(), 1e-12);
+  EXPECT_GT(held, 100);
+  EXPECT_NE(run("intervals --set simulation.replications=1 " + file.string()).out.find("structure"),
+            std::string::npos);
+}
+
+TEST(CliParts, BadPartsNameTheirKeyPath) {
+  const fs::path flat = write_wing("wing_bad.off", 0);
+  const json part = wing_part(flat, "sun_tracking");
+  const auto error_of = [&](json p, const json& extra = {}) {
+    const fs::path file = wing_problem("bad_part.json", {{"parts", {p}}}, extra);
+    const Outcome o = run("check " + file.string());
+    EXPECT_EQ(o.code, 2) << p.dump();
+    return o.err;
+  };
+  json p = part;
+  p["axis_body"] = {0, 0, 0};
+  EXPECT_NE(error_of(p).find("spacecraft.parts.0.axis_body: vector must be non-zero"),
+            std::string::npos);
+  p = part;
+  p["normal_body"] = {0, 0.1, -1};
+  EXPECT_NE(error_of(p).find("spacecraft.parts.0.normal_body: must be perpendicular to axis_body"),
+            std::string::npos);
+  p = part;
+  p["name"] = "ST2";
+  EXPECT_NE(error_of(p).find("spacecraft.parts.0.name: \"ST2\" is already the name of a tracker"),
+            std::string::npos);
+  p = part;
+  p["mesh"] = (scratch() / "no_such_wing.off").string();
+  EXPECT_NE(error_of(p).find("spacecraft.parts.0.mesh: "), std::string::npos);
+  p = part;
+  p["law"] = "tracking";
+  EXPECT_NE(error_of(p).find("spacecraft.parts.0.law: expected \"sun_tracking\" or"),
+            std::string::npos);
+  p = part;
+  p["law"] = json::object();
+  EXPECT_NE(error_of(p).find("spacecraft.parts.0.law.fixed_deg: required key is missing"),
+            std::string::npos);
+  p = part;
+  p["axis"] = {0, 1, 0};
+  EXPECT_NE(error_of(p).find("spacecraft.parts.0.axis: unknown key"), std::string::npos);
+  // A head without its aperture's position.
+  const fs::path file = wing_problem("no_position.json", {{"parts", {part}}});
+  json doc = json::parse(slurp(file));
+  doc["trackers"][1].erase("position_m");
+  std::ofstream(file) << doc.dump();
+  const Outcome o = run("check " + file.string());
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("trackers.1.position_m: needed with spacecraft.parts"), std::string::npos)
+      << o.err;
+}

@@ -99,10 +99,10 @@ TEST(Phase, AFlightInBlocksIsTheFlightStepByStep) {
 // profiles and models that choose different paths (sun pointing or nadir, no imaging, both
 // Sun and shadow models, a dim-Moon limit, Sun blinding in eclipse, the body rate, slews
 // quick and slow: from and to sun pointing, and long enough to skip retargets; yaw steering
-// with and without slews), and in
+// with and without slews; two parts' drive angles), and in
 // tiles whose edges fall inside blocks.
 TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
-  for (int variant = 0; variant < 9; ++variant) {
+  for (int variant = 0; variant < 10; ++variant) {
     SCOPED_TRACE(variant);
     FlightSetup f = stplace::testing::circular_setup(500, 97.4, 40);
     f.moon.enabled = variant != 3;
@@ -123,6 +123,14 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
     if (variant == 8)
       f.attitude.yaw_steering = true, f.attitude.slew = SlewLimits{1.0 * kDeg, 0.2 * kDeg},
       f.body_rate = true;
+    if (variant == 9) {  // two parts on drives (docs/model.md 20)
+      PartDrive wing;
+      wing.axis_B = {0, 1, 0};
+      PartDrive tilted;
+      tilted.axis_B = normalized(Vec3{1, 0, 1});
+      tilted.normal0_B = normalized(Vec3{1, 0, -1});
+      f.parts = {wing, tilted};
+    }
     const AttitudeHistory built = build_history(f, 2);
     AttitudeHistory stepped = allocate_history(f.steps(), f);
     Flight flight(f, 2);
@@ -157,6 +165,10 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
       ASSERT_EQ(built.eclipse[k], stepped.eclipse[k]) << k;
       ASSERT_EQ(built.sun_can_blind[k], stepped.sun_can_blind[k]) << k;
       ASSERT_EQ(built.mode[k], stepped.mode[k]) << k;
+      for (std::size_t p = 0; p < f.parts.size(); ++p)
+        ASSERT_EQ(built.part_index[p * built.part_stride + k],
+                  stepped.part_index[p * stepped.part_stride + k])
+            << "part " << p << " step " << k;
       ASSERT_EQ(tiled.sun_x[k], built.sun_x[k]) << k;
       ASSERT_EQ(tiled.nadir_y[k], built.nadir_y[k]) << k;
       ASSERT_EQ(tiled.mode[k], built.mode[k]) << k;
