@@ -50,6 +50,33 @@ void BM_DefaultOptimize(benchmark::State& state) {
 }
 BENCHMARK(BM_DefaultOptimize)->Iterations(1)->UseRealTime()->Unit(benchmark::kSecond);
 
+// The default optimisation with the three heads on a -Y bracket beside a 2.4 x 2 m solar
+// wing (docs/model.md 20): arg 0 without the wing, 1 with it on a Sun-tracking drive (the
+// search's cost of the drive: its per-placement tables and per-step look-ups).
+void BM_DefaultOptimizeWithWing(benchmark::State& state) {
+  const std::string mesh = "/tmp/stplace_bench_wing.off";
+  std::ofstream(mesh) << "OFF\n8 12 0\n-1.2 -0.6 -0.01\n1.2 -0.6 -0.01\n1.2 -2.6 -0.01\n"
+                         "-1.2 -2.6 -0.01\n-1.2 -0.6 0.01\n1.2 -0.6 0.01\n1.2 -2.6 0.01\n"
+                         "-1.2 -2.6 0.01\n3 0 2 1\n3 0 3 2\n3 4 5 6\n3 4 6 7\n3 0 1 5\n"
+                         "3 0 5 4\n3 1 2 6\n3 1 6 5\n3 2 3 7\n3 2 7 6\n3 3 0 4\n3 3 4 7\n";
+  const std::string wing = "spacecraft={\"parts\":[{\"mesh\":\"" + mesh +
+                           "\",\"axis_body\":[0,1,0],\"pivot_m\":[0,-0.6,0],"
+                           "\"normal_body\":[0,0,-1],\"law\":\"sun_tracking\"}]}";
+  const Problem problem =
+      state.range(0) == 0
+          ? default_problem()
+          : default_problem({"trackers.0.position_m=[0.4,-0.5,-0.3]",
+                             "trackers.1.position_m=[0,-0.5,-0.5]",
+                             "trackers.2.position_m=[-0.4,-0.5,-0.3]", wing.c_str()});
+  for (auto _ : state) benchmark::DoNotOptimize(optimize_placement(problem, 0).best.objective);
+}
+BENCHMARK(BM_DefaultOptimizeWithWing)
+    ->Arg(0)
+    ->Arg(1)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
+
 // A whole 1-degree sky map of the default problem (65160 directions).
 void BM_DefaultMap1Deg(benchmark::State& state) {
   const Problem problem = default_problem();
