@@ -258,6 +258,10 @@ void draw_margins(std::ostream& o, const Problem& problem) {
                           fmt(", %.0f deg cone", e.clearance_rad / kDeg))
       << "</text>\n";
   }
+  if (!problem.spacecraft->parts.empty())  // docs/model.md 20: their obstruction turns
+    o << "<text x=\"20\" y=\"" << num(y + 16 * static_cast<double>(problem.trackers.size()))
+      << "\" fill=\"#555\">The margins are the fixed mesh's; the moving parts, drawn at drive "
+         "angle 0, obstruct a head part of the time: evaluate's structure column.</text>\n";
 }
 
 }  // namespace
@@ -287,7 +291,9 @@ std::string spacecraft_svg(const Problem& problem, const std::vector<Vec3>& suns
       view_from("from +X_B, -Y_B and the zenith", {1, -1, -1}, {0, 0, -1}),
   };
   const double W = 2 * kPanelWidth + 30,
-               H = kTop + 2 * kPanelHeight + 40 + 16 * static_cast<double>(problem.trackers.size());
+               H = kTop + 2 * kPanelHeight + 40 +
+                   16 * static_cast<double>(problem.trackers.size() +
+                                            (problem.spacecraft->parts.empty() ? 0 : 1));
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(W) << "\" height=\"" << num(H)
     << "\" viewBox=\"0 0 " << num(W) << " " << num(H)
@@ -304,11 +310,10 @@ std::string spacecraft_svg(const Problem& problem, const std::vector<Vec3>& suns
                 : std::string("the moving parts")) +
            (problem.spacecraft->parts.empty() ? "" : " (parts at drive angle 0)") + ", " +
            std::to_string(s.triangle_count()) +
-           " triangles, body axes (+Z_B nadir, -Z_B zenith). Filled cones: fields "
-           "of view; dashed: the cones that must clear the structure;")
+           " triangles, body axes (+Z_B nadir, -Z_B zenith). Filled cones: fields of view;")
     << "</text>\n<text x=\"20\" y=\"55\" fill=\"#555\">"
-    << "arrows: boresights; yellow dots: the Sun's directions over the first replication's "
-       "sunlit steps (paler behind the spacecraft).</text>\n";
+    << "dashed: clearance cones; arrows: boresights; yellow dots: the Sun over the first "
+       "replication's sunlit steps (paler behind).</text>\n";
   for (std::size_t v = 0; v < views.size(); ++v) draw_panel(o, scene, views[v], v);
   draw_margins(o, problem);
   o << "</svg>\n";
