@@ -22,14 +22,28 @@ namespace stplace {
 
 void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
   const TrackerEntry& entry = problem.trackers.at(tracker);
-  if (!entry.structure_view) return;
+  if (!entry.structure_view && entry.part_views.empty()) return;
   map.obstructed.assign(map.az_deg.size() * map.el_deg.size(), 0);
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
       const std::size_t k = i * map.el_deg.size() + j;
       const Vec3 e = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
-      map.obstructed[k] = *entry.structure_margin_rad(e) < 0;
-      if (map.obstructed[k] && k < map.gain.size()) map.gain[k] = 0.0;
+      const std::optional<double> margin = entry.structure_margin_rad(e);
+      map.obstructed[k] = margin && *margin < 0;
+      if (!map.obstructed[k] && !entry.part_views.empty()) {
+        // docs/model.md 20: a part there at every drive angle, or at some.
+        bool every = true, some = false;
+        if (const auto table = entry.part_blocked(e))
+          for (const auto& angles : *table) {
+            const auto n = std::count(angles.begin(), angles.end(), 1);
+            every = every && n == static_cast<long>(angles.size());
+            some = some || n > 0;
+          }
+        else
+          every = false;
+        map.obstructed[k] = every ? 1 : some ? 2 : 0;
+      }
+      if (map.obstructed[k] == 1 && k < map.gain.size()) map.gain[k] = 0.0;
     }
 }
 

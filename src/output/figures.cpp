@@ -185,11 +185,15 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
   add_markers(h, problem, tracker, problem.devices.size());
   // The directions this tracker's clearance cone finds obstructed by the structure.
   const TrackerEntry& entry = problem.trackers[tracker];
-  if (entry.structure_view && !map.obstructed.empty()) {  // apply_structure marked them
+  if (!map.obstructed.empty()) {  // apply_structure marked them
     h.masked = map.obstructed;
     const std::size_t count =
-        static_cast<std::size_t>(std::count(h.masked.begin(), h.masked.end(), 1));
-    h.mask_label = "obstructed by the spacecraft's structure for " + tr.name + " (aperture at " +
+        static_cast<std::size_t>(std::count(h.masked.begin(), h.masked.end(), 1)) +
+        static_cast<std::size_t>(std::count(h.masked.begin(), h.masked.end(), 2));
+    if (!entry.part_views.empty())
+      h.partial_label =
+          "a moving part in the cone at some drive angles only (the map counts the sky alone)";
+    h.mask_label = "obstructed by the structure for " + tr.name + " (aperture at " +
                    fmt("[%.2f, ", entry.position_m->x) + fmt("%.2f, ", entry.position_m->y) +
                    fmt("%.2f] m", entry.position_m->z) +
                    fmt(", %.0f deg clearance cone)", entry.clearance_rad / kDeg);

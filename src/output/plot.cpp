@@ -306,16 +306,17 @@ void heat_map_mask(std::ostream& o, const HeatMap& m, const Frame& f) {
     const double y_top = f.py(std::min(f.y1, m.y[j] + dy / 2));
     const double y_bottom = f.py(std::max(f.y0, m.y[j] - dy / 2));
     for (std::size_t i = 0; i < nx;) {
-      if (!m.masked[i * ny + j]) {
+      const char kind = m.masked[i * ny + j];
+      if (!kind) {
         ++i;
         continue;
       }
       std::size_t end = i + 1;
-      while (end < nx && m.masked[end * ny + j]) ++end;
+      while (end < nx && m.masked[end * ny + j] == kind) ++end;
       const double x_left = f.px(m.x[i] - dx / 2), x_right = f.px(m.x[end - 1] + dx / 2);
       o << "<rect x=\"" << num(x_left) << "\" y=\"" << num(y_top) << "\" width=\""
-        << num(x_right - x_left) << "\" height=\"" << num(y_bottom - y_top)
-        << "\" fill=\"url(#hatch)\"/>\n";
+        << num(x_right - x_left) << "\" height=\"" << num(y_bottom - y_top) << "\" fill=\""
+        << (kind == 1 ? "url(#hatch)" : "url(#hatch-light)") << "\"/>\n";
       i = end;
     }
   }
@@ -324,6 +325,13 @@ void heat_map_mask(std::ostream& o, const HeatMap& m, const Frame& f) {
     << "\" width=\"22\" height=\"12\" fill=\"url(#hatch)\" stroke=\"#444\"/>\n"
     << "<text x=\"" << num(f.left + 28) << "\" y=\"" << num(f.top + f.height + 50)
     << "\" font-size=\"11\" fill=\"#444\">" << xml_escape(m.mask_label) << "</text>\n";
+  if (!m.partial_label.empty())
+    o << "<rect x=\"" << num(f.left) << "\" y=\"" << num(f.top + f.height + 56)
+      << "\" width=\"22\" height=\"12\" fill=\"#8a8a8a\"/>"  // the light hatch shows on grey
+      << "<rect x=\"" << num(f.left) << "\" y=\"" << num(f.top + f.height + 56)
+      << "\" width=\"22\" height=\"12\" fill=\"url(#hatch-light)\" stroke=\"#444\"/>\n"
+      << "<text x=\"" << num(f.left + 28) << "\" y=\"" << num(f.top + f.height + 66)
+      << "\" font-size=\"11\" fill=\"#444\">" << xml_escape(m.partial_label) << "</text>\n";
 }
 
 void heat_map_polygons(std::ostream& o, const HeatMap& m, const Frame& f) {
@@ -403,7 +411,7 @@ std::string heat_map_svg(const HeatMap& m) {
   const double W =
       std::ceil(std::max({f.left + f.width + 130, f.left + text_width(m.title, 15, true) + 12,
                           f.left + text_width(m.subtitle, 12) + 12}));
-  const double H = f.top + f.height + 60;
+  const double H = f.top + f.height + (m.partial_label.empty() ? 60 : 76);
   std::ostringstream o;
   o << header(W, H);
   title(o, f.left, m.title, m.subtitle);
@@ -412,7 +420,10 @@ std::string heat_map_svg(const HeatMap& m) {
     << "<pattern id=\"hatch\" width=\"6\" height=\"6\" patternUnits=\"userSpaceOnUse\" "
        "patternTransform=\"rotate(45)\"><rect width=\"6\" height=\"6\" fill=\"#000000\" "
        "fill-opacity=\"0.35\"/><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"6\" stroke=\"#ffffff\" "
-       "stroke-width=\"1.5\"/></pattern></defs>\n";
+       "stroke-width=\"1.5\"/></pattern>"
+       "<pattern id=\"hatch-light\" width=\"8\" height=\"8\" patternUnits=\"userSpaceOnUse\" "
+       "patternTransform=\"rotate(-45)\"><line x1=\"0\" y1=\"0\" x2=\"0\" y2=\"8\" "
+       "stroke=\"#ffffff\" stroke-width=\"1.2\" stroke-opacity=\"0.8\"/></pattern></defs>\n";
   heat_map_cells(o, m, f);
   heat_map_mask(o, m, f);
   heat_map_contours(o, m, f);

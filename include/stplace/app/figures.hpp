@@ -18,9 +18,11 @@
 
 namespace stplace {
 
-/// The structure on a map of tracker `tracker` (docs/model.md 16): marks the directions its
-/// clearance cone finds obstructed (SkyMap::obstructed) and sets the gain there to 0 (a
-/// head put there would deliver nothing). Nothing without a mesh.
+/// The structure on a map of tracker `tracker` (docs/model.md 16, 20): marks the directions
+/// its clearance cone finds obstructed (SkyMap::obstructed: 1 by the fixed mesh or by a
+/// moving part at every drive angle, 2 by a moving part at some angles) and sets the gain
+/// to 0 where it is 1 (a head put there would deliver nothing). Nothing without structure.
+/// The map's values themselves count the sky alone (the parts' share is in evaluate).
 void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map);
 
 /// The timeline's steps over the first `duration_s` of replication 0 (at most its steps).

@@ -49,6 +49,8 @@ struct HeatMap {
   /// + iy]; empty: none. `mask_label` says what the hatching means, under the plot.
   std::vector<char> masked;
   std::string mask_label;
+  /// Cells masked 2: hatched lightly (a moving part there part of the time), with this label.
+  std::string partial_label;
 };
 std::string heat_map_svg(const HeatMap& map);
 
