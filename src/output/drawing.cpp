@@ -228,6 +228,28 @@ void draw_body_axes(std::ostream& o, const Panel& panel) {
 
 // One view: its frame and title, the Sun behind, the faces, the Sun in front, the
 // trackers and the body axes.
+// The envelope a part on a Sun-tracking drive sweeps (docs/model.md 20): its outline every
+// 15 deg of drive angle, faint and dashed, behind the faces (which show it at angle 0).
+void draw_envelopes(std::ostream& o, const Scene& sc, const Panel& panel) {
+  const Problem& p = sc.problem;
+  for (std::size_t k = 0; k < p.spacecraft->parts.size(); ++k) {
+    const PartDrive& drive = p.flight.parts[k];
+    if (drive.fixed_rad) continue;  // it does not move
+    const SpacecraftPart& part = p.spacecraft->parts[k];
+    o << "<g class=\"envelope\" fill=\"none\" stroke=\"#6f88b0\" stroke-opacity=\"0.55\" "
+         "stroke-width=\"0.8\" stroke-dasharray=\"3 2\">";
+    for (int a = 15; a < 360; a += 15) {
+      std::vector<P2> outline;
+      for (const auto& t : part.structure->triangles())
+        for (const Vec3& q : t)
+          outline.push_back(
+              panel.screen(part.pivot_m + rotate_about(q - part.pivot_m, drive.axis_B, a * kDeg)));
+      o << "<polygon points=\"" << points(hull(outline)) << "\"/>";
+    }
+    o << "</g>\n";
+  }
+}
+
 void draw_panel(std::ostream& o, const Scene& sc, const View& view, std::size_t v) {
   const double ox = 10 + static_cast<double>(v % 2) * (kPanelWidth + 10),
                oy = kTop + static_cast<double>(v / 2) * (kPanelHeight + 10);
@@ -237,6 +259,7 @@ void draw_panel(std::ostream& o, const Scene& sc, const View& view, std::size_t 
     << "<text x=\"" << num(ox + 10) << "\" y=\"" << num(oy + 18) << "\" font-weight=\"bold\">"
     << plot::xml_escape(view.name) << "</text>\n";
   draw_suns(o, sc, panel, true);
+  draw_envelopes(o, sc, panel);
   draw_faces(o, sc, panel);
   draw_suns(o, sc, panel, false);
   draw_trackers(o, sc, panel, v);
@@ -261,7 +284,8 @@ void draw_margins(std::ostream& o, const Problem& problem) {
   if (!problem.spacecraft->parts.empty())  // docs/model.md 20: their obstruction turns
     o << "<text x=\"20\" y=\"" << num(y + 16 * static_cast<double>(problem.trackers.size()))
       << "\" fill=\"#555\">The margins are the fixed mesh's; the moving parts, drawn at drive "
-         "angle 0, obstruct a head part of the time: evaluate's structure column.</text>\n";
+         "angle 0 (dashed: every 15 deg of their drive), obstruct a head part of the time: "
+         "evaluate's structure column.</text>\n";
 }
 
 }  // namespace
