@@ -58,7 +58,7 @@ std::optional<BestAlone> best_cell(const Map& map, const std::vector<double>& la
       if (!fixed && region && !region->contains(map.az_deg[i], map.el_deg[k])) continue;
       const std::size_t cell = i * map.el_deg.size() + k;
       // The structure in the field: the head never delivers there.
-      const double v = cell < obstructed.size() && obstructed[cell] ? 0.0 : layer[cell];
+      const double v = cell < obstructed.size() && obstructed[cell] == 1 ? 0.0 : layer[cell];
       if (!std::isfinite(v)) continue;
       if (!best || (lowest ? v < best->value : v > best->value))
         best = BestAlone{"", v, map.az_deg[i], map.el_deg[k], fixed, region.has_value()};
