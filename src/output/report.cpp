@@ -975,7 +975,7 @@ std::vector<std::string> timeline_columns(const Problem& p, const TimelineLayout
   std::vector<std::string> c = {"t_s",    "mode",          "eclipse",   "sun_x",
                                 "sun_y",  "sun_z",         "r_x_km",    "r_y_km",
                                 "r_z_km", "off_nadir_deg", "pitch_deg", "roll_deg"};
-  if (l.yaw) c.push_back("yaw_deg");  // docs/model.md 19
+  if (l.yaw) c.push_back("yaw_deg");                                             // docs/model.md 19
   for (const PartDrive& d : p.flight.parts) c.push_back(d.name + "_angle_deg");  // 20
   if (l.conical) c.push_back("sun_fraction");
   if (l.moon) c.insert(c.end(), {"moon_x", "moon_y", "moon_z", "moon_illumination", "moon_hidden"});

@@ -82,7 +82,7 @@ struct ModeCounts {
   std::uint64_t sun[4] = {};
   std::uint64_t earth[4] = {};
   std::uint64_t moon[4] = {};
-  std::uint64_t slewing[4] = {};  ///< steps inside a slew (the flight's, whatever the tracker)
+  std::uint64_t slewing[4] = {};    ///< steps inside a slew (the flight's, whatever the tracker)
   std::uint64_t structure[4] = {};  ///< steps the structure obstructs (docs/model.md 16, 20)
 };
 
@@ -112,7 +112,7 @@ struct Evaluation {
     Estimate rate_limited;  ///< steps over the rate limit (docs/model.md 14), 0 without one
     /// Steps the structure obstructs (the fixed mesh: 1; the moving parts, docs/model.md 20).
     Estimate structure_blinded;
-    ModeCounts by_mode;     ///< pooled over replications (filled by evaluate_placement only)
+    ModeCounts by_mode;  ///< pooled over replications (filled by evaluate_placement only)
   };
   std::vector<PerTracker> trackers;
   std::vector<Estimate> at_least;  ///< [m-1]: A_m
