@@ -29,7 +29,8 @@ void refuse_foreign_keys(const ObjectReader& r, DeviceType type) {
       {"sun_margin_deg", DeviceType::radiator},
       {"relay_longitudes_deg", DeviceType::relay_antenna},
       {"cone_half_angle_deg", DeviceType::relay_antenna},
-      {"graze_km", DeviceType::relay_antenna}};
+      {"graze_km", DeviceType::relay_antenna},
+      {"part", DeviceType::solar_panel}};
   for (const auto& [key, owner] : own)
     if (r.has(key) && owner != type)
       throw InputError(r.path_of(key), "applies to a " + std::string(device_type_name(owner)) +
@@ -42,7 +43,7 @@ DeviceEntry read_device(const json& value, const std::string& path,
   const ObjectReader r(value, path,
                        {"name", "type", "az_deg", "el_deg", "normal_body", "region", "fixed",
                         "sun_margin_deg", "relay_longitudes_deg", "cone_half_angle_deg", "graze_km",
-                        "min_tracker_separation_deg", "comment"});
+                        "min_tracker_separation_deg", "part", "comment"});
   DeviceEntry e;
   Device& d = e.device;
   const json& type = r.require("type");
@@ -58,6 +59,17 @@ DeviceEntry read_device(const json& value, const std::string& path,
                      "must not contain '.': objective terms are \"<device name>.<field>\", got " +
                          show(json(d.name)));
   refuse_foreign_keys(r, d.type);
+  if (const json* part = r.find("part")) {  // docs/model.md 20: the panel turns with it
+    e.part_name = as_string(*part, r.path_of("part"));
+    for (const char* key : {"az_deg", "el_deg", "normal_body", "region", "fixed"})
+      if (r.has(key))
+        throw InputError(r.path_of(key),
+                         "not with part: the panel's normal is the part's, "
+                         "turned by its drive (spacecraft.parts[].normal_body)");
+    e.fixed = true;  // the drive points it: nothing to search
+    if (r.has("comment")) as_string(*r.find("comment"), r.path_of("comment"));
+    return e;  // its axis comes with the part (resolve_device_parts)
+  }
   const std::optional<GivenDirection> axis = read_direction(r, "normal_body");
   const bool axis_given = axis.has_value();
   if (axis) {
@@ -201,12 +213,37 @@ void read_device_requirements(const ObjectReader& r, Problem& p) {
   }
 }
 
+void resolve_device_parts(Problem& p) {
+  for (std::size_t i = 0; i < p.devices.size(); ++i) {
+    DeviceEntry& e = p.devices[i];
+    if (e.part_name.empty()) continue;
+    const std::string at = join_path(join_path("devices", i), "part");
+    std::vector<std::string> names;
+    for (const PartDrive& d : p.flight.parts) names.push_back(d.name);
+    const auto found = std::find(names.begin(), names.end(), e.part_name);
+    if (found == names.end())
+      throw InputError(at, "no part named " + show(json(e.part_name)) +
+                               (names.empty() ? std::string("; the problem has no spacecraft.parts")
+                                              : "; the parts are " + show(json(names))));
+    e.device.part = static_cast<std::size_t>(found - names.begin());
+    e.device.on_part = p.flight.parts[e.device.part];
+    e.device.axis_B = e.device.on_part->normal0_B;  // at drive angle 0
+    e.given_as_vector = true;
+  }
+}
+
 json devices_resolved_json(const Problem& p) {
   json out = json::array();
   for (const DeviceEntry& e : p.devices) {
     const Device& d = e.device;
     json j = {
         {"name", d.name}, {"type", std::string(device_type_name(d.type))}, {"fixed", e.fixed}};
+    if (!e.part_name.empty()) {  // docs/model.md 20: its normal is the part's
+      j.erase("fixed");
+      j["part"] = e.part_name;
+      out.push_back(j);
+      continue;
+    }
     if (e.given_as_vector) {
       j["normal_body"] = {d.axis_B.x, d.axis_B.y, d.axis_B.z};
     } else {

@@ -23,6 +23,11 @@ std::optional<ObjectiveTerm> read_device_term(const std::string& key, double wei
 /// constraints.device_min and constraints.device_max: {"<device>.<field>": bound}.
 void read_device_requirements(const ObjectReader& constraints, Problem& p);
 
+/// Each solar panel's `part` resolved to a part of spacecraft.parts (after they are read):
+/// its normal then turns with that part (docs/model.md 20). Throws InputError naming
+/// devices[i].part for a part the problem does not have.
+void resolve_device_parts(Problem& p);
+
 /// The devices with every default filled in, in the file's units.
 json devices_resolved_json(const Problem& p);
 

@@ -176,6 +176,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
   read_trackers(root.find("trackers"), p);
   read_devices(root.find("devices"), p);
   read_spacecraft(root.find("spacecraft"), p, base_directory, limits);
+  resolve_device_parts(p);  // docs/model.md 20: a panel turning with a part
   read_accuracy(root.find("accuracy"), p);
   read_constraints(root.find("constraints"), p);
   read_objective(root.find("objective"), p);

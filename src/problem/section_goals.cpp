@@ -113,8 +113,8 @@ void read_constraints(const json* value, Problem& p) {
     if (p.devices.empty())
       throw InputError(r.path_of("min_device_tracker_separation_deg"),
                        "the problem has no devices (the devices list)");
-    for (DeviceEntry& e : p.devices)
-      if (!e.separation_given) e.min_tracker_separation_rad = *sep * kDeg;
+    for (DeviceEntry& e : p.devices)  // a panel on a part turns: no separation to keep
+      if (!e.separation_given && e.part_name.empty()) e.min_tracker_separation_rad = *sep * kDeg;
   }
 }
 

@@ -1548,3 +1548,67 @@ TEST(CliParts, BadPartsNameTheirKeyPath) {
   EXPECT_NE(o.err.find("trackers.1.position_m: needed with spacecraft.parts"), std::string::npos)
       << o.err;
 }
+
+// A solar panel on a Sun-tracking wing (docs/model.md 20): its power factor at a sunlit
+// step is |S_B - (S_B . a) a| = sin(angle(S_B, a)) for the drive axis a = +Y_B (read from
+// a head looking along +Y_B: its _sun_deg), 0 in eclipse; and bad `part` keys are refused.
+TEST(CliParts, APanelOnTheWingTurnsWithIt) {
+  const fs::path flat = write_wing("wing_panel.off", 0);
+  const fs::path file =
+      wing_problem("panel_on_wing.json", {{"parts", {wing_part(flat, "sun_tracking")}}},
+                   {{"devices", {{{"name", "SA1"}, {"type", "solar_panel"}, {"part", "WING"}}}}});
+  json doc = json::parse(slurp(file));
+  doc["trackers"][0]["az_deg"] = 90;  // along +Y_B, the drive axis
+  doc["trackers"][0]["el_deg"] = 0;
+  doc["trackers"][0]["fixed"] = true;
+  doc["trackers"][0].erase("region");
+  std::ofstream(file) << doc.dump();
+  const Outcome tl = run("timeline --set simulation.replications=1 " + file.string());
+  ASSERT_EQ(tl.code, 0) << tl.err;
+  std::istringstream rows(tl.out);
+  std::string header;
+  std::getline(rows, header);
+  std::vector<std::string> names;
+  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {
+  }
+  const auto column = [&](const std::string& n) {
+    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+  };
+  const std::size_t power = column("SA1_power"), sun = column("ST1_sun_deg"),
+                    eclipse = column("eclipse");
+  ASSERT_LT(power, names.size());
+  ASSERT_LT(sun, names.size());
+  std::size_t sunlit = 0;
+  for (std::string line; std::getline(rows, line);) {
+    std::vector<std::string> cells;
+    for (std::stringstream s(line); std::getline(s, cells.emplace_back(), ',');) {
+    }
+    const double p = std::stod(cells[power]);
+    if (cells[eclipse] == "1") {
+      ASSERT_EQ(p, 0.0);
+      continue;
+    }
+    ++sunlit;
+    ASSERT_NEAR(p, std::sin(std::stod(cells[sun]) * stplace::kDeg), 2e-6) << line;
+  }
+  EXPECT_GT(sunlit, 1000u);
+  // Bad keys: a part on a radiator, a direction besides a part, a part the problem lacks.
+  const auto error_of = [&](const json& device) {
+    json d = json::parse(slurp(file));
+    d["devices"] = {device};
+    const fs::path bad = scratch() / "bad_panel.json";
+    std::ofstream(bad) << d.dump();
+    const Outcome o = run("check " + bad.string());
+    EXPECT_EQ(o.code, 2) << device.dump();
+    return o.err;
+  };
+  EXPECT_NE(error_of({{"type", "radiator"}, {"part", "WING"}})
+                .find("devices.0.part: applies to a solar_panel only"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"type", "solar_panel"}, {"part", "WING"}, {"az_deg", 10}})
+                .find("devices.0.az_deg: not with part"),
+            std::string::npos);
+  EXPECT_NE(error_of({{"type", "solar_panel"}, {"part", "WINGS"}})
+                .find("devices.0.part: no part named \"WINGS\"; the parts are [\"WING\"]"),
+            std::string::npos);
+}

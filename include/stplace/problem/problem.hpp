@@ -65,7 +65,9 @@ struct DeviceEntry {
   double min_tracker_separation_rad = 0;
   std::vector<double> relay_longitudes_rad;  ///< relay antenna, as given (east positive)
   double graze_m = 100e3;                    ///< relay antenna
-  bool separation_given = false;             ///< its own min_tracker_separation_deg was in the file
+  /// Solar panel: the part it turns with (`devices[].part`, docs/model.md 20); empty: none.
+  std::string part_name;
+  bool separation_given = false;  ///< its own min_tracker_separation_deg was in the file
 };
 
 struct SeparationConstraints {

@@ -261,8 +261,10 @@ namespace {
     h.moon_z[k] = static_cast<float>(s.moon_B.z);
     h.moon_illumination[k] = static_cast<float>(s.moon_illumination);
   }
-  for (std::size_t p = 0; p < setup.parts.size(); ++p)
+  for (std::size_t p = 0; p < setup.parts.size(); ++p) {
     h.part_index[p * h.part_stride + k] = setup.parts[p].table_index(s.part_angle_rad[p]);
+    h.part_angle_rad[p * h.part_stride + k] = static_cast<float>(s.part_angle_rad[p]);
+  }
   for (std::size_t j = 0; j < setup.relays.size(); ++j) {
     const std::size_t at = j * h.relay_stride + k;
     h.relay_x[at] = static_cast<float>(s.relay_B[j].x);

@@ -331,8 +331,9 @@ std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size
   for (std::size_t p = 0; p < drives_.size(); ++p)
     for (std::size_t j = j0; j < j1; ++j) {
       const Vec3 sun_B = apply_transpose(block_matrix(b.lb, j), {b.lx[j], b.ly[j], b.lz[j]});
-      h.part_index[p * h.part_stride + at + (j - j0)] =
-          setup_.parts[p].table_index(drives_[p].next(sun_B, b.fraction[j] <= 0.0));
+      const double phi = drives_[p].next(sun_B, b.fraction[j] <= 0.0);
+      h.part_index[p * h.part_stride + at + (j - j0)] = setup_.parts[p].table_index(phi);
+      h.part_angle_rad[p * h.part_stride + at + (j - j0)] = static_cast<float>(phi);
     }
   if (moon)
     record_moon(b, j0, j1, columns, setup_.constants.earth_radius_m, setup_.moon.min_illumination);

@@ -9,6 +9,7 @@ AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_ra
   if (parts) {
     h.part_stride = steps;
     h.part_index.resize(parts * steps);
+    h.part_angle_rad.resize(parts * steps);
   }
   if (relays) {
     h.relay_stride = steps;

@@ -182,6 +182,14 @@ inline double panel_power(const Columns& h, std::size_t k, Vec3 axis) {
   return h.eclipse[k] ? 0.0 : p;
 }
 
+// A panel's normal at step k of `history` (body, unit): its axis, or on a part (docs/model.md
+// 20) the part's normal turned by the step's drive angle.
+inline Vec3 panel_normal(const Device& d, const AttitudeHistory& history, std::size_t k) {
+  if (!d.on_part) return d.axis_B;
+  const double phi = history.part_angle_rad[d.part * history.part_stride + k];
+  return rotate_about(d.on_part->normal0_B, d.on_part->axis_B, phi);
+}
+
 }  // namespace
 
 void ViewFactorLookup::load_rows(std::size_t j) {
@@ -238,7 +246,8 @@ void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::
       std::uint64_t mode_steps[4];
       for (int m = 0; m < 4; ++m) mode_sum[m] = c.mode_sum[m], mode_steps[m] = c.mode_steps[m];
       for (std::size_t k = begin; k < end; ++k) {
-        const double p = panel_power(h, k, axis);
+        const double p =
+            panel_power(h, k, device_.on_part ? panel_normal(device_, history, k) : axis);
         const auto m = static_cast<std::size_t>(h.mode[k]);
         sum += p;
         sunlit += !h.eclipse[k];
@@ -307,7 +316,7 @@ DeviceStep device_step(const AttitudeHistory& history, std::size_t k, const Devi
       break;
     case DeviceType::solar_panel:
       st.good = !h.eclipse[k];
-      st.value = panel_power(h, k, d.axis_B);
+      st.value = panel_power(h, k, panel_normal(d, history, k));
       break;
   }
   return st;
@@ -336,10 +345,16 @@ DeviceStep device_step_reference(const FlightStep& s, const FlightSetup& setup,
       }
       break;
     }
-    case DeviceType::solar_panel:
+    case DeviceType::solar_panel: {
+      // On a part: its normal turned by the step's drive angle, as the history keeps it.
+      const Vec3 n = device.on_part
+                         ? rotate_about(device.on_part->normal0_B, device.on_part->axis_B,
+                                        static_cast<float>(s.part_angle_rad[device.part]))
+                         : d;
       st.good = !s.eclipse;
-      st.value = st.good ? std::max(0.0, dot(d, s.sun_B)) : 0.0;
+      st.value = st.good ? std::max(0.0, dot(n, s.sun_B)) : 0.0;
       break;
+    }
   }
   return st;
 }

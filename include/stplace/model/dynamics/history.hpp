@@ -29,7 +29,8 @@ struct AttitudeHistory {
   /// The parts on drives (FlightSetup::parts): part p's tabulated angle index at step k is
   /// element p * part_stride + k (PartDrive::table_index). Empty without parts.
   std::vector<std::uint16_t> part_index;
-  std::size_t part_stride = 0;  ///< the steps allocated (a tile's capacity)
+  std::vector<float> part_angle_rad;  ///< the same steps' drive angles, rad (panels on parts)
+  std::size_t part_stride = 0;        ///< the steps allocated (a tile's capacity)
   /// |omega_B|, the inertial body rate, rad/s (empty unless setup.body_rate).
   std::vector<float> rate_rad_s;
   /// 1 inside a slew (empty without attitude.slew).

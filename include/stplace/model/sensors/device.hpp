@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "stplace/model/dynamics/drive.hpp"
 #include "stplace/model/dynamics/flight.hpp"
 #include "stplace/model/environment/relay.hpp"
 #include "stplace/model/vec3.hpp"
@@ -84,6 +85,11 @@ struct Device {
   /// Relay antenna: the relays it may link to, as indices into FlightSetup::relays.
   std::vector<std::size_t> relays;
   double cone_half_angle_rad = 0;  ///< relay antenna: the steering cone about axis_B
+  /// Solar panel on a part (docs/model.md 20, `devices[].part`): its normal at step k is the
+  /// part's turned normal R(a, phi_k) n0, phi_k the history's angle of part `part`; axis_B
+  /// is then n0 (the normal at drive angle 0). Absent: fixed to the body.
+  std::optional<PartDrive> on_part;
+  std::size_t part = 0;  ///< index into FlightSetup::parts and the history's part columns
 };
 
 /// One device over one replication, counted in steps (sums of per-step values for the
