@@ -281,11 +281,14 @@ void draw_margins(std::ostream& o, const Problem& problem) {
                           fmt(", %.0f deg cone", e.clearance_rad / kDeg))
       << "</text>\n";
   }
-  if (!problem.spacecraft->parts.empty())  // docs/model.md 20: their obstruction turns
-    o << "<text x=\"20\" y=\"" << num(y + 16 * static_cast<double>(problem.trackers.size()))
-      << "\" fill=\"#555\">The margins are the fixed mesh's; the moving parts, drawn at drive "
-         "angle 0 (dashed: every 15 deg of their drive), obstruct a head part of the time: "
-         "evaluate's structure column.</text>\n";
+  if (!problem.spacecraft->parts.empty()) {  // docs/model.md 20: their obstruction turns
+    const double at = y + 16 * static_cast<double>(problem.trackers.size());
+    o << "<text x=\"20\" y=\"" << num(at) << "\" fill=\"#555\">The margins are the fixed "
+      << "mesh's. The moving parts are drawn at drive angle 0 (dashed: every 15 deg of their "
+         "drive);</text>\n<text x=\"20\" y=\""
+      << num(at + 16) << "\" fill=\"#555\">they obstruct a head part of the time: evaluate's "
+      << "structure column.</text>\n";
+  }
 }
 
 }  // namespace
@@ -317,7 +320,7 @@ std::string spacecraft_svg(const Problem& problem, const std::vector<Vec3>& suns
   const double W = 2 * kPanelWidth + 30,
                H = kTop + 2 * kPanelHeight + 40 +
                    16 * static_cast<double>(problem.trackers.size() +
-                                            (problem.spacecraft->parts.empty() ? 0 : 1));
+                                            (problem.spacecraft->parts.empty() ? 0 : 2));
   std::ostringstream o;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << num(W) << "\" height=\"" << num(H)
     << "\" viewBox=\"0 0 " << num(W) << " " << num(H)

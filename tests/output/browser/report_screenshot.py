@@ -5,7 +5,7 @@
    white, but its maps, tables and timeline must cover a real share of it with many
    colours).
 2. Reports of several problems (the default; the Moon and lit/dark limb; the devices; the
-   knowledge; a search that finds nothing feasible), each laid out by the browser at the
+   knowledge; yaw steering and a wing on a drive; a search that finds nothing feasible), each laid out by the browser at the
    default width with a checking script added to the page. It fails on: text cut by the
    edge of its figure (a clipped legend or title), a page that scrolls sideways, two
    ticks of one axis with the same label, two legend entries of one colour, and, where
@@ -174,7 +174,7 @@ def main():
     verdict(screenshot_is_not_blank(chrome, default, work), "the default report is not blank")
 
     cases = [(name, os.path.join(problems, name + ".json"), ()) for name in
-             ("sso500_imager", "sso500_datasheet", "sso500_knowledge")]
+             ("sso500_imager", "sso500_datasheet", "sso500_knowledge", "pushbroom_786_wing")]
     # A radiator's and a re-acquiring head's rows in one timeline legend.
     cases.append(("sso500_devices", os.path.join(problems, "sso500_devices.json"),
                   ("--set", "trackers.0.reacquisition_s=30")))
