@@ -48,6 +48,7 @@ import tempfile
 
 R_E = 6378.137e3
 MU = 398600.4418e9
+OMEGA_E = 7.2921150e-5  # rad/s, the Earth's rotation (IERS nominal)
 J2 = 1.08262668e-3
 YEAR = 365.2422
 AU = 149597870.7e3
@@ -353,6 +354,9 @@ class Reference:
         self.R = sim.get("replications", 16)
         self.spread = sim.get("epoch_spread_days", 0)
         att = p.get("attitude", {})
+        # Section 19: yaw steering turns imaging, eclipse and nadir about nadir onto the
+        # ground track over the Earth turning at OMEGA_E about z_I.
+        self.yaw = att.get("yaw_steering", False)
         im = att.get("imaging", {})
         self.imaging = im.get("enabled", True)
         self.hmin = math.radians(im.get("min_sun_elevation_deg", 10))
@@ -527,6 +531,12 @@ class Reference:
                             a3 = unit(cross(a1, cross(a1, w)))
                             return [[a1[i], a2[i], a3[i]] for i in range(3)]
                         C = matmul(triad(S_L, xl), transpose(triad(self.panel, self.secondary)))
+                if self.yaw and mode != "sun_pointing":
+                    w = [v[0] + OMEGA_E * r[1], v[1] - OMEGA_E * r[0], v[2]]  # v - omega_E z x r
+                    wx, wy = dot(x, w), dot(y, w)
+                    h = math.hypot(wx, wy)
+                    c, s_ = (wx / h, wy / h) if h > 0 else (1.0, 0.0)
+                    C = matmul([[c, -s_, 0], [s_, c, 0], [0, 0, 1]], C)
                 # Section 14: C is the commanded attitude C*_k; a draw or a change of mode starts
                 # a rest-to-rest eigen-axis slew from the attitude flown at k - 1.
                 h_norm = math.sqrt(dot(cross(r, v), cross(r, v)))
@@ -773,6 +783,14 @@ CASES = [
         "attitude": {"imaging": {"enabled": False}, "sun_pointing": {"enabled": False}},
         "trackers": [{"az_deg": 0, "el_deg": 90}, {"az_deg": -90, "el_deg": 0, "sun_exclusion_deg": 60},
                      {"az_deg": 0, "el_deg": 10}, {"az_deg": 90, "el_deg": -20, "earth_exclusion_deg": 5}]}, True),
+    ("yaw steering: a 786 km SSO push-broom, nadir imaging and nadir, no Sun pointing", {
+        "orbit": {"perigee_altitude_km": 786, "inclination_deg": "sso", "ltan_h": 22.5},
+        "simulation": {"duration_s": 86400, "step_s": 20, "replications": 1},
+        "attitude": {"yaw_steering": True, "imaging": {"max_off_nadir_deg": 0},
+                     "sun_pointing": {"enabled": False}},
+        "trackers": [{"az_deg": 0, "el_deg": 25, "sun_exclusion_deg": 50},
+                     {"az_deg": 90, "el_deg": 15, "sun_exclusion_deg": 60},
+                     {"az_deg": -90, "el_deg": 35, "sun_exclusion_deg": 70, "earth_exclusion_deg": 10}]}, True),
     ("SSO sun pointing, imaging without retargeting", {
         "orbit": {"perigee_altitude_km": 500, "inclination_deg": "sso", "ltan_h": 10.5},
         "simulation": {"duration_s": 86400, "step_s": 20, "replications": 1},
