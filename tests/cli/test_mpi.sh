@@ -52,7 +52,8 @@ for pid in $(pgrep -f "stplace sweep $sweep --out $work/killed" || true); do
     if [[ "$(cat /proc/$pid/comm 2>/dev/null)" == stplace ]]; then victim=$pid; break; fi
   fi
 done
-if [[ -n "$victim" ]]; then kill -9 "$victim"; fi
+# The rank may have finished between the look and the kill (a fast job): not a failure.
+if [[ -n "$victim" ]]; then kill -9 "$victim" 2>/dev/null || victim=""; fi
 wait "$job" && echo "note: the job finished before a rank could be killed" || true
 kept=$(grep -c '"case"' "$work/killed/cases.jsonl" || true)
 echo "killed rank ${victim:-none}; the journal kept $kept of 8 cases"
