@@ -7,6 +7,7 @@
 #include "problem/readers.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 #include "stplace/model/sensors/tracker.hpp"
+#include "stplace/model/structure/structure.hpp"
 
 namespace stplace {
 namespace {
@@ -43,7 +44,7 @@ DeviceEntry read_device(const json& value, const std::string& path,
   const ObjectReader r(value, path,
                        {"name", "type", "az_deg", "el_deg", "normal_body", "region", "fixed",
                         "sun_margin_deg", "relay_longitudes_deg", "cone_half_angle_deg", "graze_km",
-                        "min_tracker_separation_deg", "part", "comment"});
+                        "min_tracker_separation_deg", "part", "position_m", "comment"});
   DeviceEntry e;
   Device& d = e.device;
   const json& type = r.require("type");
@@ -59,6 +60,13 @@ DeviceEntry read_device(const json& value, const std::string& path,
                      "must not contain '.': objective terms are \"<device name>.<field>\", got " +
                          show(json(d.name)));
   refuse_foreign_keys(r, d.type);
+  if (const json* q = r.find("position_m")) {  // docs/model.md 20: rays through the structure
+    if (r.has("part"))
+      throw InputError(r.path_of("position_m"),
+                       "not with part: a panel on a part turns with it (the rays of a "
+                       "device on the fixed body only)");
+    e.position_m = read_position(*q, r.path_of("position_m"));
+  }
   if (const json* part = r.find("part")) {  // docs/model.md 20: the panel turns with it
     e.part_name = as_string(*part, r.path_of("part"));
     for (const char* key : {"az_deg", "el_deg", "normal_body", "region", "fixed"})
@@ -213,8 +221,64 @@ void read_device_requirements(const ObjectReader& r, Problem& p) {
   }
 }
 
+namespace {
+
+// A device's ray from its position through the spacecraft's structure (docs/model.md 20):
+// the fixed mesh, and each part turned to the step's drive angle (the ray turned back into
+// the part's frame at angle 0 instead).
+class DeviceRays final : public RayTest {
+ public:
+  DeviceRays(const Spacecraft& sc, const std::vector<PartDrive>& drives, Vec3 position_m)
+      : body_(sc.structure), position_(position_m), drives_(drives) {
+    for (const SpacecraftPart& part : sc.parts) parts_.push_back({part.structure, part.pivot_m});
+  }
+  bool blocked(Vec3 d, const std::vector<double>& angles) const override {
+    if (body_ && body_->ray_meets(position_, d, kOwnMountDistance_m)) return true;
+    for (std::size_t k = 0; k < parts_.size(); ++k) {
+      const Vec3 a = drives_[k].axis_B, pivot = parts_[k].second;
+      const double back = -angles.at(k);
+      const Vec3 origin = pivot + rotate_about(position_ - pivot, a, back);
+      if (parts_[k].first->ray_meets(origin, rotate_about(d, a, back), kOwnMountDistance_m))
+        return true;
+    }
+    return false;
+  }
+
+ private:
+  std::shared_ptr<const Structure> body_;
+  Vec3 position_;
+  std::vector<PartDrive> drives_;
+  std::vector<std::pair<std::shared_ptr<const Structure>, Vec3>> parts_;
+};
+
+// devices[i].position_m: the device's rays to the Sun (a radiator, a fixed panel) or to each
+// of its relays become rays of the flight.
+void watch_rays(Problem& p, std::size_t i) {
+  DeviceEntry& e = p.devices[i];
+  if (!e.position_m) return;
+  if (!p.spacecraft)
+    throw InputError(join_path(join_path("devices", i), "position_m"),
+                     "needs spacecraft.mesh or spacecraft.parts: the rays are tested against "
+                     "the structure");
+  const auto test =
+      std::make_shared<const DeviceRays>(*p.spacecraft, p.flight.parts, *e.position_m);
+  Device& d = e.device;
+  if (d.type == DeviceType::relay_antenna) {
+    for (std::size_t relay : d.relays) {
+      d.relay_rays.push_back(static_cast<int>(p.flight.rays.size()));
+      p.flight.rays.push_back({test, static_cast<int>(relay)});
+    }
+  } else {
+    d.sun_ray = static_cast<int>(p.flight.rays.size());
+    p.flight.rays.push_back({test, -1});
+  }
+}
+
+}  // namespace
+
 void resolve_device_parts(Problem& p) {
   for (std::size_t i = 0; i < p.devices.size(); ++i) {
+    watch_rays(p, i);
     DeviceEntry& e = p.devices[i];
     if (e.part_name.empty()) continue;
     const std::string at = join_path(join_path("devices", i), "part");
@@ -254,6 +318,7 @@ json devices_resolved_json(const Problem& p) {
     }
     if (e.min_tracker_separation_rad > 0)
       j["min_tracker_separation_deg"] = e.min_tracker_separation_rad / kDeg;
+    if (e.position_m) j["position_m"] = {e.position_m->x, e.position_m->y, e.position_m->z};
     switch (d.type) {
       case DeviceType::radiator:
         j["sun_margin_deg"] = d.sun_margin_rad / kDeg;

@@ -1612,3 +1612,103 @@ TEST(CliParts, APanelOnTheWingTurnsWithIt) {
                 .find("devices.0.part: no part named \"WINGS\"; the parts are [\"WING\"]"),
             std::string::npos);
 }
+
+// devices[].position_m (docs/model.md 20): a radiator facing the zenith under a Sun-tracking
+// wing is shaded, Sun-free, exactly where the ray from it to the Sun meets the wing at the
+// step's drive angle. The truth: the Sun in body axes from three fixed heads along +X, +Y
+// and +Z_B (their _sun_deg), the drive angle from WING_angle_deg, and a slab test of the
+// ray against the wing's box turned back by that angle.
+TEST(CliParts, ARadiatorBehindTheWingIsShadedWhereTheRayMeetsIt) {
+  using stplace::normalized;
+  using stplace::Vec3;
+  const fs::path flat = write_wing("wing_shade.off", 0);
+  const fs::path file =
+      wing_problem("radiator_under_wing.json", {{"parts", {wing_part(flat, "sun_tracking")}}},
+                   {{"devices",
+                     {{{"name", "RAD1"},
+                       {"type", "radiator"},
+                       {"az_deg", 0},
+                       {"el_deg", 90},
+                       {"position_m", {0.4, -1.5, 0.3}}}}}});
+  json doc = json::parse(slurp(file));
+  const double axes[3][2] = {{0, 0}, {90, 0}, {0, -90}};  // +X, +Y, +Z_B
+  for (std::size_t t = 0; t < 3; ++t) {
+    doc["trackers"][t]["az_deg"] = axes[t][0];
+    doc["trackers"][t]["el_deg"] = axes[t][1];
+    doc["trackers"][t]["fixed"] = true;
+    doc["trackers"][t].erase("region");
+    doc["trackers"][t]["position_m"] = {3.0, 3.0 + static_cast<double>(t), 3.0};  // far away
+  }
+  doc["constraints"] = json::object();
+  std::ofstream(file) << doc.dump();
+  const Outcome tl = run("timeline --set simulation.replications=1 " + file.string());
+  ASSERT_EQ(tl.code, 0) << tl.err;
+  std::istringstream rows(tl.out);
+  std::string header;
+  std::getline(rows, header);
+  std::vector<std::string> names;
+  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {
+  }
+  const auto column = [&](const std::string& n) {
+    const auto at =
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
+    EXPECT_LT(at, names.size()) << n;
+    return at;
+  };
+  const std::size_t sun_free = column("RAD1_sun_free"), angle = column("WING_angle_deg"),
+                    eclipse = column("eclipse");
+  const std::size_t sun[3] = {column("ST1_sun_deg"), column("ST2_sun_deg"), column("ST3_sun_deg")};
+  std::size_t lit = 0, shaded = 0, disagree = 0;
+  for (std::string line; std::getline(rows, line);) {
+    std::vector<std::string> c;
+    for (std::stringstream s(line); std::getline(s, c.emplace_back(), ',');) {
+    }
+    Vec3 S{std::cos(std::stod(c[sun[0]]) * stplace::kDeg),
+           std::cos(std::stod(c[sun[1]]) * stplace::kDeg),
+           std::cos(std::stod(c[sun[2]]) * stplace::kDeg)};
+    S = normalized(S);
+    if (c[eclipse] == "1" || S.z >= 0) continue;  // the Sun behind its zenith-facing plate
+    ++lit;
+    // The ray q + t S (t > 0) in the wing's frame at angle 0: turned back by -phi about +Y
+    // through the pivot (0, -0.6, 0): R_y(-phi) (x, z) = (x cos phi - z sin phi, x sin phi + z cos
+    // phi).
+    const double phi = std::stod(c[angle]) * stplace::kDeg, cp = std::cos(phi), sp = std::sin(phi);
+    const auto back = [&](Vec3 v) { return Vec3{v.x * cp - v.z * sp, v.y, v.x * sp + v.z * cp}; };
+    const Vec3 o = back(Vec3{0.4, -1.5 + 0.6, 0.3}) + Vec3{0, -0.6, 0}, d = back(S);
+    double t0 = 1e-12, t1 = 1e300;
+    const double lo[3] = {-1.2, -2.6, -0.01}, hi[3] = {1.2, -0.6, 0.01};
+    const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+    for (int a = 0; a < 3; ++a) {
+      if (std::abs(dd[a]) < 1e-15) {
+        if (oo[a] < lo[a] || oo[a] > hi[a]) t1 = -1;
+        continue;
+      }
+      double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    }
+    const bool hit = t0 <= t1;
+    shaded += hit;
+    disagree += hit != (c[sun_free] == "1");
+  }
+  EXPECT_GT(lit, 1000u);
+  EXPECT_GT(shaded, lit / 20);                                  // the wing does shade it
+  EXPECT_LT(shaded, lit - lit / 20);                            // and not always
+  EXPECT_LE(disagree, lit / 500) << disagree << " of " << lit;  // the 4-decimal angles' rounding
+  // The fast evaluation against the reference: the same Sun-free fraction.
+  const json fast = json::parse(run("evaluate --json " + file.string()).out);
+  const json reference = json::parse(run("evaluate --json --reference " + file.string()).out);
+  EXPECT_NEAR(fast["devices"][0]["sun_free"].get<double>(),
+              reference["devices"][0]["sun_free"].get<double>(), 1e-3);
+  // position_m without any structure, and beside a part, are refused.
+  json bare = doc;
+  bare.erase("spacecraft");
+  for (json& t : bare["trackers"]) t.erase("position_m");
+  const fs::path no_structure = scratch() / "no_structure.json";
+  std::ofstream(no_structure) << bare.dump();
+  const Outcome o = run("check " + no_structure.string());
+  EXPECT_EQ(o.code, 2);
+  EXPECT_NE(o.err.find("devices.0.position_m: needs spacecraft.mesh or spacecraft.parts"),
+            std::string::npos)
+      << o.err;
+}

@@ -67,6 +67,9 @@ struct DeviceEntry {
   double graze_m = 100e3;                    ///< relay antenna
   /// Solar panel: the part it turns with (`devices[].part`, docs/model.md 20); empty: none.
   std::string part_name;
+  /// A point of the device on the fixed body, m (`devices[].position_m`): its rays to the
+  /// Sun and the relays are tested against the structure (docs/model.md 20).
+  std::optional<Vec3> position_m;
   bool separation_given = false;  ///< its own min_tracker_separation_deg was in the file
 };
 

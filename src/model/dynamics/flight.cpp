@@ -180,6 +180,12 @@ void Flight::next(FlightStep& s) {
   s.part_angle_rad.resize(drives_.size());
   for (std::size_t p = 0; p < drives_.size(); ++p)  // docs/model.md 20
     s.part_angle_rad[p] = drives_[p].next(s.sun_B, s.eclipse);
+  s.ray_blocked.resize(setup_.rays.size());
+  for (std::size_t r = 0; r < setup_.rays.size(); ++r) {  // the devices' rays
+    const RayWatch& w = setup_.rays[r];
+    const Vec3 d = w.relay < 0 ? s.sun_B : s.relay_B[static_cast<std::size_t>(w.relay)];
+    s.ray_blocked[r] = norm(d) > 0.5 && w.test->blocked(d, s.part_angle_rad) ? 1 : 0;
+  }
 }
 
 void Flight::relay_step(FlightStep& s, const Mat3& dcm_il, double days) {
@@ -236,7 +242,8 @@ void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_
 
 AttitudeHistory allocate_history(std::size_t steps, const FlightSetup& setup) {
   return allocate_history(steps, setup.moon.enabled, setup.body_rate,
-                          setup.attitude.slew.has_value(), setup.relays.size(), setup.parts.size());
+                          setup.attitude.slew.has_value(), setup.relays.size(), setup.parts.size(),
+                          setup.rays.size());
 }
 
 namespace {
@@ -265,6 +272,8 @@ namespace {
     h.part_index[p * h.part_stride + k] = setup.parts[p].table_index(s.part_angle_rad[p]);
     h.part_angle_rad[p * h.part_stride + k] = static_cast<float>(s.part_angle_rad[p]);
   }
+  for (std::size_t r = 0; r < setup.rays.size(); ++r)
+    h.ray_blocked[r * h.part_stride + k] = s.ray_blocked[r];
   for (std::size_t j = 0; j < setup.relays.size(); ++j) {
     const std::size_t at = j * h.relay_stride + k;
     h.relay_x[at] = static_cast<float>(s.relay_B[j].x);
@@ -330,7 +339,8 @@ void build_history_into(const FlightSetup& setup, std::size_t replication, Attit
       h.rate_rad_s.size() != (setup.body_rate ? setup.steps() : 0) ||
       h.slewing.size() != (setup.attitude.slew ? setup.steps() : 0) ||
       h.relay_x.size() != setup.relays.size() * setup.steps() ||
-      h.part_index.size() != setup.parts.size() * setup.steps())
+      h.part_index.size() != setup.parts.size() * setup.steps() ||
+      h.ray_blocked.size() != setup.rays.size() * setup.steps())
     h = allocate_history(setup.steps(), setup);
   Flight flight(setup, replication);
   fly_into(flight, setup, h, 0, h.steps);

@@ -327,14 +327,22 @@ std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size
                                moon ? h.moon_z.data() + at : nullptr,
                                moon ? h.moon_illumination.data() + at : nullptr};
   record_block(b, j0, j1, columns);
-  // The parts' drives (docs/model.md 20), step after step: each holds its angle in eclipse.
-  for (std::size_t p = 0; p < drives_.size(); ++p)
+  // The parts' drives (docs/model.md 20), step after step: each holds its angle in eclipse;
+  // then the devices' rays to the Sun (relays fly the step form).
+  if (!drives_.empty() || !setup_.rays.empty()) {
+    std::vector<double> phi(drives_.size());
     for (std::size_t j = j0; j < j1; ++j) {
+      const std::size_t k = at + (j - j0);
       const Vec3 sun_B = apply_transpose(block_matrix(b.lb, j), {b.lx[j], b.ly[j], b.lz[j]});
-      const double phi = drives_[p].next(sun_B, b.fraction[j] <= 0.0);
-      h.part_index[p * h.part_stride + at + (j - j0)] = setup_.parts[p].table_index(phi);
-      h.part_angle_rad[p * h.part_stride + at + (j - j0)] = static_cast<float>(phi);
+      for (std::size_t p = 0; p < drives_.size(); ++p) {
+        phi[p] = drives_[p].next(sun_B, b.fraction[j] <= 0.0);
+        h.part_index[p * h.part_stride + k] = setup_.parts[p].table_index(phi[p]);
+        h.part_angle_rad[p * h.part_stride + k] = static_cast<float>(phi[p]);
+      }
+      for (std::size_t r = 0; r < setup_.rays.size(); ++r)
+        h.ray_blocked[r * h.part_stride + k] = setup_.rays[r].test->blocked(sun_B, phi) ? 1 : 0;
     }
+  }
   if (moon)
     record_moon(b, j0, j1, columns, setup_.constants.earth_radius_m, setup_.moon.min_illumination);
   k_ += j1 - j0;

@@ -3,11 +3,12 @@
 namespace stplace {
 
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_rate, bool with_slews,
-                                 std::size_t relays, std::size_t parts) {
+                                 std::size_t relays, std::size_t parts, std::size_t rays) {
   AttitudeHistory h;
   h.steps = steps;
+  h.part_stride = steps;
+  h.ray_blocked.resize(rays * steps);
   if (parts) {
-    h.part_stride = steps;
     h.part_index.resize(parts * steps);
     h.part_angle_rad.resize(parts * steps);
   }

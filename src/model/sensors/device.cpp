@@ -132,6 +132,12 @@ struct Columns {
   const std::uint8_t* eclipse;
   const AttitudeMode* mode;
   std::size_t stride;
+  const std::uint8_t* rays;  ///< the devices' ray verdicts (docs/model.md 20)
+  std::size_t ray_stride;
+
+  bool ray_blocked(int ray, std::size_t k) const {
+    return ray >= 0 && rays[static_cast<std::size_t>(ray) * ray_stride + k] != 0;
+  }
 
   explicit Columns(const AttitudeHistory& h)
       : sx(h.sun_x.data()),
@@ -146,7 +152,9 @@ struct Columns {
         rz(h.relay_z.data()),
         eclipse(h.eclipse.data()),
         mode(h.mode.data()),
-        stride(h.relay_stride) {}
+        stride(h.relay_stride),
+        rays(h.ray_blocked.data()),
+        ray_stride(h.part_stride) {}
 };
 
 // Each device's test at step k, written once for the counter's loops and for device_step:
@@ -165,14 +173,16 @@ inline double radiator_view_factor(const Columns& h, std::size_t k, Vec3 axis, d
 }
 
 inline bool relay_linked(const Columns& h, std::size_t k, Vec3 axis, const std::size_t* relays,
-                         std::size_t n_relays, double cos_cone) {
+                         std::size_t n_relays, double cos_cone, const int* rays = nullptr) {
   bool linked = false;
   for (std::size_t i = 0; i < n_relays; ++i) {
     const std::size_t at = relays[i] * h.stride + k;
     const double ux = h.rx[at], uy = h.ry[at], uz = h.rz[at];
-    // A hidden relay is stored as zero: not a unit vector.
-    linked |=
-        (ux * ux + uy * uy + uz * uz > 0.5) & (axis.x * ux + axis.y * uy + axis.z * uz >= cos_cone);
+    // A hidden relay is stored as zero: not a unit vector; a ray through the structure
+    // cuts the link (docs/model.md 20).
+    linked |= (ux * ux + uy * uy + uz * uz > 0.5) &
+              (axis.x * ux + axis.y * uy + axis.z * uz >= cos_cone) &
+              !(rays && h.ray_blocked(rays[i], k));
   }
   return linked;
 }
@@ -216,14 +226,16 @@ void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::
       std::uint64_t good = 0;
       double sum = c.sum;
       const double below = sun_free_below_, R_E = earth_radius_m_;
+      const int ray = device_.sun_ray;  // shaded by the structure: Sun-free (model.md 20)
       if (!sums_) {
-        for (std::size_t k = begin; k < end; ++k) good += radiator_sun_free(h, k, axis, below);
+        for (std::size_t k = begin; k < end; ++k)
+          good += radiator_sun_free(h, k, axis, below) | h.ray_blocked(ray, k);
         c.good += good;
         break;
       }
       ViewFactorLookup view_factor = view_factor_;
       for (std::size_t k = begin; k < end; ++k) {
-        good += radiator_sun_free(h, k, axis, below);
+        good += radiator_sun_free(h, k, axis, below) | h.ray_blocked(ray, k);
         sum += radiator_view_factor(h, k, axis, R_E, view_factor);
       }
       view_factor_ = view_factor;
@@ -236,8 +248,9 @@ void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::
       const std::size_t* relays = device_.relays.data();
       const std::size_t n_relays = device_.relays.size();
       const double cos_cone = cos_cone_;
+      const int* rays = device_.relay_rays.empty() ? nullptr : device_.relay_rays.data();
       for (std::size_t k = begin; k < end; ++k)
-        runs.step(relay_linked(h, k, axis, relays, n_relays, cos_cone));
+        runs.step(relay_linked(h, k, axis, relays, n_relays, cos_cone, rays));
       store_runs(runs);
       break;
     }
@@ -247,7 +260,9 @@ void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::
       for (int m = 0; m < 4; ++m) mode_sum[m] = c.mode_sum[m], mode_steps[m] = c.mode_steps[m];
       for (std::size_t k = begin; k < end; ++k) {
         const double p =
-            panel_power(h, k, device_.on_part ? panel_normal(device_, history, k) : axis);
+            h.ray_blocked(device_.sun_ray, k)
+                ? 0.0
+                : panel_power(h, k, device_.on_part ? panel_normal(device_, history, k) : axis);
         const auto m = static_cast<std::size_t>(h.mode[k]);
         sum += p;
         sunlit += !h.eclipse[k];
@@ -306,17 +321,19 @@ DeviceStep device_step(const AttitudeHistory& history, std::size_t k, const Devi
   switch (d.type) {
     case DeviceType::radiator: {
       ViewFactorLookup view_factor;
-      st.good = radiator_sun_free(h, k, d.axis_B, sun_free_threshold(d.sun_margin_rad));
+      st.good = radiator_sun_free(h, k, d.axis_B, sun_free_threshold(d.sun_margin_rad)) ||
+                h.ray_blocked(d.sun_ray, k);
       st.value = radiator_view_factor(h, k, d.axis_B, earth_radius_m, view_factor);
       break;
     }
     case DeviceType::relay_antenna:
       st.good = relay_linked(h, k, d.axis_B, d.relays.data(), d.relays.size(),
-                             std::cos(d.cone_half_angle_rad));
+                             std::cos(d.cone_half_angle_rad),
+                             d.relay_rays.empty() ? nullptr : d.relay_rays.data());
       break;
     case DeviceType::solar_panel:
       st.good = !h.eclipse[k];
-      st.value = panel_power(h, k, panel_normal(d, history, k));
+      st.value = h.ray_blocked(d.sun_ray, k) ? 0.0 : panel_power(h, k, panel_normal(d, history, k));
       break;
   }
   return st;
@@ -329,14 +346,19 @@ DeviceStep device_step_reference(const FlightStep& s, const FlightSetup& setup,
   DeviceStep st;
   switch (device.type) {
     case DeviceType::radiator:
-      st.good = s.eclipse || angle_between(d, s.sun_B) > 0.5 * kPi + device.sun_margin_rad;
+      st.good = s.eclipse || angle_between(d, s.sun_B) > 0.5 * kPi + device.sun_margin_rad ||
+                (device.sun_ray >= 0 && s.ray_blocked[static_cast<std::size_t>(device.sun_ray)]);
       st.value = plate_to_sphere_view_factor(std::cos(angle_between(d, s.nadir_B)),
                                              norm(s.state_I.r_m) / R_E);
       break;
     case DeviceType::relay_antenna: {
       const double gmst = gmst_rad(setup.epoch.days_since_j2000 + s.t_s / kSecondsPerDay);
       const Mat3 dcm_il = dcm_IL(s.state_I);
-      for (std::size_t j : device.relays) {
+      for (std::size_t i = 0; i < device.relays.size(); ++i) {
+        const std::size_t j = device.relays[i];
+        if (!device.relay_rays.empty() && device.relay_rays[i] >= 0 &&
+            s.ray_blocked[static_cast<std::size_t>(device.relay_rays[i])])
+          continue;  // the structure in the way (docs/model.md 20)
         const RelaySite& site = setup.relays.at(j);
         const Vec3 q = relay_position_I(site.longitude_rad, gmst);
         if (!segment_clears_sphere(s.state_I.r_m, q, R_E + site.graze_m)) continue;
@@ -352,7 +374,9 @@ DeviceStep device_step_reference(const FlightStep& s, const FlightSetup& setup,
                                         static_cast<float>(s.part_angle_rad[device.part]))
                          : d;
       st.good = !s.eclipse;
-      st.value = st.good ? std::max(0.0, dot(n, s.sun_B)) : 0.0;
+      const bool shaded =
+          device.sun_ray >= 0 && s.ray_blocked[static_cast<std::size_t>(device.sun_ray)];
+      st.value = st.good && !shaded ? std::max(0.0, dot(n, s.sun_B)) : 0.0;
       break;
     }
   }

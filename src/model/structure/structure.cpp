@@ -447,6 +447,19 @@ std::array<Vec3, 2> Structure::bounds_m() const {
 bool Structure::is_closed() const {
   return impl_->closed;
 }
+bool Structure::ray_meets(Vec3 origin_m, Vec3 e, double skip_m) const {
+  std::vector<Primitive::Id> hits;
+  impl_->tree.all_intersected_primitives(
+      K::Ray_3(point(origin_m), K::Vector_3(e.x, e.y, e.z)), std::back_inserter(hits));
+  for (const Primitive::Id& id : hits) {
+    const auto& t = impl_->triangles[static_cast<std::size_t>(id - impl_->cgal_triangles.begin())];
+    if (std::sqrt(CGAL::to_double(CGAL::squared_distance(
+            point(origin_m), Triangle(point(t[0]), point(t[1]), point(t[2]))))) >= skip_m)
+      return true;
+  }
+  return false;
+}
+
 bool Structure::is_inside(Vec3 p) const {
   if (!impl_->closed) return false;
   const CGAL::Side_of_triangle_mesh<Mesh, K> side(impl_->mesh);

@@ -6,8 +6,10 @@
 // nearest angle at which the trackers' obstruction by the part is tabulated.
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "stplace/model/vec3.hpp"
 
@@ -56,6 +58,25 @@ class DriveState {
  private:
   const PartDrive* drive_;
   double phi_;
+};
+
+/// A device's ray to the Sun or to a relay tested against the spacecraft's structure at
+/// each step (docs/model.md 20, `devices[].position_m`): the problem, which holds the
+/// meshes, gives the test; the flight asks it once a step and the history keeps the
+/// verdict, which no placement changes.
+class RayTest {
+ public:
+  virtual ~RayTest() = default;
+  /// Whether the half-line from the device along the unit direction (body axes) meets the
+  /// structure: the fixed mesh, and each part at its drive angle part_angle_rad[p].
+  virtual bool blocked(Vec3 direction_B, const std::vector<double>& part_angle_rad) const = 0;
+};
+
+/// One ray the flight tests: towards the Sun (relay < 0) or towards relay `relay`
+/// (FlightSetup::relays' index).
+struct RayWatch {
+  std::shared_ptr<const RayTest> test;
+  int relay = -1;
 };
 
 }  // namespace stplace

@@ -74,6 +74,9 @@ struct FlightSetup {
   /// The parts on drives (docs/model.md 20): the history holds each one's angle at every
   /// step, as the index of its nearest tabulated angle (PartDrive::table_index).
   std::vector<PartDrive> parts;
+  /// The devices' rays through the structure (docs/model.md 20): the history holds each
+  /// one's verdict at every step (1: the ray meets the structure).
+  std::vector<RayWatch> rays;
   double duration_s = 86400;
   double step_s = 10;
   std::size_t replications = 16;
@@ -103,6 +106,8 @@ struct FlightStep {
   double yaw_rad = 0;
   /// Each part's drive angle (FlightSetup::parts; docs/model.md 20), rad.
   std::vector<double> part_angle_rad;
+  /// Each ray of FlightSetup::rays: 1 where it meets the structure (0 towards a hidden relay).
+  std::vector<std::uint8_t> ray_blocked;
   Mat3 dcm_LB;
   Vec3 sun_B;    ///< unit Sun direction in body axes
   Vec3 nadir_B;  ///< unit nadir direction in body axes

@@ -31,6 +31,9 @@ struct AttitudeHistory {
   std::vector<std::uint16_t> part_index;
   std::vector<float> part_angle_rad;  ///< the same steps' drive angles, rad (panels on parts)
   std::size_t part_stride = 0;        ///< the steps allocated (a tile's capacity)
+  /// The devices' rays (FlightSetup::rays): ray r at step k is element r * part_stride + k,
+  /// 1 where it meets the structure. Empty without rays.
+  std::vector<std::uint8_t> ray_blocked;
   /// |omega_B|, the inertial body rate, rad/s (empty unless setup.body_rate).
   std::vector<float> rate_rad_s;
   /// 1 inside a slew (empty without attitude.slew).
@@ -44,6 +47,6 @@ struct AttitudeHistory {
 /// A history of `steps` steps, allocated, not yet filled.
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon = false, bool with_rate = false,
                                  bool with_slews = false, std::size_t relays = 0,
-                                 std::size_t parts = 0);
+                                 std::size_t parts = 0, std::size_t rays = 0);
 
 }  // namespace stplace

@@ -90,6 +90,11 @@ struct Device {
   /// is then n0 (the normal at drive angle 0). Absent: fixed to the body.
   std::optional<PartDrive> on_part;
   std::size_t part = 0;  ///< index into FlightSetup::parts and the history's part columns
+  /// With `devices[].position_m` (docs/model.md 20): the history's ray column towards the
+  /// Sun (-1: none) and, parallel to `relays`, towards each relay; where the ray meets the
+  /// structure a radiator or fixed panel is shaded (Sun-free, no power) and a link is cut.
+  int sun_ray = -1;
+  std::vector<int> relay_rays;
 };
 
 /// One device over one replication, counted in steps (sums of per-step values for the

@@ -49,6 +49,10 @@ class Structure {
   bool is_inside(Vec3 p_m) const;
   /// The distance from p (body, m) to the nearest triangle, m.
   double distance_m(Vec3 p_m) const;
+  /// Whether the half-line from `origin_m` (body, m) along the unit direction e meets a
+  /// triangle (its edges count; exact predicates), triangles within `skip_m` of the origin
+  /// left out (a device's own mount).
+  bool ray_meets(Vec3 origin_m, Vec3 e, double skip_m) const;
 
   /// The structure seen from one aperture: what a tracker at p needs for every
   /// direction it is asked about (each triangle's projection on the unit sphere
