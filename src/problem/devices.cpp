@@ -39,6 +39,30 @@ void refuse_foreign_keys(const ObjectReader& r, DeviceType type) {
                                            std::string(device_type_name(type)));
 }
 
+// A device's keys about the structure (docs/model.md 20): `position_m` (its rays through
+// it) and, for a solar panel, `part` (it turns with that part). True for a panel on a part,
+// whose direction the part gives (resolve_device_parts): nothing more to read.
+bool read_structure_keys(const ObjectReader& r, DeviceEntry& e) {
+  if (const json* q = r.find("position_m")) {
+    if (r.has("part"))
+      throw InputError(r.path_of("position_m"),
+                       "not with part: a panel on a part turns with it (the rays of a "
+                       "device on the fixed body only)");
+    e.position_m = read_position(*q, r.path_of("position_m"));
+  }
+  const json* part = r.find("part");
+  if (!part) return false;
+  e.part_name = as_string(*part, r.path_of("part"));
+  for (const char* key : {"az_deg", "el_deg", "normal_body", "region", "fixed"})
+    if (r.has(key))
+      throw InputError(r.path_of(key),
+                       "not with part: the panel's normal is the part's, "
+                       "turned by its drive (spacecraft.parts[].normal_body)");
+  e.fixed = true;  // the drive points it: nothing to search
+  if (r.has("comment")) as_string(*r.find("comment"), r.path_of("comment"));
+  return true;
+}
+
 DeviceEntry read_device(const json& value, const std::string& path,
                         std::vector<std::size_t>& numbered) {
   const ObjectReader r(value, path,
@@ -60,24 +84,7 @@ DeviceEntry read_device(const json& value, const std::string& path,
                      "must not contain '.': objective terms are \"<device name>.<field>\", got " +
                          show(json(d.name)));
   refuse_foreign_keys(r, d.type);
-  if (const json* q = r.find("position_m")) {  // docs/model.md 20: rays through the structure
-    if (r.has("part"))
-      throw InputError(r.path_of("position_m"),
-                       "not with part: a panel on a part turns with it (the rays of a "
-                       "device on the fixed body only)");
-    e.position_m = read_position(*q, r.path_of("position_m"));
-  }
-  if (const json* part = r.find("part")) {  // docs/model.md 20: the panel turns with it
-    e.part_name = as_string(*part, r.path_of("part"));
-    for (const char* key : {"az_deg", "el_deg", "normal_body", "region", "fixed"})
-      if (r.has(key))
-        throw InputError(r.path_of(key),
-                         "not with part: the panel's normal is the part's, "
-                         "turned by its drive (spacecraft.parts[].normal_body)");
-    e.fixed = true;  // the drive points it: nothing to search
-    if (r.has("comment")) as_string(*r.find("comment"), r.path_of("comment"));
-    return e;  // its axis comes with the part (resolve_device_parts)
-  }
+  if (read_structure_keys(r, e)) return e;  // a panel on a part: its axis comes with it
   const std::optional<GivenDirection> axis = read_direction(r, "normal_body");
   const bool axis_given = axis.has_value();
   if (axis) {

@@ -1382,6 +1382,31 @@ TEST(CliStructure, DrawWritesTheSpacecraftAndRefusesAProblemWithoutAMesh) {
 
 namespace {
 
+// A timeline's CSV as rows of cells, each column found by its name.
+struct TimelineTable {
+  std::vector<std::string> names;
+  std::vector<std::vector<std::string>> rows;
+  explicit TimelineTable(const std::string& csv) {
+    std::istringstream lines(csv);
+    std::string line;
+    std::getline(lines, line);
+    names = split(line);
+    while (std::getline(lines, line)) rows.push_back(split(line));
+  }
+  static std::vector<std::string> split(const std::string& line) {
+    std::vector<std::string> cells;
+    for (std::stringstream s(line); std::getline(s, cells.emplace_back(), ',');) {
+    }
+    return cells;
+  }
+  std::size_t column(const std::string& name) const {
+    const auto at =
+        static_cast<std::size_t>(std::find(names.begin(), names.end(), name) - names.begin());
+    EXPECT_LT(at, names.size()) << name;
+    return at;
+  }
+};
+
 // A 2.4 x 2 m wing along -Y from y = -0.6, 2 cm thick, turned by `deg` about +Y_B through
 // (0, -0.6, 0) (as a drive at that angle turns it), written as an OFF file.
 fs::path write_wing(const std::string& name, double deg) {
@@ -1469,24 +1494,15 @@ TEST(CliParts, ASunTrackingWingEvaluatesAsTheReference) {
   EXPECT_GT(structure, 0.05);  // the wing does get in the way
   const Outcome tl = run("timeline --set simulation.replications=1 " + file.string());
   ASSERT_EQ(tl.code, 0) << tl.err;
-  std::istringstream rows(tl.out);
-  std::string header;
-  std::getline(rows, header);
-  std::vector<std::string> names;
-  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {
-  }
-  const auto column = [&](const std::string& n) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
-  };
+  const TimelineTable table(tl.out);
+  const auto column = [&](const std::string& n) { return table.column(n); };
   const std::size_t st1 = column("ST1_structure"), angle = column("WING_angle_deg"),
                     eclipse = column("eclipse");
-  ASSERT_LT(st1, names.size());
-  ASSERT_LT(angle, names.size());
+  ASSERT_LT(st1, table.names.size());
+  ASSERT_LT(angle, table.names.size());
   double blocked = 0, steps = 0, held = 0, previous = 0;
-  for (std::string line; std::getline(rows, line); ++steps) {
-    std::vector<std::string> cells;
-    for (std::stringstream s(line); std::getline(s, cells.emplace_back(), ',');) {
-    }
+  for (const std::vector<std::string>& cells : table.rows) {
+    ++steps;
     blocked += std::stod(cells[st1]);
     const double phi = std::stod(cells[angle]);
     if (cells[eclipse] == "1") {
@@ -1565,31 +1581,21 @@ TEST(CliParts, APanelOnTheWingTurnsWithIt) {
   std::ofstream(file) << doc.dump();
   const Outcome tl = run("timeline --set simulation.replications=1 " + file.string());
   ASSERT_EQ(tl.code, 0) << tl.err;
-  std::istringstream rows(tl.out);
-  std::string header;
-  std::getline(rows, header);
-  std::vector<std::string> names;
-  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {
-  }
-  const auto column = [&](const std::string& n) {
-    return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
-  };
+  const TimelineTable table(tl.out);
+  const auto column = [&](const std::string& n) { return table.column(n); };
   const std::size_t power = column("SA1_power"), sun = column("ST1_sun_deg"),
                     eclipse = column("eclipse");
-  ASSERT_LT(power, names.size());
-  ASSERT_LT(sun, names.size());
+  ASSERT_LT(power, table.names.size());
+  ASSERT_LT(sun, table.names.size());
   std::size_t sunlit = 0;
-  for (std::string line; std::getline(rows, line);) {
-    std::vector<std::string> cells;
-    for (std::stringstream s(line); std::getline(s, cells.emplace_back(), ',');) {
-    }
+  for (const std::vector<std::string>& cells : table.rows) {
     const double p = std::stod(cells[power]);
     if (cells[eclipse] == "1") {
       ASSERT_EQ(p, 0.0);
       continue;
     }
     ++sunlit;
-    ASSERT_NEAR(p, std::sin(std::stod(cells[sun]) * stplace::kDeg), 2e-6) << line;
+    ASSERT_NEAR(p, std::sin(std::stod(cells[sun]) * stplace::kDeg), 2e-6) << cells[0];
   }
   EXPECT_GT(sunlit, 1000u);
   // Bad keys: a part on a radiator, a direction besides a part, a part the problem lacks.
@@ -1643,26 +1649,13 @@ TEST(CliParts, ARadiatorBehindTheWingIsShadedWhereTheRayMeetsIt) {
   std::ofstream(file) << doc.dump();
   const Outcome tl = run("timeline --set simulation.replications=1 " + file.string());
   ASSERT_EQ(tl.code, 0) << tl.err;
-  std::istringstream rows(tl.out);
-  std::string header;
-  std::getline(rows, header);
-  std::vector<std::string> names;
-  for (std::stringstream h(header); std::getline(h, names.emplace_back(), ',');) {
-  }
-  const auto column = [&](const std::string& n) {
-    const auto at =
-        static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin());
-    EXPECT_LT(at, names.size()) << n;
-    return at;
-  };
+  const TimelineTable table(tl.out);
+  const auto column = [&](const std::string& n) { return table.column(n); };
   const std::size_t sun_free = column("RAD1_sun_free"), angle = column("WING_angle_deg"),
                     eclipse = column("eclipse");
   const std::size_t sun[3] = {column("ST1_sun_deg"), column("ST2_sun_deg"), column("ST3_sun_deg")};
   std::size_t lit = 0, shaded = 0, disagree = 0;
-  for (std::string line; std::getline(rows, line);) {
-    std::vector<std::string> c;
-    for (std::stringstream s(line); std::getline(s, c.emplace_back(), ',');) {
-    }
+  for (const std::vector<std::string>& c : table.rows) {
     Vec3 S{std::cos(std::stod(c[sun[0]]) * stplace::kDeg),
            std::cos(std::stod(c[sun[1]]) * stplace::kDeg),
            std::cos(std::stod(c[sun[2]]) * stplace::kDeg)};

@@ -449,8 +449,8 @@ bool Structure::is_closed() const {
 }
 bool Structure::ray_meets(Vec3 origin_m, Vec3 e, double skip_m) const {
   std::vector<Primitive::Id> hits;
-  impl_->tree.all_intersected_primitives(
-      K::Ray_3(point(origin_m), K::Vector_3(e.x, e.y, e.z)), std::back_inserter(hits));
+  impl_->tree.all_intersected_primitives(K::Ray_3(point(origin_m), K::Vector_3(e.x, e.y, e.z)),
+                                         std::back_inserter(hits));
   for (const Primitive::Id& id : hits) {
     const auto& t = impl_->triangles[static_cast<std::size_t>(id - impl_->cgal_triangles.begin())];
     if (std::sqrt(CGAL::to_double(CGAL::squared_distance(
