@@ -1453,8 +1453,8 @@ json wing_part(const fs::path& mesh, const json& law) {
 // 0), one it clears has the T_rel of the mesh-free flight; at several placements.
 TEST(CliParts, AFixedPartIsTheSameWingBuiltIntoTheMesh) {
   const fs::path flat = write_wing("wing0.off", 0), upright = write_wing("wing75.off", 75);
-  const fs::path parts =
-      wing_problem("fixed_part.json", {{"parts", {wing_part(flat, {{"fixed_deg", 75}})}}});
+  const fs::path parts = wing_problem(
+      "fixed_part.json", {{"parts", json::array({wing_part(flat, {{"fixed_deg", 75}})})}});
   const fs::path rigid = wing_problem("rigid_wing.json", {{"mesh", upright.string()}});
   std::size_t obstructed = 0, clear = 0;
   for (const char* at : {"", " --set trackers.0.el_deg=10 --set trackers.1.az_deg=-80",
@@ -1478,8 +1478,8 @@ TEST(CliParts, AFixedPartIsTheSameWingBuiltIntoTheMesh) {
 // WING_angle_deg holds through eclipses, and the intervals name the cause.
 TEST(CliParts, ASunTrackingWingEvaluatesAsTheReference) {
   const fs::path flat = write_wing("wing_track.off", 0);
-  const fs::path file =
-      wing_problem("tracking_wing.json", {{"parts", {wing_part(flat, "sun_tracking")}}});
+  const fs::path file = wing_problem("tracking_wing.json",
+                                     {{"parts", json::array({wing_part(flat, "sun_tracking")})}});
   const json fast = json::parse(run("evaluate --json " + file.string()).out);
   const json reference = json::parse(run("evaluate --json --reference " + file.string()).out);
   double structure = 0;
@@ -1523,7 +1523,7 @@ TEST(CliParts, BadPartsNameTheirKeyPath) {
   const fs::path flat = write_wing("wing_bad.off", 0);
   const json part = wing_part(flat, "sun_tracking");
   const auto error_of = [&](json p, const json& extra = {}) {
-    const fs::path file = wing_problem("bad_part.json", {{"parts", {p}}}, extra);
+    const fs::path file = wing_problem("bad_part.json", {{"parts", json::array({p})}}, extra);
     const Outcome o = run("check " + file.string());
     EXPECT_EQ(o.code, 2) << p.dump();
     return o.err;
@@ -1555,7 +1555,7 @@ TEST(CliParts, BadPartsNameTheirKeyPath) {
   p["axis"] = {0, 1, 0};
   EXPECT_NE(error_of(p).find("spacecraft.parts.0.axis: unknown key"), std::string::npos);
   // A head without its aperture's position.
-  const fs::path file = wing_problem("no_position.json", {{"parts", {part}}});
+  const fs::path file = wing_problem("no_position.json", {{"parts", json::array({part})}});
   json doc = json::parse(slurp(file));
   doc["trackers"][1].erase("position_m");
   std::ofstream(file) << doc.dump();
@@ -1570,9 +1570,9 @@ TEST(CliParts, BadPartsNameTheirKeyPath) {
 // a head looking along +Y_B: its _sun_deg), 0 in eclipse; and bad `part` keys are refused.
 TEST(CliParts, APanelOnTheWingTurnsWithIt) {
   const fs::path flat = write_wing("wing_panel.off", 0);
-  const fs::path file =
-      wing_problem("panel_on_wing.json", {{"parts", {wing_part(flat, "sun_tracking")}}},
-                   {{"devices", {{{"name", "SA1"}, {"type", "solar_panel"}, {"part", "WING"}}}}});
+  const fs::path file = wing_problem(
+      "panel_on_wing.json", {{"parts", json::array({wing_part(flat, "sun_tracking")})}},
+      {{"devices", {{{"name", "SA1"}, {"type", "solar_panel"}, {"part", "WING"}}}}});
   json doc = json::parse(slurp(file));
   doc["trackers"][0]["az_deg"] = 90;  // along +Y_B, the drive axis
   doc["trackers"][0]["el_deg"] = 0;
@@ -1601,7 +1601,7 @@ TEST(CliParts, APanelOnTheWingTurnsWithIt) {
   // Bad keys: a part on a radiator, a direction besides a part, a part the problem lacks.
   const auto error_of = [&](const json& device) {
     json d = json::parse(slurp(file));
-    d["devices"] = {device};
+    d["devices"] = json::array({device});
     const fs::path bad = scratch() / "bad_panel.json";
     std::ofstream(bad) << d.dump();
     const Outcome o = run("check " + bad.string());
@@ -1628,14 +1628,14 @@ TEST(CliParts, ARadiatorBehindTheWingIsShadedWhereTheRayMeetsIt) {
   using stplace::normalized;
   using stplace::Vec3;
   const fs::path flat = write_wing("wing_shade.off", 0);
-  const fs::path file =
-      wing_problem("radiator_under_wing.json", {{"parts", {wing_part(flat, "sun_tracking")}}},
-                   {{"devices",
-                     {{{"name", "RAD1"},
-                       {"type", "radiator"},
-                       {"az_deg", 0},
-                       {"el_deg", 90},
-                       {"position_m", {0.4, -1.5, 0.3}}}}}});
+  const fs::path file = wing_problem("radiator_under_wing.json",
+                                     {{"parts", json::array({wing_part(flat, "sun_tracking")})}},
+                                     {{"devices",
+                                       {{{"name", "RAD1"},
+                                         {"type", "radiator"},
+                                         {"az_deg", 0},
+                                         {"el_deg", 90},
+                                         {"position_m", {0.4, -1.5, 0.3}}}}}});
   json doc = json::parse(slurp(file));
   const double axes[3][2] = {{0, 0}, {90, 0}, {0, -90}};  // +X, +Y, +Z_B
   for (std::size_t t = 0; t < 3; ++t) {
