@@ -121,7 +121,7 @@ void read_part(const json& value, std::size_t i, Problem& p, const std::string& 
     throw InputError(r.path_of("normal_body"),
                      "must be perpendicular to axis_body (within 1e-6): the cells' normal "
                      "turns about the axis, so it cannot have a component along it");
-  if (const json* v = r.find("pivot_m")) part.pivot_m = read_vector(*v, r.path_of("pivot_m"));
+  if (const json* v = r.find("pivot_m")) part.pivot_m = read_position(*v, r.path_of("pivot_m"));
   if (const json* law = r.find("law")) {
     if (law->is_object()) {
       const ObjectReader lr(*law, r.path_of("law"), {"fixed_deg"});

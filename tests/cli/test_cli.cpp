@@ -1409,14 +1409,14 @@ struct TimelineTable {
 
 // A 2.4 x 2 m wing along -Y from y = -0.6, 2 cm thick, turned by `deg` about +Y_B through
 // (0, -0.6, 0) (as a drive at that angle turns it), written as an OFF file.
-fs::path write_wing(const std::string& name, double deg) {
+fs::path write_wing(const std::string& name, double deg, double pivot_z = 0) {
   const double c = std::cos(deg * stplace::kDeg), s = std::sin(deg * stplace::kDeg);
   std::ostringstream off;
   off << "OFF\n8 12 0\n";
-  for (double z : {-0.01, 0.01})
+  for (double z : {-0.01, 0.01})  // about the pivot's height
     for (const auto& [x, y] : {std::pair{-1.2, -0.6}, {1.2, -0.6}, {1.2, -2.6}, {-1.2, -2.6}})
-      off << x * c + z * s << " " << y << " " << -x * s + z * c
-          << "\n";  // R_y(deg) about the pivot
+      off << x * c + z * s << " " << y << " " << -x * s + z * c + pivot_z
+          << "\n";  // R_y(deg) about the pivot (0, y, pivot_z)
   for (const char* f : {"3 0 2 1", "3 0 3 2", "3 4 5 6", "3 4 6 7", "3 0 1 5", "3 0 5 4", "3 1 2 6",
                         "3 1 6 5", "3 2 3 7", "3 2 7 6", "3 3 0 4", "3 3 4 7"})
     off << f << "\n";
@@ -1441,9 +1441,13 @@ fs::path wing_problem(const std::string& name, const json& spacecraft, const jso
   return path;
 }
 
-json wing_part(const fs::path& mesh, const json& law) {
-  return {{"name", "WING"},          {"mesh", mesh.string()},     {"axis_body", {0, 1, 0}},
-          {"pivot_m", {0, -0.6, 0}}, {"normal_body", {0, 0, -1}}, {"law", law}};
+json wing_part(const fs::path& mesh, const json& law, double pivot_z = 0) {
+  return {{"name", "WING"},
+          {"mesh", mesh.string()},
+          {"axis_body", {0, 1, 0}},
+          {"pivot_m", {0, -0.6, pivot_z}},
+          {"normal_body", {0, 0, -1}},
+          {"law", law}};
 }
 
 }  // namespace
@@ -1452,9 +1456,13 @@ json wing_part(const fs::path& mesh, const json& law) {
 // at that angle: a head the rigid wing obstructs never delivers (structure_blinded 1, T_rel
 // 0), one it clears has the T_rel of the mesh-free flight; at several placements.
 TEST(CliParts, AFixedPartIsTheSameWingBuiltIntoTheMesh) {
-  const fs::path flat = write_wing("wing0.off", 0), upright = write_wing("wing75.off", 75);
+  // The pivot 0.25 m towards the zenith, off the origin: a position, taken as written.
+  const fs::path flat = write_wing("wing0.off", 0, -0.25),
+                 upright = write_wing("wing75.off", 75, -0.25);
   const fs::path parts = wing_problem(
-      "fixed_part.json", {{"parts", json::array({wing_part(flat, {{"fixed_deg", 75}})})}});
+      "fixed_part.json", {{"parts", json::array({wing_part(flat, {{"fixed_deg", 75}}, -0.25)})}});
+  const json resolved = json::parse(run("check --resolved --json " + parts.string()).out);
+  EXPECT_EQ(resolved["resolved"]["spacecraft"]["parts"][0]["pivot_m"], json({0, -0.6, -0.25}));
   const fs::path rigid = wing_problem("rigid_wing.json", {{"mesh", upright.string()}});
   std::size_t obstructed = 0, clear = 0;
   for (const char* at : {"", " --set trackers.0.el_deg=10 --set trackers.1.az_deg=-80",
