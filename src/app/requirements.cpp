@@ -2,6 +2,7 @@
 #include "stplace/app/requirements.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -35,14 +36,9 @@ SkyMapRequest search_grid(const std::optional<Region>& region, bool fixed, Vec3 
   grid.grid_deg = 10;
   if (!region) return grid;
   grid.grid_deg = 5;
-  grid.az_min_deg = 360, grid.az_max_deg = -360, grid.el_min_deg = 90, grid.el_max_deg = -90;
-  for (const PolygonWithHoles& poly : region->polygons())
-    for (const AzElPoint& c : poly.outer) {
-      grid.az_min_deg = std::min(grid.az_min_deg, c[0]);
-      grid.az_max_deg = std::max(grid.az_max_deg, c[0] + 1e-9);
-      grid.el_min_deg = std::min(grid.el_min_deg, c[1]);
-      grid.el_max_deg = std::max(grid.el_max_deg, c[1]);
-    }
+  const std::array<double, 4> box = region->bounds_deg();
+  grid.az_min_deg = box[0], grid.az_max_deg = box[1] + 1e-9;  // az stops below its max
+  grid.el_min_deg = box[2], grid.el_max_deg = box[3];
   return grid;
 }
 
@@ -255,14 +251,14 @@ Problem without_unreachable(const Problem& p, const std::vector<RequirementBound
   return out;
 }
 
-std::vector<RequirementCost> requirement_costs(const Problem& searched, const StudyResult& study,
+std::vector<RequirementCost> requirement_costs(const Problem& searched,
                                                const ExecutionContext& run) {
   std::vector<RequirementCost> out;
   for (std::size_t q = 0; q < searched.requirements.size(); ++q) {
     Problem relaxed = searched;
     relaxed.requirements.erase(relaxed.requirements.begin() + static_cast<long>(q));
     const StudyResult r = optimize_placement(relaxed, run);
-    out.push_back({q, r.best.objective, study.best.objective, r.search.found_feasible});
+    out.push_back({q, r.best.objective});
   }
   return out;
 }
@@ -282,7 +278,7 @@ json requirement_table_json(const Problem& p, const StudyResult& study,
     for (const RequirementCost& c : costs)
       if (c.index == q) {
         row["objective_relaxed"] = c.objective_relaxed;
-        row["cost"] = c.objective_relaxed - c.objective;
+        row["cost"] = c.objective_relaxed - study.best.objective;
       }
     out.push_back(row);
   }
@@ -311,7 +307,7 @@ std::string requirement_table_text(const Problem& p, const StudyResult& study,
       if (c.index == q) {
         char b[80];
         std::snprintf(b, sizeof b, " %.6f %+.6f", c.objective_relaxed,
-                      c.objective_relaxed - c.objective);
+                      c.objective_relaxed - study.best.objective);
         cost = b;
       }
     std::snprintf(line, sizeof line, "  %-34s %-12s %-10s %-26s%s\n", r.key().c_str(),

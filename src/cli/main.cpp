@@ -418,7 +418,7 @@ std::string requirements_after_search(const Problem& problem, const Problem& sea
   if (!searched.requirements.empty()) {
     std::vector<RequirementCost> costs;
     if (opt.requirement_costs && !study.search.interrupted)
-      costs = requirement_costs(searched, study, run.with_stop(&g_interrupted));
+      costs = requirement_costs(searched, run.with_stop(&g_interrupted));
     if (!costs.empty()) j["requirement_costs"] = requirement_table_json(searched, study, costs);
     text += requirement_table_text(searched, study, costs);
   }
@@ -439,8 +439,8 @@ int run_optimize(CommonOptions o, const OptimizeOptions& opt) {
           .with_cache_bytes(static_cast<std::size_t>(opt.cache_mib * 1024.0 * 1024.0))
           .with_team(team.get());
   if (team && !team->root()) {  // take part in rank 0's evaluations; it alone writes
-    const StudyResult study = optimize_placement(searched, run);
-    if (opt.requirement_costs) requirement_costs(searched, study, run);
+    optimize_placement(searched, run);
+    if (opt.requirement_costs) requirement_costs(searched, run);
     return 0;
   }
 

@@ -280,7 +280,7 @@ py::tuple optimize(const Loaded& l, int threads, const py::object& progress,
     j = optimize_result_json(l.loaded, study);
     if (with_costs && !searched.requirements.empty() && !study.search.interrupted)
       j["requirement_costs"] =
-          requirement_table_json(searched, study, requirement_costs(searched, study, run));
+          requirement_table_json(searched, study, requirement_costs(searched, run));
     if (!dropped.empty()) {
       j["requirements_dropped"] =
           dropped_requirements_json(l.loaded.problem, dropped, study.validation);

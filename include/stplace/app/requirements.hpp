@@ -70,12 +70,10 @@ Problem without_unreachable(const Problem& problem, const std::vector<Requiremen
 struct RequirementCost {
   std::size_t index = 0;         ///< into the searched problem's requirements
   double objective_relaxed = 0;  ///< in-sample, the search's own streams
-  double objective = 0;          ///< the study's, with every requirement
-  bool relaxed_found_feasible = true;
 };
-/// One search per requirement of `searched` (the problem the study ran on), `study` its
-/// result. As reproducible as the study.
-std::vector<RequirementCost> requirement_costs(const Problem& searched, const StudyResult& study,
+/// One search per requirement of `searched` (the problem the study ran on), with that
+/// requirement relaxed. As reproducible as the study.
+std::vector<RequirementCost> requirement_costs(const Problem& searched,
                                                const ExecutionContext& run);
 /// After the search, each requirement of `searched`: its bound, its value at the best
 /// placement in-sample, met or missed and by how much, and (with `costs`) what it cost.
