@@ -50,10 +50,6 @@ void warn_units(Problem& p, const Spacecraft& sc) {
                          " m apart: a wrong mesh_unit (mm, cm, m, in)?");
 }
 
-}  // namespace
-
-namespace {
-
 // A mesh file of the spacecraft (the body's or a part's): hashed for the fingerprint and
 // read once with CGAL; errors name `key`.
 std::shared_ptr<const Structure> read_mesh(const std::string& path, double unit_m,
@@ -74,16 +70,6 @@ std::shared_ptr<const Structure> read_mesh(const std::string& path, double unit_
 
 double unit_of(const std::string& unit) {
   return unit == "mm" ? 1e-3 : unit == "cm" ? 1e-2 : unit == "in" ? 0.0254 : 1.0;
-}
-
-// A unit body vector of a part (its axis, its normal at angle 0): length zero refused.
-Vec3 unit_vector(const ObjectReader& r, const std::string& key, Vec3 fallback) {
-  const json* v = r.find(key);
-  if (!v) return fallback;
-  const Vec3 x = read_vector(*v, r.path_of(key));
-  if (!(norm(x) > 1e-12))
-    throw InputError(r.path_of(key), "must not be of length zero (a direction in body axes)");
-  return normalized(x);
 }
 
 // The name of part `i` (default P1, P2, ...), unique among the trackers, devices and parts.
@@ -115,8 +101,9 @@ void read_part(const json& value, std::size_t i, Problem& p, const std::string& 
   if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
   part.mesh_path = resolve_path(given, base_directory);
   part.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
-  drive.axis_B = unit_vector(r, "axis_body", {0, 1, 0});
-  drive.normal0_B = unit_vector(r, "normal_body", {0, 0, -1});
+  if (const json* v = r.find("axis_body")) drive.axis_B = read_vector(*v, r.path_of("axis_body"));
+  if (const json* v = r.find("normal_body"))
+    drive.normal0_B = read_vector(*v, r.path_of("normal_body"));
   if (std::abs(dot(drive.axis_B, drive.normal0_B)) > 1e-6)
     throw InputError(r.path_of("normal_body"),
                      "must be perpendicular to axis_body (within 1e-6): the cells' normal "
