@@ -43,10 +43,9 @@ class PlacementDelivery {
   std::vector<Tracker> trackers_;
   double step_s_;
   bool any_ = false;
-  std::vector<std::uint64_t> runs_;        ///< apply_delivery_rule_bits' carried runs
-  std::vector<std::uint64_t> within_;      ///< each tracker's rate-limit row of the tile
-  std::vector<std::uint64_t> clear_;       ///< a tracker's clear-of-parts row of the tile
-  std::vector<std::uint8_t> clear_bytes_;  ///< the same as bytes (parts_clear)
+  std::vector<std::uint64_t> runs_;    ///< apply_delivery_rule_bits' carried runs
+  std::vector<std::uint64_t> within_;  ///< each tracker's rate-limit row of the tile
+  std::vector<std::uint64_t> clear_;   ///< a tracker's clear-of-parts row of the tile
 };
 
 /// The trackers' verdicts one step at a time, as evaluate decides them (the timeline and
