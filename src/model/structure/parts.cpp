@@ -5,14 +5,15 @@
 #include <cmath>
 #include <utility>
 
+#include "stplace/model/constants.hpp"
+
 namespace stplace {
 namespace {
 
-constexpr double kPiRad = 3.14159265358979323846;
 // The cells of cell_states: 0.5 deg square in azimuth and elevation; every direction of a
 // cell lies within kCellRadius of its centre (the half-diagonal is 0.354 deg at most).
 constexpr double kCellDeg = 0.5;
-constexpr double kCellRadius = 0.36 * kPiRad / 180.0;
+constexpr double kCellRadius = 0.36 * kDeg;
 
 // v turned by phi about the unit axis a (Rodrigues), as the drive turns the part.
 Vec3 turned(Vec3 v, Vec3 a, double c, double s) {
@@ -60,7 +61,7 @@ PartView::PartView(std::shared_ptr<const Structure> part, Vec3 axis, Vec3 pivot_
       // is under a hemisphere (such a cap is convex); wider, no culling.
       const Vec3 ua = normalized(x.a), ub = normalized(x.b), uc = normalized(x.c);
       const Vec3 sum = ua + ub + uc;
-      double radius = kPiRad;
+      double radius = kPi;
       if (norm(sum) > 1e-9) {
         x.centre = normalized(sum);
         radius = 0;
@@ -69,7 +70,7 @@ PartView::PartView(std::shared_ptr<const Structure> part, Vec3 axis, Vec3 pivot_
       }
       // The widest cone asked about: the clearance plus a cell's radius (cell_states).
       const double reach = radius + clearance_rad + kCellRadius + 1e-9;  // never cull a hit
-      x.cos_reach = radius >= 0.5 * kPiRad || reach >= kPiRad ? -2.0 : std::cos(reach);
+      x.cos_reach = radius >= 0.5 * kPi || reach >= kPi ? -2.0 : std::cos(reach);
       x.u[0] = ua, x.u[1] = ub, x.u[2] = uc;
       for (int k = 0; k < 3; ++k) {
         const Vec3 u = x.u[k], v = x.u[(k + 1) % 3];
@@ -87,7 +88,7 @@ PartView::PartView(std::shared_ptr<const Structure> part, Vec3 axis, Vec3 pivot_
 }
 
 double PartView::angular_distance(Vec3 e, std::size_t index) const {
-  double best = kPiRad;
+  double best = kPi;
   for (std::size_t k = first_[index]; k < first_[index + 1]; ++k) {
     const Seen& x = seen_[k];
     best = std::min(best, angular_distance_to_triangle(e, x.a, x.b, x.c));
@@ -114,7 +115,7 @@ bool PartView::reaches(const Seen& x, Vec3 e, double cos_r, double sin_r) {
 
 bool PartView::angle_reaches(std::size_t i, Vec3 e, double r) const {
   if (r <= 0) return false;
-  if (r >= 0.5 * kPiRad) return angular_distance(e, i) < r;  // wider than the test's reach
+  if (r >= 0.5 * kPi) return angular_distance(e, i) < r;  // wider than the test's reach
   const double cos_r = std::cos(r), sin_r = std::sin(r);
   for (std::size_t k = first_[i]; k < first_[i + 1]; ++k) {
     const Seen& x = seen_[k];
@@ -125,18 +126,18 @@ bool PartView::angle_reaches(std::size_t i, Vec3 e, double r) const {
 }
 
 const std::vector<std::uint8_t>& PartView::cell_states(Vec3 e) const {
-  const double cell = kCellDeg * kPiRad / 180.0;
+  const double cell = kCellDeg * kDeg;
   const double az = std::atan2(e.y, e.x), el = std::atan2(-e.z, std::hypot(e.x, e.y));
-  const auto i_az = static_cast<std::uint32_t>(std::min(719.0, std::floor((az + kPiRad) / cell)));
+  const auto i_az = static_cast<std::uint32_t>(std::min(719.0, std::floor((az + kPi) / cell)));
   const auto i_el =
-      static_cast<std::uint32_t>(std::min(359.0, std::floor((el + 0.5 * kPiRad) / cell)));
+      static_cast<std::uint32_t>(std::min(359.0, std::floor((el + 0.5 * kPi) / cell)));
   const std::uint32_t key = i_az * 360 + i_el;
   {
     const std::lock_guard<std::mutex> lock(mutex_);
     if (const auto it = cells_.find(key); it != cells_.end()) return *it->second;
   }
   // The cell's centre; every direction of the cell lies within kCellRadius of it.
-  const double caz = -kPiRad + (i_az + 0.5) * cell, cel = -0.5 * kPiRad + (i_el + 0.5) * cell;
+  const double caz = -kPi + (i_az + 0.5) * cell, cel = -0.5 * kPi + (i_el + 0.5) * cell;
   const Vec3 centre{std::cos(cel) * std::cos(caz), std::cos(cel) * std::sin(caz), -std::sin(cel)};
   auto states = std::make_shared<std::vector<std::uint8_t>>(angle_count(), 0);
   for (std::size_t i = 0; i < angle_count(); ++i) {

@@ -50,7 +50,7 @@ class PartView {
   /// triangle: e inside it, within r of an edge's arc or of a vertex. No arc tangent.
   static bool reaches(const Seen& x, Vec3 e, double cos_r, double sin_r);
   /// Whether the part at angle i comes within r of e (the triangles' caps culled first;
-  /// `cull` false: every triangle tested).
+  /// r at most the clearance plus a cell's radius, the widest the caps allow for).
   bool angle_reaches(std::size_t i, Vec3 e, double r) const;
   /// A cell of directions 0.5 deg square in azimuth and elevation: for each angle, 0 when
   /// no boresight in the cell is reached, 1 when every one is, 2 when it depends on where
