@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "problem/readers.hpp"
@@ -72,6 +74,15 @@ double unit_of(const std::string& unit) {
   return unit == "mm" ? 1e-3 : unit == "cm" ? 1e-2 : unit == "in" ? 0.0254 : 1.0;
 }
 
+// The `mesh` and `mesh_unit` keys of a mesh's block (the body's, a part's): the file as
+// resolved against the problem's folder, and its unit.
+std::pair<std::string, std::string> mesh_keys(const ObjectReader& r,
+                                              const std::string& base_directory) {
+  const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
+  if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
+  return {resolve_path(given, base_directory), r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"})};
+}
+
 // The name of part `i` (default P1, P2, ...), unique among the trackers, devices and parts.
 std::string part_name(const ObjectReader& r, std::size_t i, const Problem& p,
                       const std::vector<PartDrive>& before) {
@@ -97,10 +108,7 @@ void read_part(const json& value, std::size_t i, Problem& p, const std::string& 
   PartDrive drive;
   drive.name = part_name(r, i, p, p.flight.parts);
   SpacecraftPart part;
-  const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
-  if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
-  part.mesh_path = resolve_path(given, base_directory);
-  part.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
+  std::tie(part.mesh_path, part.mesh_unit) = mesh_keys(r, base_directory);
   if (const json* v = r.find("axis_body")) drive.axis_B = read_vector(*v, r.path_of("axis_body"));
   if (const json* v = r.find("normal_body"))
     drive.normal0_B = read_vector(*v, r.path_of("normal_body"));
@@ -174,10 +182,7 @@ void read_spacecraft(const json* value, Problem& p, const std::string& base_dire
                      "required key is missing (a spacecraft needs a mesh, its moving parts, or "
                      "both)");
   if (r.has("mesh")) {
-    const std::string given = as_string(r.require("mesh"), r.path_of("mesh"));
-    if (given.empty()) throw InputError(r.path_of("mesh"), "must not be empty");
-    sc.mesh_path = resolve_path(given, base_directory);
-    sc.mesh_unit = r.choice("mesh_unit", "m", {"m", "cm", "mm", "in"});
+    std::tie(sc.mesh_path, sc.mesh_unit) = mesh_keys(r, base_directory);
     sc.unit_m = unit_of(sc.mesh_unit);
     sc.structure = read_mesh(sc.mesh_path, sc.unit_m, r.path_of("mesh"), p, limits);
   }
