@@ -47,11 +47,24 @@ double distance_to_triangle(Vec3 p, Vec3 a, Vec3 b, Vec3 c) {
 
 PartView::PartView(std::shared_ptr<const Structure> part, Vec3 axis, Vec3 pivot_m,
                    const std::vector<double>& angles_rad, Vec3 aperture_m, double clearance_rad)
-    : clearance_rad_(clearance_rad) {
+    : part_(std::move(part)),
+      axis_(axis),
+      pivot_(pivot_m),
+      aperture_(aperture_m),
+      angles_(angles_rad),
+      clearance_rad_(clearance_rad) {}
+
+void PartView::prepare() const {
+  std::call_once(prepared_, [this] { turn_triangles(); });
+}
+
+void PartView::turn_triangles() const {
+  const Vec3 axis = axis_, pivot_m = pivot_, aperture_m = aperture_;
+  const double clearance_rad = clearance_rad_;
   first_.push_back(0);
-  for (double phi : angles_rad) {
+  for (double phi : angles_) {
     const double c = std::cos(phi), s = std::sin(phi);
-    for (const auto& t : part->triangles()) {
+    for (const auto& t : part_->triangles()) {
       Seen x;
       x.a = pivot_m + turned(t[0] - pivot_m, axis, c, s) - aperture_m;
       x.b = pivot_m + turned(t[1] - pivot_m, axis, c, s) - aperture_m;
@@ -88,6 +101,7 @@ PartView::PartView(std::shared_ptr<const Structure> part, Vec3 axis, Vec3 pivot_
 }
 
 double PartView::angular_distance(Vec3 e, std::size_t index) const {
+  prepare();
   double best = kPi;
   for (std::size_t k = first_[index]; k < first_[index + 1]; ++k) {
     const Seen& x = seen_[k];
@@ -149,6 +163,7 @@ const std::vector<std::uint8_t>& PartView::cell_states(Vec3 e) const {
 }
 
 std::vector<std::uint8_t> PartView::blocked(Vec3 e) const {
+  prepare();
   const std::vector<std::uint8_t>& states = cell_states(e);
   std::vector<std::uint8_t> out(angle_count(), 0);
   for (std::size_t i = 0; i < angle_count(); ++i)

@@ -22,8 +22,9 @@ class PartView {
   /// about the unit `axis` through `pivot_m`: X' = pivot + R(axis, phi) (X - pivot).
   /// `aperture_m`: the tracker's aperture (body, m), `clearance_rad` its clearance cone's
   /// half-angle. Triangles within kOwnMountDistance_m of the aperture at an angle are its
-  /// mount and ignored there. Every angle's triangles are turned and culled here, once per
-  /// aperture, so that a placement's table costs a dot product per triangle and angle.
+  /// mount and ignored there. Every angle's triangles are turned and culled once per
+  /// aperture, at the first question (a command that asks none, such as check, pays
+  /// nothing), so that a placement's table costs a dot product per triangle and angle.
   PartView(std::shared_ptr<const Structure> part, Vec3 axis, Vec3 pivot_m,
            const std::vector<double>& angles_rad, Vec3 aperture_m, double clearance_rad);
 
@@ -34,7 +35,7 @@ class PartView {
   /// The smallest angular distance from e to the part at tabulated angle `index`, rad (pi
   /// when every triangle is the mount); exact, without the culling.
   double angular_distance(Vec3 e, std::size_t index) const;
-  std::size_t angle_count() const { return first_.size() - 1; }
+  std::size_t angle_count() const { return angles_.size(); }
 
  private:
   struct Seen {              ///< a triangle at one angle, relative to the aperture
@@ -58,9 +59,16 @@ class PartView {
   /// boresight falls in the cell, kept for the next ones (the search returns to the same
   /// directions over and over); the same verdicts either way.
   const std::vector<std::uint8_t>& cell_states(Vec3 e) const;
-  std::vector<Seen> seen_;          ///< every angle's kept triangles, angle after angle
-  std::vector<std::size_t> first_;  ///< angle i's triangles: seen_[first_[i] .. first_[i + 1])
+  /// Turns every angle's triangles (turn_triangles) the first time it is called.
+  void prepare() const;
+  void turn_triangles() const;
+  std::shared_ptr<const Structure> part_;
+  Vec3 axis_, pivot_, aperture_;
+  std::vector<double> angles_;
   double clearance_rad_ = 0;
+  mutable std::once_flag prepared_;
+  mutable std::vector<Seen> seen_;          ///< every angle's kept triangles, angle after angle
+  mutable std::vector<std::size_t> first_;  ///< angle i's: seen_[first_[i] .. first_[i + 1])
   mutable std::mutex mutex_;  ///< guards cells_ (placements are tabled from any thread)
   mutable std::unordered_map<std::uint32_t, std::shared_ptr<const std::vector<std::uint8_t>>>
       cells_;
