@@ -242,6 +242,7 @@ MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) 
     if (m.az_deg) std::tie(q.az_min_deg, q.az_max_deg) = *m.az_deg;
     if (m.el_deg) std::tie(q.el_min_deg, q.el_max_deg) = *m.el_deg;
     out.device_map = compute_device_map(p.flight, d, q, threads);
+    apply_device_structure(p, out.device, *out.device_map);
     return out;
   }
   out.what = m.what;

@@ -34,9 +34,9 @@ void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
         // docs/model.md 20: a part there at every drive angle, or at some.
         bool every = true, some = false;
         if (const auto table = entry.part_blocked(e))
-          for (const auto& angles : *table) {
-            const auto n = std::count(angles.begin(), angles.end(), 1);
-            every = every && n == static_cast<long>(angles.size());
+          for (const PartBlocking& part : *table) {
+            const auto n = std::count(part.at_angle.begin(), part.at_angle.end(), 1);
+            every = every && n == static_cast<long>(part.at_angle.size());
             some = some || n > 0;
           }
         else
@@ -44,6 +44,27 @@ void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map) {
         map.obstructed[k] = every ? 1 : some ? 2 : 0;
       }
       if (map.obstructed[k] == 1 && k < map.gain.size()) map.gain[k] = 0.0;
+    }
+}
+
+void apply_device_structure(const Problem& problem, std::size_t device, DeviceSkyMap& map) {
+  const DeviceEntry& entry = problem.devices.at(device);
+  if (!entry.ray_test || entry.device.on_part) return;  // a panel on a part turns with it
+  const std::vector<PartDrive>& drives = problem.flight.parts;
+  std::size_t samples = 1;
+  for (const PartDrive& d : drives) samples = std::max(samples, (d.table_size() + 7) / 8);
+  std::vector<double> angles(drives.size());
+  map.obstructed.assign(map.az_deg.size() * map.el_deg.size(), 0);
+  for (std::size_t i = 0; i < map.az_deg.size(); ++i)
+    for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
+      const Vec3 d = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
+      std::size_t met = 0;
+      for (std::size_t s = 0; s < samples; ++s) {
+        for (std::size_t p = 0; p < drives.size(); ++p)
+          angles[p] = drives[p].table_angle_rad((8 * s) % drives[p].table_size());
+        met += entry.ray_test->blocked(d, angles);
+      }
+      map.obstructed[i * map.el_deg.size() + j] = met == samples ? 1 : met > 0 ? 2 : 0;
     }
 }
 
@@ -231,7 +252,9 @@ StudyReportData study_report_data(const nlohmann::json& result, const ExecutionC
     if (p.devices[d].fixed) continue;
     SkyMapRequest q;
     q.grid_deg = 5;
-    data.device_maps.emplace_back(d, compute_device_map(p.flight, p.devices[d].device, q, threads));
+    DeviceSkyMap map = compute_device_map(p.flight, p.devices[d].device, q, threads);
+    apply_device_structure(p, d, map);
+    data.device_maps.emplace_back(d, std::move(map));
   }
   for (std::size_t t = 0; t < p.trackers.size(); ++t) {
     if (p.trackers[t].fixed) continue;

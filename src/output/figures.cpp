@@ -262,6 +262,17 @@ std::string device_map_svg(const Problem& problem, const DeviceSkyMap& map, std:
   frame_body_map(h, problem, settings, map.steps, map.replications, map.az_deg, levels);
   add_region(h, e.region);
   add_markers(h, problem, problem.trackers.size(), device);
+  if (!map.obstructed.empty()) {  // apply_device_structure marked them
+    h.masked = map.obstructed;
+    const bool any = std::any_of(h.masked.begin(), h.masked.end(), [](char c) { return c != 0; });
+    if (!problem.flight.parts.empty())
+      h.partial_label = "the ray meets a moving part at some drive angles only";
+    h.mask_label = any ? "the ray from " + d.name + " (at " + fmt("[%.2f, ", e.position_m->x) +
+                             fmt("%.2f, ", e.position_m->y) + fmt("%.2f] m)", e.position_m->z) +
+                             " along this axis meets the structure" +
+                             (problem.flight.parts.empty() ? "" : " at every drive angle")
+                       : "no direction of this map meets the structure from " + d.name;
+  }
   return plot::heat_map_svg(h);
 }
 

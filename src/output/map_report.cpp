@@ -61,13 +61,14 @@ std::string device_map_csv(const DeviceSkyMap& map) {
   std::ostringstream csv;
   csv << "az_deg,el_deg";
   for (DeviceField f : map.fields) csv << ',' << device_field_name(f);
-  csv << '\n';
+  csv << (map.obstructed.empty() ? "" : ",obstructed") << '\n';
   const std::size_t n_el = map.el_deg.size();
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < n_el; ++j) {
       csv << shortest(map.az_deg[i]) << ',' << shortest(map.el_deg[j]);
       for (const std::vector<double>& layer : map.layers)
         csv << ',' << shortest(layer[i * n_el + j]);
+      if (!map.obstructed.empty()) csv << ',' << static_cast<int>(map.obstructed[i * n_el + j]);
       csv << '\n';
     }
   return csv.str();
@@ -83,6 +84,8 @@ nlohmann::json device_map_json(const DeviceSkyMap& map, const Device& device) {
                       {"layout", "index = i_az * len(el_deg) + i_el"}};
   for (std::size_t i = 0; i < map.fields.size(); ++i)
     j[std::string(device_field_name(map.fields[i]))] = map.layers[i];
+  if (!map.obstructed.empty())
+    j["obstructed"] = std::vector<int>(map.obstructed.begin(), map.obstructed.end());
   return j;
 }
 

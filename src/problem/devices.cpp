@@ -269,6 +269,7 @@ void watch_rays(Problem& p, std::size_t i) {
                      "the structure");
   const auto test =
       std::make_shared<const DeviceRays>(*p.spacecraft, p.flight.parts, *e.position_m);
+  e.ray_test = test;
   Device& d = e.device;
   if (d.type == DeviceType::relay_antenna) {
     for (std::size_t relay : d.relays) {

@@ -284,14 +284,13 @@ std::optional<double> TrackerEntry::structure_margin_rad(Vec3 e) const {
   return structure_view->angular_distance(e) - clearance_rad;
 }
 
-std::shared_ptr<const std::vector<std::vector<std::uint8_t>>> TrackerEntry::part_blocked(
-    Vec3 e) const {
+std::shared_ptr<const std::vector<PartBlocking>> TrackerEntry::part_blocked(Vec3 e) const {
   if (part_views.empty()) return nullptr;
-  auto table = std::make_shared<std::vector<std::vector<std::uint8_t>>>();
+  auto table = std::make_shared<std::vector<PartBlocking>>();
   bool any = false;
   for (const auto& view : part_views) {
-    table->push_back(view->blocked(e));
-    for (std::uint8_t b : table->back()) any = any || b != 0;
+    table->push_back(part_blocking(view->blocked(e)));
+    any = any || table->back().ever();
   }
   if (!any) return nullptr;  // never in the way: the fast path stays open
   return table;

@@ -51,7 +51,8 @@ bool obstructed_by_structure(const Tracker& tr, const SimulationSetup& setup, co
   if (tr.obstructed) return true;
   if (!tr.part_blocked) return false;
   for (std::size_t p = 0; p < setup.parts.size(); ++p)
-    if ((*tr.part_blocked)[p][setup.parts[p].table_index(s.part_angle_rad[p])]) return true;
+    if ((*tr.part_blocked)[p].at_angle[setup.parts[p].table_index(s.part_angle_rad[p])])
+      return true;
   return false;
 }
 

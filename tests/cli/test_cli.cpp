@@ -1627,6 +1627,30 @@ TEST(CliParts, APanelOnTheWingTurnsWithIt) {
             std::string::npos);
 }
 
+// Whether the ray o + t d (t > 0, body axes) meets the flat wing of write_wing(.., 0) (the
+// box [-1.2, 1.2] x [-2.6, -0.6] x [-0.01, 0.01] m at angle 0) turned by phi about +Y through
+// the pivot (0, -0.6, 0): the ray turned back into the wing's frame, R_y(-phi) (x, z) =
+// (x cos phi - z sin phi, x sin phi + z cos phi), against the box's slabs.
+bool ray_meets_flat_wing(stplace::Vec3 o_B, stplace::Vec3 d_B, double phi_rad) {
+  using stplace::Vec3;
+  const double cp = std::cos(phi_rad), sp = std::sin(phi_rad);
+  const auto back = [&](Vec3 v) { return Vec3{v.x * cp - v.z * sp, v.y, v.x * sp + v.z * cp}; };
+  const Vec3 o = back(o_B - Vec3{0, -0.6, 0}) + Vec3{0, -0.6, 0}, d = back(d_B);
+  double t0 = 1e-12, t1 = 1e300;
+  const double lo[3] = {-1.2, -2.6, -0.01}, hi[3] = {1.2, -0.6, 0.01};
+  const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
+  for (int a = 0; a < 3; ++a) {
+    if (std::abs(dd[a]) < 1e-15) {
+      if (oo[a] < lo[a] || oo[a] > hi[a]) t1 = -1;
+      continue;
+    }
+    double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+  }
+  return t0 <= t1;
+}
+
 // devices[].position_m (docs/model.md 20): a radiator facing the zenith under a Sun-tracking
 // wing is shaded, Sun-free, exactly where the ray from it to the Sun meets the wing at the
 // step's drive angle. The truth: the Sun in body axes from three fixed heads along +X, +Y
@@ -1670,25 +1694,8 @@ TEST(CliParts, ARadiatorBehindTheWingIsShadedWhereTheRayMeetsIt) {
     S = normalized(S);
     if (c[eclipse] == "1" || S.z >= 0) continue;  // the Sun behind its zenith-facing plate
     ++lit;
-    // The ray q + t S (t > 0) in the wing's frame at angle 0: turned back by -phi about +Y
-    // through the pivot (0, -0.6, 0): R_y(-phi) (x, z) = (x cos phi - z sin phi, x sin phi + z cos
-    // phi).
-    const double phi = std::stod(c[angle]) * stplace::kDeg, cp = std::cos(phi), sp = std::sin(phi);
-    const auto back = [&](Vec3 v) { return Vec3{v.x * cp - v.z * sp, v.y, v.x * sp + v.z * cp}; };
-    const Vec3 o = back(Vec3{0.4, -1.5 + 0.6, 0.3}) + Vec3{0, -0.6, 0}, d = back(S);
-    double t0 = 1e-12, t1 = 1e300;
-    const double lo[3] = {-1.2, -2.6, -0.01}, hi[3] = {1.2, -0.6, 0.01};
-    const double oo[3] = {o.x, o.y, o.z}, dd[3] = {d.x, d.y, d.z};
-    for (int a = 0; a < 3; ++a) {
-      if (std::abs(dd[a]) < 1e-15) {
-        if (oo[a] < lo[a] || oo[a] > hi[a]) t1 = -1;
-        continue;
-      }
-      double ta = (lo[a] - oo[a]) / dd[a], tb = (hi[a] - oo[a]) / dd[a];
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-    }
-    const bool hit = t0 <= t1;
+    const double phi = std::stod(c[angle]) * stplace::kDeg;
+    const bool hit = ray_meets_flat_wing({0.4, -1.5, 0.3}, S, phi);
     shaded += hit;
     disagree += hit != (c[sun_free] == "1");
   }
@@ -1712,4 +1719,46 @@ TEST(CliParts, ARadiatorBehindTheWingIsShadedWhereTheRayMeetsIt) {
   EXPECT_NE(o.err.find("devices.0.position_m: needs spacecraft.mesh or spacecraft.parts"),
             std::string::npos)
       << o.err;
+}
+
+// The radiator's map hatches the normals along which its ray meets the wing: at every 8th
+// tabulated drive angle (0, 2, 4, .. 358 deg) for "always" (1), at some of them (2). The
+// radiator sits beside the wing's root, off its sweep.
+TEST(CliParts, ADeviceMapHatchesWhereItsRayMeetsTheStructure) {
+  const fs::path flat = write_wing("wing_map.off", 0);
+  const fs::path file =
+      wing_problem("radiator_map.json", {{"parts", json::array({wing_part(flat, "sun_tracking")})}},
+                   {{"devices",
+                     {{{"name", "RAD1"},
+                       {"type", "radiator"},
+                       {"az_deg", 0},
+                       {"el_deg", 90},
+                       {"position_m", {0.4, -0.3, 0.3}}}}}});
+  const std::string sets = " --set simulation.replications=1 --set simulation.duration_s=6000 ";
+  const Outcome o = run("map --device RAD1 --grid-deg 15 --json" + sets + file.string());
+  ASSERT_EQ(o.code, 0) << o.err;
+  const json m = json::parse(o.out);
+  ASSERT_TRUE(m.contains("obstructed"));
+  const auto az = m["az_deg"].get<std::vector<double>>();
+  const auto el = m["el_deg"].get<std::vector<double>>();
+  std::size_t counts[3] = {0, 0, 0};
+  for (std::size_t i = 0; i < az.size(); ++i)
+    for (std::size_t j = 0; j < el.size(); ++j) {
+      const double a = az[i] * stplace::kDeg, e = el[j] * stplace::kDeg;
+      const stplace::Vec3 d{std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), -std::sin(e)};
+      int met = 0;
+      for (int k = 0; k < 180; ++k)
+        met += ray_meets_flat_wing({0.4, -0.3, 0.3}, d, 2.0 * k * stplace::kDeg);
+      const int expected = met == 180 ? 1 : met > 0 ? 2 : 0;
+      const int got = m["obstructed"][i * el.size() + j].get<int>();
+      EXPECT_EQ(got, expected) << "az " << az[i] << " el " << el[j];
+      counts[got] += 1;
+    }
+  EXPECT_GT(counts[2], 10u);  // the wing sweeps through many normals
+  EXPECT_GT(counts[0], 10u);  // and misses others (only rays within 1 cm of its axis meet
+                              // it at every angle: none of this grid)
+  const fs::path svg = scratch() / "radiator_map.svg";
+  ASSERT_EQ(
+      run("map --device RAD1 --grid-deg 15 --svg " + svg.string() + sets + file.string()).code, 0);
+  EXPECT_NE(slurp(svg).find("meets the structure"), std::string::npos);
 }

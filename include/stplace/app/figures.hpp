@@ -24,6 +24,11 @@ namespace stplace {
 /// to 0 where it is 1 (a head put there would deliver nothing). Nothing without structure.
 /// The map's values themselves count the sky alone (the parts' share is in evaluate).
 void apply_structure(const Problem& problem, std::size_t tracker, SkyMap& map);
+/// DeviceSkyMap::obstructed for device `device` with `devices[].position_m` (nothing
+/// without): the ray from its position along each mapped direction against the fixed mesh
+/// and the parts, these at every 8th tabulated drive angle (2 deg apart; a fixed part at
+/// its angle), all parts at the same index.
+void apply_device_structure(const Problem& problem, std::size_t device, DeviceSkyMap& map);
 
 /// The timeline's steps over the first `duration_s` of replication 0 (at most its steps).
 std::vector<TimelineStep> timeline_steps(const Problem& problem, double duration_s);

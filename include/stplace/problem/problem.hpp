@@ -43,7 +43,7 @@ struct TrackerEntry {
   std::vector<std::shared_ptr<const PartView>> part_views;
   /// Tracker::part_blocked at boresight e (body, unit) with this clearance: null when no
   /// part obstructs it at any drive angle.
-  std::shared_ptr<const std::vector<std::vector<std::uint8_t>>> part_blocked(Vec3 e) const;
+  std::shared_ptr<const std::vector<PartBlocking>> part_blocked(Vec3 e) const;
 
   /// angular distance to the structure - clearance at boresight e (body, unit), rad:
   /// negative when obstructed; nothing without a mesh.
@@ -70,6 +70,8 @@ struct DeviceEntry {
   /// A point of the device on the fixed body, m (`devices[].position_m`): its rays to the
   /// Sun and the relays are tested against the structure (docs/model.md 20).
   std::optional<Vec3> position_m;
+  /// The rays from position_m through the structure (set with it; null without it).
+  std::shared_ptr<const RayTest> ray_test;
   bool separation_given = false;  ///< its own min_tracker_separation_deg was in the file
 };
 

@@ -52,6 +52,9 @@ struct DeviceSkyMap {
   std::vector<DeviceField> fields;          ///< the device type's fields (device_fields)
   std::vector<std::vector<double>> layers;  ///< [field][i_az * el_deg.size() + i_el]
   std::size_t steps = 0, replications = 0;
+  /// Where the ray from the device's position along the mapped axis meets the structure
+  /// (apply_device_structure): 1 at every drive angle, 2 at some; empty: not worked out.
+  std::vector<char> obstructed;
 
   /// The layer of `field` (one of `fields`).
   const std::vector<double>& layer(DeviceField field) const;

@@ -8,6 +8,10 @@
 #include <utility>
 #include <vector>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 namespace stplace {
 
 namespace {
@@ -39,20 +43,62 @@ std::uint64_t deliver_word(std::uint64_t good, unsigned bits, std::uint64_t c, s
   return (eroded | (leading & waited)) & all;
 }
 
+// More spans than this and a step's verdict is its table look-up instead (span_word).
+constexpr std::size_t kMaxSpans = 8;
+
+// The bits of 64 steps' angle indices (index[0 .. 63]) that the part obstructs: two
+// compares a span for 8 steps at a time (the indices are below 1440, so signed compares
+// serve). The same bits as looking each index up in PartBlocking::at_angle.
+std::uint64_t span_word(const std::uint16_t* index, const PartBlocking& part) {
+#if defined(__SSE2__)
+  __m128i below[kMaxSpans], above[kMaxSpans];  // first - 1 and first + count
+  const std::size_t spans = part.spans.size();
+  for (std::size_t s = 0; s < spans; ++s) {
+    below[s] = _mm_set1_epi16(static_cast<short>(part.spans[s][0] - 1));
+    above[s] = _mm_set1_epi16(static_cast<short>(part.spans[s][0] + part.spans[s][1]));
+  }
+  std::uint64_t word = 0;
+  for (int q = 0; q < 4; ++q) {
+    const __m128i a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(index + 16 * q));
+    const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(index + 16 * q + 8));
+    __m128i in_a = _mm_setzero_si128(), in_b = _mm_setzero_si128();
+    for (std::size_t s = 0; s < spans; ++s) {
+      in_a = _mm_or_si128(
+          in_a, _mm_and_si128(_mm_cmpgt_epi16(a, below[s]), _mm_cmplt_epi16(a, above[s])));
+      in_b = _mm_or_si128(
+          in_b, _mm_and_si128(_mm_cmpgt_epi16(b, below[s]), _mm_cmplt_epi16(b, above[s])));
+    }
+    const auto mask = static_cast<std::uint32_t>(_mm_movemask_epi8(_mm_packs_epi16(in_a, in_b)));
+    word |= std::uint64_t{mask & 0xffffu} << (16 * q);
+  }
+  return part.clear_spans ? ~word : word;
+#else
+  std::uint64_t word = 0;
+  for (std::size_t j = 0; j < 64; ++j) word |= std::uint64_t{part.at_angle[index[j]]} << j;
+  return word;
+#endif
+}
+
 // The steps [begin, begin + n) of h that no moving part obstructs (docs/model.md 20), as
 // a bit row built word by word from the tracker's table; returns the obstructed steps.
 std::uint64_t clear_of_parts(const Tracker& tr, const AttitudeHistory& h, std::size_t begin,
                              std::size_t n, std::uint64_t* clear) {
   const std::size_t words = (n + 63) / 64;
   for (std::size_t w = 0; w < words; ++w) clear[w] = ~std::uint64_t{0};
-  const std::vector<std::vector<std::uint8_t>>& table = *tr.part_blocked;
-  for (std::size_t p = 0; p < table.size(); ++p) {
-    const std::uint8_t* blocked = table[p].data();
+  for (std::size_t p = 0; p < tr.part_blocked->size(); ++p) {
+    const PartBlocking& part = (*tr.part_blocked)[p];
+    if (!part.ever()) continue;
+    const std::uint8_t* blocked = part.at_angle.data();
     const std::uint16_t* index = h.part_index.data() + p * h.part_stride + begin;
+    const bool by_spans = part.spans.size() <= kMaxSpans;
     for (std::size_t w = 0; w < words; ++w) {
       const std::size_t m = std::min<std::size_t>(64, n - 64 * w);
       std::uint64_t word = 0;
-      for (std::size_t j = 0; j < m; ++j) word |= std::uint64_t{blocked[index[64 * w + j]]} << j;
+      if (m == 64 && by_spans) {
+        word = span_word(index + 64 * w, part);
+      } else {
+        for (std::size_t j = 0; j < m; ++j) word |= std::uint64_t{blocked[index[64 * w + j]]} << j;
+      }
       clear[w] &= ~word;
     }
   }

@@ -25,14 +25,49 @@ std::uint64_t reacquisition_steps(const Tracker& tracker, double step_s) {
   return static_cast<std::uint64_t>(std::ceil(tracker.reacquisition_s / step_s - 1e-9));
 }
 
+namespace {
+
+// The runs [first, first + count) of the angles where at_angle is `value`.
+std::vector<std::array<std::uint16_t, 2>> runs_of(const std::vector<std::uint8_t>& at_angle,
+                                                  std::uint8_t value) {
+  std::vector<std::array<std::uint16_t, 2>> runs;
+  for (std::size_t i = 0; i < at_angle.size();) {
+    if (at_angle[i] != value) {
+      ++i;
+      continue;
+    }
+    std::size_t j = i;
+    while (j < at_angle.size() && at_angle[j] == value) ++j;
+    runs.push_back({static_cast<std::uint16_t>(i), static_cast<std::uint16_t>(j - i)});
+    i = j;
+  }
+  return runs;
+}
+
+}  // namespace
+
+PartBlocking part_blocking(std::vector<std::uint8_t> at_angle) {
+  PartBlocking b;
+  b.spans = runs_of(at_angle, 1);
+  if (!b.spans.empty()) {
+    std::vector<std::array<std::uint16_t, 2>> clear = runs_of(at_angle, 0);
+    if (clear.size() < b.spans.size()) {
+      b.spans = std::move(clear);
+      b.clear_spans = true;
+    }
+  }
+  b.at_angle = std::move(at_angle);
+  return b;
+}
+
 std::uint64_t parts_clear(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
                           std::size_t end, std::uint8_t* clear) {
   const std::size_t n = end - begin;
   std::fill(clear, clear + n, std::uint8_t{1});
   if (!tracker.part_blocked) return 0;
-  const std::vector<std::vector<std::uint8_t>>& table = *tracker.part_blocked;
+  const std::vector<PartBlocking>& table = *tracker.part_blocked;
   for (std::size_t p = 0; p < table.size(); ++p) {
-    const std::uint8_t* blocked = table[p].data();
+    const std::uint8_t* blocked = table[p].at_angle.data();
     const std::uint16_t* index = h.part_index.data() + p * h.part_stride + begin;
     for (std::size_t j = 0; j < n; ++j)
       clear[j] &= static_cast<std::uint8_t>(1u - blocked[index[j]]);

@@ -10,10 +10,25 @@
 namespace stplace {
 namespace {
 
-// The cells of cell_states: 0.5 deg square in azimuth and elevation; every direction of a
-// cell lies within kCellRadius of its centre (the half-diagonal is 0.354 deg at most).
-constexpr double kCellDeg = 0.5;
-constexpr double kCellRadius = 0.36 * kDeg;
+// The cells of cell_states, square in azimuth and elevation: every direction of a cell
+// lies within `radius` of its centre (the half-diagonal, largest at the equator).
+struct CellGrid {
+  double deg, radius;
+};
+constexpr CellGrid kGrids[] = {{4.0, 2.83 * kDeg}, {1.0, 0.71 * kDeg}};
+constexpr int kFineGrid = 1;
+constexpr double kCellRadius = kGrids[0].radius;  // the widest a cell asks about
+
+// The angles whose caps are joined in one (cell_states skips such a group at once).
+constexpr std::size_t kGroupAngles = 16;
+
+// The cosine of the widest cone asked about, the clearance plus a cell's radius
+// (cell_states), round a cap of `radius`: -2 when it reaches everywhere, 2 for an empty cap.
+double cos_reach(double radius, double clearance_rad) {
+  if (radius < 0) return 2.0;
+  const double reach = radius + clearance_rad + kCellRadius + 1e-9;  // never cull a hit
+  return reach >= kPi ? -2.0 : std::cos(reach);
+}
 
 // v turned by phi about the unit axis a (Rodrigues), as the drive turns the part.
 Vec3 turned(Vec3 v, Vec3 a, double c, double s) {
@@ -62,7 +77,9 @@ void PartView::turn_triangles() const {
   const Vec3 axis = axis_, pivot_m = pivot_, aperture_m = aperture_;
   const double clearance_rad = clearance_rad_;
   first_.push_back(0);
+  std::vector<Cap> members, group;  // one angle's triangles' caps; a group's angles' caps
   for (double phi : angles_) {
+    members.clear();
     const double c = std::cos(phi), s = std::sin(phi);
     for (const auto& t : part_->triangles()) {
       Seen x;
@@ -81,9 +98,9 @@ void PartView::turn_triangles() const {
         for (const Vec3& u : {ua, ub, uc})
           radius = std::max(radius, std::atan2(norm(cross(u, x.centre)), dot(u, x.centre)));
       }
-      // The widest cone asked about: the clearance plus a cell's radius (cell_states).
-      const double reach = radius + clearance_rad + kCellRadius + 1e-9;  // never cull a hit
-      x.cos_reach = radius >= 0.5 * kPi || reach >= kPi ? -2.0 : std::cos(reach);
+      if (radius >= 0.5 * kPi) radius = kPi;  // no cap under a hemisphere: none at all
+      x.cos_reach = cos_reach(radius, clearance_rad);
+      members.push_back({x.centre, radius});
       x.u[0] = ua, x.u[1] = ub, x.u[2] = uc;
       for (int k = 0; k < 3; ++k) {
         const Vec3 u = x.u[k], v = x.u[(k + 1) % 3];
@@ -97,7 +114,36 @@ void PartView::turn_triangles() const {
       seen_.push_back(x);
     }
     first_.push_back(seen_.size());
+    angle_caps_.push_back(union_cap(members));
+    angle_caps_.back().cos_reach = cos_reach(angle_caps_.back().radius, clearance_rad);
+    group.push_back(angle_caps_.back());
+    if (group.size() == kGroupAngles || angle_caps_.size() == angles_.size()) {
+      group_caps_.push_back(union_cap(group));
+      group_caps_.back().cos_reach = cos_reach(group_caps_.back().radius, clearance_rad);
+      group.clear();
+    }
   }
+}
+
+PartView::Cap PartView::union_cap(const std::vector<Cap>& caps) {
+  // Every direction of cap k is within its radius of its centre, which is within
+  // angle(centre, c_k) of the joint centre (the triangle inequality on the sphere).
+  Vec3 sum{0, 0, 0};
+  for (const Cap& c : caps)
+    if (c.radius >= 0) sum = sum + c.centre;
+  Cap out;
+  out.radius = -1;  // empty
+  if (norm(sum) <= 1e-9) {
+    for (const Cap& c : caps) out.radius = std::max(out.radius, c.radius < 0 ? -1.0 : kPi);
+    return out;
+  }
+  out.centre = normalized(sum);
+  for (const Cap& c : caps)
+    if (c.radius >= 0)
+      out.radius = std::max(out.radius,
+                            std::min(kPi, c.radius + std::atan2(norm(cross(c.centre, out.centre)),
+                                                                dot(c.centre, out.centre))));
+  return out;
 }
 
 double PartView::angular_distance(Vec3 e, std::size_t index) const {
@@ -130,6 +176,7 @@ bool PartView::reaches(const Seen& x, Vec3 e, double cos_r, double sin_r) {
 bool PartView::angle_reaches(std::size_t i, Vec3 e, double r) const {
   if (r <= 0) return false;
   if (r >= 0.5 * kPi) return angular_distance(e, i) < r;  // wider than the test's reach
+  if (dot(e, angle_caps_[i].centre) <= angle_caps_[i].cos_reach) return false;
   const double cos_r = std::cos(r), sin_r = std::sin(r);
   for (std::size_t k = first_[i]; k < first_[i + 1]; ++k) {
     const Seen& x = seen_[k];
@@ -139,32 +186,45 @@ bool PartView::angle_reaches(std::size_t i, Vec3 e, double r) const {
   return false;
 }
 
-const std::vector<std::uint8_t>& PartView::cell_states(Vec3 e) const {
-  const double cell = kCellDeg * kDeg;
+const std::vector<std::uint8_t>& PartView::cell_states(Vec3 e, int level) const {
+  const CellGrid& grid = kGrids[level];
+  const double cell = grid.deg * kDeg;
   const double az = std::atan2(e.y, e.x), el = std::atan2(-e.z, std::hypot(e.x, e.y));
-  const auto i_az = static_cast<std::uint32_t>(std::min(719.0, std::floor((az + kPi) / cell)));
-  const auto i_el =
-      static_cast<std::uint32_t>(std::min(359.0, std::floor((el + 0.5 * kPi) / cell)));
-  const std::uint32_t key = i_az * 360 + i_el;
+  const double az_cells = 360.0 / grid.deg, el_cells = 180.0 / grid.deg;
+  const double i_az = std::min(az_cells - 1.0, std::floor((az + kPi) / cell));
+  const double i_el = std::min(el_cells - 1.0, std::floor((el + 0.5 * kPi) / cell));
+  const auto key = static_cast<std::uint32_t>(i_az * el_cells + i_el);
   {
     const std::lock_guard<std::mutex> lock(mutex_);
-    if (const auto it = cells_.find(key); it != cells_.end()) return *it->second;
+    if (const auto it = cells_[level].find(key); it != cells_[level].end()) return *it->second;
   }
-  // The cell's centre; every direction of the cell lies within kCellRadius of it.
+  // The cell's centre; every direction of the cell lies within its grid's radius of it.
   const double caz = -kPi + (i_az + 0.5) * cell, cel = -0.5 * kPi + (i_el + 0.5) * cell;
   const Vec3 centre{std::cos(cel) * std::cos(caz), std::cos(cel) * std::sin(caz), -std::sin(cel)};
   auto states = std::make_shared<std::vector<std::uint8_t>>(angle_count(), 0);
+  // A fine cell lies inside its coarse cell: only the coarse cell's undecided angles are
+  // worked out again.
+  const std::vector<std::uint8_t>* coarse = level > 0 ? &cell_states(e, level - 1) : nullptr;
   for (std::size_t i = 0; i < angle_count(); ++i) {
-    if (!angle_reaches(i, centre, clearance_rad_ + kCellRadius)) continue;  // clear throughout
-    (*states)[i] = angle_reaches(i, centre, clearance_rad_ - kCellRadius) ? 1 : 2;
+    if (coarse) {
+      if ((*coarse)[i] != 2) {
+        (*states)[i] = (*coarse)[i];
+        continue;
+      }
+    } else if (const Cap& g = group_caps_[i / kGroupAngles]; dot(centre, g.centre) <= g.cos_reach) {
+      i = std::min(angle_count(), (i / kGroupAngles + 1) * kGroupAngles) - 1;  // all clear
+      continue;
+    }
+    if (!angle_reaches(i, centre, clearance_rad_ + grid.radius)) continue;  // clear throughout
+    (*states)[i] = angle_reaches(i, centre, clearance_rad_ - grid.radius) ? 1 : 2;
   }
   const std::lock_guard<std::mutex> lock(mutex_);
-  return *cells_.emplace(key, std::move(states)).first->second;
+  return *cells_[level].emplace(key, std::move(states)).first->second;
 }
 
 std::vector<std::uint8_t> PartView::blocked(Vec3 e) const {
   prepare();
-  const std::vector<std::uint8_t>& states = cell_states(e);
+  const std::vector<std::uint8_t>& states = cell_states(e, kFineGrid);
   std::vector<std::uint8_t> out(angle_count(), 0);
   for (std::size_t i = 0; i < angle_count(); ++i)
     out[i] = states[i] == 2 ? (angle_reaches(i, e, clearance_rad_) ? 1 : 0) : states[i];

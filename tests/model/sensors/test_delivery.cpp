@@ -2,8 +2,10 @@
 // worked by hand, across tile boundaries, and against a flight's own body rates.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -139,6 +141,55 @@ TEST(Delivery, TheRuleOnBitRowsEqualsTheRuleOnBytes) {
             ASSERT_EQ((bits[k / 64] >> (k % 64)) & 1u, 0u) << where << " past the end " << k;
         }
       }
+}
+
+// docs/model.md 20: a moving part's verdict at a step is its table at the step's angle
+// index. The kernels decide it from the table's runs (PartBlocking::spans, or the clear
+// runs when fewer), 8 steps at a time; this compares them with looking every step up, for
+// tables of 0 to 12 runs, runs across angle 0, two parts, and tiles of every length.
+TEST(Delivery, APartsRunsDecideEveryStepAsItsTable) {
+  std::mt19937_64 rng(11);
+  constexpr std::size_t kAngles = 1440;
+  for (int trial = 0; trial < 60; ++trial) {
+    std::vector<PartBlocking> parts;
+    for (int p = 0; p < 2; ++p) {
+      std::vector<std::uint8_t> at(kAngles, 0);
+      const int runs = trial % 13;
+      for (int r = 0; r < runs; ++r) {
+        const std::size_t first = rng() % kAngles, count = 1 + rng() % 200;
+        for (std::size_t i = 0; i < count; ++i) at[(first + i) % kAngles] = 1;  // may wrap
+      }
+      if (trial % 7 == 3) std::fill(at.begin(), at.end(), std::uint8_t{1});  // always there
+      parts.push_back(part_blocking(at));
+      for (const auto& span : parts.back().spans)  // the runs hold what the table says
+        for (std::size_t i = span[0]; i < std::size_t{span[0]} + span[1]; ++i)
+          ASSERT_EQ(at[i], parts.back().clear_spans ? 0 : 1);
+    }
+    Tracker t;
+    t.part_blocked = std::make_shared<const std::vector<PartBlocking>>(parts);
+    const std::size_t n = trial % 5 == 0 ? kTileSteps : 1 + rng() % kTileSteps;
+    AttitudeHistory h;
+    h.steps = n;
+    h.part_stride = n;
+    h.part_index.resize(2 * n);
+    for (std::size_t k = 0; k < 2 * n; ++k)  // drifting angles, sometimes held, sometimes jumps
+      h.part_index[k] = static_cast<std::uint16_t>(
+          k % 97 == 0 ? rng() % kAngles : (k * 3 + (k / 200) * 500) % kAngles);
+    std::vector<std::uint64_t> rows(kTileWords, ~std::uint64_t{0});
+    std::uint64_t delivering = 0, over = 0, structure = 0;
+    PlacementDelivery(std::span<const Tracker>(&t, 1), 1.0)
+        .apply(h, 0, n, rows.data(), &delivering, &over, &structure);
+    std::uint64_t obstructed = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const bool blocked =
+          parts[0].at_angle[h.part_index[k]] || parts[1].at_angle[h.part_index[n + k]];
+      obstructed += blocked;
+      ASSERT_EQ((rows[k / 64] >> (k % 64)) & 1u, blocked ? 0u : 1u)
+          << "trial " << trial << " step " << k;
+    }
+    EXPECT_EQ(structure, obstructed) << "trial " << trial;
+    EXPECT_EQ(delivering, n - obstructed) << "trial " << trial;
+  }
 }
 
 // Flown: with a rate limit the history's body rate decides, step by step: a tracker that

@@ -38,7 +38,9 @@ TEST(Parts, TheTableIsTheExactDistanceAtEveryAngle) {
     // Boresights towards the wing's side half the time, anywhere the other half.
     Vec3 e = normalized({gauss(random), gauss(random), gauss(random)});
     if (n % 2) e = normalized(Vec3{0.3 * gauss(random), -1, -0.6 + 0.5 * gauss(random)});
-    for (int pass = 0; pass < 2; ++pass) {  // the second from the cells' memo
+    for (int pass = 0; pass < 4; ++pass) {  // then from the cells' memo, and beside e
+      if (pass == 2) e = normalized(e + Vec3{0.02, -0.01, 0.015});  // another fine cell
+      if (pass == 3) e = normalized(e + Vec3{-0.004, 0.003, 0.0});  // maybe the same one
       const std::vector<std::uint8_t> table = view.blocked(e);
       ASSERT_EQ(table.size(), angles.size());
       for (std::size_t i = 0; i < angles.size(); ++i) {

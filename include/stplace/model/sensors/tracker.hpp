@@ -6,6 +6,7 @@
 //
 // Boresight e in body axes B; azimuth from +X_B towards +Y_B, elevation
 // positive towards the zenith side -Z_B: e = (cos el cos az, cos el sin az, -sin el).
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -24,6 +25,23 @@ namespace stplace {
 Vec3 boresight_from_az_el(double az_rad, double el_rad);
 /// Azimuth in (-pi, pi] and elevation in [-pi/2, pi/2] of a unit body vector, rad.
 void az_el_from_boresight(Vec3 boresight_B, double& az_rad, double& el_rad);
+
+/// Where one moving part obstructs a head (docs/model.md 20), by tabulated drive angle
+/// (PartDrive::table_angle_rad).
+struct PartBlocking {
+  /// 1 where the part at tabulated angle i is in the head's clearance cone, else 0.
+  std::vector<std::uint8_t> at_angle;
+  /// The same as runs of angle indices [first, first + count), none wrapping past the last
+  /// angle: a step's verdict is then a few compares of its angle index, which vectorise
+  /// where a table look-up does not (clear_of_parts). The runs of the obstructed angles,
+  /// or, when `clear_spans`, of the clear ones (whichever are fewer: an obstruction
+  /// across angle 0 is two runs, its complement one). No runs: never obstructed.
+  std::vector<std::array<std::uint16_t, 2>> spans;
+  bool clear_spans = false;
+  bool ever() const { return clear_spans || !spans.empty(); }
+};
+/// A PartBlocking from its per-angle verdicts.
+PartBlocking part_blocking(std::vector<std::uint8_t> at_angle);
 
 struct Tracker {
   std::string name;
@@ -50,10 +68,9 @@ struct Tracker {
   /// Its field of view is not clear of the spacecraft's structure (docs/model.md 16): it
   /// delivers at no step, whatever the sky.
   bool obstructed = false;
-  /// The moving parts in its clearance cone (docs/model.md 20): part_blocked->at(p)[i] is 1
-  /// where part p at its tabulated angle i (PartDrive::table_angle_rad) obstructs it. Null
-  /// when no part obstructs it at any angle (or there are none).
-  std::shared_ptr<const std::vector<std::vector<std::uint8_t>>> part_blocked;
+  /// The moving parts in its clearance cone (docs/model.md 20), one PartBlocking per part.
+  /// Null when no part obstructs it at any angle (or there are none).
+  std::shared_ptr<const std::vector<PartBlocking>> part_blocked;
 
   /// Whether the delivering steps differ from the clear ones (docs/model.md 14, 16, 20).
   bool has_delivery_rule() const {

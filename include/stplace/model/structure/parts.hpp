@@ -47,18 +47,27 @@ class PartView {
     Vec3 from[3], to[3];     ///< n[k] x u[k] and u[k+1] x n[k]: e between the edge's ends
     double orientation = 0;  ///< sign of det(u): which side of the edges is inside
   };
+  struct Cap {             ///< directions within `radius` of `centre`
+    Vec3 centre{1, 0, 0};  ///< unit
+    double radius = 0;     ///< rad; pi: everywhere, negative: none
+    double cos_reach = 2;  ///< as Seen::cos_reach (2: nothing to reach)
+  };
+  /// A cap that holds every one of `caps` (their centres' mean direction).
+  static Cap union_cap(const std::vector<Cap>& caps);
   /// Whether the cone of half-angle r (cos r, sin r; r under 90 deg) about e reaches the
   /// triangle: e inside it, within r of an edge's arc or of a vertex. No arc tangent.
   static bool reaches(const Seen& x, Vec3 e, double cos_r, double sin_r);
   /// Whether the part at angle i comes within r of e (the triangles' caps culled first;
   /// r at most the clearance plus a cell's radius, the widest the caps allow for).
   bool angle_reaches(std::size_t i, Vec3 e, double r) const;
-  /// A cell of directions 0.5 deg square in azimuth and elevation: for each angle, 0 when
-  /// no boresight in the cell is reached, 1 when every one is, 2 when it depends on where
-  /// in the cell (decided then for the boresight itself). Worked out the first time a
-  /// boresight falls in the cell, kept for the next ones (the search returns to the same
-  /// directions over and over); the same verdicts either way.
-  const std::vector<std::uint8_t>& cell_states(Vec3 e) const;
+  /// The cell of directions holding e, 4 deg (level 0) or 1 deg (level 1) square in
+  /// azimuth and elevation: for each angle, 0 when no boresight in the cell is reached, 1
+  /// when every one is, 2 when it depends on where in the cell (decided then for the
+  /// boresight itself). Worked out the first time a boresight falls in the cell, kept for
+  /// the next ones (the search returns to the same directions over and over); a 1-degree
+  /// cell works out only the angles its 4-degree cell left undecided. The same verdicts
+  /// either way.
+  const std::vector<std::uint8_t>& cell_states(Vec3 e, int level) const;
   /// Turns every angle's triangles (turn_triangles) the first time it is called.
   void prepare() const;
   void turn_triangles() const;
@@ -69,9 +78,11 @@ class PartView {
   mutable std::once_flag prepared_;
   mutable std::vector<Seen> seen_;          ///< every angle's kept triangles, angle after angle
   mutable std::vector<std::size_t> first_;  ///< angle i's: seen_[first_[i] .. first_[i + 1])
+  mutable std::vector<Cap> angle_caps_;     ///< angle i's triangles together
+  mutable std::vector<Cap> group_caps_;     ///< angles 16 g .. 16 g + 15 together
   mutable std::mutex mutex_;  ///< guards cells_ (placements are tabled from any thread)
   mutable std::unordered_map<std::uint32_t, std::shared_ptr<const std::vector<std::uint8_t>>>
-      cells_;
+      cells_[2];  ///< cell_states of the coarse grid and the fine
 };
 
 /// The distance from p to the triangle (a, b, c), m (the closest point on it).
