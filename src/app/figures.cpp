@@ -90,8 +90,8 @@ std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
     std::vector<TimelineInterval> runs;  ///< closed, in start order
   };
   std::vector<Watch> watches;
-  // The verdict's cause bits 1, 2, 4, 8 and 16, in order.
-  static const char* kCauses[] = {"sun", "earth", "moon", "no measurement", "structure"};
+  // The verdict's cause bits 1, 2, 4, 8, 16 and 32, in order.
+  static const char* kCauses[] = {"sun", "earth", "moon", "no measurement", "structure", "stars"};
   for (const TrackerEntry& e : problem.trackers) {
     for (const char* c : kCauses) watches.push_back({e.tracker.name, c});
     watches.push_back({e.tracker.name, "outage"});
@@ -119,7 +119,7 @@ std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
     for (std::size_t t = 0; t < n; ++t) {
       const auto& v = s.trackers[t];
       delivering += v.sky;
-      for (int c = 0; c < 5; ++c) watch(watches[i++], (v.cause >> c) & 1, k);
+      for (int c = 0; c < 6; ++c) watch(watches[i++], (v.cause >> c) & 1, k);
       watch(watches[i++], !v.sky, k);
     }
     for (std::size_t m = 1; m <= std::min<std::size_t>(n, 3); ++m)

@@ -11,6 +11,7 @@ endif()
 add_library(stplace_model STATIC
   rng.cpp
   environment/time.cpp environment/sun.cpp environment/moon.cpp environment/relay.cpp
+  environment/stars.cpp
   dynamics/orbit.cpp dynamics/attitude.cpp dynamics/slew.cpp dynamics/ephemeris.cpp
   dynamics/flight.cpp dynamics/flight_block.cpp dynamics/guidance.cpp
   dynamics/attitude_motion.cpp dynamics/drive.cpp dynamics/history.cpp dynamics/orbit_summary.cpp dynamics/slew_summary.cpp

@@ -40,6 +40,8 @@ constexpr const char* kLinked = "#6b4c9a";
 constexpr const char* kNoMeasurement = "#17becf";
 // The structure in the field of view (the fixed mesh, a moving part; docs/model.md 16, 20).
 constexpr const char* kStructure = "#bcbd22";
+// Too few catalogue stars in the field (docs/model.md 21).
+constexpr const char* kStarPoor = "#1a1a6e";
 
 std::string mode_colour(AttitudeMode m) {
   switch (m) {
@@ -56,11 +58,13 @@ std::string mode_colour(AttitudeMode m) {
 }
 
 // A tracker's step by its causes (1 Sun | 2 Earth | 4 Moon | 8 clear but delivering no
-// measurement | 16 the structure in the field): one cause has its colour, several share
-// one; the structure wins (no sky gets past it).
+// measurement | 16 the structure in the field | 32 too few stars): one cause has its
+// colour, several share one; the structure wins (no sky gets past it), then a star-poor
+// sky that is otherwise clear.
 const char* cause_colour(std::uint8_t sky, std::uint8_t cause) {
   if (sky) return kSky;
   if (cause & 16) return kStructure;  // whatever the sky: the head cannot see it
+  if (cause == 32 || cause == (32 | 8)) return kStarPoor;
   switch (cause) {
     case 1:
       return kSun;
@@ -290,6 +294,9 @@ std::vector<plot::LegendEntry> timeline_legend(const Problem& problem, bool slew
   if (problem.flight.moon.enabled) t.legend.push_back({"Moon-blinded", kMoon});
   if (delivery) t.legend.push_back({"no measurement (rate limit, re-acquisition)", kNoMeasurement});
   if (problem.spacecraft) t.legend.push_back({"structure in the field", kStructure});
+  if (std::any_of(problem.trackers.begin(), problem.trackers.end(),
+                  [](const TrackerEntry& e) { return e.tracker.stars.has_value(); }))
+    t.legend.push_back({"too few stars in the field", kStarPoor});
   t.legend.push_back({"several", kBoth});
   const auto has = [&](DeviceType type) {
     return std::any_of(problem.devices.begin(), problem.devices.end(),

@@ -528,7 +528,7 @@ namespace {
 
 // Why a tracker is blind in each attitude mode it flew (fractions of the mode's time);
 // empty when it flew none (the objective-only counts).
-json mode_breakdown_json(const ModeCounts& b, bool moon, bool parts) {
+json mode_breakdown_json(const ModeCounts& b, bool moon, bool parts, bool stars) {
   std::uint64_t total = 0;
   for (auto s : b.steps) total += s;
   json by_mode = json::object();
@@ -542,6 +542,7 @@ json mode_breakdown_json(const ModeCounts& b, bool moon, bool parts) {
                  {"earth_blocked", ratio(b.earth[i], b.steps[i])}};
     if (moon) cell["moon_blinded"] = ratio(b.moon[i], b.steps[i]);
     if (parts) cell["structure_blinded"] = ratio(b.structure[i], b.steps[i]);  // model.md 20
+    if (stars) cell["star_poor"] = ratio(b.star_poor[i], b.steps[i]);          // model.md 21
     by_mode[std::string(mode_name(m))] = cell;
   }
   return by_mode;
@@ -589,7 +590,19 @@ json tracker_evaluation_json(const Problem& p, const Evaluation& ev, std::size_t
     jt["structure_blinded"] = e.structure_blinded.mean;
     jt["structure_blinded_se"] = number_or_null(e.structure_blinded.se);
   }
-  if (json by_mode = mode_breakdown_json(e.by_mode, moon, parts); !by_mode.empty())
+  if (tr.stars) {  // docs/model.md 21
+    jt["min_stars"] = tr.stars->min_stars;
+    jt["star_magnitude_limit"] = tr.stars->magnitude_limit;
+    jt["star_poor"] = e.star_poor.mean;
+    jt["star_poor_se"] = number_or_null(e.star_poor.se);
+    if (e.min_stars_seen >= 0) {
+      jt["mean_stars"] = e.mean_stars.mean;
+      jt["mean_stars_se"] = number_or_null(e.mean_stars.se);
+      jt["min_stars_seen"] = e.min_stars_seen;
+    }
+  }
+  if (json by_mode = mode_breakdown_json(e.by_mode, moon, parts, tr.stars.has_value());
+      !by_mode.empty())
     jt["by_mode"] = by_mode;
   return jt;
 }
@@ -734,9 +747,22 @@ std::string flight_notes_text(const Problem& p, const Evaluation& ev) {
   for (const auto& [mode, fraction] : slew_time_by_mode(p, ev))
     parts += (parts.empty() ? "" : ", ") + std::string(mode_name(mode)) + " " + fixed(fraction, 3);
   if (!parts.empty()) o << "time in slews (fraction of each mode's time): " << parts << "\n";
+  for (std::size_t t = 0; t < ev.trackers.size(); ++t) {  // the star test (docs/model.md 21)
+    const Tracker& tr = p.trackers[t].tracker;
+    const auto& e = ev.trackers[t];
+    if (!tr.stars) continue;
+    o << tr.name << " needs " << tr.stars->min_stars
+      << " stars of V <= " << fixed(tr.stars->magnitude_limit, 1) << " in its "
+      << fixed(p.trackers[t].fov_rad / kDeg, 1) << " deg field: star-poor " << pm(e.star_poor)
+      << " of the steps";
+    if (e.min_stars_seen >= 0)
+      o << ", " << fixed(e.mean_stars.mean, 2) << " stars on average, " << e.min_stars_seen
+        << " at the least";
+    o << "\n";
+  }
   for (std::size_t t = 0; t < ev.trackers.size(); ++t) {  // the delivery rules (docs/model.md 14)
     const Tracker& tr = p.trackers[t].tracker;
-    if (!tr.has_delivery_rule()) continue;
+    if (!tr.max_rate_rad_s && !(tr.reacquisition_s > 0)) continue;
     o << tr.name << " delivers only";
     if (tr.max_rate_rad_s)
       o << " at body rates up to " << fixed(*tr.max_rate_rad_s / kDeg, 2)
@@ -986,6 +1012,7 @@ std::vector<std::string> timeline_columns(const Problem& p, const TimelineLayout
     if (l.moon) c.push_back(n + "_moon");
     if (e.tracker.max_rate_rad_s) c.push_back(n + "_rate");
     if (!p.flight.parts.empty()) c.push_back(n + "_structure");  // docs/model.md 20
+    if (e.tracker.stars) c.push_back(n + "_stars");              // 21: the count in its field
   }
   // For checking against one's own AOCS simulation: each tracker's angles to the Sun,
   // above the Earth limb (its atmosphere included; negative inside the disc) and to the
@@ -1034,6 +1061,7 @@ void timeline_row(TimelineCells& out, const Problem& p, const TimelineLayout& l,
     if (l.moon) out.flag((v.cause & 4) != 0);
     if (p.trackers[t].tracker.max_rate_rad_s) out.flag(v.over_limit);
     if (!p.flight.parts.empty()) out.flag((v.cause & 16) != 0);
+    if (p.trackers[t].tracker.stars) out.number("%.0f", v.stars);
   }
   for (const TimelineStep::View& v : st.views) {
     out.number("%.4f", v.sun_rad / kDeg);

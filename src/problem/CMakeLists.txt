@@ -7,6 +7,7 @@ target_link_libraries(stplace_region PUBLIC stplace_core PRIVATE CGAL::CGAL stpl
 # about its blocks; sections.hpp lists them).
 add_library(stplace_problem STATIC problem.cpp json_text.cpp section_orbit.cpp section_simulation.cpp
                                    section_attitude.cpp section_trackers.cpp section_spacecraft.cpp
+                                   section_stars.cpp
                                    section_goals.cpp section_optimizer.cpp json_reader.cpp readers.cpp
                                    devices.cpp overrides.cpp files.cpp ccsds.cpp)
 target_include_directories(stplace_problem PRIVATE ${PROJECT_SOURCE_DIR}/src)

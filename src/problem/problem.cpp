@@ -138,10 +138,11 @@ void note_starts(Problem& p) {
 
 Problem load_problem(const json& document, const InputLimits& limits,
                      const std::string& base_directory) {
-  const ObjectReader root(document, "",
-                          {"name", "description", "comment", "epoch", "preset", "orbit", "models",
-                           "simulation", "attitude", "trackers", "devices", "spacecraft",
-                           "accuracy", "constraints", "objective", "optimizer", "constants"});
+  const ObjectReader root(
+      document, "",
+      {"name", "description", "comment", "epoch", "preset", "orbit", "models", "simulation",
+       "attitude", "trackers", "devices", "spacecraft", "accuracy", "constraints", "objective",
+       "optimizer", "constants", "stars"});
   Problem p;
   p.name = root.string("name", "");
   p.description = root.string("description", root.string("comment", ""));
@@ -174,6 +175,7 @@ Problem load_problem(const json& document, const InputLimits& limits,
   check_tables_cover(p);
   if (p.flight.attitude.slew) p.slews = summarize_slews(p.flight);
   read_trackers(root.find("trackers"), p);
+  read_stars(root.find("stars"), p, base_directory);
   read_devices(root.find("devices"), p);
   read_spacecraft(root.find("spacecraft"), p, base_directory, limits);
   resolve_device_parts(p);  // docs/model.md 20: a panel turning with a part
@@ -218,6 +220,7 @@ json resolved_json(const Problem& p) {
   if (!p.devices.empty()) j["devices"] = devices_resolved_json(p);
   write_optimizer(p, j);
   write_spacecraft(p, j);
+  write_stars(p, j);
   tidy_numbers(j);
   return j;
 }

@@ -62,9 +62,28 @@ const std::vector<std::string> kTrackerKeys = {"name",
                                                "noise_roll_arcsec",
                                                "position_m",
                                                "structure_clearance_deg",
+                                               "min_stars",
+                                               "star_magnitude_limit",
                                                "region",
                                                "fixed",
                                                "comment"};
+
+// The star test's keys (docs/model.md 21), both or neither; its field comes with the
+// catalogue (read_stars).
+void read_star_test(const ObjectReader& r, Tracker& t) {
+  const bool count = r.has("min_stars"), limit = r.has("star_magnitude_limit");
+  if (count != limit)
+    throw InputError(r.path_of(count ? "star_magnitude_limit" : "min_stars"),
+                     std::string("missing: the star test needs both min_stars (the stars it must "
+                                 "see, a whole number >= 1) and star_magnitude_limit (the "
+                                 "faintest it detects, V in [-2, 12]); ") +
+                         (count ? "min_stars" : "star_magnitude_limit") + " is given");
+  if (!count) return;
+  StarTest test;
+  test.min_stars = static_cast<int>(r.integer("min_stars", 1, 1, 10000));
+  test.magnitude_limit = r.number("star_magnitude_limit", 6, Range::closed(-2, 12, "V"));
+  t.stars = test;
+}
 
 // The boresight as az_deg/el_deg or as boresight_body (not both); returns whether one is given.
 bool read_boresight(const ObjectReader& r, TrackerEntry& e) {
@@ -129,6 +148,7 @@ TrackerEntry read_tracker(const json& value, const std::string& path, std::size_
   read_exclusions(r, path, fov, t);
   t.atmosphere_m = r.number("atmosphere_km", 0, Range::closed(0, 1000, "km")) * kKm;
   read_datasheet_exclusions(r, t);
+  read_star_test(r, t);
   if (const json* v = r.find("position_m"))
     e.position_m = read_position(*v, r.path_of("position_m"));
   e.clearance_rad =
@@ -193,6 +213,10 @@ void write_trackers(const Problem& p, json& j) {
     }
     if (e.tracker.max_rate_rad_s) t["max_rate_deg_s"] = *e.tracker.max_rate_rad_s / kDeg;
     if (e.tracker.reacquisition_s > 0) t["reacquisition_s"] = e.tracker.reacquisition_s;
+    if (e.tracker.stars) {
+      t["min_stars"] = e.tracker.stars->min_stars;
+      t["star_magnitude_limit"] = e.tracker.stars->magnitude_limit;
+    }
     if (e.position_m) t["position_m"] = {e.position_m->x, e.position_m->y, e.position_m->z};
     if (p.spacecraft) t["structure_clearance_deg"] = e.clearance_rad / kDeg;
     if (e.tracker.noise) {

@@ -49,6 +49,10 @@ void read_spacecraft(const json* value, Problem& p, const std::string& base_dire
                      const InputLimits& limits);
 void write_spacecraft(const Problem& p, json& j);
 
+// section_stars.cpp: `stars` (after the trackers: each star test's field of the catalogue).
+void read_stars(const json* value, Problem& p, const std::string& base_directory);
+void write_stars(const Problem& p, json& j);
+
 // section_goals.cpp: `accuracy`, `constraints`, `objective`.
 void read_accuracy(const json* value, Problem& p);
 void read_constraints(const json* value, Problem& p);

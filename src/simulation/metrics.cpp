@@ -252,6 +252,7 @@ void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::siz
     out.earth[m] += (c >> 1) & 1u;
     out.moon[m] += (c >> 2) & 1u;
     out.structure[m] += (c >> 4) & 1u;
+    out.star_poor[m] += (c >> 5) & 1u;
     out.sky[m] += c == 0;
     if (!history.slewing.empty()) out.slewing[m] += history.slewing[k];
   }
@@ -355,7 +356,7 @@ Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_coun
   ev.replications = R;
   ev.step_s = step_s;
   const auto K = static_cast<double>(steps);
-  std::vector<double> sky(R), sun(R), earth(R), moon(R), rate(R), structure(R);
+  std::vector<double> sky(R), sun(R), earth(R), moon(R), rate(R), structure(R), poor(R), mean(R);
   for (std::size_t t = 0; t < n; ++t) {
     for (std::size_t r = 0; r < R; ++r) {
       sky[r] = static_cast<double>(tracker_counts[r][t].sky) / K;
@@ -364,12 +365,21 @@ Evaluation aggregate(const std::vector<std::vector<TrackerCounts>>& tracker_coun
       moon[r] = static_cast<double>(tracker_counts[r][t].moon) / K;
       rate[r] = static_cast<double>(tracker_counts[r][t].rate) / K;
       structure[r] = static_cast<double>(tracker_counts[r][t].structure) / K;
+      poor[r] = static_cast<double>(tracker_counts[r][t].star_poor) / K;
+      mean[r] = static_cast<double>(tracker_counts[r][t].star_sum) / K;
     }
     Evaluation::PerTracker pt;
     pt.t_rel = estimate(sky), pt.sun_blinded = estimate(sun), pt.earth_blocked = estimate(earth);
     pt.moon_blinded = estimate(moon);
     pt.rate_limited = estimate(rate);
     pt.structure_blinded = estimate(structure);
+    pt.star_poor = estimate(poor);
+    pt.mean_stars = estimate(mean);
+    for (std::size_t r = 0; r < R; ++r)
+      if (tracker_counts[r][t].star_min != UINT32_MAX)
+        pt.min_stars_seen = pt.min_stars_seen < 0
+                                ? tracker_counts[r][t].star_min
+                                : std::min<long>(pt.min_stars_seen, tracker_counts[r][t].star_min);
     ev.trackers.push_back(pt);
   }
   for (std::size_t i = 0; i < n; ++i) {

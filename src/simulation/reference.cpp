@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "simulation/counts.hpp"
+#include "stplace/model/environment/stars.hpp"
 #include "stplace/simulation/parallel.hpp"
 #include "stplace/simulation/simulation.hpp"
 
@@ -56,6 +57,23 @@ bool obstructed_by_structure(const Tracker& tr, const SimulationSetup& setup, co
   return false;
 }
 
+// docs/model.md 21 as written: every star of the catalogue to the limit tested, with the
+// star's direction turned into the frame of the flight (no index, no memo).
+int stars_in_field(const Tracker& tr, const FlightStep& s) {
+  const StarField& field = *tr.stars->field;
+  const Mat3& c = s.dcm_JB;
+  const Vec3 e_J =
+      tr.boresight_B.x * c.col[0] + tr.boresight_B.y * c.col[1] + tr.boresight_B.z * c.col[2];
+  const double cos_half = std::cos(field.half_angle_rad());
+  int n = 0;
+  for (const CatalogueStar& star : field.kept()) {
+    const Vec3 u{std::cos(star.dec_rad) * std::cos(star.ra_rad),
+                 std::cos(star.dec_rad) * std::sin(star.ra_rad), std::sin(star.dec_rad)};
+    n += dot(e_J, u) / norm(e_J) >= cos_half;
+  }
+  return n;
+}
+
 }  // namespace
 
 Evaluation evaluate_placement_reference(const SimulationSetup& setup,
@@ -93,12 +111,22 @@ Evaluation evaluate_placement_reference(const SimulationSetup& setup,
         // docs/model.md 16 and 20: the fixed mesh, or a moving part at its drive angle.
         const bool structure = obstructed_by_structure(trackers[t], setup, s);
         out.trackers[t].structure += structure;
+        bool poor = false;  // docs/model.md 21
+        if (trackers[t].stars) {
+          const int n = stars_in_field(trackers[t], s);
+          poor = n < trackers[t].stars->min_stars;
+          out.trackers[t].star_poor += poor;
+          out.trackers[t].star_sum += static_cast<std::uint64_t>(n);
+          out.trackers[t].star_min =
+              std::min(out.trackers[t].star_min, static_cast<std::uint32_t>(n));
+        }
         if (trackers[t].has_delivery_rule()) {
           const Tracker& tr = trackers[t];
           const bool within = !tr.max_rate_rad_s || norm(s.rate_B) <= *tr.max_rate_rad_s;
           out.trackers[t].rate += !within;
           const std::uint64_t c = reacquisition_steps(tr, setup.step_s);
-          good_run[t] = clear && within && !structure ? std::min(good_run[t] + 1, c + 1) : 0;
+          good_run[t] =
+              clear && within && !structure && !poor ? std::min(good_run[t] + 1, c + 1) : 0;
           clear = good_run[t] > c;
         }
         sky[t][k] = clear;
@@ -114,6 +142,7 @@ Evaluation evaluate_placement_reference(const SimulationSetup& setup,
         mc.moon[m] += v.moon;
         mc.slewing[m] += s.slewing;
         mc.structure[m] += structure;
+        mc.star_poor[m] += poor;
       }
     }
     std::vector<const std::uint8_t*> rows;

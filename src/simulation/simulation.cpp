@@ -63,6 +63,7 @@ Evaluation finish(std::vector<ReplicationCounts>& per_replication, const Simulat
         total.moon[m] += rc.by_mode[t].moon[m];
         total.slewing[m] += rc.by_mode[t].slewing[m];
         total.structure[m] += rc.by_mode[t].structure[m];
+        total.star_poor[m] += rc.by_mode[t].star_poor[m];
       }
   ev.objective = objective_value(ev, objective);
   return ev;
@@ -110,7 +111,8 @@ class ReplicationCounter {
         over_limit_(trackers.size()),
         structure_(trackers.size()),
         clear_(breakdown_ ? kTileSteps : 0),
-        delivery_(trackers, step_s),
+        rich_(breakdown_ ? kTileSteps : 0),
+        delivery_(trackers, step_s, detail != Detail::objective),
         joint_(trackers.size(), outage_runs, count_sets) {
     if (breakdown_)
       for (const Tracker& t : trackers) runs_.push_back(first_delivery_run(t, step_s));
@@ -167,14 +169,15 @@ class ReplicationCounter {
       // docs/model.md 20: the moving parts in its field; 16: the fixed mesh.
       total.structure +=
           tr.obstructed ? end - begin : parts_clear(tr, h, begin, end, clear_.data());
+      if (tr.stars) star_verdicts(tr, h, begin, end, rich_.data(), total, true);  // model.md 21
       // docs/model.md 14: with a rate limit or re-acquisition, what counts is the delivering
       // steps (sky becomes them); the run of good steps carries across tiles.
       total.sky +=
           tr.has_delivery_rule()
-              ? apply_delivery_rule(tr, step_s_,
-                                    h.rate_rad_s.empty() ? nullptr : h.rate_rad_s.data() + begin,
-                                    &sky_[t * kTileSteps], end - begin, runs_[t], total.rate,
-                                    causes_.data(), tr.part_blocked ? clear_.data() : nullptr)
+              ? apply_delivery_rule(
+                    tr, step_s_, h.rate_rad_s.empty() ? nullptr : h.rate_rad_s.data() + begin,
+                    &sky_[t * kTileSteps], end - begin, runs_[t], total.rate, causes_.data(),
+                    tr.part_blocked ? clear_.data() : nullptr, tr.stars ? rich_.data() : nullptr)
               : c.sky;
       total.sun += c.sun;
       total.earth += c.earth;
@@ -186,6 +189,13 @@ class ReplicationCounter {
 
   ReplicationCounts result() {
     counts_.joint = joint_.result();
+    for (std::size_t t = 0; t < trackers_.size(); ++t) {  // the bit-row path's star test
+      const TrackerCounts& s = delivery_.star_counts(t);
+      TrackerCounts& total = counts_.trackers[t];
+      total.star_poor += s.star_poor;
+      total.star_sum += s.star_sum;
+      total.star_min = std::min(total.star_min, s.star_min);
+    }
     for (const DeviceCounter& d : devices_) counts_.devices.push_back(d.result());
     return std::move(counts_);
   }
@@ -206,6 +216,7 @@ class ReplicationCounter {
   std::vector<TrackerCounts> counts_tile_;  ///< the fused pass's counts of one tile
   std::vector<std::uint64_t> delivering_, over_limit_, structure_;  ///< PlacementDelivery's
   std::vector<std::uint8_t> clear_;  ///< the report's path: a tracker's clear-of-parts steps
+  std::vector<std::uint8_t> rich_;   ///< the report's path: a tracker's star verdicts
   PlacementDelivery delivery_;       ///< the bit-row path's delivery rule (docs/model.md 14)
   JointCounter joint_;
   std::vector<DeviceCounter> devices_;

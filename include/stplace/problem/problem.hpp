@@ -118,6 +118,9 @@ struct Problem {
   std::string local_time_key;
   double local_time_given_h = 0;
   std::vector<TrackerEntry> trackers;
+  /// `stars.catalogue` (docs/model.md 21): "bsc5" or the CSV file's path, as resolved
+  /// (absolute); empty when no tracker has the star test.
+  std::string star_catalogue;
   std::vector<DeviceEntry> devices;  ///< the `devices` list; empty: none
   std::optional<Spacecraft> spacecraft;
   /// orbit.oem_file / attitude.aem_file as absolute paths ("" when not used): the flight's

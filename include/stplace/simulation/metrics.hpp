@@ -84,10 +84,11 @@ struct ModeCounts {
   std::uint64_t moon[4] = {};
   std::uint64_t slewing[4] = {};    ///< steps inside a slew (the flight's, whatever the tracker)
   std::uint64_t structure[4] = {};  ///< steps the structure obstructs (docs/model.md 16, 20)
+  std::uint64_t star_poor[4] = {};  ///< steps with too few stars in the field (model.md 21)
 };
 
 /// Mode breakdown of one tracker from its per-step causes (1 Sun | 2 Earth | 4 Moon |
-/// 16 structure): adds
+/// 16 structure | 32 star-poor): adds
 /// steps [begin, end) to `out`; causes[0 .. end - begin) are those steps' causes.
 void add_mode_counts(const AttitudeHistory& history, std::size_t begin, std::size_t end,
                      const std::uint8_t* causes, ModeCounts& out);
@@ -112,6 +113,11 @@ struct Evaluation {
     Estimate rate_limited;  ///< steps over the rate limit (docs/model.md 14), 0 without one
     /// Steps the structure obstructs (the fixed mesh: 1; the moving parts, docs/model.md 20).
     Estimate structure_blinded;
+    /// The star test (docs/model.md 21; zeros without it): steps with fewer than min_stars
+    /// stars in the field, the mean count over all steps, and the least count of any step
+    /// of any replication (-1 where the counts were not taken: the optimiser's loop).
+    Estimate star_poor, mean_stars;
+    long min_stars_seen = -1;
     ModeCounts by_mode;  ///< pooled over replications (filled by evaluate_placement only)
   };
   std::vector<PerTracker> trackers;

@@ -64,12 +64,20 @@ Flight::Flight(const FlightSetup& setup, std::size_t replication, bool direct_tr
   if (in_blocks && !direct_trigonometry && !setup.orbit_table && orbit_.circular())
     block_ = std::make_unique<GeometryBlock>();
   fast_ = block_ && !setup.attitude_table && setup.relays.empty();
+  if (setup.star_attitude)  // docs/model.md 21: eraPmat06 at the replication's start
+    j2000_from_I_ = transpose(gcrf_to_I(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay));
   if (!setup.relays.empty())
     gmst_ = PhaseStepper(gmst_rad(setup.epoch.days_since_j2000 + t0_s_ / kSecondsPerDay),
                          360.98564736629 * kDeg * dt_days);
 }
 
 Flight::~Flight() = default;
+
+// Never inlined: the block form (another file, vector clones) calls the same code.
+[[gnu::noinline]] Mat3 star_attitude(const Mat3& j2000_from_I, const Mat3& dcm_IL,
+                                     const Mat3& dcm_LB) {
+  return multiply(j2000_from_I, multiply(dcm_IL, dcm_LB));
+}
 
 FlightStep Flight::next() {
   FlightStep s;
@@ -173,6 +181,7 @@ void Flight::next(FlightStep& s) {
   }
 
   // The directions the trackers' tests read, in body axes.
+  if (setup_.star_attitude) s.dcm_JB = star_attitude(j2000_from_I_, f.dcm_il, s.dcm_LB);
   s.sun_B = apply_transpose(s.dcm_LB, f.sun_L);
   s.nadir_B = {s.dcm_LB.col[0].z, s.dcm_LB.col[1].z, s.dcm_LB.col[2].z};  // dcm_LB^T (0, 0, 1)
   if (setup_.moon.enabled) moon_step(s, r_hat, inv_r, f.dcm_il, f.days);
@@ -243,7 +252,7 @@ void Flight::moon_step(FlightStep& s, Vec3 r_hat, double inv_r, const Mat3& dcm_
 AttitudeHistory allocate_history(std::size_t steps, const FlightSetup& setup) {
   return allocate_history(steps, setup.moon.enabled, setup.body_rate,
                           setup.attitude.slew.has_value(), setup.relays.size(), setup.parts.size(),
-                          setup.rays.size());
+                          setup.rays.size(), setup.star_attitude);
 }
 
 namespace {
@@ -274,6 +283,12 @@ namespace {
   }
   for (std::size_t r = 0; r < setup.rays.size(); ++r)
     h.ray_blocked[r * h.part_stride + k] = s.ray_blocked[r];
+  if (setup.star_attitude)
+    for (int c = 0; c < 3; ++c) {
+      h.star_dcm[9 * k + 3 * c] = s.dcm_JB.col[c].x;
+      h.star_dcm[9 * k + 3 * c + 1] = s.dcm_JB.col[c].y;
+      h.star_dcm[9 * k + 3 * c + 2] = s.dcm_JB.col[c].z;
+    }
   for (std::size_t j = 0; j < setup.relays.size(); ++j) {
     const std::size_t at = j * h.relay_stride + k;
     h.relay_x[at] = static_cast<float>(s.relay_B[j].x);
@@ -340,7 +355,8 @@ void build_history_into(const FlightSetup& setup, std::size_t replication, Attit
       h.slewing.size() != (setup.attitude.slew ? setup.steps() : 0) ||
       h.relay_x.size() != setup.relays.size() * setup.steps() ||
       h.part_index.size() != setup.parts.size() * setup.steps() ||
-      h.ray_blocked.size() != setup.rays.size() * setup.steps())
+      h.ray_blocked.size() != setup.rays.size() * setup.steps() ||
+      h.star_dcm.size() != (setup.star_attitude ? 9 * setup.steps() : 0))
     h = allocate_history(setup.steps(), setup);
   Flight flight(setup, replication);
   fly_into(flight, setup, h, 0, h.steps);

@@ -134,11 +134,15 @@ std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
   return count_bits(sky, words);
 }
 
-PlacementDelivery::PlacementDelivery(std::span<const Tracker> trackers, double step_s)
+PlacementDelivery::PlacementDelivery(std::span<const Tracker> trackers, double step_s,
+                                     bool exact_stars)
     : trackers_(trackers.begin(), trackers.end()),
       step_s_(step_s),
       within_(trackers.size() * kTileWords),
-      clear_(kTileWords) {
+      clear_(kTileWords),
+      exact_stars_(exact_stars),
+      stars_(trackers.size()),
+      rich_(kTileSteps) {
   for (const Tracker& t : trackers_) {
     any_ = any_ || t.has_delivery_rule();
     runs_.push_back(first_delivery_run(t, step_s));
@@ -173,6 +177,16 @@ void PlacementDelivery::apply(const AttitudeHistory& h, std::size_t begin, std::
       clear = clear_.data();
     }
     if (tr.obstructed) structure[t] += n;
+    if (tr.stars) {  // docs/model.md 21: star-poor steps deliver nothing
+      star_verdicts(tr, h, begin, end, rich_.data(), stars_[t], exact_stars_);
+      for (std::size_t w = 0; w < words; ++w) {
+        std::uint64_t word = 0;
+        const std::size_t m = std::min<std::size_t>(64, n - 64 * w);
+        for (std::size_t j = 0; j < m; ++j) word |= std::uint64_t{rich_[64 * w + j]} << j;
+        clear_[w] = clear ? clear_[w] & word : word;
+      }
+      clear = clear_.data();
+    }
     delivering[t] +=
         apply_delivery_rule_bits(tr, step_s_, within, row, n, runs_[t], over_limit[t], clear);
   }
@@ -194,12 +208,17 @@ const std::vector<StepVerdicts::Verdict>& StepVerdicts::next(const FlightStep& s
     v.sky = v.cause = 0;
     evaluate_tracker(one_, tr, setup_.constants.earth_radius_m, &v.sky, &v.cause);
     std::uint64_t over = 0;
-    std::uint8_t clear = 1;
+    std::uint8_t clear = 1, rich = 1;
     parts_clear(tr, one_, 0, 1, &clear);
+    v.stars = -1;
+    if (tr.stars) {
+      TrackerCounts unused;
+      star_verdicts(tr, one_, 0, 1, &rich, unused, true, &v.stars);
+    }
     if (tr.has_delivery_rule())
       apply_delivery_rule(tr, setup_.step_s,
                           one_.rate_rad_s.empty() ? nullptr : one_.rate_rad_s.data(), &v.sky, 1,
-                          runs_[t], over, &v.cause, &clear);
+                          runs_[t], over, &v.cause, &clear, tr.stars ? &rich : nullptr);
     v.over_limit = over != 0;
   }
   return verdicts_;

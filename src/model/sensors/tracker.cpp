@@ -2,6 +2,8 @@
 // and 14). The blinding tests themselves run in the kernels (src/model/kernels/).
 #include "stplace/model/sensors/tracker.hpp"
 
+#include "stplace/model/environment/stars.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -60,6 +62,33 @@ PartBlocking part_blocking(std::vector<std::uint8_t> at_angle) {
   return b;
 }
 
+void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
+                   std::size_t end, std::uint8_t* rich, TrackerCounts& counts, bool exact,
+                   int* stars_out) {
+  const StarTest& test = *tracker.stars;
+  const StarField& field = *test.field;
+  const Vec3 e = tracker.boresight_B;
+  std::uint64_t poor = 0;
+  for (std::size_t k = begin; k < end; ++k) {
+    const double* c = h.star_dcm.data() + 9 * k;  // C_JB, column after column
+    const Vec3 e_J{e.x * c[0] + e.y * c[3] + e.z * c[6], e.x * c[1] + e.y * c[4] + e.z * c[7],
+                   e.x * c[2] + e.y * c[5] + e.z * c[8]};
+    bool ok;
+    if (exact) {
+      const int n = field.count(e_J);
+      counts.star_sum += static_cast<std::uint64_t>(n);
+      counts.star_min = std::min(counts.star_min, static_cast<std::uint32_t>(n));
+      if (stars_out) stars_out[k - begin] = n;
+      ok = n >= test.min_stars;
+    } else {
+      ok = field.at_least(e_J, test.min_stars);
+    }
+    rich[k - begin] = ok ? 1 : 0;
+    poor += ok ? 0 : 1;
+  }
+  counts.star_poor += poor;
+}
+
 std::uint64_t parts_clear(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
                           std::size_t end, std::uint8_t* clear) {
   const std::size_t n = end - begin;
@@ -80,7 +109,7 @@ std::uint64_t parts_clear(const Tracker& tracker, const AttitudeHistory& h, std:
 std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const float* rate_rad_s,
                                   std::uint8_t* sky, std::size_t n, std::uint64_t& run,
                                   std::uint64_t& over_limit, std::uint8_t* causes,
-                                  const std::uint8_t* clear) {
+                                  const std::uint8_t* clear, const std::uint8_t* rich) {
   if (tracker.max_rate_rad_s && rate_rad_s == nullptr && n > 0)
     throw std::invalid_argument("apply_delivery_rule: tracker " + tracker.name +
                                 " has a rate limit but the history has no body rate "
@@ -92,13 +121,14 @@ std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const f
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint64_t within = limited ? static_cast<double>(rate_rad_s[k]) <= limit : 1u;
     const std::uint64_t free = !tracker.obstructed & (clear ? clear[k] : 1u);  // of structure
-    const std::uint64_t good = (sky[k] != 0) & within & free;
+    const std::uint64_t star = rich ? rich[k] : 1u;  // enough stars (docs/model.md 21)
+    const std::uint64_t good = (sky[k] != 0) & within & free & star;
     over += 1u - within;
     r = std::min(r + 1, c + 1) * good;  // consecutive good steps, held at c + 1
     const std::uint8_t deliver = r > c;
     if (causes)
-      causes[k] |=
-          static_cast<std::uint8_t>(((1u - free) << 4) | ((sky[k] & free & (1u - deliver)) << 3));
+      causes[k] |= static_cast<std::uint8_t>(((1u - free) << 4) | ((1u - star) << 5) |
+                                             ((sky[k] & free & star & (1u - deliver)) << 3));
     sky[k] = deliver;
     delivering += deliver;
   }

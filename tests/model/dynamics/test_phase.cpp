@@ -119,7 +119,8 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
     if (variant == 6)
       f.attitude.slew = SlewLimits{0.2 * kDeg, 0.01 * kDeg}, f.attitude.sun_pointing = false,
       f.step_s = 3;
-    if (variant == 7) f.attitude.yaw_steering = true, f.body_rate = true;  // docs/model.md 19
+    if (variant == 7)  // docs/model.md 19, and 21's attitude in J2000 axes
+      f.attitude.yaw_steering = true, f.body_rate = true, f.star_attitude = true;
     if (variant == 8)
       f.attitude.yaw_steering = true, f.attitude.slew = SlewLimits{1.0 * kDeg, 0.2 * kDeg},
       f.body_rate = true;
@@ -130,6 +131,7 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
       tilted.axis_B = normalized(Vec3{1, 0, 1});
       tilted.normal0_B = normalized(Vec3{1, 0, -1});
       f.parts = {wing, tilted};
+      f.star_attitude = true;
     }
     const AttitudeHistory built = build_history(f, 2);
     AttitudeHistory stepped = allocate_history(f.steps(), f);
@@ -165,6 +167,9 @@ TEST(Phase, TheHistoryIsTheFlightRecordedStepByStep) {
       ASSERT_EQ(built.eclipse[k], stepped.eclipse[k]) << k;
       ASSERT_EQ(built.sun_can_blind[k], stepped.sun_can_blind[k]) << k;
       ASSERT_EQ(built.mode[k], stepped.mode[k]) << k;
+      if (f.star_attitude)
+        for (std::size_t c = 0; c < 9; ++c)
+          ASSERT_EQ(built.star_dcm[9 * k + c], stepped.star_dcm[9 * k + c]) << c << " step " << k;
       for (std::size_t p = 0; p < f.parts.size(); ++p)
         ASSERT_EQ(built.part_index[p * built.part_stride + k],
                   stepped.part_index[p * stepped.part_stride + k])

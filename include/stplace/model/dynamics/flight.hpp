@@ -77,6 +77,9 @@ struct FlightSetup {
   /// The devices' rays through the structure (docs/model.md 20): the history holds each
   /// one's verdict at every step (1: the ray meets the structure).
   std::vector<RayWatch> rays;
+  /// Some tracker has the star test (docs/model.md 21): the history keeps the attitude in
+  /// J2000 axes (AttitudeHistory::star_dcm).
+  bool star_attitude = false;
   double duration_s = 86400;
   double step_s = 10;
   std::size_t replications = 16;
@@ -90,6 +93,10 @@ struct FlightSetup {
            static_cast<double>(replications);
   }
 };
+
+/// C_JB = j2000_from_I C_IL C_LB, rad-free direction cosines (docs/model.md 21): one
+/// function for both forms of the flight, so that both give the same bits.
+Mat3 star_attitude(const Mat3& j2000_from_I, const Mat3& dcm_IL, const Mat3& dcm_LB);
 
 /// The state of one step.
 struct FlightStep {
@@ -109,6 +116,9 @@ struct FlightStep {
   /// Each ray of FlightSetup::rays: 1 where it meets the structure (0 towards a hidden relay).
   std::vector<std::uint8_t> ray_blocked;
   Mat3 dcm_LB;
+  /// The attitude in J2000 axes, C_JB = P^T C_IL C_LB (FlightSetup::star_attitude only;
+  /// docs/model.md 21): P the precession at the replication's start.
+  Mat3 dcm_JB;
   Vec3 sun_B;    ///< unit Sun direction in body axes
   Vec3 nadir_B;  ///< unit nadir direction in body axes
   // The Moon (setup.moon.enabled only):
@@ -169,6 +179,7 @@ class Flight {
   Guidance guidance_;               ///< the attitude law: the mode and the commanded attitude
   AttitudeMotion motion_;           ///< slews towards the command, the body rate
   std::vector<DriveState> drives_;  ///< the parts' drive angles (setup.parts)
+  Mat3 j2000_from_I_;               ///< P^T at the replication's start (star_attitude)
 
   /// What the environment gives a step besides FlightStep's fields: days since J2000,
   /// dcm_IL (the LVLH axes in I) and the Sun's unit direction in L.

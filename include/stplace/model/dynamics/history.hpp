@@ -34,6 +34,10 @@ struct AttitudeHistory {
   /// The devices' rays (FlightSetup::rays): ray r at step k is element r * part_stride + k,
   /// 1 where it meets the structure. Empty without rays.
   std::vector<std::uint8_t> ray_blocked;
+  /// The attitude in J2000 axes for the star test (docs/model.md 21; empty without it):
+  /// C_JB = P^T C_IL C_LB, P the precession at the replication's start (eraPmat06), 9
+  /// doubles a step, column after column (a body vector e is e.x col0 + e.y col1 + e.z col2).
+  std::vector<double> star_dcm;
   /// |omega_B|, the inertial body rate, rad/s (empty unless setup.body_rate).
   std::vector<float> rate_rad_s;
   /// 1 inside a slew (empty without attitude.slew).
@@ -47,6 +51,7 @@ struct AttitudeHistory {
 /// A history of `steps` steps, allocated, not yet filled.
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon = false, bool with_rate = false,
                                  bool with_slews = false, std::size_t relays = 0,
-                                 std::size_t parts = 0, std::size_t rays = 0);
+                                 std::size_t parts = 0, std::size_t rays = 0,
+                                 bool with_stars = false);
 
 }  // namespace stplace

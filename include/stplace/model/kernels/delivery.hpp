@@ -29,7 +29,11 @@ std::uint64_t apply_delivery_rule_bits(const Tracker& tracker, double step_s,
 /// evaluation and the report's outage figure share.
 class PlacementDelivery {
  public:
-  PlacementDelivery(std::span<const Tracker> trackers, double step_s);
+  /// `exact_stars`: the star test (docs/model.md 21) counts every step's stars (the
+  /// measures' sum and least); else it decides the verdicts alone.
+  PlacementDelivery(std::span<const Tracker> trackers, double step_s, bool exact_stars = false);
+  /// Tracker t's star counts so far (TrackerCounts::star_poor, star_sum, star_min).
+  const TrackerCounts& star_counts(std::size_t t) const { return stars_[t]; }
   /// Whether some tracker has a rate limit or re-acquisition (else apply changes nothing).
   bool any() const { return any_; }
   /// Tile steps [begin, end) of h: rows (kTileWords words a tracker) become the
@@ -46,6 +50,9 @@ class PlacementDelivery {
   std::vector<std::uint64_t> runs_;    ///< apply_delivery_rule_bits' carried runs
   std::vector<std::uint64_t> within_;  ///< each tracker's rate-limit row of the tile
   std::vector<std::uint64_t> clear_;   ///< a tracker's clear-of-parts row of the tile
+  bool exact_stars_ = false;
+  std::vector<TrackerCounts> stars_;  ///< each tracker's star test, summed over the tiles
+  std::vector<std::uint8_t> rich_;    ///< a tracker's star verdicts of the tile
 };
 
 /// The trackers' verdicts one step at a time, as evaluate decides them (the timeline and
@@ -57,8 +64,10 @@ class StepVerdicts {
     std::uint8_t sky = 0;     ///< 1: delivers (sees sky; within its rate limit; re-acquired)
     std::uint8_t cause = 0;   ///< 1 Sun-blinded | 2 Earth-blocked | 4 Moon-blinded | 8 clear,
                               ///< but no measurement (rate limit, re-acquisition) | 16 the
-                              ///< structure in the field (the fixed mesh, a moving part)
+                              ///< structure in the field (the fixed mesh, a moving part) |
+                              ///< 32 too few stars in the field (docs/model.md 21)
     bool over_limit = false;  ///< over its rate limit
+    int stars = -1;           ///< the stars in its field (-1: no star test)
   };
   StepVerdicts(std::vector<Tracker> trackers, const FlightSetup& setup);
   /// Every tracker's verdict at s, the flight's next step (call in step order).

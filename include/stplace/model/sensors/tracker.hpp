@@ -26,6 +26,16 @@ Vec3 boresight_from_az_el(double az_rad, double el_rad);
 /// Azimuth in (-pi, pi] and elevation in [-pi/2, pi/2] of a unit body vector, rad.
 void az_el_from_boresight(Vec3 boresight_B, double& az_rad, double& el_rad);
 
+class StarField;  // stplace/model/environment/stars.hpp
+
+/// The star test of a head (docs/model.md 21): it delivers only where at least min_stars
+/// stars of its field (the catalogue to its magnitude limit, its full cone fov) are in view.
+struct StarTest {
+  int min_stars = 1;
+  double magnitude_limit = 6;              ///< V
+  std::shared_ptr<const StarField> field;  ///< the catalogue seen through this head's cone
+};
+
 /// Where one moving part obstructs a head (docs/model.md 20), by tabulated drive angle
 /// (PartDrive::table_angle_rad).
 struct PartBlocking {
@@ -72,9 +82,13 @@ struct Tracker {
   /// Null when no part obstructs it at any angle (or there are none).
   std::shared_ptr<const std::vector<PartBlocking>> part_blocked;
 
-  /// Whether the delivering steps differ from the clear ones (docs/model.md 14, 16, 20).
+  /// The star test (docs/model.md 21); absent: none.
+  std::optional<StarTest> stars;
+
+  /// Whether the delivering steps differ from the clear ones (docs/model.md 14, 16, 20, 21).
   bool has_delivery_rule() const {
-    return max_rate_rad_s.has_value() || reacquisition_s > 0 || obstructed || part_blocked;
+    return max_rate_rad_s.has_value() || reacquisition_s > 0 || obstructed || part_blocked ||
+           stars.has_value();
   }
   double dark_exclusion_rad() const {
     return earth_dark_exclusion_rad.value_or(earth_exclusion_rad);
@@ -91,7 +105,23 @@ struct TrackerCounts {
   /// Steps the structure obstructs: every step of a head the fixed mesh obstructs, else
   /// those a moving part does (docs/model.md 16, 20), whatever the sky.
   std::uint64_t structure = 0;
+  /// The star test (docs/model.md 21): steps with fewer than min_stars stars in the field,
+  /// whatever the sky; and where the counts were asked for (star_verdicts' exact), their
+  /// sum and their least.
+  std::uint64_t star_poor = 0;
+  std::uint64_t star_sum = 0;
+  std::uint32_t star_min = UINT32_MAX;
 };
+
+/// 1 where the tracker's star test passes at steps [begin, end) of h (rich[0 .. end -
+/// begin)), 0 where it is star-poor (docs/model.md 21); the boresight in J2000 axes from
+/// the history's star_dcm. Adds the star-poor steps to counts.star_poor, and with
+/// `exact` each step's count to star_sum and star_min (every step counted; else only the
+/// verdicts, from StarField::at_least's memo). `stars_out`, if given, gets each count
+/// (exact only). Needs Tracker::stars.
+void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
+                   std::size_t end, std::uint8_t* rich, TrackerCounts& counts, bool exact,
+                   int* stars_out = nullptr);
 
 /// 1 where no moving part obstructs the tracker at steps [begin, end) of h (clear[0 ..
 /// end - begin)), 0 where one does (docs/model.md 20): a table look-up a step. Returns the
@@ -107,12 +137,14 @@ std::uint64_t parts_clear(const Tracker& tracker, const AttitudeHistory& h, std:
 /// first_delivery_run(tracker, step_s) (the steps before the first count as clear).
 /// Adds the steps over the limit to `over_limit`; with `causes`, sets its bit 16 where the
 /// structure obstructs the step (the fixed mesh at every step, a moving part where `clear`,
-/// from parts_clear, is 0; null: no part) and bit 8 where another clear step does not
-/// deliver. Returns the delivering steps. Branch-free per step.
+/// from parts_clear, is 0; null: no part), bit 32 where `rich` (star_verdicts; null: no
+/// star test) is 0, and bit 8 where another clear step does not deliver. Returns the
+/// delivering steps. Branch-free per step.
 std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const float* rate_rad_s,
                                   std::uint8_t* sky, std::size_t n, std::uint64_t& run,
                                   std::uint64_t& over_limit, std::uint8_t* causes = nullptr,
-                                  const std::uint8_t* clear = nullptr);
+                                  const std::uint8_t* clear = nullptr,
+                                  const std::uint8_t* rich = nullptr);
 /// c = ceil(T_a / step_s) (1e-9 tolerance): the clear steps lost after each outage.
 std::uint64_t reacquisition_steps(const Tracker& tracker, double step_s);
 inline std::uint64_t first_delivery_run(const Tracker& tracker, double step_s) {

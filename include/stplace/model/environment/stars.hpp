@@ -1,0 +1,70 @@
+#pragma once
+// The stars a tracker matches (docs/model.md 21): a catalogue of J2000 positions and visual
+// magnitudes, and for one tracker's cone and magnitude limit the exact count of the stars
+// in its field about any direction. The count depends on the boresight in J2000 axes alone;
+// the flight gives that attitude at every step (AttitudeHistory::star_dcm).
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "stplace/model/vec3.hpp"
+
+namespace stplace {
+
+/// The Yale Bright Star Catalogue, 5th revised edition, as Debian's xplanet ships it.
+inline constexpr const char* kBsc5Path = "/usr/share/xplanet/stars/BSC";
+
+struct CatalogueStar {
+  double ra_rad = 0, dec_rad = 0;  ///< J2000 equator and equinox
+  double vmag = 0;                 ///< visual magnitude V
+};
+
+/// The xplanet BSC file: lines "Dec_deg RA_h V name BSN HD SAO", '#' comments and blank
+/// lines skipped. Throws InputError at `key_path` naming the file and line of a bad row.
+std::vector<CatalogueStar> read_bsc5(const std::string& path, const std::string& key_path);
+/// A CSV file whose header names ra_deg, dec_deg and vmag in any order (other columns
+/// ignored); at least one star; every value finite; dec in [-90, 90]. Throws InputError.
+std::vector<CatalogueStar> read_star_csv(const std::string& path, const std::string& key_path);
+
+/// One tracker's view of the catalogue: the stars with V <= its limit, counted in a cone of
+/// half-angle fov / 2 about a direction in J2000 axes. Counts are exact: a star is in the
+/// field when e . s >= cos(half-angle) in double precision. Thread-safe.
+class StarField {
+ public:
+  StarField(const std::vector<CatalogueStar>& catalogue, double vmag_limit, double half_angle_rad);
+  ~StarField();
+
+  /// The stars in the field about e_J (unit, J2000 axes). Candidates from declination
+  /// bands 1 deg wide, and in each band the right-ascension window the cone can reach.
+  int count(Vec3 e_J) const;
+  /// Whether count(e_J) >= m, the same verdict: cells of a cube map of directions remember
+  /// whether every direction in them has at least m stars or none has; only a direction
+  /// in an undecided cell is counted.
+  bool at_least(Vec3 e_J, int m) const;
+  std::size_t stars() const { return x_.size(); }
+  double half_angle_rad() const { return half_angle_rad_; }
+  double vmag_limit() const { return vmag_limit_; }
+  /// The stars kept, J2000 unit vectors with their magnitudes (the sky picture).
+  std::vector<CatalogueStar> kept() const { return kept_; }
+
+ private:
+  /// The stars within angle r (rad, <= 90 deg) of e: e . s >= cos r.
+  int count_within(Vec3 e, double r, double cos_r) const;
+  /// The memo of at_least for minimum m (built at the first question for that m).
+  struct Cells;
+  const Cells& cells(int m) const;
+
+  double vmag_limit_, half_angle_rad_, cos_half_;
+  std::vector<CatalogueStar> kept_;
+  std::vector<double> x_, y_, z_;         ///< by band, then right ascension
+  std::vector<double> ra_;                ///< [0, 2 pi), the same order
+  std::vector<std::size_t> band_first_;   ///< band b's stars: [band_first_[b], band_first_[b + 1])
+  static constexpr int kMemoMinima = 16;  ///< at_least remembers cells for m up to this
+  mutable std::unique_ptr<Cells> cells_[kMemoMinima];  ///< index m - 1
+  mutable std::once_flag cells_once_[kMemoMinima];
+};
+
+}  // namespace stplace
