@@ -43,6 +43,32 @@ BENCHMARK(BM_DefaultPlacementEvaluation)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
+// One evaluation of the default problem with 10-degree heads (docs/model.md 21): arg 0
+// without the star test, 1 with it on all three (4 stars of V <= 5.5): the star test's
+// per-step cost on a cached history.
+void BM_PlacementEvaluationStars(benchmark::State& state) {
+  std::initializer_list<const char*> narrow = {"trackers.0.fov_deg=10", "trackers.1.fov_deg=10",
+                                               "trackers.2.fov_deg=10"};
+  std::initializer_list<const char*> stars = {"trackers.0.fov_deg=10",
+                                              "trackers.1.fov_deg=10",
+                                              "trackers.2.fov_deg=10",
+                                              "trackers.0.min_stars=4",
+                                              "trackers.1.min_stars=4",
+                                              "trackers.2.min_stars=4",
+                                              "trackers.0.star_magnitude_limit=5.5",
+                                              "trackers.1.star_magnitude_limit=5.5",
+                                              "trackers.2.star_magnitude_limit=5.5"};
+  const PlacementProblem p(default_problem(state.range(0) ? stars : narrow), 1);
+  const std::vector<double> x = p.initial_x();
+  benchmark::DoNotOptimize(p.objective(x));  // the history and the memo's first cells
+  for (auto _ : state) benchmark::DoNotOptimize(p.objective(x));
+}
+BENCHMARK(BM_PlacementEvaluationStars)
+    ->Arg(0)
+    ->Arg(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 // The whole default optimisation (2000 evaluations), histories and validation included.
 void BM_DefaultOptimize(benchmark::State& state) {
   const Problem problem = default_problem();

@@ -251,12 +251,16 @@ MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) 
   if (m.az_deg) std::tie(q.az_min_deg, q.az_max_deg) = *m.az_deg;
   if (m.el_deg) std::tie(q.el_min_deg, q.el_max_deg) = *m.el_deg;
   if (m.what != "t_rel" && m.what != "sun" && m.what != "earth" && m.what != "moon" &&
-      m.what != "gain")
-    throw InputError("--what", "expected t_rel, sun, earth, moon or gain, got \"" + m.what + "\"");
+      m.what != "gain" && m.what != "stars")
+    throw InputError("--what",
+                     "expected t_rel, sun, earth, moon, stars or gain, got \"" + m.what + "\"");
   out.moon = p.trackers[q.tracker].tracker.moon_exclusion_rad.has_value();
   if (m.what == "moon" && !out.moon)
     throw InputError("--what", "moon: tracker " + p.trackers[q.tracker].tracker.name +
                                    " has no moon_exclusion_deg, so the Moon never blinds it");
+  if (m.what == "stars" && !p.trackers[q.tracker].tracker.stars)
+    throw InputError("--what", "stars: tracker " + p.trackers[q.tracker].tracker.name +
+                                   " has no star test (min_stars and star_magnitude_limit)");
   if (m.what == "gain" || !m.gain_term.empty()) {
     std::string key = m.gain_term;
     if (key.empty()) {

@@ -162,6 +162,11 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
     double top = 0;
     for (double v : map.moon_blinded) top = std::max(top, v);
     h.vmax = top > 0 ? top : 1;
+  } else if (what == "stars" && tr.stars) {  // docs/model.md 21
+    h.values = map.stars;
+    h.value_label = "fraction of time with at least " + std::to_string(tr.stars->min_stars) +
+                    " stars of V <= " + fmt("%.1f", tr.stars->magnitude_limit);
+    h.title = "Star-rich fraction over body directions, " + who;
   } else if (what == "sun") {
     h.values = map.sun_blinded;
     h.value_label = "fraction of time Sun-blinded";
@@ -181,7 +186,8 @@ std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t t
     h.vmax = top > 0 ? top : 1;
   } else {
     h.values = map.t_rel;
-    h.value_label = "T_rel (fraction of time seeing sky)";
+    h.value_label = tr.stars ? "T_rel (fraction of time seeing sky with enough stars)"
+                             : "T_rel (fraction of time seeing sky)";
     h.title = "T_rel over body directions, " + who;
   }
   frame_body_map(h, problem, angles, map.steps, map.replications, map.az_deg, levels);

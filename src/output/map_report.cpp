@@ -19,13 +19,15 @@ std::string shortest(double v) {
 std::string sky_map_csv(const SkyMap& map, bool moon) {
   std::ostringstream csv;
   csv << "az_deg,el_deg,t_rel,sun_blinded,earth_blocked" << (moon ? ",moon_blinded" : "")
-      << (map.gain.empty() ? "" : ",gain") << (map.obstructed.empty() ? "" : ",obstructed") << "\n";
+      << (map.stars.empty() ? "" : ",stars") << (map.gain.empty() ? "" : ",gain")
+      << (map.obstructed.empty() ? "" : ",obstructed") << "\n";
   for (std::size_t i = 0; i < map.az_deg.size(); ++i)
     for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
       csv << shortest(map.az_deg[i]) << ',' << shortest(map.el_deg[j]) << ','
           << shortest(map.at(map.t_rel, i, j)) << ',' << shortest(map.at(map.sun_blinded, i, j))
           << ',' << shortest(map.at(map.earth_blocked, i, j));
       if (moon) csv << ',' << shortest(map.at(map.moon_blinded, i, j));
+      if (!map.stars.empty()) csv << ',' << shortest(map.at(map.stars, i, j));
       if (!map.gain.empty()) csv << ',' << shortest(map.at(map.gain, i, j));
       if (!map.obstructed.empty())
         csv << ',' << static_cast<int>(map.obstructed[i * map.el_deg.size() + j]);
@@ -45,6 +47,7 @@ nlohmann::json sky_map_json(const SkyMap& map, const std::string& tracker_name, 
                       {"replications", map.replications},
                       {"layout", "index = i_az * len(el_deg) + i_el"}};
   if (moon) j["moon_blinded"] = map.moon_blinded;
+  if (!map.stars.empty()) j["stars"] = map.stars;  // docs/model.md 21
   if (!map.obstructed.empty()) {
     std::vector<int> flags(map.obstructed.begin(), map.obstructed.end());
     j["obstructed"] = flags;

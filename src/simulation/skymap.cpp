@@ -8,6 +8,7 @@
 
 #include "stplace/core/error.hpp"
 #include "stplace/model/dynamics/orbit.hpp"
+#include "stplace/model/environment/stars.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 #include "stplace/simulation/parallel.hpp"
 #include "stplace/simulation/simulation.hpp"
@@ -175,6 +176,44 @@ void fill_layers(const GridCounts& c, const SkyMapRequest& q, std::size_t R, std
   }
 }
 
+// docs/model.md 21 on the map: per direction the steps with the stars, and T_rel again with
+// the star test (a step must see sky and have them), one direction at a time.
+void star_layers(const FlightSetup& f, const Tracker& tracker, SkyMap& map, int threads) {
+  const std::size_t n_el = map.el_deg.size(), D = map.az_deg.size() * n_el;
+  const std::size_t R = f.replications;
+  std::vector<std::uint32_t> rich_steps(R * D), good_steps(R * D);
+  parallel_for(R, threads, [&](std::size_t r, std::size_t) {
+    std::vector<std::uint8_t> sky(kTileSteps), rich(kTileSteps);
+    Tracker t = tracker;
+    t.max_rate_rad_s.reset();  // the map's T_rel is the sky's (no delivery rule)
+    t.reacquisition_s = 0;
+    fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
+      for (std::size_t d = 0; d < D; ++d) {
+        t.boresight_B =
+            boresight_from_az_el(map.az_deg[d / n_el] * kDeg, map.el_deg[d % n_el] * kDeg);
+        evaluate_tracker(tile, 0, tile.steps, t, f.constants.earth_radius_m, sky.data());
+        TrackerCounts counts;
+        star_verdicts(t, tile, 0, tile.steps, rich.data(), counts, false);
+        std::uint32_t good = 0;
+        for (std::size_t k = 0; k < tile.steps; ++k) good += sky[k] & rich[k];
+        rich_steps[r * D + d] += static_cast<std::uint32_t>(tile.steps - counts.star_poor);
+        good_steps[r * D + d] += good;
+      }
+    });
+  });
+  const auto K = static_cast<double>(f.steps());
+  map.stars.resize(D);
+  for (std::size_t d = 0; d < D; ++d) {
+    std::vector<double> with(R), good(R);
+    for (std::size_t r = 0; r < R; ++r) {
+      with[r] = rich_steps[r * D + d] / K;
+      good[r] = good_steps[r * D + d] / K;
+    }
+    map.stars[d] = estimate(with).mean;
+    map.t_rel[d] = estimate(good).mean;
+  }
+}
+
 }  // namespace
 
 SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
@@ -223,6 +262,7 @@ SkyMap compute_sky_map(const FlightSetup& f, std::span<const Tracker> trackers,
   });
 
   fill_layers(c, q, R, D, K, map);
+  if (exclusion.stars) star_layers(f, exclusion, map, threads);
   return map;
 }
 

@@ -1762,3 +1762,131 @@ TEST(CliParts, ADeviceMapHatchesWhereItsRayMeetsTheStructure) {
       run("map --device RAD1 --grid-deg 15 --svg " + svg.string() + sets + file.string()).code, 0);
   EXPECT_NE(slurp(svg).find("meets the structure"), std::string::npos);
 }
+
+// The default imager's heads narrowed to 10 deg with the star test (docs/model.md 21), one
+// replication of 3 h.
+json stars_problem(int min_stars = 4, double limit = 5.5) {
+  json doc = json::parse(slurp(problem("sso500_imager.json")));
+  doc["simulation"]["replications"] = 2;
+  doc["simulation"]["duration_s"] = 10800;
+  for (std::size_t t = 0; t < 3; ++t) {
+    doc["trackers"][t]["fov_deg"] = 10;
+    if (t < 2) {
+      doc["trackers"][t]["min_stars"] = min_stars;
+      doc["trackers"][t]["star_magnitude_limit"] = limit;
+    }
+  }
+  return doc;
+}
+
+fs::path write_problem(const std::string& name, const json& doc) {
+  const fs::path path = scratch() / name;
+  std::ofstream(path) << doc.dump(2);
+  return path;
+}
+
+// The fast evaluation counts what the reference does (every star tested at every step),
+// the timeline's counts give evaluate's measures, and the star-poor steps deliver nothing.
+TEST(CliStars, TheStarTestEvaluatesAsTheReferenceAndTheTimeline) {
+  const std::string file = write_problem("stars.json", stars_problem()).string();
+  const json fast = json::parse(run("evaluate --json " + file).out);
+  const json reference = json::parse(run("evaluate --json --reference " + file).out);
+  for (std::size_t t = 0; t < 3; ++t)
+    for (const char* key : {"t_rel", "star_poor", "mean_stars", "min_stars_seen"}) {
+      if (t == 2) {
+        EXPECT_FALSE(fast["trackers"][t].contains(key == std::string("t_rel") ? "x" : key));
+        continue;
+      }
+      EXPECT_EQ(fast["trackers"][t][key], reference["trackers"][t][key]) << t << " " << key;
+    }
+  EXPECT_EQ(fast["joint"]["at_least"], reference["joint"]["at_least"]);
+  EXPECT_TRUE(fast["joint"].contains("at_least"));
+  const double poor = fast["trackers"][0]["star_poor"].get<double>();
+  EXPECT_GT(poor, 0.02);  // the test bites
+  EXPECT_LT(poor, 0.98);
+  // Without the test the same heads see more sky.
+  json plain = stars_problem();
+  for (std::size_t t = 0; t < 2; ++t) {
+    plain["trackers"][t].erase("min_stars");
+    plain["trackers"][t].erase("star_magnitude_limit");
+  }
+  const json without =
+      json::parse(run("evaluate --json " + write_problem("no_stars.json", plain).string()).out);
+  EXPECT_GT(without["trackers"][0]["t_rel"].get<double>(),
+            fast["trackers"][0]["t_rel"].get<double>() + 0.01);
+  // The timeline of replication 0: its counts and verdicts.
+  const Outcome tl = run("timeline --set simulation.replications=1 " + file);
+  ASSERT_EQ(tl.code, 0) << tl.err;
+  const TimelineTable table(tl.out);
+  const std::size_t stars = table.column("ST1_stars"), sky = table.column("ST1_sky");
+  std::size_t poor_steps = 0, sum = 0;
+  for (const std::vector<std::string>& c : table.rows) {
+    const int n = std::stoi(c[stars]);
+    sum += static_cast<std::size_t>(n);
+    if (n < 4) {
+      ++poor_steps;
+      EXPECT_EQ(c[sky], "0");  // a star-poor step is not a good step
+    }
+  }
+  const json one = json::parse(run("evaluate --json --set simulation.replications=1 " + file).out);
+  const double K = static_cast<double>(table.rows.size());
+  EXPECT_DOUBLE_EQ(one["trackers"][0]["star_poor"].get<double>(), poor_steps / K);
+  EXPECT_DOUBLE_EQ(one["trackers"][0]["mean_stars"].get<double>(), sum / K);
+}
+
+TEST(CliStars, BadStarKeysNameTheirKeyPath) {
+  const auto error = [](json doc) {
+    const Outcome o = run("check " + write_problem("bad_stars.json", doc).string());
+    EXPECT_EQ(o.code, 2) << o.err;
+    return o.err;
+  };
+  json doc = stars_problem();
+  doc["trackers"][0].erase("star_magnitude_limit");
+  EXPECT_NE(error(doc).find("trackers.0.star_magnitude_limit: missing"), std::string::npos);
+  doc = stars_problem();
+  doc["trackers"][1].erase("min_stars");
+  EXPECT_NE(error(doc).find("trackers.1.min_stars: missing"), std::string::npos);
+  doc = stars_problem();
+  doc["trackers"][0]["min_stars"] = 2.5;
+  EXPECT_NE(error(doc).find("trackers.0.min_stars: expected a whole number"), std::string::npos);
+  doc["trackers"][0]["min_stars"] = 0;
+  EXPECT_NE(error(doc).find("trackers.0.min_stars"), std::string::npos);
+  doc = stars_problem();
+  doc["trackers"][0]["star_magnitude_limit"] = 13;
+  EXPECT_NE(error(doc).find("trackers.0.star_magnitude_limit"), std::string::npos);
+  doc["trackers"][0]["star_magnitude_limit"] = -2.5;
+  EXPECT_NE(error(doc).find("trackers.0.star_magnitude_limit"), std::string::npos);
+  doc = stars_problem();
+  doc["stars"] = {{"catalogue", scratch().string()}};
+  EXPECT_NE(error(doc).find("stars.catalogue: \"" + scratch().string() + "\" is a directory"),
+            std::string::npos);
+  doc["stars"] = {{"catalogue", "missing.csv"}};
+  EXPECT_NE(error(doc).find("stars.catalogue: cannot read"), std::string::npos);
+  doc["stars"] = {{"catalog", "bsc5"}};
+  EXPECT_NE(error(doc).find("stars.catalog: unknown key"), std::string::npos);
+}
+
+// A CSV catalogue relative to the problem file, with the same stars as bsc5 to V 5.5,
+// counts as bsc5 does.
+TEST(CliStars, ACsvCatalogueBesideTheProblemCountsAsBsc5) {
+  std::ifstream bsc("/usr/share/xplanet/stars/BSC");
+  std::ofstream csv(scratch() / "bright.csv");
+  csv << "ra_deg,dec_deg,vmag\n";
+  csv.precision(17);
+  for (std::string line; std::getline(bsc, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream row(line);
+    double dec, ra_h, v;
+    if (row >> dec >> ra_h >> v && v <= 5.5) csv << 15 * ra_h << "," << dec << "," << v << "\n";
+  }
+  csv.close();
+  json doc = stars_problem();
+  const std::string a = write_problem("bsc5_stars.json", doc).string();
+  doc["stars"] = {{"catalogue", "bright.csv"}};
+  const std::string b = write_problem("csv_stars.json", doc).string();
+  const json ja = json::parse(run("evaluate --json " + a).out);
+  const json jb = json::parse(run("evaluate --json " + b).out);
+  for (std::size_t t = 0; t < 2; ++t)
+    for (const char* key : {"star_poor", "mean_stars", "min_stars_seen", "t_rel"})
+      EXPECT_EQ(ja["trackers"][t][key], jb["trackers"][t][key]) << t << " " << key;
+}

@@ -32,9 +32,13 @@ struct SkyMap {
   /// Values by [i_az * el_deg.size() + i_el], each the mean over replications.
   std::vector<double> t_rel, sun_blinded, earth_blocked;
   std::vector<double> moon_blinded;  ///< 0 everywhere without a Moon test
-  std::vector<double> gain;          ///< gain maps only: A_m with the candidate minus without
-  std::string gain_term;             ///< "at_least_2", ...
-  double gain_baseline = 0;          ///< A_m of the other trackers alone
+  /// The tracker's star test (docs/model.md 21; empty without it): the fraction of steps
+  /// with at least min_stars stars in its field. t_rel then counts the steps that see sky
+  /// and have the stars.
+  std::vector<double> stars;
+  std::vector<double> gain;  ///< gain maps only: A_m with the candidate minus without
+  std::string gain_term;     ///< "at_least_2", ...
+  double gain_baseline = 0;  ///< A_m of the other trackers alone
   /// 1 where the spacecraft's structure obstructs the tracker's clearance cone (filled by
   /// apply_structure, figures.hpp; empty without a mesh). Gain is 0 there.
   std::vector<char> obstructed;
