@@ -17,7 +17,7 @@ namespace {
 constexpr int kBands = 180;           // declination bands of 1 deg
 constexpr double kSlack = 1e-9;       // rad: windows a little wide, so that rounding never
                                       // drops a candidate (the dot product decides)
-constexpr std::uint32_t kFace = 512;  // cube-map cells per face edge (0.1-0.2 deg)
+constexpr std::uint32_t kFace = 128;  // cube-map cells per face edge (0.45-0.7 deg)
 
 std::ifstream open_catalogue(const std::string& path, const std::string& key_path) {
   std::error_code ec;
@@ -141,14 +141,58 @@ std::vector<CatalogueStar> read_star_csv(const std::string& path, const std::str
   return stars;
 }
 
-// The cube map of StarField::at_least: per cell 0 (no direction of it has m stars), 1
-// (every one has), 2 (it depends: count), 3 (not worked out yet).
+// The cube map of count and at_least: for each cell, the stars every direction of the cell
+// has in its field (within fov / 2 - rho of the cell's centre, rho the centre's distance to
+// the farthest corner) and the ring of those it may have (within fov / 2 + rho), which are
+// the only ones a count tests.
 struct StarField::Cells {
-  mutable std::vector<std::atomic<std::uint8_t>> state;  // filled from const at_least
-  Cells() : state(6u * kFace * kFace) {
-    for (auto& s : state) s.store(3, std::memory_order_relaxed);
-  }
+  std::vector<std::uint32_t> inner;  ///< per cell: the stars always in the field
+  std::vector<std::uint32_t> first;  ///< per cell + 1: its ring's first star in `ring`
+  std::vector<double> ring;          ///< the rings' stars, x, y, z after x, y, z (one line)
 };
+
+namespace {
+
+// The cube-map cell of direction e (any length): the face of its largest component, the
+// gnomonic coordinates of the other two, kFace cells along each. Great circles are straight
+// lines there, so a cell is a spherical quadrilateral whose farthest point from its centre
+// is a corner.
+inline std::size_t cube_cell(Vec3 e) {
+  const double ax = std::abs(e.x), ay = std::abs(e.y), az = std::abs(e.z);
+  int face;
+  double u, v, inv;
+  if (ax >= ay && ax >= az) {
+    face = e.x > 0 ? 0 : 1, inv = 1 / ax, u = e.y * inv, v = e.z * inv;
+  } else if (ay >= az) {
+    face = e.y > 0 ? 2 : 3, inv = 1 / ay, u = e.x * inv, v = e.z * inv;
+  } else {
+    face = e.z > 0 ? 4 : 5, inv = 1 / az, u = e.x * inv, v = e.y * inv;
+  }
+  const auto cell = [](double w) {
+    return std::min(kFace - 1, static_cast<std::uint32_t>(std::max(0.0, (w + 1) * 0.5 * kFace)));
+  };
+  return (static_cast<std::size_t>(face) * kFace + cell(u)) * kFace + cell(v);
+}
+
+// Cell c's centre (unit) and the angular distance to its farthest corner, rad.
+std::pair<Vec3, double> cell_cap(std::size_t c) {
+  const int face = static_cast<int>(c / (kFace * kFace));
+  const auto i = static_cast<std::uint32_t>(c / kFace % kFace),
+             j = static_cast<std::uint32_t>(c % kFace);
+  const auto point = [&](double a, double b) {
+    const double s = face % 2 ? -1.0 : 1.0;
+    return normalized(face < 2 ? Vec3{s, a, b} : face < 4 ? Vec3{a, s, b} : Vec3{a, b, s});
+  };
+  const double u0 = -1 + 2.0 * i / kFace, u1 = -1 + 2.0 * (i + 1) / kFace;
+  const double v0 = -1 + 2.0 * j / kFace, v1 = -1 + 2.0 * (j + 1) / kFace;
+  const Vec3 centre = point(0.5 * (u0 + u1), 0.5 * (v0 + v1));
+  double rho = 0;
+  for (const Vec3& corner : {point(u0, v0), point(u0, v1), point(u1, v0), point(u1, v1)})
+    rho = std::max(rho, std::atan2(norm(cross(corner, centre)), dot(corner, centre)));
+  return {centre, rho + kSlack};
+}
+
+}  // namespace
 
 StarField::StarField(const std::vector<CatalogueStar>& catalogue, double vmag_limit,
                      double half_angle_rad)
@@ -177,10 +221,9 @@ StarField::StarField(const std::vector<CatalogueStar>& catalogue, double vmag_li
 
 StarField::~StarField() = default;
 
-int StarField::count_within(Vec3 e, double r, double cos_r) const {
-  if (r < 0) return 0;
-  const double n = norm(e);
-  const Vec3 u = (1.0 / n) * e;
+template <class Visit>
+void StarField::candidates(Vec3 e, double r, Visit&& visit) const {
+  const Vec3 u = (1.0 / norm(e)) * e;
   const double dec = std::asin(std::clamp(u.z, -1.0, 1.0));
   const double ra = wrap_ra(std::atan2(u.y, u.x));
   const int b0 = band_of(dec - r - kSlack), b1 = band_of(dec + r + kSlack);
@@ -188,10 +231,8 @@ int StarField::count_within(Vec3 e, double r, double cos_r) const {
   const bool all = std::abs(dec) + r + kSlack >= 0.5 * kPi;
   const double half_window =
       all ? kPi : std::asin(std::min(1.0, std::sin(r) / std::cos(dec))) + kSlack;
-  int count = 0;
   const auto scan = [&](std::size_t first, std::size_t last) {
-    for (std::size_t i = first; i < last; ++i)
-      count += u.x * x_[i] + u.y * y_[i] + u.z * z_[i] >= cos_r;
+    for (std::size_t i = first; i < last; ++i) visit(i);
   };
   for (int b = b0; b <= b1; ++b) {
     const std::size_t first = band_first_[b], last = band_first_[b + 1];
@@ -214,60 +255,104 @@ int StarField::count_within(Vec3 e, double r, double cos_r) const {
       scan(at(lo), at(hi));
     }
   }
-  return count;
+}
+
+const StarField::Cells& StarField::cells() const {
+  std::call_once(cells_once_, [&] {
+    auto c = std::make_unique<Cells>();
+    const std::size_t n = 6u * kFace * kFace;
+    c->inner.resize(n);
+    c->first.resize(n + 1);
+    for (std::size_t cell = 0; cell < n; ++cell) {
+      const auto [centre, rho] = cell_cap(cell);
+      const double inner = half_angle_rad_ - rho, outer = half_angle_rad_ + rho;
+      const double cos_inner = std::cos(inner), cos_outer = std::cos(outer);
+      std::uint32_t always = 0;
+      candidates(centre, outer, [&](std::size_t k) {
+        const double d = centre.x * x_[k] + centre.y * y_[k] + centre.z * z_[k];
+        if (inner >= 0 && d >= cos_inner) {
+          ++always;
+        } else if (d >= cos_outer) {
+          c->ring.insert(c->ring.end(), {x_[k], y_[k], z_[k]});
+        }
+      });
+      c->inner[cell] = always;
+      c->first[cell + 1] = static_cast<std::uint32_t>(c->ring.size() / 3);
+    }
+    cells_ = std::move(c);
+  });
+  return *cells_;
 }
 
 int StarField::count(Vec3 e_J) const {
-  return count_within(e_J, half_angle_rad_, cos_half_);
+  const Cells& c = cells();
+  const std::size_t cell = cube_cell(e_J);
+  const Vec3 u = (1.0 / norm(e_J)) * e_J;
+  int n = static_cast<int>(c.inner[cell]);
+  for (std::uint32_t k = c.first[cell]; k < c.first[cell + 1]; ++k)
+    n += u.x * c.ring[3 * k] + u.y * c.ring[3 * k + 1] + u.z * c.ring[3 * k + 2] >= cos_half_;
+  return n;
 }
 
-const StarField::Cells& StarField::cells(int m) const {
-  std::call_once(cells_once_[m - 1], [&] { cells_[m - 1] = std::make_unique<Cells>(); });
-  return *cells_[m - 1];
+bool StarField::at_least(Vec3 e_J, int m) const {
+  const Cells& c = cells();
+  const std::size_t cell = cube_cell(e_J);
+  int n = static_cast<int>(c.inner[cell]);
+  const std::uint32_t first = c.first[cell], last = c.first[cell + 1];
+  if (n >= m) return true;
+  if (n + static_cast<int>(last - first) < m) return false;
+  const Vec3 u = (1.0 / norm(e_J)) * e_J;
+  for (std::uint32_t k = first; k < last && n < m; ++k)
+    n += u.x * c.ring[3 * k] + u.y * c.ring[3 * k + 1] + u.z * c.ring[3 * k + 2] >= cos_half_;
+  return n >= m;
 }
 
-bool StarField::at_least(Vec3 e, int m) const {
-  if (m <= 0) return true;
-  if (m > kMemoMinima) return count(e) >= m;
-  // The cube-map cell of e: the face of its largest component, the gnomonic coordinates
-  // of the other two (great circles are straight lines there, so a cell is a spherical
-  // quadrilateral whose farthest point from its centre is a corner).
-  const double ax = std::abs(e.x), ay = std::abs(e.y), az = std::abs(e.z);
-  int face;
-  double u, v;
-  if (ax >= ay && ax >= az) {
-    face = e.x > 0 ? 0 : 1, u = e.y / ax, v = e.z / ax;
-  } else if (ay >= az) {
-    face = e.y > 0 ? 2 : 3, u = e.x / ay, v = e.z / ay;
-  } else {
-    face = e.z > 0 ? 4 : 5, u = e.x / az, v = e.y / az;
+const std::vector<std::uint8_t>& StarField::decided(int m) const {
+  const Cells& c = cells();
+  const std::size_t slot = static_cast<std::size_t>(std::min(m, kDecidedMinima)) - 1;
+  std::call_once(decided_once_[slot], [&] {
+    std::vector<std::uint8_t> d(c.inner.size());
+    for (std::size_t cell = 0; cell < d.size(); ++cell) {
+      const auto n = static_cast<int>(c.inner[cell]);
+      const auto ring = static_cast<int>(c.first[cell + 1] - c.first[cell]);
+      d[cell] = n >= m ? 1 : n + ring < m ? 0 : 2;
+    }
+    decided_[slot] = std::move(d);
+  });
+  return decided_[slot];
+}
+
+void StarField::verdicts(const double* dcm, std::size_t steps, Vec3 e, int m,
+                         std::uint8_t* rich) const {
+  if (m > kDecidedMinima || m <= 0) {
+    for (std::size_t k = 0; k < steps; ++k, dcm += 9)
+      rich[k] = at_least(
+          {e.x * dcm[0] + e.y * dcm[3] + e.z * dcm[6], e.x * dcm[1] + e.y * dcm[4] + e.z * dcm[7],
+           e.x * dcm[2] + e.y * dcm[5] + e.z * dcm[8]},
+          m);
+    return;
   }
-  const auto cell = [](double w) {
-    return std::min(kFace - 1, static_cast<std::uint32_t>(std::max(0.0, (w + 1) * 0.5 * kFace)));
-  };
-  const std::uint32_t i = cell(u), j = cell(v);
-  std::atomic<std::uint8_t>& slot =
-      cells(m).state[(static_cast<std::size_t>(face) * kFace + i) * kFace + j];
-  std::uint8_t state = slot.load(std::memory_order_relaxed);
-  if (state == 3) {
-    const auto point = [&](double a, double b) {
-      const double s = face % 2 ? -1.0 : 1.0;
-      return normalized(face < 2 ? Vec3{s, a, b} : face < 4 ? Vec3{a, s, b} : Vec3{a, b, s});
-    };
-    const double u0 = -1 + 2.0 * i / kFace, u1 = -1 + 2.0 * (i + 1) / kFace;
-    const double v0 = -1 + 2.0 * j / kFace, v1 = -1 + 2.0 * (j + 1) / kFace;
-    const Vec3 centre = point(0.5 * (u0 + u1), 0.5 * (v0 + v1));
-    double rho = 0;
-    for (const Vec3& c : {point(u0, v0), point(u0, v1), point(u1, v0), point(u1, v1)})
-      rho = std::max(rho, std::atan2(norm(cross(c, centre)), dot(c, centre)));
-    rho += kSlack;
-    const double inner = half_angle_rad_ - rho, outer = half_angle_rad_ + rho;
-    state = count_within(centre, inner, std::cos(inner)) >= m  ? 1
-            : count_within(centre, outer, std::cos(outer)) < m ? 0
-                                                               : 2;
-    slot.store(state, std::memory_order_relaxed);
+  const std::vector<std::uint8_t>& decided_cells = decided(m);
+  const Cells& c = cells();
+  for (std::size_t k = 0; k < steps; ++k, dcm += 9) {
+    // The same e_J, operation for operation, as star_verdicts' exact path.
+    const Vec3 e_J{e.x * dcm[0] + e.y * dcm[3] + e.z * dcm[6],
+                   e.x * dcm[1] + e.y * dcm[4] + e.z * dcm[7],
+                   e.x * dcm[2] + e.y * dcm[5] + e.z * dcm[8]};
+    const std::size_t cell = cube_cell(e_J);
+    const std::uint8_t state = decided_cells[cell];
+    if (state != 2) {
+      rich[k] = state;
+      continue;
+    }
+    // count's dot products, stopped once the verdict is known either way.
+    const Vec3 u = (1.0 / norm(e_J)) * e_J;
+    int n = static_cast<int>(c.inner[cell]);
+    std::uint32_t left = c.first[cell + 1] - c.first[cell];
+    for (std::uint32_t j = c.first[cell]; n < m && static_cast<int>(left) + n >= m; ++j, --left)
+      n += u.x * c.ring[3 * j] + u.y * c.ring[3 * j + 1] + u.z * c.ring[3 * j + 2] >= cos_half_;
+    rich[k] = n >= m ? 1 : 0;
   }
-  return state == 2 ? count(e) >= m : state == 1;
 }
 
 }  // namespace stplace

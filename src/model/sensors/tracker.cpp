@@ -69,6 +69,12 @@ void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t
   const StarField& field = *test.field;
   const Vec3 e = tracker.boresight_B;
   std::uint64_t poor = 0;
+  if (!exact) {  // the verdicts alone, in one loop over the steps
+    field.verdicts(h.star_dcm.data() + 9 * begin, end - begin, e, test.min_stars, rich);
+    for (std::size_t k = 0; k < end - begin; ++k) poor += 1u - rich[k];
+    counts.star_poor += poor;
+    return;
+  }
   for (std::size_t k = begin; k < end; ++k) {
     const double* c = h.star_dcm.data() + 9 * k;  // C_JB, column after column
     const Vec3 e_J{e.x * c[0] + e.y * c[3] + e.z * c[6], e.x * c[1] + e.y * c[4] + e.z * c[7],

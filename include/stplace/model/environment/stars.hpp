@@ -37,13 +37,14 @@ class StarField {
   StarField(const std::vector<CatalogueStar>& catalogue, double vmag_limit, double half_angle_rad);
   ~StarField();
 
-  /// The stars in the field about e_J (unit, J2000 axes). Candidates from declination
-  /// bands 1 deg wide, and in each band the right-ascension window the cone can reach.
+  /// The stars in the field about e_J (J2000 axes, any length): the stars a cube-map cell
+  /// of directions always has, and a dot product with each of those it may have.
   int count(Vec3 e_J) const;
-  /// Whether count(e_J) >= m, the same verdict: cells of a cube map of directions remember
-  /// whether every direction in them has at least m stars or none has; only a direction
-  /// in an undecided cell is counted.
+  /// Whether count(e_J) >= m, the same verdict, most often from the cell's numbers alone.
   bool at_least(Vec3 e_J, int m) const;
+  /// at_least(e_J, m) for `steps` steps, rich[k] 1 or 0: e_J = C_JB e with C_JB the 9
+  /// doubles dcm[9 k .. 9 k + 8], column after column (AttitudeHistory::star_dcm).
+  void verdicts(const double* dcm, std::size_t steps, Vec3 e, int m, std::uint8_t* rich) const;
   std::size_t stars() const { return x_.size(); }
   double half_angle_rad() const { return half_angle_rad_; }
   double vmag_limit() const { return vmag_limit_; }
@@ -51,20 +52,26 @@ class StarField {
   std::vector<CatalogueStar> kept() const { return kept_; }
 
  private:
-  /// The stars within angle r (rad, <= 90 deg) of e: e . s >= cos r.
-  int count_within(Vec3 e, double r, double cos_r) const;
-  /// The memo of at_least for minimum m (built at the first question for that m).
+  /// Calls visit(i) for every star that may lie within angle r of e (the declination bands
+  /// within r, and in each the right-ascension window a cone of r can reach), others too.
+  template <class Visit>
+  void candidates(Vec3 e, double r, Visit&& visit) const;
   struct Cells;
-  const Cells& cells(int m) const;
+  /// The cube map, made at the first count.
+  const Cells& cells() const;
 
   double vmag_limit_, half_angle_rad_, cos_half_;
   std::vector<CatalogueStar> kept_;
-  std::vector<double> x_, y_, z_;         ///< by band, then right ascension
-  std::vector<double> ra_;                ///< [0, 2 pi), the same order
-  std::vector<std::size_t> band_first_;   ///< band b's stars: [band_first_[b], band_first_[b + 1])
-  static constexpr int kMemoMinima = 16;  ///< at_least remembers cells for m up to this
-  mutable std::unique_ptr<Cells> cells_[kMemoMinima];  ///< index m - 1
-  mutable std::once_flag cells_once_[kMemoMinima];
+  std::vector<double> x_, y_, z_;        ///< by band, then right ascension
+  std::vector<double> ra_;               ///< [0, 2 pi), the same order
+  std::vector<std::size_t> band_first_;  ///< band b's stars: [band_first_[b], band_first_[b + 1])
+  /// Per cell for minimum m: 0 no direction has m stars, 1 every one has, 2 count.
+  const std::vector<std::uint8_t>& decided(int m) const;
+  static constexpr int kDecidedMinima = 16;  ///< decided(m) is kept for m up to this
+  mutable std::unique_ptr<Cells> cells_;
+  mutable std::once_flag cells_once_;
+  mutable std::vector<std::uint8_t> decided_[kDecidedMinima];
+  mutable std::once_flag decided_once_[kDecidedMinima];
 };
 
 }  // namespace stplace
