@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 
 #include <nlohmann/json.hpp>
@@ -9,6 +10,7 @@
 #include "stplace/app/commands.hpp"
 #include "stplace/core/error.hpp"
 #include "stplace/model/dynamics/orbit_summary.hpp"
+#include "stplace/model/environment/stars.hpp"
 #include "stplace/model/kernels/delivery.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 #include "stplace/model/sensors/accuracy.hpp"
@@ -76,6 +78,57 @@ std::vector<TimelineStep> timeline_steps(const Problem& problem, double duration
   steps.reserve(K);
   for (std::size_t k = 0; k < K; ++k) steps.push_back(timeline.next());
   return steps;
+}
+
+namespace {
+std::string decimals(double x, int digits) {
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", digits, x);
+  return b;
+}
+}  // namespace
+
+SkyChart sky_chart(const Problem& problem) {
+  SkyChart chart;
+  // The stars: those of the first head with the star test, else bsc5 to V 5.5.
+  const StarField* field = nullptr;
+  for (const TrackerEntry& e : problem.trackers)
+    if (e.tracker.stars && !field) field = e.tracker.stars->field.get();
+  std::shared_ptr<const StarField> own;
+  if (!field) {
+    own =
+        std::make_shared<const StarField>(read_bsc5(kBsc5Path, "stars.catalogue"), 5.5, 10 * kDeg);
+    field = own.get();
+  }
+  chart.stars = field->kept();
+  chart.title = "The star test's sky: each head's boresight over the first orbit";
+  chart.subtitle = std::to_string(chart.stars.size()) +
+                   " stars of V <= " + decimals(field->vmag_limit(), 1) + " (" +
+                   (problem.star_catalogue.empty() || problem.star_catalogue == "bsc5"
+                        ? std::string("Yale Bright Star Catalogue, 5th ed.")
+                        : problem.star_catalogue) +
+                   "), J2000; replication 0, its first " +
+                   decimals(summarize_orbit(problem.flight).keplerian_period_s / 60, 1) + " min";
+  // The attitude in J2000 axes at every step, the star test or not (docs/model.md 21).
+  Problem q = problem;
+  q.flight.star_attitude = true;
+  const std::vector<TimelineStep> steps =
+      timeline_steps(q, summarize_orbit(q.flight).keplerian_period_s);
+  for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
+    const Tracker& tr = problem.trackers[t].tracker;
+    SkyChart::Track track{tr.name, 0.5 * problem.trackers[t].fov_rad, {}, tr.stars.has_value()};
+    for (const TimelineStep& s : steps) {
+      const Mat3& c = s.flight.dcm_JB;
+      const Vec3 e = normalized(tr.boresight_B.x * c.col[0] + tr.boresight_B.y * c.col[1] +
+                                tr.boresight_B.z * c.col[2]);
+      double ra = std::atan2(e.y, e.x);
+      if (ra < 0) ra += 2 * kPi;
+      track.points.push_back(
+          {ra, std::asin(std::clamp(e.z, -1.0, 1.0)), (s.trackers[t].cause & 32) != 0});
+    }
+    chart.tracks.push_back(std::move(track));
+  }
+  return chart;
 }
 
 std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
@@ -266,6 +319,8 @@ StudyReportData study_report_data(const nlohmann::json& result, const ExecutionC
     apply_structure(p, t, map);
     data.tracker_maps.emplace_back(t, std::move(map));
   }
+  for (const TrackerEntry& e : p.trackers)
+    if (e.tracker.stars && !data.sky) data.sky = sky_chart(p);  // docs/model.md 21
   const double three_orbits_s = 3 * data.orbit.keplerian_period_s;
   data.strip = timeline_steps(p, three_orbits_s);
   data.outages = outage_durations(p, 2, threads);

@@ -535,6 +535,7 @@ Command add_draw(CLI::App& app) {
   struct Options {
     CommonOptions common;
     std::string svg_path;
+    bool sky = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* c = app.add_subcommand(
@@ -542,11 +543,14 @@ Command add_draw(CLI::App& app) {
   add_common(c, o->common);
   c->add_option("--svg", o->svg_path, "the SVG file to write (default: stdout, or --out)")
       ->check(kPathToWrite);
+  c->add_flag("--sky", o->sky,
+              "the sky instead: the star catalogue in right ascension and declination with "
+              "each head's boresight over the first orbit (docs/model.md 21)");
   return {c, [o] {
             const LoadedProblem l = load(o->common);
             CommonOptions to = o->common;
             if (!o->svg_path.empty()) to.out_path = o->svg_path;
-            emit(to, draw_spacecraft(l.problem));
+            emit(to, o->sky ? sky_chart_svg(sky_chart(l.problem)) : draw_spacecraft(l.problem));
             return 0;
           }};
 }

@@ -2,7 +2,7 @@
 # the HTML study report (the use cases that produce them are src/app's).
 add_library(stplace_output STATIC drawing.cpp report.cpp device_report.cpp figures.cpp
                                   plot.cpp study_report.cpp
-                                  bench_report.cpp map_report.cpp)
+                                  bench_report.cpp map_report.cpp sky_chart.cpp)
 target_include_directories(stplace_output PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(stplace_output PUBLIC stplace_search PRIVATE stplace_warnings)
 # Unity build (STPLACE_UNITY, as src/problem's): two batches, so that both cores have one.

@@ -431,6 +431,13 @@ void timeline_and_outages(std::ostream& o, const StudyReportData& data, const js
     << "<figcaption>The first three orbits of replication 0: the attitude mode, the shadow, and "
        "for each tracker "
        "whether it sees sky, and if not why.</figcaption></figure>\n";
+  if (data.sky) {  // docs/model.md 21
+    o << "<h2>Stars in the field</h2>\n<figure>" << sky_chart_svg(*data.sky)
+      << "<figcaption>Where each head looks on the sky over the first orbit of replication 0, "
+         "against the catalogue's stars to the limit: an open circle marks a step with fewer "
+         "than its min_stars stars in the field (it delivers nothing there). Fields far from "
+         "the galactic plane are the sparse ones.</figcaption></figure>\n";
+  }
   if (result.contains("trace")) {
     std::vector<double> trace;
     for (const json& v : result["trace"]) trace.push_back(v.is_number() ? v.get<double>() : NAN);

@@ -1890,3 +1890,20 @@ TEST(CliStars, ACsvCatalogueBesideTheProblemCountsAsBsc5) {
     for (const char* key : {"star_poor", "mean_stars", "min_stars_seen", "t_rel"})
       EXPECT_EQ(ja["trackers"][t][key], jb["trackers"][t][key]) << t << " " << key;
 }
+
+// draw --sky: every star of the field to its limit, the galactic plane, a track per head,
+// and the star-poor steps marked where the head has the test.
+TEST(CliStars, DrawSkyShowsTheCatalogueAndEveryHeadsTrack) {
+  const std::string file = write_problem("stars_sky.json", stars_problem()).string();
+  const Outcome o = run("draw --sky " + file);
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_NE(o.out.find("2887 stars of V &lt;= 5.5"), std::string::npos);  // KNOWN_VALUES
+  for (const char* head : {"ST1 boresight", "ST2 boresight", "ST3 boresight"})
+    EXPECT_NE(o.out.find(head), std::string::npos) << head;
+  EXPECT_NE(o.out.find("galactic plane"), std::string::npos);
+  std::size_t stars = 0;
+  for (std::size_t at = 0; (at = o.out.find("fill=\"#f8f9fa\"", at)) != std::string::npos; ++at)
+    ++stars;
+  EXPECT_EQ(stars, 2887u);
+  EXPECT_NE(o.out.find("r=\"3.5\" fill=\"none\""), std::string::npos);  // some star-poor step
+}

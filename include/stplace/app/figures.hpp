@@ -10,6 +10,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "stplace/model/vec3.hpp"
+#include "stplace/output/sky_chart.hpp"
 #include "stplace/output/study_report.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/simulation/execution.hpp"
@@ -32,6 +33,10 @@ void apply_device_structure(const Problem& problem, std::size_t device, DeviceSk
 
 /// The timeline's steps over the first `duration_s` of replication 0 (at most its steps).
 std::vector<TimelineStep> timeline_steps(const Problem& problem, double duration_s);
+/// docs/model.md 21's sky picture: the stars of the first head with the star test (else
+/// the Bright Star Catalogue to V 5.5) and every head's boresight in J2000 axes over the
+/// first Keplerian period of replication 0, its star-poor steps marked.
+SkyChart sky_chart(const Problem& problem);
 
 /// `timeline --svg`: the strip of the first `duration_s` of replication 0 (SVG).
 /// Every interval of replication 0 (TimelineInterval), by subject in the problem's order

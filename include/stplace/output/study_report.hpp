@@ -8,7 +8,10 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include <optional>
+
 #include "stplace/model/dynamics/orbit_summary.hpp"
+#include "stplace/output/sky_chart.hpp"
 #include "stplace/search/study.hpp"
 #include "stplace/simulation/skymap.hpp"
 #include "stplace/simulation/sun_geometry.hpp"
@@ -38,6 +41,8 @@ struct StudyReportData {
   std::vector<double> knowledge_first;         ///< the knowledge error, the strip's steps
   std::vector<std::vector<double>> knowledge;  ///< every step of every replication
   std::vector<Vec3> suns;                      ///< the drawing's Sun directions (with a mesh)
+  /// The star test's sky (docs/model.md 21), when a head has the test.
+  std::optional<SkyChart> sky;
   SunSides sun;  ///< the Sun in body axes, the heads and radiators against it (sun_sides)
 };
 

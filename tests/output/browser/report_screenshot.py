@@ -174,7 +174,8 @@ def main():
     verdict(screenshot_is_not_blank(chrome, default, work), "the default report is not blank")
 
     cases = [(name, os.path.join(problems, name + ".json"), ()) for name in
-             ("sso500_imager", "sso500_datasheet", "sso500_knowledge", "pushbroom_786_wing")]
+             ("sso500_imager", "sso500_datasheet", "sso500_knowledge", "pushbroom_786_wing",
+              "narrow_field_stars")]
     # A radiator's and a re-acquiring head's rows in one timeline legend.
     cases.append(("sso500_devices", os.path.join(problems, "sso500_devices.json"),
                   ("--set", "trackers.0.reacquisition_s=30")))
