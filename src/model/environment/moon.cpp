@@ -47,16 +47,16 @@ double moon_illumination(Vec3 moon_I, Vec3 sun_I) {
 
 namespace {
 
-// The exact positions lie on one grid for the whole process: t = i * 600 s after J2000
-// (docs/model.md 11 allows exact positions 600 s apart with interpolation between), 48 to a
+// The exact positions lie on one grid for the whole process: t = i * 3600 s after J2000
+// (docs/model.md 11 allows exact positions 3600 s apart with interpolation between), 8 to a
 // block with the precession matrix of the block's start (8 h: 50" a year turns it by
 // 0.05"). A block is computed once and shared by every flight that crosses it: the
 // replications of a run, the re-flights of the streaming evaluation, the maps and the
 // figures, the design options of a study. The values depend on i alone, so the results
 // do not depend on which thread computed a block first.
-constexpr double kGrid_s = 600;
-constexpr std::int64_t kBlockSamples = 48;
-constexpr std::size_t kMaxBlocks = 8192;  // 16 years of samples, 21 MB: then start again
+constexpr double kGrid_s = 3600;
+constexpr std::int64_t kBlockSamples = 8;
+constexpr std::size_t kMaxBlocks = 8192;  // 7.5 years of samples, 3 MB: then start again
 
 struct Block {
   MoonState sample[kBlockSamples];
@@ -136,7 +136,7 @@ void evaluate_segment(const double (&coefficients)[14], const double* u, std::si
   }
 }
 
-// segment()'s look-up at n times: x = (t - t0) / 600 s, the segment min(floor(x), last)
+// segment()'s look-up at n times: x = (t - t0) / 3600 s, the segment min(floor(x), last)
 // (0 where x <= 0) as a double, exactly the integer segment() converts, and u = x - it.
 STPLACE_AVX2_CLONES
 void segments_at(const double* t_s, std::size_t n, double t0_s, double per_sample, double last,

@@ -81,12 +81,12 @@ TEST(Moon, InterpolatedTrackWithinFiveThousandthsOfADegreeOverAYear) {
     worst_k = std::max(
         worst_k, std::abs(track.illumination(t) - moon_illumination(exact, sun.direction_I(days))));
   }
-  // Linear over h = 600 s: at most (psi' h)^2 / 16 = 1.4e-7 for the elongation's 12.2
-  // deg/day (up to 15 at perigee), k = (1 - cos psi) / 2.
-  EXPECT_LT(worst_k, 1e-6);
+  // Linear over h = 3600 s: at most (psi' h)^2 / 16 = 7.4e-6 for the elongation's 15
+  // deg/day at perigee (12.2 on average), k = (1 - cos psi) / 2.
+  EXPECT_LT(worst_k, 1e-5);
   EXPECT_LT(worst, 0.005);
-  // What cubic Hermite at 600 s really gives (under 1e-6 deg), plus the precession
-  // matrix held for a block of 48 samples (8 h, 50" a year: 1.2e-5 deg).
+  // What cubic Hermite at 3600 s really gives (the issue measured 2.4e-5 deg), the
+  // precession matrix held for a block of 8 samples (8 h, 50" a year: 1.2e-5 deg) with it.
   EXPECT_LT(worst, 5e-5);
   RecordProperty("worst_interpolation_error_deg", std::to_string(worst));
 }

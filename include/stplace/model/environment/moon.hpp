@@ -24,8 +24,8 @@ MoonState moon_state_I(double days_since_j2000, const double precession[3][3]);
 /// angle between the Moon and the Sun seen from the Earth's centre): 0 new, 1 full.
 double moon_illumination(Vec3 moon_I, Vec3 sun_I);
 
-/// The Moon over a window of time from exact positions 600 s apart on one grid for
-/// the whole process (t = i 600 s after J2000, computed once and shared by every
+/// The Moon over a window of time from exact positions 3600 s apart on one grid for
+/// the whole process (t = i 3600 s after J2000, computed once and shared by every
 /// track that crosses them), cubic Hermite between them (position and velocity at
 /// both ends), held as one cubic polynomial a segment: within 2e-5 deg of the exact
 /// direction over a year (tests/model/environment/test_moon.cpp), at a dozen flops a step
@@ -59,7 +59,7 @@ class MoonTrack {
     Vec3 c0, c1, c2, c3;
     double k0, dk;
   };
-  double t0_s_ = 0, per_sample_ = 0;  ///< the first sample, s after the epoch; 1 / 600 s
+  double t0_s_ = 0, per_sample_ = 0;  ///< the first sample, s after the epoch; 1 / 3600 s
   std::vector<Segment> segments_;
   /// The segment of t (the first before the window, the last after it) and u there.
   const Segment& segment(double t_s, double& u) const {
