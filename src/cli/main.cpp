@@ -257,9 +257,13 @@ int run_timeline(const CommonOptions& o, const std::string& svg_path, double orb
     emit(o, timeline_result_json(l).dump() + "\n");
     return 0;
   }
-  std::ostringstream csv;
-  timeline_csv(csv, l.problem);
-  emit(o, csv.str());
+  // Straight to the file or stdout: 864 000 rows are 200 MB.
+  if (o.out_path.empty()) {
+    timeline_csv(std::cout, l.problem);
+    std::cout.flush();
+  } else {
+    write_file_atomically(o.out_path, [&](std::ostream& out) { timeline_csv(out, l.problem); });
+  }
   return 0;
 }
 

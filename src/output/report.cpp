@@ -1,6 +1,7 @@
 #include "stplace/output/report.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,8 @@
 #include <optional>
 #include <ostream>
 #include <sstream>
+#include <system_error>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -932,29 +935,71 @@ class TimelineCells {
   virtual void end_row() = 0;
 };
 
-// The timeline's CSV text: cells separated by commas, a line a row.
+// A number as printf's "%.<N>f" or "%.<N>g" would write it (the formats the timeline uses),
+// by std::to_chars with that precision, which is specified to give printf's digits; at
+// `at`, returning the end. Other formats go through snprintf.
+char* print_number(char* at, char* end, const char* format, double x) {
+  if (format[0] == '%' && format[1] == '.') {
+    int precision = 0;
+    const char* f = format + 2;
+    while (*f >= '0' && *f <= '9') precision = 10 * precision + (*f++ - '0');
+    if ((f[0] == 'f' || f[0] == 'g') && f[1] == '\0') {
+      const auto r = std::to_chars(
+          at, end, x, f[0] == 'f' ? std::chars_format::fixed : std::chars_format::general,
+          precision);
+      if (r.ec == std::errc()) return r.ptr;
+    }
+  }
+  const int n = std::snprintf(at, static_cast<std::size_t>(end - at), format, x);
+  return at + std::clamp(n, 0, static_cast<int>(end - at) - 1);
+}
+
+// The timeline's CSV text: cells separated by commas, a line a row, built in a buffer of a
+// few hundred kB that goes to the stream in one write (a 10-day timeline at 1 s is 864 000
+// rows).
 class CsvCells final : public TimelineCells {
  public:
-  explicit CsvCells(std::ostream& out) : out_(out) {}
-  void number(const char* format, double x) override {
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, format, x);
-    cell(buffer);
+  explicit CsvCells(std::ostream& out) : out_(out) {
+    buffer_.resize(kBuffer + kRow);
+    at_ = buffer_.data();
   }
-  void flag(bool on) override { cell(on ? "1" : "0"); }
-  void text(const std::string& s) override { cell(s.c_str()); }
+  ~CsvCells() override { flush(); }
+  void number(const char* format, double x) override {
+    separate();
+    at_ = print_number(at_, buffer_.data() + buffer_.size(), format, x);
+  }
+  void flag(bool on) override {
+    separate();
+    *at_++ = on ? '1' : '0';
+  }
+  void text(const std::string& s) override {
+    separate();
+    if (static_cast<std::size_t>(buffer_.data() + buffer_.size() - at_) <= s.size()) flush();
+    if (s.size() >= buffer_.size()) {
+      out_ << s;
+      return;
+    }
+    at_ = std::copy(s.begin(), s.end(), at_);
+  }
   void end_row() override {
-    out_ << '\n';
+    *at_++ = '\n';
     first_ = true;
+    if (at_ - buffer_.data() >= static_cast<std::ptrdiff_t>(kBuffer)) flush();
+  }
+  void flush() {
+    out_.write(buffer_.data(), at_ - buffer_.data());
+    at_ = buffer_.data();
   }
 
  private:
-  void cell(const char* s) {
-    if (!first_) out_ << ',';
-    out_ << s;
+  static constexpr std::size_t kBuffer = 1 << 18, kRow = 1 << 16;  // a row fits in kRow
+  void separate() {
+    if (!first_) *at_++ = ',';
     first_ = false;
   }
   std::ostream& out_;
+  std::vector<char> buffer_;
+  char* at_ = nullptr;
   bool first_ = true;
 };
 

@@ -44,6 +44,11 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes) {
 }
 
 void write_file_atomically(const std::string& path, const std::string& text) {
+  write_file_atomically(path, [&](std::ostream& out) { out << text; });
+}
+
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write) {
   // A missing folder or a directory is the user's path, not a failure of the program.
   if (path.empty()) throw InputError("--out", "the file name is empty; give a file to write");
   const std::filesystem::path target(path);
@@ -66,7 +71,7 @@ void write_file_atomically(const std::string& path, const std::string& text) {
         throw InputError(path, why);
       throw std::runtime_error(path + ": " + why);
     }
-    out << text;
+    write(out);
     if (!out.flush()) {
       const int error = errno;
       out.close();

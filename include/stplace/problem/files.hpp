@@ -2,6 +2,8 @@
 // Reading and writing whole files, the one way every command and the bench do it.
 #include <cstddef>
 #include <cstdio>
+#include <functional>
+#include <iosfwd>
 #include <string>
 
 namespace stplace {
@@ -19,6 +21,10 @@ std::string read_input_file(const std::string& path, std::size_t max_bytes);
 /// Writes `text` to a temporary file beside `path`, then renames it into place, so the
 /// file is never seen half-written. Throws std::runtime_error when it cannot.
 void write_file_atomically(const std::string& path, const std::string& text);
+/// The same with the text written by `write` straight into the temporary file (a large
+/// output never held in memory whole).
+void write_file_atomically(const std::string& path,
+                           const std::function<void(std::ostream&)>& write);
 
 /// A journal's file, written a line at a time: each line is written and flushed at
 /// once, and a write that fails (a full disk, a quota, a lost mount) throws
