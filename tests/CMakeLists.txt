@@ -139,4 +139,13 @@ if(Python3_Interpreter_FOUND AND CHROMIUM_EXECUTABLE)
                    $<TARGET_FILE:stplace> ${CHROMIUM_EXECUTABLE}
                    ${PROJECT_SOURCE_DIR}/problems ${CMAKE_CURRENT_BINARY_DIR}/browser)
   set_tests_properties(browser.report_screenshot PROPERTIES TIMEOUT 300)
+  # The 3-D view (stplace view) with WebGL through SwiftShader.
+  add_test(NAME browser.view
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/output/browser/view_check.py
+                   $<TARGET_FILE:stplace> ${CHROMIUM_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR}/problems ${CMAKE_CURRENT_BINARY_DIR}/browser)
+  set_tests_properties(browser.view PROPERTIES TIMEOUT 300)
+else()
+  message(STATUS "Chromium not found: the browser tests (the report's layout, the 3-D view) "
+                 "are skipped; scripts/deps installs it")
 endif()

@@ -131,6 +131,107 @@ SkyChart sky_chart(const Problem& problem) {
   return chart;
 }
 
+namespace {
+
+// The structure for the view: each triangle's corners, x y z after x y z; the largest
+// distance of a corner from the body origin raises `size`.
+std::vector<double> triangle_list(const Structure& s, Vec3 offset, double& size) {
+  std::vector<double> out;
+  for (const auto& t : s.triangles())
+    for (const Vec3& v : t) {
+      out.insert(out.end(), {v.x, v.y, v.z});
+      size = std::max(size, norm(v + offset));
+    }
+  return out;
+}
+
+// A 1 m cube about the origin, where the problem has no mesh.
+std::vector<double> stand_in_cube() {
+  std::vector<double> out;
+  const double h = 0.5;
+  for (int axis = 0; axis < 3; ++axis)
+    for (double side : {-h, h}) {
+      const auto corner = [&](double a, double b) {
+        double p[3];
+        p[axis] = side, p[(axis + 1) % 3] = a, p[(axis + 2) % 3] = b;
+        out.insert(out.end(), {p[0], p[1], p[2]});
+      };
+      corner(-h, -h), corner(h, -h), corner(h, h);
+      corner(-h, -h), corner(h, h), corner(-h, h);
+    }
+  return out;
+}
+
+void view_structure(const Problem& problem, ViewData& v) {
+  double size = 0;
+  if (problem.spacecraft && problem.spacecraft->structure)
+    v.body = triangle_list(*problem.spacecraft->structure, {}, size);
+  if (problem.spacecraft)
+    for (std::size_t p = 0; p < problem.spacecraft->parts.size(); ++p) {
+      const SpacecraftPart& part = problem.spacecraft->parts[p];
+      // A part sweeps a disc about its axis: its reach from the origin is its own radius
+      // about the pivot plus the pivot's distance.
+      double reach = 0;
+      ViewData::Part out{problem.flight.parts[p].name,
+                         triangle_list(*part.structure, -1.0 * part.pivot_m, reach),
+                         problem.flight.parts[p].axis_B, part.pivot_m};
+      size = std::max(size, reach + norm(part.pivot_m));
+      v.parts.push_back(std::move(out));
+    }
+  if (v.body.empty() && v.parts.empty()) {
+    v.body = stand_in_cube();
+    size = std::sqrt(0.75);
+    v.subtitle += "; no mesh: a 1 m cube stands in for the body";
+  }
+  v.size_m = size > 0 ? size : 1.0;
+}
+
+}  // namespace
+
+ViewData view_data(const Problem& problem, double duration_s) {
+  ViewData v;
+  v.title = problem.name.empty() ? "stplace view" : problem.name;
+  v.subtitle = "replication 0, " + decimals(duration_s / 60, 1) + " min at " +
+               decimals(problem.flight.step_s, 0) + " s";
+  view_structure(problem, v);
+  for (const TrackerEntry& e : problem.trackers)
+    v.trackers.push_back({e.tracker.name, e.position_m.value_or(Vec3{}), e.tracker.boresight_B,
+                          0.5 * e.fov_rad, problem.spacecraft ? e.clearance_rad : 0.0});
+  for (const DeviceEntry& d : problem.devices) {
+    const DeviceType type = d.device.type;
+    v.devices.push_back({d.device.name,
+                         type == DeviceType::radiator        ? "Sun-free"
+                         : type == DeviceType::relay_antenna ? "linked"
+                                                             : "lit",
+                         type == DeviceType::radiator        ? "Sun on it"
+                         : type == DeviceType::relay_antenna ? "no link"
+                                                             : "dark",
+                         d.position_m.value_or(Vec3{}), d.device.axis_B});
+  }
+  const std::vector<TimelineStep> steps = timeline_steps(problem, duration_s);
+  v.part_angle_rad.assign(v.parts.size(), {});
+  v.states.assign(v.trackers.size(), {});
+  v.device_good.assign(v.devices.size(), {});
+  for (const TimelineStep& st : steps) {
+    const FlightStep& s = st.flight;
+    v.t_s.push_back(s.t_s);
+    v.mode.push_back(static_cast<int>(s.mode));
+    v.eclipse.push_back(s.eclipse ? 1 : 0);
+    v.sun.push_back(s.sun_B);
+    v.nadir.push_back(s.nadir_B);
+    v.moon.push_back(problem.flight.moon.enabled ? s.moon_B : Vec3{});
+    v.earth_rad.push_back(
+        std::asin(std::min(1.0, problem.flight.constants.earth_radius_m * s.inv_r_per_m)));
+    for (std::size_t p = 0; p < v.parts.size(); ++p)
+      v.part_angle_rad[p].push_back(s.part_angle_rad[p]);
+    for (std::size_t t = 0; t < v.trackers.size(); ++t)
+      v.states[t].push_back(view_state(st.trackers[t].sky != 0, st.trackers[t].cause));
+    for (std::size_t d = 0; d < v.devices.size(); ++d)
+      v.device_good[d].push_back(st.devices[d].good ? 1 : 0);
+  }
+  return v;
+}
+
 std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
   Timeline timeline(problem.flight, problem.tracker_list(), problem.device_list());
   const double step = problem.flight.step_s;

@@ -96,8 +96,9 @@ const CLI::Validator kPathToWrite(
     "PATH");
 
 // The subcommands, and the spellings taken for them.
-const std::vector<std::string> kCommands = {"check", "evaluate", "timeline", "intervals", "map",
-                                            "draw",  "optimize", "bench",    "report",    "sweep"};
+const std::vector<std::string> kCommands = {"check", "evaluate", "timeline", "intervals",
+                                            "map",   "draw",     "view",     "optimize",
+                                            "bench", "report",   "sweep"};
 
 struct CommonOptions {
   std::string problem_path;
@@ -559,6 +560,43 @@ Command add_draw(CLI::App& app) {
           }};
 }
 
+// The text of a file of Debian's libjs-three, which `view` inlines.
+std::string three_js_file(const std::string& relative) {
+  const std::string path = "/usr/share/javascript/three/" + relative;
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw std::runtime_error("cannot read " + path +
+                             ": the 3-D view inlines Debian's three.js (apt-get install "
+                             "libjs-three, or run scripts/deps)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+Command add_view(CLI::App& app) {
+  struct Options {
+    CommonOptions common;
+    double orbits = 1;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* c = app.add_subcommand(
+      "view",
+      "an interactive 3-D view of the flight: the spacecraft, each head's cones by its "
+      "state, the Sun, the Earth and the Moon in body axes (one HTML file)");
+  add_common(c, o->common);
+  c->add_option("--orbits", o->orbits, "the Keplerian periods of replication 0 it plays")
+      ->check(CLI::Range(0.01, 30.0))
+      ->default_val(1);
+  return {c, [o] {
+            const LoadedProblem l = load(o->common);
+            const double period = summarize_orbit(l.problem.flight).keplerian_period_s;
+            emit(o->common,
+                 view_html(view_data(l.problem, o->orbits * period), three_js_file("three.min.js"),
+                           three_js_file("examples/js/controls/OrbitControls.js")));
+            return 0;
+          }};
+}
+
 // `intervals` (and `timeline --intervals`): replication 0's intervals, as text, CSV or
 // JSON.
 int run_intervals(const CommonOptions& o, bool csv) {
@@ -825,9 +863,10 @@ int run(int argc, char** argv) {
   CLI::App app{"stplace: where to point the star trackers of an Earth-observation satellite"};
   app.set_version_flag("--version", std::string("stplace ") + stplace::version());
   app.require_subcommand(1);
-  const std::vector<Command> commands = {
-      add_check(app),    add_evaluate(app), add_timeline(app), add_map(app),   add_draw(app),
-      add_optimize(app), add_bench(app),    add_report(app),   add_sweep(app), add_intervals(app)};
+  const std::vector<Command> commands = {add_check(app),    add_evaluate(app), add_timeline(app),
+                                         add_map(app),      add_draw(app),     add_view(app),
+                                         add_optimize(app), add_bench(app),    add_report(app),
+                                         add_sweep(app),    add_intervals(app)};
   // Options given before the subcommand (`stplace --threads 1 evaluate f`) are its
   // options: the subcommand moves to the front. A misspelt subcommand gets a suggestion.
   std::vector<std::string> args(argv + 1, argv + argc);
@@ -843,11 +882,11 @@ int run(int argc, char** argv) {
       if (a.empty() || a[0] == '-' || std::isdigit(static_cast<unsigned char>(a[0]))) continue;
       const std::string near = closest_name(a, kCommands);
       if (g_rank > 0) return kExitInput;  // under mpirun, rank 0 says it
-      std::cerr
-          << "stplace: error: unknown command \"" << a << "\""
-          << (near.empty() ? "" : "; did you mean " + near + "?") << " (commands: check, "
-          << "evaluate, timeline, intervals, map, draw, optimize, bench, report, sweep; --help "
-             "for more)\n";
+      std::cerr << "stplace: error: unknown command \"" << a << "\""
+                << (near.empty() ? "" : "; did you mean " + near + "?") << " (commands: check, "
+                << "evaluate, timeline, intervals, map, draw, view, optimize, bench, report, "
+                   "sweep; --help "
+                   "for more)\n";
       return kExitInput;
     }
   }

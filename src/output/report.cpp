@@ -1056,8 +1056,8 @@ std::vector<std::string> timeline_columns(const Problem& p, const TimelineLayout
     c.insert(c.end(), {n + "_sky", n + "_sun", n + "_earth"});
     if (l.moon) c.push_back(n + "_moon");
     if (e.tracker.max_rate_rad_s) c.push_back(n + "_rate");
-    if (!p.flight.parts.empty()) c.push_back(n + "_structure");  // docs/model.md 20
-    if (e.tracker.stars) c.push_back(n + "_stars");              // 21: the count in its field
+    if (p.spacecraft) c.push_back(n + "_structure");  // docs/model.md 16, 20
+    if (e.tracker.stars) c.push_back(n + "_stars");   // 21: the count in its field
   }
   // For checking against one's own AOCS simulation: each tracker's angles to the Sun,
   // above the Earth limb (its atmosphere included; negative inside the disc) and to the
@@ -1105,7 +1105,7 @@ void timeline_row(TimelineCells& out, const Problem& p, const TimelineLayout& l,
     out.flag((v.cause & 2) != 0);
     if (l.moon) out.flag((v.cause & 4) != 0);
     if (p.trackers[t].tracker.max_rate_rad_s) out.flag(v.over_limit);
-    if (!p.flight.parts.empty()) out.flag((v.cause & 16) != 0);
+    if (p.spacecraft) out.flag((v.cause & 16) != 0);
     if (p.trackers[t].tracker.stars) out.number("%.0f", v.stars);
   }
   for (const TimelineStep::View& v : st.views) {

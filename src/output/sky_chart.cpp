@@ -8,6 +8,7 @@
 
 #include "output/format.hpp"
 #include "stplace/model/constants.hpp"
+#include "stplace/output/plot.hpp"
 
 namespace stplace {
 namespace {
@@ -17,13 +18,6 @@ using format::fmt;
 constexpr double kLeft = 70, kTop = 60, kWidth = 840, kHeight = 420;
 const char* kTrackColours[] = {"#ff6b6b", "#4dabf7", "#69db7c", "#da77f2",
                                "#ffa94d", "#e599f7", "#f783ac", "#3bc9db"};
-
-std::string escaped(const std::string& text) {
-  std::string out;
-  for (char c : text)
-    out += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-  return out;
-}
 
 double px(double ra_rad) {
   return kLeft + kWidth * (1 - ra_rad / (2 * kPi));
@@ -96,7 +90,7 @@ void legend(std::ostream& o, const SkyChart& chart) {
   double x = kLeft, y = kTop + kHeight + 52;
   const auto entry = [&](const std::string& swatch, const std::string& label) {
     o << swatch << "<text x=\"" << x + 26 << "\" y=\"" << y + 4 << "\" font-size=\"12\">"
-      << escaped(label) << "</text>\n";
+      << plot::xml_escape(label) << "</text>\n";
     x += 40 + 6.5 * static_cast<double>(label.size());
     if (x > kLeft + kWidth - 150) x = kLeft, y += 18;
   };
@@ -124,9 +118,9 @@ std::string sky_chart_svg(const SkyChart& chart) {
     << "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
     << "<text x=\"" << kLeft << "\" y=\"22\" font-size=\"16\" font-weight=\"bold\">"
-    << escaped(chart.title) << "</text>\n"
+    << plot::xml_escape(chart.title) << "</text>\n"
     << "<text x=\"" << kLeft << "\" y=\"42\" font-size=\"12\" fill=\"#444\">"
-    << escaped(chart.subtitle) << "</text>\n"
+    << plot::xml_escape(chart.subtitle) << "</text>\n"
     << "<rect x=\"" << kLeft << "\" y=\"" << kTop << "\" width=\"" << kWidth << "\" height=\""
     << kHeight << "\" fill=\"#0b1a33\"/>\n";
   grid(o);

@@ -12,6 +12,7 @@
 #include "stplace/model/vec3.hpp"
 #include "stplace/output/sky_chart.hpp"
 #include "stplace/output/study_report.hpp"
+#include "stplace/output/view.hpp"
 #include "stplace/problem/problem.hpp"
 #include "stplace/simulation/execution.hpp"
 #include "stplace/simulation/skymap.hpp"
@@ -37,6 +38,9 @@ std::vector<TimelineStep> timeline_steps(const Problem& problem, double duration
 /// the Bright Star Catalogue to V 5.5) and every head's boresight in J2000 axes over the
 /// first Keplerian period of replication 0, its star-poor steps marked.
 SkyChart sky_chart(const Problem& problem);
+/// The 3-D view's data (`view`, docs/view.md): the structure, the heads and devices, and
+/// replication 0's first `duration_s` of steps as the timeline decides them.
+ViewData view_data(const Problem& problem, double duration_s);
 
 /// `timeline --svg`: the strip of the first `duration_s` of replication 0 (SVG).
 /// Every interval of replication 0 (TimelineInterval), by subject in the problem's order
