@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <sstream>
+#include <fstream>
 #include <cstdio>
 #include <optional>
 
@@ -232,6 +235,28 @@ ViewData view_data(const Problem& problem, double duration_s) {
   return v;
 }
 
+namespace {
+
+// The text of a file of Debian's libjs-three, which the view inlines.
+std::string three_js_file(const std::string& relative) {
+  const std::string path = "/usr/share/javascript/three/" + relative;
+  std::ifstream in(path, std::ios::binary);
+  if (!in)
+    throw std::runtime_error("cannot read " + path +
+                             ": the 3-D view inlines Debian's three.js (apt-get install "
+                             "libjs-three, or run scripts/deps)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+std::string view_page(const Problem& problem, double duration_s) {
+  return view_html(view_data(problem, duration_s), three_js_file("three.min.js"),
+                   three_js_file("examples/js/controls/OrbitControls.js"));
+}
+
 std::vector<TimelineInterval> timeline_intervals(const Problem& problem) {
   Timeline timeline(problem.flight, problem.tracker_list(), problem.device_list());
   const double step = problem.flight.step_s;
@@ -422,6 +447,11 @@ StudyReportData study_report_data(const nlohmann::json& result, const ExecutionC
   }
   for (const TrackerEntry& e : p.trackers)
     if (e.tracker.stars && !data.sky) data.sky = sky_chart(p);  // docs/model.md 21
+  try {  // the 3-D view of the first orbit (docs/view.md), where three.js is installed
+    data.view = view_page(p, data.orbit.keplerian_period_s);
+  } catch (const std::runtime_error&) {
+    data.view.clear();
+  }
   const double three_orbits_s = 3 * data.orbit.keplerian_period_s;
   data.strip = timeline_steps(p, three_orbits_s);
   data.outages = outage_durations(p, 2, threads);

@@ -560,19 +560,6 @@ Command add_draw(CLI::App& app) {
           }};
 }
 
-// The text of a file of Debian's libjs-three, which `view` inlines.
-std::string three_js_file(const std::string& relative) {
-  const std::string path = "/usr/share/javascript/three/" + relative;
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw std::runtime_error("cannot read " + path +
-                             ": the 3-D view inlines Debian's three.js (apt-get install "
-                             "libjs-three, or run scripts/deps)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
-
 Command add_view(CLI::App& app) {
   struct Options {
     CommonOptions common;
@@ -590,9 +577,7 @@ Command add_view(CLI::App& app) {
   return {c, [o] {
             const LoadedProblem l = load(o->common);
             const double period = summarize_orbit(l.problem.flight).keplerian_period_s;
-            emit(o->common,
-                 view_html(view_data(l.problem, o->orbits * period), three_js_file("three.min.js"),
-                           three_js_file("examples/js/controls/OrbitControls.js")));
+            emit(o->common, view_page(l.problem, o->orbits * period));
             return 0;
           }};
 }

@@ -41,6 +41,9 @@ SkyChart sky_chart(const Problem& problem);
 /// The 3-D view's data (`view`, docs/view.md): the structure, the heads and devices, and
 /// replication 0's first `duration_s` of steps as the timeline decides them.
 ViewData view_data(const Problem& problem, double duration_s);
+/// The view's page (view_html with Debian's three.js read from /usr/share/javascript/three;
+/// std::runtime_error, naming libjs-three, where it is missing).
+std::string view_page(const Problem& problem, double duration_s);
 
 /// `timeline --svg`: the strip of the first `duration_s` of replication 0 (SVG).
 /// Every interval of replication 0 (TimelineInterval), by subject in the problem's order

@@ -43,6 +43,8 @@ struct StudyReportData {
   std::vector<Vec3> suns;                      ///< the drawing's Sun directions (with a mesh)
   /// The star test's sky (docs/model.md 21), when a head has the test.
   std::optional<SkyChart> sky;
+  /// The 3-D view of the first orbit (view_html), shown in a frame; empty without three.js.
+  std::string view;
   SunSides sun;  ///< the Sun in body axes, the heads and radiators against it (sun_sides)
 };
 

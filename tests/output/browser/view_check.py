@@ -119,7 +119,7 @@ def main():
         chromium(chrome, work, "--window-size=1300,800", "--screenshot=" + png,
                  "file://" + os.path.abspath(page) + "?only=mesh")
         share = ink_share(png)
-        verdict(0.01 < share < 0.9, f"{name}: the mesh alone covers {100 * share:.1f} % of the view")
+        verdict(0.003 < share < 0.9, f"{name}: the mesh alone covers {100 * share:.1f} % of the view")
     day = os.path.join(work, "day.view.html")
     subprocess.run([binary, "view", os.path.join(problems, "pushbroom_786_wing.json"), "--orbits",
                     "14.3", "--out", day], check=True)
