@@ -263,12 +263,18 @@ TEST(Figures, ReportIsWellFormedHtmlWithEverySection) {
   ASSERT_NE(doc.doc, nullptr);
   std::vector<std::string> sections;
   for (const auto& h2 : doc.nodes("//h2")) sections.push_back(h2.at("#text"));
-  EXPECT_EQ(sections, (std::vector<std::string>{"Problem", "The Sun in body axes", "Result",
-                                                "Sky maps", "Timeline", "Convergence", "Outages"}));
+  // The 3-D view's section where Debian's three.js is installed (scripts/deps installs it).
+  std::vector<std::string> expected = {"Problem", "The Sun in body axes", "Result", "Sky maps",
+                                       "Timeline"};
+  if (std::ifstream("/usr/share/javascript/three/three.min.js")) expected.push_back("3-D view");
+  expected.insert(expected.end(), {"Convergence", "Outages"});
+  EXPECT_EQ(sections, expected);
   // Two distinct exclusion/region sets among the free trackers (A; B and C differ) and a
   // gain map for each of the three, plus timeline, convergence, outages.
   EXPECT_GE(doc.nodes("//svg").size(), 3u + 3u + 3u);
-  EXPECT_EQ(html.find("<script"), std::string::npos);  // nothing fetched, nothing run
+  // Nothing fetched, nothing run by the report itself: the 3-D view runs in a sandboxed
+  // frame of its own, its page an attribute.
+  EXPECT_EQ(html.find("<script"), std::string::npos);
   // Each inline SVG is well-formed XML on its own.
   std::size_t at = 0;
   int figures = 0;
