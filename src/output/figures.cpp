@@ -43,19 +43,6 @@ constexpr const char* kStructure = "#bcbd22";
 // Too few catalogue stars in the field (docs/model.md 21).
 constexpr const char* kStarPoor = "#1a1a6e";
 
-std::string mode_colour(AttitudeMode m) {
-  switch (m) {
-    case AttitudeMode::imaging:
-      return "#9c755f";
-    case AttitudeMode::sun_pointing:
-      return "#edc948";
-    case AttitudeMode::eclipse:
-      return "#2f2f2f";
-    case AttitudeMode::nadir:
-      return "#bab0ac";
-  }
-  return "#bab0ac";
-}
 
 // A tracker's step by its causes (1 Sun | 2 Earth | 4 Moon | 8 clear but delivering no
 // measurement | 16 the structure in the field | 32 too few stars): one cause has its
@@ -82,6 +69,20 @@ const char* cause_colour(std::uint8_t sky, std::uint8_t cause) {
 using format::fmt;
 
 }  // namespace
+
+std::string mode_colour(AttitudeMode m) {
+  switch (m) {
+    case AttitudeMode::imaging:
+      return "#9c755f";
+    case AttitudeMode::sun_pointing:
+      return "#edc948";
+    case AttitudeMode::eclipse:
+      return "#2f2f2f";
+    case AttitudeMode::nadir:
+      return "#bab0ac";
+  }
+  return "#bab0ac";
+}
 
 namespace {
 

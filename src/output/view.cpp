@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "stplace/model/dynamics/attitude.hpp"
+#include "stplace/output/figures.hpp"
 #include "stplace/output/plot.hpp"
 
 #include "view_js.hpp"
@@ -37,6 +39,13 @@ json numbers(const std::vector<double>& v) {
 
 json data_json(const ViewData& d) {
   json j;
+  j["modes"] = json::array();
+  j["mode_colours"] = json::array();
+  for (AttitudeMode m :
+       {AttitudeMode::imaging, AttitudeMode::eclipse, AttitudeMode::sun_pointing, AttitudeMode::nadir}) {
+    j["modes"][static_cast<std::size_t>(m)] = std::string(mode_name(m));
+    j["mode_colours"][static_cast<std::size_t>(m)] = mode_colour(m);
+  }
   j["size_m"] = d.size_m;
   j["body"] = numbers(d.body);
   j["parts"] = json::array();

@@ -14,6 +14,9 @@
 
 namespace stplace {
 
+/// The colour of an attitude mode in the strips and the 3-D view ("#9c755f").
+std::string mode_colour(AttitudeMode mode);
+
 /// A sky map of layer `what` ("t_rel", "sun", "earth", "moon" or "gain"); the directions
 /// SkyMap::obstructed marks (apply_structure, app/figures.hpp) hatched.
 std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t tracker,

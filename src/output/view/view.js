@@ -11,8 +11,8 @@
   const K = D.steps.t.length;
   const STATES = ['sky', 'sun', 'earth', 'moon', 'structure', 'stars', 'no measurement', 'several'];
   const COLOURS = ['#59a14f', '#f28e2b', '#4e79a7', '#e15759', '#bcbd22', '#1a1a6e', '#17becf', '#b07aa1'];
-  const MODES = ['imaging', 'sun pointing', 'eclipse (nadir)', 'nadir'];
-  const MODE_COLOURS = ['#9c755f', '#edc948', '#2f2f2f', '#bab0ac'];
+  const MODES = D.modes;  // by the program's mode numbers, with the strip's colours
+  const MODE_COLOURS = D.mode_colours;
   const S = D.size_m;  // the scene's scale: the structure's radius
 
   const canvas = document.getElementById('scene');
@@ -159,10 +159,11 @@
     const statesAt = (i) => D.trackers.map((t, j) => ({ name: t.name, state: STATES[D.steps.states[j][i]] }));
     const summary = {
       meshes: meshes, cones: heads.length, steps: K, step: k, errors: errors, states: statesAt(k),
+      mode: MODES[D.steps.mode[k]],
     };
     // ?check=k1,k2: the states at other steps too, for the browser test.
     const check = new URLSearchParams(location.search).get('check');
-    if (check) summary.checks = check.split(',').map((x) => ({ step: +x, states: statesAt(+x) }));
+    if (check) summary.checks = check.split(',').map((x) => ({ step: +x, states: statesAt(+x), mode: MODES[D.steps.mode[+x]] }));
     window.stplaceView = summary;
     document.getElementById('summary').textContent = JSON.stringify(summary);
   }

@@ -110,7 +110,9 @@ def main():
             k = check["step"]
             want = [expected_state(rows[k], h) for h in heads]
             have = [s["state"] for s in check["states"]]
-            verdict(have == want, f"{name}: step {k}: the page's states {have} are the timeline's {want}")
+            verdict(have == want and check["mode"] == rows[k]["mode"],
+                    f"{name}: step {k}: the page's mode {check['mode']} and states {have} are the "
+                    f"timeline's {rows[k]['mode']} and {want}")
         png = os.path.join(work, name + ".view.png")
         chromium(chrome, work, "--window-size=1300,800", "--screenshot=" + png,
                  "file://" + os.path.abspath(page) + f"?step={steps // 3}")
