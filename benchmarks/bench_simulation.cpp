@@ -336,6 +336,27 @@ void BM_BuildHistorySlews(benchmark::State& state) {
 }
 BENCHMARK(BM_BuildHistorySlews)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
+// Part III's features in the history build (docs/model.md 19-21), each against the plain
+// flight (1 day at 1 s): range(0) 0 plain, 1 yaw steering, 2 a Sun-tracking wing's drive
+// angle a step, 3 the attitude in J2000 axes for the star test.
+void BM_BuildHistoryPartIII(benchmark::State& state) {
+  SimulationSetup f(default_flight(86400));
+  if (state.range(0) == 1) f.attitude.yaw_steering = true;
+  if (state.range(0) == 2) f.parts = {PartDrive{}};
+  if (state.range(0) == 3) f.star_attitude = true;
+  AttitudeHistory h;
+  std::size_t replication = 0;
+  for (auto _ : state) {
+    build_history_into(f, replication++ % 16, h);
+    benchmark::DoNotOptimize(h.sun_x.data());
+  }
+  const char* labels[] = {"plain", "yaw steering", "Sun-tracking drive", "star attitude"};
+  state.SetLabel(labels[state.range(0)]);
+  state.counters["steps_per_s"] = benchmark::Counter(
+      static_cast<double>(state.iterations() * 86400), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_BuildHistoryPartIII)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
+
 // The same placement with and without the trackers' rate limit (1 deg/s) and
 // re-acquisition (30 s) on a cached history with slews: docs/model.md 14's delivery rule on
 // the fused pass's bit rows (issue 14 asks for 1.3x).
