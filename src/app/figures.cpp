@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
-#include <sstream>
-#include <fstream>
 #include <cstdio>
+#include <fstream>
 #include <optional>
+#include <sstream>
+#include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
@@ -431,7 +431,7 @@ StudyReportData study_report_data(const nlohmann::json& result, const ExecutionC
     if (p.devices[d].fixed) continue;
     SkyMapRequest q;
     q.grid_deg = 5;
-    DeviceSkyMap map = compute_device_map(p.flight, p.devices[d].device, q, threads);
+    DeviceSkyMap map = compute_device_map(p.flight, p.devices[d].device, q, threads, true);
     apply_device_structure(p, d, map);
     data.device_maps.emplace_back(d, std::move(map));
   }

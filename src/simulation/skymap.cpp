@@ -62,7 +62,7 @@ const std::vector<double>& DeviceSkyMap::layer(DeviceField field) const {
 }
 
 DeviceSkyMap compute_device_map(const FlightSetup& f, const Device& device, const SkyMapRequest& q,
-                                int threads) {
+                                int threads, bool first_field_only) {
   DeviceSkyMap map;
   make_grid(q, 200'000, map.az_deg, map.el_deg);
   const std::size_t D = map.az_deg.size() * map.el_deg.size();
@@ -78,7 +78,10 @@ DeviceSkyMap compute_device_map(const FlightSetup& f, const Device& device, cons
       for (std::size_t j = 0; j < map.el_deg.size(); ++j) {
         Device d = device;  // the same conversion as a device's az_deg/el_deg in a file
         d.axis_B = boresight_from_az_el(map.az_deg[i] * kDeg, map.el_deg[j] * kDeg);
-        counters.emplace_back(d, f.constants.earth_radius_m);
+        // The view factor's sums only where a layer shows them.
+        counters.emplace_back(
+            d, f.constants.earth_radius_m,
+            !first_field_only || device_fields(device.type)[0] == DeviceField::earth_view_factor);
       }
     fly_in_tiles(f, r, kTileSteps, [&](const AttitudeHistory& tile) {
       for (DeviceCounter& c : counters) c.add(tile, 0, tile.steps);
@@ -87,6 +90,7 @@ DeviceSkyMap compute_device_map(const FlightSetup& f, const Device& device, cons
   });
   const double period_s = Orbit(f.elements, f.constants, f.j2).keplerian_period_s();
   map.fields = device_fields(device.type);
+  if (first_field_only) map.fields.resize(1);
   map.layers.assign(map.fields.size(), std::vector<double>(D));
   std::vector<std::vector<DeviceCounts>> one(R, std::vector<DeviceCounts>(1));
   for (std::size_t d = 0; d < D; ++d) {

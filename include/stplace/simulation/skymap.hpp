@@ -66,8 +66,11 @@ struct DeviceSkyMap {
 
 /// The grid of `request` (its tracker and gain term unused) for `device`; validated as
 /// compute_sky_map does, at most 200 000 directions.
+/// `first_field_only`: the layer of the device type's first field alone (the report's map;
+/// a radiator's Sun-free fraction then skips the view factor, most of its cost).
 DeviceSkyMap compute_device_map(const FlightSetup& flight, const Device& device,
-                                const SkyMapRequest& request, int threads);
+                                const SkyMapRequest& request, int threads,
+                                bool first_field_only = false);
 
 /// Validates the request (grid in (0, 90], ranges inside [-360, 360] x [-90, 90],
 /// at most 2 million directions; a gain term needs another tracker) and computes the map.
