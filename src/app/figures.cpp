@@ -148,10 +148,11 @@ std::vector<double> triangle_list(const Structure& s, Vec3 offset, double& size)
   return out;
 }
 
-// A 1 m cube about the origin, where the problem has no mesh.
+// A 0.5 m cube about the origin, where the problem has no mesh (small beside the cones,
+// which start at the origin then).
 std::vector<double> stand_in_cube() {
   std::vector<double> out;
-  const double h = 0.5;
+  const double h = 0.25;
   for (int axis = 0; axis < 3; ++axis)
     for (double side : {-h, h}) {
       const auto corner = [&](double a, double b) {
@@ -183,8 +184,8 @@ void view_structure(const Problem& problem, ViewData& v) {
     }
   if (v.body.empty() && v.parts.empty()) {
     v.body = stand_in_cube();
-    size = std::sqrt(0.75);
-    v.subtitle += "; no mesh: a 1 m cube stands in for the body";
+    size = 1.0;
+    v.subtitle += "; no mesh: a 0.5 m cube stands in for the body";
   }
   v.size_m = size > 0 ? size : 1.0;
 }
@@ -215,6 +216,7 @@ ViewData view_data(const Problem& problem, double duration_s) {
   v.part_angle_rad.assign(v.parts.size(), {});
   v.states.assign(v.trackers.size(), {});
   v.device_good.assign(v.devices.size(), {});
+  v.relays.assign(problem.flight.relays.size(), {});
   for (const TimelineStep& st : steps) {
     const FlightStep& s = st.flight;
     v.t_s.push_back(s.t_s);
@@ -231,6 +233,8 @@ ViewData view_data(const Problem& problem, double duration_s) {
       v.states[t].push_back(view_state(st.trackers[t].sky != 0, st.trackers[t].cause));
     for (std::size_t d = 0; d < v.devices.size(); ++d)
       v.device_good[d].push_back(st.devices[d].good ? 1 : 0);
+    for (std::size_t r = 0; r < v.relays.size(); ++r)
+      v.relays[r].push_back(r < s.relay_B.size() ? s.relay_B[r] : Vec3{});
   }
   return v;
 }

@@ -41,8 +41,8 @@ json data_json(const ViewData& d) {
   json j;
   j["modes"] = json::array();
   j["mode_colours"] = json::array();
-  for (AttitudeMode m :
-       {AttitudeMode::imaging, AttitudeMode::eclipse, AttitudeMode::sun_pointing, AttitudeMode::nadir}) {
+  for (AttitudeMode m : {AttitudeMode::imaging, AttitudeMode::eclipse, AttitudeMode::sun_pointing,
+                         AttitudeMode::nadir}) {
     j["modes"][static_cast<std::size_t>(m)] = std::string(mode_name(m));
     j["mode_colours"][static_cast<std::size_t>(m)] = mode_colour(m);
   }
@@ -80,6 +80,8 @@ json data_json(const ViewData& d) {
   for (const auto& a : d.part_angle_rad) s["parts"].push_back(numbers(a));
   s["states"] = d.states;
   s["devices"] = d.device_good;
+  s["relays"] = json::array();
+  for (const auto& r : d.relays) s["relays"].push_back(flat(r));
   j["steps"] = s;
   return j;
 }

@@ -41,6 +41,8 @@ struct ViewData {
   /// measurement (rate limit, re-acquisition), 7 several causes.
   std::vector<std::vector<int>> states;
   std::vector<std::vector<int>> device_good;  ///< [device][step]
+  /// [relay][step]: each relay's unit direction in body axes, 0 where the Earth hides it.
+  std::vector<std::vector<Vec3>> relays;
 };
 
 /// The page: `three_js` and `orbit_controls_js` are the library's texts, inlined.

@@ -92,6 +92,12 @@
   }
   const sunRay = ray(0xffd43b), moonRay = ray(0xd0d0d0);
   scene.add(sun, earth, moon, sunRay, moonRay);
+  // The relays (a relay antenna's satellites), violet where in sight.
+  const relays = D.steps.relays.map(() => {
+    const r = { ball: new THREE.Mesh(new THREE.OctahedronGeometry(0.1 * S), new THREE.MeshBasicMaterial({ color: 0xb197fc })), ray: ray(0xb197fc) };
+    scene.add(r.ball, r.ray);
+    return r;
+  });
 
   // Body axes, labelled.
   const axes = new THREE.AxesHelper(1.3 * S);
@@ -145,6 +151,15 @@
       moonRay.quaternion.setFromUnitVectors(new THREE.Vector3(1, 0, 0), m.clone().normalize());
       moonRay.computeLineDistances();
     }
+    relays.forEach((r, j) => {
+      const d = vec(st.relays[j], k);
+      r.ball.visible = r.ray.visible = d.lengthSq() > 0.5 && !sun.userData.hidden;
+      if (!r.ball.visible) return;
+      r.ball.position.copy(d.clone().multiplyScalar(near));
+      r.ray.scale.setScalar(near);
+      r.ray.quaternion.setFromUnitVectors(new THREE.Vector3(1, 0, 0), d.clone().normalize());
+      r.ray.computeLineDistances();
+    });
     parts.forEach((p, j) => { p.group.quaternion.setFromAxisAngle(p.axis, st.parts[j][k]); });
     heads.forEach((h, j) => { h.material.color.set(COLOURS[st.states[j][k]]); });
     devices.forEach((a, j) => { a.setColor(new THREE.Color(st.devices[j][k] ? 0x69db7c : 0xff6b6b)); });
