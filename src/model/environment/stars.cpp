@@ -264,7 +264,9 @@ const StarField::Cells& StarField::cells() const {
     c->inner.resize(n);
     c->first.resize(n + 1);
     for (std::size_t cell = 0; cell < n; ++cell) {
-      const auto [centre, rho] = cell_cap(cell);
+      const std::pair<Vec3, double> cap = cell_cap(cell);
+      const Vec3 centre = cap.first;  // not a structured binding: clang 14 cannot capture one
+      const double rho = cap.second;
       const double inner = half_angle_rad_ - rho, outer = half_angle_rad_ + rho;
       const double cos_inner = std::cos(inner), cos_outer = std::cos(outer);
       std::uint32_t always = 0;
