@@ -230,7 +230,7 @@ ViewData view_data(const Problem& problem, double duration_s) {
     for (std::size_t p = 0; p < v.parts.size(); ++p)
       v.part_angle_rad[p].push_back(s.part_angle_rad[p]);
     for (std::size_t t = 0; t < v.trackers.size(); ++t)
-      v.states[t].push_back(view_state(st.trackers[t].sky != 0, st.trackers[t].cause));
+      v.states[t].push_back(tracker_state(st.trackers[t].sky != 0, st.trackers[t].cause));
     for (std::size_t d = 0; d < v.devices.size(); ++d)
       v.device_good[d].push_back(st.devices[d].good ? 1 : 0);
     for (std::size_t r = 0; r < v.relays.size(); ++r)

@@ -43,32 +43,43 @@ constexpr const char* kStructure = "#bcbd22";
 // Too few catalogue stars in the field (docs/model.md 21).
 constexpr const char* kStarPoor = "#1a1a6e";
 
-
-// A tracker's step by its causes (1 Sun | 2 Earth | 4 Moon | 8 clear but delivering no
-// measurement | 16 the structure in the field | 32 too few stars): one cause has its
-// colour, several share one; the structure wins (no sky gets past it), then a star-poor
-// sky that is otherwise clear.
 const char* cause_colour(std::uint8_t sky, std::uint8_t cause) {
-  if (sky) return kSky;
-  if (cause & 16) return kStructure;  // whatever the sky: the head cannot see it
-  if (cause == 32 || cause == (32 | 8)) return kStarPoor;
-  switch (cause) {
-    case 1:
-      return kSun;
-    case 2:
-      return kEarth;
-    case 4:
-      return kMoon;
-    case 8:
-      return kNoMeasurement;
-    default:
-      return kBoth;
-  }
+  return state_colour(tracker_state(sky != 0, cause));
 }
 
 using format::fmt;
 
 }  // namespace
+
+int tracker_state(bool sky, unsigned cause) {
+  if (sky) return 0;
+  if (cause & 16) return 4;                        // the structure: no sky gets past it
+  if (cause == 32 || cause == (32 | 8)) return 5;  // a clear sky, too few stars
+  switch (cause) {
+    case 1:
+      return 1;
+    case 2:
+      return 2;
+    case 4:
+      return 3;
+    case 8:
+      return 6;
+    default:
+      return 7;
+  }
+}
+
+const char* state_colour(int state) {
+  static const char* const colours[kTrackerStates] = {kSky,       kSun,      kEarth,         kMoon,
+                                                      kStructure, kStarPoor, kNoMeasurement, kBoth};
+  return colours[state];
+}
+
+const char* state_name(int state) {
+  static const char* const names[kTrackerStates] = {
+      "sky", "sun", "earth", "moon", "structure", "stars", "no measurement", "several"};
+  return names[state];
+}
 
 std::string mode_colour(AttitudeMode m) {
   switch (m) {

@@ -46,6 +46,12 @@ json data_json(const ViewData& d) {
     j["modes"][static_cast<std::size_t>(m)] = std::string(mode_name(m));
     j["mode_colours"][static_cast<std::size_t>(m)] = mode_colour(m);
   }
+  j["states"] = json::array();
+  j["state_colours"] = json::array();
+  for (int k = 0; k < kTrackerStates; ++k) {
+    j["states"].push_back(state_name(k));
+    j["state_colours"].push_back(state_colour(k));
+  }
   j["size_m"] = d.size_m;
   j["body"] = numbers(d.body);
   j["parts"] = json::array();
@@ -94,24 +100,6 @@ std::string script_safe(std::string text) {
 }
 
 }  // namespace
-
-int view_state(bool sky, unsigned cause) {
-  if (sky) return 0;
-  if (cause & 16) return 4;                        // the structure: no sky gets past it
-  if (cause == 32 || cause == (32 | 8)) return 5;  // a clear sky, too few stars
-  switch (cause) {
-    case 1:
-      return 1;
-    case 2:
-      return 2;
-    case 4:
-      return 3;
-    case 8:
-      return 6;
-    default:
-      return 7;
-  }
-}
 
 std::string view_html(const ViewData& data, const std::string& three_js,
                       const std::string& orbit_controls_js) {

@@ -17,6 +17,15 @@ namespace stplace {
 /// The colour of an attitude mode in the strips and the 3-D view ("#9c755f").
 std::string mode_colour(AttitudeMode mode);
 
+/// A head's state at a step, from its verdict (StepVerdicts::Verdict's sky and cause bits):
+/// 0 sky, 1 Sun, 2 Earth, 3 Moon, 4 structure (whatever the sky), 5 too few stars in a
+/// clear sky, 6 no measurement (rate limit, re-acquisition), 7 several causes. The strips,
+/// the report and the 3-D view colour and name it alike.
+inline constexpr int kTrackerStates = 8;
+int tracker_state(bool sky, unsigned cause);
+const char* state_colour(int state);  ///< "#59a14f", ...
+const char* state_name(int state);    ///< "sky", "sun", ... "no measurement", "several"
+
 /// A sky map of layer `what` ("t_rel", "sun", "earth", "moon" or "gain"); the directions
 /// SkyMap::obstructed marks (apply_structure, app/figures.hpp) hatched.
 std::string sky_map_svg(const Problem& problem, const SkyMap& map, std::size_t tracker,

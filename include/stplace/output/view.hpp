@@ -37,8 +37,7 @@ struct ViewData {
   std::vector<Vec3> sun, nadir, moon;  ///< unit, body axes (the Moon 0 where it cannot blind)
   std::vector<double> earth_rad;       ///< the Earth disc's angular radius, rad
   std::vector<std::vector<double>> part_angle_rad;  ///< [part][step]
-  /// [head][step]: 0 sky, 1 Sun, 2 Earth, 3 Moon, 4 structure, 5 too few stars, 6 no
-  /// measurement (rate limit, re-acquisition), 7 several causes.
+  /// [head][step]: tracker_state's code (stplace/output/figures.hpp).
   std::vector<std::vector<int>> states;
   std::vector<std::vector<int>> device_good;  ///< [device][step]
   /// [relay][step]: each relay's unit direction in body axes, 0 where the Earth hides it.
@@ -48,9 +47,5 @@ struct ViewData {
 /// The page: `three_js` and `orbit_controls_js` are the library's texts, inlined.
 std::string view_html(const ViewData& data, const std::string& three_js,
                       const std::string& orbit_controls_js);
-
-/// A head's state code (ViewData::states) from its verdict (StepVerdicts::Verdict's sky
-/// and cause bits).
-int view_state(bool sky, unsigned cause);
 
 }  // namespace stplace

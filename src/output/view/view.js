@@ -9,8 +9,7 @@
     document.getElementById('summary').textContent = JSON.stringify({ errors: errors });
   });
   const K = D.steps.t.length;
-  const STATES = ['sky', 'sun', 'earth', 'moon', 'structure', 'stars', 'no measurement', 'several'];
-  const COLOURS = ['#59a14f', '#f28e2b', '#4e79a7', '#e15759', '#bcbd22', '#1a1a6e', '#17becf', '#b07aa1'];
+  const STATES = D.states, COLOURS = D.state_colours;  // the program's, as its strips use
   const MODES = D.modes;  // by the program's mode numbers, with the strip's colours
   const MODE_COLOURS = D.mode_colours;
   const S = D.size_m;  // the scene's scale: the structure's radius
