@@ -218,6 +218,11 @@ json timeline_result_json(const LoadedProblem& l) {
   return j;
 }
 
+TimelineTable timeline_result_table(const LoadedProblem& l) {
+  Timeline timeline = timeline_of(l.problem, true);
+  return timeline_table(l.problem, timeline);
+}
+
 MapOutcome map_loaded(const LoadedProblem& l, const MapOptions& m, int threads) {
   const Problem& p = l.problem;
   MapOutcome out;

@@ -1011,8 +1011,10 @@ class JsonCells final : public TimelineCells {
   explicit JsonCells(json& rows) : rows_(rows) {}
   void number(const char* format, double x) override {
     char buffer[64];
-    std::snprintf(buffer, sizeof buffer, format, x);
-    row_.push_back(std::strtod(buffer, nullptr));
+    char* end = print_number(buffer, buffer + sizeof buffer, format, x);
+    double v = 0;
+    std::from_chars(buffer, end, v);  // the nearest double, as strtod's
+    row_.push_back(v);
   }
   void flag(bool on) override { row_.push_back(on ? 1.0 : 0.0); }
   void text(const std::string& s) override {
@@ -1029,6 +1031,36 @@ class JsonCells final : public TimelineCells {
  private:
   json& rows_;
   json row_ = json::array();
+};
+
+// The timeline by column (timeline_table): the same values as JsonCells'.
+class ColumnCells final : public TimelineCells {
+ public:
+  explicit ColumnCells(TimelineTable& table) : t_(table) {}
+  void number(const char* format, double x) override {
+    char buffer[64];
+    char* end = print_number(buffer, buffer + sizeof buffer, format, x);
+    double v = 0;
+    std::from_chars(buffer, end, v);
+    column().numbers[c_ - 1].push_back(v);
+  }
+  void flag(bool on) override { column().numbers[c_ - 1].push_back(on ? 1.0 : 0.0); }
+  void text(const std::string& s) override {
+    column();
+    if (s == "inf")
+      t_.numbers[c_ - 1].push_back(std::numeric_limits<double>::infinity());
+    else
+      t_.texts[c_ - 1].push_back(s);
+  }
+  void end_row() override { c_ = 0; }
+
+ private:
+  TimelineTable& column() {
+    ++c_;
+    return t_;
+  }
+  TimelineTable& t_;
+  std::size_t c_ = 0;
 };
 
 struct TimelineLayout {
@@ -1236,6 +1268,17 @@ void write_timeline_csv(std::ostream& out, const Problem& p, Timeline& timeline)
   for (const std::string& c : timeline_columns(p, TimelineLayout(timeline.setup()))) cells.text(c);
   cells.end_row();
   timeline_rows(cells, p, timeline);
+}
+
+TimelineTable timeline_table(const Problem& p, Timeline& timeline) {
+  TimelineTable t;
+  t.names = timeline_columns(p, TimelineLayout(timeline.setup()));
+  t.numbers.resize(t.names.size());
+  t.texts.resize(t.names.size());
+  for (auto& c : t.numbers) c.reserve(timeline.steps());
+  ColumnCells cells(t);
+  timeline_rows(cells, p, timeline);
+  return t;
 }
 
 json timeline_json(const Problem& p, Timeline& timeline) {

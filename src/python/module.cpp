@@ -114,37 +114,6 @@ py::object map_to_python(const json& j) {
   return d;
 }
 
-// The timeline's columns as {name: array}: numbers as float64 (NaN where empty), text
-// columns (the attitude mode) as arrays of str.
-py::object timeline_to_python(const json& j) {
-  py::module_ np = py::module_::import("numpy");
-  const json& columns = j["columns"];
-  const json& rows = j["rows"];
-  py::dict d;
-  for (std::size_t c = 0; c < columns.size(); ++c) {
-    bool numeric = true;
-    for (const json& row : rows)
-      if (c < row.size() && row[c].is_string()) numeric = false;
-    const std::string name =
-        columns[c].is_string() ? columns[c].get<std::string>() : columns[c].dump();
-    if (numeric) {
-      py::array_t<double> a(static_cast<py::ssize_t>(rows.size()));
-      double* out = a.mutable_data();
-      for (std::size_t r = 0; r < rows.size(); ++r)
-        out[r] =
-            c < rows[r].size() && rows[r][c].is_number() ? rows[r][c].get<double>() : std::nan("");
-      d[py::str(name)] = a;
-    } else {
-      py::list cells;
-      for (const json& row : rows)
-        cells.append(c < row.size() && row[c].is_string() ? py::str(row[c].get<std::string>())
-                                                          : py::str(row[c].dump()));
-      d[py::str(name)] = np.attr("array")(cells);
-    }
-  }
-  return d;
-}
-
 struct Loaded {
   LoadedProblem loaded;
 };
@@ -209,13 +178,32 @@ py::object map(const Loaded& l, const std::string& tracker, const std::string& w
   return map_to_python(j);
 }
 
+// The timeline's columns as {name: array}, straight from timeline_table: float64 (the
+// CSV digits' values, flags 0 and 1, no knowledge as inf), the mode as an array of str.
+py::object table_to_python(const TimelineTable& t) {
+  py::module_ np = py::module_::import("numpy");
+  py::dict d;
+  for (std::size_t c = 0; c < t.names.size(); ++c) {
+    if (!t.texts[c].empty()) {
+      py::list cells;
+      for (const std::string& s : t.texts[c]) cells.append(py::str(s));
+      d[py::str(t.names[c])] = np.attr("array")(cells);
+      continue;
+    }
+    py::array_t<double> a(static_cast<py::ssize_t>(t.numbers[c].size()));
+    std::copy(t.numbers[c].begin(), t.numbers[c].end(), a.mutable_data());
+    d[py::str(t.names[c])] = a;
+  }
+  return d;
+}
+
 py::object timeline(const Loaded& l, const std::string& svg_path, double orbits,
                     const std::string& oem_path, const std::string& aem_path) {
-  json j;
+  TimelineTable table;
   {
     py::gil_scoped_release release;
     check_timeline_memory(l.loaded.problem, true, InputLimits{});
-    j = timeline_result_json(l.loaded);
+    table = timeline_result_table(l.loaded);
     if (!oem_path.empty()) write_file_atomically(oem_path, replay_oem(l.loaded.problem));
     if (!aem_path.empty()) write_file_atomically(aem_path, replay_aem(l.loaded.problem));
     if (!svg_path.empty()) {
@@ -223,7 +211,7 @@ py::object timeline(const Loaded& l, const std::string& svg_path, double orbits,
       write_file_atomically(svg_path, timeline_strip(l.loaded.problem, orbits * period));
     }
   }
-  return timeline_to_python(j);
+  return table_to_python(table);
 }
 
 // (result document, stopped by Ctrl-C). `save_problem`: where to write the user's

@@ -80,6 +80,8 @@ std::string replay_aem(const Problem& problem);
 /// `timeline --json`: {"columns": [...], "rows": [[...], ...]} of the first replication
 /// (timeline_json: the CSV's values), plus provenance and warnings.
 nlohmann::json timeline_result_json(const LoadedProblem& loaded);
+/// The same timeline by column (Python's timeline(): NumPy arrays without text).
+TimelineTable timeline_result_table(const LoadedProblem& loaded);
 
 /// What `map` is asked: the tracker by name ("" the first), the layer drawn, the gain
 /// term ("" the objective's at_least term, else at_least_2), grid and ranges in deg.

@@ -88,6 +88,14 @@ void write_timeline_csv(std::ostream& out, const Problem& problem, Timeline& tim
 /// The same as {"columns": [...], "rows": [[...], ...]}: each number the value the CSV's
 /// digits denote, flags 0 and 1, the mode a string, no attitude knowledge ("inf") null.
 nlohmann::json timeline_json(const Problem& problem, Timeline& timeline);
+/// The same by column, for NumPy: each column's numbers (the values the CSV's digits
+/// denote, flags 0 and 1, no attitude knowledge as infinity) or, for the mode, its texts.
+struct TimelineTable {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> numbers;     ///< [column]; empty for a text column
+  std::vector<std::vector<std::string>> texts;  ///< [column]; empty for a number column
+};
+TimelineTable timeline_table(const Problem& problem, Timeline& timeline);
 /// Replication 0's orbit as a CCSDS OEM (EME2000, UTC, km; a record every step) and its
 /// attitude as an AEM (EME2000 to SC_BODY_1, scalar-first quaternions): timeline --oem,
 /// --aem, for other tools to replay the flight stplace simulated.
