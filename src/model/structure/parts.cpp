@@ -77,6 +77,8 @@ void PartView::turn_triangles() const {
   const Vec3 axis = axis_, pivot_m = pivot_, aperture_m = aperture_;
   const double clearance_rad = clearance_rad_;
   first_.push_back(0);
+  seen_.reserve(angles_.size() * part_->triangles().size());  // no regrowth: 7 MB an aperture
+  angle_caps_.reserve(angles_.size());
   std::vector<Cap> members, group;  // one angle's triangles' caps; a group's angles' caps
   for (double phi : angles_) {
     members.clear();
