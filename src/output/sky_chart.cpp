@@ -112,7 +112,8 @@ void legend(std::ostream& o, const SkyChart& chart) {
 
 std::string sky_chart_svg(const SkyChart& chart) {
   std::ostringstream o;
-  const double height = kTop + kHeight + 52 + 18 * (1 + (chart.tracks.size() + 2) / 4) + 10;
+  const auto legend_rows = static_cast<double>(1 + (chart.tracks.size() + 2) / 4);
+  const double height = kTop + kHeight + 52 + 18 * legend_rows + 10;
   o << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kLeft + kWidth + 30 << "\" height=\""
     << height << "\" viewBox=\"0 0 " << kLeft + kWidth + 30 << " " << height
     << "\" font-family=\"DejaVu Sans, Arial, sans-serif\">\n"

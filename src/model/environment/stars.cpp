@@ -296,17 +296,21 @@ int StarField::count(Vec3 e_J) const {
   return n;
 }
 
-bool StarField::at_least(Vec3 e_J, int m) const {
-  const Cells& c = cells();
-  const std::size_t cell = cube_cell(e_J);
-  int n = static_cast<int>(c.inner[cell]);
-  const std::uint32_t first = c.first[cell], last = c.first[cell + 1];
-  if (n >= m) return true;
-  if (n + static_cast<int>(last - first) < m) return false;
+// Inlined into the verdicts' loop (a call a step costs 10 %).
+[[gnu::always_inline]] inline bool StarField::ring_reaches(const Cells& c, std::size_t cell,
+                                                           Vec3 e_J, int m) const {
+  // count's dot products, stopped once the verdict is known either way.
   const Vec3 u = (1.0 / norm(e_J)) * e_J;
-  for (std::uint32_t k = first; k < last && n < m; ++k)
+  int n = static_cast<int>(c.inner[cell]);
+  auto left = static_cast<int>(c.first[cell + 1] - c.first[cell]);
+  for (std::uint32_t k = c.first[cell]; n < m && left + n >= m; ++k, --left)
     n += u.x * c.ring[3 * k] + u.y * c.ring[3 * k + 1] + u.z * c.ring[3 * k + 2] >= cos_half_;
   return n >= m;
+}
+
+bool StarField::at_least(Vec3 e_J, int m) const {
+  const Cells& c = cells();
+  return ring_reaches(c, cube_cell(e_J), e_J, m);
 }
 
 const std::vector<std::uint8_t>& StarField::decided(int m) const {
@@ -328,32 +332,16 @@ void StarField::verdicts(const double* dcm, std::size_t steps, Vec3 e, int m,
                          std::uint8_t* rich) const {
   if (m > kDecidedMinima || m <= 0) {
     for (std::size_t k = 0; k < steps; ++k, dcm += 9)
-      rich[k] = at_least(
-          {e.x * dcm[0] + e.y * dcm[3] + e.z * dcm[6], e.x * dcm[1] + e.y * dcm[4] + e.z * dcm[7],
-           e.x * dcm[2] + e.y * dcm[5] + e.z * dcm[8]},
-          m);
+      rich[k] = at_least(j2000_direction(dcm, e), m);
     return;
   }
   const std::vector<std::uint8_t>& decided_cells = decided(m);
   const Cells& c = cells();
   for (std::size_t k = 0; k < steps; ++k, dcm += 9) {
-    // The same e_J, operation for operation, as star_verdicts' exact path.
-    const Vec3 e_J{e.x * dcm[0] + e.y * dcm[3] + e.z * dcm[6],
-                   e.x * dcm[1] + e.y * dcm[4] + e.z * dcm[7],
-                   e.x * dcm[2] + e.y * dcm[5] + e.z * dcm[8]};
+    const Vec3 e_J = j2000_direction(dcm, e);
     const std::size_t cell = cube_cell(e_J);
     const std::uint8_t state = decided_cells[cell];
-    if (state != 2) {
-      rich[k] = state;
-      continue;
-    }
-    // count's dot products, stopped once the verdict is known either way.
-    const Vec3 u = (1.0 / norm(e_J)) * e_J;
-    int n = static_cast<int>(c.inner[cell]);
-    std::uint32_t left = c.first[cell + 1] - c.first[cell];
-    for (std::uint32_t j = c.first[cell]; n < m && static_cast<int>(left) + n >= m; ++j, --left)
-      n += u.x * c.ring[3 * j] + u.y * c.ring[3 * j + 1] + u.z * c.ring[3 * j + 2] >= cos_half_;
-    rich[k] = n >= m ? 1 : 0;
+    rich[k] = state != 2 ? state : ring_reaches(c, cell, e_J, m) ? 1 : 0;
   }
 }
 

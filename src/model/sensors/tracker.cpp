@@ -76,21 +76,12 @@ void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t
     return;
   }
   for (std::size_t k = begin; k < end; ++k) {
-    const double* c = h.star_dcm.data() + 9 * k;  // C_JB, column after column
-    const Vec3 e_J{e.x * c[0] + e.y * c[3] + e.z * c[6], e.x * c[1] + e.y * c[4] + e.z * c[7],
-                   e.x * c[2] + e.y * c[5] + e.z * c[8]};
-    bool ok;
-    if (exact) {
-      const int n = field.count(e_J);
-      counts.star_sum += static_cast<std::uint64_t>(n);
-      counts.star_min = std::min(counts.star_min, static_cast<std::uint32_t>(n));
-      if (stars_out) stars_out[k - begin] = n;
-      ok = n >= test.min_stars;
-    } else {
-      ok = field.at_least(e_J, test.min_stars);
-    }
-    rich[k - begin] = ok ? 1 : 0;
-    poor += ok ? 0 : 1;
+    const int n = field.count(j2000_direction(h.star_dcm.data() + 9 * k, e));
+    counts.star_sum += static_cast<std::uint64_t>(n);
+    counts.star_min = std::min(counts.star_min, static_cast<std::uint32_t>(n));
+    if (stars_out) stars_out[k - begin] = n;
+    rich[k - begin] = n >= test.min_stars ? 1 : 0;
+    poor += n >= test.min_stars ? 0 : 1;
   }
   counts.star_poor += poor;
 }

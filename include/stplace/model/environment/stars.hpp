@@ -32,6 +32,15 @@ std::vector<CatalogueStar> read_star_csv(const std::string& path, const std::str
 /// One tracker's view of the catalogue: the stars with V <= its limit, counted in a cone of
 /// half-angle fov / 2 about a direction in J2000 axes. Counts are exact: a star is in the
 /// field when e . s >= cos(half-angle) in double precision. Thread-safe.
+/// A body direction e_B in J2000 axes at one step: C_JB e_B, C_JB the step's 9 doubles
+/// column after column (AttitudeHistory::star_dcm). The one expression every star count
+/// uses, so that the verdicts and the exact counts see the same e_J.
+inline Vec3 j2000_direction(const double* c_jb, Vec3 e_B) {
+  return {e_B.x * c_jb[0] + e_B.y * c_jb[3] + e_B.z * c_jb[6],
+          e_B.x * c_jb[1] + e_B.y * c_jb[4] + e_B.z * c_jb[7],
+          e_B.x * c_jb[2] + e_B.y * c_jb[5] + e_B.z * c_jb[8]};
+}
+
 class StarField {
  public:
   StarField(const std::vector<CatalogueStar>& catalogue, double vmag_limit, double half_angle_rad);
@@ -59,6 +68,9 @@ class StarField {
   struct Cells;
   /// The cube map, made at the first count.
   const Cells& cells() const;
+  /// Whether the ring of `cell` brings its stars always in the field up to m about e_J:
+  /// its stars tested until the count reaches m or no longer can.
+  bool ring_reaches(const Cells& c, std::size_t cell, Vec3 e_J, int m) const;
 
   double vmag_limit_, half_angle_rad_, cos_half_;
   std::vector<CatalogueStar> kept_;
