@@ -954,6 +954,16 @@ char* print_number(char* at, char* end, const char* format, double x) {
   return at + std::clamp(n, 0, static_cast<int>(end - at) - 1);
 }
 
+// The value the CSV's digits of x denote (print_number's, read back: the nearest double, as
+// strtod's), so that the JSON, the columns and the CSV agree.
+double printed_value(const char* format, double x) {
+  char buffer[64];
+  char* end = print_number(buffer, buffer + sizeof buffer, format, x);
+  double v = 0;
+  std::from_chars(buffer, end, v);
+  return v;
+}
+
 // The timeline's CSV text: cells separated by commas, a line a row, built in a buffer of a
 // few hundred kB that goes to the stream in one write (a 10-day timeline at 1 s is 864 000
 // rows).
@@ -1009,13 +1019,7 @@ class CsvCells final : public TimelineCells {
 class JsonCells final : public TimelineCells {
  public:
   explicit JsonCells(json& rows) : rows_(rows) {}
-  void number(const char* format, double x) override {
-    char buffer[64];
-    char* end = print_number(buffer, buffer + sizeof buffer, format, x);
-    double v = 0;
-    std::from_chars(buffer, end, v);  // the nearest double, as strtod's
-    row_.push_back(v);
-  }
+  void number(const char* format, double x) override { row_.push_back(printed_value(format, x)); }
   void flag(bool on) override { row_.push_back(on ? 1.0 : 0.0); }
   void text(const std::string& s) override {
     if (s == "inf")
@@ -1038,27 +1042,18 @@ class ColumnCells final : public TimelineCells {
  public:
   explicit ColumnCells(TimelineTable& table) : t_(table) {}
   void number(const char* format, double x) override {
-    char buffer[64];
-    char* end = print_number(buffer, buffer + sizeof buffer, format, x);
-    double v = 0;
-    std::from_chars(buffer, end, v);
-    column().numbers[c_ - 1].push_back(v);
+    t_.numbers[c_++].push_back(printed_value(format, x));
   }
-  void flag(bool on) override { column().numbers[c_ - 1].push_back(on ? 1.0 : 0.0); }
+  void flag(bool on) override { t_.numbers[c_++].push_back(on ? 1.0 : 0.0); }
   void text(const std::string& s) override {
-    column();
     if (s == "inf")
-      t_.numbers[c_ - 1].push_back(std::numeric_limits<double>::infinity());
+      t_.numbers[c_++].push_back(std::numeric_limits<double>::infinity());
     else
-      t_.texts[c_ - 1].push_back(s);
+      t_.texts[c_++].push_back(s);
   }
   void end_row() override { c_ = 0; }
 
  private:
-  TimelineTable& column() {
-    ++c_;
-    return t_;
-  }
   TimelineTable& t_;
   std::size_t c_ = 0;
 };
