@@ -116,6 +116,21 @@ def decode_png(path):
     return width, height, rows, channels
 
 
+class Verdicts:
+    """Each check's line (ok / FAIL) and, at the end, the tally and the exit status."""
+
+    def __init__(self):
+        self.passed = self.failed = 0
+
+    def __call__(self, ok, what):
+        print(("ok   " if ok else "FAIL ") + what)
+        self.passed, self.failed = self.passed + bool(ok), self.failed + (not ok)
+
+    def exit_status(self):
+        print(f"{self.passed} passed, {self.failed} failed")
+        return 0 if self.failed == 0 else 1
+
+
 def make_report(binary, problem, report, extra=()):
     subprocess.run([binary, "optimize", problem, "--max-evals", "60", "--set", "simulation.replications=3",
                     "--set", "simulation.duration_s=21600", *extra, "--report", report,
@@ -162,12 +177,7 @@ def layout_problems(chrome, report, work):
 def main():
     binary, chrome, problems, work = sys.argv[1:5]
     os.makedirs(work, exist_ok=True)
-    passed = failed = 0
-
-    def verdict(ok, what):
-        nonlocal passed, failed
-        print(("ok   " if ok else "FAIL ") + what)
-        passed, failed = passed + ok, failed + (not ok)
+    verdict = Verdicts()
 
     default = os.path.join(work, "sso500_imager.html")
     make_report(binary, os.path.join(problems, "sso500_imager.json"), default)
@@ -196,8 +206,7 @@ def main():
             "nothing_feasible: the convergence section says so instead of an empty chart")
     verdict("need not sit on a bright spot" in page,
             "nothing_feasible: the gain maps' caption does not promise a bright spot")
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 else 1
+    return verdict.exit_status()
 
 
 if __name__ == "__main__":

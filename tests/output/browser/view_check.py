@@ -22,7 +22,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from report_screenshot import decode_png  # noqa: E402
+from report_screenshot import Verdicts, decode_png  # noqa: E402
 
 FLAGS = ["--headless", "--no-sandbox", "--use-gl=swiftshader", "--enable-unsafe-swiftshader",
          "--no-first-run", "--disable-background-networking", "--disable-component-update",
@@ -74,12 +74,7 @@ def ink_share(png, background=(0x10, 0x13, 0x1a), right=940):
 def main():
     binary, chrome, problems, work = sys.argv[1:5]
     os.makedirs(work, exist_ok=True)
-    passed = failed = 0
-
-    def verdict(ok, what):
-        nonlocal passed, failed
-        print(("ok   " if ok else "FAIL ") + what)
-        passed, failed = passed + ok, failed + (not ok)
+    verdict = Verdicts()
 
     cases = [("smallsat_structure", ["--set", "trackers.0.az_deg=-150", "--set", "trackers.0.el_deg=40"]),
              ("pushbroom_786_wing", []), ("narrow_field_stars", [])]
@@ -127,8 +122,7 @@ def main():
                     "14.3", "--out", day], check=True)
     size = os.path.getsize(day) / 1e6
     verdict(size < 5, f"a day at 10 s is {size:.2f} MB (under 5)")
-    print(f"{passed} passed, {failed} failed")
-    return 0 if failed == 0 else 1
+    return verdict.exit_status()
 
 
 if __name__ == "__main__":
