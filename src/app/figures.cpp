@@ -104,19 +104,18 @@ SkyChart sky_chart(const Problem& problem) {
     field = own.get();
   }
   chart.stars = field->kept();
+  const double period_s = summarize_orbit(problem.flight).keplerian_period_s;
   chart.title = "The star test's sky: each head's boresight over the first orbit";
   chart.subtitle = std::to_string(chart.stars.size()) +
                    " stars of V <= " + decimals(field->vmag_limit(), 1) + " (" +
                    (problem.star_catalogue.empty() || problem.star_catalogue == "bsc5"
                         ? std::string("Yale Bright Star Catalogue, 5th ed.")
                         : problem.star_catalogue) +
-                   "), J2000; replication 0, its first " +
-                   decimals(summarize_orbit(problem.flight).keplerian_period_s / 60, 1) + " min";
+                   "), J2000; replication 0, its first " + decimals(period_s / 60, 1) + " min";
   // The attitude in J2000 axes at every step, the star test or not (docs/model.md 21).
   Problem q = problem;
   q.flight.star_attitude = true;
-  const std::vector<TimelineStep> steps =
-      timeline_steps(q, summarize_orbit(q.flight).keplerian_period_s);
+  const std::vector<TimelineStep> steps = timeline_steps(q, period_s);
   for (std::size_t t = 0; t < problem.trackers.size(); ++t) {
     const Tracker& tr = problem.trackers[t].tracker;
     SkyChart::Track track{tr.name, 0.5 * problem.trackers[t].fov_rad, {}, tr.stars.has_value()};
