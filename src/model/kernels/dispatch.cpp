@@ -113,6 +113,10 @@ std::optional<SimdPath> simd_path_named(std::string_view name) {
 
 namespace kernels {
 
+const KernelTable& active_kernels() {
+  return table();
+}
+
 HistoryView view_of(const AttitudeHistory& h) {
   const bool moon = !h.moon_x.empty();
   return {h.sun_x.data(),

@@ -72,6 +72,59 @@ struct DirectionCounts {
   std::uint32_t *sky, *sun, *earth, *masked, *moon;  ///< moon: null unless the map has the Moon
 };
 
+/// The devices' step arrays (docs/model.md 17; AttitudeHistory's, body axes).
+struct DeviceColumns {
+  const float *sun_x, *sun_y, *sun_z;        ///< unit Sun direction
+  const float *nadir_x, *nadir_y, *nadir_z;  ///< unit nadir direction
+  const float* inv_radius_per_m;             ///< 1 / |r|, 1/m
+  const std::uint8_t* eclipse;               ///< 1 in the umbra
+  const std::uint8_t* mode;                  ///< AttitudeMode
+};
+
+/// The view-factor table's two rows a radiator last read (ViewFactorLookup's), carried
+/// from tile to tile; `row` builds row j the first time any thread asks for it.
+struct ViewFactorRows {
+  const double* (*row)(std::size_t j);
+  std::int32_t j = -1;
+  const double *lo = nullptr, *hi = nullptr;
+};
+
+/// A radiator (docs/model.md 17): Sun-free where in eclipse, shaded (the ray row, null
+/// without one) or d . S_B < sun_free_below; with view_factor, F summed as well.
+struct RadiatorTest {
+  double ax, ay, az, sun_free_below, earth_radius_m;
+  const std::uint8_t* shaded;
+  bool view_factor;
+};
+
+/// A relay antenna: linked where some relay i has a unit direction (x[i], y[i], z[i] at
+/// step k: the history's columns of that relay) with d . u >= cos_cone and no cut (cut[i]
+/// its ray row, or null).
+struct RelayTest {
+  double ax, ay, az, cos_cone;
+  std::size_t relays;
+  const float* const* x;
+  const float* const* y;
+  const float* const* z;
+  const std::uint8_t* const* cut;
+};
+
+/// A solar panel fixed to the body: power max(0, d . S_B), 0 in eclipse or shaded.
+struct PanelTest {
+  double ax, ay, az;
+  const std::uint8_t* shaded;
+};
+
+/// What the device kernels add up on a tile. The sums are of the per-step values rounded
+/// to multiples of kDeviceQuantum: exact, so any order (any lanes, any tiling) gives the
+/// same bits.
+struct DeviceTally {
+  std::uint64_t good = 0;           ///< radiator: Sun-free; panel: sunlit steps
+  double sum = 0;                   ///< radiator: F; panel: power
+  double mode_sum[4] = {};          ///< panel: power by AttitudeMode
+  std::uint64_t mode_steps[4] = {};  ///< panel: steps by AttitudeMode
+};
+
 /// The kernels of one instruction set. Every set makes the same decision at
 /// every step: the same IEEE single-precision operations in the same order.
 struct KernelTable {
@@ -94,7 +147,20 @@ struct KernelTable {
   /// Every direction over one map tile; masked counts only `with_mask`.
   void (*directions)(const MapTile& tile, bool with_mask, const float* dir_x, const float* dir_y,
                      const float* dir_z, std::size_t directions, const DirectionCounts& out);
+  /// A radiator, a relay antenna or a fixed solar panel on steps [begin, end) of a tile
+  /// (end - begin <= kTileSteps): adds to `tally`; the relay sets bit (k - begin) of
+  /// `linked` (zeroed, kTileWords words) where it is linked. `rows`: the radiator's
+  /// view-factor rows, updated.
+  void (*radiator)(const DeviceColumns& h, std::size_t begin, std::size_t end,
+                   const RadiatorTest& test, ViewFactorRows& rows, DeviceTally& tally);
+  void (*relay)(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& test,
+                std::uint64_t* linked);
+  void (*panel)(const DeviceColumns& h, std::size_t begin, std::size_t end, const PanelTest& test,
+                DeviceTally& tally);
 };
+
+/// The table the kernels now run on (dispatch.cpp's choice).
+const KernelTable& active_kernels();
 
 /// Each instruction set's table (kernels_<set>.cpp); only the scalar one exists
 /// in a build without STPLACE_SIMD.

@@ -490,4 +490,3 @@ void directions(const MapTile& t, bool with_mask, const float* dir_x, const floa
   directions_with<Features<true, true, true>>(t, with_mask, dir_x, dir_y, dir_z, D, out);
 }
 
-const KernelTable kTable{kPath, placement, at_least_bits, at_most_bits, count_bits, directions};

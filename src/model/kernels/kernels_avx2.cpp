@@ -15,6 +15,12 @@
 #pragma GCC push_options
 #pragma GCC target("avx2,popcnt")
 #endif
+// GCC 12's gather intrinsics start from an "undefined" vector that -Wmaybe-uninitialized
+// reports falsely (every lane is gathered).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 
 namespace stplace::kernels::avx2 {
 
@@ -22,12 +28,17 @@ namespace stplace::kernels::avx2 {
 #include "model/kernels/lanes_scalar.hpp"
 
 using Lanes = Avx2Lanes;
+using Doubles = Avx2Doubles;
 constexpr SimdPath kPath = SimdPath::avx2;
 
 #include "model/kernels/kernel_loops.hpp"
+#include "model/kernels/device_loops.hpp"
 
 }  // namespace stplace::kernels::avx2
 
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 #if defined(__clang__)
 #pragma clang attribute pop
 #else

@@ -29,9 +29,11 @@ namespace stplace::kernels::avx512 {
 #include "model/kernels/lanes_scalar.hpp"
 
 using Lanes = Avx512Lanes;
+using Doubles = Avx512Doubles;
 constexpr SimdPath kPath = SimdPath::avx512;
 
 #include "model/kernels/kernel_loops.hpp"
+#include "model/kernels/device_loops.hpp"
 
 }  // namespace stplace::kernels::avx512
 

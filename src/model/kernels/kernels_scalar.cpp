@@ -10,9 +10,11 @@ namespace stplace::kernels::scalar {
 #include "model/kernels/lanes_scalar.hpp"
 
 using Lanes = ScalarLanes;
+using Doubles = ScalarDoubles;
 constexpr SimdPath kPath = SimdPath::scalar;
 
 #include "model/kernels/kernel_loops.hpp"
+#include "model/kernels/device_loops.hpp"
 
 }  // namespace stplace::kernels::scalar
 

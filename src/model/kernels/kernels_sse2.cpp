@@ -22,9 +22,11 @@ namespace stplace::kernels::sse2 {
 #include "model/kernels/lanes_sse2.hpp"
 
 using Lanes = Sse2Lanes;
+using Doubles = Sse2Doubles;
 constexpr SimdPath kPath = SimdPath::sse2;
 
 #include "model/kernels/kernel_loops.hpp"
+#include "model/kernels/device_loops.hpp"
 
 }  // namespace stplace::kernels::sse2
 

@@ -65,3 +65,56 @@ struct Avx2Lanes {
 
   static void prefetch(const void* p) { _mm_prefetch(static_cast<const char*>(p), _MM_HINT_T0); }
 };
+
+// The device kernels' double lanes on AVX2: four steps a vector (see ScalarDoubles).
+struct Avx2Doubles {
+  static constexpr std::size_t kWidth = 4;
+  using D = __m256d;
+  using M = __m256d;  // all-ones or all-zero lanes
+  using X = __m128i;
+
+  static D widen(const float* p) { return _mm256_cvtps_pd(_mm_loadu_ps(p)); }
+  static D set1(double x) { return _mm256_set1_pd(x); }
+  static D add(D a, D b) { return _mm256_add_pd(a, b); }
+  static D sub(D a, D b) { return _mm256_sub_pd(a, b); }
+  static D mul(D a, D b) { return _mm256_mul_pd(a, b); }
+  static D min(D a, D b) { return _mm256_min_pd(a, b); }
+  static D max(D a, D b) { return _mm256_max_pd(a, b); }
+
+  static M lt(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_LT_OQ); }
+  static M ge(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_GE_OQ); }
+  static M gt(D a, D b) { return _mm256_cmp_pd(a, b, _CMP_GT_OQ); }
+  static M none() { return _mm256_setzero_pd(); }
+  static M mask_or(M a, M b) { return _mm256_or_pd(a, b); }
+  static M mask_and(M a, M b) { return _mm256_and_pd(a, b); }
+  static M mask_not(M a) {
+    return _mm256_xor_pd(a, _mm256_castsi256_pd(_mm256_set1_epi32(-1)));
+  }
+  static __m256i bytes(const std::uint8_t* p) {
+    std::int32_t four;
+    __builtin_memcpy(&four, p, 4);
+    return _mm256_cvtepu8_epi64(_mm_cvtsi32_si128(four));
+  }
+  static M bytes_nonzero(const std::uint8_t* p) {
+    return _mm256_castsi256_pd(_mm256_cmpgt_epi64(bytes(p), _mm256_setzero_si256()));
+  }
+  static M bytes_equal(const std::uint8_t* p, std::uint8_t v) {
+    return _mm256_castsi256_pd(_mm256_cmpeq_epi64(bytes(p), _mm256_set1_epi64x(v)));
+  }
+  static D select(M m, D a, D b) { return _mm256_blendv_pd(b, a, m); }
+  static std::uint32_t bits(M m) { return static_cast<std::uint32_t>(_mm256_movemask_pd(m)); }
+  static std::uint32_t count(M m) { return static_cast<std::uint32_t>(_mm_popcnt_u32(bits(m))); }
+
+  static X truncate(D a) { return _mm256_cvttpd_epi32(a); }
+  static X min_index(X a, std::int32_t b) { return _mm_min_epi32(a, _mm_set1_epi32(b)); }
+  static D to_double(X i) { return _mm256_cvtepi32_pd(i); }
+  static D gather(const double* base, X i) { return _mm256_i32gather_pd(base, i, 8); }
+  static bool all_equal(X i, std::int32_t j) {
+    return _mm_movemask_epi8(_mm_cmpeq_epi32(i, _mm_set1_epi32(j))) == 0xFFFF;
+  }
+  static std::int32_t first(X i) { return _mm_cvtsi128_si32(i); }
+  static double lane_sum(D a) {
+    const __m128d two = _mm_add_pd(_mm256_castpd256_pd128(a), _mm256_extractf128_pd(a, 1));
+    return _mm_cvtsd_f64(_mm_add_sd(two, _mm_unpackhi_pd(two, two)));
+  }
+};

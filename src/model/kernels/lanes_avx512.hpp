@@ -63,3 +63,62 @@ struct Avx512Lanes {
 
   static void prefetch(const void* p) { _mm_prefetch(static_cast<const char*>(p), _MM_HINT_T0); }
 };
+
+// The device kernels' double lanes on AVX-512: eight steps a vector (see ScalarDoubles).
+struct Avx512Doubles {
+  static constexpr std::size_t kWidth = 8;
+  using D = __m512d;
+  using M = __mmask8;
+  using X = __m256i;
+
+  static D widen(const float* p) { return _mm512_cvtps_pd(_mm256_loadu_ps(p)); }
+  static D set1(double x) { return _mm512_set1_pd(x); }
+  static D add(D a, D b) { return _mm512_add_pd(a, b); }
+  static D sub(D a, D b) { return _mm512_sub_pd(a, b); }
+  static D mul(D a, D b) { return _mm512_mul_pd(a, b); }
+  static D min(D a, D b) { return _mm512_min_pd(a, b); }
+  static D max(D a, D b) { return _mm512_max_pd(a, b); }
+
+  static M lt(D a, D b) { return _mm512_cmp_pd_mask(a, b, _CMP_LT_OQ); }
+  static M ge(D a, D b) { return _mm512_cmp_pd_mask(a, b, _CMP_GE_OQ); }
+  static M gt(D a, D b) { return _mm512_cmp_pd_mask(a, b, _CMP_GT_OQ); }
+  static M none() { return 0; }
+  static M mask_or(M a, M b) { return static_cast<M>(a | b); }
+  static M mask_and(M a, M b) { return static_cast<M>(a & b); }
+  static M mask_not(M a) { return static_cast<M>(~a); }
+  static M bytes_nonzero(const std::uint8_t* p) {
+    const __m128i v = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p));
+    return static_cast<M>(_mm_test_epi8_mask(v, v));
+  }
+  static M bytes_equal(const std::uint8_t* p, std::uint8_t v) {
+    const __m128i b = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(p));
+    return static_cast<M>(_mm_cmpeq_epi8_mask(b, _mm_set1_epi8(static_cast<char>(v))));
+  }
+  static D select(M m, D a, D b) { return _mm512_mask_blend_pd(m, b, a); }
+  static std::uint32_t bits(M m) { return m; }
+  static std::uint32_t count(M m) { return static_cast<std::uint32_t>(_mm_popcnt_u32(m)); }
+
+  static X truncate(D a) { return _mm512_cvttpd_epi32(a); }
+  static X min_index(X a, std::int32_t b) { return _mm256_min_epi32(a, _mm256_set1_epi32(b)); }
+  static D to_double(X i) { return _mm512_cvtepi32_pd(i); }
+  static D gather(const double* base, X i) {
+    alignas(32) std::int32_t at[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(at), i);
+    const __m128d a = _mm_loadh_pd(_mm_load_sd(base + at[0]), base + at[1]);
+    const __m128d b = _mm_loadh_pd(_mm_load_sd(base + at[2]), base + at[3]);
+    const __m128d c = _mm_loadh_pd(_mm_load_sd(base + at[4]), base + at[5]);
+    const __m128d d = _mm_loadh_pd(_mm_load_sd(base + at[6]), base + at[7]);
+    const __m256d ab = _mm256_insertf128_pd(_mm256_castpd128_pd256(a), b, 1);
+    const __m256d cd = _mm256_insertf128_pd(_mm256_castpd128_pd256(c), d, 1);
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(ab), cd, 1);
+  }
+  static bool all_equal(X i, std::int32_t j) {
+    return _mm256_cmpeq_epi32_mask(i, _mm256_set1_epi32(j)) == 0xFF;
+  }
+  static std::int32_t first(X i) { return _mm_cvtsi128_si32(_mm256_castsi256_si128(i)); }
+  static double lane_sum(D a) {
+    alignas(64) double x[8];
+    _mm512_store_pd(x, a);
+    return ((x[0] + x[1]) + (x[2] + x[3])) + ((x[4] + x[5]) + (x[6] + x[7]));
+  }
+};

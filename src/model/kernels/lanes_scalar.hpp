@@ -71,3 +71,48 @@ template <class A, class B>
 struct Choose<false, A, B> {
   using type = B;
 };
+
+// The double-precision lanes of the device kernels (device_loops.hpp), one step at a time:
+//   D   kWidth double lanes       M   a mask of them       X   kWidth 32-bit index lanes
+//   widen (kWidth floats to doubles), set1, add, sub, mul, min, max     D arithmetic
+//   lt, ge, gt, mask_or, mask_and, mask_not, bytes_nonzero (bytes 0 or 1),
+//   bytes_equal (bytes == v)                                            masks
+//   select(m, a, b) = m ? a : b; bits (a bit a lane), count (popcount)
+//   truncate (toward zero, of values in [0, 2^31)), min_index, to_double, gather(base, i),
+//   all_equal(i, j) (every lane is j), first (lane 0), lane_sum
+// min and max as ScalarLanes' (minpd and maxpd), so every path rounds and picks alike.
+struct ScalarDoubles {
+  static constexpr std::size_t kWidth = 1;
+  using D = double;
+  using M = bool;
+  using X = std::int32_t;
+
+  static D widen(const float* p) { return static_cast<double>(*p); }
+  static D set1(double x) { return x; }
+  static D add(D a, D b) { return a + b; }
+  static D sub(D a, D b) { return a - b; }
+  static D mul(D a, D b) { return a * b; }
+  static D min(D a, D b) { return a < b ? a : b; }
+  static D max(D a, D b) { return a > b ? a : b; }
+
+  static M lt(D a, D b) { return a < b; }
+  static M ge(D a, D b) { return a >= b; }
+  static M gt(D a, D b) { return a > b; }
+  static M none() { return false; }
+  static M mask_or(M a, M b) { return a | b; }
+  static M mask_and(M a, M b) { return a & b; }
+  static M mask_not(M a) { return !a; }
+  static M bytes_nonzero(const std::uint8_t* p) { return *p != 0; }
+  static M bytes_equal(const std::uint8_t* p, std::uint8_t v) { return *p == v; }
+  static D select(M m, D a, D b) { return m ? a : b; }
+  static std::uint32_t bits(M m) { return m ? 1u : 0u; }
+  static std::uint32_t count(M m) { return m ? 1u : 0u; }
+
+  static X truncate(D a) { return static_cast<std::int32_t>(a); }
+  static X min_index(X a, std::int32_t b) { return a < b ? a : b; }
+  static D to_double(X i) { return static_cast<double>(i); }
+  static D gather(const double* base, X i) { return base[i]; }
+  static bool all_equal(X i, std::int32_t j) { return i == j; }
+  static std::int32_t first(X i) { return i; }
+  static double lane_sum(D a) { return a; }
+};

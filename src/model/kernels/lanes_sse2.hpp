@@ -72,3 +72,58 @@ struct Sse2Lanes {
 
   static void prefetch(const void*) {}
 };
+
+// The device kernels' double lanes on SSE2: two steps a vector (see ScalarDoubles).
+struct Sse2Doubles {
+  static constexpr std::size_t kWidth = 2;
+  using D = __m128d;
+  using M = __m128d;  // all-ones or all-zero lanes
+  using X = __m128i;  // two 32-bit indices in the low half
+
+  static D widen(const float* p) {
+    return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
+  }
+  static D set1(double x) { return _mm_set1_pd(x); }
+  static D add(D a, D b) { return _mm_add_pd(a, b); }
+  static D sub(D a, D b) { return _mm_sub_pd(a, b); }
+  static D mul(D a, D b) { return _mm_mul_pd(a, b); }
+  static D min(D a, D b) { return _mm_min_pd(a, b); }
+  static D max(D a, D b) { return _mm_max_pd(a, b); }
+
+  static M lt(D a, D b) { return _mm_cmplt_pd(a, b); }
+  static M ge(D a, D b) { return _mm_cmpge_pd(a, b); }
+  static M gt(D a, D b) { return _mm_cmpgt_pd(a, b); }
+  static M none() { return _mm_setzero_pd(); }
+  static M mask_or(M a, M b) { return _mm_or_pd(a, b); }
+  static M mask_and(M a, M b) { return _mm_and_pd(a, b); }
+  static M mask_not(M a) { return _mm_xor_pd(a, _mm_castsi128_pd(_mm_set1_epi32(-1))); }
+  static M bytes_nonzero(const std::uint8_t* p) {
+    return _mm_castsi128_pd(_mm_set_epi64x(-static_cast<long long>(p[1] != 0),
+                                           -static_cast<long long>(p[0] != 0)));
+  }
+  static M bytes_equal(const std::uint8_t* p, std::uint8_t v) {
+    return _mm_castsi128_pd(
+        _mm_set_epi64x(-static_cast<long long>(p[1] == v), -static_cast<long long>(p[0] == v)));
+  }
+  static D select(M m, D a, D b) { return _mm_or_pd(_mm_and_pd(m, a), _mm_andnot_pd(m, b)); }
+  static std::uint32_t bits(M m) { return static_cast<std::uint32_t>(_mm_movemask_pd(m)); }
+  static std::uint32_t count(M m) {
+    const std::uint32_t b = bits(m);
+    return (b & 1u) + (b >> 1);
+  }
+
+  static X truncate(D a) { return _mm_cvttpd_epi32(a); }
+  static X min_index(X a, std::int32_t b) {  // no pminsd before SSE4.1
+    const __m128i bb = _mm_set1_epi32(b), above = _mm_cmpgt_epi32(a, bb);
+    return _mm_or_si128(_mm_and_si128(above, bb), _mm_andnot_si128(above, a));
+  }
+  static D to_double(X i) { return _mm_cvtepi32_pd(i); }
+  static D gather(const double* base, X i) {
+    return _mm_set_pd(base[_mm_cvtsi128_si32(_mm_shuffle_epi32(i, 1))], base[_mm_cvtsi128_si32(i)]);
+  }
+  static bool all_equal(X i, std::int32_t j) {
+    return (_mm_movemask_epi8(_mm_cmpeq_epi32(i, _mm_set1_epi32(j))) & 0xFF) == 0xFF;
+  }
+  static std::int32_t first(X i) { return _mm_cvtsi128_si32(i); }
+  static double lane_sum(D a) { return _mm_cvtsd_f64(_mm_add_sd(a, _mm_unpackhi_pd(a, a))); }
+};

@@ -7,7 +7,9 @@
 #include <mutex>
 
 #include "stplace/model/constants.hpp"
+#include "model/kernels/kernel_args.hpp"
 #include "stplace/model/dynamics/attitude.hpp"
+#include "stplace/model/kernels/kernels.hpp"
 
 namespace stplace {
 
@@ -93,6 +95,7 @@ namespace {
 class ViewFactorTable {
  public:
   static constexpr std::size_t kU = ViewFactorLookup::kRows, kC = ViewFactorLookup::kColumns;
+  static_assert(kU == kViewFactorRows && kC == kViewFactorColumns, "one table for both forms");
 
   static ViewFactorTable& instance() {
     static ViewFactorTable table;
@@ -212,75 +215,153 @@ DeviceCounter::DeviceCounter(const Device& device, double earth_radius_m, bool s
       earth_radius_m_(earth_radius_m),
       sun_free_below_(sun_free_threshold(device.sun_margin_rad)),
       cos_cone_(std::cos(device.cone_half_angle_rad)),
-      sums_(sums) {}
+      sums_(sums),
+      relay_x_(device.relays.size()),
+      relay_y_(device.relays.size()),
+      relay_z_(device.relays.size()),
+      relay_cut_(device.relays.size()) {}
 
-// One loop a type, no per-step dispatch: the sums are sequential over steps, so any
-// tiling of a replication gives the same bits.
+void LinkRuns::steps(std::uint64_t linked, unsigned n) {
+  const std::uint64_t valid = n >= 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << n) - 1;
+  const std::uint64_t w = linked & valid;
+  good += static_cast<std::uint64_t>(__builtin_popcountll(w));
+  // A contact begins where a step is linked and the one before it (the carried one for
+  // bit 0) is not.
+  const std::uint64_t before = (w << 1) | (was_linked ? 1u : 0u);
+  contacts += static_cast<std::uint64_t>(__builtin_popcountll(w & ~before));
+  if (w == 0) {
+    open_gap += n;
+    longest_gap = std::max(longest_gap, open_gap);
+    was_linked = false;
+    return;
+  }
+  // The unlinked steps below the first linked one continue the open gap; then each run of
+  // unlinked steps between linked ones is a closed gap; those above the last open a new one.
+  const auto first = static_cast<unsigned>(__builtin_ctzll(w));
+  longest_gap = std::max(longest_gap, open_gap + first);
+  const auto last = 63u - static_cast<unsigned>(__builtin_clzll(w));
+  std::uint64_t holes = ~w & (last == 63 ? ~std::uint64_t{0} : (std::uint64_t{1} << last) - 1);
+  holes &= ~((std::uint64_t{1} << first) - 1);  // the zeros strictly between first and last
+  while (holes) {
+    const auto at = static_cast<unsigned>(__builtin_ctzll(holes));
+    const std::uint64_t from = holes >> at;  // the run starts at bit 0; at < 63 here
+    const auto length = static_cast<unsigned>(__builtin_ctzll(~from));  // ~from != 0: bit 63 clear
+    longest_gap = std::max(longest_gap, std::uint64_t{length});
+    holes &= ~(((std::uint64_t{1} << length) - 1) << at);
+  }
+  open_gap = n - 1 - last;
+  longest_gap = std::max(longest_gap, open_gap);
+  was_linked = open_gap == 0;
+}
+
+namespace {
+
+kernels::DeviceColumns device_columns(const AttitudeHistory& h) {
+  return {h.sun_x.data(),   h.sun_y.data(),   h.sun_z.data(),
+          h.nadir_x.data(), h.nadir_y.data(), h.nadir_z.data(),
+          h.inv_radius_per_m.data(), h.eclipse.data(),
+          reinterpret_cast<const std::uint8_t*>(h.mode.data())};
+}
+
+// A ray row of the history at step 0 (null without the ray).
+const std::uint8_t* ray_row(const AttitudeHistory& h, int ray) {
+  return ray < 0 ? nullptr : h.ray_blocked.data() + static_cast<std::size_t>(ray) * h.part_stride;
+}
+
+const double* view_factor_row(std::size_t j) {
+  return ViewFactorTable::instance().row(j);
+}
+
+// A tile's exact sum (a multiple of kDeviceQuantum, well under 2^27) in quanta.
+std::int64_t in_quanta(double sum) {
+  return static_cast<std::int64_t>(sum * (1.0 / kDeviceQuantum));
+}
+
+// One value rounded as the kernels round it (device_loops.hpp), in quanta.
+std::int64_t value_in_quanta(double v) {
+  constexpr double kMagic = 65536.0;  // 2^16: its ulp is kDeviceQuantum
+  return in_quanta((v + kMagic) - kMagic);
+}
+
+}  // namespace
+
 void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::size_t end) {
-  const Columns h(history);
-  DeviceCounts& c = counts_;
-  const Vec3 axis = device_.axis_B;
-  c.steps += end - begin;
+  const kernels::KernelTable& kernel = kernels::active_kernels();
+  const kernels::DeviceColumns h = device_columns(history);
+  const Vec3 a = device_.axis_B;
+  counts_.steps += end - begin;
   switch (device_.type) {
     case DeviceType::radiator: {
-      std::uint64_t good = 0;
-      double sum = c.sum;
-      const double below = sun_free_below_, R_E = earth_radius_m_;
-      const int ray = device_.sun_ray;  // shaded by the structure: Sun-free (model.md 20)
-      if (!sums_) {
-        for (std::size_t k = begin; k < end; ++k)
-          good += radiator_sun_free(h, k, axis, below) | h.ray_blocked(ray, k);
-        c.good += good;
-        break;
-      }
-      ViewFactorLookup view_factor = view_factor_;
-      for (std::size_t k = begin; k < end; ++k) {
-        good += radiator_sun_free(h, k, axis, below) | h.ray_blocked(ray, k);
-        sum += radiator_view_factor(h, k, axis, R_E, view_factor);
-      }
-      view_factor_ = view_factor;
-      c.good += good;
-      c.sum = sum;
+      const kernels::RadiatorTest test{a.x, a.y, a.z, sun_free_below_, earth_radius_m_,
+                                       ray_row(history, device_.sun_ray), sums_};
+      kernels::ViewFactorRows rows{view_factor_row, rows_.j, rows_.lo, rows_.hi};
+      kernels::DeviceTally tally;
+      kernel.radiator(h, begin, end, test, rows, tally);
+      rows_ = {rows.j, rows.lo, rows.hi};
+      counts_.good += tally.good;
+      sum_q_ += in_quanta(tally.sum);
       break;
     }
     case DeviceType::relay_antenna: {
-      LinkRuns runs = load_runs();  // a local copy: its counts stay in registers
-      const std::size_t* relays = device_.relays.data();
-      const std::size_t n_relays = device_.relays.size();
-      const double cos_cone = cos_cone_;
-      const int* rays = device_.relay_rays.empty() ? nullptr : device_.relay_rays.data();
-      for (std::size_t k = begin; k < end; ++k)
-        runs.step(relay_linked(h, k, axis, relays, n_relays, cos_cone, rays));
+      for (std::size_t i = 0; i < device_.relays.size(); ++i) {
+        const std::size_t at = device_.relays[i] * history.relay_stride;
+        relay_x_[i] = history.relay_x.data() + at, relay_y_[i] = history.relay_y.data() + at;
+        relay_z_[i] = history.relay_z.data() + at;
+        relay_cut_[i] =
+            device_.relay_rays.empty() ? nullptr : ray_row(history, device_.relay_rays[i]);
+      }
+      const kernels::RelayTest test{a.x,           a.y,           a.z,
+                                    cos_cone_,     relay_x_.size(), relay_x_.data(),
+                                    relay_y_.data(), relay_z_.data(), relay_cut_.data()};
+      std::uint64_t linked[kTileWords] = {};
+      kernel.relay(h, begin, end, test, linked);
+      LinkRuns runs = load_runs();
+      for (std::size_t j = begin, w = 0; j < end; j += 64, ++w)
+        runs.steps(linked[w], static_cast<unsigned>(std::min<std::size_t>(64, end - j)));
       store_runs(runs);
       break;
     }
-    case DeviceType::solar_panel: {
-      double sum = c.sum, mode_sum[4], sunlit = 0;
-      std::uint64_t mode_steps[4];
-      for (int m = 0; m < 4; ++m) mode_sum[m] = c.mode_sum[m], mode_steps[m] = c.mode_steps[m];
-      for (std::size_t k = begin; k < end; ++k) {
-        const double p =
-            h.ray_blocked(device_.sun_ray, k)
-                ? 0.0
-                : panel_power(h, k, device_.on_part ? panel_normal(device_, history, k) : axis);
-        const auto m = static_cast<std::size_t>(h.mode[k]);
-        sum += p;
-        sunlit += !h.eclipse[k];
-        ++mode_steps[m];
-        mode_sum[m] += p;
+    case DeviceType::solar_panel:
+      if (device_.on_part) {
+        add_turning_panel(history, begin, end);
+        break;
       }
-      for (int m = 0; m < 4; ++m) c.mode_sum[m] = mode_sum[m], c.mode_steps[m] = mode_steps[m];
-      c.sunlit += static_cast<std::uint64_t>(sunlit);
-      c.sum = sum;
+      const kernels::PanelTest test{a.x, a.y, a.z, ray_row(history, device_.sun_ray)};
+      kernels::DeviceTally tally;
+      kernel.panel(h, begin, end, test, tally);
+      counts_.sunlit += tally.good;
+      sum_q_ += in_quanta(tally.sum);
+      for (int m = 0; m < 4; ++m) {
+        mode_sum_q_[m] += in_quanta(tally.mode_sum[m]);
+        counts_.mode_steps[m] += tally.mode_steps[m];
+      }
       break;
-    }
+  }
+}
+
+// A panel on a turning part: its normal turned at every step (docs/model.md 20), in scalar
+// code (a rotation a step; a drive's panel is one device on one problem, not a search's).
+void DeviceCounter::add_turning_panel(const AttitudeHistory& history, std::size_t begin,
+                                      std::size_t end) {
+  const Columns h(history);
+  for (std::size_t k = begin; k < end; ++k) {
+    const double p = h.ray_blocked(device_.sun_ray, k)
+                         ? 0.0
+                         : panel_power(h, k, panel_normal(device_, history, k));
+    const auto m = static_cast<std::size_t>(h.mode[k]);
+    const std::int64_t q = value_in_quanta(p);
+    sum_q_ += q;
+    mode_sum_q_[m] += q;
+    ++counts_.mode_steps[m];
+    counts_.sunlit += !h.eclipse[k];
   }
 }
 
 void DeviceCounter::add_step(const DeviceStep& st, AttitudeMode mode) {
   DeviceCounts& c = counts_;
   ++c.steps;
-  c.sum += st.value;
+  const std::int64_t q = value_in_quanta(st.value);
+  sum_q_ += q;
   switch (device_.type) {
     case DeviceType::radiator:
       c.good += st.good;
@@ -295,13 +376,13 @@ void DeviceCounter::add_step(const DeviceStep& st, AttitudeMode mode) {
       const auto m = static_cast<std::size_t>(mode);
       c.sunlit += st.good;
       ++c.mode_steps[m];
-      c.mode_sum[m] += st.value;
+      mode_sum_q_[m] += q;
       break;
     }
   }
 }
 
-DeviceCounter::LinkRuns DeviceCounter::load_runs() const {
+LinkRuns DeviceCounter::load_runs() const {
   return {counts_.good, counts_.contacts, counts_.longest_gap, open_gap_, was_linked_};
 }
 
@@ -311,7 +392,10 @@ void DeviceCounter::store_runs(const LinkRuns& runs) {
 }
 
 DeviceCounts DeviceCounter::result() const {
-  return counts_;
+  DeviceCounts c = counts_;
+  c.sum = static_cast<double>(sum_q_) * kDeviceQuantum;
+  for (int m = 0; m < 4; ++m) c.mode_sum[m] = static_cast<double>(mode_sum_q_[m]) * kDeviceQuantum;
+  return c;
 }
 
 DeviceStep device_step(const AttitudeHistory& history, std::size_t k, const Device& d,

@@ -8,6 +8,7 @@
 
 #include "stplace/model/constants.hpp"
 #include "stplace/model/environment/time.hpp"
+#include "stplace/model/kernels/kernels.hpp"
 #include "stplace/model/sensors/device.hpp"
 #include "stplace/model/sensors/tracker.hpp"
 
@@ -225,7 +226,7 @@ TEST(DeviceCounter, RunsAndSumsDoNotDependOnTheTiles) {
       EXPECT_EQ(a.good, b.good) << d.name;
       EXPECT_EQ(a.contacts, b.contacts) << d.name;
       EXPECT_EQ(a.longest_gap, b.longest_gap) << d.name;
-      EXPECT_EQ(a.sum, b.sum) << d.name;  // sequential sums: the same bits
+      EXPECT_EQ(a.sum, b.sum) << d.name;  // exact sums: the same bits
       EXPECT_EQ(a.sunlit, b.sunlit);
       for (int m = 0; m < 4; ++m) EXPECT_EQ(a.mode_sum[m], b.mode_sum[m]);
     }
@@ -245,6 +246,97 @@ TEST(DeviceCounter, RunsAndSumsDoNotDependOnTheTiles) {
   EXPECT_EQ(c.result().contacts, contacts);
   EXPECT_EQ(c.result().longest_gap, longest);
   EXPECT_GT(contacts, 5u);
+}
+
+// The device kernels on every instruction set this CPU has, against the step-by-step form
+// (device_step and add_step): a history whose radius jumps about (the radiator's table rows
+// change inside a vector), rays that shade and cut, two relays with a cone under 90 deg and
+// one over it, tiles of awkward lengths. Every count and every sum the same bits.
+TEST(DeviceKernels, EveryPathCountsAsTheStepByStepForm) {
+  const std::size_t n = 3000;
+  AttitudeHistory h = allocate_history(n, false, false, false, 2, 0, 3);
+  std::mt19937_64 random(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3 s = normalized({u(random), u(random), u(random)});
+    const Vec3 r = normalized({u(random), u(random), u(random)});
+    h.sun_x[k] = float(s.x), h.sun_y[k] = float(s.y), h.sun_z[k] = float(s.z);
+    h.nadir_x[k] = float(r.x), h.nadir_y[k] = float(r.y), h.nadir_z[k] = float(r.z);
+    h.inv_radius_per_m[k] = static_cast<float>(1.0 / (6.9e6 + 3e3 * u(random)));  // rows apart
+    h.eclipse[k] = u(random) > 0.4;
+    h.mode[k] = static_cast<AttitudeMode>((k / 5) % 4);
+    for (std::size_t j = 0; j < 2; ++j) {
+      const Vec3 q = normalized({u(random), u(random), u(random)});
+      const bool hidden = ((k + 11 * j) / 29) % 3 == 0;
+      h.relay_x[j * h.relay_stride + k] = hidden ? 0.0f : float(q.x);
+      h.relay_y[j * h.relay_stride + k] = hidden ? 0.0f : float(q.y);
+      h.relay_z[j * h.relay_stride + k] = hidden ? 0.0f : float(q.z);
+    }
+    for (std::size_t ray = 0; ray < 3; ++ray)
+      h.ray_blocked[ray * h.part_stride + k] = u(random) > 0.7;
+  }
+  Device rad{"RAD", DeviceType::radiator, {0, 0.6, -0.8}, 5 * kDeg};
+  Device shaded = rad;
+  shaded.sun_ray = 0;
+  Device narrow{"ANT", DeviceType::relay_antenna, {0.6, 0, 0.8}, 0, {0, 1}, 70 * kDeg};
+  narrow.relay_rays = {1, -1};
+  Device wide = narrow;
+  wide.cone_half_angle_rad = 110 * kDeg, wide.relay_rays = {};
+  Device sa{"SA", DeviceType::solar_panel, {0, 0, -1}};
+  Device shaded_sa = sa;
+  shaded_sa.sun_ray = 2;
+  const SimdPath best = simd_path();
+  for (const Device& d : {rad, shaded, narrow, wide, sa, shaded_sa}) {
+    DeviceCounter stepped(d, 6378137.0);
+    for (std::size_t k = 0; k < n; ++k)
+      stepped.add_step(device_step(h, k, d, 6378137.0), h.mode[k]);
+    const DeviceCounts want = stepped.result();
+    EXPECT_GT(want.sum + double(want.good), 0.0) << d.name;
+    for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512}) {
+      if (set_simd_path(path) != path) continue;  // this CPU lacks it
+      DeviceCounter tiled(d, 6378137.0);
+      for (std::size_t b = 0, len = 1; b < n; b += len, len = len * 3 % 1021 + 1)
+        tiled.add(h, b, std::min(n, b + len));
+      const DeviceCounts got = tiled.result();
+      const std::string at = d.name + " on " + std::string(simd_path_name(path));
+      EXPECT_EQ(got.steps, want.steps) << at;
+      EXPECT_EQ(got.good, want.good) << at;
+      EXPECT_EQ(got.contacts, want.contacts) << at;
+      EXPECT_EQ(got.longest_gap, want.longest_gap) << at;
+      EXPECT_EQ(got.sum, want.sum) << at;
+      EXPECT_EQ(got.sunlit, want.sunlit) << at;
+      for (int m = 0; m < 4; ++m) {
+        EXPECT_EQ(got.mode_sum[m], want.mode_sum[m]) << at;
+        EXPECT_EQ(got.mode_steps[m], want.mode_steps[m]) << at;
+      }
+    }
+    set_simd_path(best);
+  }
+}
+
+// LinkRuns::steps (a word of steps at once) against step (one at a time) on random words
+// with long and short runs, carried across words of every length.
+TEST(DeviceKernels, LinkRunsByWordsAsStepByStep) {
+  std::mt19937_64 random(3);
+  for (int trial = 0; trial < 2000; ++trial) {
+    LinkRuns words, steps;
+    const int density = trial % 5;  // 0: all clear ... 4: mostly linked
+    for (int w = 0; w < 6; ++w) {
+      std::uint64_t bits = random();
+      if (density == 0) bits = 0;
+      if (density == 1) bits &= random() & random();
+      if (density == 3) bits |= random() | random();
+      if (density == 4) bits = ~std::uint64_t{0} ^ (std::uint64_t{1} << (random() % 64));
+      const unsigned len = 1 + static_cast<unsigned>(random() % 64);
+      words.steps(bits, len);
+      for (unsigned i = 0; i < len; ++i) steps.step((bits >> i) & 1u);
+      ASSERT_EQ(words.good, steps.good) << trial;
+      ASSERT_EQ(words.contacts, steps.contacts) << trial;
+      ASSERT_EQ(words.longest_gap, steps.longest_gap) << trial << " word " << w;
+      ASSERT_EQ(words.open_gap, steps.open_gap) << trial;
+      ASSERT_EQ(words.was_linked, steps.was_linked) << trial;
+    }
+  }
 }
 
 TEST(DeviceNames, TypesAndFieldsRoundTrip) {

@@ -45,6 +45,13 @@ inline constexpr std::size_t kTileSteps = 1024;
 /// 64-bit words of one bit row of a tile (one bit a step).
 inline constexpr std::size_t kTileWords = kTileSteps / 64;
 
+/// The view-factor table's intervals (ViewFactorLookup): in u = 1/H and in cos phi.
+inline constexpr std::size_t kViewFactorRows = 4096, kViewFactorColumns = 2048;
+/// The devices' sums (a radiator's view factor, a panel's power) add each step's value
+/// rounded to a multiple of this, 2^-36 (1.5e-11): exact sums, the same bits in any
+/// order, on every path and tiling (docs/model.md 17).
+inline constexpr double kDeviceQuantum = 0x1p-36;
+
 /// The test of one tracker on every step of `history`; writes 1/0 "sees sky"
 /// per step into sky_out[0 .. steps) when sky_out is not null, and the causes
 /// (1 Sun-blinded | 2 Earth-blocked | 4 Moon-blinded) into cause_out when that is not null.

@@ -1,0 +1,187 @@
+// The device kernels (docs/model.md 17), written once over a double-lane traits type D
+// (ScalarDoubles in lanes_scalar.hpp says what it provides) and included by each
+// kernels_<set>.cpp after kernel_loops.hpp, whose rules hold here: no inline function from
+// outside, builtins only.
+//
+// The devices decide in double precision, the history's floats widened, exactly as the
+// scalar form did before the kernels (device_step still is that form), so every path takes
+// the same decision at every step. Their sums are of values rounded to multiples of
+// kDeviceQuantum by adding and subtracting 2^16 (round to nearest, |v| < 2^16): a tile's
+// sum (at most 1024 values near 1) is then exact in double, in whatever order the lanes
+// add it.
+//
+//   radiator:  Sun-free = eclipse | shaded | d . S_B < -sin(margin);
+//              F = the table's bilinear interpolation at u = R_E / |r|, c = d . N_B
+//   relay:     linked = OR over relays of |u|^2 > 0.5 & d . u >= cos(cone) & !cut
+//   panel:     power = 0 in eclipse or shaded, else max(0, d . S_B)
+
+inline constexpr double kQuantumRound = 65536.0;  ///< 2^16: its ulp is kDeviceQuantum
+
+template <class D>
+STPLACE_KERNEL_INLINE typename D::D quantized(typename D::D v) {
+  const typename D::D magic = D::set1(kQuantumRound);
+  return D::sub(D::add(v, magic), magic);
+}
+
+template <class D>
+STPLACE_KERNEL_INLINE typename D::D dot_widened(double ax, double ay, double az, const float* x,
+                                                const float* y, const float* z, std::size_t k) {
+  return D::add(D::add(D::mul(D::set1(ax), D::widen(x + k)), D::mul(D::set1(ay), D::widen(y + k))),
+                D::mul(D::set1(az), D::widen(z + k)));
+}
+
+STPLACE_KERNEL_INLINE void load_rows(ViewFactorRows& rows, std::int32_t j) {
+  rows.j = j;
+  rows.lo = rows.row(static_cast<std::size_t>(j));
+  rows.hi = rows.row(static_cast<std::size_t>(j) + 1);
+}
+
+/// Where the view factor's steps are: the row index, the column index and the weights.
+template <class D>
+struct TablePoint {
+  typename D::X j, i;
+  typename D::D wu, wc;
+};
+
+template <class D>
+STPLACE_KERNEL_INLINE TablePoint<D> table_point(typename D::D cos_phi, typename D::D inv_H) {
+  const typename D::D zero = D::set1(0.0), one = D::set1(1.0);
+  const typename D::D fu =
+      D::mul(D::min(D::max(inv_H, zero), one), D::set1(static_cast<double>(kViewFactorRows)));
+  const typename D::D fc = D::mul(D::add(D::min(D::max(cos_phi, D::set1(-1.0)), one), one),
+                                  D::set1(0.5 * static_cast<double>(kViewFactorColumns)));
+  TablePoint<D> p;
+  p.j = D::min_index(D::truncate(fu), static_cast<std::int32_t>(kViewFactorRows) - 1);
+  p.i = D::min_index(D::truncate(fc), static_cast<std::int32_t>(kViewFactorColumns) - 1);
+  p.wu = D::sub(fu, D::to_double(p.j));
+  p.wc = D::sub(fc, D::to_double(p.i));
+  return p;
+}
+
+template <class D>
+STPLACE_KERNEL_INLINE typename D::D table_value(const ViewFactorRows& rows, const TablePoint<D>& p) {
+  const typename D::D lo0 = D::gather(rows.lo, p.i), lo1 = D::gather(rows.lo + 1, p.i);
+  const typename D::D hi0 = D::gather(rows.hi, p.i), hi1 = D::gather(rows.hi + 1, p.i);
+  const typename D::D below = D::add(lo0, D::mul(p.wc, D::sub(lo1, lo0)));
+  const typename D::D above = D::add(hi0, D::mul(p.wc, D::sub(hi1, hi0)));
+  return D::add(below, D::mul(p.wu, D::sub(above, below)));
+}
+
+/// Steps [k, end) in whole vectors of D (k left at the first step not done).
+template <class D, bool kViewFactor>
+void radiator_steps(const DeviceColumns& h, std::size_t& k, std::size_t end,
+                    const RadiatorTest& t, ViewFactorRows& rows, DeviceTally& tally) {
+  const typename D::D below = D::set1(t.sun_free_below), R_E = D::set1(t.earth_radius_m);
+  typename D::D sum = D::set1(0.0);
+  std::uint64_t good = 0;
+  for (; k + D::kWidth <= end; k += D::kWidth) {
+    typename D::M free = D::mask_or(D::bytes_nonzero(h.eclipse + k),
+                                    D::lt(dot_widened<D>(t.ax, t.ay, t.az, h.sun_x, h.sun_y,
+                                                         h.sun_z, k),
+                                          below));
+    if (t.shaded) free = D::mask_or(free, D::bytes_nonzero(t.shaded + k));
+    good += D::count(free);
+    if constexpr (kViewFactor) {
+      const TablePoint<D> p = table_point<D>(
+          dot_widened<D>(t.ax, t.ay, t.az, h.nadir_x, h.nadir_y, h.nadir_z, k),
+          D::mul(R_E, D::widen(h.inv_radius_per_m + k)));
+      if (!D::all_equal(p.j, rows.j)) {
+        if (!D::all_equal(p.j, D::first(p.j))) {  // the lanes straddle two rows: one by one
+          std::size_t s = k;
+          DeviceTally one;
+          radiator_steps<ScalarDoubles, true>(h, s, k + D::kWidth, t, rows, one);
+          tally.sum += one.sum;  // exact: the order does not matter (its count is `free`'s)
+          continue;
+        }
+        load_rows(rows, D::first(p.j));
+      }
+      sum = D::add(sum, quantized<D>(table_value<D>(rows, p)));
+    }
+  }
+  tally.good += good;
+  tally.sum += D::lane_sum(sum);
+}
+
+template <bool kViewFactor>
+void radiator_for(const DeviceColumns& h, std::size_t begin, std::size_t end,
+                  const RadiatorTest& t, ViewFactorRows& rows, DeviceTally& tally) {
+  std::size_t k = begin;
+  radiator_steps<Doubles, kViewFactor>(h, k, end, t, rows, tally);
+  radiator_steps<ScalarDoubles, kViewFactor>(h, k, end, t, rows, tally);
+}
+
+void radiator(const DeviceColumns& h, std::size_t begin, std::size_t end, const RadiatorTest& t,
+              ViewFactorRows& rows, DeviceTally& tally) {
+  if (t.view_factor)
+    radiator_for<true>(h, begin, end, t, rows, tally);
+  else
+    radiator_for<false>(h, begin, end, t, rows, tally);
+}
+
+template <class D>
+void relay_steps(const DeviceColumns&, std::size_t begin, std::size_t& k, std::size_t end,
+                 const RelayTest& t, std::uint64_t* linked) {
+  const typename D::D half = D::set1(0.5), cos_cone = D::set1(t.cos_cone);
+  for (; k + D::kWidth <= end; k += D::kWidth) {
+    typename D::M any = D::none();
+    for (std::size_t i = 0; i < t.relays; ++i) {
+      const typename D::D ux = D::widen(t.x[i] + k), uy = D::widen(t.y[i] + k),
+                          uz = D::widen(t.z[i] + k);
+      const typename D::D norm2 = D::add(D::add(D::mul(ux, ux), D::mul(uy, uy)), D::mul(uz, uz));
+      const typename D::D along = D::add(
+          D::add(D::mul(D::set1(t.ax), ux), D::mul(D::set1(t.ay), uy)), D::mul(D::set1(t.az), uz));
+      typename D::M ok = D::mask_and(D::gt(norm2, half), D::ge(along, cos_cone));
+      if (t.cut[i]) ok = D::mask_and(ok, D::mask_not(D::bytes_nonzero(t.cut[i] + k)));
+      any = D::mask_or(any, ok);
+    }
+    const std::size_t j = k - begin;
+    linked[j / 64] |= std::uint64_t{D::bits(any)} << (j % 64);
+  }
+}
+
+void relay(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& t,
+           std::uint64_t* linked) {
+  std::size_t k = begin;
+  relay_steps<Doubles>(h, begin, k, end, t, linked);
+  relay_steps<ScalarDoubles>(h, begin, k, end, t, linked);
+}
+
+template <class D>
+void panel_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const PanelTest& t,
+                 DeviceTally& tally) {
+  const typename D::D zero = D::set1(0.0);
+  typename D::D sum = zero, mode_sum[4] = {zero, zero, zero, zero};
+  std::uint64_t sunlit = 0, mode_steps[4] = {0, 0, 0, 0};
+  for (; k + D::kWidth <= end; k += D::kWidth) {
+    const typename D::M dark = D::bytes_nonzero(h.eclipse + k);
+    typename D::M none = dark;
+    if (t.shaded) none = D::mask_or(none, D::bytes_nonzero(t.shaded + k));
+    const typename D::D p = quantized<D>(D::select(
+        none, zero,
+        D::max(dot_widened<D>(t.ax, t.ay, t.az, h.sun_x, h.sun_y, h.sun_z, k), zero)));
+    sum = D::add(sum, p);
+    sunlit += D::count(D::mask_not(dark));
+    for (std::uint8_t m = 0; m < 4; ++m) {
+      const typename D::M in = D::bytes_equal(h.mode + k, m);
+      mode_sum[m] = D::add(mode_sum[m], D::select(in, p, zero));
+      mode_steps[m] += D::count(in);
+    }
+  }
+  tally.sum += D::lane_sum(sum);
+  tally.good += sunlit;
+  for (int m = 0; m < 4; ++m) {
+    tally.mode_sum[m] += D::lane_sum(mode_sum[m]);
+    tally.mode_steps[m] += mode_steps[m];
+  }
+}
+
+void panel(const DeviceColumns& h, std::size_t begin, std::size_t end, const PanelTest& t,
+           DeviceTally& tally) {
+  std::size_t k = begin;
+  panel_steps<Doubles>(h, k, end, t, tally);
+  panel_steps<ScalarDoubles>(h, k, end, t, tally);
+}
+
+// Every kernel of this instruction set (kernel_loops.hpp's and these).
+const KernelTable kTable{kPath,    placement, at_least_bits, at_most_bits, count_bits,
+                         directions, radiator, relay,         panel};
