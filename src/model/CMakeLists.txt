@@ -1,8 +1,9 @@
 # The physics of one flight, by domain (docs/architecture.md): environment/ (time, Sun,
 # Moon, relays), dynamics/ (orbit, attitude, slews, the flight and its history), sensors/
-# (trackers, devices, accuracy), kernels/ (the trackers' tests on a history: one template,
+# (trackers, devices, accuracy), kernels/ (the trackers' and devices' tests on a history: one template,
 # one file per instruction set); structure/ is a library of its own (CGAL).
-set(kernel_sources kernels/dispatch.cpp kernels/kernels_scalar.cpp kernels/placement_tests.cpp
+set(kernel_sources kernels/devices.cpp kernels/dispatch.cpp kernels/kernels_scalar.cpp
+    kernels/placement_tests.cpp
     kernels/delivery.cpp)
 if(STPLACE_SIMD)
   list(APPEND kernel_sources kernels/kernels_sse2.cpp kernels/kernels_avx2.cpp

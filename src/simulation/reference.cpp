@@ -9,6 +9,7 @@
 
 #include "simulation/counts.hpp"
 #include "stplace/model/environment/stars.hpp"
+#include "stplace/model/kernels/devices.hpp"
 #include "stplace/simulation/parallel.hpp"
 #include "stplace/simulation/simulation.hpp"
 

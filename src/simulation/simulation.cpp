@@ -9,6 +9,7 @@
 
 #include "simulation/counts.hpp"
 #include "stplace/model/kernels/delivery.hpp"
+#include "stplace/model/kernels/devices.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 #include "stplace/simulation/parallel.hpp"
 
@@ -77,7 +78,8 @@ using detail::ReplicationCounts;
 
 namespace {
 
-// Whether the objective's terms need radiator d's view factor (the one sum DeviceCounter skips).
+// Whether the objective's terms need device d's optional sums (a radiator's view factor; a
+// panel's sums by mode, which no term reads): what DeviceCounter may skip.
 bool device_sum_needed(const std::vector<ObjectiveTerm>& objective, std::size_t d) {
   return std::any_of(objective.begin(), objective.end(), [&](const ObjectiveTerm& t) {
     return t.kind == ObjectiveTerm::Kind::device && t.device == d &&
@@ -128,8 +130,13 @@ class ReplicationCounter {
   }
 
   void add(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
-    // The devices read the tile while it is in the caches, before the trackers do.
+    add_trackers(h, begin, end);
+    // The devices after the trackers: the tile is in L1 then (the tracker kernels prefetch
+    // it; a device kernel first would wait for memory, 30 % of a radiator's cost).
     for (DeviceCounter& d : devices_) d.add(h, begin, end);
+  }
+
+  void add_trackers(const AttitudeHistory& h, std::size_t begin, std::size_t end) {
     if (!breakdown_ && !delivery_.any() &&
         !sets_) {  // the fast path: every tracker in one pass, to c_k
       evaluate_trackers(h, begin, end, tests_, sky_.data(), counts_.trackers.data(), sky_only_,

@@ -9,6 +9,7 @@
 #include "stplace/core/error.hpp"
 #include "stplace/model/dynamics/orbit.hpp"
 #include "stplace/model/environment/stars.hpp"
+#include "stplace/model/kernels/devices.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 #include "stplace/simulation/parallel.hpp"
 #include "stplace/simulation/simulation.hpp"

@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "stplace/model/dynamics/orbit.hpp"
+#include "stplace/model/kernels/devices.hpp"
 
 namespace stplace {
 namespace {

@@ -32,8 +32,7 @@ STPLACE_KERNEL_INLINE typename D::D dot_widened(double ax, double ay, double az,
 
 STPLACE_KERNEL_INLINE void load_rows(ViewFactorRows& rows, std::int32_t j) {
   rows.j = j;
-  rows.lo = rows.row(static_cast<std::size_t>(j));
-  rows.hi = rows.row(static_cast<std::size_t>(j) + 1);
+  rows.at = rows.pairs(static_cast<std::size_t>(j));
 }
 
 /// Where the view factor's steps are: the row index, the column index and the weights.
@@ -59,9 +58,10 @@ STPLACE_KERNEL_INLINE TablePoint<D> table_point(typename D::D cos_phi, typename 
 }
 
 template <class D>
-STPLACE_KERNEL_INLINE typename D::D table_value(const ViewFactorRows& rows, const TablePoint<D>& p) {
-  const typename D::D lo0 = D::gather(rows.lo, p.i), lo1 = D::gather(rows.lo + 1, p.i);
-  const typename D::D hi0 = D::gather(rows.hi, p.i), hi1 = D::gather(rows.hi + 1, p.i);
+STPLACE_KERNEL_INLINE typename D::D table_value(const ViewFactorRows& rows,
+                                                const TablePoint<D>& p) {
+  typename D::D lo0, hi0, lo1, hi1;  // the cell's corners: four doubles from rows.at + 2i
+  D::corners(rows.at, p.i, lo0, hi0, lo1, hi1);
   const typename D::D below = D::add(lo0, D::mul(p.wc, D::sub(lo1, lo0)));
   const typename D::D above = D::add(hi0, D::mul(p.wc, D::sub(hi1, hi0)));
   return D::add(below, D::mul(p.wu, D::sub(above, below)));
@@ -69,22 +69,21 @@ STPLACE_KERNEL_INLINE typename D::D table_value(const ViewFactorRows& rows, cons
 
 /// Steps [k, end) in whole vectors of D (k left at the first step not done).
 template <class D, bool kViewFactor>
-void radiator_steps(const DeviceColumns& h, std::size_t& k, std::size_t end,
-                    const RadiatorTest& t, ViewFactorRows& rows, DeviceTally& tally) {
+void radiator_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const RadiatorTest& t,
+                    ViewFactorRows& rows, DeviceTally& tally) {
   const typename D::D below = D::set1(t.sun_free_below), R_E = D::set1(t.earth_radius_m);
   typename D::D sum = D::set1(0.0);
   std::uint64_t good = 0;
   for (; k + D::kWidth <= end; k += D::kWidth) {
-    typename D::M free = D::mask_or(D::bytes_nonzero(h.eclipse + k),
-                                    D::lt(dot_widened<D>(t.ax, t.ay, t.az, h.sun_x, h.sun_y,
-                                                         h.sun_z, k),
-                                          below));
+    typename D::M free =
+        D::mask_or(D::bytes_nonzero(h.eclipse + k),
+                   D::lt(dot_widened<D>(t.ax, t.ay, t.az, h.sun_x, h.sun_y, h.sun_z, k), below));
     if (t.shaded) free = D::mask_or(free, D::bytes_nonzero(t.shaded + k));
     good += D::count(free);
     if constexpr (kViewFactor) {
-      const TablePoint<D> p = table_point<D>(
-          dot_widened<D>(t.ax, t.ay, t.az, h.nadir_x, h.nadir_y, h.nadir_z, k),
-          D::mul(R_E, D::widen(h.inv_radius_per_m + k)));
+      const TablePoint<D> p =
+          table_point<D>(dot_widened<D>(t.ax, t.ay, t.az, h.nadir_x, h.nadir_y, h.nadir_z, k),
+                         D::mul(R_E, D::widen(h.inv_radius_per_m + k)));
       if (!D::all_equal(p.j, rows.j)) {
         if (!D::all_equal(p.j, D::first(p.j))) {  // the lanes straddle two rows: one by one
           std::size_t s = k;
@@ -103,8 +102,8 @@ void radiator_steps(const DeviceColumns& h, std::size_t& k, std::size_t end,
 }
 
 template <bool kViewFactor>
-void radiator_for(const DeviceColumns& h, std::size_t begin, std::size_t end,
-                  const RadiatorTest& t, ViewFactorRows& rows, DeviceTally& tally) {
+void radiator_for(const DeviceColumns& h, std::size_t begin, std::size_t end, const RadiatorTest& t,
+                  ViewFactorRows& rows, DeviceTally& tally) {
   std::size_t k = begin;
   radiator_steps<Doubles, kViewFactor>(h, k, end, t, rows, tally);
   radiator_steps<ScalarDoubles, kViewFactor>(h, k, end, t, rows, tally);
@@ -118,20 +117,37 @@ void radiator(const DeviceColumns& h, std::size_t begin, std::size_t end, const 
     radiator_for<false>(h, begin, end, t, rows, tally);
 }
 
-template <class D>
+/// A relay test's columns as local copies (through the RelayTest's arrays the compiler
+/// loaded every pointer again at every step, the stores to `linked` possibly aliasing them).
+struct RelayColumns {
+  const float *x[kRelaysPerCall], *y[kRelaysPerCall], *z[kRelaysPerCall];
+  const std::uint8_t* cut[kRelaysPerCall];
+  std::size_t n;
+  explicit RelayColumns(const RelayTest& t) : n(t.relays) {
+    for (std::size_t i = 0; i < n; ++i)
+      x[i] = t.x[i], y[i] = t.y[i], z[i] = t.z[i], cut[i] = t.cut[i];
+  }
+};
+
+/// kUnitTest: the |u|^2 > 0.5 test (a hidden relay is stored as zero). With the cone under
+/// 90 deg (cos_cone > 0) it is implied, d . 0 = 0 < cos_cone, and left out.
+template <class D, bool kUnitTest>
 void relay_steps(const DeviceColumns&, std::size_t begin, std::size_t& k, std::size_t end,
                  const RelayTest& t, std::uint64_t* linked) {
   const typename D::D half = D::set1(0.5), cos_cone = D::set1(t.cos_cone);
+  const RelayColumns r(t);
   for (; k + D::kWidth <= end; k += D::kWidth) {
     typename D::M any = D::none();
-    for (std::size_t i = 0; i < t.relays; ++i) {
-      const typename D::D ux = D::widen(t.x[i] + k), uy = D::widen(t.y[i] + k),
-                          uz = D::widen(t.z[i] + k);
-      const typename D::D norm2 = D::add(D::add(D::mul(ux, ux), D::mul(uy, uy)), D::mul(uz, uz));
+    for (std::size_t i = 0; i < r.n; ++i) {
+      const typename D::D ux = D::widen(r.x[i] + k), uy = D::widen(r.y[i] + k),
+                          uz = D::widen(r.z[i] + k);
       const typename D::D along = D::add(
           D::add(D::mul(D::set1(t.ax), ux), D::mul(D::set1(t.ay), uy)), D::mul(D::set1(t.az), uz));
-      typename D::M ok = D::mask_and(D::gt(norm2, half), D::ge(along, cos_cone));
-      if (t.cut[i]) ok = D::mask_and(ok, D::mask_not(D::bytes_nonzero(t.cut[i] + k)));
+      typename D::M ok = D::ge(along, cos_cone);
+      if constexpr (kUnitTest)
+        ok = D::mask_and(
+            ok, D::gt(D::add(D::add(D::mul(ux, ux), D::mul(uy, uy)), D::mul(uz, uz)), half));
+      if (r.cut[i]) ok = D::mask_and(ok, D::mask_not(D::bytes_nonzero(r.cut[i] + k)));
       any = D::mask_or(any, ok);
     }
     const std::size_t j = k - begin;
@@ -139,14 +155,58 @@ void relay_steps(const DeviceColumns&, std::size_t begin, std::size_t& k, std::s
   }
 }
 
-void relay(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& t,
-           std::uint64_t* linked) {
-  std::size_t k = begin;
-  relay_steps<Doubles>(h, begin, k, end, t, linked);
-  relay_steps<ScalarDoubles>(h, begin, k, end, t, linked);
+/// The relay test in single-precision lanes L (twice the steps of D's), deciding as the
+/// double test does: a vector with a lane in the band between sure_not and sure_linked is
+/// done again by relay_steps (kernel_args.hpp's RelayTest says why the band suffices). The
+/// |u|^2 > 0.5 test decides alike in either precision (u is 0 or within 1e-7 of unit).
+template <class L, bool kUnitTest>
+void relay_steps_float(const DeviceColumns& h, std::size_t begin, std::size_t& k, std::size_t end,
+                       const RelayTest& t, std::uint64_t* linked) {
+  const typename L::F half = L::set1(0.5f), sure = L::set1(t.sure_linked),
+                      sure_not = L::set1(t.sure_not);
+  const typename L::F ax = L::set1(t.fx), ay = L::set1(t.fy), az = L::set1(t.fz);
+  const RelayColumns r(t);
+  for (; k + L::kWidth <= end; k += L::kWidth) {
+    typename L::M any = L::none(), unsure = L::none();
+    for (std::size_t i = 0; i < r.n; ++i) {
+      const typename L::F ux = L::load(r.x[i] + k), uy = L::load(r.y[i] + k),
+                          uz = L::load(r.z[i] + k);
+      const typename L::F along = dot<L>(ax, ay, az, ux, uy, uz);
+      typename L::M open = L::mask_not(L::none());
+      if constexpr (kUnitTest) open = L::gt(dot<L>(ux, uy, uz, ux, uy, uz), half);
+      if (r.cut[i]) open = L::mask_and(open, L::mask_not(L::bytes_nonzero(r.cut[i] + k)));
+      any = L::mask_or(any, L::mask_and(open, L::ge(along, sure)));
+      unsure = L::mask_or(
+          unsure, L::mask_and(open, L::mask_xor(L::ge(along, sure_not), L::ge(along, sure))));
+    }
+    const std::size_t j = k - begin;
+    if (L::any(unsure)) {  // rare: a relay at the cone's edge
+      std::size_t s = k;
+      relay_steps<Doubles, kUnitTest>(h, begin, s, k + L::kWidth, t, linked);
+      continue;
+    }
+    linked[j / 64] |= std::uint64_t{L::bits(any)} << (j % 64);
+  }
 }
 
-template <class D>
+template <bool kUnitTest>
+void relay_for(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& t,
+               std::uint64_t* linked) {
+  std::size_t k = begin;
+  relay_steps_float<Lanes, kUnitTest>(h, begin, k, end, t, linked);
+  relay_steps<ScalarDoubles, kUnitTest>(h, begin, k, end, t, linked);
+}
+
+void relay(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& t,
+           std::uint64_t* linked) {
+  if (t.cos_cone > 0)
+    relay_for<false>(h, begin, end, t, linked);
+  else
+    relay_for<true>(h, begin, end, t, linked);
+}
+
+/// kByMode: the power and the steps by attitude mode as well (the report's table).
+template <class D, bool kByMode>
 void panel_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const PanelTest& t,
                  DeviceTally& tally) {
   const typename D::D zero = D::set1(0.0);
@@ -157,15 +217,15 @@ void panel_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const 
     typename D::M none = dark;
     if (t.shaded) none = D::mask_or(none, D::bytes_nonzero(t.shaded + k));
     const typename D::D p = quantized<D>(D::select(
-        none, zero,
-        D::max(dot_widened<D>(t.ax, t.ay, t.az, h.sun_x, h.sun_y, h.sun_z, k), zero)));
+        none, zero, D::max(dot_widened<D>(t.ax, t.ay, t.az, h.sun_x, h.sun_y, h.sun_z, k), zero)));
     sum = D::add(sum, p);
     sunlit += D::count(D::mask_not(dark));
-    for (std::uint8_t m = 0; m < 4; ++m) {
-      const typename D::M in = D::bytes_equal(h.mode + k, m);
-      mode_sum[m] = D::add(mode_sum[m], D::select(in, p, zero));
-      mode_steps[m] += D::count(in);
-    }
+    if constexpr (kByMode)
+      for (std::uint8_t m = 0; m < 4; ++m) {
+        const typename D::M in = D::bytes_equal(h.mode + k, m);
+        mode_sum[m] = D::add(mode_sum[m], D::select(in, p, zero));
+        mode_steps[m] += D::count(in);
+      }
   }
   tally.sum += D::lane_sum(sum);
   tally.good += sunlit;
@@ -178,10 +238,15 @@ void panel_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const 
 void panel(const DeviceColumns& h, std::size_t begin, std::size_t end, const PanelTest& t,
            DeviceTally& tally) {
   std::size_t k = begin;
-  panel_steps<Doubles>(h, k, end, t, tally);
-  panel_steps<ScalarDoubles>(h, k, end, t, tally);
+  if (t.by_mode) {
+    panel_steps<Doubles, true>(h, k, end, t, tally);
+    panel_steps<ScalarDoubles, true>(h, k, end, t, tally);
+  } else {
+    panel_steps<Doubles, false>(h, k, end, t, tally);
+    panel_steps<ScalarDoubles, false>(h, k, end, t, tally);
+  }
 }
 
 // Every kernel of this instruction set (kernel_loops.hpp's and these).
-const KernelTable kTable{kPath,    placement, at_least_bits, at_most_bits, count_bits,
-                         directions, radiator, relay,         panel};
+const KernelTable kTable{kPath,      placement, at_least_bits, at_most_bits, count_bits,
+                         directions, radiator,  relay,         panel};

@@ -82,11 +82,12 @@ struct DeviceColumns {
 };
 
 /// The view-factor table's two rows a radiator last read (ViewFactorLookup's), carried
-/// from tile to tile; `row` builds row j the first time any thread asks for it.
+/// from tile to tile: rows j and j + 1 interleaved, element 2i node (j, i) and 2i + 1 node
+/// (j + 1, i); `pairs` builds them the first time any thread asks for them.
 struct ViewFactorRows {
-  const double* (*row)(std::size_t j);
+  const double* (*pairs)(std::size_t j);
   std::int32_t j = -1;
-  const double *lo = nullptr, *hi = nullptr;
+  const double* at = nullptr;
 };
 
 /// A radiator (docs/model.md 17): Sun-free where in eclipse, shaded (the ray row, null
@@ -97,11 +98,17 @@ struct RadiatorTest {
   bool view_factor;
 };
 
-/// A relay antenna: linked where some relay i has a unit direction (x[i], y[i], z[i] at
-/// step k: the history's columns of that relay) with d . u >= cos_cone and no cut (cut[i]
-/// its ray row, or null).
+/// A relay antenna (up to kRelaysPerCall of its relays): linked where some relay i has a unit
+/// direction (x[i], y[i], z[i] at step k: the history's columns of that relay) with d . u >=
+/// cos_cone and no cut (cut[i] its ray row, or null).
+inline constexpr std::size_t kRelaysPerCall = 8;  ///< RelayTest::relays at most
 struct RelayTest {
   double ax, ay, az, cos_cone;
+  /// The same test in single precision first: d's components as floats; d . u at or above
+  /// `sure_linked` decides linked, below `sure_not` decides not, and only between them is
+  /// the double test needed (the float dot is within 5e-7 of the double one; the margins
+  /// are 1e-5).
+  float fx, fy, fz, sure_linked, sure_not;
   std::size_t relays;
   const float* const* x;
   const float* const* y;
@@ -109,19 +116,21 @@ struct RelayTest {
   const std::uint8_t* const* cut;
 };
 
-/// A solar panel fixed to the body: power max(0, d . S_B), 0 in eclipse or shaded.
+/// A solar panel fixed to the body: power max(0, d . S_B), 0 in eclipse or shaded; with
+/// by_mode, the sums by attitude mode too.
 struct PanelTest {
   double ax, ay, az;
   const std::uint8_t* shaded;
+  bool by_mode;
 };
 
 /// What the device kernels add up on a tile. The sums are of the per-step values rounded
 /// to multiples of kDeviceQuantum: exact, so any order (any lanes, any tiling) gives the
 /// same bits.
 struct DeviceTally {
-  std::uint64_t good = 0;           ///< radiator: Sun-free; panel: sunlit steps
-  double sum = 0;                   ///< radiator: F; panel: power
-  double mode_sum[4] = {};          ///< panel: power by AttitudeMode
+  std::uint64_t good = 0;            ///< radiator: Sun-free; panel: sunlit steps
+  double sum = 0;                    ///< radiator: F; panel: power
+  double mode_sum[4] = {};           ///< panel: power by AttitudeMode
   std::uint64_t mode_steps[4] = {};  ///< panel: steps by AttitudeMode
 };
 

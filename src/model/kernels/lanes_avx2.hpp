@@ -87,9 +87,7 @@ struct Avx2Doubles {
   static M none() { return _mm256_setzero_pd(); }
   static M mask_or(M a, M b) { return _mm256_or_pd(a, b); }
   static M mask_and(M a, M b) { return _mm256_and_pd(a, b); }
-  static M mask_not(M a) {
-    return _mm256_xor_pd(a, _mm256_castsi256_pd(_mm256_set1_epi32(-1)));
-  }
+  static M mask_not(M a) { return _mm256_xor_pd(a, _mm256_castsi256_pd(_mm256_set1_epi32(-1))); }
   static __m256i bytes(const std::uint8_t* p) {
     std::int32_t four;
     __builtin_memcpy(&four, p, 4);
@@ -108,7 +106,16 @@ struct Avx2Doubles {
   static X truncate(D a) { return _mm256_cvttpd_epi32(a); }
   static X min_index(X a, std::int32_t b) { return _mm_min_epi32(a, _mm_set1_epi32(b)); }
   static D to_double(X i) { return _mm256_cvtepi32_pd(i); }
-  static D gather(const double* base, X i) { return _mm256_i32gather_pd(base, i, 8); }
+  static void corners(const double* at, X i, D& a, D& b, D& c, D& d) {
+    alignas(16) std::int32_t k[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(k), i);
+    const __m256d v0 = _mm256_loadu_pd(at + 2 * k[0]), v1 = _mm256_loadu_pd(at + 2 * k[1]);
+    const __m256d v2 = _mm256_loadu_pd(at + 2 * k[2]), v3 = _mm256_loadu_pd(at + 2 * k[3]);
+    const __m256d ac01 = _mm256_unpacklo_pd(v0, v1), bd01 = _mm256_unpackhi_pd(v0, v1);
+    const __m256d ac23 = _mm256_unpacklo_pd(v2, v3), bd23 = _mm256_unpackhi_pd(v2, v3);
+    a = _mm256_permute2f128_pd(ac01, ac23, 0x20), c = _mm256_permute2f128_pd(ac01, ac23, 0x31);
+    b = _mm256_permute2f128_pd(bd01, bd23, 0x20), d = _mm256_permute2f128_pd(bd01, bd23, 0x31);
+  }
   static bool all_equal(X i, std::int32_t j) {
     return _mm_movemask_epi8(_mm_cmpeq_epi32(i, _mm_set1_epi32(j))) == 0xFFFF;
   }

@@ -101,16 +101,19 @@ struct Avx512Doubles {
   static X truncate(D a) { return _mm512_cvttpd_epi32(a); }
   static X min_index(X a, std::int32_t b) { return _mm256_min_epi32(a, _mm256_set1_epi32(b)); }
   static D to_double(X i) { return _mm512_cvtepi32_pd(i); }
-  static D gather(const double* base, X i) {
-    alignas(32) std::int32_t at[8];
-    _mm256_store_si256(reinterpret_cast<__m256i*>(at), i);
-    const __m128d a = _mm_loadh_pd(_mm_load_sd(base + at[0]), base + at[1]);
-    const __m128d b = _mm_loadh_pd(_mm_load_sd(base + at[2]), base + at[3]);
-    const __m128d c = _mm_loadh_pd(_mm_load_sd(base + at[4]), base + at[5]);
-    const __m128d d = _mm_loadh_pd(_mm_load_sd(base + at[6]), base + at[7]);
-    const __m256d ab = _mm256_insertf128_pd(_mm256_castpd128_pd256(a), b, 1);
-    const __m256d cd = _mm256_insertf128_pd(_mm256_castpd128_pd256(c), d, 1);
-    return _mm512_insertf64x4(_mm512_castpd256_pd512(ab), cd, 1);
+  static void corners(const double* at, X i, D& a, D& b, D& c, D& d) {
+    alignas(32) std::int32_t k[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(k), i);
+    __m512d z[4];  // lanes j and j + 4 of the eight 4-double loads
+    for (int j = 0; j < 4; ++j)
+      z[j] = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(at + 2 * k[j])),
+                                _mm256_loadu_pd(at + 2 * k[j + 4]), 1);
+    const __m512d ac01 = _mm512_unpacklo_pd(z[0], z[1]), bd01 = _mm512_unpackhi_pd(z[0], z[1]);
+    const __m512d ac23 = _mm512_unpacklo_pd(z[2], z[3]), bd23 = _mm512_unpackhi_pd(z[2], z[3]);
+    const __m512i first = _mm512_set_epi64(13, 12, 5, 4, 9, 8, 1, 0);
+    const __m512i second = _mm512_set_epi64(15, 14, 7, 6, 11, 10, 3, 2);
+    a = _mm512_permutex2var_pd(ac01, first, ac23), c = _mm512_permutex2var_pd(ac01, second, ac23);
+    b = _mm512_permutex2var_pd(bd01, first, bd23), d = _mm512_permutex2var_pd(bd01, second, bd23);
   }
   static bool all_equal(X i, std::int32_t j) {
     return _mm256_cmpeq_epi32_mask(i, _mm256_set1_epi32(j)) == 0xFF;

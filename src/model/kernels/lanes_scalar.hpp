@@ -78,7 +78,8 @@ struct Choose<false, A, B> {
 //   lt, ge, gt, mask_or, mask_and, mask_not, bytes_nonzero (bytes 0 or 1),
 //   bytes_equal (bytes == v)                                            masks
 //   select(m, a, b) = m ? a : b; bits (a bit a lane), count (popcount)
-//   truncate (toward zero, of values in [0, 2^31)), min_index, to_double, gather(base, i),
+//   truncate (toward zero, of values in [0, 2^31)), min_index, to_double, corners (four doubles
+//   at base + 2i a lane, transposed),
 //   all_equal(i, j) (every lane is j), first (lane 0), lane_sum
 // min and max as ScalarLanes' (minpd and maxpd), so every path rounds and picks alike.
 struct ScalarDoubles {
@@ -111,7 +112,11 @@ struct ScalarDoubles {
   static X truncate(D a) { return static_cast<std::int32_t>(a); }
   static X min_index(X a, std::int32_t b) { return a < b ? a : b; }
   static D to_double(X i) { return static_cast<double>(i); }
-  static D gather(const double* base, X i) { return base[i]; }
+  /// The four doubles at at + 2i (ViewFactorRows' cell corners), lane by lane.
+  static void corners(const double* at, X i, D& a, D& b, D& c, D& d) {
+    const double* p = at + 2 * i;
+    a = p[0], b = p[1], c = p[2], d = p[3];
+  }
   static bool all_equal(X i, std::int32_t j) { return i == j; }
   static std::int32_t first(X i) { return i; }
   static double lane_sum(D a) { return a; }

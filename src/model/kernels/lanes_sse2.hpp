@@ -98,8 +98,8 @@ struct Sse2Doubles {
   static M mask_and(M a, M b) { return _mm_and_pd(a, b); }
   static M mask_not(M a) { return _mm_xor_pd(a, _mm_castsi128_pd(_mm_set1_epi32(-1))); }
   static M bytes_nonzero(const std::uint8_t* p) {
-    return _mm_castsi128_pd(_mm_set_epi64x(-static_cast<long long>(p[1] != 0),
-                                           -static_cast<long long>(p[0] != 0)));
+    return _mm_castsi128_pd(
+        _mm_set_epi64x(-static_cast<long long>(p[1] != 0), -static_cast<long long>(p[0] != 0)));
   }
   static M bytes_equal(const std::uint8_t* p, std::uint8_t v) {
     return _mm_castsi128_pd(
@@ -118,8 +118,13 @@ struct Sse2Doubles {
     return _mm_or_si128(_mm_and_si128(above, bb), _mm_andnot_si128(above, a));
   }
   static D to_double(X i) { return _mm_cvtepi32_pd(i); }
-  static D gather(const double* base, X i) {
-    return _mm_set_pd(base[_mm_cvtsi128_si32(_mm_shuffle_epi32(i, 1))], base[_mm_cvtsi128_si32(i)]);
+  static void corners(const double* at, X i, D& a, D& b, D& c, D& d) {
+    const double* p0 = at + 2 * _mm_cvtsi128_si32(i);
+    const double* p1 = at + 2 * _mm_cvtsi128_si32(_mm_shuffle_epi32(i, 1));
+    const __m128d ab0 = _mm_loadu_pd(p0), cd0 = _mm_loadu_pd(p0 + 2);
+    const __m128d ab1 = _mm_loadu_pd(p1), cd1 = _mm_loadu_pd(p1 + 2);
+    a = _mm_unpacklo_pd(ab0, ab1), b = _mm_unpackhi_pd(ab0, ab1);
+    c = _mm_unpacklo_pd(cd0, cd1), d = _mm_unpackhi_pd(cd0, cd1);
   }
   static bool all_equal(X i, std::int32_t j) {
     return (_mm_movemask_epi8(_mm_cmpeq_epi32(i, _mm_set1_epi32(j))) & 0xFF) == 0xFF;

@@ -8,6 +8,7 @@
 
 #include "stplace/model/constants.hpp"
 #include "stplace/model/environment/time.hpp"
+#include "stplace/model/kernels/devices.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 #include "stplace/model/sensors/device.hpp"
 #include "stplace/model/sensors/tracker.hpp"
@@ -251,7 +252,9 @@ TEST(DeviceCounter, RunsAndSumsDoNotDependOnTheTiles) {
 // The device kernels on every instruction set this CPU has, against the step-by-step form
 // (device_step and add_step): a history whose radius jumps about (the radiator's table rows
 // change inside a vector), rays that shade and cut, two relays with a cone under 90 deg and
-// one over it, tiles of awkward lengths. Every count and every sum the same bits.
+// one over it (and every seventh step a relay on the narrow cone's edge, where the float test
+// hands over to the double one), tiles of awkward lengths. Every count and every sum the
+// same bits.
 TEST(DeviceKernels, EveryPathCountsAsTheStepByStepForm) {
   const std::size_t n = 3000;
   AttitudeHistory h = allocate_history(n, false, false, false, 2, 0, 3);
@@ -274,6 +277,12 @@ TEST(DeviceKernels, EveryPathCountsAsTheStepByStepForm) {
     }
     for (std::size_t ray = 0; ray < 3; ++ray)
       h.ray_blocked[ray * h.part_stride + k] = u(random) > 0.7;
+    if (k % 7 == 0) {  // relay 0 on the narrow cone's edge, within 1e-9 to 1e-5 rad of it
+      const double off = (k % 2 ? 1 : -1) * std::pow(10.0, -5.0 - double(k / 7 % 5));
+      const double theta = 70 * kDeg + off;
+      const Vec3 q{0.6 * std::cos(theta), std::sin(theta), 0.8 * std::cos(theta)};
+      h.relay_x[k] = float(q.x), h.relay_y[k] = float(q.y), h.relay_z[k] = float(q.z);
+    }
   }
   Device rad{"RAD", DeviceType::radiator, {0, 0.6, -0.8}, 5 * kDeg};
   Device shaded = rad;

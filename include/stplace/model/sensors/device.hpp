@@ -63,17 +63,22 @@ class ViewFactorLookup {
     const double fc = (std::clamp(cos_phi, -1.0, 1.0) + 1.0) * (0.5 * kColumns);
     const std::size_t i = std::min(static_cast<std::size_t>(fc), kColumns - 1);
     const double wu = fu - static_cast<double>(j), wc = fc - static_cast<double>(i);
-    const double below = lo_[i] + wc * (lo_[i + 1] - lo_[i]);
-    const double above = hi_[i] + wc * (hi_[i + 1] - hi_[i]);
+    const double* c = pairs_ + 2 * i;  // (j, i), (j + 1, i), (j, i + 1), (j + 1, i + 1)
+    const double below = c[0] + wc * (c[2] - c[0]);
+    const double above = c[1] + wc * (c[3] - c[1]);
     return below + wu * (above - below);
   }
 
  private:
   void load_rows(std::size_t j);  ///< rows j and j + 1, built if they are not yet
   std::size_t row_ = static_cast<std::size_t>(-1);
-  const double* lo_ = nullptr;
-  const double* hi_ = nullptr;
+  const double* pairs_ = nullptr;  ///< rows j and j + 1 interleaved
 };
+
+/// Rows j and j + 1 of ViewFactorLookup's table interleaved (j < kRows): element 2i is the
+/// node (u = j / kRows, cos phi = -1 + 2i / kColumns), 2i + 1 the node of row j + 1. Built
+/// the first time any thread asks, once for the process (the device kernels read it).
+const double* view_factor_pairs(std::size_t j);
 
 /// A radiator, relay antenna or solar panel as evaluated (SI inside).
 struct Device {
@@ -98,7 +103,8 @@ struct Device {
 };
 
 /// One device over one replication, counted in steps (sums of per-step values for the
-/// means). Carried state for runs that cross tiles is in DeviceCounter.
+/// means). Carried state for runs that cross tiles is in DeviceCounter
+/// (stplace/model/kernels/devices.hpp).
 struct DeviceCounts {
   std::uint64_t steps = 0;
   std::uint64_t good = 0;         ///< radiator: Sun-free steps; relay antenna: linked steps
@@ -115,67 +121,6 @@ struct DeviceStep {
   bool good = false;  ///< radiator: Sun-free; relay antenna: linked
   double value = 0;   ///< radiator: F; solar panel: its power factor; relay antenna: 0
 };
-
-/// A relay antenna's linked steps and runs, carried from step to step: the steps linked,
-/// the maximal linked runs begun, the longest unlinked run so far (the open one counted)
-/// and the open one.
-struct LinkRuns {
-  std::uint64_t good = 0, contacts = 0, longest_gap = 0, open_gap = 0;
-  bool was_linked = false;
-  void step(bool linked) {
-    good += linked;
-    contacts += linked && !was_linked;
-    open_gap = linked ? 0 : open_gap + 1;
-    longest_gap = std::max(longest_gap, open_gap);
-    was_linked = linked;
-  }
-  /// `n` steps at once (1..64), step i linked where bit i of `linked` is set (bits from n
-  /// up ignored): what n calls of step() do, by word operations.
-  void steps(std::uint64_t linked, unsigned n);
-};
-
-/// A device on steps [begin, end) of a history, in order: the sums of DeviceCounts, with
-/// the relay's runs carried from one call to the next (feed a replication's tiles in order).
-/// The tests run in the vector kernels (src/model/kernels/device_loops.hpp), in double
-/// precision on every path; the sums are exact sums of each step's value rounded to a
-/// multiple of kDeviceQuantum (2^-36), so any path, tiling or order gives the same bits.
-class DeviceCounter {
- public:
-  /// `sums` false: a radiator's view factor is not summed (DeviceCounts::sum stays 0; the
-  /// optimiser's inner loop when no term needs it, the view factor being most of its cost).
-  DeviceCounter(const Device& device, double earth_radius_m, bool sums = true);
-  void add(const AttitudeHistory& h, std::size_t begin, std::size_t end);
-  /// One step decided elsewhere (the reference evaluation's device_step_reference).
-  void add_step(const DeviceStep& step, AttitudeMode mode);
-  /// The counts so far (the open gap counted in longest_gap).
-  DeviceCounts result() const;
-
- private:
-  Device device_;
-  double earth_radius_m_;
-  double sun_free_below_;  ///< radiator: Sun-free when d . S_B < -sin(margin)
-  double cos_cone_;        ///< relay antenna
-  bool sums_;
-  DeviceCounts counts_;
-  std::int64_t sum_q_ = 0;          ///< the sum in multiples of kDeviceQuantum
-  std::int64_t mode_sum_q_[4] = {};  ///< solar panel: the same by AttitudeMode
-  struct TableRows {                 ///< the radiator's view-factor rows last read
-    std::int32_t j = -1;
-    const double *lo = nullptr, *hi = nullptr;
-  } rows_;
-  std::vector<const float*> relay_x_, relay_y_, relay_z_;  ///< relay antenna: per call
-  std::vector<const std::uint8_t*> relay_cut_;
-  bool was_linked_ = false;
-  std::uint64_t open_gap_ = 0;
-  LinkRuns load_runs() const;
-  void store_runs(const LinkRuns& runs);
-  void add_turning_panel(const AttitudeHistory& h, std::size_t begin, std::size_t end);
-};
-
-/// Step k of h alone (DeviceCounter's decision, bit for bit). A radiator's F comes from
-/// the table of ViewFactorLookup, as in DeviceCounter.
-DeviceStep device_step(const AttitudeHistory& h, std::size_t k, const Device& device,
-                       double earth_radius_m);
 
 /// The plain form (the reference evaluation): docs/model.md 17 on one flight step in
 /// double precision, angles rather than cosines, the relays' positions and lines of sight
