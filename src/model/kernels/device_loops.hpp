@@ -159,7 +159,9 @@ void relay_steps(const DeviceColumns&, std::size_t begin, std::size_t& k, std::s
 /// double test does: a vector with a lane in the band between sure_not and sure_linked is
 /// done again by relay_steps (kernel_args.hpp's RelayTest says why the band suffices). The
 /// |u|^2 > 0.5 test decides alike in either precision (u is 0 or within 1e-7 of unit).
-template <class L, bool kUnitTest>
+/// kRelays > 0: the relay count known at compile time (the loop unrolls, the columns stay
+/// in registers); 0: any count up to kRelaysPerCall.
+template <class L, bool kUnitTest, std::size_t kRelays>
 void relay_steps_float(const DeviceColumns& h, std::size_t begin, std::size_t& k, std::size_t end,
                        const RelayTest& t, std::uint64_t* linked) {
   const typename L::F half = L::set1(0.5f), sure = L::set1(t.sure_linked),
@@ -168,7 +170,14 @@ void relay_steps_float(const DeviceColumns& h, std::size_t begin, std::size_t& k
   const RelayColumns r(t);
   for (; k + L::kWidth <= end; k += L::kWidth) {
     typename L::M any = L::none(), unsure = L::none();
-    for (std::size_t i = 0; i < r.n; ++i) {
+    const std::size_t n = kRelays ? kRelays : r.n;
+    if constexpr (L::kPrefetch)  // the relays' columns are not the trackers': not in cache
+      if (k % 16 == 0 && k + kPrefetchSteps + 16 <= t.steps)
+        for (std::size_t i = 0; i < n; ++i) {
+          L::prefetch(r.x[i] + k + kPrefetchSteps), L::prefetch(r.y[i] + k + kPrefetchSteps);
+          L::prefetch(r.z[i] + k + kPrefetchSteps);
+        }
+    for (std::size_t i = 0; i < n; ++i) {
       const typename L::F ux = L::load(r.x[i] + k), uy = L::load(r.y[i] + k),
                           uz = L::load(r.z[i] + k);
       const typename L::F along = dot<L>(ax, ay, az, ux, uy, uz);
@@ -193,7 +202,12 @@ template <bool kUnitTest>
 void relay_for(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& t,
                std::uint64_t* linked) {
   std::size_t k = begin;
-  relay_steps_float<Lanes, kUnitTest>(h, begin, k, end, t, linked);
+  if (t.relays == 1)
+    relay_steps_float<Lanes, kUnitTest, 1>(h, begin, k, end, t, linked);
+  else if (t.relays == 2)
+    relay_steps_float<Lanes, kUnitTest, 2>(h, begin, k, end, t, linked);
+  else
+    relay_steps_float<Lanes, kUnitTest, 0>(h, begin, k, end, t, linked);
   relay_steps<ScalarDoubles, kUnitTest>(h, begin, k, end, t, linked);
 }
 

@@ -229,6 +229,7 @@ void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::
                                       fa(cos_cone_ + 1e-5),
                                       fa(cos_cone_ - 1e-5),
                                       std::min(kernels::kRelaysPerCall, relay_x_.size() - i),
+                                      history.steps,
                                       relay_x_.data() + i,
                                       relay_y_.data() + i,
                                       relay_z_.data() + i,

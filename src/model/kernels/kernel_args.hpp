@@ -110,6 +110,7 @@ struct RelayTest {
   /// are 1e-5).
   float fx, fy, fz, sure_linked, sure_not;
   std::size_t relays;
+  std::size_t steps;  ///< the columns' length (the history's steps): how far to prefetch
   const float* const* x;
   const float* const* y;
   const float* const* z;

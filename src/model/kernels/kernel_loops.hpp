@@ -489,4 +489,3 @@ void directions(const MapTile& t, bool with_mask, const float* dir_x, const floa
   // The map of one tracker's exclusions: every feature it has, in one instantiation.
   directions_with<Features<true, true, true>>(t, with_mask, dir_x, dir_y, dir_z, D, out);
 }
-

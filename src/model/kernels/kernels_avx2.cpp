@@ -32,6 +32,7 @@ using Doubles = Avx2Doubles;
 constexpr SimdPath kPath = SimdPath::avx2;
 
 #include "model/kernels/kernel_loops.hpp"
+// After the trackers' kernels: it uses their helpers and ends with the table of both.
 #include "model/kernels/device_loops.hpp"
 
 }  // namespace stplace::kernels::avx2

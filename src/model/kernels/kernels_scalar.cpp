@@ -14,6 +14,7 @@ using Doubles = ScalarDoubles;
 constexpr SimdPath kPath = SimdPath::scalar;
 
 #include "model/kernels/kernel_loops.hpp"
+// After the trackers' kernels: it uses their helpers and ends with the table of both.
 #include "model/kernels/device_loops.hpp"
 
 }  // namespace stplace::kernels::scalar

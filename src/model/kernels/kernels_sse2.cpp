@@ -26,6 +26,7 @@ using Doubles = Sse2Doubles;
 constexpr SimdPath kPath = SimdPath::sse2;
 
 #include "model/kernels/kernel_loops.hpp"
+// After the trackers' kernels: it uses their helpers and ends with the table of both.
 #include "model/kernels/device_loops.hpp"
 
 }  // namespace stplace::kernels::sse2
