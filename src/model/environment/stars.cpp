@@ -18,6 +18,8 @@ constexpr int kBands = 180;           // declination bands of 1 deg
 constexpr double kSlack = 1e-9;       // rad: windows a little wide, so that rounding never
                                       // drops a candidate (the dot product decides)
 constexpr std::uint32_t kFace = 128;  // cube-map cells per face edge (0.45-0.7 deg)
+constexpr std::uint32_t kSub = 8;     // sub-cells per cell edge, for the cells left undecided
+constexpr std::uint32_t kFine = kFace * kSub;
 
 std::ifstream open_catalogue(const std::string& path, const std::string& key_path) {
   std::error_code ec;
@@ -157,7 +159,18 @@ namespace {
 // gnomonic coordinates of the other two, kFace cells along each. Great circles are straight
 // lines there, so a cell is a spherical quadrilateral whose farthest point from its centre
 // is a corner.
-inline std::size_t cube_cell(Vec3 e) {
+struct CubeCell {
+  std::size_t cell;   ///< the cell, kFace x kFace a face
+  std::uint32_t sub;  ///< the sub-cell inside it, kSub x kSub
+};
+
+// The fine grid's index of gnomonic coordinate w: kSub times the cell's, to the bit (the
+// scalings by 0.5 kFace and 0.5 kFine are exact), so fine / kSub is the cell.
+inline std::uint32_t fine_index(double w) {
+  return std::min(kFine - 1, static_cast<std::uint32_t>(std::max(0.0, (w + 1) * 0.5 * kFine)));
+}
+
+inline CubeCell cube_cells(Vec3 e) {
   const double ax = std::abs(e.x), ay = std::abs(e.y), az = std::abs(e.z);
   int face;
   double u, v, inv;
@@ -168,10 +181,13 @@ inline std::size_t cube_cell(Vec3 e) {
   } else {
     face = e.z > 0 ? 4 : 5, inv = 1 / az, u = e.x * inv, v = e.y * inv;
   }
-  const auto cell = [](double w) {
-    return std::min(kFace - 1, static_cast<std::uint32_t>(std::max(0.0, (w + 1) * 0.5 * kFace)));
-  };
-  return (static_cast<std::size_t>(face) * kFace + cell(u)) * kFace + cell(v);
+  const std::uint32_t fu = fine_index(u), fv = fine_index(v);
+  return {(static_cast<std::size_t>(face) * kFace + fu / kSub) * kFace + fv / kSub,
+          (fu % kSub) * kSub + fv % kSub};
+}
+
+inline std::size_t cube_cell(Vec3 e) {
+  return cube_cells(e).cell;
 }
 
 // Cell c's centre (unit) and the angular distance to its farthest corner, rad.
@@ -190,6 +206,27 @@ std::pair<Vec3, double> cell_cap(std::size_t c) {
   for (const Vec3& corner : {point(u0, v0), point(u0, v1), point(u1, v0), point(u1, v1)})
     rho = std::max(rho, std::atan2(norm(cross(corner, centre)), dot(corner, centre)));
   return {centre, rho + kSlack};
+}
+
+// The point of face `face` at gnomonic coordinates (a, b), unit.
+Vec3 face_point(int face, double a, double b) {
+  const double s = face % 2 ? -1.0 : 1.0;
+  return normalized(face < 2 ? Vec3{s, a, b} : face < 4 ? Vec3{a, s, b} : Vec3{a, b, s});
+}
+
+// A cap's thresholds for a field of half-angle r about any of its directions: a star with
+// d . s >= cos(r - rho) from the cap's centre d is in every field, one with d . s <
+// cos(r + rho) in none. From cos rho alone (the least dot product of the centre with the
+// corners), by the angle sums, rho widened a little so that rounding stays on the safe side.
+struct CapBounds {
+  double always, never;
+};
+CapBounds cap_bounds(double cos_rho, double cos_r, double sin_r) {
+  const double sin_rho = std::min(1.0, std::sqrt(std::max(0.0, 1 - cos_rho * cos_rho)) + 1e-9);
+  const double c = std::sqrt(1 - sin_rho * sin_rho);
+  // r - rho < 0: no star is always in (1.5 above every dot product).
+  const double always = sin_r < sin_rho && cos_r > c ? 1.5 : cos_r * c + sin_r * sin_rho;
+  return {always, cos_r * c - sin_r * sin_rho};
 }
 
 }  // namespace
@@ -313,15 +350,56 @@ bool StarField::at_least(Vec3 e_J, int m) const {
   return ring_reaches(c, cube_cell(e_J), e_J, m);
 }
 
-const std::vector<std::uint8_t>& StarField::decided(int m) const {
+// The sub-cells' verdicts for minimum m of one undecided cell (kSub x kSub bytes at
+// `out`): each sub-cell's cap classifies the cell's ring stars again, against its own
+// thresholds; its stars always in the field are the cell's and those of the ring within
+// r - rho of its centre. 0 none of its directions has m stars, 1 all of them, 2 count.
+void StarField::decide_sub_cells(const Cells& c, std::size_t cell, int m, std::uint8_t* out) const {
+  const int face = static_cast<int>(cell / (kFace * kFace));
+  const auto i = static_cast<std::uint32_t>(cell / kFace % kFace),
+             j = static_cast<std::uint32_t>(cell % kFace);
+  const auto at = [](std::uint32_t n) { return -1 + 2.0 * n / kFine; };
+  Vec3 corner[kSub + 1][kSub + 1];
+  for (std::uint32_t a = 0; a <= kSub; ++a)
+    for (std::uint32_t b = 0; b <= kSub; ++b)
+      corner[a][b] = face_point(face, at(i * kSub + a), at(j * kSub + b));
+  const double cos_r = std::cos(half_angle_rad_), sin_r = std::sin(half_angle_rad_);
+  const double* ring = c.ring.data() + 3 * static_cast<std::size_t>(c.first[cell]);
+  const std::uint32_t ring_n = c.first[cell + 1] - c.first[cell];
+  for (std::uint32_t a = 0; a < kSub; ++a)
+    for (std::uint32_t b = 0; b < kSub; ++b) {
+      const Vec3 centre = face_point(face, 0.5 * (at(i * kSub + a) + at(i * kSub + a + 1)),
+                                     0.5 * (at(j * kSub + b) + at(j * kSub + b + 1)));
+      const double cos_rho =
+          std::min({dot(centre, corner[a][b]), dot(centre, corner[a + 1][b]),
+                    dot(centre, corner[a][b + 1]), dot(centre, corner[a + 1][b + 1])});
+      const CapBounds bound = cap_bounds(cos_rho, cos_r, sin_r);
+      int always = static_cast<int>(c.inner[cell]), maybe = 0;
+      for (std::uint32_t k = 0; k < ring_n; ++k) {
+        const double d =
+            centre.x * ring[3 * k] + centre.y * ring[3 * k + 1] + centre.z * ring[3 * k + 2];
+        always += d >= bound.always;
+        maybe += d < bound.always && d >= bound.never;
+      }
+      out[a * kSub + b] = always >= m ? 1 : always + maybe < m ? 0 : 2;
+    }
+}
+
+const StarField::Decision& StarField::decided(int m) const {
   const Cells& c = cells();
   const std::size_t slot = static_cast<std::size_t>(std::min(m, kDecidedMinima)) - 1;
   std::call_once(decided_once_[slot], [&] {
-    std::vector<std::uint8_t> d(c.inner.size());
-    for (std::size_t cell = 0; cell < d.size(); ++cell) {
+    Decision d;
+    d.coarse.resize(c.inner.size());
+    d.slot.assign(c.inner.size(), -1);
+    for (std::size_t cell = 0; cell < d.coarse.size(); ++cell) {
       const auto n = static_cast<int>(c.inner[cell]);
       const auto ring = static_cast<int>(c.first[cell + 1] - c.first[cell]);
-      d[cell] = n >= m ? 1 : n + ring < m ? 0 : 2;
+      d.coarse[cell] = n >= m ? 1 : n + ring < m ? 0 : 2;
+      if (d.coarse[cell] != 2) continue;
+      d.slot[cell] = static_cast<std::int32_t>(d.fine.size() / (kSub * kSub));
+      d.fine.resize(d.fine.size() + kSub * kSub);
+      decide_sub_cells(c, cell, m, d.fine.data() + d.fine.size() - kSub * kSub);
     }
     decided_[slot] = std::move(d);
   });
@@ -335,13 +413,15 @@ void StarField::verdicts(const double* dcm, std::size_t steps, Vec3 e, int m,
       rich[k] = at_least(j2000_direction(dcm, e), m);
     return;
   }
-  const std::vector<std::uint8_t>& decided_cells = decided(m);
+  const Decision& d = decided(m);
   const Cells& c = cells();
   for (std::size_t k = 0; k < steps; ++k, dcm += 9) {
     const Vec3 e_J = j2000_direction(dcm, e);
-    const std::size_t cell = cube_cell(e_J);
-    const std::uint8_t state = decided_cells[cell];
-    rich[k] = state != 2 ? state : ring_reaches(c, cell, e_J, m) ? 1 : 0;
+    const CubeCell at = cube_cells(e_J);
+    std::uint8_t state = d.coarse[at.cell];
+    if (state == 2)
+      state = d.fine[static_cast<std::size_t>(d.slot[at.cell]) * kSub * kSub + at.sub];
+    rich[k] = state != 2 ? state : ring_reaches(c, at.cell, e_J, m) ? 1 : 0;
   }
 }
 

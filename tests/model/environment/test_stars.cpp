@@ -58,7 +58,8 @@ TEST(Stars, CountsAroundBrightStarsAreAstropys) {
 }
 
 // The index and the memo give the count of testing every star, everywhere on the sky
-// (the poles, right ascension 0 and the cube map's edges included).
+// (the poles, right ascension 0, the cube map's edges and stars on the field's edge
+// included), and so do the verdicts' tables of cells and sub-cells.
 TEST(Stars, TheIndexAndTheMemoCountEveryStar) {
   std::mt19937_64 random(5);
   std::normal_distribution<double> gauss;
@@ -70,6 +71,14 @@ TEST(Stars, TheIndexAndTheMemoCountEveryStar) {
       if (n % 10 == 1) e = normalized({1e-3 * gauss(random), 1e-3 * gauss(random), 1});  // a pole
       if (n % 10 == 2) e = normalized({1, 1e-9 * gauss(random), 0.3 * gauss(random)});   // ra 0
       if (n % 10 == 3) e = normalized({1, 1, 1 + 1e-12 * gauss(random)});  // a cube corner
+      if (n % 10 == 4) {  // a star within 1e-7 rad of the field's edge: the thresholds' test
+        const CatalogueStar& s = field.kept()[random() % field.kept().size()];
+        const Vec3 u{std::cos(s.dec_rad) * std::cos(s.ra_rad),
+                     std::cos(s.dec_rad) * std::sin(s.ra_rad), std::sin(s.dec_rad)};
+        const Vec3 w = normalized(cross(u, {gauss(random), gauss(random), gauss(random)}));
+        const double a = half_deg * kDeg + 1e-7 * gauss(random);
+        e = std::cos(a) * u + std::sin(a) * w;
+      }
       int brute = 0;
       for (const CatalogueStar& s : field.kept()) {
         const Vec3 u{std::cos(s.dec_rad) * std::cos(s.ra_rad),
@@ -77,8 +86,14 @@ TEST(Stars, TheIndexAndTheMemoCountEveryStar) {
         brute += dot(e, u) >= cos_half;
       }
       ASSERT_EQ(field.count(e), brute) << "half-angle " << half_deg << " direction " << n;
-      for (int m : {1, brute, brute + 1, 3, 8})
+      const double identity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};  // C_JB: e_J = e
+      for (int m : {1, brute, brute + 1, 3, 8}) {
         ASSERT_EQ(field.at_least(e, m), brute >= m) << "m " << m << " direction " << n;
+        if (m < 1) continue;
+        std::uint8_t rich = 2;  // the verdicts' tables: the cells, then their sub-cells
+        field.verdicts(identity, 1, e, m, &rich);
+        ASSERT_EQ(rich, brute >= m ? 1 : 0) << "verdict, m " << m << " direction " << n;
+      }
     }
   }
 }

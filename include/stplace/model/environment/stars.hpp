@@ -77,12 +77,20 @@ class StarField {
   std::vector<double> x_, y_, z_;        ///< by band, then right ascension
   std::vector<double> ra_;               ///< [0, 2 pi), the same order
   std::vector<std::size_t> band_first_;  ///< band b's stars: [band_first_[b], band_first_[b + 1])
-  /// Per cell for minimum m: 0 no direction has m stars, 1 every one has, 2 count.
-  const std::vector<std::uint8_t>& decided(int m) const;
+  /// For minimum m: per cell 0 no direction has m stars, 1 every one has, 2 undecided;
+  /// an undecided cell's kSub x kSub sub-cells decided alike (`slot`: where its sub-cells
+  /// start in `fine`, / 64; -1 for a decided cell), 2 left to count.
+  struct Decision {
+    std::vector<std::uint8_t> coarse;
+    std::vector<std::int32_t> slot;
+    std::vector<std::uint8_t> fine;
+  };
+  const Decision& decided(int m) const;
+  void decide_sub_cells(const Cells& c, std::size_t cell, int m, std::uint8_t* out) const;
   static constexpr int kDecidedMinima = 16;  ///< decided(m) is kept for m up to this
   mutable std::unique_ptr<Cells> cells_;
   mutable std::once_flag cells_once_;
-  mutable std::vector<std::uint8_t> decided_[kDecidedMinima];
+  mutable Decision decided_[kDecidedMinima];
   mutable std::once_flag decided_once_[kDecidedMinima];
 };
 
