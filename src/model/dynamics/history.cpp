@@ -23,7 +23,7 @@ AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_ra
   if (with_moon)
     for (auto* v : {&h.moon_x, &h.moon_y, &h.moon_z, &h.moon_illumination}) v->resize(steps);
   if (with_rate) h.rate_rad_s.resize(steps);
-  if (with_stars) h.star_dcm.resize(9 * steps);
+  if (with_stars) h.star_dcm.resize(9 * steps), h.star_stride = steps;
   if (with_slews) h.slewing.resize(steps);
   h.sun_can_blind.resize(steps);
   h.eclipse.resize(steps);

@@ -14,11 +14,11 @@
 namespace stplace {
 namespace {
 
-constexpr int kBands = 180;           // declination bands of 1 deg
-constexpr double kSlack = 1e-9;       // rad: windows a little wide, so that rounding never
-                                      // drops a candidate (the dot product decides)
-constexpr std::uint32_t kFace = 128;  // cube-map cells per face edge (0.45-0.7 deg)
-constexpr std::uint32_t kSub = 8;     // sub-cells per cell edge, for the cells left undecided
+constexpr int kBands = 180;                    // declination bands of 1 deg
+constexpr double kSlack = 1e-9;                // rad: windows a little wide, so that rounding never
+                                               // drops a candidate (the dot product decides)
+constexpr std::uint32_t kFace = kStarCells;    // cube-map cells per face edge (0.45-0.7 deg)
+constexpr std::uint32_t kSub = kStarSubCells;  // sub-cells per cell edge
 constexpr std::uint32_t kFine = kFace * kSub;
 
 std::ifstream open_catalogue(const std::string& path, const std::string& key_path) {
@@ -390,39 +390,62 @@ const StarField::Decision& StarField::decided(int m) const {
   const std::size_t slot = static_cast<std::size_t>(std::min(m, kDecidedMinima)) - 1;
   std::call_once(decided_once_[slot], [&] {
     Decision d;
-    d.coarse.resize(c.inner.size());
-    d.slot.assign(c.inner.size(), -1);
-    for (std::size_t cell = 0; cell < d.coarse.size(); ++cell) {
+    // Slots 0 and 1: the sub-cells of a cell decided as a whole (0: none rich, 1: all).
+    d.fine = {0, 0, 0x5555555555555555ULL, 0x5555555555555555ULL};  // all 0, all 1
+    d.slot.resize(c.inner.size());
+    for (std::size_t cell = 0; cell < d.slot.size(); ++cell) {
       const auto n = static_cast<int>(c.inner[cell]);
       const auto ring = static_cast<int>(c.first[cell + 1] - c.first[cell]);
-      d.coarse[cell] = n >= m ? 1 : n + ring < m ? 0 : 2;
-      if (d.coarse[cell] != 2) continue;
-      d.slot[cell] = static_cast<std::int32_t>(d.fine.size() / (kSub * kSub));
-      d.fine.resize(d.fine.size() + kSub * kSub);
-      decide_sub_cells(c, cell, m, d.fine.data() + d.fine.size() - kSub * kSub);
+      const int state = n >= m ? 1 : n + ring < m ? 0 : 2;
+      d.slot[cell] = static_cast<std::uint32_t>(state == 2 ? d.fine.size() / 2
+                                                           : static_cast<std::size_t>(state));
+      if (state != 2) continue;
+      std::uint8_t sub[kSub * kSub];
+      decide_sub_cells(c, cell, m, sub);
+      std::uint64_t word[2] = {0, 0};
+      for (std::uint32_t i = 0; i < kSub * kSub; ++i)
+        word[i / 32] |= std::uint64_t{sub[i]} << (2 * (i % 32));
+      d.fine.insert(d.fine.end(), {word[0], word[1]});
     }
     decided_[slot] = std::move(d);
   });
   return decided_[slot];
 }
 
-void StarField::verdicts(const double* dcm, std::size_t steps, Vec3 e, int m,
+void StarField::verdicts(const double* dcm, std::size_t stride, std::size_t steps, Vec3 e, int m,
                          std::uint8_t* rich) const {
+  std::vector<std::uint32_t> cell(steps), sub(steps);
+  for (std::size_t k = 0; k < steps; ++k) {
+    const CubeCell at = cube_cells(j2000_direction(dcm + k, stride, e));
+    cell[k] = static_cast<std::uint32_t>(at.cell), sub[k] = at.sub;
+  }
+  verdicts_in_cells(cell.data(), sub.data(), dcm, stride, steps, e, m, rich);
+}
+
+void StarField::verdicts_in_cells(const std::uint32_t* cell, const std::uint32_t* sub,
+                                  const double* dcm, std::size_t stride, std::size_t steps, Vec3 e,
+                                  int m, std::uint8_t* rich) const {
+  const Cells& c = cells();
   if (m > kDecidedMinima || m <= 0) {
-    for (std::size_t k = 0; k < steps; ++k, dcm += 9)
-      rich[k] = at_least(j2000_direction(dcm, e), m);
+    for (std::size_t k = 0; k < steps; ++k) {
+      const Vec3 e_J = j2000_direction(dcm + k, stride, e);
+      rich[k] = ring_reaches(c, cell[k], e_J, m) ? 1 : 0;
+    }
     return;
   }
   const Decision& d = decided(m);
-  const Cells& c = cells();
-  for (std::size_t k = 0; k < steps; ++k, dcm += 9) {
-    const Vec3 e_J = j2000_direction(dcm, e);
-    const CubeCell at = cube_cells(e_J);
-    std::uint8_t state = d.coarse[at.cell];
-    if (state == 2)
-      state = d.fine[static_cast<std::size_t>(d.slot[at.cell]) * kSub * kSub + at.sub];
-    rich[k] = state != 2 ? state : ring_reaches(c, at.cell, e_J, m) ? 1 : 0;
+  // Two passes: the tables' verdicts for every step without a branch on them, then the
+  // count for the few steps they leave (a branch a step on the table was mispredicted at
+  // every fourth step).
+  const std::uint64_t* fine = d.fine.data();
+  const std::uint32_t* slot = d.slot.data();
+  for (std::size_t k = 0; k < steps; ++k) {
+    const std::uint64_t word = fine[2 * static_cast<std::size_t>(slot[cell[k]]) + sub[k] / 32];
+    rich[k] = static_cast<std::uint8_t>((word >> (2 * (sub[k] % 32))) & 3u);
   }
+  for (std::size_t k = 0; k < steps; ++k)
+    if (rich[k] == 2)
+      rich[k] = ring_reaches(c, cell[k], j2000_direction(dcm + k, stride, e), m) ? 1 : 0;
 }
 
 }  // namespace stplace

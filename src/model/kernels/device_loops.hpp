@@ -261,6 +261,61 @@ void panel(const DeviceColumns& h, std::size_t begin, std::size_t end, const Pan
   }
 }
 
+// The star test's cube-map cells (docs/model.md 21; stars.hpp says how a direction's cell
+// and sub-cell are found): a head's boresight e in J2000 axes at each step, C_JB e from
+// the history's nine rows, then its cell and sub-cell, in double lanes by cube_cells' own
+// operations, so that every path finds the cell the scalar form finds.
+template <class D>
+void star_cell_steps(const double* dcm, std::size_t stride, std::size_t& k, std::size_t n,
+                     const double* e, std::uint32_t* cell, std::uint32_t* sub) {
+  const typename D::D ex = D::set1(e[0]), ey = D::set1(e[1]), ez = D::set1(e[2]);
+  const typename D::D zero = D::set1(0.0), one = D::set1(1.0);
+  const typename D::D fine = D::set1(static_cast<double>(kStarCells * kStarSubCells));
+  const typename D::D per_face = D::set1(static_cast<double>(kStarCells));
+  const typename D::D per_cell = D::set1(static_cast<double>(kStarSubCells));
+  const typename D::D to_cell = D::set1(1.0 / static_cast<double>(kStarSubCells));
+  const auto index = [&](typename D::D w) {  // fine_index: (w + 1) 0.5 kFine, clamped
+    const typename D::D f = D::max(D::mul(D::mul(D::add(w, one), D::set1(0.5)), fine), zero);
+    return D::to_double(
+        D::min_index(D::truncate(f), static_cast<std::int32_t>(kStarCells * kStarSubCells) - 1));
+  };
+  for (; k + D::kWidth <= n; k += D::kWidth) {
+    const double* p = dcm + k;
+    const auto row = [&](std::size_t r) { return D::load(p + r * stride); };
+    const typename D::D jx =
+        D::add(D::add(D::mul(ex, row(0)), D::mul(ey, row(3))), D::mul(ez, row(6)));
+    const typename D::D jy =
+        D::add(D::add(D::mul(ex, row(1)), D::mul(ey, row(4))), D::mul(ez, row(7)));
+    const typename D::D jz =
+        D::add(D::add(D::mul(ex, row(2)), D::mul(ey, row(5))), D::mul(ez, row(8)));
+    const typename D::D ax = D::abs(jx), ay = D::abs(jy), az = D::abs(jz);
+    const typename D::M on_x = D::mask_and(D::ge(ax, ay), D::ge(ax, az));
+    const typename D::M on_y = D::mask_and(D::mask_not(on_x), D::ge(ay, az));
+    const typename D::D inv = D::div(one, D::select(on_x, ax, D::select(on_y, ay, az)));
+    const typename D::D u = D::mul(D::select(on_x, jy, jx), inv);
+    const typename D::D v = D::mul(D::select(D::mask_or(on_x, on_y), jz, jy), inv);
+    const auto sign = [&](typename D::D w, double plus) {
+      return D::select(D::gt(w, zero), D::set1(plus), D::set1(plus + 1));
+    };
+    const typename D::D face =
+        D::select(on_x, sign(jx, 0), D::select(on_y, sign(jy, 2), sign(jz, 4)));
+    const typename D::D fu = index(u), fv = index(v);
+    const typename D::D cu = D::to_double(D::truncate(D::mul(fu, to_cell)));
+    const typename D::D cv = D::to_double(D::truncate(D::mul(fv, to_cell)));
+    D::store_index(cell + k,
+                   D::truncate(D::add(D::mul(D::add(D::mul(face, per_face), cu), per_face), cv)));
+    D::store_index(sub + k, D::truncate(D::add(D::mul(D::sub(fu, D::mul(cu, per_cell)), per_cell),
+                                               D::sub(fv, D::mul(cv, per_cell)))));
+  }
+}
+
+void star_cells(const double* dcm, std::size_t stride, std::size_t steps, const double* e,
+                std::uint32_t* cell, std::uint32_t* sub) {
+  std::size_t k = 0;
+  star_cell_steps<Doubles>(dcm, stride, k, steps, e, cell, sub);
+  star_cell_steps<ScalarDoubles>(dcm, stride, k, steps, e, cell, sub);
+}
+
 // Every kernel of this instruction set (kernel_loops.hpp's and these).
 const KernelTable kTable{kPath,      placement, at_least_bits, at_most_bits, count_bits,
-                         directions, radiator,  relay,         panel};
+                         directions, radiator,  relay,         panel,        star_cells};

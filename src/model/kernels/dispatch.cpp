@@ -13,6 +13,7 @@
 #include <string>
 
 #include "model/kernels/kernel_args.hpp"
+#include "stplace/model/environment/stars.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 #include "stplace/model/sensors/tracker.hpp"
 
@@ -206,6 +207,39 @@ TrackerCounts evaluate_tracker(const AttitudeHistory& h, const Tracker& tracker,
     total.moon += c.moon;
   }
   return total;
+}
+
+void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
+                   std::size_t end, std::uint8_t* rich, TrackerCounts& counts, bool exact,
+                   int* stars_out) {
+  const StarTest& test = *tracker.stars;
+  const StarField& field = *test.field;
+  const Vec3 e = tracker.boresight_B;
+  const std::size_t stride = h.star_stride;
+  std::uint64_t poor = 0;
+  if (!exact) {  // the verdicts alone: the cells in lanes, then the tables
+    const double axis[3] = {e.x, e.y, e.z};
+    std::uint32_t cell[kTileSteps], sub[kTileSteps];
+    for (std::size_t from = begin; from < end; from += kTileSteps) {
+      const std::size_t n = std::min(kTileSteps, end - from);
+      const double* dcm = h.star_dcm.data() + from;
+      std::uint8_t* out = rich + (from - begin);
+      table().star_cells(dcm, stride, n, axis, cell, sub);
+      field.verdicts_in_cells(cell, sub, dcm, stride, n, e, test.min_stars, out);
+      for (std::size_t k = 0; k < n; ++k) poor += 1u - out[k];
+    }
+    counts.star_poor += poor;
+    return;
+  }
+  for (std::size_t k = begin; k < end; ++k) {
+    const int n = field.count(j2000_direction(h.star_dcm.data() + k, stride, e));
+    counts.star_sum += static_cast<std::uint64_t>(n);
+    counts.star_min = std::min(counts.star_min, static_cast<std::uint32_t>(n));
+    if (stars_out) stars_out[k - begin] = n;
+    rich[k - begin] = n >= test.min_stars ? 1 : 0;
+    poor += n >= test.min_stars ? 0 : 1;
+  }
+  counts.star_poor += poor;
 }
 
 void set_at_least_bits(const std::uint8_t* coverage, std::size_t from, std::size_t to,

@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 
+#include "stplace/model/environment/stars.hpp"
 #include "stplace/model/kernels/kernels.hpp"
 
 namespace stplace::kernels {
@@ -167,6 +168,10 @@ struct KernelTable {
                 std::uint64_t* linked);
   void (*panel)(const DeviceColumns& h, std::size_t begin, std::size_t end, const PanelTest& test,
                 DeviceTally& tally);
+  /// The cube-map cell and sub-cell (stars.hpp) of C_JB e at `steps` steps: C_JB's element
+  /// r of step k at dcm[r * stride + k], e = (e[0], e[1], e[2]) in body axes.
+  void (*star_cells)(const double* dcm, std::size_t stride, std::size_t steps, const double* e,
+                     std::uint32_t* cell, std::uint32_t* sub);
 };
 
 /// The table the kernels now run on (dispatch.cpp's choice).

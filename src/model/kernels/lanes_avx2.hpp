@@ -74,6 +74,12 @@ struct Avx2Doubles {
   using X = __m128i;
 
   static D widen(const float* p) { return _mm256_cvtps_pd(_mm_loadu_ps(p)); }
+  static D load(const double* p) { return _mm256_loadu_pd(p); }
+  static D div(D a, D b) { return _mm256_div_pd(a, b); }
+  static D abs(D a) { return _mm256_andnot_pd(_mm256_set1_pd(-0.0), a); }
+  static void store_index(std::uint32_t* p, X i) {
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(p), i);
+  }
   static D set1(double x) { return _mm256_set1_pd(x); }
   static D add(D a, D b) { return _mm256_add_pd(a, b); }
   static D sub(D a, D b) { return _mm256_sub_pd(a, b); }

@@ -72,6 +72,12 @@ struct Avx512Doubles {
   using X = __m256i;
 
   static D widen(const float* p) { return _mm512_cvtps_pd(_mm256_loadu_ps(p)); }
+  static D load(const double* p) { return _mm512_loadu_pd(p); }
+  static D div(D a, D b) { return _mm512_div_pd(a, b); }
+  static D abs(D a) { return _mm512_abs_pd(a); }
+  static void store_index(std::uint32_t* p, X i) {
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), i);
+  }
   static D set1(double x) { return _mm512_set1_pd(x); }
   static D add(D a, D b) { return _mm512_add_pd(a, b); }
   static D sub(D a, D b) { return _mm512_sub_pd(a, b); }

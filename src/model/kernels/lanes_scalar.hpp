@@ -74,13 +74,13 @@ struct Choose<false, A, B> {
 
 // The double-precision lanes of the device kernels (device_loops.hpp), one step at a time:
 //   D   kWidth double lanes       M   a mask of them       X   kWidth 32-bit index lanes
-//   widen (kWidth floats to doubles), set1, add, sub, mul, min, max     D arithmetic
+//   widen (kWidth floats to doubles), load, set1, add, sub, mul, div, min, max, abs
 //   lt, ge, gt, mask_or, mask_and, mask_not, bytes_nonzero (bytes 0 or 1),
 //   bytes_equal (bytes == v)                                            masks
 //   select(m, a, b) = m ? a : b; bits (a bit a lane), count (popcount)
 //   truncate (toward zero, of values in [0, 2^31)), min_index, to_double, corners (four doubles
 //   at base + 2i a lane, transposed),
-//   all_equal(i, j) (every lane is j), first (lane 0), lane_sum
+//   all_equal(i, j) (every lane is j), first (lane 0), store_index, lane_sum
 // min and max as ScalarLanes' (minpd and maxpd), so every path rounds and picks alike.
 struct ScalarDoubles {
   static constexpr std::size_t kWidth = 1;
@@ -89,6 +89,10 @@ struct ScalarDoubles {
   using X = std::int32_t;
 
   static D widen(const float* p) { return static_cast<double>(*p); }
+  static D load(const double* p) { return *p; }
+  static D div(D a, D b) { return a / b; }
+  static D abs(D a) { return __builtin_fabs(a); }
+  static void store_index(std::uint32_t* p, X i) { *p = static_cast<std::uint32_t>(i); }
   static D set1(double x) { return x; }
   static D add(D a, D b) { return a + b; }
   static D sub(D a, D b) { return a - b; }

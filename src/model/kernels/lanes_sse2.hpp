@@ -83,6 +83,12 @@ struct Sse2Doubles {
   static D widen(const float* p) {
     return _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p))));
   }
+  static D load(const double* p) { return _mm_loadu_pd(p); }
+  static D div(D a, D b) { return _mm_div_pd(a, b); }
+  static D abs(D a) { return _mm_andnot_pd(_mm_set1_pd(-0.0), a); }
+  static void store_index(std::uint32_t* p, X i) {
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(p), i);
+  }
   static D set1(double x) { return _mm_set1_pd(x); }
   static D add(D a, D b) { return _mm_add_pd(a, b); }
   static D sub(D a, D b) { return _mm_sub_pd(a, b); }

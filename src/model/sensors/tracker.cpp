@@ -62,30 +62,6 @@ PartBlocking part_blocking(std::vector<std::uint8_t> at_angle) {
   return b;
 }
 
-void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
-                   std::size_t end, std::uint8_t* rich, TrackerCounts& counts, bool exact,
-                   int* stars_out) {
-  const StarTest& test = *tracker.stars;
-  const StarField& field = *test.field;
-  const Vec3 e = tracker.boresight_B;
-  std::uint64_t poor = 0;
-  if (!exact) {  // the verdicts alone, in one loop over the steps
-    field.verdicts(h.star_dcm.data() + 9 * begin, end - begin, e, test.min_stars, rich);
-    for (std::size_t k = 0; k < end - begin; ++k) poor += 1u - rich[k];
-    counts.star_poor += poor;
-    return;
-  }
-  for (std::size_t k = begin; k < end; ++k) {
-    const int n = field.count(j2000_direction(h.star_dcm.data() + 9 * k, e));
-    counts.star_sum += static_cast<std::uint64_t>(n);
-    counts.star_min = std::min(counts.star_min, static_cast<std::uint32_t>(n));
-    if (stars_out) stars_out[k - begin] = n;
-    rich[k - begin] = n >= test.min_stars ? 1 : 0;
-    poor += n >= test.min_stars ? 0 : 1;
-  }
-  counts.star_poor += poor;
-}
-
 std::uint64_t parts_clear(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
                           std::size_t end, std::uint8_t* clear) {
   const std::size_t n = end - begin;
@@ -117,7 +93,7 @@ std::uint64_t apply_delivery_rule(const Tracker& tracker, double step_s, const f
   std::uint64_t r = run, delivering = 0, over = 0;
   for (std::size_t k = 0; k < n; ++k) {
     const std::uint64_t within = limited ? static_cast<double>(rate_rad_s[k]) <= limit : 1u;
-    const std::uint64_t free = !tracker.obstructed & (clear ? clear[k] : 1u);  // of structure
+    const std::uint64_t free = (tracker.obstructed ? 0u : 1u) & (clear ? clear[k] : 1u);  // structure
     const std::uint64_t star = rich ? rich[k] : 1u;  // enough stars (docs/model.md 21)
     const std::uint64_t good = (sky[k] != 0) & within & free & star;
     over += 1u - within;

@@ -12,9 +12,11 @@
 
 #include "stplace/core/error.hpp"
 #include "stplace/model/constants.hpp"
+#include "stplace/model/dynamics/drive.hpp"
 #include "stplace/model/dynamics/ephemeris.hpp"
 #include "stplace/model/environment/stars.hpp"
 #include "stplace/model/environment/time.hpp"
+#include "stplace/model/kernels/kernels.hpp"
 
 namespace stplace {
 namespace {
@@ -91,10 +93,65 @@ TEST(Stars, TheIndexAndTheMemoCountEveryStar) {
         ASSERT_EQ(field.at_least(e, m), brute >= m) << "m " << m << " direction " << n;
         if (m < 1) continue;
         std::uint8_t rich = 2;  // the verdicts' tables: the cells, then their sub-cells
-        field.verdicts(identity, 1, e, m, &rich);
+        field.verdicts(identity, 1, 1, e, m, &rich);
         ASSERT_EQ(rich, brute >= m ? 1 : 0) << "verdict, m " << m << " direction " << n;
       }
     }
+  }
+}
+
+// The verdicts of the flight's path (star_verdicts: the cells in the kernels' lanes, then the
+// tables) on every instruction set this CPU has, against the exact count: a history whose
+// attitude turns the boresight to random directions, onto the cube map's edges and corners
+// (where a cell is decided by the last bit) and to within 1e-7 rad of a star at the field's
+// edge.
+TEST(Stars, FlightVerdictsOnEveryPathAreTheCounts) {
+  const std::size_t n = 4000;
+  AttitudeHistory h = allocate_history(n, false, false, false, 0, 0, 0, true);
+  Tracker t;
+  t.boresight_B = normalized({0.3, -0.2, 0.93});
+  auto field = std::make_shared<const StarField>(bsc5(), 5.5, 5 * kDeg);
+  std::mt19937_64 random(21);
+  std::normal_distribution<double> gauss;
+  for (std::size_t k = 0; k < n; ++k) {
+    Vec3 target = normalized({gauss(random), gauss(random), gauss(random)});
+    if (k % 5 == 1) target = normalized({1, 1e-13 * gauss(random), 0.4 * gauss(random)});  // edge
+    if (k % 5 == 2) target = normalized({-1, 1 + 1e-13 * gauss(random), 1});               // corner
+    if (k % 5 == 3) {  // a star on the field's edge
+      const CatalogueStar& s = field->kept()[random() % field->kept().size()];
+      const Vec3 u{std::cos(s.dec_rad) * std::cos(s.ra_rad),
+                   std::cos(s.dec_rad) * std::sin(s.ra_rad), std::sin(s.dec_rad)};
+      const Vec3 w = normalized(cross(u, {gauss(random), gauss(random), gauss(random)}));
+      const double a = 5 * kDeg + 1e-7 * gauss(random);
+      target = std::cos(a) * u + std::sin(a) * w;
+    }
+    // C_JB: the rotation about e x target taking the boresight onto the target.
+    const Vec3 e = t.boresight_B, axis = normalized(cross(e, target));
+    const double angle = std::acos(std::clamp(dot(e, target), -1.0, 1.0));
+    for (std::size_t c = 0; c < 3; ++c) {
+      const Vec3 b{c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0, c == 2 ? 1.0 : 0.0};
+      const Vec3 col = rotate_about(b, axis, angle);
+      h.star_dcm[(3 * c) * h.star_stride + k] = col.x;
+      h.star_dcm[(3 * c + 1) * h.star_stride + k] = col.y;
+      h.star_dcm[(3 * c + 2) * h.star_stride + k] = col.z;
+    }
+  }
+  const SimdPath best = simd_path();
+  for (int m : {1, 3, 6}) {
+    t.stars = StarTest{m, 5.5, field};
+    std::vector<std::uint8_t> want(n);
+    for (std::size_t k = 0; k < n; ++k)
+      want[k] =
+          field->count(j2000_direction(h.star_dcm.data() + k, h.star_stride, t.boresight_B)) >= m;
+    for (SimdPath path : {SimdPath::scalar, SimdPath::sse2, SimdPath::avx2, SimdPath::avx512}) {
+      if (set_simd_path(path) != path) continue;
+      std::vector<std::uint8_t> rich(n, 7);
+      TrackerCounts counts;
+      star_verdicts(t, h, 0, n, rich.data(), counts, false);
+      for (std::size_t k = 0; k < n; ++k)
+        ASSERT_EQ(rich[k], want[k]) << "m " << m << " step " << k << " on " << simd_path_name(path);
+    }
+    set_simd_path(best);
   }
 }
 

@@ -36,8 +36,11 @@ struct AttitudeHistory {
   std::vector<std::uint8_t> ray_blocked;
   /// The attitude in J2000 axes for the star test (docs/model.md 21; empty without it):
   /// C_JB = P^T C_IL C_LB, P the precession at the replication's start (eraPmat06), 9
-  /// doubles a step, column after column (a body vector e is e.x col0 + e.y col1 + e.z col2).
+  /// doubles a step, column after column (a body vector e is e.x col0 + e.y col1 + e.z col2):
+  /// element r of step k at r * star_stride + k (nine rows, so that the kernels load
+  /// steps into lanes).
   std::vector<double> star_dcm;
+  std::size_t star_stride = 0;  ///< the steps allocated (a tile's capacity)
   /// |omega_B|, the inertial body rate, rad/s (empty unless setup.body_rate).
   std::vector<float> rate_rad_s;
   /// 1 inside a slew (empty without attitude.slew).

@@ -33,13 +33,24 @@ std::vector<CatalogueStar> read_star_csv(const std::string& path, const std::str
 /// half-angle fov / 2 about a direction in J2000 axes. Counts are exact: a star is in the
 /// field when e . s >= cos(half-angle) in double precision. Thread-safe.
 /// A body direction e_B in J2000 axes at one step: C_JB e_B, C_JB the step's 9 doubles
-/// column after column (AttitudeHistory::star_dcm). The one expression every star count
-/// uses, so that the verdicts and the exact counts see the same e_J.
-inline Vec3 j2000_direction(const double* c_jb, Vec3 e_B) {
-  return {e_B.x * c_jb[0] + e_B.y * c_jb[3] + e_B.z * c_jb[6],
-          e_B.x * c_jb[1] + e_B.y * c_jb[4] + e_B.z * c_jb[7],
-          e_B.x * c_jb[2] + e_B.y * c_jb[5] + e_B.z * c_jb[8]};
+/// column after column, element r at c_jb[r * stride] (AttitudeHistory::star_dcm from the
+/// step's element). The one expression every star count uses (the kernels' lanes repeat
+/// it), so that the verdicts and the exact counts see the same e_J.
+inline Vec3 j2000_direction(const double* c_jb, std::size_t stride, Vec3 e_B) {
+  const auto at = [&](std::size_t r) { return c_jb[r * stride]; };
+  return {e_B.x * at(0) + e_B.y * at(3) + e_B.z * at(6),
+          e_B.x * at(1) + e_B.y * at(4) + e_B.z * at(7),
+          e_B.x * at(2) + e_B.y * at(5) + e_B.z * at(8)};
 }
+
+/// The cube map of StarField (docs/model.md 21): kStarCells cells along each face's edge in
+/// gnomonic coordinates, kStarSubCells sub-cells along each cell's. The cell of a direction
+/// e: its face (the largest |component|, 0 +x, 1 -x, 2 +y, 3 -y, 4 +z, 5 -z), u and v the
+/// other two (y, z; x, z; x, y) divided by that |component|, then for w = u and v the fine
+/// index min(kStarCells kStarSubCells - 1, trunc(max(0, (w + 1) 0.5 kStarCells
+/// kStarSubCells))); cell = (face kStarCells + fu / kStarSubCells) kStarCells + fv /
+/// kStarSubCells, sub = (fu % kStarSubCells) kStarSubCells + fv % kStarSubCells.
+inline constexpr std::uint32_t kStarCells = 128, kStarSubCells = 8;
 
 class StarField {
  public:
@@ -51,9 +62,16 @@ class StarField {
   int count(Vec3 e_J) const;
   /// Whether count(e_J) >= m, the same verdict, most often from the cell's numbers alone.
   bool at_least(Vec3 e_J, int m) const;
-  /// at_least(e_J, m) for `steps` steps, rich[k] 1 or 0: e_J = C_JB e with C_JB the 9
-  /// doubles dcm[9 k .. 9 k + 8], column after column (AttitudeHistory::star_dcm).
-  void verdicts(const double* dcm, std::size_t steps, Vec3 e, int m, std::uint8_t* rich) const;
+  /// at_least(e_J, m) for `steps` steps, rich[k] 1 or 0: e_J = C_JB e with C_JB step k's
+  /// 9 doubles, element r at dcm[r * stride + k] (AttitudeHistory::star_dcm).
+  void verdicts(const double* dcm, std::size_t stride, std::size_t steps, Vec3 e, int m,
+                std::uint8_t* rich) const;
+  /// The same with each step's cube-map cell and sub-cell of e_J given (what star_cells
+  /// computes, in the kernels' lanes, to the bit): the tables' verdicts, and a count
+  /// where they leave it open.
+  void verdicts_in_cells(const std::uint32_t* cell, const std::uint32_t* sub, const double* dcm,
+                         std::size_t stride, std::size_t steps, Vec3 e, int m,
+                         std::uint8_t* rich) const;
   std::size_t stars() const { return x_.size(); }
   double half_angle_rad() const { return half_angle_rad_; }
   double vmag_limit() const { return vmag_limit_; }
@@ -77,13 +95,14 @@ class StarField {
   std::vector<double> x_, y_, z_;        ///< by band, then right ascension
   std::vector<double> ra_;               ///< [0, 2 pi), the same order
   std::vector<std::size_t> band_first_;  ///< band b's stars: [band_first_[b], band_first_[b + 1])
-  /// For minimum m: per cell 0 no direction has m stars, 1 every one has, 2 undecided;
-  /// an undecided cell's kSub x kSub sub-cells decided alike (`slot`: where its sub-cells
-  /// start in `fine`, / 64; -1 for a decided cell), 2 left to count.
+  /// For minimum m, each cube-map cell's 8 x 8 sub-cells: 0 no direction has m stars, 1
+  /// every one has, 2 left to count, 2 bits each (sub-cell i at bits 2 (i % 32) of word
+  /// i / 32 of its block of two). `slot[cell]` is the cell's block in `fine`: 0 and 1 for a
+  /// cell decided as a whole (all 0, all 1), its own for a cell left undecided. 2 bits and
+  /// 32-bit slots keep the tables of a 10-degree field (0.8 MB) in L2.
   struct Decision {
-    std::vector<std::uint8_t> coarse;
-    std::vector<std::int32_t> slot;
-    std::vector<std::uint8_t> fine;
+    std::vector<std::uint32_t> slot;
+    std::vector<std::uint64_t> fine;
   };
   const Decision& decided(int m) const;
   void decide_sub_cells(const Cells& c, std::size_t cell, int m, std::uint8_t* out) const;

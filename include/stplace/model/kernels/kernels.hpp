@@ -52,6 +52,16 @@ inline constexpr std::size_t kViewFactorRows = 4096, kViewFactorColumns = 2048;
 /// order, on every path and tiling (docs/model.md 17).
 inline constexpr double kDeviceQuantum = 0x1p-36;
 
+/// 1 where the tracker's star test passes at steps [begin, end) of h (rich[0 .. end -
+/// begin)), 0 where it is star-poor (docs/model.md 21); the boresight in J2000 axes from
+/// the history's star_dcm. Adds the star-poor steps to counts.star_poor, and with
+/// `exact` each step's count to star_sum and star_min (every step counted; else only the
+/// verdicts: the cube-map cells in the kernels' lanes, then StarField's tables). `stars_out`, if
+/// given, gets each count (exact only). Needs Tracker::stars.
+void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
+                   std::size_t end, std::uint8_t* rich, TrackerCounts& counts, bool exact,
+                   int* stars_out = nullptr);
+
 /// The test of one tracker on every step of `history`; writes 1/0 "sees sky"
 /// per step into sky_out[0 .. steps) when sky_out is not null, and the causes
 /// (1 Sun-blinded | 2 Earth-blocked | 4 Moon-blinded) into cause_out when that is not null.

@@ -113,16 +113,6 @@ struct TrackerCounts {
   std::uint32_t star_min = UINT32_MAX;
 };
 
-/// 1 where the tracker's star test passes at steps [begin, end) of h (rich[0 .. end -
-/// begin)), 0 where it is star-poor (docs/model.md 21); the boresight in J2000 axes from
-/// the history's star_dcm. Adds the star-poor steps to counts.star_poor, and with
-/// `exact` each step's count to star_sum and star_min (every step counted; else only the
-/// verdicts, from StarField::at_least's memo). `stars_out`, if given, gets each count
-/// (exact only). Needs Tracker::stars.
-void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
-                   std::size_t end, std::uint8_t* rich, TrackerCounts& counts, bool exact,
-                   int* stars_out = nullptr);
-
 /// 1 where no moving part obstructs the tracker at steps [begin, end) of h (clear[0 ..
 /// end - begin)), 0 where one does (docs/model.md 20): a table look-up a step. Returns the
 /// obstructed steps. All 1 (and 0) without Tracker::part_blocked.
