@@ -443,9 +443,20 @@ void StarField::verdicts_in_cells(const std::uint32_t* cell, const std::uint32_t
     const std::uint64_t word = fine[2 * static_cast<std::size_t>(slot[cell[k]]) + sub[k] / 32];
     rich[k] = static_cast<std::uint8_t>((word >> (2 * (sub[k] % 32))) & 3u);
   }
+  count_open(cell, dcm, stride, steps, e, m, rich);
+}
+
+StarField::Tables StarField::tables(int m) const {
+  const Decision& d = decided(m);
+  return {d.slot.data(), d.fine.data()};
+}
+
+void StarField::count_open(const std::uint32_t* cell, const double* dcm, std::size_t stride,
+                           std::size_t steps, Vec3 e, int m, std::uint8_t* state) const {
+  const Cells& c = cells();
   for (std::size_t k = 0; k < steps; ++k)
-    if (rich[k] == 2)
-      rich[k] = ring_reaches(c, cell[k], j2000_direction(dcm + k, stride, e), m) ? 1 : 0;
+    if (state[k] == 2)
+      state[k] = ring_reaches(c, cell[k], j2000_direction(dcm + k, stride, e), m) ? 1 : 0;
 }
 
 }  // namespace stplace

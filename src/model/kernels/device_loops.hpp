@@ -265,17 +265,20 @@ void panel(const DeviceColumns& h, std::size_t begin, std::size_t end, const Pan
 // and sub-cell are found): a head's boresight e in J2000 axes at each step, C_JB e from
 // the history's nine rows, then its cell and sub-cell, in double lanes by cube_cells' own
 // operations, so that every path finds the cell the scalar form finds.
-template <class D>
+/// kStates: each step's state from StarField::Tables (slot, fine) into state[k], where
+/// the sub-cell goes into sub[k] otherwise; the cell into cell[k] either way.
+template <class D, bool kStates>
 void star_cell_steps(const double* dcm, std::size_t stride, std::size_t& k, std::size_t n,
-                     const double* e, std::uint32_t* cell, std::uint32_t* sub) {
+                     const double* e, const std::uint32_t* slot, const std::uint64_t* fine,
+                     std::uint32_t* cell, std::uint32_t* sub, std::uint8_t* state) {
   const typename D::D ex = D::set1(e[0]), ey = D::set1(e[1]), ez = D::set1(e[2]);
   const typename D::D zero = D::set1(0.0), one = D::set1(1.0);
-  const typename D::D fine = D::set1(static_cast<double>(kStarCells * kStarSubCells));
+  const typename D::D cells = D::set1(static_cast<double>(kStarCells * kStarSubCells));
   const typename D::D per_face = D::set1(static_cast<double>(kStarCells));
   const typename D::D per_cell = D::set1(static_cast<double>(kStarSubCells));
   const typename D::D to_cell = D::set1(1.0 / static_cast<double>(kStarSubCells));
   const auto index = [&](typename D::D w) {  // fine_index: (w + 1) 0.5 kFine, clamped
-    const typename D::D f = D::max(D::mul(D::mul(D::add(w, one), D::set1(0.5)), fine), zero);
+    const typename D::D f = D::max(D::mul(D::mul(D::add(w, one), D::set1(0.5)), cells), zero);
     return D::to_double(
         D::min_index(D::truncate(f), static_cast<std::int32_t>(kStarCells * kStarSubCells) - 1));
   };
@@ -302,20 +305,34 @@ void star_cell_steps(const double* dcm, std::size_t stride, std::size_t& k, std:
     const typename D::D fu = index(u), fv = index(v);
     const typename D::D cu = D::to_double(D::truncate(D::mul(fu, to_cell)));
     const typename D::D cv = D::to_double(D::truncate(D::mul(fv, to_cell)));
-    D::store_index(cell + k,
-                   D::truncate(D::add(D::mul(D::add(D::mul(face, per_face), cu), per_face), cv)));
-    D::store_index(sub + k, D::truncate(D::add(D::mul(D::sub(fu, D::mul(cu, per_cell)), per_cell),
-                                               D::sub(fv, D::mul(cv, per_cell)))));
+    const typename D::X c =
+        D::truncate(D::add(D::mul(D::add(D::mul(face, per_face), cu), per_face), cv));
+    const typename D::X s = D::truncate(D::add(D::mul(D::sub(fu, D::mul(cu, per_cell)), per_cell),
+                                               D::sub(fv, D::mul(cv, per_cell))));
+    D::store_index(cell + k, c);
+    if constexpr (kStates)  // the two look-ups of verdicts_in_cells, in the lanes
+      D::store_states(state + k, fine, D::gather_index(slot, c), s);
+    else
+      D::store_index(sub + k, s);
   }
 }
 
 void star_cells(const double* dcm, std::size_t stride, std::size_t steps, const double* e,
                 std::uint32_t* cell, std::uint32_t* sub) {
   std::size_t k = 0;
-  star_cell_steps<Doubles>(dcm, stride, k, steps, e, cell, sub);
-  star_cell_steps<ScalarDoubles>(dcm, stride, k, steps, e, cell, sub);
+  star_cell_steps<Doubles, false>(dcm, stride, k, steps, e, nullptr, nullptr, cell, sub, nullptr);
+  star_cell_steps<ScalarDoubles, false>(dcm, stride, k, steps, e, nullptr, nullptr, cell, sub,
+                                        nullptr);
+}
+
+void star_states(const double* dcm, std::size_t stride, std::size_t steps, const double* e,
+                 const std::uint32_t* slot, const std::uint64_t* fine, std::uint32_t* cell,
+                 std::uint8_t* state) {
+  std::size_t k = 0;
+  star_cell_steps<Doubles, true>(dcm, stride, k, steps, e, slot, fine, cell, nullptr, state);
+  star_cell_steps<ScalarDoubles, true>(dcm, stride, k, steps, e, slot, fine, cell, nullptr, state);
 }
 
 // Every kernel of this instruction set (kernel_loops.hpp's and these).
-const KernelTable kTable{kPath,      placement, at_least_bits, at_most_bits, count_bits,
-                         directions, radiator,  relay,         panel,        star_cells};
+const KernelTable kTable{kPath,    placement, at_least_bits, at_most_bits, count_bits, directions,
+                         radiator, relay,     panel,         star_cells,   star_states};

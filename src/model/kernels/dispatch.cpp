@@ -219,13 +219,21 @@ void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t
   std::uint64_t poor = 0;
   if (!exact) {  // the verdicts alone: the cells in lanes, then the tables
     const double axis[3] = {e.x, e.y, e.z};
+    const int m = test.min_stars;
+    const bool tabled = m >= 1 && m <= StarField::kMaxTabledMinimum;
+    const StarField::Tables tables = tabled ? field.tables(m) : StarField::Tables{};
     std::uint32_t cell[kTileSteps], sub[kTileSteps];
     for (std::size_t from = begin; from < end; from += kTileSteps) {
       const std::size_t n = std::min(kTileSteps, end - from);
       const double* dcm = h.star_dcm.data() + from;
       std::uint8_t* out = rich + (from - begin);
-      table().star_cells(dcm, stride, n, axis, cell, sub);
-      field.verdicts_in_cells(cell, sub, dcm, stride, n, e, test.min_stars, out);
+      if (tabled) {  // the tables' states in the lanes, then the counts they leave open
+        table().star_states(dcm, stride, n, axis, tables.slot, tables.fine, cell, out);
+        field.count_open(cell, dcm, stride, n, e, m, out);
+      } else {
+        table().star_cells(dcm, stride, n, axis, cell, sub);
+        field.verdicts_in_cells(cell, sub, dcm, stride, n, e, m, out);
+      }
       for (std::size_t k = 0; k < n; ++k) poor += 1u - out[k];
     }
     counts.star_poor += poor;

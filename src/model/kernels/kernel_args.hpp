@@ -172,6 +172,11 @@ struct KernelTable {
   /// r of step k at dcm[r * stride + k], e = (e[0], e[1], e[2]) in body axes.
   void (*star_cells)(const double* dcm, std::size_t stride, std::size_t steps, const double* e,
                      std::uint32_t* cell, std::uint32_t* sub);
+  /// The same cells, then StarField::Tables' state of each step's sub-cell into state[k]
+  /// (0, 1, or 2: count), the cell into cell[k].
+  void (*star_states)(const double* dcm, std::size_t stride, std::size_t steps, const double* e,
+                      const std::uint32_t* slot, const std::uint64_t* fine, std::uint32_t* cell,
+                      std::uint8_t* state);
 };
 
 /// The table the kernels now run on (dispatch.cpp's choice).

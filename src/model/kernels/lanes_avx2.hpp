@@ -80,6 +80,24 @@ struct Avx2Doubles {
   static void store_index(std::uint32_t* p, X i) {
     _mm_storeu_si128(reinterpret_cast<__m128i*>(p), i);
   }
+  static X gather_index(const std::uint32_t* table, X i) {
+    return _mm_i32gather_epi32(reinterpret_cast<const int*>(table), i, 4);
+  }
+  static void store_states(std::uint8_t* out, const std::uint64_t* words, X slot, X sub) {
+    const __m128i at = _mm_add_epi32(_mm_slli_epi32(slot, 1), _mm_srli_epi32(sub, 5));
+    const __m256i w = _mm256_i32gather_epi64(reinterpret_cast<const long long*>(words), at, 8);
+    const __m256i shift =
+        _mm256_cvtepu32_epi64(_mm_slli_epi32(_mm_and_si128(sub, _mm_set1_epi32(31)), 1));
+    const __m256i s = _mm256_and_si256(_mm256_srlv_epi64(w, shift), _mm256_set1_epi64x(3));
+    // The four 64-bit lanes' low bytes into four bytes.
+    const __m256i bytes = _mm256_shuffle_epi8(
+        s, _mm256_set_epi8(-1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 8, 0, -1, -1, -1,
+                           -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, -1, 8, 0));
+    const std::uint32_t lo = static_cast<std::uint32_t>(_mm256_extract_epi16(bytes, 0)),
+                        hi = static_cast<std::uint32_t>(_mm256_extract_epi16(bytes, 8));
+    const std::uint32_t four = lo | (hi << 16);
+    __builtin_memcpy(out, &four, 4);
+  }
   static D set1(double x) { return _mm256_set1_pd(x); }
   static D add(D a, D b) { return _mm256_add_pd(a, b); }
   static D sub(D a, D b) { return _mm256_sub_pd(a, b); }

@@ -78,6 +78,17 @@ struct Avx512Doubles {
   static void store_index(std::uint32_t* p, X i) {
     _mm256_storeu_si256(reinterpret_cast<__m256i*>(p), i);
   }
+  static X gather_index(const std::uint32_t* table, X i) {
+    return _mm256_i32gather_epi32(reinterpret_cast<const int*>(table), i, 4);
+  }
+  static void store_states(std::uint8_t* out, const std::uint64_t* words, X slot, X sub) {
+    const __m256i at = _mm256_add_epi32(_mm256_slli_epi32(slot, 1), _mm256_srli_epi32(sub, 5));
+    const __m512i w = _mm512_i32gather_epi64(at, reinterpret_cast<const long long*>(words), 8);
+    const __m512i shift =
+        _mm512_cvtepu32_epi64(_mm256_slli_epi32(_mm256_and_si256(sub, _mm256_set1_epi32(31)), 1));
+    const __m512i s = _mm512_and_si512(_mm512_srlv_epi64(w, shift), _mm512_set1_epi64(3));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out), _mm512_cvtepi64_epi8(s));
+  }
   static D set1(double x) { return _mm512_set1_pd(x); }
   static D add(D a, D b) { return _mm512_add_pd(a, b); }
   static D sub(D a, D b) { return _mm512_sub_pd(a, b); }

@@ -80,7 +80,8 @@ struct Choose<false, A, B> {
 //   select(m, a, b) = m ? a : b; bits (a bit a lane), count (popcount)
 //   truncate (toward zero, of values in [0, 2^31)), min_index, to_double, corners (four doubles
 //   at base + 2i a lane, transposed),
-//   all_equal(i, j) (every lane is j), first (lane 0), store_index, lane_sum
+//   all_equal(i, j) (every lane is j), first (lane 0), store_index, gather_index (a table
+//   of 32-bit values at i), store_states (2-bit states from a table of words), lane_sum
 // min and max as ScalarLanes' (minpd and maxpd), so every path rounds and picks alike.
 struct ScalarDoubles {
   static constexpr std::size_t kWidth = 1;
@@ -93,6 +94,16 @@ struct ScalarDoubles {
   static D div(D a, D b) { return a / b; }
   static D abs(D a) { return __builtin_fabs(a); }
   static void store_index(std::uint32_t* p, X i) { *p = static_cast<std::uint32_t>(i); }
+  static X gather_index(const std::uint32_t* table, X i) {
+    return static_cast<X>(table[static_cast<std::uint32_t>(i)]);
+  }
+  /// out[lane] = (words[2 slot + sub / 32] >> 2 (sub % 32)) & 3: a 2-bit state a lane.
+  static void store_states(std::uint8_t* out, const std::uint64_t* words, X slot, X sub) {
+    const auto s = static_cast<std::uint32_t>(sub);
+    const std::uint64_t w =
+        words[2 * static_cast<std::size_t>(static_cast<std::uint32_t>(slot)) + s / 32];
+    *out = static_cast<std::uint8_t>((w >> (2 * (s % 32))) & 3u);
+  }
   static D set1(double x) { return x; }
   static D add(D a, D b) { return a + b; }
   static D sub(D a, D b) { return a - b; }

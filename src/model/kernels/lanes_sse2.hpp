@@ -89,6 +89,19 @@ struct Sse2Doubles {
   static void store_index(std::uint32_t* p, X i) {
     _mm_storel_epi64(reinterpret_cast<__m128i*>(p), i);
   }
+  static X gather_index(const std::uint32_t* table, X i) {
+    alignas(16) std::uint32_t at[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(at), i);
+    return _mm_set_epi32(0, 0, static_cast<int>(table[at[1]]), static_cast<int>(table[at[0]]));
+  }
+  static void store_states(std::uint8_t* out, const std::uint64_t* words, X slot, X sub) {
+    alignas(16) std::uint32_t sl[4], su[4];
+    _mm_store_si128(reinterpret_cast<__m128i*>(sl), slot);
+    _mm_store_si128(reinterpret_cast<__m128i*>(su), sub);
+    for (int j = 0; j < 2; ++j)
+      out[j] = static_cast<std::uint8_t>(
+          (words[2 * static_cast<std::size_t>(sl[j]) + su[j] / 32] >> (2 * (su[j] % 32))) & 3u);
+  }
   static D set1(double x) { return _mm_set1_pd(x); }
   static D add(D a, D b) { return _mm_add_pd(a, b); }
   static D sub(D a, D b) { return _mm_sub_pd(a, b); }

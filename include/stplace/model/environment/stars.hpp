@@ -69,6 +69,19 @@ class StarField {
   /// The same with each step's cube-map cell and sub-cell of e_J given (what star_cells
   /// computes, in the kernels' lanes, to the bit): the tables' verdicts, and a count
   /// where they leave it open.
+  /// The tables of the verdicts for minimum m (1 <= m <= kMaxTabledMinimum), for the
+  /// kernels' look-ups: a cell's 8 x 8 sub-cells' states (0 star-poor, 1 rich, 2 count) are
+  /// 2 bits each, sub-cell i at bits 2 (i % 32) of fine[2 slot[cell] + i / 32].
+  struct Tables {
+    const std::uint32_t* slot;
+    const std::uint64_t* fine;
+  };
+  static constexpr int kMaxTabledMinimum = 16;
+  Tables tables(int m) const;
+  /// Where state[k] is 2 (the tables left it open), the count's verdict instead; e_J of step
+  /// k from dcm as in verdicts, `cell` its cube-map cell.
+  void count_open(const std::uint32_t* cell, const double* dcm, std::size_t stride,
+                  std::size_t steps, Vec3 e, int m, std::uint8_t* state) const;
   void verdicts_in_cells(const std::uint32_t* cell, const std::uint32_t* sub, const double* dcm,
                          std::size_t stride, std::size_t steps, Vec3 e, int m,
                          std::uint8_t* rich) const;
@@ -106,7 +119,7 @@ class StarField {
   };
   const Decision& decided(int m) const;
   void decide_sub_cells(const Cells& c, std::size_t cell, int m, std::uint8_t* out) const;
-  static constexpr int kDecidedMinima = 16;  ///< decided(m) is kept for m up to this
+  static constexpr int kDecidedMinima = kMaxTabledMinimum;  ///< decided(m) kept up to this
   mutable std::unique_ptr<Cells> cells_;
   mutable std::once_flag cells_once_;
   mutable Decision decided_[kDecidedMinima];
