@@ -22,9 +22,9 @@ double sun_free_threshold(double margin_rad) {
   return -std::sin(margin_rad);
 }
 
-// The history's arrays as raw pointers, taken once a call: the loops below then keep them in
-// registers (through the AttitudeHistory, every store to the counter's state made the
-// compiler load them again at every step: 5-10 % slower, docs/performance.md).
+// The history's arrays as raw pointers for the scalar forms (device_step, a turning panel's
+// loop), taken once a call so that a loop keeps them in registers; the vector kernels read
+// kernels::DeviceColumns.
 struct Columns {
   const float *sx, *sy, *sz, *nx, *ny, *nz, *inv_r, *rx, *ry, *rz;
   const std::uint8_t* eclipse;
@@ -55,8 +55,8 @@ struct Columns {
         ray_stride(h.part_stride) {}
 };
 
-// Each device's test at step k, written once for the counter's loops and for device_step:
-// the history's floats widened, every test in double.
+// Each device's test at step k for device_step (the vector kernels of device_loops.hpp make
+// the same decisions by the same operations): the history's floats widened, in double.
 inline double dot(Vec3 a, const float* x, const float* y, const float* z, std::size_t k) {
   return a.x * x[k] + a.y * y[k] + a.z * z[k];
 }
