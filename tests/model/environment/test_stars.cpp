@@ -67,6 +67,7 @@ TEST(Stars, TheIndexAndTheMemoCountEveryStar) {
   std::normal_distribution<double> gauss;
   for (double half_deg : {4.0, 10.0, 30.0}) {
     const StarField field(bsc5(), 5.5, half_deg * kDeg);
+    const std::vector<CatalogueStar> kept = field.kept();  // a copy: kept() returns one
     const double cos_half = std::cos(half_deg * kDeg);
     for (int n = 0; n < 3000; ++n) {
       Vec3 e = normalized({gauss(random), gauss(random), gauss(random)});
@@ -74,7 +75,7 @@ TEST(Stars, TheIndexAndTheMemoCountEveryStar) {
       if (n % 10 == 2) e = normalized({1, 1e-9 * gauss(random), 0.3 * gauss(random)});   // ra 0
       if (n % 10 == 3) e = normalized({1, 1, 1 + 1e-12 * gauss(random)});  // a cube corner
       if (n % 10 == 4) {  // a star within 1e-7 rad of the field's edge: the thresholds' test
-        const CatalogueStar& s = field.kept()[random() % field.kept().size()];
+        const CatalogueStar s = kept[random() % kept.size()];
         const Vec3 u{std::cos(s.dec_rad) * std::cos(s.ra_rad),
                      std::cos(s.dec_rad) * std::sin(s.ra_rad), std::sin(s.dec_rad)};
         const Vec3 w = normalized(cross(u, {gauss(random), gauss(random), gauss(random)}));
@@ -82,7 +83,7 @@ TEST(Stars, TheIndexAndTheMemoCountEveryStar) {
         e = std::cos(a) * u + std::sin(a) * w;
       }
       int brute = 0;
-      for (const CatalogueStar& s : field.kept()) {
+      for (const CatalogueStar& s : kept) {
         const Vec3 u{std::cos(s.dec_rad) * std::cos(s.ra_rad),
                      std::cos(s.dec_rad) * std::sin(s.ra_rad), std::sin(s.dec_rad)};
         brute += dot(e, u) >= cos_half;
@@ -111,6 +112,7 @@ TEST(Stars, FlightVerdictsOnEveryPathAreTheCounts) {
   Tracker t;
   t.boresight_B = normalized({0.3, -0.2, 0.93});
   auto field = std::make_shared<const StarField>(bsc5(), 5.5, 5 * kDeg);
+  const std::vector<CatalogueStar> kept = field->kept();  // a copy: kept() returns one
   std::mt19937_64 random(21);
   std::normal_distribution<double> gauss;
   for (std::size_t k = 0; k < n; ++k) {
@@ -118,7 +120,7 @@ TEST(Stars, FlightVerdictsOnEveryPathAreTheCounts) {
     if (k % 5 == 1) target = normalized({1, 1e-13 * gauss(random), 0.4 * gauss(random)});  // edge
     if (k % 5 == 2) target = normalized({-1, 1 + 1e-13 * gauss(random), 1});               // corner
     if (k % 5 == 3) {  // a star on the field's edge
-      const CatalogueStar& s = field->kept()[random() % field->kept().size()];
+      const CatalogueStar s = kept[random() % kept.size()];
       const Vec3 u{std::cos(s.dec_rad) * std::cos(s.ra_rad),
                    std::cos(s.dec_rad) * std::sin(s.ra_rad), std::sin(s.dec_rad)};
       const Vec3 w = normalized(cross(u, {gauss(random), gauss(random), gauss(random)}));
