@@ -69,7 +69,7 @@ STPLACE_KERNEL_INLINE typename D::D table_value(const ViewFactorRows& rows,
 
 /// Steps [k, end) in whole vectors of D (k left at the first step not done).
 template <class D, bool kViewFactor>
-void radiator_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const RadiatorTest& t,
+void radiator_steps(const HistoryView& h, std::size_t& k, std::size_t end, const RadiatorTest& t,
                     ViewFactorRows& rows, DeviceTally& tally) {
   const typename D::D below = D::set1(t.sun_free_below), R_E = D::set1(t.earth_radius_m);
   typename D::D sum = D::set1(0.0);
@@ -102,14 +102,14 @@ void radiator_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, con
 }
 
 template <bool kViewFactor>
-void radiator_for(const DeviceColumns& h, std::size_t begin, std::size_t end, const RadiatorTest& t,
+void radiator_for(const HistoryView& h, std::size_t begin, std::size_t end, const RadiatorTest& t,
                   ViewFactorRows& rows, DeviceTally& tally) {
   std::size_t k = begin;
   radiator_steps<Doubles, kViewFactor>(h, k, end, t, rows, tally);
   radiator_steps<ScalarDoubles, kViewFactor>(h, k, end, t, rows, tally);
 }
 
-void radiator(const DeviceColumns& h, std::size_t begin, std::size_t end, const RadiatorTest& t,
+void radiator(const HistoryView& h, std::size_t begin, std::size_t end, const RadiatorTest& t,
               ViewFactorRows& rows, DeviceTally& tally) {
   if (t.view_factor)
     radiator_for<true>(h, begin, end, t, rows, tally);
@@ -132,7 +132,7 @@ struct RelayColumns {
 /// kUnitTest: the |u|^2 > 0.5 test (a hidden relay is stored as zero). With the cone under
 /// 90 deg (cos_cone > 0) it is implied, d . 0 = 0 < cos_cone, and left out.
 template <class D, bool kUnitTest>
-void relay_steps(const DeviceColumns&, std::size_t begin, std::size_t& k, std::size_t end,
+void relay_steps(const HistoryView&, std::size_t begin, std::size_t& k, std::size_t end,
                  const RelayTest& t, std::uint64_t* linked) {
   const typename D::D half = D::set1(0.5), cos_cone = D::set1(t.cos_cone);
   const RelayColumns r(t);
@@ -162,7 +162,7 @@ void relay_steps(const DeviceColumns&, std::size_t begin, std::size_t& k, std::s
 /// kRelays > 0: the relay count known at compile time (the loop unrolls, the columns stay
 /// in registers); 0: any count up to kRelaysPerCall.
 template <class L, bool kUnitTest, std::size_t kRelays>
-void relay_steps_float(const DeviceColumns& h, std::size_t begin, std::size_t& k, std::size_t end,
+void relay_steps_float(const HistoryView& h, std::size_t begin, std::size_t& k, std::size_t end,
                        const RelayTest& t, std::uint64_t* linked) {
   const typename L::F half = L::set1(0.5f), sure = L::set1(t.sure_linked),
                       sure_not = L::set1(t.sure_not);
@@ -199,7 +199,7 @@ void relay_steps_float(const DeviceColumns& h, std::size_t begin, std::size_t& k
 }
 
 template <bool kUnitTest>
-void relay_for(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& t,
+void relay_for(const HistoryView& h, std::size_t begin, std::size_t end, const RelayTest& t,
                std::uint64_t* linked) {
   std::size_t k = begin;
   if (t.relays == 1)
@@ -211,7 +211,7 @@ void relay_for(const DeviceColumns& h, std::size_t begin, std::size_t end, const
   relay_steps<ScalarDoubles, kUnitTest>(h, begin, k, end, t, linked);
 }
 
-void relay(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& t,
+void relay(const HistoryView& h, std::size_t begin, std::size_t end, const RelayTest& t,
            std::uint64_t* linked) {
   if (t.cos_cone > 0)
     relay_for<false>(h, begin, end, t, linked);
@@ -221,7 +221,7 @@ void relay(const DeviceColumns& h, std::size_t begin, std::size_t end, const Rel
 
 /// kByMode: the power and the steps by attitude mode as well (the report's table).
 template <class D, bool kByMode>
-void panel_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const PanelTest& t,
+void panel_steps(const HistoryView& h, std::size_t& k, std::size_t end, const PanelTest& t,
                  DeviceTally& tally) {
   const typename D::D zero = D::set1(0.0);
   typename D::D sum = zero, mode_sum[4] = {zero, zero, zero, zero};
@@ -249,7 +249,7 @@ void panel_steps(const DeviceColumns& h, std::size_t& k, std::size_t end, const 
   }
 }
 
-void panel(const DeviceColumns& h, std::size_t begin, std::size_t end, const PanelTest& t,
+void panel(const HistoryView& h, std::size_t begin, std::size_t end, const PanelTest& t,
            DeviceTally& tally) {
   std::size_t k = begin;
   if (t.by_mode) {

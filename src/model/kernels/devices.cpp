@@ -24,7 +24,7 @@ double sun_free_threshold(double margin_rad) {
 
 // The history's arrays as raw pointers for the scalar forms (device_step, a turning panel's
 // loop), taken once a call so that a loop keeps them in registers; the vector kernels read
-// kernels::DeviceColumns.
+// kernels::HistoryView.
 struct Columns {
   const float *sx, *sy, *sz, *nx, *ny, *nz, *inv_r, *rx, *ry, *rz;
   const std::uint8_t* eclipse;
@@ -159,18 +159,6 @@ void LinkRuns::steps(std::uint64_t linked, unsigned n) {
 
 namespace {
 
-kernels::DeviceColumns device_columns(const AttitudeHistory& h) {
-  return {h.sun_x.data(),
-          h.sun_y.data(),
-          h.sun_z.data(),
-          h.nadir_x.data(),
-          h.nadir_y.data(),
-          h.nadir_z.data(),
-          h.inv_radius_per_m.data(),
-          h.eclipse.data(),
-          reinterpret_cast<const std::uint8_t*>(h.mode.data())};
-}
-
 // A ray row of the history at step 0 (null without the ray).
 const std::uint8_t* ray_row(const AttitudeHistory& h, int ray) {
   return ray < 0 ? nullptr : h.ray_blocked.data() + static_cast<std::size_t>(ray) * h.part_stride;
@@ -191,7 +179,7 @@ std::int64_t value_in_quanta(double v) {
 
 void DeviceCounter::add(const AttitudeHistory& history, std::size_t begin, std::size_t end) {
   const kernels::KernelTable& kernel = kernels::active_kernels();
-  const kernels::DeviceColumns h = device_columns(history);
+  const kernels::HistoryView h = kernels::view_of(history);
   const Vec3 a = device_.axis_B;
   counts_.steps += end - begin;
   switch (device_.type) {

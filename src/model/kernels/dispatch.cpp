@@ -132,7 +132,9 @@ HistoryView view_of(const AttitudeHistory& h) {
           moon ? h.moon_x.data() : nullptr,
           moon ? h.moon_y.data() : nullptr,
           moon ? h.moon_z.data() : nullptr,
-          moon ? h.moon_illumination.data() : nullptr};
+          moon ? h.moon_illumination.data() : nullptr,
+          h.eclipse.data(),
+          reinterpret_cast<const std::uint8_t*>(h.mode.data())};
 }
 
 TestsView view_of(const PlacementTests& p) {

@@ -20,6 +20,8 @@ struct HistoryView {
   /// The Moon from the satellite, zero where it cannot blind; its illuminated fraction
   /// (null when the history was flown without the Moon).
   const float *moon_x, *moon_y, *moon_z, *moon_illumination;
+  const std::uint8_t* eclipse;  ///< 1 in the umbra (the devices' test)
+  const std::uint8_t* mode;     ///< AttitudeMode (a panel's sums by mode)
 };
 
 HistoryView view_of(const AttitudeHistory& history);
@@ -71,15 +73,6 @@ void scalar_earth_limits(const float* inv_radius_per_m, std::size_t n, const Tra
 /// Per-direction counts of the map kernel.
 struct DirectionCounts {
   std::uint32_t *sky, *sun, *earth, *masked, *moon;  ///< moon: null unless the map has the Moon
-};
-
-/// The devices' step arrays (docs/model.md 17; AttitudeHistory's, body axes).
-struct DeviceColumns {
-  const float *sun_x, *sun_y, *sun_z;        ///< unit Sun direction
-  const float *nadir_x, *nadir_y, *nadir_z;  ///< unit nadir direction
-  const float* inv_radius_per_m;             ///< 1 / |r|, 1/m
-  const std::uint8_t* eclipse;               ///< 1 in the umbra
-  const std::uint8_t* mode;                  ///< AttitudeMode
 };
 
 /// The view-factor table's two rows a radiator last read (ViewFactorLookup's), carried
@@ -162,11 +155,11 @@ struct KernelTable {
   /// (end - begin <= kTileSteps): adds to `tally`; the relay sets bit (k - begin) of
   /// `linked` (zeroed, kTileWords words) where it is linked. `rows`: the radiator's
   /// view-factor rows, updated.
-  void (*radiator)(const DeviceColumns& h, std::size_t begin, std::size_t end,
+  void (*radiator)(const HistoryView& h, std::size_t begin, std::size_t end,
                    const RadiatorTest& test, ViewFactorRows& rows, DeviceTally& tally);
-  void (*relay)(const DeviceColumns& h, std::size_t begin, std::size_t end, const RelayTest& test,
+  void (*relay)(const HistoryView& h, std::size_t begin, std::size_t end, const RelayTest& test,
                 std::uint64_t* linked);
-  void (*panel)(const DeviceColumns& h, std::size_t begin, std::size_t end, const PanelTest& test,
+  void (*panel)(const HistoryView& h, std::size_t begin, std::size_t end, const PanelTest& test,
                 DeviceTally& tally);
   /// The cube-map cell and sub-cell (stars.hpp) of C_JB e at `steps` steps: C_JB's element
   /// r of step k at dcm[r * stride + k], e = (e[0], e[1], e[2]) in body axes.

@@ -194,16 +194,28 @@ TEST(DeviceCounter, RelayConeLimitAtItsEdge) {
   EXPECT_FALSE(device_step(h, 0, ant, 6378137.0).good);
 }
 
+namespace {
+
+// Every step's Sun and nadir (body axes) random unit vectors.
+void random_sun_and_nadir(AttitudeHistory& h, std::mt19937_64& random) {
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (std::size_t k = 0; k < h.steps; ++k) {
+    const Vec3 s = normalized({u(random), u(random), u(random)});
+    const Vec3 r = normalized({u(random), u(random), u(random)});
+    h.sun_x[k] = float(s.x), h.sun_y[k] = float(s.y), h.sun_z[k] = float(s.z);
+    h.nadir_x[k] = float(r.x), h.nadir_y[k] = float(r.y), h.nadir_z[k] = float(r.z);
+  }
+}
+
+}  // namespace
+
 TEST(DeviceCounter, RunsAndSumsDoNotDependOnTheTiles) {
   const std::size_t n = 1000;
   AttitudeHistory h = allocate_history(n, false, false, false, 1);
   std::mt19937_64 random(11);
   std::uniform_real_distribution<double> u(-1, 1);
+  random_sun_and_nadir(h, random);
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 s = normalized({u(random), u(random), u(random)});
-    const Vec3 r = normalized({u(random), u(random), u(random)});
-    h.sun_x[k] = float(s.x), h.sun_y[k] = float(s.y), h.sun_z[k] = float(s.z);
-    h.nadir_x[k] = float(r.x), h.nadir_y[k] = float(r.y), h.nadir_z[k] = float(r.z);
     h.inv_radius_per_m[k] = static_cast<float>(1.0 / 6878137.0);
     h.eclipse[k] = u(random) > 0.3;
     h.mode[k] = static_cast<AttitudeMode>(k % 4);
@@ -260,11 +272,8 @@ TEST(DeviceKernels, EveryPathCountsAsTheStepByStepForm) {
   AttitudeHistory h = allocate_history(n, false, false, false, 2, 0, 3);
   std::mt19937_64 random(5);
   std::uniform_real_distribution<double> u(-1, 1);
+  random_sun_and_nadir(h, random);
   for (std::size_t k = 0; k < n; ++k) {
-    const Vec3 s = normalized({u(random), u(random), u(random)});
-    const Vec3 r = normalized({u(random), u(random), u(random)});
-    h.sun_x[k] = float(s.x), h.sun_y[k] = float(s.y), h.sun_z[k] = float(s.z);
-    h.nadir_x[k] = float(r.x), h.nadir_y[k] = float(r.y), h.nadir_z[k] = float(r.z);
     h.inv_radius_per_m[k] = static_cast<float>(1.0 / (6.9e6 + 3e3 * u(random)));  // rows apart
     h.eclipse[k] = u(random) > 0.4;
     h.mode[k] = static_cast<AttitudeMode>((k / 5) % 4);
