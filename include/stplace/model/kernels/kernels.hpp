@@ -1,8 +1,9 @@
 #pragma once
 // The tracker kernels' interface: the blinding tests of docs/model.md sections 7, 11 and
 // 12 on the steps of an attitude history, one tracker, a whole placement or a grid of
-// boresights at a time, on the instruction set the CPU has. The tests themselves are
-// written once, in src/model/kernels/kernel_loops.hpp; dispatch.cpp picks the path.
+// boresights at a time, and the star test's verdicts (section 21), on the instruction set
+// the CPU has. The tests themselves are written once, in src/model/kernels/kernel_loops.hpp
+// (and device_loops.hpp: the devices, the star test's cells); dispatch.cpp picks the path.
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -56,8 +57,9 @@ inline constexpr double kDeviceQuantum = 0x1p-36;
 /// begin)), 0 where it is star-poor (docs/model.md 21); the boresight in J2000 axes from
 /// the history's star_dcm. Adds the star-poor steps to counts.star_poor, and with
 /// `exact` each step's count to star_sum and star_min (every step counted; else only the
-/// verdicts: the cube-map cells in the kernels' lanes, then StarField's tables). `stars_out`, if
-/// given, gets each count (exact only). Needs Tracker::stars.
+/// verdicts: the cube-map cells and the tables' states in the kernels' lanes, a count only
+/// where they leave it open). `stars_out`, if given, gets each count (exact only). Needs
+/// Tracker::stars.
 void star_verdicts(const Tracker& tracker, const AttitudeHistory& h, std::size_t begin,
                    std::size_t end, std::uint8_t* rich, TrackerCounts& counts, bool exact,
                    int* stars_out = nullptr);
