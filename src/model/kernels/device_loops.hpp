@@ -15,11 +15,9 @@
 //   relay:     linked = OR over relays of |u|^2 > 0.5 & d . u >= cos(cone) & !cut
 //   panel:     power = 0 in eclipse or shaded, else max(0, d . S_B)
 
-inline constexpr double kQuantumRound = 65536.0;  ///< 2^16: its ulp is kDeviceQuantum
-
 template <class D>
 STPLACE_KERNEL_INLINE typename D::D quantized(typename D::D v) {
-  const typename D::D magic = D::set1(kQuantumRound);
+  const typename D::D magic = D::set1(kDeviceQuantumRound);
   return D::sub(D::add(v, magic), magic);
 }
 

@@ -171,8 +171,7 @@ std::int64_t in_quanta(double sum) {
 
 // One value rounded as the kernels round it (device_loops.hpp), in quanta.
 std::int64_t value_in_quanta(double v) {
-  constexpr double kMagic = 65536.0;  // 2^16: its ulp is kDeviceQuantum
-  return in_quanta((v + kMagic) - kMagic);
+  return in_quanta((v + kDeviceQuantumRound) - kDeviceQuantumRound);
 }
 
 }  // namespace

@@ -52,6 +52,9 @@ inline constexpr std::size_t kViewFactorRows = 4096, kViewFactorColumns = 2048;
 /// rounded to a multiple of this, 2^-36 (1.5e-11): exact sums, the same bits in any
 /// order, on every path and tiling (docs/model.md 17).
 inline constexpr double kDeviceQuantum = 0x1p-36;
+/// How a value is rounded to kDeviceQuantum: (v + this) - this, to nearest (|v| < 2^16),
+/// this being 2^16, whose ulp is the quantum.
+inline constexpr double kDeviceQuantumRound = 0x1p16;
 
 /// 1 where the tracker's star test passes at steps [begin, end) of h (rich[0 .. end -
 /// begin)), 0 where it is star-poor (docs/model.md 21); the boresight in J2000 axes from
