@@ -425,12 +425,9 @@ void StarField::verdicts(const double* dcm, std::size_t stride, std::size_t step
 void StarField::verdicts_in_cells(const std::uint32_t* cell, const std::uint32_t* sub,
                                   const double* dcm, std::size_t stride, std::size_t steps, Vec3 e,
                                   int m, std::uint8_t* rich) const {
-  const Cells& c = cells();
-  if (m > kDecidedMinima || m <= 0) {
-    for (std::size_t k = 0; k < steps; ++k) {
-      const Vec3 e_J = j2000_direction(dcm + k, stride, e);
-      rich[k] = ring_reaches(c, cell[k], e_J, m) ? 1 : 0;
-    }
+  if (m > kDecidedMinima || m <= 0) {  // no tables for this minimum: every step counted
+    std::fill(rich, rich + steps, std::uint8_t{2});
+    count_open(cell, dcm, stride, steps, e, m, rich);
     return;
   }
   const Decision& d = decided(m);
