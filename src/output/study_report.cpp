@@ -432,16 +432,12 @@ void timeline_and_outages(std::ostream& o, const StudyReportData& data, const js
        "for each tracker "
        "whether it sees sky, and if not why.</figcaption></figure>\n";
   if (!data.view.empty()) {  // docs/view.md: the page in a frame of its own
-    std::string attribute;
-    attribute.reserve(data.view.size() + data.view.size() / 8);
-    for (char c : data.view)
-      attribute += c == '&' ? "&amp;" : c == '"' ? "&quot;" : c == '<' ? "&lt;" : std::string(1, c);
     o << "<h2>3-D view</h2>\n<p class=\"muted\">The first orbit of replication 0 in body axes "
          "(the same page as <code>stplace view</code>): drag to turn, play, or pick a step on "
          "the strip; each head's field of view is coloured by its state.</p>\n"
       << "<iframe title=\"3-D view\" sandbox=\"allow-scripts\" "
          "style=\"width:100%;height:640px;border:1px solid #ccc\" srcdoc=\""
-      << attribute << "\"></iframe>\n";
+      << esc(data.view) << "\"></iframe>\n";
   }
   if (data.sky) {  // docs/model.md 21
     o << "<h2>Stars in the field</h2>\n<figure>" << sky_chart_svg(*data.sky)
