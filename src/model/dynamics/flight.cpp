@@ -283,12 +283,7 @@ namespace {
   }
   for (std::size_t r = 0; r < setup.rays.size(); ++r)
     h.ray_blocked[r * h.part_stride + k] = s.ray_blocked[r];
-  if (setup.star_attitude)
-    for (std::size_t c = 0; c < 3; ++c) {
-      h.star_dcm[(3 * c) * h.star_stride + k] = s.dcm_JB.col[c].x;
-      h.star_dcm[(3 * c + 1) * h.star_stride + k] = s.dcm_JB.col[c].y;
-      h.star_dcm[(3 * c + 2) * h.star_stride + k] = s.dcm_JB.col[c].z;
-    }
+  if (setup.star_attitude) store_star_dcm(h, k, s.dcm_JB);
   for (std::size_t j = 0; j < setup.relays.size(); ++j) {
     const std::size_t at = j * h.relay_stride + k;
     h.relay_x[at] = static_cast<float>(s.relay_B[j].x);

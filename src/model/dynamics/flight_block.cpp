@@ -344,14 +344,9 @@ std::size_t Flight::fly_block_into(AttitudeHistory& h, std::size_t at, std::size
     }
   }
   if (setup_.star_attitude)  // docs/model.md 21: the attitude in J2000 axes
-    for (std::size_t j = j0; j < j1; ++j) {
-      const Mat3 jb = star_attitude(j2000_from_I_, block_matrix(b.m, j), block_matrix(b.lb, j));
-      double* out = h.star_dcm.data() + at + (j - j0);
-      const std::size_t s = h.star_stride;
-      for (std::size_t c = 0; c < 3; ++c)
-        out[3 * c * s] = jb.col[c].x, out[(3 * c + 1) * s] = jb.col[c].y,
-                    out[(3 * c + 2) * s] = jb.col[c].z;
-    }
+    for (std::size_t j = j0; j < j1; ++j)
+      store_star_dcm(h, at + (j - j0),
+                     star_attitude(j2000_from_I_, block_matrix(b.m, j), block_matrix(b.lb, j)));
   if (moon)
     record_moon(b, j0, j1, columns, setup_.constants.earth_radius_m, setup_.moon.min_illumination);
   k_ += j1 - j0;

@@ -2,6 +2,14 @@
 
 namespace stplace {
 
+void store_star_dcm(AttitudeHistory& h, std::size_t k, const Mat3& c_jb) {
+  double* out = h.star_dcm.data() + k;
+  const std::size_t s = h.star_stride;
+  for (std::size_t c = 0; c < 3; ++c)
+    out[3 * c * s] = c_jb.col[c].x, out[(3 * c + 1) * s] = c_jb.col[c].y,
+                out[(3 * c + 2) * s] = c_jb.col[c].z;
+}
+
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon, bool with_rate, bool with_slews,
                                  std::size_t relays, std::size_t parts, std::size_t rays,
                                  bool with_stars) {

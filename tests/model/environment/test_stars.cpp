@@ -130,13 +130,9 @@ TEST(Stars, FlightVerdictsOnEveryPathAreTheCounts) {
     // C_JB: the rotation about e x target taking the boresight onto the target.
     const Vec3 e = t.boresight_B, axis = normalized(cross(e, target));
     const double angle = std::acos(std::clamp(dot(e, target), -1.0, 1.0));
-    for (std::size_t c = 0; c < 3; ++c) {
-      const Vec3 b{c == 0 ? 1.0 : 0.0, c == 1 ? 1.0 : 0.0, c == 2 ? 1.0 : 0.0};
-      const Vec3 col = rotate_about(b, axis, angle);
-      h.star_dcm[(3 * c) * h.star_stride + k] = col.x;
-      h.star_dcm[(3 * c + 1) * h.star_stride + k] = col.y;
-      h.star_dcm[(3 * c + 2) * h.star_stride + k] = col.z;
-    }
+    Mat3 c_jb;
+    for (Vec3& col : c_jb.col) col = rotate_about(col, axis, angle);  // the identity's, turned
+    store_star_dcm(h, k, c_jb);
   }
   const SimdPath best = simd_path();
   for (int m : {1, 3, 6}) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "stplace/model/dynamics/attitude.hpp"
+#include "stplace/model/vec3.hpp"
 
 namespace stplace {
 
@@ -50,6 +51,9 @@ struct AttitudeHistory {
   std::vector<std::uint8_t> eclipse;  ///< 1 in the physical shadow
   std::vector<AttitudeMode> mode;
 };
+
+/// Stores C_JB (AttitudeHistory::star_dcm) as step k of h: its columns into the nine rows.
+void store_star_dcm(AttitudeHistory& h, std::size_t k, const Mat3& c_jb);
 
 /// A history of `steps` steps, allocated, not yet filled.
 AttitudeHistory allocate_history(std::size_t steps, bool with_moon = false, bool with_rate = false,
